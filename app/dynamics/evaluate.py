@@ -1,0 +1,138 @@
+"""Numeric evaluation of D_ij, D_ijk, D_i and F (Eq. 1), vectorised over N samples.
+
+The canonical functions are compiled once per derived model into one machine-code routine
+(symengine's ``Lambdify`` with common-subexpression elimination, LLVM backend when present)
+that takes the joint variables and, in symbolic mode, the parameter values as inputs: a
+numeric edit of a symbolic model costs no recompilation. No per-sample symbolic work.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import symengine as se
+
+from app.dynamics.model import DerivedModel
+
+
+class SampleError(ValueError):
+    """Bad samples: the message names the field."""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Values along N samples: D_ij (N,n,n), D_ijk (N,n,n,n), D_i (N,n), F (N,n)."""
+
+    D_ij: np.ndarray
+    D_ijk: np.ndarray
+    D_i: np.ndarray
+    F: np.ndarray
+
+    def as_lists(self) -> dict[str, list]:
+        return {"F": self.F.tolist(), "D_ij": self.D_ij.tolist(), "D_ijk": self.D_ijk.tolist(),
+                "D_i": self.D_i.tolist()}
+
+
+def _compile(inputs: list[se.Symbol], outputs: list[se.Basic]):
+    try:
+        return se.Lambdify(inputs, outputs, cse=True, backend="llvm")
+    except (RuntimeError, ValueError, TypeError):  # a symengine build without LLVM
+        return se.Lambdify(inputs, outputs, cse=True)
+
+
+class Evaluator:
+    """The compiled functions of one derived model."""
+
+    def __init__(self, model: DerivedModel) -> None:
+        self.model = model
+        n = model.n
+        self._keys_ij = [(i, j) for i in range(1, n + 1) for j in range(i, n + 1)]
+        self._keys_ijk = [(i, j, k) for i in range(1, n + 1) for j in range(1, n + 1)
+                          for k in range(j, n + 1)]
+        outputs = ([model.D_ij[k] for k in self._keys_ij] + [model.D_ijk[k] for k in self._keys_ijk]
+                   + [model.D_i[i] for i in range(1, n + 1)])
+        self.parameter_symbols = list(model.params.values)
+        self._function = _compile(model.variables + self.parameter_symbols, outputs)
+
+    @cached_property
+    def _scatter(self) -> tuple[np.ndarray, np.ndarray]:
+        """Index arrays that place the distinct outputs into the full, symmetric arrays."""
+        return np.array(self._keys_ij) - 1, np.array(self._keys_ijk) - 1
+
+    def joint_variables(self, q: np.ndarray) -> np.ndarray:
+        """The canonical inputs (N, m): S_i, C_i of theta_i = q_i + offset, d_i = q_i + offset."""
+        columns = []
+        for index, variable in enumerate(self.model.params.variables):
+            value = q[:, index] + variable.offset if variable.offset else q[:, index]
+            columns += [np.sin(value), np.cos(value)] if variable.type == "R" else [value]
+        return np.stack(columns, axis=1) if columns else np.zeros((len(q), 0))
+
+    def functions(self, q: np.ndarray, values: dict[se.Symbol, float] | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """D_ij (N,n,n), D_ijk (N,n,n,n), D_i (N,n) at joint positions q (N,n)."""
+        n = self.model.n
+        q = np.asarray(q, dtype=float).reshape(-1, n)
+        N = len(q)
+        table = {**self.model.params.values, **(values or {})}
+        parameters = np.array([table[s] for s in self.parameter_symbols], dtype=float)
+        inputs = np.concatenate([self.joint_variables(q), np.broadcast_to(
+            parameters, (N, len(parameters)))], axis=1)
+        flat = np.asarray(self._function(inputs)).reshape(N, -1)
+        ij, ijk = self._scatter
+        D_ij = np.empty((N, n, n))
+        values_ij = flat[:, : len(ij)]
+        D_ij[:, ij[:, 0], ij[:, 1]] = values_ij
+        D_ij[:, ij[:, 1], ij[:, 0]] = values_ij
+        D_ijk = np.empty((N, n, n, n))
+        values_ijk = flat[:, len(ij): len(ij) + len(ijk)]
+        D_ijk[:, ijk[:, 0], ijk[:, 1], ijk[:, 2]] = values_ijk
+        D_ijk[:, ijk[:, 0], ijk[:, 2], ijk[:, 1]] = values_ijk
+        D_i = flat[:, len(ij) + len(ijk):]
+        return D_ij, D_ijk, D_i
+
+    def __call__(self, q, qd, qdd, values: dict[se.Symbol, float] | None = None) -> Evaluation:
+        q, qd, qdd = check_samples(self.model.n, q, qd, qdd)
+        D_ij, D_ijk, D_i = self.functions(q, values)
+        F = generalized_forces(D_ij, D_ijk, D_i, qd, qdd)
+        return Evaluation(D_ij, D_ijk, D_i, F)
+
+
+def generalized_forces(D_ij: np.ndarray, D_ijk: np.ndarray, D_i: np.ndarray,
+                       qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+    """F_i = Σ_j D_ij q̈_j + Σ_j Σ_k D_ijk q̇_j q̇_k + D_i (Eq. 1), (N, n)."""
+    return (np.einsum("nij,nj->ni", D_ij, qdd) + np.einsum("nijk,nj,nk->ni", D_ijk, qd, qd)
+            + D_i)
+
+
+def check_samples(n: int, q, qd, qdd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Samples as float arrays (N, n); SampleError names the bad field."""
+    arrays = []
+    for name, value in (("q", q), ("qd", qd), ("qdd", qdd)):
+        try:
+            array = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise SampleError(f"samples.{name}: expected a list of rows of numbers") from None
+        if array.ndim == 1 and array.size == n:
+            array = array.reshape(1, n)
+        if array.ndim != 2 or array.shape[1] != n:
+            raise SampleError(f"samples.{name}: expected N rows of {n} values, got shape "
+                              f"{list(array.shape)}")
+        if not np.isfinite(array).all():
+            raise SampleError(f"samples.{name}: values must be finite")
+        arrays.append(array)
+    if not arrays[0].shape == arrays[1].shape == arrays[2].shape:
+        raise SampleError("samples: q, qd and qdd must have the same number of rows")
+    return arrays[0], arrays[1], arrays[2]
+
+
+def evaluate(model: DerivedModel, q, qd, qdd, values: dict[se.Symbol, float] | None = None
+             ) -> Evaluation:
+    """Evaluate every function and F along N samples (q, qd, qdd each (N, n))."""
+    return evaluator(model)(q, qd, qdd, values)
+
+
+def evaluator(model: DerivedModel) -> Evaluator:
+    """The compiled evaluator of ``model`` (built on first use, kept with the model)."""
+    return model.evaluator

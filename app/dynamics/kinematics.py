@@ -1,0 +1,98 @@
+"""Homogeneous transforms and their derivatives (paper, definitions after Eq. 4).
+
+A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) (standard, Paul DH), T_a^b = A_{a+1} ⋯ A_b,
+T_0^p the pose of link p, U_pj = ∂T_0^p/∂q_j = T_0^{j-1} Q_j T_{j-1}^p and
+U_pjk = ∂²T_0^p/∂q_j∂q_k, with Q_j the derivative operator of joint j (Paul 1981, §6).
+
+Matrices are symengine ``DenseMatrix`` whose entries are polynomials in the joint variables
+S_i, C_i, d_i (each A_i enters a product once, so T_a^b is multilinear in them).
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import symengine as se
+
+from app.dynamics.parameters import ArmParameters
+
+Matrix = se.DenseMatrix
+
+Q_REVOLUTE = se.DenseMatrix(4, 4, [0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0])
+"""∂A/∂theta = Q_R A: the generator of a rotation about z."""
+Q_PRISMATIC = se.DenseMatrix(4, 4, [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0])
+"""∂A/∂d = Q_P A: the generator of a translation along z."""
+
+
+def expand_matrix(matrix: Matrix) -> Matrix:
+    """Entry-wise expansion."""
+    return matrix.applyfunc(se.expand)
+
+
+def link_transform(params: ArmParameters, i: int) -> Matrix:
+    """A_i, the DH transform from frame i-1 to frame i (1-based ``i``)."""
+    k = i - 1
+    variable = params.variables[k]
+    if variable.type == "R":
+        ct, st, d = variable.cos, variable.sin, params.d[k]
+    else:
+        ct, st, d = params.cos_theta[k], params.sin_theta[k], variable.length
+    ca, sa, a = params.cos_alpha[k], params.sin_alpha[k], params.a[k]
+    return se.DenseMatrix(4, 4, [
+        ct, -st * ca, st * sa, a * ct,
+        st, ct * ca, -ct * sa, a * st,
+        0, sa, ca, d,
+        0, 0, 0, 1,
+    ]).applyfunc(se.expand)
+
+
+def derivative_operator(params: ArmParameters, j: int) -> Matrix:
+    """Q_j: ∂A_j/∂q_j = Q_j A_j (1-based ``j``)."""
+    return Q_REVOLUTE if params.variables[j - 1].type == "R" else Q_PRISMATIC
+
+
+class Kinematics:
+    """The transforms T_a^b of one arm, each computed once and kept.
+
+    A workspace in the sense of Pinocchio's Data: everything here follows from the parameters.
+    """
+
+    def __init__(self, params: ArmParameters) -> None:
+        self.params = params
+        self.n = params.n
+        self._transforms: dict[tuple[int, int], Matrix] = {}
+
+    @cached_property
+    def links(self) -> list[Matrix]:
+        """[A_1, ..., A_n]."""
+        return [link_transform(self.params, i) for i in range(1, self.n + 1)]
+
+    def transform(self, a: int, b: int) -> Matrix:
+        """T_a^b = A_{a+1} ⋯ A_b (identity for a = b), 0 ≤ a ≤ b ≤ n."""
+        if a == b:
+            return se.eye(4)
+        key = (a, b)
+        if key not in self._transforms:
+            previous = self.transform(a, b - 1)
+            self._transforms[key] = expand_matrix(previous * self.links[b - 1])
+        return self._transforms[key]
+
+    def U(self, p: int, j: int, *, base: int = 0) -> Matrix:
+        """U_pj = ∂T_0^p/∂q_j = T_0^{j-1} Q_j T_{j-1}^p, zero for j > p.
+
+        With ``base`` = b, the same derivative of T_b^p (the left factor T_0^b dropped).
+        """
+        if j > p:
+            return se.zeros(4, 4)
+        Q = derivative_operator(self.params, j)
+        return expand_matrix(self.transform(base, j - 1) * Q * self.transform(j - 1, p))
+
+    def U2(self, p: int, j: int, k: int, *, base: int = 0) -> Matrix:
+        """U_pjk = ∂²T_0^p/∂q_j∂q_k; symmetric in j, k; zero if j > p or k > p."""
+        if j > k:
+            j, k = k, j
+        if k > p:
+            return se.zeros(4, 4)
+        Qj, Qk = derivative_operator(self.params, j), derivative_operator(self.params, k)
+        return expand_matrix(self.transform(base, j - 1) * Qj * self.transform(j - 1, k - 1)
+                             * Qk * self.transform(k - 1, p))
