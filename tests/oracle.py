@@ -48,7 +48,7 @@ def pinocchio_model(arm: Arm) -> pin.Model:
 
 
 def oracle_terms(arm: Arm, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> dict[str, np.ndarray]:
-    """Mass matrix (N,n,n), Coriolis+centripetal C(q,q̇)q̇ (N,n), gravity (N,n), inverse dynamics (N,n)."""
+    """Mass matrix (N,n,n), C(q,q̇)q̇ (N,n), gravity (N,n) and inverse dynamics (N,n)."""
     model = pinocchio_model(arm)
     data = model.createData()
     out = {"M": [], "Cqd": [], "g": [], "tau": []}

@@ -158,7 +158,8 @@ class Joint(_Frozen):
     def _symmetries_hold(self) -> Joint:
         for claim in self.symmetry:
             if not symmetry_holds(self, claim):
-                raise ValueError(f"symmetry: {claim!r} is declared but the values do not satisfy it")
+                raise ValueError(f"symmetry: {claim!r} is declared but the values do not "
+                                 "satisfy it")
         return self
 
 
@@ -166,7 +167,7 @@ def symmetry_holds(joint: Joint, claim: str) -> bool:
     """Whether the numeric values of ``joint`` satisfy a declared symmetry (to 1e-9 relative)."""
     inertia = joint.inertia
     scale = max(abs(inertia.xx), abs(inertia.yy), abs(inertia.zz), 1e-300)
-    close = lambda u, v: abs(u - v) <= 1e-9 * scale  # noqa: E731
+    close = lambda u, v: abs(u - v) <= 1e-9 * scale
     match claim:
         case "com_on_z":
             return joint.com[0] == 0 and joint.com[1] == 0

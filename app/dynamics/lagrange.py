@@ -67,8 +67,9 @@ def inertia_functions_literal(kin: Kinematics) -> dict[tuple[int, int], se.Basic
     return result
 
 
-def coriolis_functions(kin: Kinematics,
-                       D_ij: dict[tuple[int, int], se.Basic]) -> dict[tuple[int, int, int], se.Basic]:
+def coriolis_functions(
+    kin: Kinematics, D_ij: dict[tuple[int, int], se.Basic]
+) -> dict[tuple[int, int, int], se.Basic]:
     """D_ijk (Eq. 3) for all i and j ≤ k (D_ikj = D_ijk), from the D_ij.
 
     Σ_p Tr(U_pjk J_p U_pi^T) is the Christoffel symbol of the first kind of the inertia
@@ -76,7 +77,7 @@ def coriolis_functions(kin: Kinematics,
     are cheaper than the traces (tests check the two agree).
     """
     n, pairs, variables = kin.n, kin.params.unit_pairs, kin.params.variables
-    D = lambda a, b: D_ij[(min(a, b), max(a, b))]  # noqa: E731
+    D = lambda a, b: D_ij[(min(a, b), max(a, b))]
     derivative: dict[tuple[int, int, int], se.Basic] = {}
 
     def dD(a: int, b: int, c: int) -> se.Basic:

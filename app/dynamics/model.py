@@ -17,9 +17,10 @@ from typing import Literal
 import symengine as se
 
 from app.dynamics.arm import Arm
+from app.dynamics.canonical import chop
 from app.dynamics.kinematics import Kinematics
 from app.dynamics.lagrange import coriolis_functions, gravity_functions, inertia_functions
-from app.dynamics.parameters import ArmParameters, Mode, arm_parameters
+from app.dynamics.parameters import ArmParameters, Mode, arm_parameters, structure_key
 
 Kind = Literal["inertia", "coriolis", "gravity"]
 Progress = Callable[[float, str], None]
@@ -127,3 +128,27 @@ def derive(arm: Arm, mode: Mode = "numeric", *, progress: Progress | None = None
     D_i = stage("gravity D_i (Eq. 4)", 0.9, lambda: gravity_functions(kin))
     report(1.0, "done")
     return DerivedModel(arm, mode, params, D_ij, D_ijk, D_i, time.perf_counter() - start, timings)
+
+
+def numeric_model(symbolic: DerivedModel, arm: Arm | None = None) -> DerivedModel:
+    """The numeric model of ``arm`` (default: the symbolic model's arm) from a symbolic one of
+    the same structure, by substituting the values: no re-derivation."""
+    arm = arm or symbolic.arm
+    if symbolic.mode != "symbolic":
+        raise ValueError("numeric_model needs a symbolic model")
+    if structure_key(arm) != structure_key(symbolic.arm):
+        raise ValueError("arm: its structure differs from the symbolic model's; derive it")
+    start = time.perf_counter()
+    numeric = arm_parameters(arm, "numeric")
+    values = {s: se.RealDouble(v) for s, v in arm_parameters(arm, "symbolic").values.items()}
+
+    def substitute(expr: se.Basic) -> se.Basic:
+        return chop(se.expand(expr.xreplace(values))) if expr != 0 else expr
+
+    return DerivedModel(
+        arm, "numeric", numeric,
+        {k: substitute(v) for k, v in symbolic.D_ij.items()},
+        {k: substitute(v) for k, v in symbolic.D_ijk.items()},
+        {k: substitute(v) for k, v in symbolic.D_i.items()},
+        time.perf_counter() - start, {"substitution": time.perf_counter() - start},
+    )

@@ -151,7 +151,7 @@ def _pseudo_inertia_structure(joint: Joint, index: int) -> dict[str, se.Basic]:
     Tells which entries are structurally zero and which are structurally equal.
     """
     i = index
-    sym = lambda name, value: se.Symbol(f"{name}_{i}") if value != 0 else se.Integer(0)  # noqa: E731
+    sym = lambda name, value: se.Symbol(f"{name}_{i}") if value != 0 else se.Integer(0)
     x, y, z = (sym(n, v) for n, v in zip(("cx", "cy", "cz"), joint.com))
     inertia = joint.inertia
     Ixx, Iyy, Izz = sym("Ixx", inertia.xx), sym("Iyy", inertia.yy), sym("Izz", inertia.zz)
@@ -238,3 +238,24 @@ def arm_parameters(arm: Arm, mode: Mode = "numeric") -> ArmParameters:
                for axis, value in zip("xyz", arm.gravity)]
     return ArmParameters(mode, variables, cos_alpha, sin_alpha, a, d, cos_theta, sin_theta, J,
                          gravity, table.values, table.definitions, table.unit_pairs)
+
+
+def structure_key(arm: Arm) -> str:
+    """A key that two arms share exactly when their symbolic derivations are the same.
+
+    It is the symbolic parameter table itself (joint types, which parameters are zero, exact
+    twist angles, declared symmetries, gravity's zero pattern) written out: a numeric edit
+    that keeps every zero a zero keeps the key, so the cached derivation is reused.
+    """
+    params = arm_parameters(arm, "symbolic")
+    parts = [
+        "".join(v.type for v in params.variables),
+        params.cos_alpha, params.sin_alpha, params.a, params.d, params.cos_theta,
+        params.sin_theta, [list(J) for J in params.J], params.gravity,
+    ]
+    return repr(parts)
+
+
+def parameter_values(arm: Arm) -> dict[se.Symbol, float]:
+    """The values of the symbolic parameters of ``arm`` (the inputs of a symbolic evaluator)."""
+    return arm_parameters(arm, "symbolic").values

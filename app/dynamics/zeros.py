@@ -86,7 +86,8 @@ def _classify(arm: Arm, indices: tuple[int, ...], expr, symbolic_expr, unsymmetr
     if len(indices) == 3:
         i, j, k = indices
         if zero_by_equation_5(i, j, k):
-            which = "D_iii" if i == j == k else ("i = j > k" if i == j else "i = k > j, D_ijk = D_ikj")
+            which = ("D_iii" if i == j == k else "i = j > k" if i == j
+                     else "i = k > j, D_ijk = D_ikj")
             return ZeroInfo("eq5", f"Eq. 5 ({which}): does not exist physically for any arm")
         if zero_by_equation_6(arm, j, k):
             m = min(j, k)
