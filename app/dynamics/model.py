@@ -31,9 +31,11 @@ def function_name(indices: tuple[int, ...]) -> str:
     return "D" + "".join(str(i) for i in indices)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DerivedModel:
-    """The dynamic projection functions of one arm in one parameter mode."""
+    """The dynamic projection functions of one arm in one parameter mode.
+
+    Compared and hashed by identity: caches of compiled code key on the model object."""
 
     arm: Arm
     mode: Mode

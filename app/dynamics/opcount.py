@@ -43,26 +43,29 @@ def power_cost(exponent: int) -> int:
     return cost + (1 if exponent < 0 else 0)
 
 
-def _is_constant(expr: se.Basic, constants: frozenset[se.Basic]) -> bool:
-    return isinstance(expr, se.Number) or expr in constants or (
-        isinstance(expr, se.Pow) and _is_constant(expr.args[0], constants)
-        and isinstance(expr.args[1], se.Integer))
+def _is_constant(expr, constants: frozenset) -> bool:
+    return bool(expr.is_Number) or expr in constants or (
+        bool(expr.is_Pow) and _is_constant(expr.args[0], constants)
+        and bool(expr.args[1].is_Integer))
 
 
-def _arith(expr: se.Basic, constants: frozenset[se.Basic]) -> tuple[int, int]:
-    """(multiplications, additions) of one expression tree."""
-    if isinstance(expr, (se.Number, se.Symbol)):
+def _arith(expr, constants: frozenset) -> tuple[int, int]:
+    """(multiplications, additions) of one expression tree.
+
+    Duck-typed (``is_Add``, ``is_Mul``, ...): counts symengine and sympy trees alike, so code
+    generation can count exactly the sympy objects it prints.
+    """
+    if expr.is_Number or expr.is_Symbol:
         return 0, 0
-    if isinstance(expr, se.Add):
+    if expr.is_Add:
         mul, add = 0, len(expr.args) - 1
         for arg in expr.args:
             m, a = _arith(arg, constants)
             mul, add = mul + m, add + a
         return mul, add
-    if isinstance(expr, se.Mul):
-        factors = list(expr.args)
-        coefficient = [f for f in factors if isinstance(f, se.Number)]
-        rest = [f for f in factors if not isinstance(f, se.Number)]
+    if expr.is_Mul:
+        coefficient = [f for f in expr.args if f.is_Number]
+        rest = [f for f in expr.args if not f.is_Number]
         folded = [f for f in rest if _is_constant(f, constants)]
         variable = [f for f in rest if not _is_constant(f, constants)]
         has_constant = bool(folded) or any(abs(float(c)) != 1 for c in coefficient)
@@ -72,10 +75,10 @@ def _arith(expr: se.Basic, constants: frozenset[se.Basic]) -> tuple[int, int]:
             m, a = _arith(factor, constants)
             mul, add = mul + m, add + a
         return mul, add
-    if isinstance(expr, se.Pow):
+    if expr.is_Pow:
         base, exponent = expr.args
         m, a = _arith(base, constants)
-        if isinstance(exponent, se.Integer):
+        if exponent.is_Integer:
             return m + power_cost(int(exponent)), a
         return m + 1, a  # a non-integer power: one operation, should not occur here
     # a function such as sin: its argument's operations (trig counted separately)

@@ -1,0 +1,295 @@
+"""Generated code for the force equations (Eq. 1) or any single D function, fewest operations.
+
+The pipeline, each step chosen to cut multiplications:
+
+1. the exact (or simplified: kept terms only) F_i as a polynomial in S_i, C_i, d_i, q̇, q̈ with
+   the parameters folded into one constant per monomial (numeric mode);
+2. greedy multivariate Horner factoring (``horner.py``), trying a few variable orders;
+3. common-subexpression elimination over all outputs together (symengine's ``cse``), which
+   also shares the sin/cos of each joint;
+4. integer powers written as shared products (x² once, x⁴ = (x²)²);
+5. printing with sympy's code printers (C, NumPy, Octave/MATLAB, LaTeX).
+
+The operation counts are taken from the very sympy objects that are printed, with the rules
+of ``app.dynamics.opcount`` (docs/operation-counts.md), plus the trig evaluations and the
+additions of nonzero joint offsets in the prologue.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Literal
+
+import symengine as se
+import sympy
+
+from app.analysis.horner import best_horner, polynomial
+from app.analysis.terms import Term, all_force_terms
+from app.dynamics.model import DerivedModel, parse_function_name
+from app.dynamics.opcount import OpCount, count_ops
+from app.dynamics.summary import rate_symbols
+
+Language = Literal["c", "python", "latex", "matlab"]
+LANGUAGES: tuple[Language, ...] = ("c", "python", "latex", "matlab")
+
+
+class CodegenError(ValueError):
+    """Bad code-generation input; the message names the field."""
+
+
+@dataclass(frozen=True)
+class Program:
+    """Straight-line code: inputs used, assignments, outputs, and what it costs."""
+
+    inputs: list[tuple[str, str]]  # (name, kind) kind: trig, prismatic, qd, qdd
+    assignments: list[tuple[sympy.Symbol, sympy.Expr]]
+    outputs: list[sympy.Expr]
+    output_names: list[str]
+    ops: OpCount
+    prologue_ops: OpCount = field(default_factory=OpCount)
+
+
+def force_polynomials(model: DerivedModel, kept: list[list[Term]] | None = None
+                      ) -> list[se.Basic]:
+    """F_i = Σ terms (all nonzero terms, or only ``kept``), expanded, numeric coefficients."""
+    if model.mode != "numeric":
+        raise CodegenError("model: code generation needs the numeric model")
+    qd, qdd = rate_symbols(model.n)
+    terms = kept if kept is not None else all_force_terms(model)
+    forces = []
+    for joint_terms in terms:
+        total = se.Integer(0)
+        for term in joint_terms:
+            total += model.function(term.name) * term.rate_expression(qd, qdd)
+        forces.append(se.expand(total))
+    return forces
+
+
+def _variables(model: DerivedModel) -> list[se.Symbol]:
+    qd, qdd = rate_symbols(model.n)
+    return model.variables + qd + qdd
+
+
+def _expand_powers(assignments: list[tuple[se.Symbol, se.Basic]], outputs: list[se.Basic]
+                   ) -> tuple[list[tuple[se.Symbol, se.Basic]], list[se.Basic]]:
+    """Replace x**k (k ≥ 2) by shared products built by binary exponentiation."""
+    powers: dict[tuple[se.Basic, int], se.Symbol] = {}
+    extra: list[tuple[se.Symbol, se.Basic]] = []
+
+    def power(base: se.Basic, k: int) -> se.Basic:
+        if k == 1:
+            return base
+        key = (base, k)
+        if key not in powers:
+            half = power(base, k // 2)
+            value = half * half if k % 2 == 0 else half * half * base
+            name = se.Symbol(f"{base}_{k}" if base.is_Symbol else f"pw{len(powers)}")
+            powers[key] = name
+            extra.append((name, value))
+        return powers[key]
+
+    def rewrite(expr: se.Basic) -> se.Basic:
+        if expr.is_Pow and expr.args[1].is_Integer and int(expr.args[1]) >= 2:
+            return power(rewrite(expr.args[0]), int(expr.args[1]))
+        if expr.is_Add or expr.is_Mul:
+            args = [rewrite(a) for a in expr.args]
+            return se.Add(*args) if expr.is_Add else se.Mul(*args)
+        return expr
+
+    new_assignments = []
+    for name, value in assignments:
+        rewritten = rewrite(value)
+        new_assignments.extend(extra)
+        extra.clear()
+        new_assignments.append((name, rewritten))
+    new_outputs = []
+    for out in outputs:
+        new_outputs.append(rewrite(out))
+    return new_assignments + extra, new_outputs
+
+
+def _program(model: DerivedModel, polynomials: list[se.Basic], names: list[str]) -> Program:
+    """Factor, share and count: the straight-line program computing ``polynomials``."""
+    variables = _variables(model)
+    factored = best_horner([polynomial(p, variables) for p in polynomials], variables)
+    replacements, reduced = se.cse(factored)
+    assignments, outputs = _expand_powers(list(replacements), list(reduced))
+    sym_assign = [(sympy.Symbol(str(n)), v._sympy_()) for n, v in assignments]
+    sym_out = [o._sympy_() for o in outputs]
+    body = count_ops([v for _, v in sym_assign] + sym_out, trig_symbols=[])
+    used = set().union(*(e.free_symbols for e in polynomials)) if polynomials else set()
+    inputs, prologue = [], OpCount()
+    for v in model.params.variables:
+        if v.type == "R" and (v.sin in used or v.cos in used):
+            trig = int(v.sin in used) + int(v.cos in used)
+            prologue += OpCount(0, 1 if v.offset else 0, trig)
+            inputs += [(str(s), "trig") for s in (v.sin, v.cos) if s in used]
+        elif v.type == "P" and v.length in used:
+            prologue += OpCount(0, 1 if v.offset else 0, 0)
+            inputs.append((str(v.length), "prismatic"))
+    qd, qdd = rate_symbols(model.n)
+    inputs += [(str(s), "qd") for s in qd if s in used] + [(str(s), "qdd") for s in qdd
+                                                            if s in used]
+    return Program(inputs, sym_assign, sym_out, names, body + prologue, prologue)
+
+
+@lru_cache(maxsize=64)
+def _force_program_cached(model: DerivedModel, kept_key: tuple | None) -> Program:
+    kept = None
+    if kept_key is not None:
+        kept = [list(terms) for terms in kept_key]
+    polys = force_polynomials(model, kept)
+    return _program(model, polys, [f"F{i}" for i in range(1, model.n + 1)])
+
+
+def force_program(model: DerivedModel, kept: list[list[Term]] | None = None) -> Program:
+    """The program computing F_1..F_n (exact, or with only the ``kept`` terms)."""
+    key = None if kept is None else tuple(tuple(terms) for terms in kept)
+    return _force_program_cached(model, key)
+
+
+def function_program(model: DerivedModel, name: str) -> Program:
+    """The program computing one D function, e.g. "D11"."""
+    try:
+        parse_function_name(name, model.n)
+    except ValueError as error:
+        raise CodegenError(str(error)) from None
+    return _program(model, [model.function(name)], [name])
+
+
+def force_ops(model: DerivedModel, kept: list[list[Term]] | None) -> dict[str, int]:
+    """{"mul", "add", "trig"} of the generated force code."""
+    return force_program(model, kept).ops.as_dict()
+
+
+# ----------------------------------------------------------------------------- printing
+
+
+def _c_body(program: Program) -> list[str]:
+    lines = [f"    const double {n} = {sympy.ccode(v)};" for n, v in program.assignments]
+    return lines
+
+
+def _input_c(name: str, kind: str, program: Program, model: DerivedModel) -> str:
+    variables = {str(s): v for v in model.params.variables for s in v.symbols}
+    if kind in ("qd", "qdd"):
+        index = int(name[len(kind):]) - 1
+        return f"    const double {name} = {kind}[{index}];"
+    v = variables[name]
+    arg = f"q[{v.index - 1}]" + (f" + {v.offset!r}" if v.offset else "")
+    if kind == "prismatic":
+        return f"    const double {name} = {arg};"
+    fn = "sin" if name.startswith("S") else "cos"
+    return f"    const double {name} = {fn}({arg});"
+
+
+def render_c(model: DerivedModel, program: Program, header: str, function_name: str) -> str:
+    """C99: ``void name(const double q[n], const double qd[n], const double qdd[n], out)``."""
+    n = model.n
+    lines = [f"/* {line} */" for line in header.splitlines()]
+    lines += ["#include <math.h>", "",
+              f"void {function_name}(const double q[{n}], const double qd[{n}], "
+              f"const double qdd[{n}], double out[{len(program.outputs)}])", "{",
+              "    (void)q; (void)qd; (void)qdd;"]
+    lines += [_input_c(name, kind, program, model) for name, kind in program.inputs]
+    lines += _c_body(program)
+    lines += [f"    out[{k}] = {sympy.ccode(o)};  /* {name} */"
+              for k, (o, name) in enumerate(zip(program.outputs, program.output_names))]
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def render_python(model: DerivedModel, program: Program, header: str, function_name: str) -> str:
+    """NumPy: vectorised over leading axes of q, qd, qdd (..., n)."""
+    variables = {str(s): v for v in model.params.variables for s in v.symbols}
+    lines = [f"# {line}" for line in header.splitlines()]
+    lines += ["import numpy as np", "", "", f"def {function_name}(q, qd, qdd):",
+              '    """Returns an array (..., outputs)."""',
+              "    q = np.asarray(q, float)",
+              "    qd, qdd = np.asarray(qd, float), np.asarray(qdd, float)"]
+    for name, kind in program.inputs:
+        if kind in ("qd", "qdd"):
+            lines.append(f"    {name} = {kind}[..., {int(name[len(kind):]) - 1}]")
+            continue
+        v = variables[name]
+        arg = f"q[..., {v.index - 1}]" + (f" + {v.offset!r}" if v.offset else "")
+        if kind == "prismatic":
+            lines.append(f"    {name} = {arg}")
+        else:
+            lines.append(f"    {name} = np.{'sin' if name.startswith('S') else 'cos'}({arg})")
+    printer = sympy.printing.numpy.NumPyPrinter()
+    lines += [f"    {n} = {printer.doprint(v)}" for n, v in program.assignments]
+    outs = ", ".join(f"np.broadcast_to({printer.doprint(o)}, q.shape[:-1])"
+                     for o in program.outputs)
+    lines.append(f"    return np.stack([{outs}], axis=-1)")
+    return "\n".join(lines) + "\n"
+
+
+def render_matlab(model: DerivedModel, program: Program, header: str, function_name: str) -> str:
+    """MATLAB/Octave function file (1-based indices)."""
+    variables = {str(s): v for v in model.params.variables for s in v.symbols}
+    lines = [f"function out = {function_name}(q, qd, qdd)"]
+    lines += [f"  % {line}" for line in header.splitlines()]
+    for name, kind in program.inputs:
+        if kind in ("qd", "qdd"):
+            lines.append(f"  {name} = {kind}({int(name[len(kind):])});")
+            continue
+        v = variables[name]
+        arg = f"q({v.index})" + (f" + {v.offset!r}" if v.offset else "")
+        if kind == "prismatic":
+            lines.append(f"  {name} = {arg};")
+        else:
+            lines.append(f"  {name} = {'sin' if name.startswith('S') else 'cos'}({arg});")
+    lines += [f"  {n} = {sympy.octave_code(v)};" for n, v in program.assignments]
+    lines.append(f"  out = zeros({len(program.outputs)}, 1);")
+    lines += [f"  out({k + 1}) = {sympy.octave_code(o)};" for k, o in enumerate(program.outputs)]
+    lines.append("end")
+    return "\n".join(lines) + "\n"
+
+
+def render_latex(model: DerivedModel, program: Program, header: str, function_name: str) -> str:
+    """An align* block of the assignments and outputs."""
+    from app.printing import latex_name
+
+    names = {}
+    for expr in [v for _, v in program.assignments] + program.outputs:
+        for s in expr.free_symbols:
+            names[s] = latex_name(s.name)
+    rows = [f"{sympy.latex(n, symbol_names=names)} &= {sympy.latex(v, symbol_names=names)}"
+            for n, v in program.assignments]
+    rows += [f"{latex_name(name) if not name.startswith('F') else 'F_{' + name[1:] + '}'} &= "
+             f"{sympy.latex(o, symbol_names=names)}"
+             for o, name in zip(program.outputs, program.output_names)]
+    lines = [f"% {line}" for line in header.splitlines()]
+    lines += ["\\begin{align*}", " \\\\\n".join(rows), "\\end{align*}"]
+    return "\n".join(lines) + "\n"
+
+
+RENDERERS = {"c": render_c, "python": render_python, "matlab": render_matlab,
+             "latex": render_latex}
+
+
+@dataclass(frozen=True)
+class GeneratedCode:
+    """Source text and the operations it performs."""
+
+    code: str
+    ops: dict[str, int]
+    language: str
+    outputs: list[str]
+
+
+def generate(model: DerivedModel, *, lang: str = "c", function: str | None = None,
+             kept: list[list[Term]] | None = None, description: str = "") -> GeneratedCode:
+    """Code for F (exact, or the ``kept`` terms) or for one D function, in ``lang``."""
+    if lang not in RENDERERS:
+        raise CodegenError(f"lang: {lang!r} is not one of {', '.join(LANGUAGES)}")
+    program = function_program(model, function) if function else force_program(model, kept)
+    what = function or ("F, simplified" if kept is not None else "F, exact")
+    ops = program.ops
+    header = (f"termscope: {model.arm.name}, {what}{'; ' + description if description else ''}\n"
+              f"operations: {ops.mul} mul, {ops.add} add, {ops.trig} trig")
+    name = f"termscope_{function}" if function else "termscope_forces"
+    code = RENDERERS[lang](model, program, header, name)
+    return GeneratedCode(code, ops.as_dict(), lang, program.output_names)

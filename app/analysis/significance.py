@@ -1,0 +1,209 @@
+"""Significance of each term of the force equations along a motion (paper, §3–5).
+
+For each F_i (Eq. 1) the contribution of every term (``terms.py``) is evaluated along the
+samples; its significance is its peak |value| as a share of peak |F_i|. A simplified model at
+a threshold ε keeps the terms whose share is at least ε; its accuracy is the error it leaves
+in each F_i relative to that F_i's peak, along the motion and over the workspace.
+
+The share of a *kind* (effective inertia, coupling inertia, centripetal, Coriolis, gravity) in
+F_i is the RMS of the kind's summed contribution over the sum of the kinds' RMS; ``totals`` is
+the mean of those shares over the joints. This is what shows the paper's §5 claim: gravity
+dominates slow motion and the velocity terms grow with speed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from app.analysis.terms import KINDS, Term, all_force_terms
+from app.dynamics.model import DerivedModel
+
+DEFAULT_THRESHOLD = 0.01
+
+
+class Samples(Protocol):
+    """What the analysis needs of a trajectory: t (N,), q, qd, qdd (N, n)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+@dataclass(frozen=True)
+class TermValues:
+    """Contributions of every nonzero term of every F_i along N samples."""
+
+    terms: list[list[Term]]  # per joint
+    values: list[np.ndarray]  # per joint, (N, number of terms)
+    F: np.ndarray  # (N, n)
+
+
+def term_values(model: DerivedModel, samples: Samples,
+                values: dict | None = None) -> TermValues:
+    """Evaluate every term D·rate of every F_i along the samples (one compiled call)."""
+    D_ij, D_ijk, D_i = model.evaluator.functions(samples.q, values)
+    qd, qdd = np.asarray(samples.qd, float), np.asarray(samples.qdd, float)
+    terms = all_force_terms(model)
+    per_joint = []
+    for joint_terms in terms:
+        columns = []
+        for term in joint_terms:
+            idx = [i - 1 for i in term.function]
+            if len(idx) == 2:
+                d = D_ij[:, idx[0], idx[1]]
+            elif len(idx) == 3:
+                d = D_ijk[:, idx[0], idx[1], idx[2]]
+            else:
+                d = D_i[:, idx[0]]
+            columns.append(d * term.rate_values(qd, qdd))
+        per_joint.append(np.stack(columns, axis=1) if columns else np.zeros((len(qd), 0)))
+    F = np.stack([v.sum(axis=1) for v in per_joint], axis=1)
+    return TermValues(terms, per_joint, F)
+
+
+def _peak(x: np.ndarray, axis: int = 0) -> np.ndarray:
+    return np.abs(x).max(axis=axis) if len(x) else np.zeros(x.shape[1:])
+
+
+def _rms(x: np.ndarray, axis: int = 0) -> np.ndarray:
+    return np.sqrt(np.mean(np.square(x), axis=axis)) if len(x) else np.zeros(x.shape[1:])
+
+
+def term_shares(tv: TermValues) -> list[np.ndarray]:
+    """Per joint, each term's peak |value| over peak |F_i| (0 when F_i vanishes throughout)."""
+    shares = []
+    for i, values in enumerate(tv.values):
+        peak_F = float(_peak(tv.F[:, i]))
+        peaks = _peak(values)
+        shares.append(peaks / peak_F if peak_F > 0 else np.zeros_like(peaks))
+    return shares
+
+
+def kind_series(terms: list[Term], values: np.ndarray) -> dict[str, np.ndarray]:
+    """The summed contribution of each kind along the samples, {kind: (N,)}."""
+    series = {kind: np.zeros(len(values)) for kind in KINDS}
+    for column, term in enumerate(terms):
+        series[term.kind] = series[term.kind] + values[:, column]
+    return series
+
+
+def kind_shares(tv: TermValues) -> tuple[list[dict[str, float]], dict[str, float]]:
+    """Per joint {kind: share} (RMS-based, summing to 1) and their mean over joints."""
+    per_joint = []
+    for terms, values in zip(tv.terms, tv.values):
+        rms = {kind: float(_rms(s)) for kind, s in kind_series(terms, values).items()}
+        total = sum(rms.values())
+        per_joint.append({k: (v / total if total > 0 else 0.0) for k, v in rms.items()})
+    totals = {kind: float(np.mean([s[kind] for s in per_joint])) for kind in KINDS}
+    return per_joint, totals
+
+
+def kept_terms(tv: TermValues, threshold: float) -> list[list[Term]]:
+    """The terms of each F_i whose share is at least ``threshold``."""
+    return [[t for t, s in zip(terms, shares) if s >= threshold]
+            for terms, shares in zip(tv.terms, term_shares(tv))]
+
+
+def accuracy(tv: TermValues, kept: list[list[Term]]) -> dict[str, dict[str, float]]:
+    """Max and RMS error of each simplified F_i relative to its peak: {"F1": {"max", "rms"}}."""
+    result = {}
+    for i, (terms, values) in enumerate(zip(tv.terms, tv.values)):
+        keep = set(kept[i])
+        mask = np.array([t in keep for t in terms], dtype=bool)
+        simplified = values[:, mask].sum(axis=1) if mask.any() else np.zeros(len(values))
+        error = tv.F[:, i] - simplified
+        peak = float(_peak(tv.F[:, i]))
+        result[f"F{i + 1}"] = {
+            "max": float(_peak(error)) / peak if peak > 0 else 0.0,
+            "rms": float(_rms(error)) / peak if peak > 0 else 0.0,
+        }
+    return result
+
+
+def _round(values: np.ndarray) -> list:
+    return np.round(values, 10).tolist()
+
+
+def significance_report(model: DerivedModel, trajectory: Samples, *,
+                        threshold: float | None = None, workspace: Samples | None = None,
+                        values: dict | None = None, ops: bool = True) -> dict[str, Any]:
+    """Every term's contribution to every F_i along ``trajectory``, ranked (docs/api-contract.md).
+
+    With ``threshold`` ε: the simplified model keeping terms of share ≥ ε, its accuracy along
+    the motion (and over ``workspace`` samples when given) and its operation counts before
+    and after (generated code, ``codegen.py``).
+    """
+    tv = term_values(model, trajectory, values)
+    shares = term_shares(tv)
+    per_joint_kinds, totals = kind_shares(tv)
+    forces, ranking = [], []
+    function_share: dict[str, float] = {}
+    for i, (terms, vals) in enumerate(zip(tv.terms, tv.values)):
+        order = np.argsort(-shares[i], kind="stable")
+        peaks, rms = _peak(vals), _rms(vals)
+        entries = []
+        for c in order:
+            term = terms[c]
+            entry = {"label": term.label, "function": term.name, "kind": term.kind,
+                     "peak": float(peaks[c]), "rms": float(rms[c]), "share": float(shares[i][c])}
+            entries.append(entry)
+            ranking.append({"joint": i + 1, **entry})
+            function_share[term.name] = max(function_share.get(term.name, 0.0), entry["share"])
+        forces.append({
+            "joint": i + 1, "F": _round(tv.F[:, i]), "peak": float(_peak(tv.F[:, i])),
+            "rms": float(_rms(tv.F[:, i])), "kind_shares": per_joint_kinds[i],
+            "by_kind": {k: _round(s) for k, s in kind_series(terms, vals).items()},
+            "terms": entries,
+        })
+    ranking.sort(key=lambda e: -e["share"])
+    cut = DEFAULT_THRESHOLD if threshold is None else threshold
+    report: dict[str, Any] = {
+        "n": model.n, "t": _round(np.asarray(trajectory.t, float)),
+        "q": _round(np.asarray(trajectory.q, float)),
+        "forces": forces, "totals": totals, "ranking": ranking, "threshold": threshold,
+        "significance_threshold": cut,
+        "function_significance": {name: {"share": s, "significant": s >= cut}
+                                  for name, s in function_share.items()},
+        "simplified": None,
+        "warnings": list(getattr(trajectory, "warnings", []) or []),
+    }
+    if threshold is not None:
+        report["simplified"] = simplified_summary(model, tv, threshold, workspace, values, ops)
+    return report
+
+
+def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
+                       workspace: Samples | None, values: dict | None, ops: bool
+                       ) -> dict[str, Any]:
+    """Kept and dropped terms at ``threshold``, accuracy, op counts exact and simplified."""
+    kept = kept_terms(tv, threshold)
+    kept_labels = [t.label for terms in kept for t in terms]
+    dropped = [t.label for terms, keep in zip(tv.terms, kept) for t in terms if t not in keep]
+    summary: dict[str, Any] = {"kept": kept_labels, "dropped": dropped,
+                               "accuracy": {"motion": accuracy(tv, kept)}}
+    if workspace is not None:
+        summary["accuracy"]["workspace"] = accuracy(term_values(model, workspace, values), kept)
+    if ops:
+        from app.analysis.codegen import force_ops  # codegen builds on the term lists
+
+        summary["ops"] = {"exact": force_ops(model, None), "simplified": force_ops(model, kept)}
+    return summary
+
+
+def speed_sweep(model: DerivedModel, trajectories: dict[float, Samples],
+                values: dict | None = None) -> dict[str, Any]:
+    """Kind shares (mean over joints) for the same path at several speed factors.
+
+    ``trajectories`` maps a speed factor to the motion sampled at that speed.
+    """
+    speeds = sorted(trajectories)
+    kinds: dict[str, list[float]] = {kind: [] for kind in KINDS}
+    for speed in speeds:
+        _, totals = kind_shares(term_values(model, trajectories[speed], values))
+        for kind in KINDS:
+            kinds[kind].append(totals[kind])
+    return {"speeds": speeds, "kinds": kinds}

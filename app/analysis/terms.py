@@ -1,0 +1,88 @@
+"""The terms of the force equations (paper, Eq. 1) and their kinds (paper, §2).
+
+F_i = Σ_j D_ij q̈_j + Σ_j D_ijj q̇_j² + Σ_{j<k} (D_ijk + D_ikj) q̇_j q̇_k + D_i, and each term
+has the kind the paper names: D_ii q̈_i effective inertia, D_ij q̈_j (j ≠ i) coupling inertia,
+D_ijj q̇_j² centripetal, (D_ijk + D_ikj) q̇_j q̇_k Coriolis, D_i gravity loading.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import symengine as se
+
+from app.dynamics.model import DerivedModel, function_name
+
+TermKind = Literal["effective_inertia", "coupling_inertia", "centripetal", "coriolis", "gravity"]
+KINDS: tuple[TermKind, ...] = ("effective_inertia", "coupling_inertia", "centripetal", "coriolis",
+                               "gravity")
+
+
+@dataclass(frozen=True)
+class Term:
+    """One term of F_i: multiplicity × D(function) × rate."""
+
+    joint: int  # i, 1-based
+    kind: TermKind
+    function: tuple[int, ...]  # (i, j), (i, j, k) or (i,)
+    rate: tuple[str, int, int] | None  # ("qdd", j, 0), ("qd", j, k) or None for gravity
+    multiplicity: int = 1  # 2 for a Coriolis pair j < k
+
+    @property
+    def name(self) -> str:
+        """The function's paper name, e.g. "D123"."""
+        return function_name(self.function)
+
+    @property
+    def label(self) -> str:
+        """A readable label such as ``D12 qdd2``, ``D122 qd2^2``, ``2 D123 qd2 qd3``, ``D1``."""
+        if self.rate is None:
+            return self.name
+        kind, j, k = self.rate
+        if kind == "qdd":
+            return f"{self.name} qdd{j}"
+        if j == k:
+            return f"{self.name} qd{j}^2"
+        return f"2 {self.name} qd{j} qd{k}"
+
+    def rate_values(self, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """The rate factor (with its multiplicity) along the samples, (N,)."""
+        if self.rate is None:
+            return np.ones(len(qd))
+        kind, j, k = self.rate
+        if kind == "qdd":
+            return qdd[:, j - 1]
+        return self.multiplicity * qd[:, j - 1] * qd[:, k - 1]
+
+    def rate_expression(self, qd: list[se.Symbol], qdd: list[se.Symbol]) -> se.Basic:
+        """The rate factor as an expression in qd1.., qdd1.. (with its multiplicity)."""
+        if self.rate is None:
+            return se.Integer(1)
+        kind, j, k = self.rate
+        if kind == "qdd":
+            return qdd[j - 1]
+        return self.multiplicity * qd[j - 1] * qd[k - 1]
+
+
+def force_terms(model: DerivedModel, joint: int, *, include_zero: bool = False) -> list[Term]:
+    """The terms of F_joint (Eq. 1), leaving out identically zero functions unless asked."""
+    n, i = model.n, joint
+    terms: list[Term] = []
+    for j in range(1, n + 1):
+        terms.append(Term(i, "effective_inertia" if j == i else "coupling_inertia", (i, j),
+                          ("qdd", j, 0)))
+    for j in range(1, n + 1):
+        for k in range(j, n + 1):
+            kind: TermKind = "centripetal" if j == k else "coriolis"
+            terms.append(Term(i, kind, (i, j, k), ("qd", j, k), 1 if j == k else 2))
+    terms.append(Term(i, "gravity", (i,), None))
+    if include_zero:
+        return terms
+    return [t for t in terms if model.function(t.name) != 0]
+
+
+def all_force_terms(model: DerivedModel) -> list[list[Term]]:
+    """force_terms for every joint, [F_1 terms, ..., F_n terms]."""
+    return [force_terms(model, i) for i in range(1, model.n + 1)]
