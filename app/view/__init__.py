@@ -1,13 +1,49 @@
 """The 3D view (viser). ``install(app, settings)`` adds its routes and lifecycle to the app.
 
-Placeholder until the view lands: it adds nothing yet.
+- a :class:`~app.view.service.ViewService` owning a ViserServer on 127.0.0.1 (its own port),
+  per-browser scenes and the animation loop; started with the app's lifespan (or on first use);
+- /viser/ (viser's client page) and /viser/ws/<session> (the websocket relay), so the page
+  and the 3D view share one origin;
+- /api/view/... (view sessions: arm, motion, term series, playback clock).
 """
 
 from __future__ import annotations
 
+import contextlib
+import threading
 from typing import Any
+
+from app.view.service import ViewService
 
 
 def install(app: Any, settings: Any) -> None:
     """Register the view's routes and start/stop hooks on the FastAPI ``app``."""
-    return None
+    from app.view.api import view_router
+    from app.view.relay import relay_router
+
+    service = ViewService(port=int(getattr(settings, "view_port", 0) or 0))
+    app.state.view = service
+    started = threading.Lock()
+
+    def get_service() -> ViewService:
+        with started:
+            if service.server is None:
+                service.start()
+        return service
+
+    app.include_router(view_router(get_service))
+    app.include_router(relay_router(get_service))
+
+    previous = app.router.lifespan_context
+
+    @contextlib.asynccontextmanager
+    async def lifespan(scope_app: Any):  # type: ignore[no-untyped-def]
+        get_service()
+        try:
+            async with previous(scope_app) as state:
+                yield state
+        finally:
+            with started:
+                service.stop()
+
+    app.router.lifespan_context = lifespan

@@ -1,0 +1,167 @@
+"""What the 3D view draws at each sample, precomputed once per arm and motion as numpy arrays.
+
+For sample k: the DH frames T_0^p (p = 0..n), the links between frame origins (along z_{p-1}
+by d_p, then along x_p by a_p, as the DH table builds them), the joint bodies (joint i sits at
+the origin of frame i-1 with its axis z_{i-1}), the centres of mass, and one bar per term kind
+at each joint, along the joint axis, of length proportional to that kind's part of F_i (Eq. 1:
+effective inertia D_ii qdd_i, coupling inertia D_ij qdd_j, centripetal D_ijj qd_j²,
+Coriolis D_ijk qd_j qd_k, gravity D_i).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.dynamics.arm import Arm
+from app.view.kinematics import arm_scale, centres_of_mass, frame_poses, rotation_to_wxyz
+
+KINDS = ("effective_inertia", "coupling_inertia", "centripetal", "coriolis", "gravity")
+"""Term kinds of Eq. 1, in the order of the significance report's ``by_kind``."""
+
+KIND_COLOURS = {
+    "effective_inertia": "#1f77b4",
+    "coupling_inertia": "#ff7f0e",
+    "centripetal": "#2ca02c",
+    "coriolis": "#d62728",
+    "gravity": "#9467bd",
+}
+"""The plots' colours (plotly's first five), shared with the page through /api/view/kinds."""
+
+KIND_LABELS = {
+    "effective_inertia": "effective inertia D_ii q̈_i",
+    "coupling_inertia": "coupling inertia D_ij q̈_j",
+    "centripetal": "centripetal D_ijj q̇_j²",
+    "coriolis": "Coriolis D_ijk q̇_j q̇_k",
+    "gravity": "gravity D_i",
+}
+
+
+def hex_to_rgb(colour: str) -> tuple[int, int, int]:
+    """(r, g, b) from "#rrggbb"."""
+    value = colour.lstrip("#")
+    return int(value[0:2], 16), int(value[2:4], 16), int(value[4:6], 16)
+
+
+@dataclass(frozen=True)
+class Glyphs:
+    """Per-sample arrays of everything drawn; the first axis is the sample index."""
+
+    t: np.ndarray               # (N,)
+    frame_wxyz: np.ndarray      # (N, n+1, 4)
+    frame_pos: np.ndarray       # (N, n+1, 3)
+    links: np.ndarray           # (N, 2n, 2, 3) segments
+    joint_wxyz: np.ndarray      # (N, n, 4): frame i-1's orientation, z along joint i's axis
+    joint_pos: np.ndarray       # (N, n, 3)
+    com: np.ndarray             # (N, n, 3)
+    bar_wxyz: np.ndarray        # (N, n*K, 4)
+    bar_pos: np.ndarray         # (N, n*K, 3) box centres
+    bar_scale: np.ndarray       # (N, n*K, 3) box sizes
+    magnitudes: np.ndarray      # (N, n, K) the term values drawn (N·m or N)
+    size: float                 # glyph length unit, metres
+
+    @property
+    def count(self) -> int:
+        return int(self.t.shape[0])
+
+    def index_at(self, time: float) -> int:
+        """The sample shown at ``time`` (the last sample at or before it)."""
+        k = int(np.searchsorted(self.t, time, side="right")) - 1
+        return min(max(k, 0), self.count - 1)
+
+
+def magnitudes_from_forces(forces: list[dict] | None, n: int, count: int) -> np.ndarray:
+    """(N, n, K) from a significance report's ``forces[i].by_kind`` series (zeros if absent)."""
+    values = np.zeros((count, n, len(KINDS)))
+    for entry in forces or []:
+        i = int(entry["joint"]) - 1
+        if not 0 <= i < n:
+            raise ValueError(f"forces: joint {i + 1} is not a joint of this arm")
+        for k, kind in enumerate(KINDS):
+            series = (entry.get("by_kind") or {}).get(kind)
+            if series is None:
+                continue
+            series = np.asarray(series, dtype=float)
+            if series.shape != (count,):
+                raise ValueError(f"forces[{i + 1}].by_kind.{kind}: {series.shape[0]} values "
+                                 f"for {count} samples")
+            values[:, i, k] = np.nan_to_num(series)
+    return values
+
+
+def build_glyphs(arm: Arm, t: np.ndarray, q: np.ndarray,
+                 magnitudes: np.ndarray | None = None) -> Glyphs:
+    """Precompute every glyph's pose for each of the N samples (t (N,), q (N, n))."""
+    t = np.asarray(t, dtype=float).reshape(-1)
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if q.shape != (t.shape[0], arm.n):
+        raise ValueError(f"q must be {t.shape[0]} x {arm.n}, got {q.shape[0]} x {q.shape[1]}")
+    n, count, K = arm.n, t.shape[0], len(KINDS)
+    if magnitudes is None:
+        magnitudes = np.zeros((count, n, K))
+    size = arm_scale(arm, q[:1])
+    T = frame_poses(arm, q)
+    R, origin = T[:, :, :3, :3], T[:, :, :3, 3]
+    frame_wxyz = rotation_to_wxyz(R)
+
+    # Links: O_{p-1} → O_{p-1} + d_p z_{p-1} → O_p.
+    d_eff = np.array([[j.d + (q[s, k] if j.type == "P" else 0.0) for k, j in enumerate(arm.joints)]
+                      for s in range(count)])
+    elbow = origin[:, :-1] + R[:, :-1, :, 2] * d_eff[..., None]
+    links = np.empty((count, 2 * n, 2, 3))
+    links[:, 0::2, 0], links[:, 0::2, 1] = origin[:, :-1], elbow
+    links[:, 1::2, 0], links[:, 1::2, 1] = elbow, origin[:, 1:]
+
+    # Bars: around joint i's axis, K rods side by side, from the end of the joint body outwards;
+    # length ∝ the signed value over the joint's largest |value| over the motion.
+    peak = np.abs(magnitudes).max(axis=(0, 2))
+    peak[peak == 0] = 1.0
+    relative = magnitudes / peak[None, :, None]                       # (N, n, K) in [-1, 1]
+    length = relative * 0.35 * size
+    radius, start, width = 0.05 * size, 0.07 * size, 0.018 * size
+    angles = 2 * np.pi * np.arange(K) / K
+    local_offset = np.stack([radius * np.cos(angles), radius * np.sin(angles), np.zeros(K)], 1)
+    axis_R = R[:, :-1]                                                 # (N, n, 3, 3) frame i-1
+    sign = np.where(length >= 0, 1.0, -1.0)
+    extent = np.maximum(np.abs(length), 1e-4)
+    centre_local = np.zeros((count, n, K, 3))
+    centre_local[..., :2] = local_offset[None, None, :, :2]
+    centre_local[..., 2] = sign * (start + extent / 2)
+    bar_pos = origin[:, :-1, None, :] + np.einsum("snij,snkj->snki", axis_R, centre_local)
+    bar_scale = np.empty((count, n, K, 3))
+    bar_scale[..., 0] = width
+    bar_scale[..., 1] = width
+    bar_scale[..., 2] = extent
+    bar_wxyz = np.repeat(frame_wxyz[:, :-1, None, :], K, axis=2)
+
+    return Glyphs(
+        t=t, frame_wxyz=frame_wxyz, frame_pos=origin, links=links,
+        joint_wxyz=frame_wxyz[:, :-1], joint_pos=origin[:, :-1], com=centres_of_mass(arm, T),
+        bar_wxyz=bar_wxyz.reshape(count, n * K, 4), bar_pos=bar_pos.reshape(count, n * K, 3),
+        bar_scale=bar_scale.reshape(count, n * K, 3), magnitudes=magnitudes, size=size,
+    )
+
+
+def cylinder_mesh(radius: float, length: float, sides: int = 20) -> tuple[np.ndarray, np.ndarray]:
+    """A closed cylinder along z, centred at the origin: (vertices, faces)."""
+    angles = 2 * np.pi * np.arange(sides) / sides
+    ring = np.stack([radius * np.cos(angles), radius * np.sin(angles)], 1)
+    bottom = np.column_stack([ring, np.full(sides, -length / 2)])
+    top = np.column_stack([ring, np.full(sides, length / 2)])
+    vertices = np.vstack([bottom, top, [[0, 0, -length / 2]], [[0, 0, length / 2]]])
+    faces = []
+    for s in range(sides):
+        u = (s + 1) % sides
+        faces += [[s, u, sides + u], [s, sides + u, sides + s],
+                  [2 * sides, u, s], [2 * sides + 1, sides + s, sides + u]]
+    return vertices, np.array(faces)
+
+
+def box_mesh(size: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
+    """A box centred at the origin: (vertices, faces), outward-facing triangles."""
+    hx, hy, hz = (s / 2 for s in size)
+    vertices = np.array([[x, y, z] for x in (-hx, hx) for y in (-hy, hy) for z in (-hz, hz)])
+    faces = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+                      [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
+    return vertices, faces

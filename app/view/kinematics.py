@@ -1,0 +1,98 @@
+"""Forward kinematics of a DH arm in numpy, for drawing it (paper, definitions after Eq. 4).
+
+A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) (standard, Paul DH); q_i is added to theta_i
+for a revolute joint and to d_i for a prismatic one; T_0^p = A_1 ⋯ A_p is the pose of link p.
+Joint i moves about (R) or along (P) the z axis of frame i-1.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.dynamics.arm import Arm
+
+
+def link_transforms(arm: Arm, q: np.ndarray) -> np.ndarray:
+    """A_i for each sample: (N, n, 4, 4) from joint values ``q`` (N, n)."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    count, n = q.shape
+    if n != arm.n:
+        raise ValueError(f"q has {n} columns for an arm of {arm.n} joints")
+    A = np.zeros((count, n, 4, 4))
+    for k, joint in enumerate(arm.joints):
+        theta = np.full(count, joint.theta)
+        d = np.full(count, joint.d)
+        if joint.type == "R":
+            theta = theta + q[:, k]
+        else:
+            d = d + q[:, k]
+        ct, st = np.cos(theta), np.sin(theta)
+        ca, sa = np.cos(joint.alpha), np.sin(joint.alpha)
+        A[:, k, 0, 0], A[:, k, 0, 1], A[:, k, 0, 2], A[:, k, 0, 3] = ct, -st * ca, st * sa, \
+            joint.a * ct
+        A[:, k, 1, 0], A[:, k, 1, 1], A[:, k, 1, 2], A[:, k, 1, 3] = st, ct * ca, -ct * sa, \
+            joint.a * st
+        A[:, k, 2, 1], A[:, k, 2, 2], A[:, k, 2, 3] = sa, ca, d
+        A[:, k, 3, 3] = 1.0
+    return A
+
+
+def frame_poses(arm: Arm, q: np.ndarray) -> np.ndarray:
+    """T_0^p for p = 0..n and each sample: (N, n+1, 4, 4), T_0^0 the identity."""
+    A = link_transforms(arm, q)
+    count, n = A.shape[:2]
+    T = np.empty((count, n + 1, 4, 4))
+    T[:, 0] = np.eye(4)
+    for p in range(1, n + 1):
+        T[:, p] = T[:, p - 1] @ A[:, p - 1]
+    return T
+
+
+def centres_of_mass(arm: Arm, T: np.ndarray) -> np.ndarray:
+    """World positions (N, n, 3) of each link's centre of mass (given in its own frame p)."""
+    com = np.array([[*joint.com, 1.0] for joint in arm.joints])  # (n, 4)
+    return np.einsum("tpij,pj->tpi", T[:, 1:], com)[..., :3]
+
+
+def rotation_to_wxyz(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions (…, 4) in w, x, y, z order from rotation matrices (…, 3, 3)."""
+    R = np.asarray(R, dtype=float)
+    shape = R.shape[:-2]
+    R = R.reshape(-1, 3, 3)
+    trace = R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2]
+    candidates = np.stack([
+        1 + trace,
+        1 + R[:, 0, 0] - R[:, 1, 1] - R[:, 2, 2],
+        1 - R[:, 0, 0] + R[:, 1, 1] - R[:, 2, 2],
+        1 - R[:, 0, 0] - R[:, 1, 1] + R[:, 2, 2],
+    ], axis=1)
+    best = np.argmax(candidates, axis=1)
+    out = np.empty((R.shape[0], 4))
+    for index in range(R.shape[0]):
+        m = R[index]
+        s = 2.0 * np.sqrt(max(candidates[index, best[index]], 1e-300))
+        match best[index]:
+            case 0:
+                out[index] = [s / 4, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
+                              (m[1, 0] - m[0, 1]) / s]
+            case 1:
+                out[index] = [(m[2, 1] - m[1, 2]) / s, s / 4, (m[0, 1] + m[1, 0]) / s,
+                              (m[0, 2] + m[2, 0]) / s]
+            case 2:
+                out[index] = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, s / 4,
+                              (m[1, 2] + m[2, 1]) / s]
+            case _:
+                out[index] = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s,
+                              (m[1, 2] + m[2, 1]) / s, s / 4]
+    out /= np.linalg.norm(out, axis=1, keepdims=True)
+    return out.reshape(*shape, 4)
+
+
+def arm_scale(arm: Arm, q: np.ndarray | None = None) -> float:
+    """A length for sizing glyphs: the largest frame-origin distance from the base (≥ 0.1 m)."""
+    if q is None:
+        q = np.zeros((1, arm.n))
+    T = frame_poses(arm, q)
+    reach = float(np.max(np.linalg.norm(T[:, :, :3, 3], axis=-1)))
+    lengths = [abs(j.a) + abs(j.d) for j in arm.joints]
+    return max(reach, sum(lengths) / 2, 0.1)

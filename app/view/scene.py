@@ -1,0 +1,122 @@
+"""One browser's 3D scene: viser handles for the arm's glyphs, updated once per shown sample.
+
+Each viser client gets its own ``ArmScene`` in ``client.scene`` (never the shared
+``server.scene``), so two browser sessions never see each other's arm.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import html
+from typing import Any
+
+import numpy as np
+
+from app.view.geometry import (
+    KIND_COLOURS,
+    KIND_LABELS,
+    KINDS,
+    Glyphs,
+    box_mesh,
+    cylinder_mesh,
+    hex_to_rgb,
+)
+
+JOINT_RGB = (200, 205, 215)
+PRISMATIC_RGB = (230, 190, 110)
+LINK_RGB = (70, 80, 95)
+COM_RGB = (20, 20, 20)
+
+
+def legend_html() -> str:
+    """The bar legend (fixed text of ours, escaped all the same)."""
+    rows = "".join(
+        f'<div style="display:flex;align-items:center;gap:6px;font-size:12px">'
+        f'<span style="display:inline-block;width:12px;height:12px;background:{colour}"></span>'
+        f"{html.escape(KIND_LABELS[kind])}</div>"
+        for kind, colour in KIND_COLOURS.items())
+    note = ('<div style="font-size:11px;opacity:.7;margin-top:4px">bars along each joint axis: '
+            "signed term / largest |term| of that joint over the motion</div>")
+    return f"<div>{rows}{note}</div>"
+
+
+class ArmScene:
+    """The handles of one client's scene for one set of glyphs (one arm and motion)."""
+
+    def __init__(self, client: Any, glyphs: Glyphs, joint_types: str, title: str) -> None:
+        self.client = client
+        self.glyphs = glyphs
+        self.shown = -1
+        scene = client.scene
+        g = glyphs
+        n = len(joint_types)
+        size = g.size
+        self.root = "/arm"
+        scene.add_grid("/arm/grid", width=2.5 * size, height=2.5 * size, cell_size=size / 4,
+                       plane="xy")
+        with contextlib.suppress(Exception):  # a client without camera state yet
+            client.camera.look_at = (0.0, 0.0, 0.45 * size)
+            client.camera.position = (1.6 * size, -1.6 * size, 1.3 * size)
+        vertices, faces = cylinder_mesh(0.09 * size, 0.05 * size)
+        scene.add_mesh_simple("/arm/base", vertices, faces, color=(90, 95, 105),
+                              position=(0.0, 0.0, -0.025 * size), side="double")
+        self.revolute = [i for i, c in enumerate(joint_types) if c == "R"]
+        self.prismatic = [i for i, c in enumerate(joint_types) if c == "P"]
+        k = 0
+        self.r_joints = self.p_joints = None
+        if self.revolute:
+            vertices, faces = cylinder_mesh(0.035 * size, 0.11 * size)
+            self.r_joints = scene.add_batched_meshes_simple(
+                "/arm/joints_R", vertices, faces, g.joint_wxyz[k, self.revolute],
+                g.joint_pos[k, self.revolute], batched_colors=JOINT_RGB, side="double")
+        if self.prismatic:
+            vertices, faces = box_mesh((0.06 * size, 0.06 * size, 0.16 * size))
+            self.p_joints = scene.add_batched_meshes_simple(
+                "/arm/joints_P", vertices, faces, g.joint_wxyz[k, self.prismatic],
+                g.joint_pos[k, self.prismatic], batched_colors=PRISMATIC_RGB, side="double")
+        self.links = scene.add_line_segments("/arm/links", g.links[k], LINK_RGB,
+                                             thickness=0.018 * size)
+        self.frames = scene.add_batched_axes("/arm/frames", g.frame_wxyz[k], g.frame_pos[k],
+                                             axes_length=0.08 * size, axes_radius=0.004 * size)
+        self.coms = scene.add_point_cloud("/arm/com", g.com[k], COM_RGB,
+                                          point_size=0.03 * size, point_shape="circle")
+        colours = np.array([hex_to_rgb(KIND_COLOURS[kind]) for kind in KINDS] * n, dtype=np.uint8)
+        vertices, faces = box_mesh()
+        self.bars = scene.add_batched_meshes_simple(
+            "/arm/bars", vertices, faces, g.bar_wxyz[k], g.bar_pos[k],
+            batched_scales=g.bar_scale[k], batched_colors=colours, side="double",
+            cast_shadow=False, receive_shadow=False)
+        self.labels = [scene.add_label(f"/arm/label_{i + 1}", f"J{i + 1}",
+                                       position=tuple(g.joint_pos[k, i] + 0.0))
+                       for i in range(n)]
+        client.gui.reset()
+        client.gui.add_markdown(f"**{html.escape(title)}**")
+        self.time_text = client.gui.add_markdown("t = 0.000 s")
+        client.gui.add_html(legend_html())
+        self.shown = 0
+
+    def show(self, k: int) -> None:
+        """Put every glyph at sample ``k`` (one atomic batch of property updates)."""
+        g = self.glyphs
+        with self.client.atomic():
+            if self.r_joints is not None:
+                self.r_joints.batched_wxyzs = g.joint_wxyz[k, self.revolute]
+                self.r_joints.batched_positions = g.joint_pos[k, self.revolute]
+            if self.p_joints is not None:
+                self.p_joints.batched_wxyzs = g.joint_wxyz[k, self.prismatic]
+                self.p_joints.batched_positions = g.joint_pos[k, self.prismatic]
+            self.links.points = g.links[k]
+            self.frames.batched_wxyzs = g.frame_wxyz[k]
+            self.frames.batched_positions = g.frame_pos[k]
+            self.coms.points = g.com[k]
+            self.bars.batched_wxyzs = g.bar_wxyz[k]
+            self.bars.batched_positions = g.bar_pos[k]
+            self.bars.batched_scales = g.bar_scale[k]
+            for i, label in enumerate(self.labels):
+                label.position = g.joint_pos[k, i]
+            self.time_text.content = f"t = {g.t[k]:.3f} s"
+        self.shown = k
+
+    def remove(self) -> None:
+        """Take this scene's nodes off the client (before drawing another arm)."""
+        self.client.scene.reset()

@@ -1,0 +1,252 @@
+"""The viser server, the per-session scenes and the animation loop.
+
+A *view session* belongs to one browser tab: the page creates it (POST /api/view/sessions),
+sends it an arm and a motion (PUT), and embeds viser's client with a websocket URL that names
+it (/viser/ws/<session>). Each viser client of that session gets its own scene in
+``client.scene``; the loop thread moves every scene to the sample its session's playback
+clock is at, at up to ``fps`` frames per second, sleeping between frames.
+"""
+
+from __future__ import annotations
+
+import logging
+import secrets
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any
+from urllib.parse import parse_qs, urlsplit
+
+import numpy as np
+
+from app.dynamics.arm import Arm
+from app.view.geometry import Glyphs, build_glyphs, magnitudes_from_forces
+from app.view.scene import ArmScene
+
+log = logging.getLogger(__name__)
+
+MAX_SESSIONS = 200
+SESSION_IDLE_SECONDS = 3600.0
+
+
+@dataclass
+class Playback:
+    """A clock: time ``t`` at wall time ``wall``, advancing at ``rate`` while playing."""
+
+    playing: bool = False
+    t: float = 0.0
+    rate: float = 1.0
+    wall: float = field(default_factory=time.monotonic)
+
+    def time(self, start: float, end: float, now: float | None = None) -> float:
+        """Motion time now, looping over [start, end]."""
+        if not self.playing or end <= start:
+            return min(max(self.t, start), end)
+        now = time.monotonic() if now is None else now
+        elapsed = self.t - start + (now - self.wall) * self.rate
+        return start + elapsed % (end - start)
+
+
+@dataclass
+class _Client:
+    handle: Any
+    scene: ArmScene | None = None
+    version: int = -1
+
+
+@dataclass
+class ViewSession:
+    """One browser tab's arm, motion and playback clock, and its viser clients."""
+
+    id: str
+    glyphs: Glyphs | None = None
+    title: str = ""
+    joint_types: str = ""
+    version: int = 0
+    playback: Playback = field(default_factory=Playback)
+    clients: dict[int, _Client] = field(default_factory=dict)
+    touched: float = field(default_factory=time.monotonic)
+
+    def bounds(self) -> tuple[float, float]:
+        if self.glyphs is None:
+            return 0.0, 0.0
+        return float(self.glyphs.t[0]), float(self.glyphs.t[-1])
+
+    def state(self) -> dict[str, Any]:
+        start, end = self.bounds()
+        now = self.playback.time(start, end)
+        return {"id": self.id, "title": self.title, "n": len(self.joint_types),
+                "samples": 0 if self.glyphs is None else self.glyphs.count,
+                "start": start, "end": end, "t": now, "playing": self.playback.playing,
+                "rate": self.playback.rate, "clients": len(self.clients),
+                "index": None if self.glyphs is None else self.glyphs.index_at(now),
+                "version": self.version}
+
+
+def session_of_client(server: Any, client: Any) -> str | None:
+    """The ``session`` query parameter of the websocket URL a viser client connected with.
+
+    viser 1.1 has no public API for a client's URL (viser.md); this reads the websocket
+    request through the server's private connection table and is the only private access.
+    """
+    try:
+        connection = server._websock_server._live_connections[client.client_id]
+        path = connection.request.path
+    except (AttributeError, KeyError):  # pragma: no cover - a viser without that table
+        return None
+    values = parse_qs(urlsplit(path).query).get("session")
+    return values[0] if values else None
+
+
+class ViewService:
+    """Owns the ViserServer (127.0.0.1), the sessions and the animation loop thread."""
+
+    def __init__(self, host: str = "127.0.0.1", port: int = 0, fps: float = 60.0) -> None:
+        self.host, self.requested_port, self.fps = host, port, fps
+        self.server: Any = None
+        self.sessions: dict[str, ViewSession] = {}
+        self.lock = threading.RLock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.frames = 0            # scene updates sent (one per client per new sample)
+        self.update_seconds = 0.0  # Python time spent in those updates
+        self.ticks = 0
+
+    # --- lifecycle -------------------------------------------------------------------------
+    def start(self) -> None:
+        import viser
+
+        self.server = viser.ViserServer(host=self.host, port=self.requested_port, verbose=False)
+        self.server.scene.world_axes.visible = False
+        self.server.on_client_connect(self._on_connect)
+        self.server.on_client_disconnect(self._on_disconnect)
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._loop, name="termscope-view", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5)
+        if self.server is not None:
+            self.server.stop()
+            self.server = None
+
+    @property
+    def port(self) -> int:
+        return int(self.server.get_port())
+
+    # --- sessions --------------------------------------------------------------------------
+    def create_session(self) -> ViewSession:
+        with self.lock:
+            self._expire()
+            if len(self.sessions) >= MAX_SESSIONS:
+                raise OverflowError("too many view sessions")
+            session = ViewSession(id=secrets.token_urlsafe(12))
+            self.sessions[session.id] = session
+            return session
+
+    def get(self, session_id: str) -> ViewSession | None:
+        with self.lock:
+            session = self.sessions.get(session_id)
+            if session is not None:
+                session.touched = time.monotonic()
+            return session
+
+    def delete(self, session_id: str) -> bool:
+        with self.lock:
+            return self.sessions.pop(session_id, None) is not None
+
+    def set_motion(self, session_id: str, arm: Arm, t: np.ndarray, q: np.ndarray,
+                   forces: list[dict] | None = None) -> ViewSession:
+        """Give a session an arm, its samples and (optionally) the term series per joint."""
+        t = np.asarray(t, dtype=float).reshape(-1)
+        magnitudes = magnitudes_from_forces(forces, arm.n, t.shape[0])
+        glyphs = build_glyphs(arm, t, q, magnitudes)
+        with self.lock:
+            session = self.sessions.get(session_id)
+            if session is None:
+                raise KeyError(session_id)
+            session.glyphs, session.title, session.joint_types = glyphs, arm.name, arm.joint_types
+            session.version += 1
+            session.playback = Playback(playing=session.playback.playing, t=float(t[0]),
+                                        rate=session.playback.rate)
+            session.touched = time.monotonic()
+            return session
+
+    def set_playback(self, session_id: str, *, playing: bool | None = None,
+                     t: float | None = None, rate: float | None = None) -> ViewSession:
+        """Play, pause, seek or change speed; the clock restarts from the current time."""
+        with self.lock:
+            session = self.sessions.get(session_id)
+            if session is None:
+                raise KeyError(session_id)
+            start, end = session.bounds()
+            now = time.monotonic()
+            current = session.playback.time(start, end, now)
+            session.playback = Playback(
+                playing=session.playback.playing if playing is None else playing,
+                t=current if t is None else min(max(float(t), start), end),
+                rate=session.playback.rate if rate is None else float(rate), wall=now)
+            session.touched = now
+            return session
+
+    def _expire(self) -> None:
+        cutoff = time.monotonic() - SESSION_IDLE_SECONDS
+        for key in [k for k, s in self.sessions.items() if s.touched < cutoff and not s.clients]:
+            del self.sessions[key]
+
+    # --- viser clients ---------------------------------------------------------------------
+    def _on_connect(self, client: Any) -> None:
+        session_id = session_of_client(self.server, client)
+        with self.lock:
+            session = self.sessions.get(session_id or "")
+            if session is None:
+                client.scene.add_label("/nosession", "no view session", position=(0, 0, 0))
+                return
+            session.clients[client.client_id] = _Client(client)
+
+    def _on_disconnect(self, client: Any) -> None:
+        with self.lock:
+            for session in self.sessions.values():
+                session.clients.pop(client.client_id, None)
+
+    # --- animation -------------------------------------------------------------------------
+    def tick(self) -> int:
+        """Bring every client's scene to its session's current sample; return updates made."""
+        updates = 0
+        with self.lock:
+            work = [(s, list(s.clients.values())) for s in self.sessions.values() if s.clients]
+        for session, clients in work:
+            glyphs, version = session.glyphs, session.version
+            if glyphs is None:
+                continue
+            start, end = session.bounds()
+            k = glyphs.index_at(session.playback.time(start, end))
+            for entry in clients:
+                began = time.perf_counter()
+                try:
+                    if entry.scene is None or entry.version != version:
+                        if entry.scene is not None:
+                            entry.scene.remove()
+                        entry.scene = ArmScene(entry.handle, glyphs, session.joint_types,
+                                               session.title)
+                        entry.version = version
+                        entry.scene.shown = -1
+                    if entry.scene.shown != k:
+                        began = time.perf_counter()
+                        entry.scene.show(k)
+                        updates += 1
+                        self.frames += 1
+                        self.update_seconds += time.perf_counter() - began
+                except Exception:  # a client that went away mid-update
+                    log.debug("view update failed", exc_info=True)
+        return updates
+
+    def _loop(self) -> None:
+        period = 1.0 / self.fps
+        while not self._stop.is_set():
+            began = time.perf_counter()
+            self.tick()
+            self.ticks += 1
+            self._stop.wait(max(period - (time.perf_counter() - began), 0.002))
