@@ -7,7 +7,11 @@ source: >-
   published correction); (2) a3 = 0 as in the MATLAB toolbox's mdl_stanford (the Python value
   0.0203 looks copied from the PUMA); (3) the wrist links 4-6 are made symmetric as the paper
   assumes in its list of zero functions (section 4): centre of mass on the link's z axis and
-  Ixx = Iyy (the mean of the two published values); (4) the home pose puts the boom at 0.5 m,
+  Ixx = Iyy (the mean of the two published values); link 4, which turns about the boom axis,
+  has its centre of mass where that axis meets its z axis, at its frame origin (the source's
+  (0, 0.092, -0.054), divided by 10, puts it 9 mm along and 5 mm off the boom axis; keeping the
+  5 mm adds 15 small monomials to the wrist-fixed equations, see docs/paper-reproduction.md);
+  (4) the home pose puts the boom at 0.5 m,
   inside its limits.
 gravity: [0, 0, -9.81]
 joints:
@@ -18,7 +22,7 @@ joints:
   - {type: P, theta: -90deg, d: 0, a: 0, alpha: 0, limits: [0.3048, 1.27], mass: 4.25,
      com: [0, 0, -0.6447], inertia: {xx: 2.51, yy: 2.51, zz: 0.006}}
   - {type: R, theta: 0, d: 0, a: 0, alpha: -90deg, limits: [-170deg, 170deg], mass: 1.08,
-     com: [0, 0, -0.0054], inertia: {xx: 0.0015, yy: 0.0015, zz: 0.001},
+     com: [0, 0, 0], inertia: {xx: 0.0015, yy: 0.0015, zz: 0.001},
      symmetry: [com_on_z, Ixx=Iyy]}
   - {type: R, theta: 0, d: 0, a: 0, alpha: 90deg, limits: [-90deg, 90deg], mass: 0.630,
      com: [0, 0, 0.0566], inertia: {xx: 0.003, yy: 0.003, zz: 0.0004},
