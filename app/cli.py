@@ -13,8 +13,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from app.dynamics.arm import ArmError, load_arm
-from app.dynamics.evaluate import SampleError, evaluate
+from app.dynamics.arm import load_arm
+from app.dynamics.evaluate import evaluate
 from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
 from app.dynamics.zeros import classify_zeros, zero_names
@@ -102,7 +102,111 @@ def cmd_evaluate(args: argparse.Namespace) -> dict[str, Any]:
     return evaluate(model, samples["q"], samples["qd"], samples["qdd"]).as_lists()
 
 
-PRINTERS = {"derive": _print_derive, "zeros": _print_zeros}
+def _trajectory(args: argparse.Namespace, arm, *, required: bool = False):
+    """The motion (--motion M.json) or workspace samples (--workspace [W.json]) asked for."""
+    from app.analysis.motion import parse_motion, sample_motion, workspace_samples
+
+    if getattr(args, "motion", None):
+        return sample_motion(arm, parse_motion(read_json(args.motion, "motion")))
+    if getattr(args, "workspace", None) is not None:
+        spec = read_json(args.workspace, "workspace") if args.workspace else None
+        return workspace_samples(arm, spec)
+    if required:
+        raise InputError("motion: give --motion M.json or --workspace")
+    return None
+
+
+def _workspace(args: argparse.Namespace, arm):
+    from app.analysis.motion import workspace_samples
+
+    spec = read_json(args.workspace, "workspace") if getattr(args, "workspace", None) else None
+    return workspace_samples(arm, spec)
+
+
+def _locked_arm(args: argparse.Namespace):
+    from app.analysis.lock import lock_joints, parse_lock_text
+
+    arm = load_arm(args.arm)
+    if getattr(args, "lock", None):
+        arm = lock_joints(arm, parse_lock_text(args.lock))
+    return arm
+
+
+@command("significance")
+def cmd_significance(args: argparse.Namespace) -> dict[str, Any]:
+    from app.analysis.significance import significance_report
+
+    arm = _locked_arm(args)
+    trajectory = _trajectory(args, arm, required=True)
+    model = derive(arm, "numeric")
+    workspace = _workspace(args, arm) if args.threshold is not None else None
+    return significance_report(model, trajectory, threshold=args.threshold, workspace=workspace)
+
+
+def _print_significance(result: dict[str, Any]) -> None:
+    print("share of each kind (mean over joints):")
+    for kind, share in result["totals"].items():
+        print(f"  {kind:18s} {share:6.1%}")
+    print("most significant terms (peak |term| / peak |F_i|):")
+    for entry in result["ranking"][:15]:
+        print(f"  F{entry['joint']}: {entry['label']:18s} {entry['kind']:18s} "
+              f"{entry['share']:7.1%}")
+    simplified = result.get("simplified")
+    if simplified:
+        print(f"threshold {result['threshold']}: kept {len(simplified['kept'])} terms, "
+              f"dropped {len(simplified['dropped'])}; ops {simplified['ops']}")
+        for name, acc in simplified["accuracy"]["motion"].items():
+            print(f"  {name}: max error {acc['max']:.2%} of peak, rms {acc['rms']:.2%}")
+
+
+@command("simplify")
+def cmd_simplify(args: argparse.Namespace) -> dict[str, Any]:
+    from app.analysis.simplify import simplify_report
+
+    arm = _locked_arm(args)
+    samples = _trajectory(args, arm, required=True)
+    return simplify_report(derive(arm, "numeric"), args.function, samples, args.accuracy)
+
+
+def _print_simplify(result: dict[str, Any]) -> None:
+    entries = [result] if "function" in result else list(result["functions"].values())
+    for entry in entries:
+        acc = entry["accuracy"]
+        print(f"{entry['function']}: {entry['monomials']['kept']} of "
+              f"{entry['monomials']['exact']} monomials, accuracy "
+              f"{acc['relative_to_peak']:.1%} (worst pointwise error "
+              f"{acc['worst_pointwise_relative_error']:.1%}); ops {entry['ops']['exact']} -> "
+              f"{entry['ops']['simplified']}")
+        print(f"  = {entry['simplified']}")
+    if "functions" in result:
+        print(f"F: ops {result['ops']['exact']} -> {result['ops']['simplified']}")
+
+
+@command("codegen")
+def cmd_codegen(args: argparse.Namespace) -> dict[str, Any]:
+    from app.analysis.codegen import generate
+    from app.analysis.significance import kept_terms, term_values
+
+    arm = _locked_arm(args)
+    model = derive(arm, "numeric")
+    kept, description = None, ""
+    if args.threshold is not None:
+        samples = _trajectory(args, arm) or _workspace(args, arm)
+        kept = kept_terms(term_values(model, samples), args.threshold)
+        description = f"terms of share >= {args.threshold} kept"
+    if getattr(args, "lock", None):
+        description = "; ".join(filter(None, [description, f"locked {args.lock}"]))
+    code = generate(model, lang=args.lang, function=args.function, kept=kept,
+                    description=description)
+    return {"code": code.code, "ops": code.ops, "lang": code.language, "outputs": code.outputs}
+
+
+def _print_codegen(result: dict[str, Any]) -> None:
+    sys.stdout.write(result["code"])
+
+
+PRINTERS = {"derive": _print_derive, "zeros": _print_zeros, "significance": _print_significance,
+            "simplify": _print_simplify, "codegen": _print_codegen}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -121,6 +225,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("arm", help=arm_help)
     p.add_argument("--samples", required=True, help='JSON file {"q": [[...]], "qd": .., "qdd": ..}')
     p.add_argument("--json", action="store_true", help="machine-readable output (the default)")
+    p = sub.add_parser("significance", help="rank every term of F along a motion")
+    p.add_argument("arm", help=arm_help)
+    p.add_argument("--motion", required=True, help="motion JSON file (docs/motions.md)")
+    p.add_argument("--threshold", type=float, default=None,
+                   help="simplified model keeping terms of share >= this")
+    p.add_argument("--workspace", nargs="?", const="", default=None,
+                   help="workspace JSON for the accuracy over the workspace (default samples)")
+    p.add_argument("--lock", help="lock joints, e.g. 4=0,5=0,6=0")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p = sub.add_parser("simplify", help="drop insignificant monomials inside functions")
+    p.add_argument("arm", help=arm_help)
+    group = p.add_mutually_exclusive_group(required=True)
+    group.add_argument("--motion", help="motion JSON file")
+    group.add_argument("--workspace", nargs="?", const="", default=None,
+                       help="random samples over the workspace (optional JSON spec)")
+    p.add_argument("--function", help="one function, e.g. D11 (default: every one)")
+    p.add_argument("--accuracy", type=float, default=0.95)
+    p.add_argument("--lock", help="lock joints, e.g. 4=0,5=0,6=0")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p = sub.add_parser("codegen", help="code for F or one function, fewest operations")
+    p.add_argument("arm", help=arm_help)
+    p.add_argument("--lock", help="lock joints, e.g. 4=0,5=0,6=0")
+    p.add_argument("--lang", default="c", choices=["c", "python", "latex", "matlab"])
+    p.add_argument("--threshold", type=float, default=None,
+                   help="keep only terms of share >= this (over --motion or the workspace)")
+    p.add_argument("--motion", help="motion JSON for --threshold (default: the workspace)")
+    p.add_argument("--workspace", nargs="?", const="", default=None)
+    p.add_argument("--function", help="one D function, e.g. D11")
+    p.add_argument("--ops", action="store_true",
+                   help='print only {"mul", "add", "trig"} of the generated code')
     p = sub.add_parser("serve", help="start the web app")
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)
@@ -141,10 +275,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _serve(args)
     try:
         result = COMMANDS[args.command](args)
-    except (ArmError, SampleError, InputError) as error:
+    except ValueError as error:  # ArmError, SampleError, MotionError, ...: they name the field
         print(f"termscope: {error}", file=sys.stderr)
         return 2
-    if getattr(args, "json", False) or args.command not in PRINTERS:
+    if args.command == "codegen" and args.ops:
+        json.dump(result["ops"], sys.stdout)
+        sys.stdout.write("\n")
+    elif getattr(args, "json", False) or args.command not in PRINTERS:
         json.dump(result, sys.stdout, indent=None if args.command == "evaluate" else 1)
         sys.stdout.write("\n")
     else:

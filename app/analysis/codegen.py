@@ -109,10 +109,14 @@ def _expand_powers(assignments: list[tuple[se.Symbol, se.Basic]], outputs: list[
     return new_assignments + extra, new_outputs
 
 
-def _program(model: DerivedModel, polynomials: list[se.Basic], names: list[str]) -> Program:
-    """Factor, share and count: the straight-line program computing ``polynomials``."""
+def build_program(model: DerivedModel, polynomials: list[se.Basic], names: list[str], *,
+                  search: int | None = None) -> Program:
+    """Factor, share and count: the straight-line program computing ``polynomials``.
+
+    ``search``: random Horner orders to try (``horner.best_horner``; None chooses by size).
+    """
     variables = _variables(model)
-    factored = best_horner([polynomial(p, variables) for p in polynomials], variables)
+    factored = best_horner([polynomial(p, variables) for p in polynomials], variables, search)
     replacements, reduced = se.cse(factored)
     assignments, outputs = _expand_powers(list(replacements), list(reduced))
     sym_assign = [(sympy.Symbol(str(n)), v._sympy_()) for n, v in assignments]
@@ -140,7 +144,7 @@ def _force_program_cached(model: DerivedModel, kept_key: tuple | None) -> Progra
     if kept_key is not None:
         kept = [list(terms) for terms in kept_key]
     polys = force_polynomials(model, kept)
-    return _program(model, polys, [f"F{i}" for i in range(1, model.n + 1)])
+    return build_program(model, polys, [f"F{i}" for i in range(1, model.n + 1)])
 
 
 def force_program(model: DerivedModel, kept: list[list[Term]] | None = None) -> Program:
@@ -155,7 +159,7 @@ def function_program(model: DerivedModel, name: str) -> Program:
         parse_function_name(name, model.n)
     except ValueError as error:
         raise CodegenError(str(error)) from None
-    return _program(model, [model.function(name)], [name])
+    return build_program(model, [model.function(name)], [name])
 
 
 def force_ops(model: DerivedModel, kept: list[list[Term]] | None) -> dict[str, int]:

@@ -74,14 +74,80 @@ def horner(poly: Polynomial, variables: Sequence[se.Symbol], priority: Sequence[
     return factored + horner(remainder, variables, priority) if remainder else factored
 
 
-def _orders(variables: Sequence[se.Symbol]) -> list[list[int]]:
-    """Tie-breaking priorities to try: as given, rates first, rates last, reversed."""
+def _normal_key(poly: Polynomial) -> tuple[tuple, se.Basic]:
+    """A key shared by polynomials equal up to a constant factor, and that factor."""
+    first = min(poly)
+    scale = poly[first]
+    return tuple(sorted((m, round(float(c / scale), 12)) for m, c in poly.items())), scale
+
+
+def _ratio(coefficient: se.Basic, scale: se.Basic) -> se.Basic:
+    """coefficient / scale, an exact 1 or -1 when it is one (so no ×1.0 is printed)."""
+    ratio = coefficient / scale
+    if ratio.is_Number and abs(float(ratio) - round(float(ratio))) < 1e-15 \
+            and abs(round(float(ratio))) == 1:
+        return se.Integer(round(float(ratio)))
+    return ratio
+
+
+def two_level_horner(polys: Sequence[Polynomial], variables: Sequence[se.Symbol],
+                     outer: Sequence[bool], priority: Sequence[int]) -> list[se.Basic]:
+    """Horner over the ``outer`` variables whose coefficients are Horner forms in the others.
+
+    Inner polynomials equal up to a constant factor are written c·P̂ with one shared P̂, so
+    that CSE computes P̂ once (e.g. D11's S2² part reappearing in D112 and D211).
+    """
+    def split(poly: Polynomial) -> dict[Monomial, Polynomial]:
+        parts: dict[Monomial, Polynomial] = {}
+        for monomial, coefficient in poly.items():
+            out = tuple(p if outer[k] else 0 for k, p in enumerate(monomial))
+            inner = tuple(0 if outer[k] else p for k, p in enumerate(monomial))
+            parts.setdefault(out, {})[inner] = coefficient
+        return parts
+
+    splits = [split(p) for p in polys]
+    counts: dict[tuple, int] = {}
+    for parts in splits:
+        for inner in parts.values():
+            if all(c.is_Number for c in inner.values()) and len(inner) > 1:
+                key, _ = _normal_key(inner)
+                counts[key] = counts.get(key, 0) + 1
+    shared: dict[tuple, se.Basic] = {}
+    results = []
+    for parts in splits:
+        coefficients: Polynomial = {}
+        for out, inner in parts.items():
+            value = None
+            if all(c.is_Number for c in inner.values()) and len(inner) > 1:
+                key, scale = _normal_key(inner)
+                if counts[key] > 1:
+                    if key not in shared:
+                        shared[key] = horner({m: _ratio(c, scale) for m, c in inner.items()},
+                                             variables, priority)
+                    value = scale * shared[key] if scale != 1 else shared[key]
+            coefficients[out] = value if value is not None else horner(inner, variables,
+                                                                       priority)
+        results.append(horner(coefficients, variables, priority))
+    return results
+
+
+def _orders(variables: Sequence[se.Symbol], extra: int = 0) -> list[list[int]]:
+    """Tie-breaking priorities to try: as given, rates first, rates last, reversed, and
+    ``extra`` seeded random orders."""
+    import random
+
     n = len(variables)
     natural = list(range(n))
     is_rate = [str(v).startswith("qd") for v in variables]
     rates_first = [k if is_rate[k] else k + n for k in range(n)]
     rates_last = [k + n if is_rate[k] else k for k in range(n)]
-    return [natural, rates_first, rates_last, natural[::-1]]
+    orders = [natural, rates_first, rates_last, natural[::-1]]
+    generator = random.Random(0)
+    for _ in range(extra):
+        order = natural[:]
+        generator.shuffle(order)
+        orders.append(order)
+    return orders
 
 
 def cost(exprs: Sequence[se.Basic]) -> int:
@@ -91,11 +157,24 @@ def cost(exprs: Sequence[se.Basic]) -> int:
     return counted.mul + counted.add
 
 
-def best_horner(polys: Sequence[Polynomial], variables: Sequence[se.Symbol]) -> list[se.Basic]:
-    """Horner forms of all ``polys`` under the variable order that costs least after CSE."""
+def best_horner(polys: Sequence[Polynomial], variables: Sequence[se.Symbol],
+                search: int | None = None) -> list[se.Basic]:
+    """Horner forms of all ``polys`` under the variable order that costs least after CSE.
+
+    ``search`` random orders are tried besides the fixed ones (default: more for small
+    problems, where each try is cheap).
+    """
+    size = sum(len(p) for p in polys)
+    if search is None:
+        search = 40 if size < 300 else 8 if size < 3000 else 0
+    is_rate = [str(v).startswith("qd") for v in variables]
+    candidates = []
+    for priority in _orders(variables, search):
+        candidates.append([horner(p, variables, priority) for p in polys])
+        for outer in (is_rate, [not r for r in is_rate]):
+            candidates.append(two_level_horner(polys, variables, outer, priority))
     best, best_cost = None, None
-    for priority in _orders(variables):
-        candidate = [horner(p, variables, priority) for p in polys]
+    for candidate in candidates:
         candidate_cost = cost(candidate)
         if best_cost is None or candidate_cost < best_cost:
             best, best_cost = candidate, candidate_cost

@@ -1,0 +1,240 @@
+"""Simplification inside a function: drop its insignificant monomials (paper, §3–4).
+
+A D function in canonical form is a sum of monomials in S_i, C_i, d_i. Over a set of samples
+(the workspace, "without making any assumption on the motion", or a motion) each monomial
+has a value; greedy forward selection keeps the monomial that most reduces the worst error
+until the kept ones reach the target accuracy
+
+    accuracy = 1 − max |f − f_kept| / max |f|     (over the samples),
+
+with the original coefficients (nothing refitted: the kept terms are terms of the exact
+function). The worst pointwise relative error max |f − f_kept| / |f| is reported too.
+
+The representation matters: with C_i² → 1 − S_i² (the canonical form) the monomials of a
+function like the Stanford D11 do not cancel each other, so few carry most of its value; the
+other choice, S_i² → 1 − C_i², is tried as well and the one needing fewer operations is kept.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import symengine as se
+
+from app.analysis.codegen import build_program, force_program
+from app.analysis.horner import polynomial
+from app.analysis.significance import Samples
+from app.dynamics.canonical import canonical
+from app.dynamics.model import DerivedModel, function_name, parse_function_name
+from app.printing import as_latex, as_text
+
+
+class SimplifyError(ValueError):
+    """Bad simplification input; the message names the field."""
+
+
+@dataclass(frozen=True)
+class Simplified:
+    """One function, exact and with its insignificant monomials dropped."""
+
+    name: str
+    exact: se.Basic
+    simplified: se.Basic
+    representation: str  # "S^2" (C² eliminated) or "C^2" (S² eliminated)
+    monomials_exact: int
+    monomials_kept: int
+    accuracy: float  # 1 − max error / peak over the samples
+    max_error: float
+    worst_pointwise: float
+
+
+def _alternative(expr: se.Basic, model: DerivedModel) -> se.Basic:
+    """The function with S_i² → 1 − C_i² (C_i kept to any power, S_i at most to the first)."""
+    rules = {}
+    for v in model.params.variables:
+        if v.type == "R":
+            rules[v.sin**2] = 1 - v.cos**2
+            rules[v.sin**3] = v.sin * (1 - v.cos**2)
+    value = se.expand(expr)
+    for _ in range(4):
+        reduced = se.expand(value.subs(rules))
+        if reduced == value:
+            break
+        value = reduced
+    return value
+
+
+def monomial_values(model: DerivedModel, expr: se.Basic, q: np.ndarray
+                    ) -> tuple[list[se.Basic], np.ndarray]:
+    """The monomials of ``expr`` and their values along q (N, K), coefficients included."""
+    variables = model.variables
+    poly = polynomial(expr, variables)
+    inputs = model.evaluator.joint_variables(np.asarray(q, float))  # (N, len(variables))
+    terms, columns = [], []
+    for exponents, coefficient in poly.items():
+        value = np.full(len(inputs), float(coefficient))
+        term = coefficient
+        for k, power in enumerate(exponents):
+            if power:
+                value = value * inputs[:, k] ** power
+                term = term * variables[k] ** power
+        terms.append(term)
+        columns.append(value)
+    return terms, (np.stack(columns, axis=1) if columns else np.zeros((len(inputs), 0)))
+
+
+def _accuracy(f: np.ndarray, kept: np.ndarray, peak: float) -> float:
+    return 1 - float(np.abs(f - kept).max()) / peak
+
+
+def greedy_dropping(values: np.ndarray, accuracy: float) -> list[int]:
+    """Columns of ``values`` (N, K) left after greedy dropping: repeatedly drop the monomial
+    whose removal hurts least while 1 − max|f − kept| / max|f| stays ≥ ``accuracy``.
+
+    Dropping (backward) keeps groups of monomials that cancel each other together, which
+    adding one at a time (forward) cannot see."""
+    f = values.sum(axis=1)
+    peak = float(np.abs(f).max()) if len(f) else 0.0
+    kept = list(range(values.shape[1]))
+    if peak == 0.0:
+        return []
+    dropped_sum = np.zeros_like(f)
+    while kept:
+        errors = np.abs(dropped_sum[:, None] + values[:, kept]).max(axis=0)
+        best = int(np.argmin(errors))
+        if 1 - errors[best] / peak < accuracy:
+            break
+        dropped_sum = dropped_sum + values[:, kept[best]]
+        kept.pop(best)
+    return kept
+
+
+def greedy_adding(values: np.ndarray, accuracy: float) -> list[int]:
+    """Columns chosen by greedy forward selection until the accuracy is reached."""
+    f = values.sum(axis=1)
+    peak = float(np.abs(f).max()) if len(f) else 0.0
+    chosen: list[int] = []
+    if peak == 0.0:
+        return chosen
+    current = np.zeros_like(f)
+    remaining = list(range(values.shape[1]))
+    while remaining and _accuracy(f, current, peak) < accuracy:
+        residual = (f - current)[:, None] - values[:, remaining]
+        best = remaining[int(np.argmin(np.abs(residual).max(axis=0)))]
+        chosen.append(best)
+        remaining.remove(best)
+        current = current + values[:, best]
+    return chosen
+
+
+def greedy_selection(values: np.ndarray, accuracy: float) -> list[int]:
+    """The smaller of the greedy dropping and greedy adding selections."""
+    candidates = [greedy_dropping(values, accuracy), greedy_adding(values, accuracy)]
+    return min(candidates, key=len)
+
+
+def _measure(f: np.ndarray, kept: np.ndarray) -> tuple[float, float, float]:
+    peak = float(np.abs(f).max()) if len(f) else 0.0
+    error = np.abs(f - kept)
+    max_error = float(error.max()) if len(f) else 0.0
+    scale = np.abs(f)
+    meaningful = scale > 1e-12 * max(peak, 1e-300)
+    pointwise = float((error[meaningful] / scale[meaningful]).max()) if meaningful.any() else 0.0
+    return (1 - max_error / peak if peak > 0 else 1.0), max_error, pointwise
+
+
+def simplify_function(model: DerivedModel, name: str, samples: Samples,
+                      accuracy: float = 0.95) -> Simplified:
+    """Drop the insignificant monomials of one D function to the target ``accuracy``."""
+    if model.mode != "numeric":
+        raise SimplifyError("model: simplification needs the numeric model")
+    if not 0 < accuracy <= 1:
+        raise SimplifyError("accuracy: must lie in (0, 1]")
+    try:
+        indices = parse_function_name(name, model.n)
+    except ValueError as error:
+        raise SimplifyError(str(error)) from None
+    exact = model.function(name)
+    best = None
+    for representation, expr in (("S^2", exact), ("C^2", _alternative(exact, model))):
+        terms, values = monomial_values(model, expr, samples.q)
+        chosen = greedy_selection(values, accuracy)
+        kept = se.Add(*[terms[k] for k in chosen]) if chosen else se.Integer(0)
+        f = values.sum(axis=1)
+        acc, max_error, pointwise = _measure(f, values[:, chosen].sum(axis=1))
+        candidate = Simplified(function_name(indices), exact, kept, representation, len(terms),
+                               len(chosen), acc, max_error, pointwise)
+        cost = _expr_ops(model, kept, search=0)  # a quick comparison
+        if best is None or (cost["mul"] + cost["add"], len(chosen)) < best[0]:
+            best = ((cost["mul"] + cost["add"], len(chosen)), candidate)
+    return best[1]
+
+
+def _expr_ops(model: DerivedModel, expr: se.Basic, search: int | None = None
+              ) -> dict[str, int]:
+    """Operations of the generated code for one expression."""
+    return build_program(model, [expr], ["f"], search=search).ops.as_dict()
+
+
+def simplified_model(model: DerivedModel, functions: dict[str, se.Basic]) -> DerivedModel:
+    """The model with some functions replaced (simplified), everything else as derived."""
+    D_ij, D_ijk, D_i = dict(model.D_ij), dict(model.D_ijk), dict(model.D_i)
+    pairs = model.params.unit_pairs
+    for name, expr in functions.items():
+        i = parse_function_name(name, model.n)
+        if len(i) == 2:
+            D_ij[(min(i), max(i))] = canonical(expr, pairs)
+        elif len(i) == 3:
+            D_ijk[(i[0], min(i[1:]), max(i[1:]))] = canonical(expr, pairs)
+        else:
+            D_i[i[0]] = canonical(expr, pairs)
+    return dataclasses.replace(model, D_ij=D_ij, D_ijk=D_ijk, D_i=D_i,
+                               timings={**model.timings, "simplified": 1.0})
+
+
+def _function_entry(model: DerivedModel, result: Simplified) -> dict[str, Any]:
+    return {
+        "function": result.name,
+        "exact": as_text(result.exact), "simplified": as_text(result.simplified),
+        "latex": {"exact": as_latex(result.exact), "simplified": as_latex(result.simplified)},
+        "representation": result.representation,
+        "monomials": {"exact": result.monomials_exact, "kept": result.monomials_kept},
+        "accuracy": {"relative_to_peak": result.accuracy, "max_error": result.max_error,
+                     "worst_pointwise_relative_error": result.worst_pointwise},
+        "ops": {"exact": _expr_ops(model, result.exact),
+                "simplified": _expr_ops(model, result.simplified)},
+    }
+
+
+def simplify_report(model: DerivedModel, function: str | None, samples: Samples,
+                    accuracy: float = 0.95) -> dict[str, Any]:
+    """One function simplified, or every nonzero function and the force equations built
+    from the simplified functions (their accuracy along the samples, and op counts)."""
+    if function is not None:
+        result = simplify_function(model, function, samples, accuracy)
+        return {"target_accuracy": accuracy, "samples": len(samples.q),
+                **_function_entry(model, result)}
+    distinct = {}
+    for indices, expr in model.functions():
+        name = function_name(indices)
+        key = (len(indices), indices[0], *sorted(indices[1:]))
+        if expr != 0 and key not in distinct:
+            distinct[key] = name
+    results = {name: simplify_function(model, name, samples, accuracy)
+               for name in distinct.values()}
+    reduced = simplified_model(model, {n: r.simplified for n, r in results.items()})
+    exact_F = model.evaluator(samples.q, samples.qd, samples.qdd).F
+    simple_F = reduced.evaluator(samples.q, samples.qd, samples.qdd).F
+    peaks = np.abs(exact_F).max(axis=0)
+    errors = np.abs(exact_F - simple_F).max(axis=0)
+    return {
+        "target_accuracy": accuracy, "samples": len(samples.q),
+        "functions": {n: _function_entry(model, r) for n, r in results.items()},
+        "forces": {f"F{i + 1}": {"accuracy": float(1 - errors[i] / peaks[i]) if peaks[i] else 1.0}
+                   for i in range(model.n)},
+        "ops": {"exact": force_program(model).ops.as_dict(),
+                "simplified": force_program(reduced).ops.as_dict()},
+    }
