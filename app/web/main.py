@@ -1,20 +1,61 @@
-"""The FastAPI application: create_app() wires routers, settings and static files."""
+"""The FastAPI application: create_app() wires settings, services, routers and static files.
+
+Nothing happens at import: settings are read, the data folder created and the database
+opened when create_app() is called; worker processes start on first use and stop with the
+app's lifespan.
+"""
 
 from __future__ import annotations
 
-from fastapi import FastAPI
+import contextlib
+from collections.abc import AsyncIterator
+from pathlib import Path
 
+from fastapi import FastAPI
+from fastapi.staticfiles import StaticFiles
+
+from app.reports.store import ReportStore
+from app.web.engine import ModelService
+from app.web.errors import BodyLimit, install_error_handlers
+from app.web.jobs import JobPool
+from app.web.routes import ROUTERS
+from app.web.schemas import ValidationErrorResponse
 from app.web.settings import Settings
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
+    """The app for ``settings`` (default: from the environment)."""
     settings = settings or Settings()
-    app = FastAPI(title="termscope", version="0.1.0",
-                  description="Robot-arm dynamics after Bejczy & Paul (1981).")
+    Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
+    pool = JobPool(workers=settings.workers, queue_size=settings.queue_size,
+                   time_limit=settings.job_time_limit, history=settings.job_history)
+    store = ReportStore(settings.resolved_database_url)
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        pool.start()
+        try:
+            yield
+        finally:
+            pool.stop()
+            store.close()
+
+    app = FastAPI(title="termscope", version="0.1.0", lifespan=lifespan,
+                  description="Robot-arm dynamics after Bejczy & Paul, *Simplified Robot Arm "
+                              "Dynamics for Control* (1981). See docs/api-contract.md.",
+                  responses={422: {"model": ValidationErrorResponse,
+                                   "description": "bad input; loc names the field"}})
     app.state.settings = settings
+    app.state.pool = pool
+    app.state.engine = ModelService(pool, size=settings.model_cache)
+    app.state.store = store
+    install_error_handlers(app)
+    app.add_middleware(BodyLimit, limit=settings.max_body_bytes)
+    for router in ROUTERS:
+        app.include_router(router)
+    if settings.view:
+        from app.view import install
 
-    @app.get("/api/health")
-    def health() -> dict[str, str]:
-        return {"status": "ok"}
-
+        install(app, settings)
+    app.mount("/", StaticFiles(directory=settings.static_dir, check_dir=False), name="static")
     return app

@@ -1,4 +1,4 @@
-"""`termscope serve`: uvicorn with the FastAPI app."""
+"""`termscope serve`: uvicorn with the FastAPI app (settings from the environment)."""
 
 from __future__ import annotations
 
@@ -10,4 +10,6 @@ from app.web.settings import Settings
 
 def serve(host: str | None = None, port: int | None = None) -> None:
     settings = Settings()
-    uvicorn.run(create_app(settings), host=host or settings.host, port=port or settings.port)
+    uvicorn.run(create_app(settings), host=host or settings.host,
+                port=settings.port if port is None else port,
+                limit_concurrency=None, timeout_keep_alive=5)

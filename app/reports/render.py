@@ -1,0 +1,299 @@
+"""A saved report as one HTML page: arm table, zero map, significance tables, plots, exact
+and simplified equations (MathML), op counts; with print CSS.
+
+Every piece of user text (title, arm name and source, labels, motion) is escaped with
+``html.escape``; JSON for the plots is embedded with ``<`` escaped. MathML comes only from the
+server's own printers (``computed``) or is built here from escaped labels, never from the
+request. Plots need plotly: referenced at ``/vendor/plotly.min.js`` (served by the app from the
+plotly wheel) or, with ``plotly_js`` given, inlined so the saved page works on its own.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from html import escape
+from typing import Any
+
+KIND_NAMES = {"effective_inertia": "effective inertia", "coupling_inertia": "coupling inertia",
+              "centripetal": "centripetal", "coriolis": "Coriolis", "gravity": "gravity"}
+ZERO_CLASSES = {"eq5": "zero by Eq. 5", "eq6": "zero by Eq. 6", "geometry": "zero by geometry",
+                "symmetry": "zero by symmetry", "parameters": "zero for these values",
+                "nonzero": "nonzero"}
+
+CSS = """
+body{font:14px/1.45 system-ui,sans-serif;margin:2em auto;max-width:70em;padding:0 1em;color:#222}
+h1{font-size:1.6em;margin-bottom:.2em} h2{border-bottom:1px solid #ccc;margin-top:1.6em}
+table{border-collapse:collapse;margin:.5em 0 1em} td,th{border:1px solid #ccc;padding:2px 6px}
+th{background:#f3f3f3;text-align:left} td.num{text-align:right;font-variant-numeric:tabular-nums}
+.meta{color:#666} .zmap td{width:2.6em;height:1.6em;text-align:center;font-size:11px}
+.c-eq5{background:#d9d9d9}.c-eq6{background:#c6dbef}.c-geometry{background:#fdd0a2}
+.c-symmetry{background:#c7e9c0}.c-parameters{background:#fcbba1}.c-nonzero{background:#fff}
+.legend span{display:inline-block;padding:1px 6px;margin-right:6px;border:1px solid #ccc}
+.plot{height:320px;margin:1em 0} .eq{margin:.4em 0;overflow-x:auto} .eq math{font-size:1.05em}
+.grid{display:flex;flex-wrap:wrap;gap:1em} pre{white-space:pre-wrap;background:#f7f7f7;padding:.5em}
+@media print{body{margin:0;max-width:none;font-size:10pt} a{color:inherit;text-decoration:none}
+ h2{break-after:avoid} table,.plot,.eq,.zblock{break-inside:avoid} .noprint{display:none}
+ .zmap td{-webkit-print-color-adjust:exact;print-color-adjust:exact}}
+"""
+
+
+def _number(value: Any, digits: int = 4) -> str:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return escape(str(value))
+    if not math.isfinite(value):
+        return escape(str(value))
+    return f"{value:.{digits}g}"
+
+
+def _table(head: list[str], rows: list[list[str]], css: str = "") -> str:
+    """A table; ``head`` is escaped here, cells must already be safe HTML."""
+    header = "".join(f"<th>{escape(h)}</th>" for h in head)
+    body = "".join("<tr>" + "".join(rows_cell for rows_cell in row) + "</tr>" for row in rows)
+    return f'<table class="{css}"><thead><tr>{header}</tr></thead><tbody>{body}</tbody></table>'
+
+
+def _td(value: Any, numeric: bool = False) -> str:
+    return f'<td class="num">{_number(value)}</td>' if numeric else f"<td>{escape(str(value))}</td>"
+
+
+def _arm_section(arm: dict[str, Any]) -> str:
+    rows = []
+    for i, joint in enumerate(arm.get("joints", []), start=1):
+        inertia = joint.get("inertia", {})
+        rows.append([_td(i), _td(joint.get("type", "")), *(
+            _td(joint.get(k, 0.0), True) for k in ("theta", "d", "a", "alpha", "mass")),
+            _td(", ".join(_number(c) for c in joint.get("com", []))),
+            _td(", ".join(f"{k} {_number(inertia.get(k, 0.0))}"
+                          for k in ("xx", "yy", "zz", "xy", "xz", "yz") if inertia.get(k))),
+            _td(", ".join(joint.get("symmetry", []) or [])),
+            _td(" … ".join(_number(v) for v in (joint.get("limits") or [])))])
+    table = _table(["i", "type", "θ (rad)", "d (m)", "a (m)", "α (rad)", "mass (kg)",
+                    "centre of mass (m)", "inertia (kg m²)", "symmetry", "limits"], rows)
+    source = arm.get("source")
+    gravity = ", ".join(_number(g) for g in arm.get("gravity", []))
+    return (f"<h2>Arm: {escape(str(arm.get('name', '')))}</h2>"
+            + (f'<p class="meta">{escape(str(source))}</p>' if source else "")
+            + f"<p>Gravity: ({gravity}) m/s². Denavit–Hartenberg parameters (Paul's "
+              f"convention) and link inertias:</p>" + table)
+
+
+def _zero_map(computed: dict[str, Any]) -> str:
+    classes: dict[str, str] = computed.get("classes", {})
+    n = int(computed.get("n", 0))
+    if not classes or n <= 0:
+        return ""
+
+    def cell(name: str) -> str:
+        kind = classes.get(name, "nonzero")
+        label = escape(name) if kind == "nonzero" else "0"
+        return f'<td class="c-{escape(kind)}" title="{escape(name)}: {escape(kind)}">{label}</td>'
+
+    def grid(title: str, names: list[list[str]]) -> str:
+        rows = "".join("<tr>" + "".join(cell(x) for x in row) + "</tr>" for row in names)
+        return f'<div class="zblock"><b>{escape(title)}</b><table class="zmap">{rows}</table></div>'
+
+    r = range(1, n + 1)
+    blocks = [grid("D_ij (Eq. 2)", [[f"D{i}{j}" for j in r] for i in r])]
+    blocks += [grid(f"D_{i}jk (Eq. 3), rows j, columns k", [[f"D{i}{j}{k}" for k in r] for j in r])
+               for i in r]
+    blocks.append(grid("D_i (Eq. 4)", [[f"D{i}" for i in r]]))
+    legend = "".join(f'<span class="c-{k}">{escape(v)}</span>' for k, v in ZERO_CLASSES.items())
+    zeros = computed.get("zeros", {}).get("zero", [])
+    total = len(classes)
+    return (f"<h2>Zero map</h2><p>{len(zeros)} of {total} functions are identically zero "
+            f"(paper, Eqs. 5, 6 and §3).</p><p class=\"legend\">{legend}</p>"
+            f'<div class="grid">{"".join(blocks)}</div>')
+
+
+def _significance_section(report: dict[str, Any]) -> str:
+    parts = ["<h2>Significance along the motion</h2>"]
+    totals = report.get("totals") or {}
+    if totals:
+        parts.append("<p>Share of each kind of term, mean over the joints:</p>")
+        parts.append(_table(["kind", "share"], [[_td(KIND_NAMES.get(k, k)), _td(v, True)]
+                                                 for k, v in totals.items()]))
+    for force in report.get("forces") or []:
+        if not isinstance(force, dict):
+            continue
+        terms = [t for t in force.get("terms") or [] if isinstance(t, dict)][:25]
+        rows = [[_td(t.get("label", "")), _td(KIND_NAMES.get(str(t.get("kind")), t.get("kind"))),
+                 _td(t.get("peak"), True), _td(t.get("rms"), True), _td(t.get("share"), True)]
+                for t in terms]
+        parts.append(f"<h3>F{escape(str(force.get('joint', '')))}: peak "
+                     f"{_number(force.get('peak'))}, RMS {_number(force.get('rms'))}</h3>")
+        parts.append(_table(["term", "kind", "peak", "RMS", "share"], rows))
+    return "".join(parts)
+
+
+_LABEL = re.compile(r"^(?:(\d+) )?D(\d+)(?: (.*))?$")
+
+
+def _rate_mathml(rate: str) -> str:
+    parts = []
+    for factor in rate.split():
+        match = re.fullmatch(r"(qdd|qd)(\d)(\^2)?", factor)
+        if not match:
+            parts.append(f"<mi>{escape(factor)}</mi>")
+            continue
+        dots = "¨" if match.group(1) == "qdd" else "˙"
+        base = f"<mover><mi>q</mi><mo>{dots}</mo></mover>"
+        sub = f"<msub>{base}<mn>{match.group(2)}</mn></msub>"
+        parts.append(f"<msup>{sub}<mn>2</mn></msup>" if match.group(3) else sub)
+    return "".join(parts)
+
+
+def label_mathml(label: str) -> str:
+    """MathML for a term label such as ``2 D123 qd2 qd3`` (escaped; unknown text as <mi>)."""
+    match = _LABEL.match(label)
+    if not match:
+        return f"<mi>{escape(label)}</mi>"
+    factor, indices, rate = match.groups()
+    out = f"<mn>{escape(factor)}</mn>" if factor else ""
+    out += f"<msub><mi>D</mi><mn>{escape(indices)}</mn></msub>"
+    return out + (_rate_mathml(rate) if rate else "")
+
+
+def _simplified_section(report: dict[str, Any], n: int) -> str:
+    simplified = report.get("simplified")
+    if not isinstance(simplified, dict):
+        return ""
+    kept = [str(label) for label in simplified.get("kept") or []]
+    by_joint: dict[int, list[str]] = {i: [] for i in range(1, n + 1)}
+    joint_of = {(str(e.get("label")), e.get("joint")) for e in report.get("ranking") or []
+                if isinstance(e, dict)}
+    for label in kept:
+        for joint in [j for (lab, j) in joint_of if lab == label and isinstance(j, int)]:
+            if joint in by_joint and label not in by_joint[joint]:
+                by_joint[joint].append(label)
+    equations = []
+    for joint, labels in by_joint.items():
+        rhs = "<mo>+</mo>".join(label_mathml(label) for label in labels) or "<mn>0</mn>"
+        equations.append(f'<div class="eq"><math xmlns="http://www.w3.org/1998/Math/MathML">'
+                         f"<msub><mi>F</mi><mn>{joint}</mn></msub><mo>≈</mo>{rhs}</math></div>")
+    parts = [f"<h2>Simplified equations (threshold ε = "
+             f"{_number(report.get('threshold'))})</h2>", "".join(equations)]
+    dropped = simplified.get("dropped") or []
+    parts.append(f"<p>{len(kept)} terms kept, {len(dropped)} dropped.</p>")
+    accuracy = simplified.get("accuracy") or {}
+    rows = []
+    for where, per_force in accuracy.items():
+        if isinstance(per_force, dict):
+            for force, errors in per_force.items():
+                if isinstance(errors, dict):
+                    rows.append([_td(where), _td(force), _td(errors.get("max"), True),
+                                 _td(errors.get("rms"), True)])
+    if rows:
+        parts.append("<p>Error left by the simplification, relative to each force's peak:</p>")
+        parts.append(_table(["samples", "force", "max", "RMS"], rows))
+    ops = simplified.get("ops")
+    if isinstance(ops, dict):
+        parts.append("<h3>Operation counts of the generated code</h3>")
+        rows = [[_td(which), *(_td((counts or {}).get(k, ""), True)
+                               for k in ("mul", "add", "trig"))]
+                for which, counts in ops.items() if isinstance(counts, dict)]
+        parts.append(_table(["model", "mul", "add", "trig"], rows))
+    return "".join(parts)
+
+
+def _equations_section(computed: dict[str, Any]) -> str:
+    equations = computed.get("equations") or {}
+    if not equations:
+        return ""
+    rows, blocks = [], []
+    for name, entry in equations.items():
+        ops = entry.get("ops", {}).get("cse", {})
+        rows.append([_td(name), *(_td(ops.get(k, 0), True) for k in ("mul", "add", "trig"))])
+        blocks.append(f'<div class="eq"><b>{escape(name)}</b> = {entry.get("mathml", "")}</div>')
+    return ("<h2>Exact equations (nonzero functions)</h2>" + "".join(blocks)
+            + "<h3>Operation counts after common-subexpression elimination</h3>"
+            + _table(["function", "mul", "add", "trig"], rows))
+
+
+def _plots(results: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    """Plot containers and the data they draw (embedded as JSON)."""
+    data: dict[str, Any] = {}
+    html = []
+    significance = results.get("significance")
+    if isinstance(significance, dict) and significance.get("forces"):
+        data["t"] = significance.get("t") or []
+        data["forces"] = [{"joint": f.get("joint"), "F": f.get("F") or [],
+                           "by_kind": f.get("by_kind") or {}}
+                          for f in significance["forces"] if isinstance(f, dict)]
+        html.append('<div id="plot-forces" class="plot"></div>')
+        html.append('<div id="plot-kinds" class="plot"></div>')
+    speeds = results.get("speeds")
+    if isinstance(speeds, dict) and speeds.get("speeds"):
+        data["speeds"] = {"speeds": speeds.get("speeds"), "kinds": speeds.get("kinds") or {}}
+        html.append('<div id="plot-speeds" class="plot"></div>')
+    return "".join(html), data
+
+
+PLOT_SCRIPT = """
+(function(){
+ var d=JSON.parse(document.getElementById('report-data').textContent);
+ if(typeof Plotly==='undefined'){return;}
+ var cfg={staticPlot:false,displaylogo:false,responsive:true};
+ if(d.forces){
+  Plotly.newPlot('plot-forces',d.forces.map(function(f){return {x:d.t,y:f.F,name:'F'+f.joint,
+   mode:'lines'};}),{title:'Generalised forces along the motion',xaxis:{title:'t (s)'},
+   margin:{t:40}},cfg);
+  var kinds=Object.keys((d.forces[0]||{}).by_kind||{});
+  Plotly.newPlot('plot-kinds',kinds.map(function(k){return {x:d.forces.map(function(f){
+   return 'F'+f.joint;}),y:d.forces.map(function(f){var s=f.by_kind[k]||[];var m=0;
+   for(var i=0;i<s.length;i++){m=Math.max(m,Math.abs(s[i]));}return m;}),name:k,type:'bar'};}),
+   {title:'Peak contribution of each kind of term',barmode:'group',margin:{t:40}},cfg);
+ }
+ if(d.speeds){
+  Plotly.newPlot('plot-speeds',Object.keys(d.speeds.kinds).map(function(k){return {
+   x:d.speeds.speeds,y:d.speeds.kinds[k],name:k,mode:'lines+markers'};}),{title:
+   'Share of each kind against speed',xaxis:{title:'speed factor',type:'log'},margin:{t:40}},cfg);
+ }
+})();
+"""
+
+
+def _json_for_script(data: Any) -> str:
+    text = json.dumps(data, allow_nan=False, separators=(",", ":"))
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def render_report(report: dict[str, Any], *, plotly_js: str | None = None) -> str:
+    """The HTML page of a report (``report`` as GET /api/reports/<id> answers)."""
+    arm = report.get("arm") or {}
+    computed = report.get("computed") or {}
+    results = report.get("results") or {}
+    n = int(computed.get("n") or len(arm.get("joints", [])))
+    significance = results.get("significance") if isinstance(results, dict) else None
+    plots, data = _plots(results if isinstance(results, dict) else {})
+    motion = report.get("motion")
+    thresholds = report.get("thresholds")
+    sections = [
+        f"<h1>{escape(str(report.get('title', 'Report')))}</h1>",
+        f'<p class="meta">termscope report {escape(str(report.get("id", "")))}, saved '
+        f"{escape(str(report.get('created', '')))}; {escape(str(report.get('mode', '')))} mode. "
+        "After Bejczy &amp; Paul, <i>Simplified Robot Arm Dynamics for Control</i> (1981).</p>",
+        _arm_section(arm),
+    ]
+    if motion is not None:
+        sections.append("<h2>Motion</h2><pre>" + escape(json.dumps(motion, indent=1)[:20000])
+                        + "</pre>")
+    if thresholds is not None:
+        sections.append("<h2>Thresholds</h2><pre>" + escape(json.dumps(thresholds)[:5000])
+                        + "</pre>")
+    sections.append(_zero_map(computed))
+    if plots:
+        sections.append("<h2>Plots</h2>" + plots)
+    if isinstance(significance, dict):
+        sections.append(_significance_section(significance))
+        sections.append(_simplified_section(significance, n))
+    sections.append(_equations_section(computed))
+    script = (f"<script>{plotly_js}</script>" if plotly_js is not None
+              else '<script src="/vendor/plotly.min.js"></script>') if plots else ""
+    return ("<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>{escape(str(report.get('title', 'Report')))} — termscope</title>"
+            f'<meta name="viewport" content="width=device-width, initial-scale=1">'
+            f"<style>{CSS}</style></head><body>{''.join(sections)}"
+            f'<script type="application/json" id="report-data">{_json_for_script(data)}'
+            f"</script>{script}<script>{PLOT_SCRIPT}</script></body></html>")

@@ -1,0 +1,58 @@
+"""Injected dependencies: settings, the model service, the job pool, the report store; arms.
+
+Routes take what they need as ``Annotated`` parameters (``EngineDep`` ...), nothing global.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Annotated
+
+from fastapi import Depends, Request
+
+from app.dynamics.arm import ARMS_DIR, Arm, ArmError, library_arms, load_arm
+from app.reports.store import ReportStore
+from app.web.engine import ModelService
+from app.web.jobs import JobPool
+from app.web.settings import Settings
+
+
+def get_settings(request: Request) -> Settings:
+    return request.app.state.settings
+
+
+def get_engine(request: Request) -> ModelService:
+    return request.app.state.engine
+
+
+def get_pool(request: Request) -> JobPool:
+    return request.app.state.pool
+
+
+def get_store(request: Request) -> ReportStore:
+    return request.app.state.store
+
+
+SettingsDep = Annotated[Settings, Depends(get_settings)]
+EngineDep = Annotated[ModelService, Depends(get_engine)]
+PoolDep = Annotated[JobPool, Depends(get_pool)]
+StoreDep = Annotated[ReportStore, Depends(get_store)]
+
+
+@lru_cache(maxsize=64)
+def _library_arm(name: str, mtime: float) -> Arm:
+    return load_arm(name)
+
+
+def library_arm(name: str) -> Arm:
+    """A library arm by name; ArmError (→ 422) when there is none. Only names listed in arms/
+    reach the file system: a request never chooses a path."""
+    if name not in library_arms():
+        known = ", ".join(library_arms())
+        raise ArmError(f"arm: no library arm {name[:64]!r} (library: {known})")
+    return _library_arm(name, (ARMS_DIR / f"{name}.yaml").stat().st_mtime)
+
+
+def resolve_arm(ref: Arm | str) -> Arm:
+    """The arm a request names: an arm object as it is, a library name loaded."""
+    return ref if isinstance(ref, Arm) else library_arm(ref)

@@ -1,0 +1,7 @@
+"""One router per resource; ``ROUTERS`` is the table create_app() includes."""
+
+from __future__ import annotations
+
+from app.web.routes import arms, derivations, functions, pages, reports
+
+ROUTERS = [arms.router, derivations.router, functions.router, reports.router, pages.router]

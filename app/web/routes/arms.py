@@ -1,0 +1,45 @@
+"""The arm library and arm validation."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, HTTPException
+
+from app.dynamics.arm import Arm, library_arms
+from app.dynamics.parameters import structure_key
+from app.web.deps import library_arm, resolve_arm
+from app.web.errors import InputError
+from app.web.schemas import ArmRequest, ArmSummary, Health, Message, Validity
+
+router = APIRouter(tags=["arms"])
+
+
+@router.get("/api/health")
+async def health() -> Health:
+    return Health(status="ok")
+
+
+@router.get("/api/arms")
+def list_arms() -> list[ArmSummary]:
+    """Every arm in arms/."""
+    arms = [(name, library_arm(name)) for name in library_arms()]
+    return [ArmSummary(name=name, title=arm.name, n=arm.n, joint_types=arm.joint_types)
+            for name, arm in arms]
+
+
+@router.get("/api/arms/{name}", responses={404: {"model": Message}})
+def get_arm(name: str) -> Arm:
+    """A library arm as an arm object (angles in radians)."""
+    if name not in library_arms():
+        raise HTTPException(404, f"no library arm {name[:64]!r}")
+    return library_arm(name)
+
+
+@router.post("/api/arms/validate")
+def validate_arm(body: ArmRequest) -> Validity:
+    """Whether the arm is valid (422 naming the field if not), with its structure key."""
+    arm = resolve_arm(body.arm)
+    try:
+        key = structure_key(arm)
+    except ValueError as error:  # the schema should have caught it; say where anyway
+        raise InputError(["body", "arm"], f"arm: {error}") from None
+    return Validity(valid=True, n=arm.n, joint_types=arm.joint_types, structure_key=key)

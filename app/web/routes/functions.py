@@ -1,0 +1,57 @@
+"""The functions of a derived model: which are zero, their expressions, their values."""
+
+from __future__ import annotations
+
+import numpy as np
+from fastapi import APIRouter
+from starlette.concurrency import run_in_threadpool
+
+from app.dynamics.evaluate import evaluate
+from app.web.deps import EngineDep, SettingsDep, resolve_arm
+from app.web.errors import InputError
+from app.web.schemas import (
+    EvaluateRequest,
+    Evaluation,
+    Expression,
+    ExpressionsRequest,
+    Message,
+    Zeros,
+    ZerosRequest,
+)
+from app.web.views import expressions, zero_table
+
+router = APIRouter(prefix="/api", tags=["functions"])
+BUSY = {503: {"model": Message, "description": "the derivation queue is full; see Retry-After"}}
+
+
+@router.post("/zeros", responses=BUSY)
+async def zeros(body: ZerosRequest, engine: EngineDep) -> Zeros:
+    """The functions that are identically zero and why (Eqs. 5, 6, geometry, symmetry)."""
+    models = await engine.models(resolve_arm(body.arm), body.mode)
+    info = await run_in_threadpool(engine.zeros, models, body.mode)
+    return Zeros(**zero_table(info))
+
+
+@router.post("/expressions", responses=BUSY, response_model_by_alias=True)
+async def expressions_(body: ExpressionsRequest, engine: EngineDep) -> dict[str, Expression]:
+    """Functions as text, LaTeX and MathML with zero class and operation counts."""
+    arm = resolve_arm(body.arm)
+    models = await engine.models(arm, body.mode)
+    return await run_in_threadpool(expressions, engine, models, body.mode, body.functions)
+
+
+@router.post("/evaluate", responses=BUSY)
+async def evaluate_(body: EvaluateRequest, engine: EngineDep, settings: SettingsDep
+                    ) -> Evaluation:
+    """D_ij, D_ijk, D_i and F (Eq. 1) along the samples, as the CLI's ``evaluate``."""
+    arm = resolve_arm(body.arm)
+    samples = body.samples
+    if len(samples.q) > settings.max_samples:
+        raise InputError(["body", "samples", "q"],
+                         f"samples.q: at most {settings.max_samples} samples")
+    models = await engine.models(arm, "symbolic")
+    result = await run_in_threadpool(evaluate, models.symbolic, samples.q, samples.qd,
+                                     samples.qdd)
+    if not np.isfinite(result.F).all():
+        raise InputError(["body", "samples"], "samples: the forces overflow (values too large)")
+    return Evaluation(**result.as_lists())

@@ -1,0 +1,57 @@
+"""HTML pages and files: the report page, plotly for offline plots, the browser page at /."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import plotly
+from fastapi import APIRouter, HTTPException
+from fastapi.responses import FileResponse, HTMLResponse, Response
+from starlette.concurrency import run_in_threadpool
+
+from app.reports.render import render_report
+from app.web.deps import SettingsDep, StoreDep
+from app.web.routes.reports import load_report
+from app.web.schemas import Message
+
+router = APIRouter(tags=["pages"])
+PLOTLY_JS = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
+
+FALLBACK = """<!doctype html><html lang="en"><head><meta charset="utf-8"><title>termscope</title>
+</head><body><h1>termscope</h1><p>The browser page (static/index.html) is not installed.
+The API is documented at <a href="/docs">/docs</a>.</p></body></html>"""
+
+
+@lru_cache(maxsize=1)
+def plotly_text() -> str:
+    return PLOTLY_JS.read_text(encoding="utf-8")
+
+
+@router.get("/reports/{report_id}", response_class=HTMLResponse,
+            responses={404: {"model": Message}})
+async def report_page(report_id: str, store: StoreDep, standalone: bool = False
+                      ) -> HTMLResponse:
+    """The report as a self-contained HTML page that prints well. Plots use
+    /vendor/plotly.min.js; ``standalone=true`` inlines plotly so a saved copy works offline."""
+    report = await load_report(store, report_id)
+    plotly_js = await run_in_threadpool(plotly_text) if standalone else None
+    html = await run_in_threadpool(render_report, report.model_dump(mode="json"),
+                                   plotly_js=plotly_js)
+    return HTMLResponse(html)
+
+
+@router.get("/vendor/plotly.min.js", include_in_schema=False)
+async def plotly_js() -> Response:
+    if not PLOTLY_JS.exists():
+        raise HTTPException(404, "plotly.min.js is not installed")
+    return FileResponse(PLOTLY_JS, media_type="text/javascript",
+                        headers={"Cache-Control": "public, max-age=86400"})
+
+
+@router.get("/", include_in_schema=False)
+async def index(settings: SettingsDep) -> Response:
+    page = Path(settings.static_dir) / "index.html"
+    if page.is_file():
+        return FileResponse(page, media_type="text/html")
+    return HTMLResponse(FALLBACK)

@@ -1,0 +1,190 @@
+"""Every request and response schema of the API (docs/api-contract.md), in one place.
+
+An ``arm`` in a request is an arm object (the schema of ``arms/*.yaml``,
+:class:`app.dynamics.arm.Arm`) or the name of a library arm.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, StringConstraints, Tag
+
+from app.dynamics.arm import Arm
+
+Mode = Literal["numeric", "symbolic"]
+LibraryName = Annotated[str, StringConstraints(min_length=1, max_length=64)]
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+FunctionName = Annotated[str, StringConstraints(min_length=2, max_length=8)]
+
+ARM_TAGS = ("arm-object", "arm-name")
+"""Tags of the two arm forms; they appear in pydantic's error locations and are removed."""
+
+
+def _arm_form(value: Any) -> str:
+    return "arm-name" if isinstance(value, str) else "arm-object"
+
+
+ArmRef = Annotated[
+    Annotated[Arm, Tag("arm-object")] | Annotated[LibraryName, Tag("arm-name")],
+    Discriminator(_arm_form),
+    Field(description='an arm object, or the name of a library arm such as "stanford"'),
+]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# -- errors -------------------------------------------------------------------------------------
+class ErrorItem(BaseModel):
+    loc: list[str | int]
+    msg: str
+    type: str
+
+
+class ValidationErrorResponse(BaseModel):
+    """422: what is wrong, and where (``loc`` is the field path, starting at ``body``)."""
+
+    detail: list[ErrorItem]
+
+
+class Message(BaseModel):
+    """404, 413, 503: a sentence."""
+
+    detail: str
+
+
+# -- arms ---------------------------------------------------------------------------------------
+class Health(BaseModel):
+    status: Literal["ok"]
+
+
+class ArmSummary(BaseModel):
+    name: str
+    title: str
+    n: int
+    joint_types: str
+
+
+class ArmRequest(Strict):
+    arm: ArmRef
+
+
+class Validity(BaseModel):
+    valid: bool
+    n: int
+    joint_types: str
+    structure_key: str
+
+
+# -- derivations --------------------------------------------------------------------------------
+JobStatus = Literal["queued", "running", "done", "failed", "cancelled"]
+
+
+class DerivationRequest(Strict):
+    arm: ArmRef
+    mode: Mode = "numeric"
+
+
+class DerivationCreated(BaseModel):
+    id: str
+    status: JobStatus
+    cached: bool = Field(description="the symbolic derivation of this structure was at hand")
+
+
+class DerivationStatus(BaseModel):
+    id: str
+    status: JobStatus
+    progress: float = Field(ge=0, le=1)
+    stage: str
+    error: str | None = None
+    cached: bool = False
+    result: dict[str, Any] | None = Field(
+        default=None, description="app.dynamics.summary.describe_model, once done")
+
+
+# -- functions ----------------------------------------------------------------------------------
+class ZerosRequest(Strict):
+    arm: ArmRef
+    mode: Mode = "numeric"
+
+
+class Zeros(BaseModel):
+    zero: list[str]
+    reasons: dict[str, str]
+    classes: dict[str, str]
+
+
+class ExpressionsRequest(Strict):
+    arm: ArmRef
+    mode: Mode = "numeric"
+    functions: list[FunctionName] | None = Field(default=None, max_length=1000)
+
+
+class Expression(BaseModel):
+    model_config = ConfigDict(populate_by_name=True)
+
+    text: str
+    latex: str
+    mathml: str
+    zero: bool
+    class_: str = Field(alias="class", serialization_alias="class")
+    reason: str
+    ops: dict[str, dict[str, int]]
+
+
+Rows = list[list[FiniteFloat]] | list[FiniteFloat]
+
+
+class SampleSet(Strict):
+    q: Rows
+    qd: Rows
+    qdd: Rows
+
+
+class EvaluateRequest(Strict):
+    arm: ArmRef
+    samples: SampleSet
+
+
+class Evaluation(BaseModel):
+    F: list[list[float]]
+    D_ij: list[list[list[float]]]
+    D_ijk: list[list[list[list[float]]]]
+    D_i: list[list[float]]
+
+
+# -- reports ------------------------------------------------------------------------------------
+class ReportRequest(Strict):
+    title: str = Field(default="Report", min_length=1, max_length=200)
+    arm: ArmRef
+    mode: Mode = "numeric"
+    motion: dict[str, Any] | None = None
+    thresholds: dict[str, Any] | list[Any] | float | None = None
+    results: dict[str, Any] = Field(default_factory=dict)
+
+
+class ReportCreated(BaseModel):
+    id: str
+    url: str
+
+
+class ReportSummary(BaseModel):
+    id: str
+    title: str
+    created: datetime
+
+
+class Report(BaseModel):
+    id: str
+    title: str
+    created: datetime
+    arm: dict[str, Any]
+    mode: Mode
+    motion: dict[str, Any] | None
+    thresholds: dict[str, Any] | list[Any] | float | None
+    results: dict[str, Any]
+    computed: dict[str, Any] = Field(description="what the server derived for the report: "
+                                                 "zeros, exact equations (MathML), op counts")

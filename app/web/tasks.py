@@ -1,0 +1,110 @@
+"""The work a derivation worker process does, and the worker's message loop.
+
+A :class:`~app.dynamics.model.DerivedModel` does not pickle as a whole (its parameter table holds
+symengine matrices), so models cross the process boundary as :func:`model_parts` — the
+D_ij (Eq. 2), D_ijk (Eq. 3) and D_i (Eq. 4) expression dictionaries, which do pickle — and are
+rebuilt with :func:`rebuild`, recomputing the cheap parameter table from the arm.
+"""
+
+from __future__ import annotations
+
+import signal
+from collections.abc import Callable
+from typing import Any
+
+from app.dynamics.arm import Arm, arm_from_data
+from app.dynamics.model import DerivedModel, derive, numeric_model
+from app.dynamics.parameters import arm_parameters
+from app.dynamics.summary import describe_model
+from app.dynamics.zeros import classify_zeros, without_symmetries
+
+Progress = Callable[[float, str], None]
+
+
+def model_parts(model: DerivedModel) -> dict[str, Any]:
+    """The picklable content of a derived model (everything but the arm and parameter table)."""
+    return {"mode": model.mode, "D_ij": model.D_ij, "D_ijk": model.D_ijk, "D_i": model.D_i,
+            "seconds": model.seconds, "timings": dict(model.timings)}
+
+
+def rebuild(arm: Arm, parts: dict[str, Any]) -> DerivedModel:
+    """A derived model of ``arm`` from :func:`model_parts` of a model of the same structure."""
+    return DerivedModel(arm, parts["mode"], arm_parameters(arm, parts["mode"]), parts["D_ij"],
+                        parts["D_ijk"], parts["D_i"], parts["seconds"], parts["timings"])
+
+
+def _scaled(progress: Progress, start: float, end: float) -> Progress:
+    return lambda fraction, stage: progress(start + (end - start) * fraction, stage)
+
+
+def has_symmetries(arm: Arm) -> bool:
+    """Whether any link declares a parameter symmetry (then zeros need a second derivation)."""
+    return any(joint.symmetry for joint in arm.joints)
+
+
+def derivation(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """Derive what ``payload`` asks for, reusing the symbolic models it carries.
+
+    payload: ``arm`` (an Arm or arm data), ``mode``, ``describe`` (bool), and optionally
+    ``symbolic`` and ``unsymmetric`` (model parts of this structure's symbolic derivations,
+    with and without the declared symmetries). Answers the parts of the symbolic,
+    unsymmetric and (numeric mode) numeric models, and ``description`` = describe_model
+    when asked.
+    """
+    arm = payload["arm"] if isinstance(payload["arm"], Arm) else arm_from_data(payload["arm"])
+    mode = payload["mode"]
+    derived_any = False
+    if payload.get("symbolic"):
+        symbolic = rebuild(arm, payload["symbolic"])
+    else:
+        derived_any = True
+        symbolic = derive(arm, "symbolic", progress=_scaled(progress, 0.0, 0.6))
+    unsymmetric = None
+    if has_symmetries(arm):
+        plain = without_symmetries(arm)
+        if payload.get("unsymmetric"):
+            unsymmetric = rebuild(plain, payload["unsymmetric"])
+        else:
+            derived_any = True
+            unsymmetric = derive(plain, "symbolic", progress=_scaled(progress, 0.6, 0.75))
+    result: dict[str, Any] = {"symbolic": model_parts(symbolic),
+                              "unsymmetric": model_parts(unsymmetric) if unsymmetric else None,
+                              "numeric": None, "derived": derived_any}
+    model = symbolic
+    if mode == "numeric":
+        progress(0.75, "numeric values substituted")
+        model = numeric_model(symbolic, arm)
+        result["numeric"] = model_parts(model)
+    if payload.get("describe"):
+        progress(0.8, "zeros and operation counts")
+        zeros = classify_zeros(model, symbolic=symbolic, unsymmetric=unsymmetric)
+        result["description"] = describe_model(model, zeros=zeros)
+    progress(1.0, "done")
+    return result
+
+
+TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {"derivation": derivation}
+
+
+def worker_main(conn: Any) -> None:
+    """Serve tasks from the pipe until it closes: (job id, task, payload) in; ("progress", id,
+    fraction, stage), ("done", id, result) or ("error", id, message) out."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server stops us; Ctrl-C is its business
+    while True:
+        try:
+            message = conn.recv()
+        except (EOFError, OSError):
+            return
+        if message is None:
+            return
+        job_id, task, payload = message
+
+        def progress(fraction: float, stage: str, job_id: str = job_id) -> None:
+            conn.send(("progress", job_id, float(fraction), str(stage)))
+
+        try:
+            conn.send(("done", job_id, TASKS[task](payload, progress)))
+        except Exception as error:  # reported to the job, never lost
+            text = str(error) if isinstance(error, ValueError) else \
+                f"{type(error).__name__}: {error}"
+            conn.send(("error", job_id, text))

@@ -1,0 +1,84 @@
+"""Plain-data views of a model that several routes and the reports share."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from app.dynamics.model import function_name, parse_function_name
+from app.dynamics.parameters import structure_key
+from app.dynamics.summary import function_ops
+from app.dynamics.zeros import ZeroInfo, zero_names
+from app.printing import as_latex, as_mathml, as_text
+from app.web.engine import Mode, Models, ModelService, values_key
+from app.web.errors import InputError
+
+
+def zero_table(info: dict[str, ZeroInfo]) -> dict[str, Any]:
+    """``{"zero": [...], "reasons": {...}, "classes": {...}}`` as the CLI's ``zeros``."""
+    names = zero_names(info)
+    return {"zero": names, "reasons": {name: info[name].reason for name in names},
+            "classes": {name: info[name].kind for name in names}}
+
+
+def function_names(models: Models, names: list[str] | None, field: str = "functions"
+                   ) -> list[str]:
+    """The requested function names checked (InputError naming the entry), or all of them."""
+    n = models.arm.n
+    if names is None:
+        return [function_name(indices) for indices, _ in models.symbolic.functions()]
+    for index, name in enumerate(names):
+        try:
+            parse_function_name(name, n)
+        except ValueError as error:
+            raise InputError(["body", field, index], f"{field}[{index}]: {error}") from None
+    return list(dict.fromkeys(names))
+
+
+def expression(engine: ModelService, models: Models, mode: Mode, name: str,
+               zeros: dict[str, ZeroInfo]) -> dict[str, Any]:
+    """One function as text, LaTeX and MathML, with its zero class and op counts (memoised)."""
+    model = models.model(mode)
+    key = ("expression", mode, structure_key(models.arm),
+           values_key(models.arm) if mode == "numeric" else "", name)
+
+    def compute() -> dict[str, Any]:
+        expr = model.function(name)
+        return {"text": as_text(expr), "latex": as_latex(expr), "mathml": as_mathml(expr),
+                "ops": function_ops(model, expr)}
+
+    printed = engine.memo(key, compute)
+    info = zeros[name]
+    return {**printed, "zero": info.zero, "class": info.kind, "reason": info.reason}
+
+
+def expressions(engine: ModelService, models: Models, mode: Mode, names: list[str] | None
+                ) -> dict[str, dict[str, Any]]:
+    """Several functions by name (all when ``names`` is None)."""
+    chosen = function_names(models, names)
+    zeros = engine.zeros(models, mode)
+    return {name: expression(engine, models, mode, name, zeros) for name in chosen}
+
+
+def report_computed(engine: ModelService, models: Models, mode: Mode) -> dict[str, Any]:
+    """What a report shows that the server derives itself: the zero map, the exact nonzero
+    functions (i ≤ j, j ≤ k) in MathML with their op counts. Memoised per arm and mode."""
+    arm = models.arm
+    key = ("report", mode, structure_key(arm), values_key(arm) if mode == "numeric" else "")
+
+    def compute() -> dict[str, Any]:
+        zeros = engine.zeros(models, mode)
+        equations = {}
+        for indices, _ in models.model(mode).functions():
+            name = function_name(indices)
+            if zeros[name].zero or sorted(indices[1:]) != list(indices[1:]):
+                continue
+            if len(indices) == 2 and indices[0] > indices[1]:
+                continue
+            entry = expression(engine, models, mode, name, zeros)
+            equations[name] = {"mathml": entry["mathml"], "text": entry["text"],
+                               "ops": entry["ops"]}
+        return {"n": arm.n, "joint_types": arm.joint_types, "mode": mode,
+                "zeros": zero_table(zeros), "classes": {k: v.kind for k, v in zeros.items()},
+                "equations": equations}
+
+    return engine.memo(key, compute)
