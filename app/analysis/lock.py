@@ -29,6 +29,7 @@ load no moving joint and are dropped. The schema has no base transform, so:
 from __future__ import annotations
 
 import math
+import numbers
 import re
 from typing import Any
 
@@ -179,7 +180,7 @@ def parse_lock(arm: Arm, locked: Any) -> dict[int, float]:
         raise LockError("lock: expected a mapping {joint number: value}, e.g. {\"4\": 0}")
     out: dict[int, float] = {}
     for key, value in locked.items():
-        if isinstance(key, bool) or not (isinstance(key, int) or
+        if isinstance(key, bool) or not (isinstance(key, numbers.Integral) or
                                          (isinstance(key, str) and key.strip().isdigit())):
             raise LockError(f"lock.{key}: joint numbers are integers 1..{arm.n}")
         number = int(key)
@@ -191,10 +192,10 @@ def parse_lock(arm: Arm, locked: Any) -> dict[int, float]:
         try:
             if joint.type == "P" and isinstance(value, str) and re.search(r"[a-z]\s*$", value):
                 raise ValueError("metres (a plain number) for a prismatic joint")
-            if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            if isinstance(value, bool) or not isinstance(value, (numbers.Real, str)):
                 raise ValueError("expected a number" + (" or e.g. '90deg'"
                                                         if joint.type == "R" else ""))
-            number_value = parse_angle(value)
+            number_value = parse_angle(value if isinstance(value, str) else float(value))
         except ValueError as error:
             raise LockError(f"lock.{key}: {error}") from None
         if joint.limits and not joint.limits[0] - 1e-9 <= number_value <= joint.limits[1] + 1e-9:

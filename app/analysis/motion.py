@@ -31,6 +31,7 @@ e.g. ``motion.to: unknown pose 'x' (poses: home, reach)``.
 from __future__ import annotations
 
 import math
+import numbers
 import re
 from dataclasses import dataclass, field
 from typing import Annotated, Any, Literal
@@ -62,7 +63,7 @@ class MotionError(ValueError):
 
 
 def _finite(value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise ValueError("expected a number")
     if not math.isfinite(value):
         raise ValueError("must be finite")
@@ -77,8 +78,14 @@ def _joint_entry(value: Any) -> float | str:
     return _finite(value)
 
 
+def _listify(value: Any) -> Any:
+    """numpy arrays (from Python callers) as lists; anything else unchanged."""
+    return value.tolist() if isinstance(value, np.ndarray) else value
+
+
 def _entries(value: Any) -> list[float | str]:
     """Joint values, each a number or angle text."""
+    value = _listify(value)
     if not isinstance(value, (list, tuple)):
         raise ValueError("expected a list of joint values")
     if len(value) > 64:
@@ -94,6 +101,7 @@ def _entries(value: Any) -> list[float | str]:
 
 def _pose_ref(value: Any) -> list[float | str] | str:
     """A pose: a list of joint values, or the name of a pose of the arm."""
+    value = _listify(value)
     if isinstance(value, str):
         if not 1 <= len(value) <= 200:
             raise ValueError("a pose name has 1 to 200 characters")
@@ -107,6 +115,7 @@ def _pose_ref(value: Any) -> list[float | str] | str:
 
 def _per_joint_value(value: Any) -> list[float | str] | float | str:
     """One value per joint (a list), or one value for every joint."""
+    value = _listify(value)
     if isinstance(value, (list, tuple)):
         if not value:
             raise ValueError("expected one value per joint, got none")
@@ -116,6 +125,7 @@ def _per_joint_value(value: Any) -> list[float | str] | float | str:
 
 def _bounds(value: Any) -> list[float] | float:
     """A non-negative bound per joint (a list), or one for every joint."""
+    value = _listify(value)
     items = value if isinstance(value, (list, tuple)) else [value]
     out = []
     for index, item in enumerate(items):
@@ -179,8 +189,10 @@ class Spline(_Spec):
     default 1 s per segment); ``boundary`` "clamped" gives zero velocity at both ends."""
 
     type: Literal["spline"]
-    via: Annotated[list[PoseRef], Field(min_length=2, max_length=10_000)]
-    times: Annotated[list[Finite], Field(min_length=2, max_length=10_000)] | None = None
+    via: Annotated[list[PoseRef], BeforeValidator(_listify),
+                   Field(min_length=2, max_length=10_000)]
+    times: Annotated[list[Finite], BeforeValidator(_listify),
+                     Field(min_length=2, max_length=10_000)] | None = None
     duration: Positive | None = None
     boundary: Boundary = "clamped"
     samples: Count = DEFAULT_SAMPLES
@@ -202,8 +214,10 @@ class Samples(_Spec):
     trajectory is at the given times; ``samples`` resamples it evenly."""
 
     type: Literal["samples"]
-    t: Annotated[list[Finite], Field(min_length=2, max_length=MAX_SAMPLES)]
-    q: Annotated[list[PoseList], Field(min_length=2, max_length=MAX_SAMPLES)]
+    t: Annotated[list[Finite], BeforeValidator(_listify),
+                 Field(min_length=2, max_length=MAX_SAMPLES)]
+    q: Annotated[list[PoseList], BeforeValidator(_listify),
+                 Field(min_length=2, max_length=MAX_SAMPLES)]
     boundary: Boundary = "not-a-knot"
     samples: Count | None = None
 
@@ -445,7 +459,8 @@ def _limit_field(arm: Arm, spec: Any, joint: int, low: float, high: float) -> st
         end = resolve_pose(arm, spec.to, "motion.to")[joint]
         return "motion.to" if out(end) else "motion.from"
     if isinstance(spec, Sinusoid):
-        return "motion.amplitude"
+        centre = _per_joint(arm, spec.centre, "motion.centre")[joint]
+        return "motion.centre" if out(centre) else "motion.amplitude"
     points, name = (spec.via, "via") if isinstance(spec, Spline) else (spec.q, "q")
     for index, point in enumerate(points):
         if out(resolve_pose(arm, point, f"motion.{name}[{index}]")[joint]):

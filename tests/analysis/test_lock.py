@@ -191,3 +191,8 @@ def test_lock_accepts_api_and_cli_forms():
     assert lock_joints(STANFORD, parse_lock_text("3=0.5")).joint_types == "RRRRR"
     with pytest.raises(LockError, match="not JOINT=VALUE"):
         parse_lock_text("4:0")
+
+
+def test_numpy_numbers_are_accepted():
+    assert lock_joints(STANFORD, {np.int64(4): np.float64(0), 5: np.float32(0.5), 6: 0}) == \
+        lock_joints(STANFORD, {4: 0, 5: float(np.float32(0.5)), 6: 0})

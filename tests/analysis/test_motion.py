@@ -278,3 +278,23 @@ def test_bad_workspace_names_the_field(data, prefix):
     with pytest.raises(MotionError) as caught:
         workspace_samples(STANFORD, data)
     assert str(caught.value).startswith(prefix), str(caught.value)
+
+
+def test_python_callers_may_pass_numpy_arrays():
+    home = np.array(STANFORD.poses["home"])
+    spec = {"type": "spline", "via": np.stack([home, home + 0.1, home]),
+            "times": np.array([0.0, 1.0, 2.0])}
+    trajectory = sample_motion(STANFORD, spec)
+    np.testing.assert_allclose(trajectory.q[0], home)
+    samples = {"type": "samples", "t": np.linspace(0, 1, 5), "q": np.tile(home, (5, 1))}
+    np.testing.assert_allclose(sample_motion(STANFORD, samples).qd, 0, atol=1e-12)
+    sinusoid = {"type": "sinusoid", "centre": home, "amplitude": np.float32(0.1),
+                "frequency": np.full(6, 0.5), "duration": 1}
+    assert sample_motion(STANFORD, sinusoid).q.shape == (500, 6)
+
+
+def test_sinusoid_with_its_centre_outside_the_limits_names_the_centre():
+    spec = {"type": "sinusoid", "centre": [0, 0, 0.2, 0, 0, 0], "amplitude": 0.01,
+            "frequency": 1, "duration": 1}
+    with pytest.raises(MotionError, match=r"^motion.centre: joint 3 leaves its limits"):
+        sample_motion(STANFORD, spec)
