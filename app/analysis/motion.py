@@ -151,7 +151,7 @@ PerJoint = Annotated[list[float | str] | float | str, BeforeValidator(_per_joint
 """n values, or one value for every joint."""
 Bounds = Annotated[list[float] | float, BeforeValidator(_bounds)]
 Count = Annotated[int, Field(ge=2, le=MAX_SAMPLES, strict=True)]
-Positive = Annotated[float, BeforeValidator(_finite), Field(gt=0)]
+Positive = Annotated[float, Field(gt=0), BeforeValidator(_finite)]
 Boundary = Literal["clamped", "natural", "not-a-knot"]
 
 
