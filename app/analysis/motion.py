@@ -334,6 +334,11 @@ def parse_motion(data: Any) -> Quintic | Sinusoid | Spline | Samples:
         raise MotionError(_describe(error, "motion")) from None
 
 
+def motion_json_schema() -> dict[str, Any]:
+    """The JSON Schema of a motion document (for the API's documentation and clients)."""
+    return _MOTION_ADAPTER.json_schema(by_alias=True)
+
+
 def parse_workspace(data: Any) -> WorkspaceSpec:
     """Validate a workspace document; MotionError names the field."""
     if isinstance(data, WorkspaceSpec):

@@ -298,3 +298,14 @@ def test_sinusoid_with_its_centre_outside_the_limits_names_the_centre():
             "frequency": 1, "duration": 1}
     with pytest.raises(MotionError, match=r"^motion.centre: joint 3 leaves its limits"):
         sample_motion(STANFORD, spec)
+
+
+def test_json_schema_lists_the_four_types_with_their_aliases():
+    from app.analysis.motion import motion_json_schema
+
+    schema = motion_json_schema()
+    definitions = schema["$defs"]
+    assert set(definitions) >= {"Quintic", "Sinusoid", "Spline", "Samples"}
+    assert "from" in definitions["Quintic"]["properties"]
+    assert definitions["Quintic"]["additionalProperties"] is False
+    assert definitions["Quintic"]["properties"]["duration"]["exclusiveMinimum"] == 0
