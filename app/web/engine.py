@@ -122,6 +122,7 @@ class ModelService:
         self._descriptions = LRU(size)  # (arm, mode) -> describe_model(...)
         self._rebased = LRU(4 * size)  # arm -> SharedModel
         self._memo = LRU(4 * size)  # (what, arm, mode, ...) -> computed views
+        self.responses = LRU(32)  # (route, arm, request) -> answered JSON bytes
         self._memo_locks: dict[Hashable, threading.Lock] = {}
         self._locks_lock = threading.Lock()
 

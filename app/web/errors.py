@@ -7,6 +7,7 @@ into the ``loc`` of the answer. Pydantic's own errors keep their ``loc``.
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Any
 
@@ -15,6 +16,10 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from app.analysis.codegen import CodegenError
+from app.analysis.lock import LockError
+from app.analysis.motion import MotionError
+from app.analysis.simplify import SimplifyError
 from app.dynamics.arm import ArmError
 from app.dynamics.evaluate import SampleError
 from app.web.engine import DerivationError
@@ -33,6 +38,11 @@ class InputError(ValueError):
         self.loc, self.msg, self.kind = loc, msg, kind
 
 
+ROOTS = frozenset({"arm", "samples", "motion", "workspace", "lock", "function", "functions",
+                   "lang", "threshold", "speeds", "accuracy"})
+"""Request fields a core message's path may start with."""
+
+
 def core_error(error: Exception, root: str) -> InputError:
     """An InputError from a core error whose message starts with its field path."""
     text = str(error)
@@ -40,7 +50,7 @@ def core_error(error: Exception, root: str) -> InputError:
     match = _PATH.match(text)
     if match:
         parts = [name or int(index) for name, index in _PART.findall(match.group(1))]
-        if parts[0] != root:
+        if parts[0] not in ROOTS:
             parts.insert(0, root)
         loc += parts
     else:
@@ -82,6 +92,28 @@ async def _samples(request: Request, error: SampleError) -> JSONResponse:
     return await _input(request, core_error(error, "samples"))
 
 
+def _core(root: str):
+    async def handler(request: Request, error: Exception) -> JSONResponse:
+        return await _input(request, core_error(error, root))
+    return handler
+
+
+def finite(result: Any, root: str) -> Any:
+    """``result`` if every number in it is finite, else InputError (values too large)."""
+    stack = [result]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, float):
+            if not math.isfinite(item):
+                raise InputError(["body", root], f"{root}: the results are not finite (values "
+                                 "too large?)")
+        elif isinstance(item, dict):
+            stack.extend(item.values())
+        elif isinstance(item, (list, tuple)):
+            stack.extend(item)
+    return result
+
+
 async def _queue_full(request: Request, error: QueueFullError) -> JSONResponse:
     retry = request.app.state.settings.retry_after
     return JSONResponse({"detail": f"{error}; retry in {retry} s"}, status_code=503,
@@ -104,6 +136,10 @@ def install_error_handlers(app: FastAPI) -> None:
     app.add_exception_handler(InputError, _input)
     app.add_exception_handler(ArmError, _arm)
     app.add_exception_handler(SampleError, _samples)
+    app.add_exception_handler(MotionError, _core("motion"))
+    app.add_exception_handler(LockError, _core("lock"))
+    app.add_exception_handler(CodegenError, _core("function"))
+    app.add_exception_handler(SimplifyError, _core("function"))
     app.add_exception_handler(QueueFullError, _queue_full)
     app.add_exception_handler(DerivationError, _derivation)
 

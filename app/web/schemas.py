@@ -188,3 +188,59 @@ class Report(BaseModel):
     results: dict[str, Any]
     computed: dict[str, Any] = Field(description="what the server derived for the report: "
                                                  "zeros, exact equations (MathML), op counts")
+
+
+# -- analysis -----------------------------------------------------------------------------------
+Share = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+LockMap = dict[str, float | str]
+MotionDoc = Annotated[dict[str, Any], Field(
+    description="a motion (docs/api-contract.md, Motions): quintic, sinusoid, spline, samples")]
+WorkspaceDoc = Annotated[dict[str, Any], Field(
+    description='workspace samples: {"samples", "velocity", "acceleration", "seed"}')]
+
+
+class SignificanceRequest(Strict):
+    arm: ArmRef
+    motion: MotionDoc
+    threshold: Share | None = None
+    workspace: WorkspaceDoc | None = None
+    lock: LockMap | None = None
+
+
+class SpeedsRequest(Strict):
+    arm: ArmRef
+    motion: MotionDoc
+    speeds: list[Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)]] = Field(
+        default=[0.1, 1.0, 3.0], min_length=1, max_length=50)
+    lock: LockMap | None = None
+
+
+class SimplifyRequest(Strict):
+    arm: ArmRef
+    motion: MotionDoc | None = None
+    workspace: WorkspaceDoc | None = None
+    function: FunctionName | None = None
+    accuracy: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.95
+    lock: LockMap | None = None
+
+
+class CodegenRequest(Strict):
+    arm: ArmRef
+    lang: Literal["c", "python", "latex", "matlab"] = "c"
+    function: FunctionName | None = None
+    threshold: Share | None = None
+    motion: MotionDoc | None = None
+    workspace: WorkspaceDoc | None = None
+    lock: LockMap | None = None
+
+
+class Code(BaseModel):
+    code: str
+    ops: dict[str, int]
+    lang: str
+    outputs: list[str]
+
+
+class LockRequest(Strict):
+    arm: ArmRef
+    lock: LockMap

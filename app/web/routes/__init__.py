@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
-from app.web.routes import arms, derivations, functions, pages, reports
+from app.web.routes import analysis, arms, derivations, functions, pages, reports
 
-ROUTERS = [arms.router, derivations.router, functions.router, reports.router, pages.router]
+ROUTERS = [arms.router, derivations.router, functions.router, analysis.router, reports.router,
+           pages.router]

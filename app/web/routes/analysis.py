@@ -1,0 +1,128 @@
+"""Analysis over motions: term significance, speed sweeps, simplification, code, locking.
+
+Each route resolves the arm (locking joints if asked), takes the cached model and calls one
+function of app.analysis in a worker thread. Identical significance requests (same arm, same
+motion) are answered from a small cache of answers. Numeric work uses the arm's symbolic model with
+its values (one compiled evaluator per structure); simplification and code generation, which
+work on the numbers inside the expressions, use the numeric model.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable
+from typing import Any
+
+from fastapi import APIRouter, Response
+from pydantic_core import to_json
+from starlette.concurrency import run_in_threadpool
+
+from app.analysis.codegen import generate
+from app.analysis.lock import lock_joints
+from app.analysis.motion import parse_motion, sample_motion, workspace_samples
+from app.analysis.significance import kept_terms, significance_report, speed_sweep, term_values
+from app.analysis.simplify import simplify_report
+from app.dynamics.arm import Arm
+from app.web.deps import EngineDep, resolve_arm
+from app.web.engine import ModelService, arm_key
+from app.web.errors import InputError, finite
+from app.web.schemas import (
+    Code,
+    CodegenRequest,
+    LockRequest,
+    Message,
+    SignificanceRequest,
+    SimplifyRequest,
+    SpeedsRequest,
+)
+from app.web.views import function_names
+
+router = APIRouter(prefix="/api", tags=["analysis"])
+BUSY = {503: {"model": Message, "description": "the derivation queue is full; see Retry-After"}}
+
+
+def _arm(ref: Arm | str, lock: dict[str, Any] | None) -> Arm:
+    arm = resolve_arm(ref)
+    return lock_joints(arm, lock) if lock else arm
+
+
+def _samples(arm: Arm, motion: dict | None, workspace: dict | None):
+    if motion is not None and workspace is not None:
+        raise InputError(["body", "workspace"], "workspace: give motion or workspace, not both")
+    return sample_motion(arm, motion) if motion is not None else workspace_samples(arm, workspace)
+
+
+async def _answer(engine: ModelService, key: Hashable, compute: Callable[[], Any]) -> Response:
+    """The JSON of ``compute()`` in a worker thread, remembered for identical requests."""
+    content = engine.responses.get(key)
+    if content is None:
+        content = await run_in_threadpool(lambda: to_json(finite(compute(), "motion")))
+        engine.responses.put(key, content)
+    return Response(content, media_type="application/json")
+
+
+@router.post("/significance", responses=BUSY, response_model=dict[str, Any])
+async def significance(body: SignificanceRequest, engine: EngineDep) -> Response:
+    """Each term's share of each F_i along the motion (paper §3–5); with a threshold ε the
+    simplified model keeping terms of share ≥ ε, its accuracy and op counts."""
+    arm = _arm(body.arm, body.lock)
+    key = ("significance", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
+    if (content := engine.responses.get(key)) is not None:
+        return Response(content, media_type="application/json")
+    trajectory = sample_motion(arm, body.motion)
+    workspace = workspace_samples(arm, body.workspace) if body.threshold is not None else None
+    models = await engine.models(arm, "symbolic")
+    return await _answer(engine, key, lambda: significance_report(
+        models.symbolic, trajectory, threshold=body.threshold, workspace=workspace))
+
+
+@router.post("/significance/speeds", responses=BUSY, response_model=dict[str, Any])
+async def speeds(body: SpeedsRequest, engine: EngineDep) -> Response:
+    """Kind shares for the same path at several speed factors (gravity dominates slow motion)."""
+    arm = _arm(body.arm, body.lock)
+    parse_motion(body.motion)  # the motion itself is checked before speeds are applied
+    trajectories = {speed: sample_motion(arm, {**body.motion, "speed": speed})
+                    for speed in body.speeds}
+    models = await engine.models(arm, "symbolic")
+    key = ("speeds", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
+    return await _answer(engine, key, lambda: speed_sweep(models.symbolic, trajectories))
+
+
+@router.post("/simplify", responses=BUSY)
+async def simplify(body: SimplifyRequest, engine: EngineDep) -> dict[str, Any]:
+    """Drop insignificant monomials inside functions down to the asked accuracy."""
+    arm = _arm(body.arm, body.lock)
+    samples = _samples(arm, body.motion, body.workspace)
+    models = await engine.models(arm, "numeric")
+    if body.function is not None:
+        function_names(models, [body.function], "function")
+    report = await run_in_threadpool(simplify_report, models.numeric, body.function, samples,
+                                     body.accuracy)
+    return finite(report, "motion")
+
+
+@router.post("/codegen", responses=BUSY)
+async def codegen(body: CodegenRequest, engine: EngineDep) -> Code:
+    """Code for F (exact, or the terms of share ≥ threshold) or one D function."""
+    arm = _arm(body.arm, body.lock)
+    samples = _samples(arm, body.motion, body.workspace) if body.threshold is not None else None
+    models = await engine.models(arm, "numeric")
+    if body.function is not None:
+        function_names(models, [body.function], "function")
+    model = models.numeric
+
+    def run() -> Code:
+        kept, description = None, ""
+        if samples is not None:
+            kept = kept_terms(term_values(model, samples), body.threshold)
+            description = f"terms of share >= {body.threshold:g} kept"
+        code = generate(model, lang=body.lang, function=body.function, kept=kept,
+                        description=description)
+        return Code(code=code.code, ops=code.ops, lang=code.language, outputs=code.outputs)
+
+    return await run_in_threadpool(run)
+
+
+@router.post("/lock")
+def lock(body: LockRequest) -> Arm:
+    """The arm with the given joints held fixed (their links lumped into the moving ones)."""
+    return _arm(body.arm, body.lock)
