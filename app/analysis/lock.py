@@ -243,28 +243,8 @@ def lock_joints(arm: Arm, locked: dict[int, float] | dict[str, Any], *,
     for index, joint in enumerate(arm.joints, start=1):
         frames.append(frames[-1] @ joint_matrix(joint, values.get(index, 0.0)))
 
-    notes = []
-    first = moving[0]
-    gravity = np.array(arm.gravity, dtype=float)
-    base = np.eye(4)
-    if first > 1:
-        fixed = list(range(1, first))
-        notes.append(f"link{'s' if len(fixed) > 1 else ''} {_joint_numbers(fixed)} "
-                     f"{'are' if len(fixed) > 1 else 'is'} fixed to the base and load"
-                     f"{'' if len(fixed) > 1 else 's'} no moving joint: dropped")
-        if not _same_line(np.eye(4), frames[first - 1]):
-            if not rebase:
-                raise LockError(
-                    f"lock: with joint(s) {_joint_numbers(list(range(1, first)))} locked, "
-                    f"joint {first}'s axis is not the base z axis, and an arm has no base "
-                    "transform to carry the difference; lock with rebase to move the base "
-                    "frame onto that axis (gravity re-expressed), or leave those joints free")
-            base = frames[first - 1]
-            gravity = base[:3, :3].T @ gravity
-            notes.append(f"the base frame is moved to the original frame {first - 1} (on joint "
-                         f"{first}'s axis, with the locked values); gravity is re-expressed in "
-                         "it, so the dynamics are unchanged")
-
+    notes: list[str] = []
+    base, gravity = _base_frame(arm, frames, moving[0], rebase, notes)
     joints = []
     previous = base
     for position, number in enumerate(moving):
@@ -276,20 +256,7 @@ def lock_joints(arm: Arm, locked: dict[int, float] | dict[str, Any], *,
         joints.append(_moving_link(arm, number, following, previous, frame, frames))
         previous = frame
 
-    locked_text = ", ".join(f"joint {i} at {v:g} {'m' if arm.joints[i - 1].type == 'P' else 'rad'}"
-                            for i, v in sorted(values.items()))
-    for position, number in enumerate(moving):
-        following = moving[position + 1] if position + 1 < len(moving) else arm.n + 1
-        if following > number + 1:
-            lumped = list(range(number + 1, following))
-            notes.append(f"link{'s' if len(lumped) > 1 else ''} {_joint_numbers(lumped)} "
-                         f"lumped into link {number}")
-    mapping = ", ".join(f"{a} = {j}" for a, j in enumerate(moving, start=1))
-    summary = (f"Locked from {arm.name!r}: {locked_text}; " + "; ".join(notes)
-               + f". Joints of this arm = joints of the original: {mapping}.")
-    source = (summary + ("\n\nOriginal source: " + arm.source if arm.source else ""))[:10_000]
-    name = f"{arm.name} (joint{'s' if len(values) > 1 else ''} "
-    name = name[: 200 - 40] + f"{_joint_numbers(list(values))} locked)"
+    name, source = _describe(arm, values, moving, notes)
     data = {
         "name": name,
         "source": source,
@@ -302,6 +269,52 @@ def lock_joints(arm: Arm, locked: dict[int, float] | dict[str, Any], *,
     except ValidationError as error:  # a lumped link the validators reject: a bug, say so
         raise LockError(f"lock: the locked arm is invalid ({describe_validation_error(error)})"
                         ) from None
+
+
+def _base_frame(arm: Arm, frames: list[np.ndarray], first: int, rebase: bool,
+                notes: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """The new base frame and gravity in it, with locked joints before joint ``first``."""
+    gravity = np.array(arm.gravity, dtype=float)
+    if first == 1:
+        return np.eye(4), gravity
+    fixed = _joint_numbers(list(range(1, first)))
+    plural = first > 2
+    notes.append(f"link{'s' if plural else ''} {fixed} {'are' if plural else 'is'} fixed to the "
+                 f"base and load{'' if plural else 's'} no moving joint: dropped")
+    if _same_line(np.eye(4), frames[first - 1]):  # folded into joint `first`'s theta and d
+        return np.eye(4), gravity
+    if not rebase:
+        raise LockError(
+            f"lock: with joint{'s' if plural else ''} {fixed} locked, joint {first}'s axis is "
+            "not the base z axis, and an arm has no base transform to carry the difference; "
+            "lock with rebase to move the base frame onto that axis (gravity re-expressed), "
+            "or leave those joints free")
+    base = frames[first - 1]
+    notes.append(f"the base frame is moved to the original frame {first - 1} (on joint "
+                 f"{first}'s axis, with the locked values); gravity is re-expressed in it, so "
+                 "the dynamics are unchanged")
+    return base, base[:3, :3].T @ gravity
+
+
+def _describe(arm: Arm, values: dict[int, float], moving: list[int],
+              notes: list[str]) -> tuple[str, str]:
+    """The locked arm's name and source: what was locked and lumped, and the joint map."""
+    locked_text = ", ".join(
+        f"joint {i} at {v:g} {'m' if arm.joints[i - 1].type == 'P' else 'rad'}"
+        for i, v in sorted(values.items()))
+    for position, number in enumerate(moving):
+        following = moving[position + 1] if position + 1 < len(moving) else arm.n + 1
+        if following > number + 1:
+            lumped = list(range(number + 1, following))
+            notes.append(f"link{'s' if len(lumped) > 1 else ''} {_joint_numbers(lumped)} "
+                         f"lumped into link {number}")
+    mapping = ", ".join(f"{new} is {old}" for new, old in enumerate(moving, start=1))
+    summary = (f"Locked from {arm.name!r}: {locked_text}; " + "; ".join(notes)
+               + f". Joint numbers here and in the original: {mapping}.")
+    source = (summary + ("\n\nOriginal source: " + arm.source if arm.source else ""))[:10_000]
+    name = (f"{arm.name[:150]} (joint{'s' if len(values) > 1 else ''} "
+            f"{_joint_numbers(list(values))} locked)")
+    return name, source
 
 
 def _moving_link(arm: Arm, number: int, following: int, previous: np.ndarray,
