@@ -309,3 +309,11 @@ def test_json_schema_lists_the_four_types_with_their_aliases():
     assert "from" in definitions["Quintic"]["properties"]
     assert definitions["Quintic"]["additionalProperties"] is False
     assert definitions["Quintic"]["properties"]["duration"]["exclusiveMinimum"] == 0
+
+
+def test_a_pose_exactly_on_a_limit_is_inside():
+    upper = STANFORD.joints[2].limits[1]
+    trajectory = sample_motion(STANFORD, quintic(to=[0, 0, upper, 0, "90deg", "170deg"]))
+    assert trajectory.q[-1, 2] == pytest.approx(upper) and trajectory.warnings == []
+    with pytest.raises(MotionError, match="joint 3"):
+        sample_motion(STANFORD, quintic(to=[0, 0, upper + 1e-6, 0, 0, 0]))
