@@ -92,7 +92,8 @@ class ArmScene:
         client.gui.reset()
         client.gui.add_markdown(f"**{html.escape(title)}**")
         self.time_text = client.gui.add_markdown("t = 0.000 s")
-        client.gui.add_html(legend_html())
+        with client.gui.add_folder("Legend", expand_by_default=False):
+            client.gui.add_html(legend_html())
         self.shown = 0
 
     def show(self, k: int) -> None:

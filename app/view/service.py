@@ -118,6 +118,10 @@ class ViewService:
 
         self.server = viser.ViserServer(host=self.host, port=self.requested_port, verbose=False)
         self.server.scene.world_axes.visible = False
+        self.server.gui.configure_theme(control_width="small", show_logo=False,
+                                        show_share_button=False)
+        # A browser may ask viser for a public share tunnel (ShareUrlRequest); never open one.
+        self.server.request_share_url = lambda *args, **kwargs: None
         self.server.on_client_connect(self._on_connect)
         self.server.on_client_disconnect(self._on_disconnect)
         self._stop.clear()

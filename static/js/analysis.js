@@ -1,0 +1,232 @@
+// Motion editor, significance ranking, plots of F_i by kind, shares against speed, the
+// threshold slider (simplified model, accuracy, op counts) and the op-count tables.
+
+import { DEG, clear, el, fmt, pct } from "./util.js";
+
+export let KINDS = [
+  { kind: "effective_inertia", colour: "#1f77b4", label: "effective inertia" },
+  { kind: "coupling_inertia", colour: "#ff7f0e", label: "coupling inertia" },
+  { kind: "centripetal", colour: "#2ca02c", label: "centripetal" },
+  { kind: "coriolis", colour: "#d62728", label: "Coriolis" },
+  { kind: "gravity", colour: "#9467bd", label: "gravity" },
+];
+
+export function setKinds(kinds) {
+  if (Array.isArray(kinds) && kinds.length) KINDS = kinds;
+}
+
+const colourOf = (kind) => (KINDS.find((k) => k.kind === kind) || {}).colour || "#888";
+const labelOf = (kind) => (KINDS.find((k) => k.kind === kind) || {}).label || kind;
+
+export function plotlyReady() {
+  return typeof window.Plotly !== "undefined";
+}
+
+// ---------------------------------------------------------------- motion editor
+
+function poseOptions(arm, selected) {
+  const names = Object.keys(arm?.poses || {});
+  return [...names, "custom"].map((p) => el("option", { value: p, selected: p === selected }, p));
+}
+
+function poseText(arm, values) {
+  return (values || []).map((v, i) => fmt(arm.joints[i]?.type === "P" ? v : v * DEG, 5)).join(", ");
+}
+
+function parsePose(arm, text) {
+  const parts = String(text).split(",").map((s) => s.trim()).filter(Boolean).map(Number);
+  return parts.map((v, i) => (arm.joints[i]?.type === "P" ? v : v / DEG));
+}
+
+export function renderMotionEditor(root, arm, motion, commit) {
+  clear(root);
+  if (!arm) return;
+  const m = { ...motion };
+  const update = (patch) => commit({ ...m, ...patch });
+  const number = (key, label, attrs = {}) => el("label", {}, `${label} `, el("input", {
+    type: "number", class: "num", value: m[key], "data-motion": key, step: "any", ...attrs,
+    onchange: (e) => update({ [key]: Number(e.target.value) }),
+  }));
+  const poseField = (key, label) => {
+    const isCustom = Array.isArray(m[key]);
+    const select = el("select", { "data-motion": key, onchange: (e) => update({
+      [key]: e.target.value === "custom" ? (arm.poses?.home ? [...arm.poses.home] : arm.joints.map(() => 0)) : e.target.value,
+    }) }, poseOptions(arm, isCustom ? "custom" : m[key]));
+    const custom = isCustom ? el("input", { class: "wide", value: poseText(arm, m[key]), title: "° for R joints, m for P joints",
+      "data-motion": `${key}-values`, onchange: (e) => update({ [key]: parsePose(arm, e.target.value) }) }) : null;
+    return el("label", {}, `${label} `, select, custom);
+  };
+  const type = el("select", { "data-motion": "type", onchange: (e) => {
+    const t = e.target.value;
+    if (t === "quintic") commit({ type: "quintic", from: "home", to: Object.keys(arm.poses || {}).find((p) => p !== "home") || "home", duration: m.duration || 2, samples: m.samples || 300, speed: m.speed || 1 });
+    else commit({ type: "sinusoid", centre: "home", amplitude: 0.3, frequency: 0.5, duration: m.duration || 2, samples: m.samples || 300, speed: m.speed || 1 });
+  } }, el("option", { value: "quintic", selected: m.type === "quintic" }, "quintic (rest to rest)"),
+  el("option", { value: "sinusoid", selected: m.type === "sinusoid" }, "sinusoid"));
+  const fields = [el("label", {}, "type ", type)];
+  if (m.type === "sinusoid") {
+    fields.push(poseField("centre", "centre"),
+      el("label", { title: "radians for R, m for P (one value for all joints)" }, "amplitude ",
+        el("input", { type: "number", class: "num", step: "any", value: m.amplitude, "data-motion": "amplitude",
+          onchange: (e) => update({ amplitude: Number(e.target.value) }) })),
+      number("frequency", "frequency (Hz)"));
+  } else {
+    fields.push(poseField("from", "from"), poseField("to", "to"));
+  }
+  fields.push(number("duration", "duration (s)", { min: 0.01 }), number("samples", "samples", { min: 2, max: 5000, step: 1 }),
+    number("speed", "speed ×", { min: 0.01 }),
+    el("label", { title: "a motion leaving the joint limits is an error unless allowed" }, el("input", {
+      type: "checkbox", checked: m.on_limits === "warn", "data-motion": "on_limits",
+      onchange: (e) => update({ on_limits: e.target.checked ? "warn" : undefined }),
+    }), " allow leaving limits"));
+  root.append(el("div", { class: "row wrap" }, fields));
+}
+
+export function motionSpec(motion) {
+  const spec = { ...motion };
+  for (const [k, v] of Object.entries(spec)) if (v === undefined || v === null || Number.isNaN(v)) delete spec[k];
+  return spec;
+}
+
+// ---------------------------------------------------------------- plots
+
+const cursors = [];
+
+export function renderForcePlots(root, report, onPick) {
+  clear(root);
+  cursors.length = 0;
+  if (!report) return;
+  if (!plotlyReady()) {
+    root.append(el("p", { class: "error" }, "plotly.min.js is not served at /vendor/plotly.min.js: plots unavailable."));
+    return;
+  }
+  const t = report.t;
+  for (const force of report.forces) {
+    const div = el("div", { class: "plot", id: `plot-F${force.joint}`, "data-joint": force.joint });
+    root.append(div);
+    const traces = [{ x: t, y: force.F, name: `F${force.joint}`, line: { color: "#111", width: 2.5 } }];
+    for (const { kind } of KINDS) {
+      const y = force.by_kind?.[kind];
+      if (y) traces.push({ x: t, y, name: labelOf(kind), line: { color: colourOf(kind), width: 1.5 } });
+    }
+    const unit = report.joint_types?.[force.joint - 1] === "P" ? "N" : "N·m";
+    window.Plotly.newPlot(div, traces, {
+      title: { text: `F${force.joint} and its terms by kind (peak ${fmt(force.peak, 3)})`, font: { size: 13 } },
+      margin: { l: 50, r: 10, t: 30, b: 30 }, height: 230, showlegend: force.joint === 1,
+      legend: { orientation: "h", y: -0.25, font: { size: 10 } },
+      xaxis: { title: { text: "t (s)", standoff: 2 } }, yaxis: { title: { text: unit } },
+      shapes: [{ type: "line", x0: t[0], x1: t[0], yref: "paper", y0: 0, y1: 1, line: { color: "#c00", width: 1, dash: "dot" } }],
+    }, { displaylogo: false, responsive: true, modeBarButtonsToRemove: ["select2d", "lasso2d"] });
+    div.on?.("plotly_click", (event) => {
+      const x = event?.points?.[0]?.x;
+      if (typeof x === "number") onPick?.(x);
+    });
+    cursors.push(div);
+  }
+}
+
+let cursorFrame = null;
+let cursorTime = 0;
+
+export function setCursor(t) {
+  cursorTime = t;
+  if (cursorFrame || !plotlyReady()) return;
+  cursorFrame = requestAnimationFrame(() => {
+    cursorFrame = null;
+    for (const div of cursors) {
+      if (div.isConnected) window.Plotly.relayout(div, { "shapes[0].x0": cursorTime, "shapes[0].x1": cursorTime });
+    }
+  });
+}
+
+export function renderSpeedPlot(root, sweep) {
+  clear(root);
+  if (!sweep) return;
+  if (!plotlyReady()) {
+    root.append(el("p", { class: "error" }, "plotly unavailable"));
+    return;
+  }
+  const div = el("div", { class: "plot", id: "plot-speeds" });
+  root.append(div);
+  const traces = KINDS.filter(({ kind }) => sweep.kinds?.[kind]).map(({ kind }) => ({
+    x: sweep.speeds, y: sweep.kinds[kind], name: labelOf(kind), mode: "lines+markers", line: { color: colourOf(kind) },
+  }));
+  window.Plotly.newPlot(div, traces, {
+    title: { text: "share of each kind against speed factor (mean over joints)", font: { size: 13 } },
+    margin: { l: 50, r: 10, t: 30, b: 40 }, height: 280,
+    xaxis: { title: { text: "speed factor" }, type: "log" }, yaxis: { title: { text: "share" }, tickformat: ".0%" },
+  }, { displaylogo: false, responsive: true });
+}
+
+// ---------------------------------------------------------------- tables
+
+export function renderRanking(root, report, limit = 25) {
+  clear(root);
+  if (!report) return;
+  const totals = el("div", { class: "legend", id: "kind-totals" }, ...KINDS.map(({ kind }) =>
+    el("span", { class: "key" }, el("i", { class: "swatch", style: `background:${colourOf(kind)}` }),
+      `${labelOf(kind)} ${pct(report.totals?.[kind])}`)));
+  const rows = (report.ranking || []).slice(0, limit).map((r, index) => el("tr", {},
+    el("td", {}, String(index + 1)), el("td", {}, `F${r.joint}`), el("td", {}, r.label),
+    el("td", {}, el("i", { class: "swatch", style: `background:${colourOf(r.kind)}` }), ` ${labelOf(r.kind)}`),
+    el("td", { class: "num" }, pct(r.share))));
+  const table = el("table", { class: "data", id: "ranking" },
+    el("thead", {}, el("tr", {}, el("th", {}, "#"), el("th", {}, "force"), el("th", {}, "term"), el("th", {}, "kind"), el("th", {}, "share"))),
+    el("tbody", {}, rows));
+  const warnings = (report.warnings || []).map((w) => el("p", { class: "warning" }, w));
+  root.append(totals, ...warnings, table,
+    el("p", { class: "hint" }, `share: a term's RMS over the RMS sum of all terms of that force along the motion; ${report.ranking?.length ?? 0} terms in all.`));
+}
+
+function opsCells(ops) {
+  return ["mul", "add", "trig"].map((k) => el("td", { class: "num" }, ops?.[k] ?? "–"));
+}
+
+export function renderSimplified(root, report) {
+  clear(root);
+  const s = report?.simplified;
+  if (!s) {
+    root.append(el("p", { class: "hint" }, "Run an analysis to see the simplified model."));
+    return;
+  }
+  const motion = s.accuracy?.motion || {};
+  const accRows = Object.entries(motion).map(([f, a]) => el("tr", {}, el("td", {}, f),
+    el("td", { class: "num" }, fmt(a.max, 3)), el("td", { class: "num" }, fmt(a.rms, 3))));
+  root.append(
+    el("p", { id: "simplified-summary" }, `ε = ${fmt(report.threshold, 3)}: keeps ${s.kept.length} terms, drops ${s.dropped.length}.`),
+    el("table", { class: "data", id: "accuracy" },
+      el("thead", {}, el("tr", {}, el("th", {}, "force"), el("th", { title: "max |F − F_simplified| / max |F|" }, "max error"),
+        el("th", { title: "rms error / rms F" }, "rms error"))),
+      el("tbody", {}, accRows)),
+  );
+  if (s.ops) {
+    root.append(el("table", { class: "data", id: "ops-simplified" },
+      el("thead", {}, el("tr", {}, el("th", {}, "generated force code"), el("th", {}, "mul"), el("th", {}, "add"), el("th", {}, "trig"))),
+      el("tbody", {}, el("tr", {}, el("td", {}, "exact"), ...opsCells(s.ops.exact)),
+        el("tr", {}, el("td", {}, "simplified"), ...opsCells(s.ops.simplified)))));
+  }
+}
+
+export function renderOps(root, result) {
+  clear(root);
+  if (!result?.F_ops) {
+    root.append(el("p", { class: "hint" }, "Operation counts appear when the derivation finishes."));
+    return;
+  }
+  const rows = Object.entries(result.F_ops.each).map(([f, o]) => el("tr", {}, el("td", {}, f),
+    ...opsCells(o.expanded), ...opsCells(o.cse)));
+  const all = result.F_ops.all;
+  rows.push(el("tr", { class: "total" }, el("td", {}, "all"), ...opsCells(all.expanded), ...opsCells(all.cse)));
+  root.append(el("table", { class: "data", id: "ops-exact" },
+    el("thead", {}, el("tr", {}, el("th", {}, ""), el("th", { colspan: 3 }, "expanded"), el("th", { colspan: 3 }, "with shared subexpressions")),
+      el("tr", {}, el("th", {}, "force"), ...["mul", "add", "trig", "mul", "add", "trig"].map((k) => el("th", {}, k)))),
+    el("tbody", {}, rows)),
+  el("p", { class: "hint" }, `derived in ${fmt(result.seconds, 3)} s (${result.mode} parameters).`));
+}
+
+export function thresholdFromSlider(v) {
+  return 10 ** (-4 + (3.7 * Number(v)) / 100);
+}
+
+export function sliderFromThreshold(eps) {
+  return Math.round(((Math.log10(eps) + 4) * 100) / 3.7);
+}

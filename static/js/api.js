@@ -1,0 +1,77 @@
+// The JSON API (docs/api-contract.md). Errors become ApiError with the 422 field messages.
+
+export class ApiError extends Error {
+  constructor(status, detail) {
+    super(ApiError.describe(status, detail));
+    this.status = status;
+    this.detail = detail;
+  }
+
+  static describe(status, detail) {
+    if (Array.isArray(detail)) {
+      return detail.map((d) => `${(d.loc || []).filter((x) => x !== "body").join(".")}: ${d.msg}`).join("; ");
+    }
+    if (typeof detail === "string") return detail;
+    return `HTTP ${status}`;
+  }
+
+  // [{path: "joints.2.mass", msg}] with the body prefix dropped.
+  fields() {
+    if (!Array.isArray(this.detail)) return [];
+    return this.detail.map((d) => ({
+      path: (d.loc || []).filter((x) => x !== "body").join("."),
+      msg: d.msg,
+    }));
+  }
+}
+
+export async function api(method, path, body, { signal } = {}) {
+  const response = await fetch(path, {
+    method,
+    headers: body === undefined ? {} : { "Content-Type": "application/json" },
+    body: body === undefined ? undefined : JSON.stringify(body),
+    signal,
+  });
+  if (response.status === 204) return null;
+  let data = null;
+  const text = await response.text();
+  try {
+    data = text ? JSON.parse(text) : null;
+  } catch {
+    data = text;
+  }
+  if (!response.ok) throw new ApiError(response.status, data && data.detail !== undefined ? data.detail : data);
+  return data;
+}
+
+export const get = (path, opts) => api("GET", path, undefined, opts);
+export const post = (path, body, opts) => api("POST", path, body ?? {}, opts);
+export const put = (path, body, opts) => api("PUT", path, body, opts);
+
+// A derivation: POST, then follow its server-sent events until it ends; resolves with the
+// finished job (GET /api/derivations/{id}). onProgress({status, progress, stage}).
+export async function derive(arm, mode, onProgress) {
+  const job = await post("/api/derivations", { arm, mode });
+  if (job.status === "done") return get(`/api/derivations/${job.id}`);
+  await new Promise((resolve) => {
+    const source = new EventSource(`/api/derivations/${job.id}/events`);
+    const finish = () => {
+      source.close();
+      resolve();
+    };
+    source.onmessage = (event) => {
+      let data = {};
+      try {
+        data = JSON.parse(event.data);
+      } catch {
+        return;
+      }
+      onProgress?.(data);
+      if (["done", "failed", "cancelled"].includes(data.status)) finish();
+    };
+    source.onerror = finish;
+  });
+  const final = await get(`/api/derivations/${job.id}`);
+  if (final.status !== "done") throw new ApiError(500, final.error || `derivation ${final.status}`);
+  return final;
+}

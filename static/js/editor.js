@@ -1,0 +1,176 @@
+// Arm editor: the DH table (standard, Paul convention) with link inertias, gravity and limits.
+// Angles are shown in degrees and kept in radians; prismatic limits are metres.
+
+import { DEG, clear, el, fmt } from "./util.js";
+
+const ANGLE_TEXT = /^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(deg|rad)?\s*$/;
+
+// A number (radians) or text such as "-90deg" (parsed with a regular expression, not evaluated).
+export function angle(value) {
+  if (typeof value === "number") return value;
+  const m = typeof value === "string" ? value.match(ANGLE_TEXT) : null;
+  if (!m) return value;
+  const number = Number(m[1]);
+  return m[2] === "deg" ? number / DEG : number;
+}
+
+// Angles given as text in an imported file become radians, as the API returns them.
+export function normaliseArm(arm) {
+  const copy = JSON.parse(JSON.stringify(arm));
+  for (const joint of copy.joints || []) {
+    joint.theta = angle(joint.theta ?? 0);
+    joint.alpha = angle(joint.alpha ?? 0);
+    if (Array.isArray(joint.limits) && joint.type !== "P") joint.limits = joint.limits.map(angle);
+  }
+  for (const [name, values] of Object.entries(copy.poses || {})) {
+    if (Array.isArray(values)) {
+      copy.poses[name] = values.map((v, i) => ((copy.joints?.[i]?.type === "P") ? v : angle(v)));
+    }
+  }
+  return copy;
+}
+
+export function newJoint(type = "R") {
+  return {
+    type, theta: 0, d: 0, a: 0.2, alpha: 0, limits: type === "P" ? [0, 0.5] : [-Math.PI, Math.PI],
+    mass: 1, com: [0, 0, 0], inertia: { xx: 0.01, yy: 0.01, zz: 0.01, xy: 0, xz: 0, yz: 0 },
+    symmetry: [],
+  };
+}
+
+const COLUMNS = [
+  { key: "theta", label: "θ", unit: "°", angle: true, title: "theta: DH joint angle (offset for R)" },
+  { key: "d", label: "d", unit: "m", title: "d: DH offset along z (offset for P)" },
+  { key: "a", label: "a", unit: "m", title: "a: DH length along x" },
+  { key: "alpha", label: "α", unit: "°", angle: true, title: "alpha: DH twist about x" },
+  { key: "limits.0", label: "min", unit: "°/m", limit: true, title: "lower limit (° for R, m for P)" },
+  { key: "limits.1", label: "max", unit: "°/m", limit: true, title: "upper limit (° for R, m for P)" },
+  { key: "mass", label: "m", unit: "kg", title: "link mass" },
+  { key: "com.0", label: "x̄", unit: "m", title: "centre of mass x, in the link's DH frame" },
+  { key: "com.1", label: "ȳ", unit: "m", title: "centre of mass y" },
+  { key: "com.2", label: "z̄", unit: "m", title: "centre of mass z" },
+  { key: "inertia.xx", label: "Ixx", unit: "kg m²", title: "inertia about the COM, DH-frame axes" },
+  { key: "inertia.yy", label: "Iyy", unit: "kg m²" },
+  { key: "inertia.zz", label: "Izz", unit: "kg m²" },
+  { key: "inertia.xy", label: "Ixy", unit: "kg m²" },
+  { key: "inertia.xz", label: "Ixz", unit: "kg m²" },
+  { key: "inertia.yz", label: "Iyz", unit: "kg m²" },
+];
+
+function getPath(object, path) {
+  return path.split(".").reduce((o, k) => (o == null ? undefined : o[k]), object);
+}
+
+function setPath(object, path, value) {
+  const keys = path.split(".");
+  let o = object;
+  for (const k of keys.slice(0, -1)) {
+    if (o[k] == null) o[k] = /^\d+$/.test(k) ? [] : {};
+    o = o[k];
+  }
+  o[keys.at(-1)] = value;
+}
+
+function shown(joint, column) {
+  let value = getPath(joint, column.key);
+  if (column.limit && !Array.isArray(joint.limits)) return "";
+  if (value === undefined || value === null) value = 0;
+  if (typeof value !== "number") return String(value);
+  const inDegrees = column.angle || (column.limit && joint.type === "R");
+  return fmt(inDegrees ? value * DEG : value, 6);
+}
+
+// Render the editor into `root`; `commit(newArm)` is called with an edited copy.
+export function renderEditor(root, arm, commit) {
+  clear(root);
+  if (!arm) return;
+  const edit = (mutate) => {
+    const copy = JSON.parse(JSON.stringify(arm));
+    mutate(copy);
+    commit(copy);
+  };
+
+  const name = el("input", { class: "wide", value: arm.name, "data-path": "name", "aria-label": "arm name",
+    onchange: (e) => edit((a) => { a.name = e.target.value; }) });
+  const gravity = (arm.gravity || [0, 0, -9.81]).map((g, k) => el("input", {
+    type: "text", inputmode: "decimal", value: fmt(g, 6), "data-path": `gravity.${k}`, class: "num",
+    "aria-label": `gravity ${"xyz"[k]}`,
+    onchange: (e) => edit((a) => { a.gravity = a.gravity || [0, 0, -9.81]; a.gravity[k] = parseNumber(e.target.value); }),
+  }));
+  root.append(el("div", { class: "row" }, el("label", {}, "name ", name),
+    el("label", { title: "gravity vector in the base frame, m/s²" }, "g ", ...gravity)));
+
+  const head = el("tr", {}, el("th", {}, "#"), el("th", { title: "R revolute, P prismatic" }, "type"),
+    ...COLUMNS.map((c) => el("th", { title: c.title || c.label }, c.label, el("small", {}, c.unit))),
+    el("th", {}, ""));
+  const rows = arm.joints.map((joint, i) => {
+    const type = el("select", { "data-path": `joints.${i}.type`, "aria-label": `joint ${i + 1} type`,
+      onchange: (e) => edit((a) => {
+        const j = a.joints[i];
+        j.type = e.target.value;
+        if (Array.isArray(j.limits)) j.limits = j.type === "P" ? [0, 0.5] : [-Math.PI, Math.PI];
+        for (const pose of Object.values(a.poses || {})) if (Array.isArray(pose)) pose[i] = j.type === "P" ? 0.1 : 0;
+      }) },
+    el("option", { value: "R", selected: joint.type === "R" }, "R"),
+    el("option", { value: "P", selected: joint.type === "P" }, "P"));
+    const cells = COLUMNS.map((column) => {
+      const path = `joints.${i}.${column.key}`;
+      const input = el("input", {
+        type: "text", inputmode: "decimal", class: "num", value: shown(joint, column), "data-path": path,
+        "aria-label": `joint ${i + 1} ${column.key}`,
+        onchange: (e) => edit((a) => {
+          const j = a.joints[i];
+          const text = e.target.value.trim();
+          if (column.limit) {
+            if (text === "") { j.limits = null; return; }
+            if (!Array.isArray(j.limits)) j.limits = j.type === "P" ? [0, 0.5] : [-Math.PI, Math.PI];
+          }
+          let value = parseNumber(text);
+          if (typeof value === "number" && (column.angle || (column.limit && j.type === "R"))) value /= DEG;
+          setPath(j, column.key, value);
+        }),
+      });
+      return el("td", {}, input);
+    });
+    const remove = el("button", { class: "icon", title: `remove joint ${i + 1}`, "aria-label": `remove joint ${i + 1}`,
+      disabled: arm.joints.length <= 1,
+      onclick: () => edit((a) => {
+        a.joints.splice(i, 1);
+        for (const [k, pose] of Object.entries(a.poses || {})) if (Array.isArray(pose)) a.poses[k] = pose.filter((_, p) => p !== i);
+      }) }, "✕");
+    return el("tr", { "data-joint": i + 1 }, el("td", {}, String(i + 1)), el("td", {}, type), ...cells, el("td", {}, remove));
+  });
+  const table = el("table", { class: "dh" }, el("thead", {}, head), el("tbody", {}, rows));
+  const add = (type) => el("button", {
+    onclick: () => edit((a) => {
+      a.joints.push(newJoint(type));
+      for (const pose of Object.values(a.poses || {})) if (Array.isArray(pose)) pose.push(type === "P" ? 0.1 : 0);
+    }),
+    disabled: arm.joints.length >= 8,
+  }, `+ ${type} joint`);
+  root.append(el("div", { class: "scroll" }, table), el("div", { class: "row" }, add("R"), add("P"),
+    el("span", { class: "hint" }, "Standard (Paul) DH: A_i = Rz(θ) Tz(d) Tx(a) Rx(α); inertias about the COM in frame i.")));
+}
+
+function parseNumber(text) {
+  const t = String(text).trim();
+  if (t === "") return 0;
+  const n = Number(t);
+  return Number.isFinite(n) ? n : t; // left as text: the API names the bad field
+}
+
+// Mark the inputs named by a 422 answer and list the messages.
+export function showErrors(root, messageBox, fields) {
+  for (const node of root.querySelectorAll(".invalid")) node.classList.remove("invalid");
+  clear(messageBox);
+  for (const { path, msg } of fields) {
+    const local = path.replace(/^arm\.?/, "");
+    let node = root.querySelector(`[data-path="${CSS.escape(local)}"]`);
+    if (!node) node = root.querySelector(`[data-path^="${CSS.escape(local)}"]`);
+    if (node) {
+      node.classList.add("invalid");
+      node.title = msg;
+    }
+    messageBox.append(el("div", { class: "error", role: "alert" }, `${local || "arm"}: ${msg}`));
+  }
+}

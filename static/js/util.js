@@ -1,0 +1,134 @@
+// Small DOM and timing helpers. User text always goes through textContent, never innerHTML.
+
+export function el(tag, attrs = {}, ...children) {
+  const node = document.createElement(tag);
+  for (const [key, value] of Object.entries(attrs || {})) {
+    if (value === undefined || value === null || value === false) continue;
+    if (key === "class") node.className = value;
+    else if (key === "dataset") Object.assign(node.dataset, value);
+    else if (key.startsWith("on") && typeof value === "function") node.addEventListener(key.slice(2), value);
+    else if (key === "value") node.value = value;
+    else if (key === "checked") node.checked = Boolean(value);
+    else node.setAttribute(key, value === true ? "" : String(value));
+  }
+  for (const child of children.flat()) {
+    if (child === null || child === undefined || child === false) continue;
+    node.append(child instanceof Node ? child : document.createTextNode(String(child)));
+  }
+  return node;
+}
+
+export function clear(node) {
+  while (node.firstChild) node.removeChild(node.firstChild);
+  return node;
+}
+
+export function $(selector, root = document) {
+  return root.querySelector(selector);
+}
+
+export function debounce(fn, ms) {
+  let timer = null;
+  const wrapped = (...args) => {
+    clearTimeout(timer);
+    timer = setTimeout(() => fn(...args), ms);
+  };
+  wrapped.flush = (...args) => {
+    clearTimeout(timer);
+    fn(...args);
+  };
+  return wrapped;
+}
+
+// Run `fn` with the latest arguments, at most one call in flight (for scrubbing).
+export function latestOnly(fn) {
+  let running = false;
+  let pending = null;
+  return async function call(...args) {
+    if (running) {
+      pending = args;
+      return;
+    }
+    running = true;
+    try {
+      await fn(...args);
+    } finally {
+      running = false;
+      if (pending) {
+        const next = pending;
+        pending = null;
+        call(...next);
+      }
+    }
+  };
+}
+
+export const DEG = 180 / Math.PI;
+
+export function fmt(value, digits = 4) {
+  if (value === null || value === undefined || Number.isNaN(value)) return "–";
+  if (typeof value !== "number") return String(value);
+  if (value === 0) return "0";
+  const abs = Math.abs(value);
+  if (abs >= 1e4 || abs < 1e-3) return value.toExponential(digits - 1);
+  return String(Number(value.toPrecision(digits)));
+}
+
+export function pct(value) {
+  if (value === null || value === undefined) return "–";
+  return `${(100 * value).toFixed(value < 0.01 ? 2 : 1)} %`;
+}
+
+export function downloadText(filename, text, type = "text/plain") {
+  const url = URL.createObjectURL(new Blob([text], { type }));
+  const a = el("a", { href: url, download: filename });
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+export async function copyText(text) {
+  try {
+    await navigator.clipboard.writeText(text);
+    return true;
+  } catch {
+    const area = el("textarea", { style: "position:fixed;left:-1000px" });
+    area.value = text;
+    document.body.append(area);
+    area.select();
+    const ok = document.execCommand("copy");
+    area.remove();
+    return ok;
+  }
+}
+
+// MathML from the API, kept to MathML elements and plain attributes.
+const MATHML = new Set(["math", "mrow", "mi", "mn", "mo", "msup", "msub", "msubsup", "mfrac",
+  "msqrt", "mroot", "mfenced", "mtext", "mspace", "mstyle", "mtable", "mtr", "mtd", "mover",
+  "munder", "munderover", "mpadded", "mphantom", "semantics", "annotation", "menclose"]);
+
+export function mathNode(markup) {
+  const doc = new DOMParser().parseFromString(
+    markup.trim().startsWith("<math") ? markup : `<math>${markup}</math>`, "text/html");
+  const source = doc.body.querySelector("math");
+  if (!source) return document.createTextNode("");
+  const copy = (node) => {
+    if (node.nodeType === Node.TEXT_NODE) return document.createTextNode(node.textContent);
+    if (node.nodeType !== Node.ELEMENT_NODE) return null;
+    const name = node.localName;
+    if (!MATHML.has(name)) return document.createTextNode(node.textContent);
+    const out = document.createElementNS("http://www.w3.org/1998/Math/MathML", name);
+    for (const attr of node.attributes) {
+      if (!attr.name.startsWith("on") && !/href|src/i.test(attr.name)) out.setAttribute(attr.name, attr.value);
+    }
+    for (const child of node.childNodes) {
+      const c = copy(child);
+      if (c) out.append(c);
+    }
+    return out;
+  };
+  const math = copy(source);
+  math.setAttribute("display", "block");
+  return math;
+}

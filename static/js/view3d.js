@@ -1,0 +1,124 @@
+// The 3D view: a viser client in an iframe on this origin (/viser/), its websocket relayed by
+// the app to this tab's own view session (/viser/ws/<session>). The page and the server run
+// the same playback clock (t + elapsed × rate, looping), so the plots' time cursor and the arm
+// move together without streaming; every play, pause or seek resets both.
+
+import { api, get, post, put } from "./api.js";
+import { $, el, latestOnly } from "./util.js";
+
+const KEY = "termscope.view.v1";
+
+export class View3D {
+  constructor(root, { onTime } = {}) {
+    this.root = root;
+    this.onTime = onTime;
+    this.session = null;
+    this.clock = { t: 0, playing: false, rate: 1, start: 0, end: 0, at: performance.now() };
+    this.seek = latestOnly((t) => this.send({ t, playing: false }));
+  }
+
+  async start() {
+    const saved = sessionStorage.getItem(KEY);
+    if (saved) {
+      try {
+        this.session = await get(`/api/view/sessions/${encodeURIComponent(saved)}`);
+      } catch {
+        this.session = null;
+      }
+    }
+    if (!this.session) {
+      this.session = await post("/api/view/sessions", {});
+      sessionStorage.setItem(KEY, this.session.id);
+    }
+    this.build();
+    this.sync(this.session);
+    requestAnimationFrame(() => this.frame());
+    return this.session.id;
+  }
+
+  build() {
+    const scheme = location.protocol === "https:" ? "wss:" : "ws:";
+    const socket = `${scheme}//${location.host}/viser/ws/${this.session.id}`;
+    const src = `/viser/?websocket=${socket}&hideViserLogo&initialCameraPosition=1.6,-1.6,1.3&initialCameraLookAt=0,0,0.45`;
+    this.iframe = el("iframe", { id: "viser-frame", title: "3D view of the arm (viser)", src, "data-session": this.session.id });
+    this.play = el("button", { id: "play", class: "small", onclick: () => this.toggle() }, "▶ play");
+    this.slider = el("input", { id: "scrub", type: "range", min: 0, max: 1000, value: 0, "aria-label": "time",
+      oninput: (e) => this.scrubTo(Number(e.target.value)) });
+    this.readout = el("span", { id: "time-readout", class: "mono" }, "t = 0.000 s");
+    this.rate = el("select", { id: "rate", "aria-label": "playback rate", onchange: (e) => this.send({ rate: Number(e.target.value) }) },
+      ...[0.25, 0.5, 1, 2].map((r) => el("option", { value: r, selected: r === 1 }, `${r}×`)));
+    this.root.append(this.iframe, el("div", { class: "row controls" }, this.play, this.slider, this.rate, this.readout));
+  }
+
+  // Show `arm` along samples (t, q) with term series `forces`, or at one pose.
+  async show(arm, { t, q, forces, pose } = {}) {
+    if (!this.session) return;
+    const body = { arm };
+    if (q) Object.assign(body, { t, q, forces });
+    else if (pose) body.pose = pose;
+    try {
+      this.sync(await put(`/api/view/sessions/${this.session.id}`, body));
+    } catch (error) {
+      console.warn("3D view:", error.message);
+    }
+  }
+
+  async send(patch) {
+    try {
+      this.sync(await api("POST", `/api/view/sessions/${this.session.id}/playback`, patch));
+    } catch (error) {
+      console.warn("3D view:", error.message);
+    }
+  }
+
+  sync(state) {
+    this.clock = { t: state.t, playing: state.playing, rate: state.rate, start: state.start, end: state.end, at: performance.now() };
+    this.play.textContent = state.playing ? "❚❚ pause" : "▶ play";
+    this.root.dataset.samples = state.samples;
+    this.root.dataset.title = state.title;
+  }
+
+  now() {
+    const c = this.clock;
+    if (!c.playing || c.end <= c.start) return Math.min(Math.max(c.t, c.start), c.end);
+    const elapsed = c.t - c.start + ((performance.now() - c.at) / 1000) * c.rate;
+    return c.start + (elapsed % (c.end - c.start));
+  }
+
+  toggle() {
+    this.send({ playing: !this.clock.playing, t: this.now() });
+  }
+
+  scrubTo(value) {
+    const c = this.clock;
+    const t = c.start + ((c.end - c.start) * value) / 1000;
+    this.clock = { ...c, t, playing: false, at: performance.now() };
+    this.seek(t);
+  }
+
+  seekTime(t) {
+    this.clock = { ...this.clock, t, playing: false, at: performance.now() };
+    this.seek(t);
+  }
+
+  frame() {
+    const t = this.now();
+    const c = this.clock;
+    if (c.end > c.start && document.activeElement !== this.slider) {
+      this.slider.value = String(Math.round((1000 * (t - c.start)) / (c.end - c.start)));
+    }
+    if (t !== this.lastShown) {
+      this.lastShown = t;
+      this.readout.textContent = `t = ${t.toFixed(3)} s`;
+      this.onTime?.(t);
+    }
+    requestAnimationFrame(() => this.frame());
+  }
+}
+
+export function legend(root, kinds) {
+  root.append(el("div", { class: "legend", id: "view-legend" }, ...kinds.map((k) =>
+    el("span", { class: "key" }, el("i", { class: "swatch", style: `background:${k.colour}` }), k.label)),
+  el("span", { class: "hint" }, "bars along each joint axis: term / largest |term| of that joint")));
+  return $("#view-legend", root);
+}
