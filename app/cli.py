@@ -184,19 +184,25 @@ def _print_simplify(result: dict[str, Any]) -> None:
 
 @command("codegen")
 def cmd_codegen(args: argparse.Namespace) -> dict[str, Any]:
-    from app.analysis.codegen import generate
+    from app.analysis.codegen import force_polynomials, generate
     from app.analysis.significance import kept_terms, term_values
+    from app.analysis.simplify import forces_accuracy, simplify_forces
 
     arm = _locked_arm(args)
     model = derive(arm, "numeric")
-    kept, description = None, ""
-    if args.threshold is not None:
+    polynomials, description = None, ""
+    if args.threshold is not None and not args.function:
         samples = _trajectory(args, arm) or _workspace(args, arm)
         kept = kept_terms(term_values(model, samples), args.threshold)
-        description = f"terms of share >= {args.threshold} kept"
+        reduced = simplify_forces(model, samples, args.threshold, force_polynomials(model, kept))
+        polynomials = reduced.polynomials
+        accuracy = forces_accuracy(model, polynomials, samples)
+        worst = max(a["max"] for a in accuracy.values())
+        description = (f"terms and sub-terms of share >= {args.threshold} kept; worst error "
+                       f"{worst:.2%} of peak |F_i| over the samples")
     if getattr(args, "lock", None):
         description = "; ".join(filter(None, [description, f"locked {args.lock}"]))
-    code = generate(model, lang=args.lang, function=args.function, kept=kept,
+    code = generate(model, lang=args.lang, function=args.function, polynomials=polynomials,
                     description=description)
     return {"code": code.code, "ops": code.ops, "lang": code.language, "outputs": code.outputs}
 

@@ -103,10 +103,28 @@ def _expand_powers(assignments: list[tuple[se.Symbol, se.Basic]], outputs: list[
         new_assignments.extend(extra)
         extra.clear()
         new_assignments.append((name, rewritten))
-    new_outputs = []
-    for out in outputs:
-        new_outputs.append(rewrite(out))
-    return new_assignments + extra, new_outputs
+    new_outputs = [rewrite(out) for out in outputs]
+    return _drop_aliases(new_assignments + extra, new_outputs)
+
+
+def _drop_aliases(assignments: list[tuple[se.Symbol, se.Basic]], outputs: list[se.Basic]
+                  ) -> tuple[list[tuple[se.Symbol, se.Basic]], list[se.Basic]]:
+    """Remove assignments of a bare symbol (x0 = S2_2), renaming their uses."""
+    rename: dict[se.Basic, se.Basic] = {}
+    kept = []
+    for name, value in assignments:
+        value = value.xreplace(rename) if rename else value
+        if value.is_Symbol:
+            rename[name] = value
+        else:
+            kept.append((name, value))
+    return kept, [o.xreplace(rename) if rename else o for o in outputs]
+
+
+def _products(expr: sympy.Expr) -> sympy.Expr:
+    """x**k written as the product x*x*... that was counted (no pow() in the code)."""
+    return expr.replace(lambda e: e.is_Pow and e.exp.is_Integer and e.exp > 1,
+                        lambda e: sympy.Mul(*[e.base] * int(e.exp), evaluate=False))
 
 
 def build_program(model: DerivedModel, polynomials: list[se.Basic], names: list[str], *,
@@ -119,8 +137,8 @@ def build_program(model: DerivedModel, polynomials: list[se.Basic], names: list[
     factored = best_horner([polynomial(p, variables) for p in polynomials], variables, search)
     replacements, reduced = se.cse(factored)
     assignments, outputs = _expand_powers(list(replacements), list(reduced))
-    sym_assign = [(sympy.Symbol(str(n)), v._sympy_()) for n, v in assignments]
-    sym_out = [o._sympy_() for o in outputs]
+    sym_assign = [(sympy.Symbol(str(n)), _products(v._sympy_())) for n, v in assignments]
+    sym_out = [_products(o._sympy_()) for o in outputs]
     body = count_ops([v for _, v in sym_assign] + sym_out, trig_symbols=[])
     used = set().union(*(e.free_symbols for e in polynomials)) if polynomials else set()
     inputs, prologue = [], OpCount()
@@ -285,12 +303,20 @@ class GeneratedCode:
 
 
 def generate(model: DerivedModel, *, lang: str = "c", function: str | None = None,
-             kept: list[list[Term]] | None = None, description: str = "") -> GeneratedCode:
-    """Code for F (exact, or the ``kept`` terms) or for one D function, in ``lang``."""
+             kept: list[list[Term]] | None = None, polynomials: list[se.Basic] | None = None,
+             description: str = "") -> GeneratedCode:
+    """Code in ``lang`` for one D function, or for F: exact, with only the ``kept`` terms, or
+    given as (simplified) ``polynomials`` F_1..F_n."""
     if lang not in RENDERERS:
         raise CodegenError(f"lang: {lang!r} is not one of {', '.join(LANGUAGES)}")
-    program = function_program(model, function) if function else force_program(model, kept)
-    what = function or ("F, simplified" if kept is not None else "F, exact")
+    if function:
+        program = function_program(model, function)
+    elif polynomials is not None:
+        program = build_program(model, polynomials, [f"F{i}" for i in range(1, model.n + 1)])
+    else:
+        program = force_program(model, kept)
+    simplified = kept is not None or polynomials is not None
+    what = function or ("F, simplified" if simplified else "F, exact")
     ops = program.ops
     header = (f"termscope: {model.arm.name}, {what}{'; ' + description if description else ''}\n"
               f"operations: {ops.mul} mul, {ops.add} add, {ops.trig} trig")

@@ -75,10 +75,14 @@ def horner(poly: Polynomial, variables: Sequence[se.Symbol], priority: Sequence[
 
 
 def _normal_key(poly: Polynomial) -> tuple[tuple, se.Basic]:
-    """A key shared by polynomials equal up to a constant factor, and that factor."""
+    """A key shared by polynomials equal up to a constant factor, and that factor.
+
+    Ratios are compared to 13 significant digits: products of the same parameters reached
+    by different paths differ in the last bits, and merging them changes values by ~1e-16.
+    """
     first = min(poly)
     scale = poly[first]
-    return tuple(sorted((m, round(float(c / scale), 12)) for m, c in poly.items())), scale
+    return tuple(sorted((m, float(f"{float(c / scale):.13g}")) for m, c in poly.items())), scale
 
 
 def _ratio(coefficient: se.Basic, scale: se.Basic) -> se.Basic:

@@ -7,7 +7,7 @@ in each F_i relative to that F_i's peak, along the motion and over the workspace
 
 The share of a *kind* (effective inertia, coupling inertia, centripetal, Coriolis, gravity) in
 F_i is the RMS of the kind's summed contribution over the sum of the kinds' RMS; ``totals`` is
-the mean of those shares over the joints. This is what shows the paper's §5 claim: gravity
+the mean of those shares over the joints that carry any load. This is what shows the paper's §5 claim: gravity
 dominates slow motion and the velocity terms grow with speed.
 """
 
@@ -40,6 +40,7 @@ class TermValues:
     terms: list[list[Term]]  # per joint
     values: list[np.ndarray]  # per joint, (N, number of terms)
     F: np.ndarray  # (N, n)
+    samples: Samples
 
 
 def term_values(model: DerivedModel, samples: Samples,
@@ -62,7 +63,7 @@ def term_values(model: DerivedModel, samples: Samples,
             columns.append(d * term.rate_values(qd, qdd))
         per_joint.append(np.stack(columns, axis=1) if columns else np.zeros((len(qd), 0)))
     F = np.stack([v.sum(axis=1) for v in per_joint], axis=1)
-    return TermValues(terms, per_joint, F)
+    return TermValues(terms, per_joint, F, samples)
 
 
 def _peak(x: np.ndarray, axis: int = 0) -> np.ndarray:
@@ -93,12 +94,16 @@ def kind_series(terms: list[Term], values: np.ndarray) -> dict[str, np.ndarray]:
 
 def kind_shares(tv: TermValues) -> tuple[list[dict[str, float]], dict[str, float]]:
     """Per joint {kind: share} (RMS-based, summing to 1) and their mean over joints."""
-    per_joint = []
+    per_joint, loaded = [], []
     for terms, values in zip(tv.terms, tv.values):
         rms = {kind: float(_rms(s)) for kind, s in kind_series(terms, values).items()}
         total = sum(rms.values())
         per_joint.append({k: (v / total if total > 0 else 0.0) for k, v in rms.items()})
-    totals = {kind: float(np.mean([s[kind] for s in per_joint])) for kind in KINDS}
+        if total > 0:
+            loaded.append(per_joint[-1])
+    # the mean over the joints that carry any load (a joint with F ≡ 0 has no shares)
+    totals = {kind: float(np.mean([s[kind] for s in loaded])) if loaded else 0.0
+              for kind in KINDS}
     return per_joint, totals
 
 
@@ -187,10 +192,23 @@ def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
                                "accuracy": {"motion": accuracy(tv, kept)}}
     if workspace is not None:
         summary["accuracy"]["workspace"] = accuracy(term_values(model, workspace, values), kept)
-    if ops:
-        from app.analysis.codegen import force_ops  # codegen builds on the term lists
+    if ops and model.mode == "numeric":
+        # code generation and sub-term simplification build on the term lists
+        from app.analysis.codegen import build_program, force_ops, force_polynomials
+        from app.analysis.simplify import forces_accuracy, simplify_forces
 
         summary["ops"] = {"exact": force_ops(model, None), "simplified": force_ops(model, kept)}
+        sub = simplify_forces(model, tv.samples, threshold,
+                              force_polynomials(model, kept))
+        names = [f"F{i}" for i in range(1, model.n + 1)]
+        summary["subterms"] = {
+            "monomials": {"exact": sub.monomials_exact, "kept": sub.monomials_kept},
+            "ops": build_program(model, sub.polynomials, names).ops.as_dict(),
+            "accuracy": {"motion": forces_accuracy(model, sub.polynomials, tv.samples)},
+        }
+        if workspace is not None:
+            summary["subterms"]["accuracy"]["workspace"] = forces_accuracy(
+                model, sub.polynomials, workspace)
     return summary
 
 

@@ -238,3 +238,83 @@ def simplify_report(model: DerivedModel, function: str | None, samples: Samples,
         "ops": {"exact": force_program(model).ops.as_dict(),
                 "simplified": force_program(reduced).ops.as_dict()},
     }
+
+
+@dataclass(frozen=True)
+class SimplifiedForces:
+    """F_1..F_n with their insignificant sub-terms (monomials) dropped."""
+
+    polynomials: list[se.Basic]
+    monomials_exact: int
+    monomials_kept: int
+    threshold: float
+
+
+def force_monomial_values(model: DerivedModel, forces: list[se.Basic], samples: Samples
+                          ) -> list[tuple[list[se.Basic], np.ndarray]]:
+    """Per F_i, its monomials (in S, C, d, q̇, q̈) and their values along the samples."""
+    from app.dynamics.summary import rate_symbols
+
+    qd, qdd = rate_symbols(model.n)
+    variables = model.variables + qd + qdd
+    inputs = np.concatenate([model.evaluator.joint_variables(np.asarray(samples.q, float)),
+                             np.asarray(samples.qd, float), np.asarray(samples.qdd, float)],
+                            axis=1)
+    result = []
+    for force in forces:
+        terms, columns = [], []
+        for exponents, coefficient in polynomial(force, variables).items():
+            value = np.full(len(inputs), float(coefficient))
+            term = coefficient
+            for k, power in enumerate(exponents):
+                if power:
+                    value = value * inputs[:, k] ** power
+                    term = term * variables[k] ** power
+            terms.append(term)
+            columns.append(value)
+        result.append((terms, np.stack(columns, axis=1) if columns
+                       else np.zeros((len(inputs), 0))))
+    return result
+
+
+def simplify_forces(model: DerivedModel, samples: Samples, threshold: float,
+                    forces: list[se.Basic] | None = None) -> SimplifiedForces:
+    """Drop every sub-term (monomial) of each F_i whose peak |value| along the samples is
+    below ``threshold`` × peak |F_i| — the significance criterion applied inside the
+    functions, as Armstrong, Khatib & Burdick (1986) did for the PUMA at 1 %."""
+    from app.analysis.codegen import force_polynomials
+
+    forces = forces if forces is not None else force_polynomials(model)
+    kept_polys, total, kept_count = [], 0, 0
+    for terms, values in force_monomial_values(model, forces, samples):
+        f = values.sum(axis=1)
+        peak = float(np.abs(f).max()) if len(f) else 0.0
+        shares = np.abs(values).max(axis=0) / peak if peak > 0 else np.zeros(len(terms))
+        keep = [t for t, s in zip(terms, shares) if s >= threshold]
+        kept_polys.append(se.Add(*keep) if keep else se.Integer(0))
+        total += len(terms)
+        kept_count += len(keep)
+    return SimplifiedForces(kept_polys, total, kept_count, threshold)
+
+
+def forces_accuracy(model: DerivedModel, polynomials: list[se.Basic], samples: Samples
+                    ) -> dict[str, dict[str, float]]:
+    """Max and RMS error of simplified F_i along the samples relative to the exact peak."""
+    from app.dynamics.summary import rate_symbols
+
+    qd, qdd = rate_symbols(model.n)
+    compiled = se.Lambdify(model.variables + qd + qdd, polynomials, cse=True)
+    inputs = np.concatenate([model.evaluator.joint_variables(np.asarray(samples.q, float)),
+                             np.asarray(samples.qd, float), np.asarray(samples.qdd, float)],
+                            axis=1)
+    simplified = np.asarray(compiled(inputs)).reshape(len(inputs), -1)
+    exact = model.evaluator(samples.q, samples.qd, samples.qdd).F
+    result = {}
+    for i in range(model.n):
+        peak = float(np.abs(exact[:, i]).max())
+        error = exact[:, i] - simplified[:, i]
+        result[f"F{i + 1}"] = {
+            "max": float(np.abs(error).max()) / peak if peak > 0 else 0.0,
+            "rms": float(np.sqrt(np.mean(error**2))) / peak if peak > 0 else 0.0,
+        }
+    return result
