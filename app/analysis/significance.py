@@ -7,8 +7,8 @@ in each F_i relative to that F_i's peak, along the motion and over the workspace
 
 The share of a *kind* (effective inertia, coupling inertia, centripetal, Coriolis, gravity) in
 F_i is the RMS of the kind's summed contribution over the sum of the kinds' RMS; ``totals`` is
-the mean of those shares over the joints that carry any load. This is what shows the paper's §5 claim: gravity
-dominates slow motion and the velocity terms grow with speed.
+the mean of those shares over the joints that carry any load. This is what shows the
+paper's §5 claim: gravity dominates slow motion and the velocity terms grow with speed.
 """
 
 from __future__ import annotations

@@ -28,7 +28,7 @@ def puma():
 
 
 def test_terms_sum_to_the_generalised_forces(puma):
-    arm, model, motion = puma
+    _, model, motion = puma
     tv = term_values(model, motion)
     F = model.evaluator(motion.q, motion.qd, motion.qdd).F
     assert np.allclose(tv.F, F, rtol=1e-12, atol=1e-12)

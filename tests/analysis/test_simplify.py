@@ -30,7 +30,7 @@ def test_each_function_meets_its_target(stanford, target):
         result = simplify_function(model, name, samples, target)
         assert result.accuracy >= target - 1e-12
         assert result.monomials_kept <= result.monomials_exact
-        terms, values = monomial_values(model, result.simplified, samples.q)
+        _, values = monomial_values(model, result.simplified, samples.q)
         exact = model.evaluator.functions(samples.q)
         full = {"D11": exact[0][:, 0, 0], "D22": exact[0][:, 1, 1], "D12": exact[0][:, 0, 1],
                 "D2": exact[2][:, 1], "D112": exact[1][:, 0, 0, 1]}[name]
