@@ -66,9 +66,13 @@ class Glyphs:
         return int(self.t.shape[0])
 
     def index_at(self, time: float) -> int:
-        """The sample shown at ``time`` (the last sample at or before it)."""
-        k = int(np.searchsorted(self.t, time, side="right")) - 1
-        return min(max(k, 0), self.count - 1)
+        """The sample shown at ``time``: the nearest one."""
+        k = int(np.searchsorted(self.t, time))
+        if k <= 0:
+            return 0
+        if k >= self.count:
+            return self.count - 1
+        return k if self.t[k] - time < time - self.t[k - 1] else k - 1
 
 
 def magnitudes_from_forces(forces: list[dict] | None, n: int, count: int) -> np.ndarray:

@@ -1,0 +1,141 @@
+"""The 3D view's numbers: DH forward kinematics, quaternions, links, joint bodies and bars."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from random_arms import random_arm
+
+from app.dynamics.arm import load_arm
+from app.view.geometry import KINDS, build_glyphs, magnitudes_from_forces
+from app.view.kinematics import frame_poses, rotation_to_wxyz
+
+
+def elementary(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
+    """Rz(theta) Tz(d) Tx(a) Rx(alpha) as a product of four matrices (independent of the code)."""
+    rz = np.eye(4)
+    rz[:2, :2] = [[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]]
+    tz = np.eye(4)
+    tz[2, 3] = d
+    tx = np.eye(4)
+    tx[0, 3] = a
+    rx = np.eye(4)
+    rx[1:3, 1:3] = [[np.cos(alpha), -np.sin(alpha)], [np.sin(alpha), np.cos(alpha)]]
+    return rz @ tz @ tx @ rx
+
+
+def quaternion_matrix(wxyz: np.ndarray) -> np.ndarray:
+    w, x, y, z = wxyz
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_frame_poses_are_products_of_dh_transforms(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    arm = random_arm(rng)
+    q = rng.uniform(-1, 1, size=(4, arm.n))
+    T = frame_poses(arm, q)
+    for s in range(4):
+        expected = np.eye(4)
+        np.testing.assert_allclose(T[s, 0], expected)
+        for p, joint in enumerate(arm.joints):
+            theta = joint.theta + (q[s, p] if joint.type == "R" else 0.0)
+            d = joint.d + (q[s, p] if joint.type == "P" else 0.0)
+            expected = expected @ elementary(theta, d, joint.a, joint.alpha)
+            np.testing.assert_allclose(T[s, p + 1], expected, atol=1e-12)
+
+
+def test_stanford_home_pose_puts_the_boom_where_the_table_says() -> None:
+    arm = load_arm("stanford")
+    T = frame_poses(arm, np.array([arm.poses["home"]]))
+    # d1 up, d2 sideways along z1, then the boom d3 = 0.5 along z2 (vertical for this table).
+    np.testing.assert_allclose(T[0, 3, :3, 3], [0.0, 0.154, 0.412 + 0.5], atol=1e-12)
+    # The spherical wrist: frames 3, 4, 5 share an origin.
+    np.testing.assert_allclose(T[0, 4, :3, 3], T[0, 3, :3, 3], atol=1e-12)
+    np.testing.assert_allclose(T[0, 5, :3, 3], T[0, 3, :3, 3], atol=1e-12)
+
+
+def test_quaternions_give_back_the_rotations() -> None:
+    rng = np.random.default_rng(3)
+    arm = random_arm(rng, 8)
+    T = frame_poses(arm, rng.uniform(-3, 3, size=(20, 8)))
+    R = T[:, :, :3, :3].reshape(-1, 3, 3)
+    wxyz = rotation_to_wxyz(R)
+    assert wxyz.shape == (R.shape[0], 4)
+    np.testing.assert_allclose(np.linalg.norm(wxyz, axis=1), 1.0, atol=1e-12)
+    for quat, rotation in zip(wxyz, R):
+        np.testing.assert_allclose(quaternion_matrix(quat), rotation, atol=1e-9)
+    # The four branches of the conversion (trace and each diagonal element largest).
+    for rotation in (np.diag([1.0, -1, -1]), np.diag([-1.0, 1, -1]), np.diag([-1.0, -1, 1])):
+        np.testing.assert_allclose(quaternion_matrix(rotation_to_wxyz(rotation)), rotation,
+                                   atol=1e-12)
+
+
+def test_links_follow_the_table_and_joints_sit_on_their_axes() -> None:
+    arm = load_arm("stanford")
+    t = np.linspace(0, 1, 5)
+    q = np.tile(arm.poses["reach"], (5, 1)) + np.outer(t, [0.3, -0.2, 0.1, 0.5, 0.2, -0.4])
+    g = build_glyphs(arm, t, q)
+    T = frame_poses(arm, q)
+    n = arm.n
+    assert g.links.shape == (5, 2 * n, 2, 3)
+    for p in range(n):
+        start, elbow = g.links[:, 2 * p, 0], g.links[:, 2 * p, 1]
+        end = g.links[:, 2 * p + 1, 1]
+        np.testing.assert_allclose(start, T[:, p, :3, 3], atol=1e-12)
+        np.testing.assert_allclose(end, T[:, p + 1, :3, 3], atol=1e-12)
+        d = arm.joints[p].d + (q[:, p] if arm.joints[p].type == "P" else 0.0)
+        # the first segment runs along z_{p} of frame p (the joint axis) by d
+        np.testing.assert_allclose(elbow - start, T[:, p, :3, 2] * np.reshape(d, (-1, 1)),
+                                   atol=1e-12)
+    np.testing.assert_allclose(g.joint_pos, T[:, :-1, :3, 3])
+    # centre of mass of link p: its com in frame p, mapped to the world
+    com = np.array([*arm.joints[2].com, 1.0])
+    np.testing.assert_allclose(g.com[:, 2], (T[:, 3] @ com)[:, :3], atol=1e-12)
+
+
+def test_bars_lie_along_the_joint_axis_with_signed_scaled_length() -> None:
+    arm = load_arm("stanford")
+    count, n, K = 7, arm.n, len(KINDS)
+    t = np.linspace(0, 1, count)
+    q = np.tile(arm.poses["home"], (count, 1))
+    rng = np.random.default_rng(0)
+    magnitudes = rng.normal(size=(count, n, K)) * np.arange(1, n + 1)[None, :, None]
+    g = build_glyphs(arm, t, q, magnitudes)
+    T = frame_poses(arm, q)
+    bars = g.bar_pos.reshape(count, n, K, 3)
+    scales = g.bar_scale.reshape(count, n, K, 3)
+    peak = np.abs(magnitudes).max(axis=(0, 2))
+    for i in range(n):
+        axis, origin = T[:, i, :3, 2], T[:, i, :3, 3]
+        along = np.einsum("skx,sx->sk", bars[:, i] - origin[:, None], axis)
+        assert np.all(np.sign(along) == np.sign(magnitudes[:, i]))
+        np.testing.assert_allclose(scales[:, i, :, 2],
+                                   np.maximum(np.abs(magnitudes[:, i]) / peak[i] * 0.35 * g.size,
+                                              1e-4), rtol=1e-12)
+    # the largest bar of each joint has the same length whatever the joint's units
+    longest = scales[..., 2].max(axis=(0, 2))
+    np.testing.assert_allclose(longest, longest[0])
+
+
+def test_term_series_are_read_from_a_significance_report() -> None:
+    forces = [{"joint": 2, "by_kind": {"gravity": [1.0, 2.0, 3.0], "coriolis": [0, -1, 0]}}]
+    values = magnitudes_from_forces(forces, 3, 3)
+    assert values.shape == (3, 3, len(KINDS))
+    np.testing.assert_array_equal(values[:, 1, KINDS.index("gravity")], [1, 2, 3])
+    np.testing.assert_array_equal(values[:, 1, KINDS.index("coriolis")], [0, -1, 0])
+    assert not values[:, 0].any() and not values[:, 2].any()
+    with pytest.raises(ValueError, match="joint 4"):
+        magnitudes_from_forces([{"joint": 4, "by_kind": {}}], 3, 3)
+    with pytest.raises(ValueError, match="2 values for 3 samples"):
+        magnitudes_from_forces([{"joint": 1, "by_kind": {"gravity": [1, 2]}}], 3, 3)
+
+
+def test_index_at_picks_the_nearest_sample() -> None:
+    arm = load_arm("stanford")
+    t = np.array([0.0, 0.5, 1.0, 2.0])
+    g = build_glyphs(arm, t, np.tile(arm.poses["home"], (4, 1)))
+    assert [g.index_at(x) for x in (-1, 0, 0.2, 0.3, 0.5, 1.4, 1.6, 2.0, 5)] == \
+        [0, 0, 0, 1, 1, 2, 3, 3, 3]

@@ -1,0 +1,148 @@
+"""View sessions, their playback clock, the /api/view routes and the relay's page."""
+
+from __future__ import annotations
+
+import types
+from unittest import mock
+
+import numpy as np
+import pytest
+from fastapi import FastAPI
+from fastapi.testclient import TestClient
+
+from app.dynamics.arm import load_arm
+from app.view import install
+from app.view.geometry import build_glyphs
+from app.view.scene import ArmScene
+from app.view.service import Playback, ViewService, session_of_client
+
+
+@pytest.fixture(scope="module")
+def client():
+    app = FastAPI()
+    install(app, types.SimpleNamespace(view_port=0))
+    with TestClient(app) as test_client:
+        yield test_client
+
+
+def test_playback_clock_loops_and_holds_when_paused() -> None:
+    clock = Playback(playing=True, t=0.5, rate=2.0, wall=100.0)
+    assert clock.time(0.0, 2.0, now=100.25) == pytest.approx(1.0)
+    assert clock.time(0.0, 2.0, now=101.0) == pytest.approx(0.5)  # 0.5 + 2 s, wrapped
+    paused = Playback(playing=False, t=3.0)
+    assert paused.time(0.0, 2.0) == 2.0
+
+
+def test_session_id_is_read_from_the_websocket_query() -> None:
+    connection = types.SimpleNamespace(request=types.SimpleNamespace(path="/?session=abc123"))
+    server = types.SimpleNamespace(
+        _websock_server=types.SimpleNamespace(_live_connections={7: connection}))
+    assert session_of_client(server, types.SimpleNamespace(client_id=7)) == "abc123"
+    connection.request.path = "/"
+    assert session_of_client(server, types.SimpleNamespace(client_id=7)) is None
+
+
+def test_sessions_get_their_own_arm_and_clock() -> None:
+    service = ViewService()  # not started: sessions and clocks need no viser server
+    a, b = service.create_session(), service.create_session()
+    assert a.id != b.id
+    arm = load_arm("stanford")
+    t = np.linspace(0, 1, 11)
+    service.set_motion(a.id, arm, t, np.tile(arm.poses["home"], (11, 1)))
+    service.set_playback(a.id, t=0.7)
+    assert service.get(a.id).state()["index"] == 7
+    assert service.get(b.id).glyphs is None and service.get(b.id).state()["t"] == 0.0
+    assert service.delete(b.id) and service.get(b.id) is None
+
+
+def test_api_sessions_motion_and_playback(client: TestClient) -> None:
+    created = client.post("/api/view/sessions")
+    assert created.status_code == 201
+    sid = created.json()["id"]
+    assert created.json()["websocket_path"] == f"/viser/ws/{sid}"
+    home = client.put(f"/api/view/sessions/{sid}", json={"arm": "stanford"})
+    assert home.status_code == 200 and home.json()["samples"] == 1
+    assert home.json()["title"] == "Stanford arm"
+    t = np.linspace(0, 2, 21).tolist()
+    q = np.tile([0, 0, 0.5, 0, 0, 0], (21, 1)).tolist()
+    forces = [{"joint": 1, "by_kind": {"gravity": np.linspace(0, 1, 21).tolist()}}]
+    moved = client.put(f"/api/view/sessions/{sid}", json={"arm": "stanford", "t": t, "q": q,
+                                                          "forces": forces})
+    assert moved.status_code == 200 and moved.json()["end"] == 2.0
+    seek = client.post(f"/api/view/sessions/{sid}/playback", json={"t": 1.0})
+    assert seek.json()["index"] == 10 and seek.json()["playing"] is False
+    play = client.post(f"/api/view/sessions/{sid}/playback", json={"playing": True, "rate": 2})
+    assert play.json()["playing"] is True and play.json()["rate"] == 2
+
+
+def test_api_rejects_bad_input_naming_the_field(client: TestClient) -> None:
+    sid = client.post("/api/view/sessions").json()["id"]
+    url = f"/api/view/sessions/{sid}"
+    bad_arm = client.put(url, json={"arm": "nosucharm"})
+    assert bad_arm.status_code == 422 and bad_arm.json()["detail"][0]["loc"] == ["body", "arm"]
+    arm = load_arm("stanford").model_dump(mode="json")
+    arm["joints"][1]["mass"] = -1
+    invalid = client.put(url, json={"arm": arm})
+    assert invalid.status_code == 422 and "mass" in invalid.json()["detail"][0]["msg"]
+    short = client.put(url, json={"arm": "stanford", "t": [0, 1], "q": [[0, 0, 0.5]] * 2})
+    assert short.status_code == 422 and short.json()["detail"][0]["loc"] == ["body", "q"]
+    backwards = client.put(url, json={"arm": "stanford", "t": [1, 0],
+                                      "q": [[0, 0, 0.5, 0, 0, 0]] * 2})
+    assert backwards.status_code == 422 and backwards.json()["detail"][0]["loc"] == ["body", "t"]
+    series = client.put(url, json={"arm": "stanford", "t": [0, 1], "q": [[0, 0, 0.5, 0, 0, 0]] * 2,
+                                   "forces": [{"joint": 1, "by_kind": {"gravity": [1, 2, 3]}}]})
+    assert series.status_code == 422
+    assert client.put("/api/view/sessions/nope", json={"arm": "stanford"}).status_code == 404
+    assert client.post("/api/view/sessions/nope/playback", json={}).status_code == 404
+    assert client.post(f"{url}/playback", json={"rate": -1}).status_code == 422
+
+
+def test_kinds_share_the_plot_colours(client: TestClient) -> None:
+    kinds = client.get("/api/view/kinds").json()
+    assert [k["kind"] for k in kinds] == ["effective_inertia", "coupling_inertia", "centripetal",
+                                          "coriolis", "gravity"]
+    assert all(k["colour"].startswith("#") and len(k["colour"]) == 7 for k in kinds)
+
+
+def test_viser_client_page_is_served_under_the_prefix(client: TestClient) -> None:
+    page = client.get("/viser/")
+    assert page.status_code == 200 and page.text.lstrip().lower().startswith("<!doctype html")
+    redirect = client.get("/viser?x=1", follow_redirects=False)
+    assert redirect.status_code == 307 and redirect.headers["location"] == "/viser/?x=1"
+
+
+def test_relay_refuses_an_unknown_session(client: TestClient) -> None:
+    from starlette.websockets import WebSocketDisconnect
+
+    with pytest.raises(WebSocketDisconnect) as closed, \
+            client.websocket_connect("/viser/ws/unknown", subprotocols=["viser-v1.1.1"]) as ws:
+        ws.receive_bytes()
+    assert closed.value.code == 4404
+
+
+def test_the_viser_server_listens_on_loopback_only(client: TestClient) -> None:
+    service = client.app.state.view
+    assert service.server is not None and service.host == "127.0.0.1"
+    assert service.port > 0
+
+
+def test_scene_show_sends_sample_k_in_one_atomic_batch() -> None:
+    arm = load_arm("stanford")
+    t = np.linspace(0, 1, 4)
+    q = np.tile(arm.poses["home"], (4, 1)) + np.outer(t, np.ones(6)) * 0.2
+    g = build_glyphs(arm, t, q, np.ones((4, 6, 5)))
+    fake = mock.MagicMock()
+    fake.scene.add_batched_meshes_simple.side_effect = lambda *a, **k: mock.MagicMock()
+    scene = ArmScene(fake, g, arm.joint_types, arm.name)
+    fake.atomic.reset_mock()
+    scene.show(2)
+    fake.atomic.assert_called_once()
+    np.testing.assert_array_equal(scene.links.points, g.links[2])
+    np.testing.assert_array_equal(scene.frames.batched_positions, g.frame_pos[2])
+    np.testing.assert_array_equal(scene.bars.batched_scales, g.bar_scale[2])
+    np.testing.assert_array_equal(scene.r_joints.batched_positions, g.joint_pos[2, [0, 1, 3, 4, 5]])
+    np.testing.assert_array_equal(scene.p_joints.batched_positions, g.joint_pos[2, [2]])
+    assert scene.shown == 2
+    # R joints are cylinders, P joints boxes, each added once in this client's own scene
+    names = [c.args[0] for c in fake.scene.add_batched_meshes_simple.call_args_list]
+    assert names == ["/arm/joints_R", "/arm/joints_P", "/arm/bars"]
