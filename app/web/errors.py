@@ -26,7 +26,7 @@ from app.web.engine import DerivationError
 from app.web.jobs import QueueFullError
 from app.web.schemas import ARM_TAGS
 
-_PATH = re.compile(r"^([A-Za-z_][\w=]*(?:\[\d+\])*(?:\.[A-Za-z_][\w=]*(?:\[\d+\])*)*):\s")
+_PATH = re.compile(r"^([A-Za-z_][\w=]*(?:\[\d+\])*(?:\.[\w=]+(?:\[\d+\])*)*):\s")
 _PART = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
 

@@ -48,6 +48,15 @@ class Job:
     cancel_requested: bool = False
     future: Future = field(default_factory=Future)
     on_done: Callable[[Job], None] | None = None
+    events: list[dict[str, Any]] = field(default_factory=list)
+    """Every change of status, progress or stage, in order (what the event stream replays)."""
+
+    def record(self) -> None:
+        """Append the current snapshot to ``events`` if it differs from the last one."""
+        snapshot = self.snapshot()
+        if (not self.events or self.events[-1] != snapshot) and \
+                (len(self.events) < 500 or self.final):
+            self.events.append(snapshot)
 
     @property
     def final(self) -> bool:
@@ -160,6 +169,7 @@ class JobPool:
                 return self._live[key]
             job = Job(secrets.token_urlsafe(12), task, payload, key=key, cached=cached,
                       on_done=on_done)
+            job.record()
             try:
                 self._queue.put_nowait(job)
             except queue.Full:
@@ -230,6 +240,7 @@ class JobPool:
             if status == "done":
                 job.progress = 1.0
             job.finished = time.time()
+            job.record()
         if status == "done":
             job.future.set_result(job)
         else:
@@ -251,6 +262,10 @@ class JobPool:
 
     def _run_slot(self, slot: int) -> None:
         try:
+            try:
+                self._worker(slot)  # start the process now: the first job does not wait for it
+            except Exception:  # retried, and reported, when a job comes
+                self._workers[slot] = None
             while True:
                 job = self._queue.get()
                 if job is None:
@@ -260,6 +275,7 @@ class JobPool:
                         self._finish(job, "cancelled", error="cancelled")
                         continue
                     job.status, job.stage, job.started = "running", "starting", time.time()
+                    job.record()
                 self._run(slot, job)
         finally:
             worker = self._workers[slot] if slot < len(self._workers) else None
@@ -303,6 +319,7 @@ class JobPool:
             if kind == "progress":
                 with self._lock:
                     job.progress, job.stage = max(job.progress, message[2]), message[3]
+                    job.record()
             elif kind == "done":
                 self._finish(job, "done", result=message[2])
                 return

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 from collections.abc import AsyncIterator
 
@@ -10,7 +11,7 @@ from fastapi import APIRouter, HTTPException, Request
 from fastapi.responses import StreamingResponse
 
 from app.web.deps import EngineDep, PoolDep, resolve_arm
-from app.web.jobs import Job, JobPool
+from app.web.jobs import FINAL, Job, JobPool
 from app.web.schemas import DerivationCreated, DerivationRequest, DerivationStatus, Message
 
 router = APIRouter(prefix="/api/derivations", tags=["derivations"])
@@ -49,27 +50,30 @@ async def cancel(job_id: str, pool: PoolDep) -> DerivationStatus:
     """Cancel: a queued job is dropped, a running one's worker process is stopped."""
     job = _job(pool, job_id)
     pool.cancel(job.id)
+    with contextlib.suppress(Exception):  # the process is killed within a poll interval
+        await asyncio.wait_for(asyncio.shield(asyncio.wrap_future(job.future)), 5)
     return _status(job)
 
 
 async def _events(request: Request, job: Job) -> AsyncIterator[str]:
-    last = None
+    sent = 0
     quiet = 0.0
     while True:
-        snapshot = job.snapshot()
-        if snapshot != last:
-            last = snapshot
+        events = job.events[sent:]
+        for event in events:
+            yield f"data: {json.dumps(event)}\n\n"
+        sent += len(events)
+        if events:
             quiet = 0.0
-            yield f"data: {json.dumps(snapshot)}\n\n"
-            if job.final:
+            if events[-1]["status"] in FINAL:
                 return
         elif quiet >= 15:
             quiet = 0.0
             yield ": keep-alive\n\n"
         if await request.is_disconnected():
             return
-        await asyncio.sleep(0.1)
-        quiet += 0.1
+        await asyncio.sleep(0.05)
+        quiet += 0.05
 
 
 @router.get("/{job_id}/events", response_class=StreamingResponse, responses={

@@ -1,0 +1,193 @@
+"""The API through its HTTP client: answers match the engine, bad input names the field."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from app.dynamics.arm import arm_from_data, library_arms, load_arm
+from app.dynamics.evaluate import evaluate
+from app.dynamics.model import derive
+from app.dynamics.parameters import structure_key
+from app.dynamics.zeros import classify_zeros, zero_names
+from app.printing import as_text
+
+from .helpers import QUINTIC
+
+
+def test_health_and_arm_library(client):
+    assert client.get("/api/health").json() == {"status": "ok"}
+    arms = client.get("/api/arms").json()
+    assert [a["name"] for a in arms] == library_arms()
+    stanford = next(a for a in arms if a["name"] == "stanford")
+    assert stanford == {"name": "stanford", "title": "Stanford arm", "n": 6,
+                        "joint_types": "RRPRRR"}
+    arm = client.get("/api/arms/stanford").json()
+    assert arm["joints"][0]["alpha"] == pytest.approx(-np.pi / 2)  # radians
+    assert client.get("/api/arms/nonesuch").status_code == 404
+
+
+def test_validate(client, stanford):
+    answer = client.post("/api/arms/validate", json={"arm": stanford}).json()
+    assert answer == {"valid": True, "n": 6, "joint_types": "RRPRRR",
+                      "structure_key": structure_key(load_arm("stanford"))}
+    by_name = client.post("/api/arms/validate", json={"arm": "stanford"}).json()
+    assert by_name["structure_key"] == answer["structure_key"]
+
+
+@pytest.mark.parametrize(("edit", "loc", "words"), [
+    (lambda a: a["joints"][2].update(mass=-1), ["body", "arm", "joints", 2, "mass"], "> 0"),
+    (lambda a: a["joints"][0].update(alpha="ninety"), ["body", "arm", "joints", 0, "alpha"],
+     "not an angle"),
+    (lambda a: a["joints"][1]["inertia"].update(xx=-5), ["body", "arm", "joints", 1, "inertia"],
+     "semi-definite"),
+    (lambda a: a.update(joints=[]), ["body", "arm", "joints"], "at least 1"),
+    (lambda a: a["joints"][0].update(type="X"), ["body", "arm", "joints", 0, "type"], "'R'"),
+    (lambda a: a.update(colour="red"), ["body", "arm", "colour"], "not permitted"),
+    (lambda a: a["joints"][3].update(symmetry=["com_on_z", "Ixx=Izz"]),
+     ["body", "arm", "joints", 3], "symmetry"),
+])
+def test_malformed_arms_name_the_field(client, stanford, edit, loc, words):
+    edit(stanford)
+    response = client.post("/api/arms/validate", json={"arm": stanford})
+    assert response.status_code == 422
+    detail = response.json()["detail"]
+    assert detail[0]["loc"] == loc
+    assert words in detail[0]["msg"]
+
+
+@pytest.mark.parametrize("name", ["../pyproject", "/etc/passwd", "stanford.yaml", "x" * 100])
+def test_library_names_never_reach_the_file_system(client, name):
+    response = client.post("/api/arms/validate", json={"arm": name})
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "arm"]
+
+
+def test_zeros_match_the_engine(client):
+    answer = client.post("/api/zeros", json={"arm": "stanford", "mode": "symbolic"}).json()
+    info = classify_zeros(derive(load_arm("stanford"), "symbolic"))
+    assert answer["zero"] == zero_names(info)
+    assert answer["classes"] == {name: info[name].kind for name in answer["zero"]}
+    assert answer["classes"]["D111"] == "eq5"
+    assert answer["classes"]["D133"] == "eq6"  # joint 3 is prismatic
+
+
+def test_expressions_match_the_engine(client):
+    answer = client.post("/api/expressions", json={
+        "arm": "stanford", "mode": "symbolic", "functions": ["D11", "D111", "D3"]}).json()
+    model = derive(load_arm("stanford"), "symbolic")
+    assert answer["D11"]["text"] == as_text(model.function("D11"))
+    assert answer["D11"]["mathml"].startswith("<math")
+    assert answer["D111"] == {**answer["D111"], "zero": True, "class": "eq5", "text": "0"}
+    assert set(answer["D3"]["ops"]) == {"expanded", "cse"}
+    bad = client.post("/api/expressions", json={"arm": "stanford", "functions": ["D11", "D71"]})
+    assert bad.status_code == 422
+    assert bad.json()["detail"][0]["loc"] == ["body", "functions", 1]
+
+
+def test_evaluate_matches_the_engine(client, stanford):
+    rng = np.random.default_rng(1)
+    q, qd, qdd = (rng.uniform(-1, 1, (20, 6)) for _ in range(3))
+    q[:, 2] = rng.uniform(0.4, 1.0, 20)
+    stanford["joints"][5]["mass"] = 2.5  # a numeric edit: the same structure
+    answer = client.post("/api/evaluate", json={"arm": stanford, "samples": {
+        "q": q.tolist(), "qd": qd.tolist(), "qdd": qdd.tolist()}})
+    assert answer.status_code == 200
+    arm = arm_from_data(stanford)
+    expected = evaluate(derive(arm, "numeric"), q, qd, qdd)
+    got = answer.json()
+    np.testing.assert_allclose(got["F"], expected.F, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(got["D_ijk"], expected.D_ijk, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize(("samples", "loc"), [
+    ({"q": [[0, 1]], "qd": [[0] * 6], "qdd": [[0] * 6]}, ["body", "samples", "q"]),
+    ({"q": [[0] * 6], "qd": [[0] * 6] * 2, "qdd": [[0] * 6]}, ["body", "samples"]),
+    ({"q": [[0] * 6], "qd": [["a"] * 6], "qdd": [[0] * 6]}, ["body", "samples", "qd"]),
+    ({"q": [[0] * 6], "qd": [[0] * 6]}, ["body", "samples", "qdd"]),
+    ({"q": [[1e300] * 6], "qd": [[1e300] * 6], "qdd": [[1e300] * 6]}, ["body", "samples"]),
+])
+def test_bad_samples_are_422(client, samples, loc):
+    response = client.post("/api/evaluate", json={"arm": "stanford", "samples": samples})
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"][:len(loc)] == loc
+
+
+def test_non_finite_numbers_in_json_are_422(client):
+    body = '{"arm": "stanford", "samples": {"q": [[NaN,0,0,0,0,0]], "qd": [[0,0,0,0,0,0]], ' \
+           '"qdd": [[0,0,0,0,0,0]]}}'
+    response = client.post("/api/evaluate", content=body,
+                           headers={"content-type": "application/json"})
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"][:3] == ["body", "samples", "q"]
+
+
+def test_not_json_is_422(client):
+    response = client.post("/api/arms/validate", content=b"{not json",
+                           headers={"content-type": "application/json"})
+    assert response.status_code == 422
+
+
+def test_too_large_bodies_are_413(client):
+    limit = client.app.state.settings.max_body_bytes
+    big = json.dumps({"arm": "stanford", "pad": "x" * (limit + 10)})
+    assert client.post("/api/arms/validate", content=big,
+                       headers={"content-type": "application/json"}).status_code == 413
+
+    def chunks():  # no Content-Length: the streamed size decides
+        for _ in range(limit // 65536 + 2):
+            yield b" " * 65536
+
+    response = client.post("/api/arms/validate", content=chunks(),
+                           headers={"content-type": "application/json"})
+    assert response.status_code == 413
+
+
+def test_unknown_ids_are_404(client):
+    for method, path in [("GET", "/api/derivations/nope"), ("DELETE", "/api/derivations/nope"),
+                         ("GET", "/api/derivations/nope/events"), ("GET", "/api/reports/nope"),
+                         ("DELETE", "/api/reports/nope"), ("GET", "/reports/nope")]:
+        assert client.request(method, path).status_code == 404, path
+
+
+def test_significance(client):
+    answer = client.post("/api/significance", json={"arm": "stanford", "motion": QUINTIC,
+                                                      "threshold": 0.05})
+    assert answer.status_code == 200
+    report = answer.json()
+    assert report["n"] == 6 and len(report["t"]) == QUINTIC["samples"]
+    assert sum(report["totals"].values()) == pytest.approx(1.0)
+    for force in report["forces"]:
+        by_kind = np.sum([force["by_kind"][k] for k in force["by_kind"]], axis=0)
+        np.testing.assert_allclose(by_kind, force["F"], atol=1e-6)
+    assert report["simplified"]["kept"]
+
+
+def test_significance_bad_motion_names_the_field(client):
+    motion = {**QUINTIC, "duration": -1}
+    response = client.post("/api/significance", json={"arm": "stanford", "motion": motion})
+    assert response.status_code == 422
+    assert response.json()["detail"][0]["loc"] == ["body", "motion", "duration"]
+    motion = {**QUINTIC, "to": [0, 1]}
+    response = client.post("/api/significance", json={"arm": "stanford", "motion": motion})
+    assert response.json()["detail"][0]["loc"] == ["body", "motion", "to"]
+
+
+def test_speeds_show_velocity_terms_growing(client):
+    answer = client.post("/api/significance/speeds", json={
+        "arm": "stanford", "motion": QUINTIC, "speeds": [0.2, 1, 4]}).json()
+    assert answer["speeds"] == [0.2, 1, 4]
+    assert answer["kinds"]["gravity"][0] > answer["kinds"]["gravity"][-1]
+
+
+def test_lock_and_codegen(client):
+    locked = client.post("/api/lock", json={"arm": "stanford", "lock": {"4": 0, "5": 0, "6": 0}})
+    assert locked.status_code == 200
+    assert len(locked.json()["joints"]) == 3
+    bad = client.post("/api/lock", json={"arm": "stanford", "lock": {"9": 0}})
+    assert bad.status_code == 422 and bad.json()["detail"][0]["loc"] == ["body", "lock", "9"]
+    code = client.post("/api/codegen", json={"arm": locked.json(), "lang": "python"}).json()
+    assert "def termscope_forces" in code["code"]
+    assert code["ops"]["mul"] > 0

@@ -1,0 +1,126 @@
+"""Derivation jobs through the API: progress events, results cached by structure, limits."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import pytest
+from fastapi.testclient import TestClient
+
+from app.dynamics.arm import load_arm
+from app.dynamics.model import derive
+from app.dynamics.summary import describe_model
+from app.web.main import create_app
+
+from .helpers import make_settings
+
+
+def _wait(client, job_id: str, timeout: float = 60) -> dict:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        status = client.get(f"/api/derivations/{job_id}").json()
+        if status["status"] in {"done", "failed", "cancelled"}:
+            return status
+        time.sleep(0.05)
+    raise AssertionError("the derivation did not finish")
+
+
+def test_derivation_progress_and_result(client):
+    started = client.post("/api/derivations", json={"arm": "stanford", "mode": "symbolic"})
+    assert started.status_code == 202
+    job = started.json()
+    assert set(job) == {"id", "status", "cached"} and job["status"] in {"queued", "running"}
+    with client.stream("GET", f"/api/derivations/{job['id']}/events") as stream:
+        assert stream.headers["content-type"].startswith("text/event-stream")
+        events = [json.loads(line[len("data: "):]) for line in stream.iter_lines()
+                  if line.startswith("data: ")]
+    progress = [event["progress"] for event in events]
+    assert progress == sorted(progress) and events[-1]["status"] == "done"
+    assert any("Eq. 2" in event["stage"] for event in events)  # derive()'s own stages
+    status = client.get(f"/api/derivations/{job['id']}").json()
+    expected = describe_model(derive(load_arm("stanford"), "symbolic"))
+    assert status["result"]["functions"].keys() == expected["functions"].keys()
+    assert {k: v["expression"] for k, v in status["result"]["functions"].items()} == \
+        {k: v["expression"] for k, v in expected["functions"].items()}
+
+
+def test_repeat_and_numeric_edit_cost_no_derivation(client, stanford):
+    first = client.post("/api/derivations", json={"arm": stanford, "mode": "numeric"}).json()
+    _wait(client, first["id"])
+    engine = client.app.state.engine
+    repeat = client.post("/api/derivations", json={"arm": stanford, "mode": "numeric"}).json()
+    assert repeat["cached"] and repeat["status"] == "done"  # finished at once
+    assert repeat["id"] != first["id"]
+    stanford["joints"][1]["mass"] = 7.5  # numbers only: the same structure
+    edited = client.post("/api/derivations", json={"arm": stanford, "mode": "numeric"}).json()
+    assert edited["cached"]
+    pool = client.app.state.pool
+    result = _wait(client, edited["id"])
+    assert result["status"] == "done"
+    assert pool.get(edited["id"]).cached
+    expected = describe_model(derive(load_arm("stanford").model_validate(stanford), "numeric"))
+    got = {k: v["class"] for k, v in result["result"]["functions"].items()}
+    assert got == {k: v["class"] for k, v in expected["functions"].items()}
+    assert engine.cached(load_arm("stanford").model_validate(stanford), "numeric") is not None
+    stanford["joints"][1]["com"] = [0, 0, 0]  # a zero now: a new structure
+    changed = client.post("/api/derivations", json={"arm": stanford, "mode": "symbolic"}).json()
+    assert not changed["cached"]
+    assert _wait(client, changed["id"])["status"] == "done"
+
+
+def test_worker_stops_at_the_time_limit_and_on_cancel(tmp_path):
+    app = create_app(make_settings(tmp_path, job_time_limit=0.4))
+    with TestClient(app) as client:
+        job = client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"}).json()
+        pool = client.app.state.pool
+        deadline = time.monotonic() + 20
+        while pool.get(job["id"]).stage in {"queued", "starting"} and \
+                time.monotonic() < deadline:  # until the worker reports progress
+            time.sleep(0.01)
+        process = pool._workers[0].process
+        status = _wait(client, job["id"])
+        assert status["status"] == "failed" and "time limit" in status["error"]
+        assert not process.is_alive()  # really stopped, not left running
+        pool.time_limit = 60
+        job = client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"}).json()
+        while pool.get(job["id"]).stage in {"queued", "starting"} and \
+                time.monotonic() < deadline:  # until the worker reports progress
+            time.sleep(0.01)
+        process = pool._workers[0].process
+        # a slow derivation does not block other requests
+        begin = time.monotonic()
+        assert client.get("/api/health").status_code == 200
+        assert client.get("/api/arms").status_code == 200
+        assert time.monotonic() - begin < 0.5
+        cancelled = client.delete(f"/api/derivations/{job['id']}").json()
+        assert cancelled["status"] == "cancelled"
+        process.join(5)
+        assert not process.is_alive()
+        # the slot has a fresh process: the next job runs
+        job = client.post("/api/derivations", json={"arm": "stanford", "mode": "numeric"}).json()
+        assert _wait(client, job["id"])["status"] == "done"
+
+
+def test_full_queue_answers_503_with_retry_after(tmp_path):
+    app = create_app(make_settings(tmp_path, queue_size=1, retry_after=7))
+    with TestClient(app) as client:
+        answers = []
+        for mass in (1.0, 2.0, 3.0, 4.0, 5.0):  # distinct structures: no deduplication
+            arm = load_arm("puma560").model_dump(mode="json")
+            arm["joints"][5]["com"] = [0.0, 0.0, mass / 100]
+            arm["joints"][4]["com"] = [mass / 100, 0.0, 0.0] if mass > 2 else [0, 0, 0]
+            arm["gravity"] = [0.0, mass - 3.0, -9.81]
+            answers.append(client.post("/api/derivations", json={"arm": arm, "mode": "symbolic"}))
+        codes = [answer.status_code for answer in answers]
+        assert 503 in codes and codes[0] == 202
+        busy = next(answer for answer in answers if answer.status_code == 503)
+        assert busy.headers["retry-after"] == "7"
+        for answer in answers:
+            if answer.status_code == 202:
+                client.delete(f"/api/derivations/{answer.json()['id']}")
+
+
+@pytest.mark.parametrize("path", ["/api/derivations/x", "/api/derivations/x/events"])
+def test_unknown_job(client, path):
+    assert client.get(path).status_code == 404
