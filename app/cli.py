@@ -190,20 +190,20 @@ def cmd_codegen(args: argparse.Namespace) -> dict[str, Any]:
 
     arm = _locked_arm(args)
     model = derive(arm, "numeric")
-    polynomials, description = None, ""
+    polynomials, basis, description = None, None, ""
     if args.threshold is not None and not args.function:
         samples = _trajectory(args, arm) or _workspace(args, arm)
         kept = kept_terms(term_values(model, samples), args.threshold)
         reduced = simplify_forces(model, samples, args.threshold, force_polynomials(model, kept))
-        polynomials = reduced.polynomials
-        accuracy = forces_accuracy(model, polynomials, samples)
+        polynomials, basis = reduced.polynomials, reduced.basis
+        accuracy = forces_accuracy(model, reduced, samples)
         worst = max(a["max"] for a in accuracy.values())
         description = (f"terms and sub-terms of share >= {args.threshold} kept; worst error "
                        f"{worst:.2%} of peak |F_i| over the samples")
     if getattr(args, "lock", None):
         description = "; ".join(filter(None, [description, f"locked {args.lock}"]))
     code = generate(model, lang=args.lang, function=args.function, polynomials=polynomials,
-                    description=description)
+                    basis=basis, description=description)
     return {"code": code.code, "ops": code.ops, "lang": code.language, "outputs": code.outputs}
 
 

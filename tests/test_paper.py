@@ -91,9 +91,10 @@ def test_puma_one_percent_model_is_small_and_accurate():
     samples = workspace_samples(arm, {"samples": 2000})
     kept = kept_terms(term_values(model, samples), 0.01)
     reduced = simplify_forces(model, samples, 0.01, force_polynomials(model, kept))
-    program = build_program(model, reduced.polynomials, [f"F{i}" for i in range(1, 7)])
+    program = build_program(model, reduced.polynomials, [f"F{i}" for i in range(1, 7)],
+                            basis=reduced.basis)
     exact = generate(model, lang="c").ops
     assert program.ops.mul + program.ops.add < (exact["mul"] + exact["add"]) / 3
     fresh = workspace_samples(arm, {"samples": 2000, "seed": 3})
-    accuracy = forces_accuracy(model, reduced.polynomials, fresh)
+    accuracy = forces_accuracy(model, reduced, fresh)
     assert max(a["max"] for a in accuracy.values()) < 0.06

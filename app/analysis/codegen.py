@@ -24,6 +24,7 @@ from typing import Literal
 import symengine as se
 import sympy
 
+from app.analysis.basis import Basis, BasisVariable, bases
 from app.analysis.horner import best_horner, polynomial
 from app.analysis.terms import Term, all_force_terms
 from app.dynamics.model import DerivedModel, parse_function_name
@@ -42,7 +43,8 @@ class CodegenError(ValueError):
 class Program:
     """Straight-line code: inputs used, assignments, outputs, and what it costs."""
 
-    inputs: list[tuple[str, str]]  # (name, kind) kind: trig, prismatic, qd, qdd
+    inputs: list[tuple[str, str, BasisVariable | None]]  # (name, kind: sin, cos, length,
+    #                                                     qd, qdd; the basis variable)
     assignments: list[tuple[sympy.Symbol, sympy.Expr]]
     outputs: list[sympy.Expr]
     output_names: list[str]
@@ -66,9 +68,6 @@ def force_polynomials(model: DerivedModel, kept: list[list[Term]] | None = None
     return forces
 
 
-def _variables(model: DerivedModel) -> list[se.Symbol]:
-    qd, qdd = rate_symbols(model.n)
-    return model.variables + qd + qdd
 
 
 def _expand_powers(assignments: list[tuple[se.Symbol, se.Basic]], outputs: list[se.Basic]
@@ -128,12 +127,24 @@ def _products(expr: sympy.Expr) -> sympy.Expr:
 
 
 def build_program(model: DerivedModel, polynomials: list[se.Basic], names: list[str], *,
-                  search: int | None = None) -> Program:
+                  search: int | None = None, basis: Basis | None = None) -> Program:
     """Factor, share and count: the straight-line program computing ``polynomials``.
 
+    ``polynomials`` are in the canonical joint variables, or in ``basis`` if given; without a
+    basis every basis of ``bases(model)`` is tried and the cheapest program kept.
     ``search``: random Horner orders to try (``horner.best_horner``; None chooses by size).
     """
-    variables = _variables(model)
+    if basis is not None:
+        return _program_in(model, polynomials, names, basis, search)
+    candidates = [_program_in(model, [b.convert(p) for p in polynomials], names, b, search)
+                  for b in bases(model)]
+    return min(candidates, key=lambda p: (p.ops.mul + p.ops.add, p.ops.trig))
+
+
+def _program_in(model: DerivedModel, polynomials: list[se.Basic], names: list[str],
+                basis: Basis, search: int | None) -> Program:
+    qd, qdd = rate_symbols(model.n)
+    variables = basis.symbols + qd + qdd
     factored = best_horner([polynomial(p, variables) for p in polynomials], variables, search)
     replacements, reduced = se.cse(factored)
     assignments, outputs = _expand_powers(list(replacements), list(reduced))
@@ -141,18 +152,20 @@ def build_program(model: DerivedModel, polynomials: list[se.Basic], names: list[
     sym_out = [_products(o._sympy_()) for o in outputs]
     body = count_ops([v for _, v in sym_assign] + sym_out, trig_symbols=[])
     used = set().union(*(e.free_symbols for e in polynomials)) if polynomials else set()
-    inputs, prologue = [], OpCount()
-    for v in model.params.variables:
-        if v.type == "R" and (v.sin in used or v.cos in used):
-            trig = int(v.sin in used) + int(v.cos in used)
-            prologue += OpCount(0, 1 if v.offset else 0, trig)
-            inputs += [(str(s), "trig") for s in (v.sin, v.cos) if s in used]
-        elif v.type == "P" and v.length in used:
-            prologue += OpCount(0, 1 if v.offset else 0, 0)
-            inputs.append((str(v.length), "prismatic"))
-    qd, qdd = rate_symbols(model.n)
-    inputs += [(str(s), "qd") for s in qd if s in used] + [(str(s), "qdd") for s in qdd
-                                                            if s in used]
+    inputs: list[tuple[str, str, BasisVariable | None]] = []
+    prologue = OpCount()
+    arguments_formed: set[tuple[int, ...]] = set()
+    for variable in basis.variables:
+        if variable.symbol not in used:
+            continue
+        inputs.append((str(variable.symbol), variable.kind, variable))
+        if variable.joints not in arguments_formed:  # sin and cos share their argument
+            arguments_formed.add(variable.joints)
+            prologue += OpCount(0, variable.additions, 0)
+        if variable.kind != "length":
+            prologue += OpCount(0, 0, 1)
+    inputs += [(str(s), "qd", None) for s in qd if s in used]
+    inputs += [(str(s), "qdd", None) for s in qdd if s in used]
     return Program(inputs, sym_assign, sym_out, names, body + prologue, prologue)
 
 
@@ -193,17 +206,19 @@ def _c_body(program: Program) -> list[str]:
     return lines
 
 
-def _input_c(name: str, kind: str, program: Program, model: DerivedModel) -> str:
-    variables = {str(s): v for v in model.params.variables for s in v.symbols}
-    if kind in ("qd", "qdd"):
-        index = int(name[len(kind):]) - 1
-        return f"    const double {name} = {kind}[{index}];"
-    v = variables[name]
-    arg = f"q[{v.index - 1}]" + (f" + {v.offset!r}" if v.offset else "")
-    if kind == "prismatic":
-        return f"    const double {name} = {arg};"
-    fn = "sin" if name.startswith("S") else "cos"
-    return f"    const double {name} = {fn}({arg});"
+def _input_value(name: str, kind: str, variable: BasisVariable | None, rate, joint,
+                 prefix: str = "") -> str:
+    """Source text of one input: a rate, sin/cos of a (sum of) joint angle(s), or a length."""
+    if variable is None:
+        return rate(kind, int(name[len(kind):]))
+    argument = variable.argument(joint)
+    return argument if kind == "length" else f"{prefix}{kind}({argument})"
+
+
+def _input_c(name: str, kind: str, variable: BasisVariable | None) -> str:
+    value = _input_value(name, kind, variable, lambda k, j: f"{k}[{j - 1}]",
+                         lambda j: f"q[{j - 1}]")
+    return f"    const double {name} = {value};"
 
 
 def render_c(model: DerivedModel, program: Program, header: str, function_name: str) -> str:
@@ -214,7 +229,7 @@ def render_c(model: DerivedModel, program: Program, header: str, function_name: 
               f"void {function_name}(const double q[{n}], const double qd[{n}], "
               f"const double qdd[{n}], double out[{len(program.outputs)}])", "{",
               "    (void)q; (void)qd; (void)qdd;"]
-    lines += [_input_c(name, kind, program, model) for name, kind in program.inputs]
+    lines += [_input_c(name, kind, variable) for name, kind, variable in program.inputs]
     lines += _c_body(program)
     lines += [f"    out[{k}] = {sympy.ccode(o)};  /* {name} */"
               for k, (o, name) in enumerate(zip(program.outputs, program.output_names))]
@@ -224,22 +239,15 @@ def render_c(model: DerivedModel, program: Program, header: str, function_name: 
 
 def render_python(model: DerivedModel, program: Program, header: str, function_name: str) -> str:
     """NumPy: vectorised over leading axes of q, qd, qdd (..., n)."""
-    variables = {str(s): v for v in model.params.variables for s in v.symbols}
     lines = [f"# {line}" for line in header.splitlines()]
     lines += ["import numpy as np", "", "", f"def {function_name}(q, qd, qdd):",
               '    """Returns an array (..., outputs)."""',
               "    q = np.asarray(q, float)",
               "    qd, qdd = np.asarray(qd, float), np.asarray(qdd, float)"]
-    for name, kind in program.inputs:
-        if kind in ("qd", "qdd"):
-            lines.append(f"    {name} = {kind}[..., {int(name[len(kind):]) - 1}]")
-            continue
-        v = variables[name]
-        arg = f"q[..., {v.index - 1}]" + (f" + {v.offset!r}" if v.offset else "")
-        if kind == "prismatic":
-            lines.append(f"    {name} = {arg}")
-        else:
-            lines.append(f"    {name} = np.{'sin' if name.startswith('S') else 'cos'}({arg})")
+    for name, kind, variable in program.inputs:
+        value = _input_value(name, kind, variable, lambda k, j: f"{k}[..., {j - 1}]",
+                             lambda j: f"q[..., {j - 1}]", prefix="np.")
+        lines.append(f"    {name} = {value}")
     printer = sympy.printing.numpy.NumPyPrinter()
     lines += [f"    {n} = {printer.doprint(v)}" for n, v in program.assignments]
     outs = ", ".join(f"np.broadcast_to({printer.doprint(o)}, q.shape[:-1])"
@@ -250,19 +258,11 @@ def render_python(model: DerivedModel, program: Program, header: str, function_n
 
 def render_matlab(model: DerivedModel, program: Program, header: str, function_name: str) -> str:
     """MATLAB/Octave function file (1-based indices)."""
-    variables = {str(s): v for v in model.params.variables for s in v.symbols}
     lines = [f"function out = {function_name}(q, qd, qdd)"]
     lines += [f"  % {line}" for line in header.splitlines()]
-    for name, kind in program.inputs:
-        if kind in ("qd", "qdd"):
-            lines.append(f"  {name} = {kind}({int(name[len(kind):])});")
-            continue
-        v = variables[name]
-        arg = f"q({v.index})" + (f" + {v.offset!r}" if v.offset else "")
-        if kind == "prismatic":
-            lines.append(f"  {name} = {arg};")
-        else:
-            lines.append(f"  {name} = {'sin' if name.startswith('S') else 'cos'}({arg});")
+    for name, kind, variable in program.inputs:
+        value = _input_value(name, kind, variable, lambda k, j: f"{k}({j})", lambda j: f"q({j})")
+        lines.append(f"  {name} = {value};")
     lines += [f"  {n} = {sympy.octave_code(v)};" for n, v in program.assignments]
     lines.append(f"  out = zeros({len(program.outputs)}, 1);")
     lines += [f"  out({k + 1}) = {sympy.octave_code(o)};" for k, o in enumerate(program.outputs)]
@@ -304,7 +304,7 @@ class GeneratedCode:
 
 def generate(model: DerivedModel, *, lang: str = "c", function: str | None = None,
              kept: list[list[Term]] | None = None, polynomials: list[se.Basic] | None = None,
-             description: str = "") -> GeneratedCode:
+             basis: Basis | None = None, description: str = "") -> GeneratedCode:
     """Code in ``lang`` for one D function, or for F: exact, with only the ``kept`` terms, or
     given as (simplified) ``polynomials`` F_1..F_n."""
     if lang not in RENDERERS:
@@ -312,7 +312,8 @@ def generate(model: DerivedModel, *, lang: str = "c", function: str | None = Non
     if function:
         program = function_program(model, function)
     elif polynomials is not None:
-        program = build_program(model, polynomials, [f"F{i}" for i in range(1, model.n + 1)])
+        program = build_program(model, polynomials, [f"F{i}" for i in range(1, model.n + 1)],
+                                basis=basis)
     else:
         program = force_program(model, kept)
     simplified = kept is not None or polynomials is not None

@@ -203,12 +203,12 @@ def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
         names = [f"F{i}" for i in range(1, model.n + 1)]
         summary["subterms"] = {
             "monomials": {"exact": sub.monomials_exact, "kept": sub.monomials_kept},
-            "ops": build_program(model, sub.polynomials, names).ops.as_dict(),
-            "accuracy": {"motion": forces_accuracy(model, sub.polynomials, tv.samples)},
+            "basis": sub.basis.name,
+            "ops": build_program(model, sub.polynomials, names, basis=sub.basis).ops.as_dict(),
+            "accuracy": {"motion": forces_accuracy(model, sub, tv.samples)},
         }
         if workspace is not None:
-            summary["subterms"]["accuracy"]["workspace"] = forces_accuracy(
-                model, sub.polynomials, workspace)
+            summary["subterms"]["accuracy"]["workspace"] = forces_accuracy(model, sub, workspace)
     return summary
 
 

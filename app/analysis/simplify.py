@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import symengine as se
 
+from app.analysis.basis import Basis, bases
 from app.analysis.codegen import build_program, force_program
 from app.analysis.horner import polynomial
 from app.analysis.significance import Samples
@@ -242,24 +243,29 @@ def simplify_report(model: DerivedModel, function: str | None, samples: Samples,
 
 @dataclass(frozen=True)
 class SimplifiedForces:
-    """F_1..F_n with their insignificant sub-terms (monomials) dropped."""
+    """F_1..F_n with their insignificant sub-terms (monomials) dropped, in ``basis``."""
 
     polynomials: list[se.Basic]
+    basis: Basis
     monomials_exact: int
     monomials_kept: int
     threshold: float
 
 
-def force_monomial_values(model: DerivedModel, forces: list[se.Basic], samples: Samples
-                          ) -> list[tuple[list[se.Basic], np.ndarray]]:
-    """Per F_i, its monomials (in S, C, d, q̇, q̈) and their values along the samples."""
+def _basis_inputs(model: DerivedModel, basis: Basis, samples: Samples) -> np.ndarray:
+    """Values of the basis variables, then q̇ and q̈, along the samples (N, m)."""
+    return np.concatenate([basis.values(samples.q), np.asarray(samples.qd, float),
+                           np.asarray(samples.qdd, float)], axis=1)
+
+
+def force_monomial_values(model: DerivedModel, forces: list[se.Basic], samples: Samples,
+                          basis: Basis) -> list[tuple[list[se.Basic], np.ndarray]]:
+    """Per F_i (written in ``basis``), its monomials and their values along the samples."""
     from app.dynamics.summary import rate_symbols
 
     qd, qdd = rate_symbols(model.n)
-    variables = model.variables + qd + qdd
-    inputs = np.concatenate([model.evaluator.joint_variables(np.asarray(samples.q, float)),
-                             np.asarray(samples.qd, float), np.asarray(samples.qdd, float)],
-                            axis=1)
+    variables = basis.symbols + qd + qdd
+    inputs = _basis_inputs(model, basis, samples)
     result = []
     for force in forces:
         terms, columns = [], []
@@ -277,16 +283,10 @@ def force_monomial_values(model: DerivedModel, forces: list[se.Basic], samples: 
     return result
 
 
-def simplify_forces(model: DerivedModel, samples: Samples, threshold: float,
-                    forces: list[se.Basic] | None = None) -> SimplifiedForces:
-    """Drop every sub-term (monomial) of each F_i whose peak |value| along the samples is
-    below ``threshold`` × peak |F_i| — the significance criterion applied inside the
-    functions, as Armstrong, Khatib & Burdick (1986) did for the PUMA at 1 %."""
-    from app.analysis.codegen import force_polynomials
-
-    forces = forces if forces is not None else force_polynomials(model)
+def _drop_subterms(model: DerivedModel, forces: list[se.Basic], samples: Samples,
+                   threshold: float, basis: Basis) -> SimplifiedForces:
     kept_polys, total, kept_count = [], 0, 0
-    for terms, values in force_monomial_values(model, forces, samples):
+    for terms, values in force_monomial_values(model, forces, samples, basis):
         f = values.sum(axis=1)
         peak = float(np.abs(f).max()) if len(f) else 0.0
         shares = np.abs(values).max(axis=0) / peak if peak > 0 else np.zeros(len(terms))
@@ -294,25 +294,47 @@ def simplify_forces(model: DerivedModel, samples: Samples, threshold: float,
         kept_polys.append(se.Add(*keep) if keep else se.Integer(0))
         total += len(terms)
         kept_count += len(keep)
-    return SimplifiedForces(kept_polys, total, kept_count, threshold)
+    return SimplifiedForces(kept_polys, basis, total, kept_count, threshold)
 
 
-def forces_accuracy(model: DerivedModel, polynomials: list[se.Basic], samples: Samples
+def simplify_forces(model: DerivedModel, samples: Samples, threshold: float,
+                    forces: list[se.Basic] | None = None) -> SimplifiedForces:
+    """Drop every sub-term (monomial) of each F_i whose peak |value| along the samples is
+    below ``threshold`` × peak |F_i| — the significance criterion applied inside the
+    functions, as Armstrong, Khatib & Burdick (1986) did for the PUMA at 1 %.
+
+    Sub-terms depend on the variables they are written in: each basis of
+    ``basis.bases(model)`` is tried and the one whose program is cheapest kept.
+    """
+    from app.analysis.codegen import force_polynomials
+
+    forces = forces if forces is not None else force_polynomials(model)
+    names = [f"F{i}" for i in range(1, model.n + 1)]
+    best = None
+    for basis in bases(model):
+        candidate = _drop_subterms(model, [basis.convert(f) for f in forces], samples,
+                                   threshold, basis)
+        ops = build_program(model, candidate.polynomials, names, basis=basis, search=0).ops
+        if best is None or ops.mul + ops.add < best[0]:
+            best = (ops.mul + ops.add, candidate)
+    return best[1]
+
+
+def forces_accuracy(model: DerivedModel, simplified: SimplifiedForces, samples: Samples
                     ) -> dict[str, dict[str, float]]:
     """Max and RMS error of simplified F_i along the samples relative to the exact peak."""
     from app.dynamics.summary import rate_symbols
 
     qd, qdd = rate_symbols(model.n)
-    compiled = se.Lambdify(model.variables + qd + qdd, polynomials, cse=True)
-    inputs = np.concatenate([model.evaluator.joint_variables(np.asarray(samples.q, float)),
-                             np.asarray(samples.qd, float), np.asarray(samples.qdd, float)],
-                            axis=1)
-    simplified = np.asarray(compiled(inputs)).reshape(len(inputs), -1)
+    compiled = se.Lambdify(simplified.basis.symbols + qd + qdd, simplified.polynomials,
+                           cse=True)
+    inputs = _basis_inputs(model, simplified.basis, samples)
+    values = np.asarray(compiled(inputs)).reshape(len(inputs), -1)
     exact = model.evaluator(samples.q, samples.qd, samples.qdd).F
     result = {}
     for i in range(model.n):
         peak = float(np.abs(exact[:, i]).max())
-        error = exact[:, i] - simplified[:, i]
+        error = exact[:, i] - values[:, i]
         result[f"F{i + 1}"] = {
             "max": float(np.abs(error).max()) / peak if peak > 0 else 0.0,
             "rms": float(np.sqrt(np.mean(error**2))) / peak if peak > 0 else 0.0,

@@ -77,7 +77,7 @@ class ArmParameters:
         return list(self.values)
 
 
-def _exact_trig(angle: float) -> tuple[int, int] | None:
+def exact_trig(angle: float) -> tuple[int, int] | None:
     """(cos, sin) exactly when ``angle`` is a multiple of 90 degrees, else None."""
     quarter = angle / (math.pi / 2)
     if abs(quarter - round(quarter)) > 1e-12:
@@ -106,7 +106,7 @@ class _Table:
         return symbol
 
     def angle(self, cos_name: str, sin_name: str, angle: float, what: str) -> tuple[Expr, Expr]:
-        exact = _exact_trig(angle)
+        exact = exact_trig(angle)
         if exact is not None:
             return se.Integer(exact[0]), se.Integer(exact[1])
         if self.mode == "numeric":

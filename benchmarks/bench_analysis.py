@@ -1,0 +1,91 @@
+"""Analysis benchmarks (issue 3): significance over 500 samples of a 6-joint arm after its
+derivation (goal ≤ 20 ms), simplification of one function (goal ≤ 1 s), and the operation
+counts of generated code next to the published figures, all measured in this run.
+
+    .venv/bin/python -m benchmarks.bench_analysis
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+from app.analysis.codegen import build_program, force_polynomials, generate
+from app.analysis.lock import lock_joints
+from app.analysis.motion import parse_motion, sample_motion, workspace_samples
+from app.analysis.significance import kept_terms, significance_report, term_values
+from app.analysis.simplify import forces_accuracy, simplify_forces, simplify_function
+from app.dynamics.arm import load_arm
+from app.dynamics.model import derive
+
+
+def _best_of(function, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return min(times), statistics.median(times)
+
+
+def _verdict(ok: bool) -> str:
+    return "PASS" if ok else "FAIL"
+
+
+def main() -> None:
+    print("== analysis (issue 3) ==")
+    for name, motion in (("puma560", {"type": "quintic", "from": "qr", "to": "qn"}),
+                         ("stanford", {"type": "quintic", "from": "home", "to": "reach"})):
+        arm = load_arm(name)
+        model = derive(arm, "numeric")
+        model.evaluator  # compiled once per derivation, outside the timing
+        trajectory = sample_motion(arm, parse_motion({**motion, "duration": 2.0,
+                                                      "samples": 500}))
+        best, median = _best_of(lambda: significance_report(model, trajectory), 20)
+        print(f"significance, {arm.name}, 500 samples: best {best * 1e3:.1f} ms, "
+              f"median {median * 1e3:.1f} ms (goal <= 20 ms) {_verdict(median <= 0.020)}")
+
+    arm = load_arm("stanford")
+    model = derive(arm, "numeric")
+    workspace = workspace_samples(arm, {"samples": 2000})
+    best, median = _best_of(lambda: simplify_function(model, "D11", workspace, 0.95), 5)
+    result = simplify_function(model, "D11", workspace, 0.95)
+    ops = build_program(model, [result.simplified], ["D11"]).ops
+    exact = build_program(model, [result.exact], ["D11"]).ops
+    print(f"simplify Stanford D11 to 95 % over 2000 workspace samples: median "
+          f"{median * 1e3:.0f} ms (goal <= 1 s) {_verdict(median <= 1.0)}; "
+          f"{result.monomials_exact} -> {result.monomials_kept} monomials, accuracy "
+          f"{result.accuracy:.1%}; ops {exact.mul}/{exact.add}/{exact.trig} -> "
+          f"{ops.mul}/{ops.add}/{ops.trig} (paper: ~100/75/10 -> 6/4/2)")
+
+    locked = lock_joints(arm, {"4": 0, "5": 0, "6": 0})
+    ops = generate(derive(locked, "numeric")).ops
+    print(f"Stanford joints 1-3, wrist fixed, exact: {ops['mul']} mul, {ops['add']} add, "
+          f"{ops['trig']} trig (paper: 48, 26, 2) "
+          f"{_verdict(ops['mul'] <= 48 and ops['add'] <= 26 and ops['trig'] == 2)}")
+
+    puma = load_arm("puma560")
+    model = derive(puma, "numeric")
+    start = time.perf_counter()
+    ops = generate(model).ops
+    seconds = time.perf_counter() - start
+    rne_mul, rne_add = 150 * 6 - 48, 131 * 6 - 48
+    print(f"PUMA 560 exact inverse dynamics, generated: {ops['mul']} mul, {ops['add']} add, "
+          f"{ops['trig']} trig in {seconds:.1f} s; recursive Newton-Euler {rne_mul}/{rne_add}: "
+          f"ratio {ops['mul'] / rne_mul:.2f} / {ops['add'] / rne_add:.2f}")
+    samples = workspace_samples(puma, {"samples": 2000})
+    check = workspace_samples(puma, {"samples": 2000, "seed": 1})
+    for threshold in (0.01, 0.005):
+        kept = kept_terms(term_values(model, samples), threshold)
+        reduced = simplify_forces(model, samples, threshold, force_polynomials(model, kept))
+        program = build_program(model, reduced.polynomials, [f"F{i}" for i in range(1, 7)],
+                            basis=reduced.basis)
+        worst = max(a["max"] for a in forces_accuracy(model, reduced, check).values())
+        total = program.ops.mul + program.ops.add
+        print(f"PUMA 560 at a {threshold:.1%} threshold (workspace, |qd| <= 1, |qdd| <= 1): "
+              f"{program.ops.mul} mul + {program.ops.add} add = {total} operations "
+              f"(Armstrong, Khatib & Burdick 1986: 305), worst error {worst:.1%} of peak")
+
+
+if __name__ == "__main__":
+    main()
