@@ -38,10 +38,11 @@ def main() -> None:
                          ("stanford", {"type": "quintic", "from": "home", "to": "reach"})):
         arm = load_arm(name)
         model = derive(arm, "numeric")
-        model.evaluator  # compiled once per derivation, outside the timing
+        _ = model.evaluator  # compiled once per derivation, outside the timing
         trajectory = sample_motion(arm, parse_motion({**motion, "duration": 2.0,
                                                       "samples": 500}))
-        best, median = _best_of(lambda: significance_report(model, trajectory), 20)
+        best, median = _best_of(
+            lambda model=model, trajectory=trajectory: significance_report(model, trajectory), 20)
         print(f"significance, {arm.name}, 500 samples: best {best * 1e3:.1f} ms, "
               f"median {median * 1e3:.1f} ms (goal <= 20 ms) {_verdict(median <= 0.020)}")
 
