@@ -28,6 +28,24 @@ def _best_of(function, repeat: int) -> float:
     return min(times), statistics.median(times)
 
 
+def _pinocchio_rnea(arm, trajectory) -> float:
+    """Median time of a Python loop of Pinocchio's rnea over the samples (the reference)."""
+    try:
+        import pinocchio as pin
+
+        from tests.oracle import pinocchio_model
+    except ImportError:  # pin is a test dependency
+        return float("nan")
+    model = pinocchio_model(arm)
+    data = model.createData()
+
+    def loop() -> None:
+        for q, v, a in zip(trajectory.q, trajectory.qd, trajectory.qdd):
+            pin.rnea(model, data, q, v, a)
+
+    return _best_of(loop, 10)[1]
+
+
 def _verdict(ok: bool) -> str:
     return "PASS" if ok else "FAIL"
 
@@ -43,8 +61,11 @@ def main() -> None:
                                                       "samples": 500}))
         best, median = _best_of(
             lambda model=model, trajectory=trajectory: significance_report(model, trajectory), 20)
+        reference = _pinocchio_rnea(arm, trajectory)
         print(f"significance, {arm.name}, 500 samples: best {best * 1e3:.1f} ms, "
-              f"median {median * 1e3:.1f} ms (goal <= 20 ms) {_verdict(median <= 0.020)}")
+              f"median {median * 1e3:.1f} ms (goal <= 20 ms) {_verdict(median <= 0.020)}; "
+              f"Pinocchio rnea over the same samples {reference * 1e3:.1f} ms "
+              f"(ratio {median / reference:.1f}; significance gives every term, rnea only F)")
 
     arm = load_arm("stanford")
     model = derive(arm, "numeric")
