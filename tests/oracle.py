@@ -24,8 +24,12 @@ def _rot_x(t: float) -> np.ndarray:
     return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
 
 
-def pinocchio_model(arm: Arm) -> pin.Model:
-    """A Pinocchio model of ``arm`` with the arm's gravity."""
+def pinocchio_model(arm: Arm, *, move_inertia: bool = True) -> pin.Model:
+    """A Pinocchio model of ``arm`` with the arm's gravity.
+
+    ``move_inertia=False`` builds the classic wrong model (link i's inertia left in frame i
+    instead of moved into joint i's frame): the negative control of the oracle tests.
+    """
     model = pin.Model()
     parent, placement = 0, pin.SE3.Identity()
     for index, joint in enumerate(arm.joints, start=1):
@@ -41,15 +45,17 @@ def pinocchio_model(arm: Arm) -> pin.Model:
                            _rot_z(joint.theta) @ np.array([joint.a, 0.0, 0.0]))
         joint_id = model.addJoint(parent, joint_model, placement, f"joint{index}")
         inertia = pin.Inertia(joint.mass, np.array(joint.com), joint.inertia.matrix())
-        model.appendBodyToJoint(joint_id, rest.act(inertia), pin.SE3.Identity())
+        model.appendBodyToJoint(joint_id, rest.act(inertia) if move_inertia else inertia,
+                                pin.SE3.Identity())
         parent, placement = joint_id, rest
     model.gravity = pin.Motion(np.array(arm.gravity), np.zeros(3))
     return model
 
 
-def oracle_terms(arm: Arm, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> dict[str, np.ndarray]:
+def oracle_terms(arm: Arm, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, *,
+                 move_inertia: bool = True) -> dict[str, np.ndarray]:
     """Mass matrix (N,n,n), C(q,q̇)q̇ (N,n), gravity (N,n) and inverse dynamics (N,n)."""
-    model = pinocchio_model(arm)
+    model = pinocchio_model(arm, move_inertia=move_inertia)
     data = model.createData()
     out = {"M": [], "Cqd": [], "g": [], "tau": []}
     for qi, vi, ai in zip(q, qd, qdd):

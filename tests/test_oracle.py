@@ -1,0 +1,179 @@
+"""The derived model against Pinocchio, an independent rigid-body library (issue 2, "Must show").
+
+For each arm, at a few random states (q, q̇, q̈):
+
+* D_ij (Eq. 2) equals Pinocchio's mass matrix (crba),
+* Σ_jk D_ijk q̇_j q̇_k (Eq. 3) equals C(q, q̇) q̇ (computeCoriolisMatrix),
+* D_i (Eq. 4) equals the generalised gravity (computeGeneralizedGravity),
+* F_i (Eq. 1) equals the inverse dynamics (rnea),
+
+to 1e-9 relative, with relative meaning max |ours − reference| / max(1, max |reference|) over
+the samples and entries of one quantity (the scale is N m, kg m², ..., and 1 guards entries
+that are near zero).
+
+The 200 random arms (seeded, deterministic: case c uses ``default_rng(SEED + c)``) have 1–8
+joints, random R/P mixes (every fourth arm has a prismatic first joint), random theta and d
+offsets, full inertia tensors and gravity in a random direction. Twists alpha are arbitrary
+angles for n ≤ 5 joints but multiples of 90° for n ≥ 6: measured here, arbitrary twists blow
+up the expanded canonical form from about six joints on (a generic 7-joint arm took 14 s to
+derive and seconds to tens of seconds to compile), while multiples of 90° — every real arm —
+keep 8 joints to about a second of derivation. Few 7- and 8-joint arms are drawn because
+compiling their evaluator (common-subexpression elimination over ~50,000 terms) takes up to
+~20 s each.
+
+Symbolic mode is checked on a subset (every parameter a symbol, evaluated with the parameter
+values as inputs), and a negative control shows the comparison fails for a wrong model.
+"""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+import pytest
+from oracle import oracle_terms
+from random_arms import random_arm, random_samples
+
+from app.dynamics.arm import Arm, library_arms, load_arm
+from app.dynamics.evaluate import evaluate
+from app.dynamics.model import derive
+
+TOLERANCE = 1e-9
+SEED = 20_260_000
+SAMPLES = 4
+
+# Joint counts of the 200 random arms: many small ones, fewer large ones (compile time).
+# Largest first, so that pytest-xdist starts the slow cases while the quick ones fill in.
+COUNTS = {8: 9, 7: 13, 6: 28, 5: 30, 4: 35, 3: 35, 2: 30, 1: 20}
+CASES = [n for n, count in COUNTS.items() for _ in range(count)]
+assert len(CASES) >= 200
+
+
+def relative_errors(arm: Arm, model, q, qd, qdd, *, move_inertia: bool = True
+                    ) -> dict[str, float]:
+    """Relative error of each quantity against Pinocchio (see the module docstring)."""
+    ours = evaluate(model, q, qd, qdd)
+    reference = oracle_terms(arm, q, qd, qdd, move_inertia=move_inertia)
+    velocity_terms = np.einsum("nijk,nj,nk->ni", ours.D_ijk, qd, qd)
+    pairs = {"M": ours.D_ij, "Cqd": velocity_terms, "g": ours.D_i, "tau": ours.F}
+    return {key: float(np.abs(value - reference[key]).max()
+                       / max(1.0, float(np.abs(reference[key]).max())))
+            for key, value in pairs.items()}
+
+
+def case_arm(case: int) -> tuple[Arm, np.random.Generator]:
+    """The random arm of one case, and the generator its samples continue from."""
+    n = CASES[case]
+    rng = np.random.default_rng(SEED + case)
+    arm = random_arm(rng, n, prismatic_first=case % 4 == 0, nice_angles=n >= 6)
+    return arm, rng
+
+
+def test_cases_cover_the_issue() -> None:
+    """1–8 joints, prismatic first joints, both twist kinds, R/P mixes: the draw is as claimed."""
+    arms = [case_arm(case)[0] for case in range(len(CASES))]
+    assert {arm.n for arm in arms} == set(range(1, 9))
+    assert sum(arm.joints[0].type == "P" for arm in arms) >= 50
+    mixed = [arm for arm in arms if "R" in arm.joint_types and "P" in arm.joint_types]
+    assert len(mixed) >= 80
+    twists = [joint.alpha for arm in arms if arm.n <= 5 for joint in arm.joints]
+    assert any(abs(np.sin(2 * t)) > 0.1 for t in twists)  # arbitrary angles present
+    for arm in arms:
+        assert np.isclose(np.linalg.norm(arm.gravity), 9.81)
+        assert all(joint.inertia.xy != 0 for joint in arm.joints)
+
+
+@pytest.mark.parametrize("case", range(len(CASES)))
+def test_random_arm_matches_pinocchio(case: int) -> None:
+    arm, rng = case_arm(case)
+    q, qd, qdd = random_samples(rng, arm.n, SAMPLES)
+    errors = relative_errors(arm, derive(arm, "numeric"), q, qd, qdd)
+    assert max(errors.values()) < TOLERANCE, (arm.joint_types, errors)
+
+
+SYMBOLIC_CASES = 24
+
+
+@pytest.mark.parametrize("case", range(SYMBOLIC_CASES))
+def test_symbolic_mode_matches_pinocchio(case: int) -> None:
+    """Every nonzero parameter a symbol; evaluated with the arm's values as inputs.
+
+    n ≤ 3 with arbitrary twists, n = 4–5 with multiples of 90° (symbolic twist pairs
+    ca_i, sa_i make larger arms slow to derive).
+    """
+    n = 1 + case % 5
+    rng = np.random.default_rng(SEED + 10_000 + case)
+    arm = random_arm(rng, n, prismatic_first=case % 3 == 0, nice_angles=n >= 4)
+    q, qd, qdd = random_samples(rng, n, SAMPLES)
+    model = derive(arm, "symbolic")
+    assert model.params.values, "symbolic mode should have parameter symbols"
+    errors = relative_errors(arm, model, q, qd, qdd)
+    assert max(errors.values()) < TOLERANCE, (arm.joint_types, errors)
+    # The same compiled function with the values given explicitly
+    explicit = evaluate(model, q, qd, qdd, values=dict(model.params.values))
+    np.testing.assert_array_equal(explicit.F, evaluate(model, q, qd, qdd).F)
+
+
+LIBRARY = library_arms()
+
+
+@pytest.mark.parametrize("name", LIBRARY)
+@pytest.mark.parametrize("mode", ["numeric", "symbolic"])
+def test_library_arm_matches_pinocchio(name: str, mode: str) -> None:
+    """Every shipped arm, at its named poses and random states, in both modes."""
+    arm = load_arm(name)
+    if mode == "symbolic" and arm.n > 6:
+        pytest.skip("symbolic 7-joint models are checked by derivation tests, not compiled here")
+    rng = np.random.default_rng(zlib.crc32(name.encode()))
+    q, qd, qdd = random_samples(rng, arm.n, SAMPLES)
+    if arm.poses:
+        q = np.vstack([q, np.array(list(arm.poses.values()))])
+        qd = np.vstack([qd, rng.normal(size=(len(arm.poses), arm.n))])
+        qdd = np.vstack([qdd, rng.normal(size=(len(arm.poses), arm.n))])
+    errors = relative_errors(arm, derive(arm, mode), q, qd, qdd)
+    assert max(errors.values()) < TOLERANCE, errors
+
+
+def test_oracle_catches_a_wrong_reference_model() -> None:
+    """Negative control: the classic mistake in the reference (link inertia left in frame i
+    rather than moved into joint i's frame) gives torque errors of tens of N m on the PUMA."""
+    arm = load_arm("puma560")
+    rng = np.random.default_rng(7)
+    q, qd, qdd = random_samples(rng, arm.n, SAMPLES)
+    model = derive(arm, "numeric")
+    wrong = relative_errors(arm, model, q, qd, qdd, move_inertia=False)
+    right = relative_errors(arm, model, q, qd, qdd)
+    assert max(right.values()) < TOLERANCE
+    assert wrong["tau"] > 1.0  # relative to max(1, |tau|): at least as large as the torques
+    ours = evaluate(model, q, qd, qdd).F
+    bad = oracle_terms(arm, q, qd, qdd, move_inertia=False)["tau"]
+    assert np.abs(ours - bad).max() > 10.0  # N m
+
+
+@pytest.mark.parametrize("field", ["mass", "com", "inertia", "d"])
+def test_oracle_catches_a_perturbed_parameter(field: str) -> None:
+    """Negative control: a model derived from an arm with one parameter changed by 1 % (or
+    1 cm) disagrees with the oracle of the unchanged arm far beyond the tolerance."""
+    arm, rng = case_arm(CASES.index(3))  # a 3-joint arm
+    q, qd, qdd = random_samples(rng, arm.n, SAMPLES)
+    joint = arm.joints[-1]
+    change = {
+        "mass": {"mass": joint.mass * 1.01},
+        "com": {"com": (joint.com[0] + 0.01, joint.com[1], joint.com[2])},
+        "inertia": {"inertia": joint.inertia.model_copy(update={"zz": joint.inertia.zz * 1.01})},
+        "d": {"d": joint.d + 0.01},
+    }[field]
+    if field == "d" and joint.type == "P":
+        joint = arm.joints[0]
+        change = {"a": joint.a + 0.01}
+        index = 0
+    else:
+        index = arm.n - 1
+    joints = list(arm.joints)
+    joints[index] = joints[index].model_copy(update=change)
+    perturbed = arm.model_copy(update={"joints": tuple(joints)})
+    model = derive(perturbed, "numeric")
+    ours = evaluate(model, q, qd, qdd)
+    reference = oracle_terms(arm, q, qd, qdd)
+    error = np.abs(ours.F - reference["tau"]).max() / max(1.0, np.abs(reference["tau"]).max())
+    assert error > 1e3 * TOLERANCE, error
