@@ -127,25 +127,28 @@ def _products(expr: sympy.Expr) -> sympy.Expr:
 
 
 def build_program(model: DerivedModel, polynomials: list[se.Basic], names: list[str], *,
-                  search: int | None = None, basis: Basis | None = None) -> Program:
+                  search: int | None = None, basis: Basis | None = None,
+                  quick: bool = False) -> Program:
     """Factor, share and count: the straight-line program computing ``polynomials``.
 
     ``polynomials`` are in the canonical joint variables, or in ``basis`` if given; without a
     basis every basis of ``bases(model)`` is tried and the cheapest program kept.
-    ``search``: random Horner orders to try (``horner.best_horner``; None chooses by size).
+    ``search``: random Horner orders to try (``horner.best_horner``; None chooses by size);
+    ``quick``: one factoring per basis, for interactive use.
     """
     if basis is not None:
-        return _program_in(model, polynomials, names, basis, search)
-    candidates = [_program_in(model, [b.convert(p) for p in polynomials], names, b, search)
-                  for b in bases(model)]
+        return _program_in(model, polynomials, names, basis, search, quick)
+    candidates = [_program_in(model, [b.convert(p) for p in polynomials], names, b, search,
+                              quick) for b in bases(model)]
     return min(candidates, key=lambda p: (p.ops.mul + p.ops.add, p.ops.trig))
 
 
 def _program_in(model: DerivedModel, polynomials: list[se.Basic], names: list[str],
-                basis: Basis, search: int | None) -> Program:
+                basis: Basis, search: int | None, quick: bool = False) -> Program:
     qd, qdd = rate_symbols(model.n)
     variables = basis.symbols + qd + qdd
-    factored = best_horner([polynomial(p, variables) for p in polynomials], variables, search)
+    factored = best_horner([polynomial(p, variables) for p in polynomials], variables, search,
+                           quick=quick)
     replacements, reduced = se.cse(factored)
     assignments, outputs = _expand_powers(list(replacements), list(reduced))
     sym_assign = [(sympy.Symbol(str(n)), _products(v._sympy_())) for n, v in assignments]
@@ -170,18 +173,19 @@ def _program_in(model: DerivedModel, polynomials: list[se.Basic], names: list[st
 
 
 @lru_cache(maxsize=64)
-def _force_program_cached(model: DerivedModel, kept_key: tuple | None) -> Program:
+def _force_program_cached(model: DerivedModel, kept_key: tuple | None, quick: bool) -> Program:
     kept = None
     if kept_key is not None:
         kept = [list(terms) for terms in kept_key]
     polys = force_polynomials(model, kept)
-    return build_program(model, polys, [f"F{i}" for i in range(1, model.n + 1)])
+    return build_program(model, polys, [f"F{i}" for i in range(1, model.n + 1)], quick=quick)
 
 
-def force_program(model: DerivedModel, kept: list[list[Term]] | None = None) -> Program:
+def force_program(model: DerivedModel, kept: list[list[Term]] | None = None, *,
+                  quick: bool = False) -> Program:
     """The program computing F_1..F_n (exact, or with only the ``kept`` terms)."""
     key = None if kept is None else tuple(tuple(terms) for terms in kept)
-    return _force_program_cached(model, key)
+    return _force_program_cached(model, key, quick)
 
 
 def function_program(model: DerivedModel, name: str) -> Program:
@@ -193,9 +197,10 @@ def function_program(model: DerivedModel, name: str) -> Program:
     return build_program(model, [model.function(name)], [name])
 
 
-def force_ops(model: DerivedModel, kept: list[list[Term]] | None) -> dict[str, int]:
+def force_ops(model: DerivedModel, kept: list[list[Term]] | None, *, quick: bool = False
+              ) -> dict[str, int]:
     """{"mul", "add", "trig"} of the generated force code."""
-    return force_program(model, kept).ops.as_dict()
+    return force_program(model, kept, quick=quick).ops.as_dict()
 
 
 # ----------------------------------------------------------------------------- printing

@@ -162,16 +162,19 @@ def cost(exprs: Sequence[se.Basic]) -> int:
 
 
 def best_horner(polys: Sequence[Polynomial], variables: Sequence[se.Symbol],
-                search: int | None = None) -> list[se.Basic]:
+                search: int | None = None, *, quick: bool = False) -> list[se.Basic]:
     """Horner forms of all ``polys`` under the variable order that costs least after CSE.
 
     ``search`` random orders are tried besides the fixed ones (default: more for small
-    problems, where each try is cheap).
+    problems, where each try is cheap). ``quick``: only the rates-outer two-level form in
+    the given order, the usual winner (for interactive use; within a few percent).
     """
+    is_rate = [str(v).startswith("qd") for v in variables]
+    if quick:
+        return two_level_horner(polys, variables, is_rate, list(range(len(variables))))
     size = sum(len(p) for p in polys)
     if search is None:
         search = 40 if size < 300 else 8 if size < 3000 else 0
-    is_rate = [str(v).startswith("qd") for v in variables]
     candidates = []
     for priority in _orders(variables, search):
         candidates.append([horner(p, variables, priority) for p in polys])

@@ -192,23 +192,31 @@ def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
                                "accuracy": {"motion": accuracy(tv, kept)}}
     if workspace is not None:
         summary["accuracy"]["workspace"] = accuracy(term_values(model, workspace, values), kept)
-    if ops and model.mode == "numeric":
+    if ops:
         # code generation and sub-term simplification build on the term lists
         from app.analysis.codegen import build_program, force_ops, force_polynomials
         from app.analysis.simplify import forces_accuracy, simplify_forces
-
-        summary["ops"] = {"exact": force_ops(model, None), "simplified": force_ops(model, kept)}
-        sub = simplify_forces(model, tv.samples, threshold,
-                              force_polynomials(model, kept))
+        numeric = model.as_numeric
+        numeric_kept = [list(terms) for terms in kept]
+        # quick factoring keeps the threshold slider interactive; `termscope codegen` and
+        # POST /api/codegen search further (typically a few percent fewer operations)
+        summary["ops_method"] = "quick factoring"
+        summary["ops"] = {"exact": force_ops(numeric, None, quick=True),
+                          "simplified": force_ops(numeric, numeric_kept, quick=True)}
+        sub = simplify_forces(numeric, tv.samples, threshold,
+                              force_polynomials(numeric, numeric_kept), quick=True)
         names = [f"F{i}" for i in range(1, model.n + 1)]
         summary["subterms"] = {
-            "monomials": {"exact": sub.monomials_exact, "kept": sub.monomials_kept},
             "basis": sub.basis.name,
-            "ops": build_program(model, sub.polynomials, names, basis=sub.basis).ops.as_dict(),
-            "accuracy": {"motion": forces_accuracy(model, sub, tv.samples)},
+            "monomials": {"exact": sub.monomials_exact, "kept": sub.monomials_kept},
+            "ops": build_program(numeric, sub.polynomials, names, basis=sub.basis,
+                                 quick=True).ops.as_dict(),
+            "accuracy": {"motion": forces_accuracy(numeric, sub, tv.samples, exact=tv.F)},
         }
         if workspace is not None:
-            summary["subterms"]["accuracy"]["workspace"] = forces_accuracy(model, sub, workspace)
+            exact = term_values(model, workspace, values).F
+            summary["subterms"]["accuracy"]["workspace"] = forces_accuracy(
+                numeric, sub, workspace, exact=exact)
     return summary
 
 

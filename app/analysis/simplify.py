@@ -298,7 +298,8 @@ def _drop_subterms(model: DerivedModel, forces: list[se.Basic], samples: Samples
 
 
 def simplify_forces(model: DerivedModel, samples: Samples, threshold: float,
-                    forces: list[se.Basic] | None = None) -> SimplifiedForces:
+                    forces: list[se.Basic] | None = None, *, quick: bool = False
+                    ) -> SimplifiedForces:
     """Drop every sub-term (monomial) of each F_i whose peak |value| along the samples is
     below ``threshold`` × peak |F_i| — the significance criterion applied inside the
     functions, as Armstrong, Khatib & Burdick (1986) did for the PUMA at 1 %.
@@ -314,15 +315,17 @@ def simplify_forces(model: DerivedModel, samples: Samples, threshold: float,
     for basis in bases(model):
         candidate = _drop_subterms(model, [basis.convert(f) for f in forces], samples,
                                    threshold, basis)
-        ops = build_program(model, candidate.polynomials, names, basis=basis, search=0).ops
+        ops = build_program(model, candidate.polynomials, names, basis=basis, search=0,
+                            quick=quick).ops
         if best is None or ops.mul + ops.add < best[0]:
             best = (ops.mul + ops.add, candidate)
     return best[1]
 
 
-def forces_accuracy(model: DerivedModel, simplified: SimplifiedForces, samples: Samples
-                    ) -> dict[str, dict[str, float]]:
-    """Max and RMS error of simplified F_i along the samples relative to the exact peak."""
+def forces_accuracy(model: DerivedModel, simplified: SimplifiedForces, samples: Samples,
+                    exact: np.ndarray | None = None) -> dict[str, dict[str, float]]:
+    """Max and RMS error of simplified F_i along the samples relative to the exact peak
+    (``exact``: the exact F (N, n) when already known)."""
     from app.dynamics.summary import rate_symbols
 
     qd, qdd = rate_symbols(model.n)
@@ -330,7 +333,8 @@ def forces_accuracy(model: DerivedModel, simplified: SimplifiedForces, samples: 
                            cse=True)
     inputs = _basis_inputs(model, simplified.basis, samples)
     values = np.asarray(compiled(inputs)).reshape(len(inputs), -1)
-    exact = model.evaluator(samples.q, samples.qd, samples.qdd).F
+    if exact is None:
+        exact = model.evaluator(samples.q, samples.qd, samples.qdd).F
     result = {}
     for i in range(model.n):
         peak = float(np.abs(exact[:, i]).max())

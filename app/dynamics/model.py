@@ -62,6 +62,11 @@ class DerivedModel:
         """The canonical joint variables S_i, C_i, d_i in joint order."""
         return [s for v in self.params.variables for s in v.symbols]
 
+    @cached_property
+    def as_numeric(self) -> DerivedModel:
+        """This model in numeric mode (itself, or its values substituted; built once)."""
+        return self if self.mode == "numeric" else numeric_model(self)
+
     def inertia(self, i: int, j: int) -> se.Basic:
         """D_ij for any order of i, j."""
         return self.D_ij[(min(i, j), max(i, j))]
