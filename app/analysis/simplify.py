@@ -68,14 +68,12 @@ def _alternative(expr: se.Basic, model: DerivedModel) -> se.Basic:
     return value
 
 
-def monomial_values(model: DerivedModel, expr: se.Basic, q: np.ndarray
-                    ) -> tuple[list[se.Basic], np.ndarray]:
-    """The monomials of ``expr`` and their values along q (N, K), coefficients included."""
-    variables = model.variables
-    poly = polynomial(expr, variables)
-    inputs = model.evaluator.joint_variables(np.asarray(q, float))  # (N, len(variables))
+def monomial_columns(expr: se.Basic, variables: list[se.Symbol], inputs: np.ndarray
+                     ) -> tuple[list[se.Basic], np.ndarray]:
+    """The monomials of ``expr`` in ``variables`` and their values (N, K), coefficients
+    included, with ``inputs`` (N, len(variables)) the variables' values."""
     terms, columns = [], []
-    for exponents, coefficient in poly.items():
+    for exponents, coefficient in polynomial(expr, variables).items():
         value = np.full(len(inputs), float(coefficient))
         term = coefficient
         for k, power in enumerate(exponents):
@@ -85,6 +83,13 @@ def monomial_values(model: DerivedModel, expr: se.Basic, q: np.ndarray
         terms.append(term)
         columns.append(value)
     return terms, (np.stack(columns, axis=1) if columns else np.zeros((len(inputs), 0)))
+
+
+def monomial_values(model: DerivedModel, expr: se.Basic, q: np.ndarray
+                    ) -> tuple[list[se.Basic], np.ndarray]:
+    """The monomials of a D function and their values along q (N, K)."""
+    inputs = model.evaluator.joint_variables(np.asarray(q, float))  # (N, len(variables))
+    return monomial_columns(expr, model.variables, inputs)
 
 
 def _accuracy(f: np.ndarray, kept: np.ndarray, peak: float) -> float:
@@ -266,21 +271,7 @@ def force_monomial_values(model: DerivedModel, forces: list[se.Basic], samples: 
     qd, qdd = rate_symbols(model.n)
     variables = basis.symbols + qd + qdd
     inputs = _basis_inputs(model, basis, samples)
-    result = []
-    for force in forces:
-        terms, columns = [], []
-        for exponents, coefficient in polynomial(force, variables).items():
-            value = np.full(len(inputs), float(coefficient))
-            term = coefficient
-            for k, power in enumerate(exponents):
-                if power:
-                    value = value * inputs[:, k] ** power
-                    term = term * variables[k] ** power
-            terms.append(term)
-            columns.append(value)
-        result.append((terms, np.stack(columns, axis=1) if columns
-                       else np.zeros((len(inputs), 0))))
-    return result
+    return [monomial_columns(force, variables, inputs) for force in forces]
 
 
 def _drop_subterms(model: DerivedModel, forces: list[se.Basic], samples: Samples,
