@@ -1,0 +1,122 @@
+"""The paper's list of identically zero functions of the Stanford arm (§4), by the CLI.
+
+``termscope zeros stanford --symbolic``, with the paper's wrist assumptions declared in
+arms/stanford.yaml (links 4–6: centre of mass on z, Ixx = Iyy), must list all 35 functions the
+paper names. Without the declared symmetries (per the reference notes) D455, D644, D446, D556
+and D45 are not zero. The classes and reasons follow Eqs. 5 and 6.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from app.cli import main
+from app.dynamics.arm import load_arm
+from app.dynamics.model import derive
+from app.dynamics.zeros import (
+    classify_zeros,
+    without_symmetries,
+    zero_by_equation_5,
+    zero_by_equation_6,
+)
+
+PAPER_ZEROS = (
+    "D333", "D344", "D366", "D444", "D455", "D466", "D555", "D566", "D644", "D666",
+    "D446", "D556", "D334", "D335", "D336", "D345", "D346", "D356", "D434", "D435",
+    "D436", "D534", "D535", "D536", "D634", "D635", "D636", "D433", "D533", "D633",
+    "D45", "D56", "D34", "D36", "D6",
+)
+NEED_SYMMETRY = ("D455", "D644", "D446", "D556", "D45")
+
+
+def run_zeros(capsys, *args: str) -> dict:
+    assert main(["zeros", *args, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+@pytest.fixture(scope="module")
+def stanford_symbolic():
+    return derive(load_arm("stanford"), "symbolic")
+
+
+def test_paper_list_has_35_names() -> None:
+    assert len(PAPER_ZEROS) == len(set(PAPER_ZEROS)) == 35
+
+
+def test_cli_lists_every_function_the_paper_names(capsys) -> None:
+    result = run_zeros(capsys, "stanford", "--symbolic")
+    missing = [name for name in PAPER_ZEROS if name not in result["zero"]]
+    assert missing == []
+    assert set(result["reasons"]) == set(result["zero"]) == set(result["classes"])
+    assert all(result["reasons"][name] for name in result["zero"])
+
+
+def test_without_wrist_symmetries_five_are_not_zero(stanford_symbolic) -> None:
+    arm = without_symmetries(stanford_symbolic.arm)
+    assert not any(joint.symmetry for joint in arm.joints)
+    info = classify_zeros(derive(arm, "symbolic"))
+    for name in NEED_SYMMETRY:
+        assert info[name].kind == "nonzero", name
+    others = [name for name in PAPER_ZEROS if name not in NEED_SYMMETRY]
+    assert all(info[name].zero for name in others)
+
+
+def test_classes_and_reasons(stanford_symbolic) -> None:
+    info = classify_zeros(stanford_symbolic)
+    # Eq. 5: i = j > k, D_iii (and i = k > j by D_ijk = D_ikj)
+    for name in ("D333", "D444", "D555", "D666", "D434", "D535", "D636"):
+        assert info[name].kind == "eq5", name
+        assert "Eq. 5" in info[name].reason
+    # Eq. 6: joint 3 is prismatic, so D_i3k = 0 for k ≥ 3
+    for name in ("D334", "D335", "D336", "D435", "D436", "D534", "D536", "D634", "D635",
+                 "D433", "D533", "D633"):
+        assert info[name].kind == "eq6", name
+        assert "joint 3 is prismatic" in info[name].reason
+    # The wrist assumptions are what makes these five zero
+    for name in NEED_SYMMETRY:
+        assert info[name].kind == "symmetry", name
+        assert "link 5" in info[name].reason or "link 4" in info[name].reason
+    # The rest of the list: structure (zero parameters, axes, gravity along z)
+    for name in ("D344", "D366", "D466", "D566", "D345", "D346", "D356", "D56", "D34", "D36",
+                 "D6"):
+        assert info[name].kind == "geometry", name
+    assert info["D11"].kind == "nonzero" and info["D2"].kind == "nonzero"
+
+
+def test_every_zero_is_exactly_zero_and_every_nonzero_is_not(stanford_symbolic) -> None:
+    info = classify_zeros(stanford_symbolic)
+    for indices, expr in stanford_symbolic.functions():
+        name = "D" + "".join(map(str, indices))
+        assert (expr == 0) == info[name].zero, name
+
+
+def test_both_orders_of_j_k_are_listed(capsys) -> None:
+    result = run_zeros(capsys, "stanford", "--symbolic")
+    for name in result["zero"]:
+        if len(name) == 4:
+            assert "D" + name[1] + name[3] + name[2] in result["zero"], name
+
+
+def test_eq5_eq6_predicates() -> None:
+    arm = load_arm("stanford")
+    assert zero_by_equation_5(3, 3, 1) and zero_by_equation_5(2, 2, 2)
+    assert zero_by_equation_5(4, 3, 4) and not zero_by_equation_5(1, 2, 3)
+    assert zero_by_equation_6(arm, 3, 5) and zero_by_equation_6(arm, 6, 3)
+    assert not zero_by_equation_6(arm, 2, 3)
+
+
+def test_numeric_mode_has_parameter_zeros_class() -> None:
+    """A function zero only for these values is classed ``parameters``: put link 2's centre of
+    mass on joint 2's axis (x = -a2 in frame 2) and the gravity term D2 cancels numerically,
+    though not for the structure (symbols m2, a2, cx2)."""
+    arm = load_arm("planar_2r")
+    link = arm.joints[1]
+    balanced = arm.model_copy(update={"joints": (arm.joints[0], link.model_copy(
+        update={"com": (-link.a, 0.0, 0.0)}))})
+    info = classify_zeros(derive(balanced, "numeric"))
+    assert info["D2"].kind == "parameters"
+    assert "numeric" in info["D2"].reason
+    assert info["D1"].kind == "nonzero"
+    assert classify_zeros(derive(arm, "numeric"))["D2"].kind == "nonzero"
