@@ -233,7 +233,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="machine-readable output (the default)")
     p = sub.add_parser("significance", help="rank every term of F along a motion")
     p.add_argument("arm", help=arm_help)
-    p.add_argument("--motion", required=True, help="motion JSON file (docs/motions.md)")
+    p.add_argument("--motion", help="motion JSON file (docs/motions.md); without it, the "
+                                    "ranking is over the workspace")
     p.add_argument("--threshold", type=float, default=None,
                    help="simplified model keeping terms of share >= this")
     p.add_argument("--workspace", nargs="?", const="", default=None,
