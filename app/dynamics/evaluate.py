@@ -35,9 +35,17 @@ class Evaluation:
                 "D_i": self.D_i.tolist()}
 
 
+LARGE = 5000
+"""Monomials above which LLVM's optimiser is skipped: for the 21,000 of a symbolic 7-joint
+arm it triples the compile time (9 s against 3.7 s here) to evaluate 1000 samples in 11 ms
+instead of 55 ms; below it, optimised code costs well under a second to build."""
+
+
 def _compile(inputs: list[se.Symbol], outputs: list[se.Basic]):
+    size = sum(len(se.Add.make_args(o)) for o in outputs)
+    options = {"opt_level": 0} if size > LARGE else {}
     try:
-        return se.Lambdify(inputs, outputs, cse=True, backend="llvm")
+        return se.Lambdify(inputs, outputs, cse=True, backend="llvm", **options)
     except (RuntimeError, ValueError, TypeError):  # a symengine build without LLVM
         return se.Lambdify(inputs, outputs, cse=True)
 
