@@ -46,11 +46,13 @@ def reduce_unit_pairs(expr: se.Basic, pairs: UnitPairs) -> se.Basic:
     return expr
 
 
-def chop(expr: se.Basic, tolerance: float = ROUNDOFF) -> se.Basic:
-    """Drop floating-point monomials whose coefficient is round-off relative to the largest."""
+def chop(expr: se.Basic, tolerance: float = ROUNDOFF, scale: float = 0.0) -> se.Basic:
+    """Drop floating-point monomials whose coefficient is round-off relative to the largest,
+    or to ``scale`` when that is larger (the size of the terms a difference was taken of: a
+    function that cancels to round-off only is then exactly 0)."""
     terms = se.Add.make_args(expr)
     coefficients = [abs(float(_numeric_coefficient(term))) for term in terms]
-    scale = max(coefficients, default=0.0)
+    scale = max(max(coefficients, default=0.0), scale)
     if scale == 0.0:
         return expr
     if not any(isinstance(t, se.RealDouble) or t.atoms(se.RealDouble) for t in terms):
@@ -69,9 +71,15 @@ def _numeric_coefficient(term: se.Basic) -> se.Number:
     return se.Integer(1)
 
 
-def canonical(expr: se.Basic, pairs: UnitPairs) -> se.Basic:
-    """The canonical (expanded, reduced, round-off-free) form of ``expr``."""
-    return chop(reduce_unit_pairs(expr, pairs))
+def canonical(expr: se.Basic, pairs: UnitPairs, scale: float = 0.0) -> se.Basic:
+    """The canonical (expanded, reduced, round-off-free) form of ``expr`` (``scale``: see chop)."""
+    return chop(reduce_unit_pairs(expr, pairs), scale=scale)
+
+
+def largest_coefficient(expr: se.Basic) -> float:
+    """The largest |numeric coefficient| of an expanded polynomial (0 for 0)."""
+    return max((abs(float(_numeric_coefficient(t))) for t in se.Add.make_args(expr)
+                if t != 0), default=0.0)
 
 
 def diff_joint(expr: se.Basic, variable: JointVariable, pairs: UnitPairs) -> se.Basic:

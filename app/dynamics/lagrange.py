@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import symengine as se
 
-from app.dynamics.canonical import canonical, diff_joint
+from app.dynamics.canonical import canonical, diff_joint, largest_coefficient
 from app.dynamics.kinematics import Kinematics, derivative_operator
 from app.dynamics.parameters import ArmParameters
 
@@ -91,8 +91,10 @@ def coriolis_functions(
     for i in range(1, n + 1):
         for j in range(1, n + 1):
             for k in range(j, n + 1):
-                value = half * (dD(i, j, k) + dD(i, k, j) - dD(j, k, i))
-                result[(i, j, k)] = canonical(value, pairs)
+                terms = (dD(i, j, k), dD(i, k, j), dD(j, k, i))
+                value = half * (terms[0] + terms[1] - terms[2])
+                scale = max(largest_coefficient(term) for term in terms)  # round-off reference
+                result[(i, j, k)] = canonical(value, pairs, scale=scale)
     return result
 
 
