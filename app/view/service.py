@@ -79,6 +79,9 @@ class ViewSession:
                 "samples": 0 if self.glyphs is None else self.glyphs.count,
                 "start": start, "end": end, "t": now, "playing": self.playback.playing,
                 "rate": self.playback.rate, "clients": len(self.clients),
+                "drawn": sum(1 for c in self.clients.values()
+                             if c.scene is not None and c.version == self.version
+                             and c.scene.shown >= 0),
                 "index": None if self.glyphs is None else self.glyphs.index_at(now),
                 "version": self.version}
 

@@ -98,6 +98,7 @@ const recompute = debounce(async () => {
     A.renderOps($("#ops"), page.model);
     fillFunctions();
     status(`derived ${arm.name} (${mode}) in ${page.model?.seconds ?? "?"} s`);
+    page.done = `${arm.name}|${mode}|${generation}`;
     if (page.selected) selectFunction(page.selected);
   } catch (error) {
     if (!stale()) status(`derivation failed: ${error.message}`);

@@ -1,0 +1,251 @@
+"""The explorer in a real browser (Debian's chromium through Playwright), against a live app.
+
+Screenshots go to artifacts/browser/ (git-ignored).
+"""
+
+from __future__ import annotations
+
+import io
+import time
+from pathlib import Path
+
+import httpx
+import numpy as np
+import pytest
+from PIL import Image
+
+pytestmark = pytest.mark.browser
+
+PAPER_ZEROS = ("D333 D344 D366 D444 D455 D466 D555 D566 D644 D666 D446 D556 D334 D335 D336 "
+               "D345 D346 D356 D434 D435 D436 D534 D535 D536 D634 D635 D636 D433 D533 D633 "
+               "D45 D56 D34 D36 D6").split()
+"""§4: the functions the paper lists as zero for the Stanford arm."""
+
+
+@pytest.fixture
+def context(browser):
+    ctx = browser.new_context(viewport={"width": 1600, "height": 1000})
+    yield ctx
+    ctx.close()
+
+
+def open_page(context, base: str, arm: str = "stanford", *, pick: bool = False,
+              view: bool = True):
+    """The page with a library arm, derived: picked from the list, or named in the URL.
+
+    ``view=False`` keeps viser's client out of the page (its software WebGL rendering takes
+    most of the CPU): for tests that are not about the 3D view.
+    """
+    if not view:
+        context.route("**/viser/**", lambda route: route.abort())
+    page = context.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    page.goto(f"{base}/" if pick else f"{base}/?arm={arm}")
+    page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+    if pick:
+        page.select_option("#arm-select", arm)
+    title = httpx.get(f"{base}/api/arms/{arm}").json()["name"]
+    page.wait_for_function("title => (window.termscope.done || '').startsWith(title + '|')",
+                           arg=title, timeout=60_000)
+    page.errors = errors
+    return page
+
+
+def view_state(base: str, page) -> dict:
+    sid = page.get_attribute("#viser-frame", "data-session")
+    return httpx.get(f"{base}/api/view/sessions/{sid}").json()
+
+
+def wait_drawn(base: str, page, samples: int | None = None, timeout: float = 30) -> dict:
+    """Until this page's viser client has drawn the session's current arm and motion."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        state = view_state(base, page)
+        if state["drawn"] >= 1 and (samples is None or state["samples"] == samples):
+            return state
+        time.sleep(0.2)
+    raise AssertionError(f"the 3D view was not drawn: {state}")
+
+
+def dismiss_webgl_notice(page) -> None:
+    frame = page.frame_locator("#viser-frame")
+    notice = frame.get_by_text("Software WebGL rendering detected")
+    if notice.count():
+        frame.locator(".mantine-Notification-closeButton, button[class*=close]").first.click()
+
+
+def view_image(page, path: Path) -> np.ndarray:
+    data = page.locator("#viser-frame").screenshot(path=str(path))
+    return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"), dtype=np.int16)
+
+
+def run_analysis(page) -> None:
+    page.click("nav.tabs button[data-tab='analysis']")
+    page.click("#run-significance")
+    page.wait_for_selector("#plot-F1 .main-svg", timeout=60_000)
+    page.wait_for_selector("#ranking tbody tr")
+
+
+def test_stanford_zero_map_shows_the_papers_35_zero_functions(context, live_server, artifacts):
+    page = open_page(context, live_server, "stanford", pick=True, view=False)
+    assert page.input_value("#mode-select") == "symbolic"
+    zero = page.eval_on_selector_all(
+        "#zeromap .cell[data-zero='true']", "cells => cells.map(c => c.dataset.name)")
+    missing = [name for name in PAPER_ZEROS if name not in zero]
+    assert not missing, f"shown as nonzero: {missing}"
+    # Eq. 5 (i = max(j, k)) and Eq. 6 (prismatic joint 3 first) are told apart.
+    assert page.get_attribute("#grid-d3jk .cell[data-name='D333']", "data-class") == "eq5"
+    assert page.get_attribute("#grid-d4jk .cell[data-name='D433']", "data-class") == "eq6"
+    assert page.get_attribute("#grid-dij .cell[data-name='D11']", "data-zero") == "false"
+    title = page.get_attribute("#grid-d4jk .cell[data-name='D433']", "title")
+    assert title.startswith("D433: zero by Eq. 6")
+    page.locator("#tab-zeros").screenshot(path=str(artifacts / "zero-map.png"))
+    # a zero map cell opens its equation, exact as MathML, with a LaTeX copy action
+    page.click("#grid-dij .cell[data-name='D22']")
+    page.wait_for_selector("#equation-exact math")
+    assert page.locator("#equation-exact .copy-latex").is_enabled()
+    page.wait_for_selector("#equation-simplified pre, #equation-simplified math", timeout=60_000)
+    page.locator("#tab-equations").screenshot(path=str(artifacts / "equation.png"))
+    assert not page.errors
+
+
+def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_server, artifacts):
+    page = open_page(context, live_server)
+    run_analysis(page)
+    assert page.locator("#plots .plot").count() == 6
+    assert "F1" in page.inner_text("#plot-F1")
+    assert page.locator("#accuracy tbody tr").count() == 6
+    state = wait_drawn(live_server, page, samples=300)
+    assert state["title"] == "Stanford arm"
+    time.sleep(2.0)  # swiftshader renders slowly
+    dismiss_webgl_notice(page)
+    time.sleep(0.5)
+    first = view_image(page, artifacts / "view-start.png")
+    background = np.median(first.reshape(-1, 3), axis=0)
+    drawn = np.abs(first - background).sum(axis=2) > 40
+    assert drawn.mean() > 0.01, "the 3D view looks blank"
+    page.locator("#tab-analysis").screenshot(path=str(artifacts / "analysis.png"))
+
+    # scrub to 80 % of the motion: the arm moves, the page's cursor follows
+    page.locator("#scrub").fill("800")
+    page.wait_for_function("() => document.querySelector('#time-readout').textContent"
+                           " === 't = 1.600 s'")
+    deadline = time.monotonic() + 10
+    while view_state(live_server, page)["index"] < 200 and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(1.5)
+    moved = view_image(page, artifacts / "view-scrubbed.png")
+    changed = (np.abs(moved - first).sum(axis=2) > 40).mean()
+    assert changed > 0.003, f"the 3D view did not change when scrubbed ({changed:.4f})"
+    shape_x = page.evaluate("() => document.querySelector('#plot-F1').layout.shapes[0].x0")
+    assert shape_x == pytest.approx(1.6, abs=0.01)
+
+    # play: the server sends a new sample at >= 30 frames per second
+    before = httpx.get(f"{live_server}/api/view/stats").json()["frames"]
+    page.click("#play")
+    time.sleep(2.0)
+    after = httpx.get(f"{live_server}/api/view/stats").json()
+    page.click("#play")
+    fps = (after["frames"] - before) / 2.0
+    assert fps >= 30, f"only {fps:.1f} scene updates per second"
+    page.screenshot(path=str(artifacts / "explorer.png"))
+    assert not page.errors
+
+
+def test_editing_a_parameter_changes_results_and_undo_restores(context, live_server, artifacts):
+    page = open_page(context, live_server, view=False)
+    run_analysis(page)
+    count = page.inner_text("#zero-count")
+    peak = page.text_content("#plot-F3 .gtitle")
+    d1 = "#grid-di .cell[data-name='D1']"
+    assert page.get_attribute(d1, "data-zero") == "true"  # gravity along joint 1's axis
+    # tilt gravity: joint 1 now carries a gravity load, D1 is no longer zero
+    gx = page.locator("[data-path='gravity.0']")
+    gx.fill("5")
+    gx.press("Enter")
+    page.wait_for_function(f"() => document.querySelector('#zero-count').textContent !== {count!r}",
+                           timeout=60_000)
+    assert page.get_attribute(d1, "data-zero") == "false"
+    assert "edited" in page.inner_text("#arm-badge")
+    # a heavier boom changes the gravity load on joint 3
+    mass = page.locator("[data-path='joints.2.mass']")
+    mass.fill("8.5")
+    mass.press("Enter")
+    page.wait_for_function(
+        f"() => (document.querySelector('#plot-F3 .gtitle') || {{}}).textContent !== {peak!r}",
+        timeout=60_000)
+    # an invalid value is named inline
+    mass = page.locator("[data-path='joints.2.mass']")
+    mass.fill("-1")
+    mass.press("Enter")
+    page.wait_for_selector("#validation .error", timeout=30_000)
+    assert "mass" in page.inner_text("#validation")
+    assert "invalid" in page.get_attribute("[data-path='joints.2.mass']", "class")
+    page.locator("#editor-box").screenshot(path=str(artifacts / "editor-invalid.png"))
+    page.click("#undo")
+    page.wait_for_function("() => !document.querySelector('#validation .error')", timeout=30_000)
+    assert page.input_value("[data-path='joints.2.mass']") == "8.5"
+    assert not page.errors
+
+
+def test_reload_keeps_the_edited_arm_and_its_view_session(context, live_server):
+    page = open_page(context, live_server, view=False)
+    sid = page.get_attribute("#viser-frame", "data-session")
+    name = page.locator("[data-path='name']")
+    name.fill("my Stanford")
+    name.press("Enter")
+    page.wait_for_function("() => JSON.parse(sessionStorage.getItem('termscope.state.v1'))"
+                           ".arm.name === 'my Stanford'")
+    page.reload()
+    page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+    assert page.input_value("[data-path='name']") == "my Stanford"
+    assert page.get_attribute("#viser-frame", "data-session") == sid
+    # YAML export of the edited arm
+    with page.expect_download() as download:
+        page.click("#export-yaml")
+    text = Path(download.value.path()).read_text()
+    assert "name: my Stanford" in text and "joints:" in text
+
+
+def test_save_report_gives_a_permalink_that_opens(context, live_server, artifacts):
+    page = open_page(context, live_server, view=False)
+    run_analysis(page)
+    page.click("#save-report")
+    page.wait_for_selector("#permalink:not([hidden])", timeout=30_000)
+    href = page.get_attribute("#permalink", "href")
+    assert href.startswith("/reports/")
+    report = context.new_page()
+    response = report.goto(f"{live_server}{href}")
+    assert response.status == 200
+    assert "Stanford arm" in report.content()
+    report.screenshot(path=str(artifacts / "report.png"), full_page=False)
+
+
+def test_two_browser_contexts_have_their_own_arm_and_view(browser, live_server, artifacts):
+    contexts = [browser.new_context(viewport={"width": 1600, "height": 1000}) for _ in range(2)]
+    try:
+        pages = [open_page(contexts[0], live_server, "stanford"),
+                 open_page(contexts[1], live_server, "puma560")]
+        states = [wait_drawn(live_server, page) for page in pages]
+        assert states[0]["id"] != states[1]["id"]
+        assert [s["title"] for s in states] == ["Stanford arm", "PUMA 560"]
+        assert [s["clients"] for s in states] == [1, 1]
+        for page, title, other in zip(pages, ["Stanford arm", "PUMA 560"],
+                                      ["PUMA 560", "Stanford arm"]):
+            frame = page.frame_locator("#viser-frame")
+            frame.get_by_text(title, exact=True).wait_for(timeout=30_000)
+            assert frame.get_by_text(other, exact=True).count() == 0
+            assert page.input_value("[data-path='name']") == title
+        # playing one does not move the other
+        pages[0].click("#play")
+        time.sleep(0.5)
+        assert view_state(live_server, pages[1])["playing"] is False
+        pages[0].click("#play")
+        time.sleep(1.5)
+        for index, page in enumerate(pages):
+            dismiss_webgl_notice(page)
+            page.locator("#viser-frame").screenshot(path=str(artifacts / f"view-context-{index}.png"))
+    finally:
+        for ctx in contexts:
+            ctx.close()
