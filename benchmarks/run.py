@@ -1,0 +1,50 @@
+"""Run every benchmark module: ``python -m benchmarks.run [area ...]``.
+
+Discovers ``benchmarks/bench_*.py`` and calls each module's ``main()`` in name order; naming
+areas (``engine``, ``analysis``) runs only those. A module that raises is reported and the
+others still run; the exit status is 1 if any module raised.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import sys
+import time
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parent
+
+
+def bench_modules() -> list[str]:
+    """Names of the benchmark areas, e.g. ["analysis", "engine"]."""
+    return sorted(info.name.removeprefix("bench_") for info in pkgutil.iter_modules([str(PACKAGE)])
+                  if info.name.startswith("bench_"))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    areas = list(argv if argv is not None else sys.argv[1:]) or bench_modules()
+    unknown = [area for area in areas if area not in bench_modules()]
+    if unknown:
+        print(f"benchmarks: no module bench_{unknown[0]}.py (have: {', '.join(bench_modules())})",
+              file=sys.stderr)
+        return 2
+    failed = []
+    for area in areas:
+        start = time.perf_counter()
+        try:
+            module = importlib.import_module(f"benchmarks.bench_{area}")
+            module.main()
+        except Exception:  # report and go on with the other modules
+            traceback.print_exc()
+            failed.append(area)
+        print(f"-- bench_{area}: {time.perf_counter() - start:.1f} s\n", flush=True)
+    if failed:
+        print(f"benchmarks that raised: {', '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
