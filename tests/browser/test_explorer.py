@@ -16,9 +16,10 @@ from PIL import Image
 
 pytestmark = pytest.mark.browser
 
-PAPER_ZEROS = ("D333 D344 D366 D444 D455 D466 D555 D566 D644 D666 D446 D556 D334 D335 D336 "
-               "D345 D346 D356 D434 D435 D436 D534 D535 D536 D634 D635 D636 D433 D533 D633 "
-               "D45 D56 D34 D36 D6").split()
+PAPER_ZEROS = ("D333", "D344", "D366", "D444", "D455", "D466", "D555", "D566", "D644", "D666",
+               "D446", "D556", "D334", "D335", "D336", "D345", "D346", "D356", "D434", "D435",
+               "D436", "D534", "D535", "D536", "D634", "D635", "D636", "D433", "D533", "D633",
+               "D45", "D56", "D34", "D36", "D6")
 """§4: the functions the paper lists as zero for the Stanford arm."""
 
 
@@ -245,7 +246,8 @@ def test_two_browser_contexts_have_their_own_arm_and_view(browser, live_server, 
         time.sleep(1.5)
         for index, page in enumerate(pages):
             dismiss_webgl_notice(page)
-            page.locator("#viser-frame").screenshot(path=str(artifacts / f"view-context-{index}.png"))
+            shot = artifacts / f"view-context-{index}.png"
+            page.locator("#viser-frame").screenshot(path=str(shot))
     finally:
         for ctx in contexts:
             ctx.close()
