@@ -43,7 +43,8 @@ def legend_html() -> str:
 class ArmScene:
     """The handles of one client's scene for one set of glyphs (one arm and motion)."""
 
-    def __init__(self, client: Any, glyphs: Glyphs, joint_types: str, title: str) -> None:
+    def __init__(self, client: Any, glyphs: Glyphs, joint_types: str, title: str, *,
+                 aim_camera: bool = False) -> None:
         self.client = client
         self.glyphs = glyphs
         self.shown = -1
@@ -54,9 +55,10 @@ class ArmScene:
         self.root = "/arm"
         scene.add_grid("/arm/grid", width=2.5 * size, height=2.5 * size, cell_size=size / 4,
                        plane="xy")
-        with contextlib.suppress(Exception):  # a client without camera state yet
-            client.camera.look_at = (0.0, 0.0, 0.45 * size)
-            client.camera.position = (1.6 * size, -1.6 * size, 1.3 * size)
+        if aim_camera:  # a client's first scene: frame the arm (later ones keep the user's view)
+            with contextlib.suppress(Exception):
+                client.camera.look_at = (0.0, 0.0, 0.4 * size)
+                client.camera.position = (1.25 * size, -1.25 * size, 1.05 * size)
         vertices, faces = cylinder_mesh(0.09 * size, 0.05 * size)
         scene.add_mesh_simple("/arm/base", vertices, faces, color=(90, 95, 105),
                               position=(0.0, 0.0, -0.025 * size), side="double")

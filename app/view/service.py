@@ -66,6 +66,7 @@ class ViewSession:
     playback: Playback = field(default_factory=Playback)
     clients: dict[int, _Client] = field(default_factory=dict)
     touched: float = field(default_factory=time.monotonic)
+    frames: int = 0  # scene updates sent to this session's clients
 
     def bounds(self) -> tuple[float, float]:
         if self.glyphs is None:
@@ -83,7 +84,7 @@ class ViewSession:
                              if c.scene is not None and c.version == self.version
                              and c.scene.shown >= 0),
                 "index": None if self.glyphs is None else self.glyphs.index_at(now),
-                "version": self.version}
+                "version": self.version, "frames": self.frames}
 
 
 def session_of_client(server: Any, client: Any) -> str | None:
@@ -234,10 +235,11 @@ class ViewService:
                 began = time.perf_counter()
                 try:
                     if entry.scene is None or entry.version != version:
+                        first = entry.scene is None
                         if entry.scene is not None:
                             entry.scene.remove()
                         entry.scene = ArmScene(entry.handle, glyphs, session.joint_types,
-                                               session.title)
+                                               session.title, aim_camera=first)
                         entry.version = version
                         entry.scene.shown = -1
                     if entry.scene.shown != k:
@@ -245,6 +247,7 @@ class ViewService:
                         entry.scene.show(k)
                         updates += 1
                         self.frames += 1
+                        session.frames += 1
                         self.update_seconds += time.perf_counter() - began
                 except Exception:  # a client that went away mid-update
                     log.debug("view update failed", exc_info=True)

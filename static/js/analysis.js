@@ -174,7 +174,7 @@ export function renderRanking(root, report, limit = 25) {
     el("tbody", {}, rows));
   const warnings = (report.warnings || []).map((w) => el("p", { class: "warning" }, w));
   root.append(totals, ...warnings, table,
-    el("p", { class: "hint" }, `share: a term's RMS over the RMS sum of all terms of that force along the motion; ${report.ranking?.length ?? 0} terms in all.`));
+    el("p", { class: "hint" }, `share: a term's peak |value| over the peak |F_i| along the motion (above 100 % where terms cancel); ${report.ranking?.length ?? 0} terms in all.`));
 }
 
 function opsCells(ops) {

@@ -39,7 +39,7 @@ export class View3D {
   build() {
     const scheme = location.protocol === "https:" ? "wss:" : "ws:";
     const socket = `${scheme}//${location.host}/viser/ws/${this.session.id}`;
-    const src = `/viser/?websocket=${socket}&hideViserLogo&initialCameraPosition=1.6,-1.6,1.3&initialCameraLookAt=0,0,0.45`;
+    const src = `/viser/?websocket=${socket}&hideViserLogo`;
     this.iframe = el("iframe", { id: "viser-frame", title: "3D view of the arm (viser)", src, "data-session": this.session.id });
     this.play = el("button", { id: "play", class: "small", onclick: () => this.toggle() }, "▶ play");
     this.slider = el("input", { id: "scrub", type: "range", min: 0, max: 1000, value: 0, "aria-label": "time",

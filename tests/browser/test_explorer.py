@@ -202,16 +202,33 @@ def test_reload_keeps_the_edited_arm_and_its_view_session(context, live_server):
     page.wait_for_selector("body[data-ready='1']", timeout=30_000)
     assert page.input_value("[data-path='name']") == "my Stanford"
     assert page.get_attribute("#viser-frame", "data-session") == sid
-    # YAML export of the edited arm
+    # YAML export of the edited arm, and import of it back under another name
     with page.expect_download() as download:
         page.click("#export-yaml")
     text = Path(download.value.path()).read_text()
     assert "name: my Stanford" in text and "joints:" in text
+    page.set_input_files("#import", files=[{"name": "arm.yaml", "mimeType": "text/yaml",
+                                            "buffer": text.replace("my Stanford",
+                                                                   "imported").encode()}])
+    page.wait_for_function("() => document.querySelector(\"[data-path='name']\").value"
+                           " === 'imported'")
+    assert page.input_value("[data-path='joints.2.type']") == "P"
 
 
 def test_save_report_gives_a_permalink_that_opens(context, live_server, artifacts):
     page = open_page(context, live_server, view=False)
     run_analysis(page)
+    # the threshold slider re-simplifies: a larger ε keeps fewer terms
+    summary = page.inner_text("#simplified-summary")
+    page.locator("#threshold").fill("90")
+    page.wait_for_function(f"() => document.querySelector('#simplified-summary').textContent"
+                           f" !== {summary!r}", timeout=30_000)
+    kept = lambda text: int(text.split("keeps ")[1].split(" ")[0])
+    assert kept(page.inner_text("#simplified-summary")) < kept(summary)
+    # shares of each kind against the speed factor
+    page.click("#run-speeds")
+    page.wait_for_selector("#plot-speeds .main-svg", timeout=60_000)
+    assert page.locator("#plot-speeds .scatterlayer .trace").count() == 5
     page.click("#save-report")
     page.wait_for_selector("#permalink:not([hidden])", timeout=30_000)
     href = page.get_attribute("#permalink", "href")

@@ -1,0 +1,78 @@
+"""Measure the 3D view: scene updates per second per browser and their Python cost.
+
+    .venv/bin/python tests/browser/measure_view.py [browsers] [seconds]
+
+Starts the app on a free port, opens ``browsers`` headless chromium contexts on the Stanford
+arm, runs a significance analysis in each (300 samples over 2 s), plays them all for
+``seconds`` and prints, per browser, the scene updates the server sent per second, and the
+mean Python time of one update (ArmScene.show: one atomic batch of property updates).
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import threading
+import time
+
+import httpx
+
+
+def main(browsers: int = 1, seconds: float = 5.0) -> None:
+    import tempfile
+
+    import uvicorn
+    from conftest import CHROMIUM_ARGS, free_port
+    from playwright.sync_api import sync_playwright
+
+    from app.web.main import create_app
+    from app.web.settings import Settings
+
+    data = tempfile.mkdtemp()
+    port = free_port()
+    server = uvicorn.Server(uvicorn.Config(create_app(Settings(data_dir=data)), host="127.0.0.1",
+                                           port=port, log_level="warning"))
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    while not server.started:
+        time.sleep(0.05)
+    base = f"http://127.0.0.1:{port}"
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=shutil.which("chromium"),
+                                             headless=True, args=CHROMIUM_ARGS)
+        pages = []
+        for _ in range(browsers):
+            page = browser.new_context(viewport={"width": 1600, "height": 1000}).new_page()
+            page.goto(f"{base}/?arm=stanford")
+            page.wait_for_function("() => (window.termscope.done || '').startsWith('Stanford')",
+                                   timeout=120_000)
+            page.click("nav.tabs button[data-tab='analysis']")
+            page.click("#run-significance")
+            page.wait_for_selector("#plot-F1 .main-svg", timeout=120_000)
+            pages.append(page)
+        ids = [page.get_attribute("#viser-frame", "data-session") for page in pages]
+        state = lambda sid: httpx.get(f"{base}/api/view/sessions/{sid}").json()
+        while not all(state(sid)["drawn"] and state(sid)["samples"] == 300 for sid in ids):
+            time.sleep(0.2)
+        before = {sid: state(sid)["frames"] for sid in ids}
+        stats0 = httpx.get(f"{base}/api/view/stats").json()
+        for page in pages:
+            page.click("#play")
+        time.sleep(seconds)
+        after = {sid: state(sid)["frames"] for sid in ids}
+        stats1 = httpx.get(f"{base}/api/view/stats").json()
+        for index, sid in enumerate(ids):
+            print(f"browser {index + 1}: {(after[sid] - before[sid]) / seconds:.1f} scene "
+                  "updates/s")
+        frames = stats1["frames"] - stats0["frames"]
+        print(f"mean Python cost of one scene update (all sessions): "
+              f"{stats1['mean_update_ms']:.3f} ms over {stats1['frames']} updates "
+              f"({frames} during playback)")
+        browser.close()
+    server.should_exit = True
+    thread.join(timeout=10)
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 1,
+         float(sys.argv[2]) if len(sys.argv) > 2 else 5.0)
