@@ -57,8 +57,8 @@ class ArmScene:
                        plane="xy")
         if aim_camera:  # a client's first scene: frame the arm (later ones keep the user's view)
             with contextlib.suppress(Exception):
-                client.camera.look_at = (0.0, 0.0, 0.4 * size)
                 client.camera.position = (1.25 * size, -1.25 * size, 1.05 * size)
+                client.camera.look_at = (0.0, 0.0, 0.4 * size)  # after position (viser's rule)
         vertices, faces = cylinder_mesh(0.09 * size, 0.05 * size)
         scene.add_mesh_simple("/arm/base", vertices, faces, color=(90, 95, 105),
                               position=(0.0, 0.0, -0.025 * size), side="double")
