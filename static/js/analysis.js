@@ -102,7 +102,8 @@ export function renderForcePlots(root, report, onPick) {
   const t = report.t;
   for (const force of report.forces) {
     const div = el("div", { class: "plot", id: `plot-F${force.joint}`, "data-joint": force.joint });
-    root.append(div);
+    const cursor = el("div", { class: "cursor", "data-t": String(t[0]) });
+    root.append(el("div", { class: "plotbox" }, div, cursor));
     const traces = [{ x: t, y: force.F, name: `F${force.joint}`, line: { color: "#111", width: 2.5 } }];
     for (const { kind } of KINDS) {
       const y = force.by_kind?.[kind];
@@ -114,26 +115,33 @@ export function renderForcePlots(root, report, onPick) {
       margin: { l: 50, r: 10, t: 30, b: 30 }, height: 230, showlegend: force.joint === 1,
       legend: { orientation: "h", y: -0.25, font: { size: 10 } },
       xaxis: { title: { text: "t (s)", standoff: 2 } }, yaxis: { title: { text: unit } },
-      shapes: [{ type: "line", x0: t[0], x1: t[0], yref: "paper", y0: 0, y1: 1, line: { color: "#c00", width: 1, dash: "dot" } }],
     }, { displaylogo: false, responsive: true, modeBarButtonsToRemove: ["select2d", "lasso2d"] });
     div.on?.("plotly_click", (event) => {
       const x = event?.points?.[0]?.x;
       if (typeof x === "number") onPick?.(x);
     });
-    cursors.push(div);
+    cursors.push({ div, cursor });
   }
 }
 
 let cursorFrame = null;
 let cursorTime = 0;
 
+// The time cursor: a line over each plot moved with a CSS transform (no plotly relayout per frame).
 export function setCursor(t) {
   cursorTime = t;
-  if (cursorFrame || !plotlyReady()) return;
+  if (cursorFrame) return;
   cursorFrame = requestAnimationFrame(() => {
     cursorFrame = null;
-    for (const div of cursors) {
-      if (div.isConnected) window.Plotly.relayout(div, { "shapes[0].x0": cursorTime, "shapes[0].x1": cursorTime });
+    for (const { div, cursor } of cursors) {
+      const layout = div._fullLayout;
+      if (!div.isConnected || !layout?.xaxis?.l2p) continue;
+      const size = layout._size;
+      const x = size.l + layout.xaxis.l2p(cursorTime);
+      cursor.style.transform = `translateX(${x}px)`;
+      cursor.style.top = `${size.t}px`;
+      cursor.style.height = `${size.h}px`;
+      cursor.dataset.t = String(cursorTime);
     }
   });
 }

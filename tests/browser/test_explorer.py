@@ -139,8 +139,9 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
     moved = view_image(page, artifacts / "view-scrubbed.png")
     changed = (np.abs(moved - first).sum(axis=2) > 40).mean()
     assert changed > 0.003, f"the 3D view did not change when scrubbed ({changed:.4f})"
-    shape_x = page.evaluate("() => document.querySelector('#plot-F1').layout.shapes[0].x0")
-    assert shape_x == pytest.approx(1.6, abs=0.01)
+    cursor = "#plots .plotbox:first-child .cursor"
+    page.wait_for_function(f"() => Math.abs(document.querySelector({cursor!r}).dataset.t - 1.6)"
+                           " < 0.01")
 
     # play: the server sends a new sample at >= 30 frames per second
     before = httpx.get(f"{live_server}/api/view/stats").json()["frames"]
@@ -150,6 +151,14 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
     page.click("#play")
     fps = (after["frames"] - before) / 2.0
     assert fps >= 30, f"only {fps:.1f} scene updates per second"
+    # paused: the plots' cursor shows the time the 3D view shows
+    page.wait_for_function("() => !window.termscope.view.clock.playing")
+    shown = view_state(live_server, page)["t"]
+    page.wait_for_function(f"() => Math.abs(document.querySelector({cursor!r}).dataset.t"
+                           f" - {shown}) < 0.02")
+    page.click("#editor-box > summary")  # fold the editor: plots and 3D view side by side
+    page.evaluate("window.scrollTo(0, 0)")
+    time.sleep(1.0)
     page.screenshot(path=str(artifacts / "explorer.png"))
     assert not page.errors
 
