@@ -92,7 +92,7 @@ class ArmScene:
                                        position=tuple(g.joint_pos[k, i] + 0.0))
                        for i in range(n)]
         client.gui.reset()
-        client.gui.add_markdown(f"**{html.escape(title)}**")
+        client.gui.add_html(f"<b>{html.escape(title)}</b>")  # user text: escaped HTML, not markdown
         self.time_text = client.gui.add_markdown("t = 0.000 s")
         with client.gui.add_folder("Legend", expand_by_default=False):
             client.gui.add_html(legend_html())

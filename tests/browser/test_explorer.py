@@ -196,6 +196,19 @@ def test_editing_a_parameter_changes_results_and_undo_restores(context, live_ser
     page.click("#undo")
     page.wait_for_function("() => !document.querySelector('#validation .error')", timeout=30_000)
     assert page.input_value("[data-path='joints.2.mass']") == "8.5"
+    # another parameter mode: a new derivation, with its progress bar
+    page.evaluate("""() => {
+        const bar = document.querySelector('#progress');
+        window.sawProgress = [];
+        new MutationObserver(() => { if (!bar.hidden) window.sawProgress.push(
+            document.querySelector('#status-text').textContent); })
+            .observe(bar, {attributes: true});
+    }""")
+    page.select_option("#mode-select", "numeric")
+    page.wait_for_function("() => (window.termscope.done || '').includes('|numeric|')",
+                           timeout=60_000)
+    assert any(text.startswith("deriving") for text in page.evaluate("window.sawProgress"))
+    assert page.get_attribute("#progress", "hidden") is not None  # gone when done
     assert not page.errors
 
 
