@@ -12,8 +12,10 @@ import re
 from typing import Any
 
 from fastapi import FastAPI, HTTPException, Request
+from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
+from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from app.analysis.codegen import CodegenError
@@ -130,8 +132,16 @@ async def _derivation(request: Request, error: DerivationError) -> JSONResponse:
                                 "derivation_failed")])
 
 
+async def _http(request: Request, error: StarletteHTTPException) -> Response:
+    if error.status_code == 400:  # FastAPI could not read the body (not UTF-8 JSON)
+        return unprocessable([_item(["body"], f"body: {error.detail}; send JSON in UTF-8",
+                                    "json_invalid")])
+    return await http_exception_handler(request, error)
+
+
 def install_error_handlers(app: FastAPI) -> None:
     """Register the handlers that turn bad input into 422, a full queue into 503."""
+    app.add_exception_handler(StarletteHTTPException, _http)
     app.add_exception_handler(RequestValidationError, _validation)
     app.add_exception_handler(InputError, _input)
     app.add_exception_handler(ArmError, _arm)

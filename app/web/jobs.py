@@ -135,7 +135,7 @@ class JobPool:
                 thread.start()
 
     def stop(self) -> None:
-        """Cancel what is left, stop the dispatchers and their processes."""
+        """Cancel what is left, stop the dispatchers and their processes (restartable)."""
         with self._lock:
             if self._stopping:
                 return
@@ -155,6 +155,9 @@ class JobPool:
             self._queue.put(None)
         for thread in self._threads:
             thread.join(timeout=10)
+        with self._lock:  # stopped: a later start() (a new lifespan) begins afresh
+            self._threads, self._workers = [], []
+            self._started = self._stopping = False
 
     # -- the API ----------------------------------------------------------------------------
     def submit(self, task: str, payload: Any, *, key: Hashable | None = None,

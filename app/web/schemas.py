@@ -18,6 +18,9 @@ LibraryName = Annotated[str, StringConstraints(min_length=1, max_length=64)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 FunctionName = Annotated[str, StringConstraints(min_length=2, max_length=8)]
 
+QUINTIC_EXAMPLE = {"type": "quintic", "from": "home", "to": "reach", "duration": 2.0,
+                   "samples": 100}
+
 ARM_TAGS = ("arm-object", "arm-name")
 """Tags of the two arm forms; they appear in pydantic's error locations and are removed."""
 
@@ -69,6 +72,9 @@ class ArmSummary(BaseModel):
 
 
 class ArmRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford"}]})
+
     arm: ArmRef
 
 
@@ -84,6 +90,9 @@ JobStatus = Literal["queued", "running", "done", "failed", "cancelled"]
 
 
 class DerivationRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "mode": "symbolic"}]})
+
     arm: ArmRef
     mode: Mode = "numeric"
 
@@ -107,6 +116,9 @@ class DerivationStatus(BaseModel):
 
 # -- functions ----------------------------------------------------------------------------------
 class ZerosRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "mode": "symbolic"}]})
+
     arm: ArmRef
     mode: Mode = "numeric"
 
@@ -118,6 +130,9 @@ class Zeros(BaseModel):
 
 
 class ExpressionsRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "mode": "numeric", "functions": ["D11", "D123"]}]})
+
     arm: ArmRef
     mode: Mode = "numeric"
     functions: list[FunctionName] | None = Field(default=None, max_length=1000)
@@ -139,12 +154,19 @@ Rows = list[list[FiniteFloat]] | list[FiniteFloat]
 
 
 class SampleSet(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"q": [[0, 0, 0.5, 0, 0, 0]], "qd": [[0.1] * 6], "qdd": [[0.2] * 6]}]})
+
     q: Rows
     qd: Rows
     qdd: Rows
 
 
 class EvaluateRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "samples": {"q": [[0, 0, 0.5, 0, 0, 0]], "qd": [[0.1] * 6],
+                                  "qdd": [[0.2] * 6]}}]})
+
     arm: ArmRef
     samples: SampleSet
 
@@ -158,6 +180,10 @@ class Evaluation(BaseModel):
 
 # -- reports ------------------------------------------------------------------------------------
 class ReportRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"title": "Stanford arm, quintic", "arm": "stanford", "motion": QUINTIC_EXAMPLE,
+         "thresholds": {"epsilon": 0.05}, "results": {}}]})
+
     title: str = Field(default="Report", min_length=1, max_length=200)
     arm: ArmRef
     mode: Mode = "numeric"
@@ -200,6 +226,9 @@ WorkspaceDoc = Annotated[dict[str, Any], Field(
 
 
 class SignificanceRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "motion": QUINTIC_EXAMPLE, "threshold": 0.05}]})
+
     arm: ArmRef
     motion: MotionDoc
     threshold: Share | None = None
@@ -208,6 +237,9 @@ class SignificanceRequest(Strict):
 
 
 class SpeedsRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "motion": QUINTIC_EXAMPLE, "speeds": [0.5, 1, 2]}]})
+
     arm: ArmRef
     motion: MotionDoc
     speeds: list[Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)]] = Field(
@@ -216,6 +248,9 @@ class SpeedsRequest(Strict):
 
 
 class SimplifyRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "motion": QUINTIC_EXAMPLE, "function": "D11", "accuracy": 0.95}]})
+
     arm: ArmRef
     motion: MotionDoc | None = None
     workspace: WorkspaceDoc | None = None
@@ -225,6 +260,9 @@ class SimplifyRequest(Strict):
 
 
 class CodegenRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "lang": "c", "lock": {"4": 0, "5": 0, "6": 0}}]})
+
     arm: ArmRef
     lang: Literal["c", "python", "latex", "matlab"] = "c"
     function: FunctionName | None = None
@@ -242,5 +280,8 @@ class Code(BaseModel):
 
 
 class LockRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "lock": {"4": 0, "5": 0, "6": "90deg"}}]})
+
     arm: ArmRef
     lock: LockMap

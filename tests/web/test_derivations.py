@@ -124,3 +124,12 @@ def test_full_queue_answers_503_with_retry_after(tmp_path):
 @pytest.mark.parametrize("path", ["/api/derivations/x", "/api/derivations/x/events"])
 def test_unknown_job(client, path):
     assert client.get(path).status_code == 404
+
+
+def test_pool_restarts_with_a_new_lifespan(tmp_path):
+    app = create_app(make_settings(tmp_path))
+    for _ in range(2):  # e.g. a test client per request: lifespan up, down, up again
+        with TestClient(app) as client:
+            job = client.post("/api/derivations", json={"arm": "stanford"}).json()
+            assert _wait(client, job["id"])["status"] == "done"
+        assert not app.state.pool._threads

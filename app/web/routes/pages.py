@@ -13,7 +13,6 @@ from starlette.concurrency import run_in_threadpool
 from app.reports.render import render_report
 from app.web.deps import SettingsDep, StoreDep
 from app.web.routes.reports import load_report
-from app.web.schemas import Message
 
 router = APIRouter(tags=["pages"])
 PLOTLY_JS = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
@@ -28,14 +27,22 @@ def plotly_text() -> str:
     return PLOTLY_JS.read_text(encoding="utf-8")
 
 
+JSON_ERROR = {"content": {"application/json": {"schema": {
+    "$ref": "#/components/schemas/Message"}}}}  # Message: also used by the JSON routes
+
+
 @router.get("/reports/{report_id}", response_class=HTMLResponse,
-            responses={404: {"model": Message}})
-async def report_page(report_id: str, store: StoreDep, standalone: bool = False
+            responses={404: {**JSON_ERROR, "description": "no such report"},
+                       422: {"content": {"application/json": {"schema": {
+                           "$ref": "#/components/schemas/ValidationErrorResponse"}}},
+                             "description": "bad input"}})
+async def report_page(report_id: str, store: StoreDep, standalone: str | None = None
                       ) -> HTMLResponse:
     """The report as a self-contained HTML page that prints well. Plots use
-    /vendor/plotly.min.js; ``standalone=true`` inlines plotly so a saved copy works offline."""
+    /vendor/plotly.min.js; ``standalone=1`` inlines plotly so a saved copy works offline."""
     report = await load_report(store, report_id)
-    plotly_js = await run_in_threadpool(plotly_text) if standalone else None
+    inline = (standalone or "").lower() in {"1", "true", "yes"}
+    plotly_js = await run_in_threadpool(plotly_text) if inline else None
     html = await run_in_threadpool(render_report, report.model_dump(mode="json"),
                                    plotly_js=plotly_js)
     return HTMLResponse(html)
