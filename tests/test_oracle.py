@@ -17,9 +17,9 @@ offsets, full inertia tensors and gravity in a random direction. Twists alpha ar
 angles for n ≤ 5 joints but multiples of 90° for n ≥ 6: measured here, arbitrary twists blow
 up the expanded canonical form from about six joints on (a generic 7-joint arm took 14 s to
 derive and seconds to tens of seconds to compile), while multiples of 90° — every real arm —
-keep 8 joints to about a second of derivation. Few 7- and 8-joint arms are drawn because
-compiling their evaluator (common-subexpression elimination over ~50,000 terms) takes up to
-~20 s each.
+keep 8 joints to about a second of derivation. Compiling the evaluator of a 7- or 8-joint
+arm (common-subexpression elimination over up to ~10^5 terms) still takes seconds to ~20 s,
+so they are fewer than the small arms; the whole file takes about a minute on 2 cores.
 
 Symbolic mode is checked on a subset (every parameter a symbol, evaluated with the parameter
 values as inputs), and a negative control shows the comparison fails for a wrong model.
@@ -44,7 +44,7 @@ SAMPLES = 4
 
 # Joint counts of the 200 random arms: many small ones, fewer large ones (compile time).
 # Largest first, so that pytest-xdist starts the slow cases while the quick ones fill in.
-COUNTS = {8: 9, 7: 13, 6: 28, 5: 30, 4: 35, 3: 35, 2: 30, 1: 20}
+COUNTS = {8: 16, 7: 20, 6: 30, 5: 30, 4: 30, 3: 30, 2: 24, 1: 20}
 CASES = [n for n, count in COUNTS.items() for _ in range(count)]
 assert len(CASES) >= 200
 
@@ -122,8 +122,6 @@ LIBRARY = library_arms()
 def test_library_arm_matches_pinocchio(name: str, mode: str) -> None:
     """Every shipped arm, at its named poses and random states, in both modes."""
     arm = load_arm(name)
-    if mode == "symbolic" and arm.n > 6:
-        pytest.skip("symbolic 7-joint models are checked by derivation tests, not compiled here")
     rng = np.random.default_rng(zlib.crc32(name.encode()))
     q, qd, qdd = random_samples(rng, arm.n, SAMPLES)
     if arm.poses:
