@@ -121,15 +121,24 @@ class ModelService:
         self._numeric = LRU(size)  # (structure key, values) -> DerivedModel
         self._descriptions = LRU(size)  # (arm, mode) -> describe_model(...)
         self._rebased = LRU(4 * size)  # arm -> SharedModel
+        self._structures = LRU(16 * size)  # arm -> structure key
         self._memo = LRU(4 * size)  # (what, arm, mode, ...) -> computed views
         self.responses = LRU(32)  # (route, arm, request) -> answered JSON bytes
         self._memo_locks: dict[Hashable, threading.Lock] = {}
         self._locks_lock = threading.Lock()
 
     # -- lookup -----------------------------------------------------------------------------
+    def structure(self, arm: Arm) -> str:
+        """``structure_key(arm)``, remembered per arm (it builds the parameter table)."""
+        found = self._structures.get(arm_key(arm))
+        if found is None:
+            found = structure_key(arm)
+            self._structures.put(arm_key(arm), found)
+        return found
+
     def cached(self, arm: Arm, mode: Mode = "symbolic") -> Models | None:
         """The arm's models if every one ``mode`` needs is cached, else None."""
-        key = structure_key(arm)
+        key = self.structure(arm)
         symbolic = self._symbolic.get(key)
         if symbolic is None:
             return None
@@ -162,7 +171,7 @@ class ModelService:
             return self.pool.finished_job(found)
         if not describe and self.cached(arm, mode) is not None:
             return self.pool.finished_job(None)
-        key = structure_key(arm)
+        key = self.structure(arm)
         symbolic = self._symbolic.get(key)
         unsymmetric = (self._symbolic.get(structure_key(without_symmetries(arm)))
                        if has_symmetries(arm) else None)
@@ -178,7 +187,7 @@ class ModelService:
 
     def _store(self, arm: Arm, mode: Mode, job: Job) -> None:
         result = job.result
-        key = structure_key(arm)
+        key = self.structure(arm)
         if self._symbolic.get(key) is None:
             self._symbolic.put(key, rebuild(arm, result["symbolic"]))
         if result["unsymmetric"] is not None:
@@ -228,7 +237,7 @@ class ModelService:
     def zeros(self, models: Models, mode: Mode) -> dict[str, ZeroInfo]:
         """classify_zeros of the arm's model in ``mode`` (paper, Eqs. 5, 6 and §3)."""
         model = models.model(mode)
-        key = ("zeros", mode, structure_key(models.arm),
+        key = ("zeros", mode, self.structure(models.arm),
                values_key(models.arm) if mode == "numeric" else "")
         return self.memo(key, lambda: classify_zeros(model, symbolic=models.symbolic,
                                                      unsymmetric=models.unsymmetric))

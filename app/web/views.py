@@ -5,7 +5,6 @@ from __future__ import annotations
 from typing import Any
 
 from app.dynamics.model import function_name, parse_function_name
-from app.dynamics.parameters import structure_key
 from app.dynamics.summary import function_ops
 from app.dynamics.zeros import ZeroInfo, zero_names
 from app.printing import as_latex, as_mathml, as_text
@@ -38,7 +37,7 @@ def expression(engine: ModelService, models: Models, mode: Mode, name: str,
                zeros: dict[str, ZeroInfo]) -> dict[str, Any]:
     """One function as text, LaTeX and MathML, with its zero class and op counts (memoised)."""
     model = models.model(mode)
-    key = ("expression", mode, structure_key(models.arm),
+    key = ("expression", mode, engine.structure(models.arm),
            values_key(models.arm) if mode == "numeric" else "", name)
 
     def compute() -> dict[str, Any]:
@@ -63,7 +62,7 @@ def report_computed(engine: ModelService, models: Models, mode: Mode) -> dict[st
     """What a report shows that the server derives itself: the zero map, the exact nonzero
     functions (i ≤ j, j ≤ k) in MathML with their op counts. Memoised per arm and mode."""
     arm = models.arm
-    key = ("report", mode, structure_key(arm), values_key(arm) if mode == "numeric" else "")
+    key = ("report", mode, engine.structure(arm), values_key(arm) if mode == "numeric" else "")
 
     def compute() -> dict[str, Any]:
         zeros = engine.zeros(models, mode)
