@@ -191,3 +191,40 @@ def test_lock_and_codegen(client):
     code = client.post("/api/codegen", json={"arm": locked.json(), "lang": "python"}).json()
     assert "def termscope_forces" in code["code"]
     assert code["ops"]["mul"] > 0
+
+
+def test_static_page_and_files(tmp_path):
+    from fastapi.testclient import TestClient
+
+    from app.web.main import create_app
+
+    from .helpers import make_settings
+
+    static = tmp_path / "static"
+    (static / "css").mkdir(parents=True)
+    (static / "index.html").write_text("<!doctype html><title>page</title>")
+    (static / "css" / "app.css").write_text("body{}")
+    app = create_app(make_settings(tmp_path / "data", static_dir=static))
+    with TestClient(app) as client:
+        assert client.get("/").text == "<!doctype html><title>page</title>"
+        assert client.get("/css/app.css").text == "body{}"
+        assert client.get("/css/nothing.css").status_code == 404
+        assert client.get("/vendor/plotly.min.js").status_code == 200
+        assert client.get("/docs").status_code == 200
+    (static / "index.html").unlink()
+    with TestClient(create_app(make_settings(tmp_path / "data", static_dir=static))) as client:
+        assert "/docs" in client.get("/").text  # a pointer to the API until the page exists
+
+
+def test_settings_from_the_environment(monkeypatch, tmp_path):
+    from app.web.settings import Settings
+
+    monkeypatch.setenv("DATABASE_URL", "postgres://u:p@db/termscope")
+    monkeypatch.setenv("TERMSCOPE_QUEUE_SIZE", "3")
+    monkeypatch.setenv("TERMSCOPE_VIEW", "0")
+    settings = Settings()
+    assert settings.resolved_database_url == "postgresql://u:p@db/termscope"
+    assert settings.queue_size == 3 and settings.view is False
+    monkeypatch.delenv("DATABASE_URL")
+    monkeypatch.setenv("TERMSCOPE_DATA_DIR", str(tmp_path))
+    assert Settings().resolved_database_url == f"sqlite:///{tmp_path / 'termscope.sqlite'}"
