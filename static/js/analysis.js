@@ -214,8 +214,17 @@ export function renderSimplified(root, report) {
   }
 }
 
-export function renderOps(root, result) {
+export function renderOps(root, result, report = null) {
   clear(root);
+  const simplified = report?.simplified?.ops;
+  if (simplified) {
+    root.append(el("h4", {}, `Generated force code, exact and simplified at ε = ${fmt(report.threshold, 3)}`),
+      el("table", { class: "data", id: "ops-generated" },
+        el("thead", {}, el("tr", {}, el("th", {}, ""), el("th", {}, "mul"), el("th", {}, "add"), el("th", {}, "trig"))),
+        el("tbody", {}, el("tr", {}, el("td", {}, "exact"), ...opsCells(simplified.exact)),
+          el("tr", {}, el("td", {}, "simplified"), ...opsCells(simplified.simplified)))),
+      el("h4", {}, "Each F_i as derived"));
+  }
   if (!result?.F_ops) {
     root.append(el("p", { class: "hint" }, "Operation counts appear when the derivation finishes."));
     return;

@@ -95,7 +95,7 @@ const recompute = debounce(async () => {
       page.zeros = { ...page.zeros, ...zerosFromModel(page.model) };
       renderZeros();
     }
-    A.renderOps($("#ops"), page.model);
+    A.renderOps($("#ops"), page.model, page.report);
     fillFunctions();
     status(`derived ${arm.name} (${mode}) in ${page.model?.seconds ?? "?"} s`);
     page.done = `${arm.name}|${mode}|${generation}`;
@@ -178,6 +178,7 @@ async function runSignificance() {
     A.renderForcePlots($("#plots"), report, (t) => page.view?.seekTime(t));
     A.renderRanking($("#ranking-box"), report);
     A.renderSimplified($("#simplified"), report);
+    A.renderOps($("#ops"), page.model, report);
     renderZeros();
     status(`analysed ${report.t.length} samples`);
     page.view?.show(arm, { t: report.t, q: report.q, forces: report.forces });
@@ -199,6 +200,7 @@ const rethreshold = debounce(async () => {
     page.report = report;
     A.renderSimplified($("#simplified"), report);
     A.renderRanking($("#ranking-box"), report);
+    A.renderOps($("#ops"), page.model, report);
     renderZeros();
   } catch (error) {
     message("#analysis-messages", `threshold: ${error.message}`);

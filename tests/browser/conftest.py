@@ -48,8 +48,11 @@ def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     thread.join(timeout=15)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture
 def browser() -> Iterator[object]:
+    """Chromium for one test. Not shared across tests: Playwright's sync API keeps an asyncio
+    loop running in the main thread while it is open, which breaks other modules' tests
+    (asyncio.run, anyio portals) that pytest-xdist schedules on the same worker."""
     playwright_api = pytest.importorskip("playwright.sync_api")
     executable = shutil.which("chromium")
     if executable is None:
