@@ -52,10 +52,10 @@ def core_error(error: Exception, root: str) -> InputError:
     match = _PATH.match(text)
     if match:
         parts = [name or int(index) for name, index in _PART.findall(match.group(1))]
-        if parts[0] not in ROOTS:
+        if parts[0] not in ROOTS and root != "body":
             parts.insert(0, root)
         loc += parts
-    else:
+    elif root != "body":
         loc.append(root)
     return InputError(loc, text)
 
@@ -150,6 +150,7 @@ def install_error_handlers(app: FastAPI) -> None:
     app.add_exception_handler(LockError, _core("lock"))
     app.add_exception_handler(CodegenError, _core("function"))
     app.add_exception_handler(SimplifyError, _core("function"))
+    app.add_exception_handler(ValueError, _core("body"))  # the core's convention, as the CLI's
     app.add_exception_handler(QueueFullError, _queue_full)
     app.add_exception_handler(DerivationError, _derivation)
 

@@ -243,6 +243,7 @@ class JobPool:
             if status == "done":
                 job.progress = 1.0
             job.finished = time.time()
+            job.payload = None  # the models it carried are cached elsewhere or not needed
             job.record()
         if status == "done":
             job.future.set_result(job)

@@ -35,7 +35,7 @@ class Settings(BaseSettings):
     job_time_limit: float = Field(default=300.0, gt=0)  # seconds per derivation
     retry_after: int = Field(default=5, ge=1)  # seconds, in a 503's Retry-After
     model_cache: int = Field(default=64, ge=1)  # derived models kept in memory
-    job_history: int = Field(default=1000, ge=1)  # finished jobs kept for GET
+    job_history: int = Field(default=200, ge=1)  # finished jobs kept for GET
 
     @property
     def resolved_database_url(self) -> str:

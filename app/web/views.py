@@ -37,8 +37,11 @@ def expression(engine: ModelService, models: Models, mode: Mode, name: str,
                zeros: dict[str, ZeroInfo]) -> dict[str, Any]:
     """One function as text, LaTeX and MathML, with its zero class and op counts (memoised)."""
     model = models.model(mode)
+    indices = parse_function_name(name, models.arm.n)  # D21 is D12, D132 is D123
+    same = function_name(tuple(sorted(indices)) if len(indices) == 2
+                         else (indices[0], *sorted(indices[1:])))
     key = ("expression", mode, engine.structure(models.arm),
-           values_key(models.arm) if mode == "numeric" else "", name)
+           values_key(models.arm) if mode == "numeric" else "", same)
 
     def compute() -> dict[str, Any]:
         expr = model.function(name)

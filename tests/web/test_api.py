@@ -228,3 +228,15 @@ def test_settings_from_the_environment(monkeypatch, tmp_path):
     monkeypatch.delenv("DATABASE_URL")
     monkeypatch.setenv("TERMSCOPE_DATA_DIR", str(tmp_path))
     assert Settings().resolved_database_url == f"sqlite:///{tmp_path / 'termscope.sqlite'}"
+
+
+def test_core_messages_become_field_paths():
+    from app.web.errors import core_error
+
+    assert core_error(ValueError("joints[3].mass: must be > 0"), "arm").loc == \
+        ["body", "arm", "joints", 3, "mass"]
+    assert core_error(ValueError("motion.to: 2 values for 6 joints"), "motion").loc == \
+        ["body", "motion", "to"]
+    assert core_error(ValueError("lock.9: no joint 9"), "lock").loc == ["body", "lock", "9"]
+    assert core_error(ValueError("something odd"), "samples").loc == ["body", "samples"]
+    assert core_error(ValueError("something odd"), "body").loc == ["body"]

@@ -3,6 +3,7 @@ matches its declared status codes, content type and schema."""
 
 from __future__ import annotations
 
+import os
 import tempfile
 
 import schemathesis
@@ -18,6 +19,7 @@ from app.web.main import create_app
 
 from .helpers import make_settings
 
+EXAMPLES = int(os.environ.get("TERMSCOPE_SCHEMATHESIS_EXAMPLES", "25"))  # per operation
 CHECKS = [not_a_server_error, status_code_conformance, content_type_conformance,
           response_schema_conformance]
 
@@ -29,7 +31,7 @@ schema = schemathesis.openapi.from_asgi("/openapi.json", app)
 
 
 @schema.parametrize()
-@settings(max_examples=25, deadline=None, derandomize=True,
+@settings(max_examples=EXAMPLES, deadline=None, derandomize=True,
           suppress_health_check=list(HealthCheck))
 def test_api_conforms_to_its_schema(case):
     case.call_and_validate(checks=CHECKS, timeout=120)
