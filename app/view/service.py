@@ -25,8 +25,11 @@ from app.view.scene import ArmScene
 
 log = logging.getLogger(__name__)
 
-MAX_SESSIONS = 200
+MAX_SESSIONS = 100
 SESSION_IDLE_SECONDS = 3600.0
+MAX_VIEW_SAMPLES = 1000
+"""Samples kept for drawing: a longer motion is shown at evenly spaced samples (the plots keep
+every sample; 1000 frames are more than a 30 s motion needs at 30 fps)."""
 
 
 @dataclass
@@ -169,7 +172,11 @@ class ViewService:
                    forces: list[dict] | None = None) -> ViewSession:
         """Give a session an arm, its samples and (optionally) the term series per joint."""
         t = np.asarray(t, dtype=float).reshape(-1)
+        q = np.atleast_2d(np.asarray(q, dtype=float))
         magnitudes = magnitudes_from_forces(forces, arm.n, t.shape[0])
+        if t.shape[0] > MAX_VIEW_SAMPLES:
+            keep = np.unique(np.linspace(0, t.shape[0] - 1, MAX_VIEW_SAMPLES).round().astype(int))
+            t, q, magnitudes = t[keep], q[keep], magnitudes[keep]
         glyphs = build_glyphs(arm, t, q, magnitudes)
         with self.lock:
             session = self.sessions.get(session_id)

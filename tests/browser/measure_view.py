@@ -14,8 +14,11 @@ import shutil
 import sys
 import threading
 import time
+from pathlib import Path
 
 import httpx
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # for conftest's helpers
 
 
 def main(browsers: int = 1, seconds: float = 5.0) -> None:

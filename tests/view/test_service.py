@@ -55,6 +55,24 @@ def test_sessions_get_their_own_arm_and_clock() -> None:
     assert service.delete(b.id) and service.get(b.id) is None
 
 
+def test_long_motions_are_drawn_at_evenly_spaced_samples() -> None:
+    from app.view.service import MAX_VIEW_SAMPLES
+
+    service = ViewService()
+    session = service.create_session()
+    arm = load_arm("stanford")
+    count = 3 * MAX_VIEW_SAMPLES + 7
+    t = np.linspace(0, 10, count)
+    q = np.tile(arm.poses["home"], (count, 1))
+    q[:, 0] = t / 10
+    forces = [{"joint": 1, "by_kind": {"gravity": t.tolist()}}]
+    glyphs = service.set_motion(session.id, arm, t, q, forces).glyphs
+    assert glyphs.count == MAX_VIEW_SAMPLES
+    assert glyphs.t[0] == 0 and glyphs.t[-1] == 10
+    # the kept samples keep their own pose and term values
+    np.testing.assert_allclose(glyphs.magnitudes[:, 0, -1], glyphs.t)
+
+
 def test_api_sessions_motion_and_playback(client: TestClient) -> None:
     created = client.post("/api/view/sessions")
     assert created.status_code == 201
