@@ -13,6 +13,7 @@ import logging
 import secrets
 import threading
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 from urllib.parse import parse_qs, urlsplit
@@ -122,6 +123,9 @@ class ViewService:
     # --- lifecycle -------------------------------------------------------------------------
     def start(self) -> None:
         import viser
+
+        # A browser that closes mid-frame: viser warns for each update it can no longer deliver.
+        warnings.filterwarnings("ignore", message="Queued a SceneNodeUpdateMessage on a closed")
 
         self.server = viser.ViserServer(host=self.host, port=self.requested_port, verbose=False)
         self.server.scene.world_axes.visible = False

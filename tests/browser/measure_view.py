@@ -44,8 +44,13 @@ def main(browsers: int = 1, seconds: float = 5.0) -> None:
         browser = playwright.chromium.launch(executable_path=shutil.which("chromium"),
                                              headless=True, args=CHROMIUM_ARGS)
         pages = []
+        received: list[list[float]] = []
         for _ in range(browsers):
             page = browser.new_context(viewport={"width": 1600, "height": 1000}).new_page()
+            times: list[float] = []
+            received.append(times)
+            page.on("websocket", lambda ws, times=times: ws.on(
+                "framereceived", lambda _frame: times.append(time.monotonic())))
             page.goto(f"{base}/?arm=stanford")
             page.wait_for_function("() => (window.termscope.done || '').startsWith('Stanford')",
                                    timeout=120_000)
@@ -61,12 +66,16 @@ def main(browsers: int = 1, seconds: float = 5.0) -> None:
         stats0 = httpx.get(f"{base}/api/view/stats").json()
         for page in pages:
             page.click("#play")
-        time.sleep(seconds)
+        began = time.monotonic()
+        while time.monotonic() - began < seconds:
+            pages[0].wait_for_timeout(100)  # let Playwright deliver websocket events
+        ended = time.monotonic()
         after = {sid: state(sid)["frames"] for sid in ids}
         stats1 = httpx.get(f"{base}/api/view/stats").json()
         for index, sid in enumerate(ids):
+            got = sum(1 for stamp in received[index] if began <= stamp <= ended)
             print(f"browser {index + 1}: {(after[sid] - before[sid]) / seconds:.1f} scene "
-                  "updates/s")
+                  f"updates/s sent, {got / (ended - began):.1f} websocket messages/s received")
         frames = stats1["frames"] - stats0["frames"]
         print(f"mean Python cost of one scene update (all sessions): "
               f"{stats1['mean_update_ms']:.3f} ms over {stats1['frames']} updates "

@@ -40,6 +40,9 @@ def open_page(context, base: str, arm: str = "stanford", *, pick: bool = False,
     if not view:
         context.route("**/viser/**", lambda route: route.abort())
     page = context.new_page()
+    page.ws_times = []  # when each websocket message reached the page (viser's, relayed)
+    page.on("websocket", lambda ws: ws.on("framereceived",
+                                          lambda _: page.ws_times.append(time.monotonic())))
     errors: list[str] = []
     page.on("pageerror", lambda error: errors.append(str(error)))
     page.goto(f"{base}/" if pick else f"{base}/?arm={arm}")
@@ -146,11 +149,18 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
     # play: the server sends a new sample at >= 30 frames per second
     before = httpx.get(f"{live_server}/api/view/stats").json()["frames"]
     page.click("#play")
-    time.sleep(2.0)
+    began = time.monotonic()
+    page.wait_for_timeout(2000)  # (not time.sleep: Playwright delivers events meanwhile)
+    ended = time.monotonic()
     after = httpx.get(f"{live_server}/api/view/stats").json()
     page.click("#play")
-    fps = (after["frames"] - before) / 2.0
+    fps = (after["frames"] - before) / (ended - began)
     assert fps >= 30, f"only {fps:.1f} scene updates per second"
+    delivered = sum(1 for stamp in page.ws_times if began <= stamp <= ended) / (ended - began)
+    assert delivered >= 30, f"the browser got {delivered:.1f} websocket messages per second"
+    (artifacts / "view-rate.txt").write_text(
+        f"scene updates sent: {fps:.1f}/s; websocket messages received by the page: "
+        f"{delivered:.1f}/s; mean Python cost of one update: {after['mean_update_ms']:.3f} ms\n")
     # paused: the plots' cursor shows the time the 3D view shows
     page.wait_for_function("() => !window.termscope.view.clock.playing")
     shown = view_state(live_server, page)["t"]
