@@ -15,6 +15,7 @@ from fastapi import FastAPI, HTTPException, Request
 from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
+from pydantic_core import to_json
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -107,13 +108,28 @@ def finite(result: Any, root: str) -> Any:
         item = stack.pop()
         if isinstance(item, float):
             if not math.isfinite(item):
-                raise InputError(["body", root], f"{root}: the results are not finite (values "
-                                 "too large?)")
+                raise _not_finite(root)
         elif isinstance(item, dict):
             stack.extend(item.values())
         elif isinstance(item, (list, tuple)):
             stack.extend(item)
     return result
+
+
+_NON_FINITE = re.compile(rb"(?<=[:,\[])(?:-?Infinity|NaN)(?=[,\]}])")
+
+
+def finite_json(result: Any, root: str) -> bytes:
+    """``result`` as JSON bytes; InputError if a number in it is not finite (one C pass and
+    a scan of the bytes, much faster than walking the result in Python)."""
+    content = to_json(result, inf_nan_mode="constants")
+    if _NON_FINITE.search(content):
+        raise _not_finite(root)
+    return content
+
+
+def _not_finite(root: str) -> InputError:
+    return InputError(["body", root], f"{root}: the results are not finite (values too large?)")
 
 
 async def _queue_full(request: Request, error: QueueFullError) -> JSONResponse:

@@ -240,3 +240,12 @@ def test_core_messages_become_field_paths():
     assert core_error(ValueError("lock.9: no joint 9"), "lock").loc == ["body", "lock", "9"]
     assert core_error(ValueError("something odd"), "samples").loc == ["body", "samples"]
     assert core_error(ValueError("something odd"), "body").loc == ["body"]
+
+
+def test_non_finite_results_are_found():
+    from app.web.errors import InputError, finite_json
+
+    assert finite_json({"a": [1.0, 2.5], "b": "NaN, Infinity"}, "motion").startswith(b"{")
+    for bad in (float("nan"), float("inf"), -float("inf")):
+        with pytest.raises(InputError):
+            finite_json({"forces": [{"F": [0.0, bad]}]}, "motion")

@@ -13,7 +13,6 @@ from collections.abc import Callable, Hashable
 from typing import Any
 
 from fastapi import APIRouter, Response
-from pydantic_core import to_json
 from starlette.concurrency import run_in_threadpool
 
 from app.analysis.codegen import generate
@@ -24,7 +23,7 @@ from app.analysis.simplify import simplify_report
 from app.dynamics.arm import Arm
 from app.web.deps import EngineDep, resolve_arm
 from app.web.engine import ModelService, arm_key
-from app.web.errors import InputError, finite
+from app.web.errors import InputError, finite, finite_json
 from app.web.schemas import (
     Code,
     CodegenRequest,
@@ -55,7 +54,7 @@ async def _answer(engine: ModelService, key: Hashable, compute: Callable[[], Any
     """The JSON of ``compute()`` in a worker thread, remembered for identical requests."""
     content = engine.responses.get(key)
     if content is None:
-        content = await run_in_threadpool(lambda: to_json(finite(compute(), "motion")))
+        content = await run_in_threadpool(lambda: finite_json(compute(), "motion"))
         engine.responses.put(key, content)
     return Response(content, media_type="application/json")
 
