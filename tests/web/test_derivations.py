@@ -59,6 +59,9 @@ def test_repeat_and_numeric_edit_cost_no_derivation(client, stanford):
     result = _wait(client, edited["id"])
     assert result["status"] == "done"
     assert pool.get(edited["id"]).cached
+    stages = [event["stage"] for event in pool.get(edited["id"]).events]
+    assert "numeric values substituted" in stages
+    assert not any("Eq. 2" in stage for stage in stages)  # derive() did not run again
     expected = describe_model(derive(load_arm("stanford").model_validate(stanford), "numeric"))
     got = {k: v["class"] for k, v in result["result"]["functions"].items()}
     assert got == {k: v["class"] for k, v in expected["functions"].items()}
