@@ -184,17 +184,15 @@ def _print_simplify(result: dict[str, Any]) -> None:
 
 @command("codegen")
 def cmd_codegen(args: argparse.Namespace) -> dict[str, Any]:
-    from app.analysis.codegen import force_polynomials, generate
-    from app.analysis.significance import kept_terms, term_values
-    from app.analysis.simplify import forces_accuracy, simplify_forces
+    from app.analysis.codegen import generate
+    from app.analysis.simplify import forces_accuracy, simplify_at_threshold
 
     arm = _locked_arm(args)
     model = derive(arm, "numeric")
     polynomials, basis, description = None, None, ""
     if args.threshold is not None and not args.function:
         samples = _trajectory(args, arm) or _workspace(args, arm)
-        kept = kept_terms(term_values(model, samples), args.threshold)
-        reduced = simplify_forces(model, samples, args.threshold, force_polynomials(model, kept))
+        reduced = simplify_at_threshold(model, samples, args.threshold)
         polynomials, basis = reduced.polynomials, reduced.basis
         accuracy = forces_accuracy(model, reduced, samples)
         worst = max(a["max"] for a in accuracy.values())

@@ -10,11 +10,11 @@ from __future__ import annotations
 import statistics
 import time
 
-from app.analysis.codegen import build_program, force_polynomials, generate
+from app.analysis.codegen import build_program, generate
 from app.analysis.lock import lock_joints
 from app.analysis.motion import parse_motion, sample_motion, workspace_samples
-from app.analysis.significance import kept_terms, significance_report, term_values
-from app.analysis.simplify import forces_accuracy, simplify_forces, simplify_function
+from app.analysis.significance import significance_report
+from app.analysis.simplify import forces_accuracy, simplify_at_threshold, simplify_function
 from app.dynamics.arm import load_arm
 from app.dynamics.model import derive
 
@@ -98,8 +98,7 @@ def main() -> None:
     samples = workspace_samples(puma, {"samples": 2000})
     check = workspace_samples(puma, {"samples": 2000, "seed": 1})
     for threshold in (0.01, 0.005):
-        kept = kept_terms(term_values(model, samples), threshold)
-        reduced = simplify_forces(model, samples, threshold, force_polynomials(model, kept))
+        reduced = simplify_at_threshold(model, samples, threshold)
         program = build_program(model, reduced.polynomials, [f"F{i}" for i in range(1, 7)],
                             basis=reduced.basis)
         worst = max(a["max"] for a in forces_accuracy(model, reduced, check).values())

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import pytest
 
-from app.analysis.codegen import build_program, force_polynomials, generate
+from app.analysis.codegen import build_program, generate
 from app.analysis.lock import lock_joints
 from app.analysis.motion import parse_motion, sample_motion, workspace_samples
 from app.analysis.significance import kept_terms, speed_sweep, term_values
-from app.analysis.simplify import forces_accuracy, simplify_forces, simplify_function
+from app.analysis.simplify import forces_accuracy, simplify_at_threshold, simplify_function
 from app.dynamics.arm import load_arm
 from app.dynamics.model import derive
 
@@ -89,8 +89,7 @@ def test_puma_one_percent_model_is_small_and_accurate():
     arm = load_arm("puma560")
     model = derive(arm, "numeric")
     samples = workspace_samples(arm, {"samples": 2000})
-    kept = kept_terms(term_values(model, samples), 0.01)
-    reduced = simplify_forces(model, samples, 0.01, force_polynomials(model, kept))
+    reduced = simplify_at_threshold(model, samples, 0.01)
     program = build_program(model, reduced.polynomials, [f"F{i}" for i in range(1, 7)],
                             basis=reduced.basis)
     exact = generate(model, lang="c").ops

@@ -27,7 +27,7 @@ import symengine as se
 from app.analysis.basis import Basis, bases
 from app.analysis.codegen import build_program, force_program
 from app.analysis.horner import polynomial
-from app.analysis.significance import Samples
+from app.analysis.significance import Samples, kept_terms, term_values
 from app.dynamics.canonical import canonical
 from app.dynamics.model import DerivedModel, function_name, parse_function_name
 from app.printing import as_latex, as_text
@@ -335,3 +335,14 @@ def forces_accuracy(model: DerivedModel, simplified: SimplifiedForces, samples: 
             "rms": float(np.sqrt(np.mean(error**2))) / peak if peak > 0 else 0.0,
         }
     return result
+
+
+def simplify_at_threshold(model: DerivedModel, samples: Samples, threshold: float, *,
+                          quick: bool = False) -> SimplifiedForces:
+    """The simplified model at ε: the terms of share ≥ ε along the samples, then, inside
+    them, the sub-terms of share ≥ ε (what `termscope codegen --threshold` generates)."""
+    from app.analysis.codegen import force_polynomials
+
+    kept = kept_terms(term_values(model, samples), threshold)
+    return simplify_forces(model, samples, threshold, force_polynomials(model, kept),
+                           quick=quick)
