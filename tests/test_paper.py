@@ -84,8 +84,8 @@ def test_puma_exact_inverse_dynamics_below_recursive_newton_euler():
 
 def test_puma_one_percent_model_is_small_and_accurate():
     """At a 1 % significance threshold over the workspace (terms, then sub-terms), the PUMA
-    model shrinks several-fold and stays within a few percent (compare Armstrong, Khatib &
-    Burdick 1986: 305 operations; docs/paper-reproduction.md)."""
+    model needs fewer than the 305 operations of Armstrong, Khatib & Burdick (1986) and stays
+    within a few percent on fresh samples (docs/paper-reproduction.md)."""
     arm = load_arm("puma560")
     model = derive(arm, "numeric")
     samples = workspace_samples(arm, {"samples": 2000})
@@ -93,7 +93,8 @@ def test_puma_one_percent_model_is_small_and_accurate():
     program = build_program(model, reduced.polynomials, [f"F{i}" for i in range(1, 7)],
                             basis=reduced.basis)
     exact = generate(model, lang="c").ops
-    assert program.ops.mul + program.ops.add < (exact["mul"] + exact["add"]) / 3
+    total = program.ops.mul + program.ops.add
+    assert total < 305 and total < (exact["mul"] + exact["add"]) / 3
     fresh = workspace_samples(arm, {"samples": 2000, "seed": 3})
     accuracy = forces_accuracy(model, reduced, fresh)
     assert max(a["max"] for a in accuracy.values()) < 0.06
