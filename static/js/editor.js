@@ -1,7 +1,7 @@
 // Arm editor: the DH table (standard, Paul convention) with link inertias, gravity and limits.
 // Angles are shown in degrees and kept in radians; prismatic limits are metres.
 
-import { DEG, clear, el, fmt } from "./util.js";
+import { DEG, clear, el } from "./util.js";
 
 const ANGLE_TEXT = /^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(deg|rad)?\s*$/;
 
@@ -57,6 +57,11 @@ const COLUMNS = [
   { key: "inertia.yz", label: "Iyz", unit: "kg m²" },
 ];
 
+// A number as typed: 8 significant digits, no exponent for ordinary magnitudes (0.0004).
+function plain(value) {
+  return String(Number(value.toPrecision(8)));
+}
+
 function getPath(object, path) {
   return path.split(".").reduce((o, k) => (o == null ? undefined : o[k]), object);
 }
@@ -77,7 +82,7 @@ function shown(joint, column) {
   if (value === undefined || value === null) value = 0;
   if (typeof value !== "number") return String(value);
   const inDegrees = column.angle || (column.limit && joint.type === "R");
-  return fmt(inDegrees ? value * DEG : value, 6);
+  return plain(inDegrees ? value * DEG : value);
 }
 
 // Render the editor into `root`; `commit(newArm)` is called with an edited copy.
@@ -93,7 +98,7 @@ export function renderEditor(root, arm, commit) {
   const name = el("input", { class: "wide", value: arm.name, "data-path": "name", "aria-label": "arm name",
     onchange: (e) => edit((a) => { a.name = e.target.value; }) });
   const gravity = (arm.gravity || [0, 0, -9.81]).map((g, k) => el("input", {
-    type: "text", inputmode: "decimal", value: fmt(g, 6), "data-path": `gravity.${k}`, class: "num",
+    type: "text", inputmode: "decimal", value: plain(g), "data-path": `gravity.${k}`, class: "num",
     "aria-label": `gravity ${"xyz"[k]}`,
     onchange: (e) => edit((a) => { a.gravity = a.gravity || [0, 0, -9.81]; a.gravity[k] = parseNumber(e.target.value); }),
   }));
@@ -171,6 +176,8 @@ export function showErrors(root, messageBox, fields) {
       node.classList.add("invalid");
       node.title = msg;
     }
-    messageBox.append(el("div", { class: "error", role: "alert" }, `${local || "arm"}: ${msg}`));
+    // joints are numbered from 1 in the message, as in the paper (the API's loc counts from 0)
+    const named = local.replace(/^joints\.(\d+)\.?/, (_, k) => `joint ${Number(k) + 1} `).trim();
+    messageBox.append(el("div", { class: "error", role: "alert" }, `${named || "arm"}: ${msg}`));
   }
 }

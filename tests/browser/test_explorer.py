@@ -200,7 +200,7 @@ def test_editing_a_parameter_changes_results_and_undo_restores(context, live_ser
     mass.fill("-1")
     mass.press("Enter")
     page.wait_for_selector("#validation .error", timeout=30_000)
-    assert "mass" in page.inner_text("#validation")
+    assert "joint 3 mass" in page.inner_text("#validation")
     assert "invalid" in page.get_attribute("[data-path='joints.2.mass']", "class")
     page.locator("#editor-box").screenshot(path=str(artifacts / "editor-invalid.png"))
     page.click("#undo")
