@@ -30,7 +30,7 @@ from app.analysis.horner import polynomial
 from app.analysis.significance import Samples, kept_terms, term_values
 from app.dynamics.canonical import canonical
 from app.dynamics.model import DerivedModel, function_name, parse_function_name
-from app.printing import as_latex, as_text
+from app.printing import as_latex, as_mathml, as_text
 
 
 class SimplifyError(ValueError):
@@ -206,6 +206,8 @@ def _function_entry(model: DerivedModel, result: Simplified) -> dict[str, Any]:
         "function": result.name,
         "exact": as_text(result.exact), "simplified": as_text(result.simplified),
         "latex": {"exact": as_latex(result.exact), "simplified": as_latex(result.simplified)},
+        "mathml": {"exact": as_mathml(result.exact),
+                   "simplified": as_mathml(result.simplified)},
         "representation": result.representation,
         "monomials": {"exact": result.monomials_exact, "kept": result.monomials_kept},
         "accuracy": {"relative_to_peak": result.accuracy, "max_error": result.max_error,
