@@ -123,7 +123,7 @@ def finite_json(result: Any, root: str) -> bytes:
     """``result`` as JSON bytes; InputError if a number in it is not finite (one C pass and
     a scan of the bytes, much faster than walking the result in Python)."""
     content = to_json(result, inf_nan_mode="constants")
-    if _NON_FINITE.search(content):
+    if (b"NaN" in content or b"Infinity" in content) and _NON_FINITE.search(content):
         raise _not_finite(root)
     return content
 
