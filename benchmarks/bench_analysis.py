@@ -7,7 +7,6 @@ counts of generated code next to the published figures, all measured in this run
 
 from __future__ import annotations
 
-import statistics
 import time
 
 from app.analysis.codegen import build_program, generate
@@ -17,15 +16,7 @@ from app.analysis.significance import significance_report
 from app.analysis.simplify import forces_accuracy, simplify_at_threshold, simplify_function
 from app.dynamics.arm import load_arm
 from app.dynamics.model import derive
-
-
-def _best_of(function, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times), statistics.median(times)
+from benchmarks.timing import timed, verdict
 
 
 def _pinocchio_rnea(arm, trajectory) -> float:
@@ -43,11 +34,7 @@ def _pinocchio_rnea(arm, trajectory) -> float:
         for q, v, a in zip(trajectory.q, trajectory.qd, trajectory.qdd):
             pin.rnea(model, data, q, v, a)
 
-    return _best_of(loop, 10)[1]
-
-
-def _verdict(ok: bool) -> str:
-    return "PASS" if ok else "FAIL"
+    return timed(loop, 10)[1]
 
 
 def main() -> None:
@@ -59,23 +46,23 @@ def main() -> None:
         _ = model.evaluator  # compiled once per derivation, outside the timing
         trajectory = sample_motion(arm, parse_motion({**motion, "duration": 2.0,
                                                       "samples": 500}))
-        best, median = _best_of(
+        best, median = timed(
             lambda model=model, trajectory=trajectory: significance_report(model, trajectory), 20)
         reference = _pinocchio_rnea(arm, trajectory)
         print(f"significance, {arm.name}, 500 samples: best {best * 1e3:.1f} ms, "
-              f"median {median * 1e3:.1f} ms (goal <= 20 ms) {_verdict(median <= 0.020)}; "
+              f"median {median * 1e3:.1f} ms (goal <= 20 ms) {verdict(median <= 0.020)}; "
               f"Pinocchio rnea over the same samples {reference * 1e3:.1f} ms "
               f"(ratio {median / reference:.1f}; significance gives every term, rnea only F)")
 
     arm = load_arm("stanford")
     model = derive(arm, "numeric")
     workspace = workspace_samples(arm, {"samples": 2000})
-    best, median = _best_of(lambda: simplify_function(model, "D11", workspace, 0.95), 5)
+    best, median = timed(lambda: simplify_function(model, "D11", workspace, 0.95), 5)
     result = simplify_function(model, "D11", workspace, 0.95)
     ops = build_program(model, [result.simplified], ["D11"]).ops
     exact = build_program(model, [result.exact], ["D11"]).ops
     print(f"simplify Stanford D11 to 95 % over 2000 workspace samples: median "
-          f"{median * 1e3:.0f} ms (goal <= 1 s) {_verdict(median <= 1.0)}; "
+          f"{median * 1e3:.0f} ms (goal <= 1 s) {verdict(median <= 1.0)}; "
           f"{result.monomials_exact} -> {result.monomials_kept} monomials, accuracy "
           f"{result.accuracy:.1%}; ops {exact.mul}/{exact.add}/{exact.trig} -> "
           f"{ops.mul}/{ops.add}/{ops.trig} (paper: ~100/75/10 -> 6/4/2)")
@@ -84,7 +71,7 @@ def main() -> None:
     ops = generate(derive(locked, "numeric")).ops
     print(f"Stanford joints 1-3, wrist fixed, exact: {ops['mul']} mul, {ops['add']} add, "
           f"{ops['trig']} trig (paper: 48, 26, 2) "
-          f"{_verdict(ops['mul'] <= 48 and ops['add'] <= 26 and ops['trig'] == 2)}")
+          f"{verdict(ops['mul'] <= 48 and ops['add'] <= 26 and ops['trig'] == 2)}")
 
     puma = load_arm("puma560")
     model = derive(puma, "numeric")

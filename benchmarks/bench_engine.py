@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.timing import timed, verdict
+
 ROOT = Path(__file__).resolve().parents[1]
 ARMS = ("stanford", "puma560")
 MODES = ("numeric", "symbolic")
@@ -54,20 +56,6 @@ def cold_derivation(name: str, mode: str) -> dict[str, float]:
     figures = json.loads(result.stdout.strip().splitlines()[-1])
     figures["process"] = time.perf_counter() - start
     return figures
-
-
-def timed(function: Callable[[], object], repeat: int) -> tuple[float, float]:
-    """(best, median) seconds of ``repeat`` calls."""
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times), statistics.median(times)
-
-
-def verdict(ok: bool) -> str:
-    return "PASS" if ok else "FAIL"
 
 
 def bench_derivation() -> dict[tuple[str, str], float]:
