@@ -27,6 +27,7 @@ from app.web.jobs import Job, JobFailedError, JobPool
 from app.web.tasks import has_symmetries, model_parts, rebuild
 
 Mode = Literal["numeric", "symbolic"]
+COMPUTE_THREADS = 2
 
 
 class LRU:
@@ -124,6 +125,7 @@ class ModelService:
         self._structures = LRU(16 * size)  # arm -> structure key
         self._memo = LRU(4 * size)  # (what, arm, mode, ...) -> computed views
         self.responses = LRU(32)  # (route, arm, request) -> answered JSON bytes
+        self._limiter: Any = None
         self._memo_locks: dict[Hashable, threading.Lock] = {}
         self._locks_lock = threading.Lock()
 
@@ -216,6 +218,15 @@ class ModelService:
         if found is None:
             raise RuntimeError("the model cache is too small for the load")
         return found
+
+    def compute_limiter(self) -> Any:
+        """At most COMPUTE_THREADS numeric analyses at once (inside the event loop only): they
+        hold the GIL, and more threads would only take turns, each answer coming later."""
+        if self._limiter is None:
+            import anyio
+
+            self._limiter = anyio.CapacityLimiter(COMPUTE_THREADS)
+        return self._limiter
 
     # -- computed views, memoised -----------------------------------------------------------
     def memo(self, key: Hashable, compute: Callable[[], Any]) -> Any:

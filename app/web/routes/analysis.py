@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Hashable
 from typing import Any
 
+from anyio import to_thread
 from fastapi import APIRouter, Response
 from starlette.concurrency import run_in_threadpool
 
@@ -54,7 +55,8 @@ async def _answer(engine: ModelService, key: Hashable, compute: Callable[[], Any
     """The JSON of ``compute()`` in a worker thread, remembered for identical requests."""
     content = engine.responses.get(key)
     if content is None:
-        content = await run_in_threadpool(lambda: finite_json(compute(), "motion"))
+        content = await to_thread.run_sync(lambda: finite_json(compute(), "motion"),
+                                           limiter=engine.compute_limiter())
         engine.responses.put(key, content)
     return Response(content, media_type="application/json")
 
