@@ -33,9 +33,11 @@ th{background:#f3f3f3;text-align:left} td.num{text-align:right;font-variant-nume
 .legend span{display:inline-block;padding:1px 6px;margin-right:6px;border:1px solid #ccc}
 .plot{height:320px;margin:1em 0} .eq{margin:.4em 0;overflow-x:auto} .eq math{font-size:1.05em}
 .grid{display:flex;flex-wrap:wrap;gap:1em} pre{white-space:pre-wrap;background:#f7f7f7;padding:.5em}
+.eqtext{display:none;font:9pt/1.3 monospace;overflow-wrap:anywhere}
 @media print{body{margin:0;max-width:none;font-size:10pt} a{color:inherit;text-decoration:none}
  h2{break-after:avoid} table,.plot,.eq,.zblock{break-inside:avoid} .noprint{display:none}
- .zmap td{-webkit-print-color-adjust:exact;print-color-adjust:exact}}
+ .zmap td{-webkit-print-color-adjust:exact;print-color-adjust:exact}
+ .eq{overflow:visible} .eq.long math{display:none} .eq.long .eqtext{display:block}}
 """
 
 
@@ -197,6 +199,10 @@ def _simplified_section(report: dict[str, Any], n: int) -> str:
     return "".join(parts)
 
 
+LONG_EQUATION = 140
+"""Equations longer than this (as text) print as wrapped text: MathML does not break lines."""
+
+
 def _equations_section(computed: dict[str, Any]) -> str:
     equations = computed.get("equations") or {}
     if not equations:
@@ -205,7 +211,10 @@ def _equations_section(computed: dict[str, Any]) -> str:
     for name, entry in equations.items():
         ops = entry.get("ops", {}).get("cse", {})
         rows.append([_td(name), *(_td(ops.get(k, 0), True) for k in ("mul", "add", "trig"))])
-        blocks.append(f'<div class="eq"><b>{escape(name)}</b> = {entry.get("mathml", "")}</div>')
+        text = str(entry.get("text", ""))
+        long = " long" if len(text) > LONG_EQUATION else ""
+        blocks.append(f'<div class="eq{long}"><b>{escape(name)}</b> = {entry.get("mathml", "")}'
+                      f'<div class="eqtext">{escape(text)}</div></div>')
     return ("<h2>Exact equations (nonzero functions)</h2>" + "".join(blocks)
             + "<h3>Operation counts after common-subexpression elimination</h3>"
             + _table(["function", "mul", "add", "trig"], rows))
@@ -237,18 +246,20 @@ PLOT_SCRIPT = """
  var cfg={staticPlot:false,displaylogo:false,responsive:true};
  if(d.forces){
   Plotly.newPlot('plot-forces',d.forces.map(function(f){return {x:d.t,y:f.F,name:'F'+f.joint,
-   mode:'lines'};}),{title:'Generalised forces along the motion',xaxis:{title:'t (s)'},
-   margin:{t:40}},cfg);
+   mode:'lines'};}),{title:{text:'Generalised forces along the motion'},
+   xaxis:{title:{text:'t (s)'}},margin:{t:40}},cfg);
   var kinds=Object.keys((d.forces[0]||{}).by_kind||{});
   Plotly.newPlot('plot-kinds',kinds.map(function(k){return {x:d.forces.map(function(f){
    return 'F'+f.joint;}),y:d.forces.map(function(f){var s=f.by_kind[k]||[];var m=0;
    for(var i=0;i<s.length;i++){m=Math.max(m,Math.abs(s[i]));}return m;}),name:k,type:'bar'};}),
-   {title:'Peak contribution of each kind of term',barmode:'group',margin:{t:40}},cfg);
+   {title:{text:'Peak contribution of each kind of term'},barmode:'group',margin:{t:40}},
+   cfg);
  }
  if(d.speeds){
   Plotly.newPlot('plot-speeds',Object.keys(d.speeds.kinds).map(function(k){return {
    x:d.speeds.speeds,y:d.speeds.kinds[k],name:k,mode:'lines+markers'};}),{title:
-   'Share of each kind against speed',xaxis:{title:'speed factor',type:'log'},margin:{t:40}},cfg);
+   {text:'Share of each kind against speed'},xaxis:{title:{text:'speed factor'},type:'log'},
+   margin:{t:40}},cfg);
  }
 })();
 """
