@@ -144,7 +144,8 @@ async def _derivation(request: Request, error: DerivationError) -> JSONResponse:
         retry = request.app.state.settings.retry_after
         return JSONResponse({"detail": f"the derivation was cancelled ({job.error})"},
                             status_code=503, headers={"Retry-After": str(retry)})
-    return unprocessable([_item(["body", "arm"], f"arm: the derivation failed: {job.error}",
+    what = "the derivation" if job.task == "derivation" else f"the {job.task} job"
+    return unprocessable([_item(["body", "arm"], f"arm: {what} failed: {job.error}",
                                 "derivation_failed")])
 
 

@@ -40,6 +40,7 @@ class Job:
     progress: float = 0.0
     stage: str = "queued"
     error: str | None = None
+    error_kind: str | None = None  # "input": a ValueError naming a field; else "internal"
     result: Any = None
     cached: bool = False
     created: float = field(default_factory=time.time)
@@ -328,6 +329,7 @@ class JobPool:
                 self._finish(job, "done", result=message[2])
                 return
             else:
+                job.error_kind = message[3] if len(message) > 3 else "internal"
                 self._finish(job, "failed", error=message[2])
                 return
 

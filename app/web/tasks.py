@@ -83,12 +83,35 @@ def derivation(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     return result
 
 
-TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {"derivation": derivation}
+def codegen(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """Generated code (``app.analysis.codegen.generate``) for the numeric model in ``payload``:
+    F exact, F keeping the terms of share ≥ ``threshold`` along ``samples``, or one function.
+    Symbolic printing and Horner/CSE work hold the GIL for seconds: it runs here, not in the
+    server."""
+    from app.analysis.codegen import generate
+    from app.analysis.significance import kept_terms, term_values
+
+    model = rebuild(payload["arm"], payload["numeric"])
+    kept, description = None, ""
+    if payload.get("samples") is not None:
+        progress(0.2, "term significance")
+        kept = kept_terms(term_values(model, payload["samples"]), payload["threshold"])
+        description = f"terms of share >= {payload['threshold']:g} kept"
+    progress(0.5, "code generation")
+    code = generate(model, lang=payload["lang"], function=payload.get("function"), kept=kept,
+                    description=description)
+    return {"code": code.code, "ops": code.ops, "lang": code.language,
+            "outputs": list(code.outputs)}
+
+
+TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {"derivation": derivation,
+                                                                "codegen": codegen}
 
 
 def worker_main(conn: Any) -> None:
     """Serve tasks from the pipe until it closes: (job id, task, payload) in; ("progress", id,
-    fraction, stage), ("done", id, result) or ("error", id, message) out."""
+    fraction, stage), ("done", id, result) or ("error", id, message, kind) out, kind "input"
+    for a ValueError (bad input, the message names the field), else "internal"."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server stops us; Ctrl-C is its business
     while True:
         try:
@@ -107,4 +130,5 @@ def worker_main(conn: Any) -> None:
         except Exception as error:  # reported to the job, never lost
             text = str(error) if isinstance(error, ValueError) else \
                 f"{type(error).__name__}: {error}"
-            conn.send(("error", job_id, text))
+            kind = "input" if isinstance(error, ValueError) else "internal"
+            conn.send(("error", job_id, text, kind))

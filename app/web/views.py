@@ -29,7 +29,9 @@ def function_names(models: Models, names: list[str] | None, field: str = "functi
         try:
             parse_function_name(name, n)
         except ValueError as error:
-            raise InputError(["body", field, index], f"{field}[{index}]: {error}") from None
+            if field == "functions":  # a list
+                raise InputError(["body", field, index], f"{field}[{index}]: {error}") from None
+            raise InputError(["body", field], f"{field}: {error}") from None
     return list(dict.fromkeys(names))
 
 

@@ -191,6 +191,15 @@ def test_lock_and_codegen(client):
     code = client.post("/api/codegen", json={"arm": locked.json(), "lang": "python"}).json()
     assert "def termscope_forces" in code["code"]
     assert code["ops"]["mul"] > 0
+    simplified = client.post("/api/codegen", json={
+        "arm": locked.json(), "lang": "c", "threshold": 0.2,
+        "workspace": {"samples": 100}}).json()
+    assert simplified["ops"]["mul"] < code["ops"]["mul"]  # fewer terms, fewer operations
+    assert "share >= 0.2" in simplified["code"]
+    one = client.post("/api/codegen", json={"arm": "stanford", "function": "D11", "lang": "c"})
+    assert one.status_code == 200 and one.json()["outputs"]
+    bad = client.post("/api/codegen", json={"arm": "stanford", "function": "D99"})
+    assert bad.status_code == 422 and bad.json()["detail"][0]["loc"] == ["body", "function"]
 
 
 def test_static_page_and_files(tmp_path):

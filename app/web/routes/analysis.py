@@ -1,7 +1,8 @@
 """Analysis over motions: term significance, speed sweeps, simplification, code, locking.
 
 Each route resolves the arm (locking joints if asked), takes the cached model and calls one
-function of app.analysis in a worker thread. Identical significance requests (same arm, same
+function of app.analysis in a worker thread (code generation, seconds of symbolic work, in a
+worker process of the job pool). Identical significance requests (same arm, same
 motion) are answered from a small cache of answers. Numeric work uses the arm's symbolic model with
 its values (one compiled evaluator per structure); simplification and code generation, which
 work on the numbers inside the expressions, use the numeric model.
@@ -16,15 +17,14 @@ from anyio import to_thread
 from fastapi import APIRouter, Response
 from starlette.concurrency import run_in_threadpool
 
-from app.analysis.codegen import generate
 from app.analysis.lock import lock_joints
 from app.analysis.motion import parse_motion, sample_motion, workspace_samples
-from app.analysis.significance import kept_terms, significance_report, speed_sweep, term_values
+from app.analysis.significance import significance_report, speed_sweep
 from app.analysis.simplify import simplify_report
 from app.dynamics.arm import Arm
 from app.web.deps import EngineDep, resolve_arm
-from app.web.engine import ModelService, arm_key
-from app.web.errors import InputError, finite, finite_json
+from app.web.engine import DerivationError, ModelService, arm_key, wait
+from app.web.errors import InputError, core_error, finite, finite_json
 from app.web.schemas import (
     Code,
     CodegenRequest,
@@ -34,6 +34,7 @@ from app.web.schemas import (
     SimplifyRequest,
     SpeedsRequest,
 )
+from app.web.tasks import model_parts
 from app.web.views import function_names
 
 router = APIRouter(prefix="/api", tags=["analysis"])
@@ -109,18 +110,16 @@ async def codegen(body: CodegenRequest, engine: EngineDep) -> Code:
     models = await engine.models(arm, "numeric")
     if body.function is not None:
         function_names(models, [body.function], "function")
-    model = models.numeric
-
-    def run() -> Code:
-        kept, description = None, ""
-        if samples is not None:
-            kept = kept_terms(term_values(model, samples), body.threshold)
-            description = f"terms of share >= {body.threshold:g} kept"
-        code = generate(model, lang=body.lang, function=body.function, kept=kept,
-                        description=description)
-        return Code(code=code.code, ops=code.ops, lang=code.language, outputs=code.outputs)
-
-    return await run_in_threadpool(run)
+    job = engine.pool.submit("codegen", {
+        "arm": arm, "numeric": model_parts(models.numeric), "samples": samples,
+        "threshold": body.threshold, "lang": body.lang, "function": body.function})
+    try:
+        await wait(job)
+    except DerivationError:
+        if job.error_kind == "input":  # the analysis named the field
+            raise core_error(ValueError(job.error), "function") from None
+        raise
+    return Code(**job.result)
 
 
 @router.post("/lock")
