@@ -14,6 +14,7 @@ paper's §5 claim: gravity dominates slow motion and the velocity terms grow wit
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any, Protocol
 
 import numpy as np
@@ -43,27 +44,65 @@ class TermValues:
     samples: Samples
 
 
+@dataclass(frozen=True)
+class TermLayout:
+    """Where each term's function and rate sit in flat arrays (built once per model)."""
+
+    terms: list[list[Term]]
+    function_index: list[np.ndarray]  # per joint, into [D_ij (n²) | D_ijk (n³) | D_i (n)]
+    rate_index: list[np.ndarray]  # per joint, into [q̈ (n) | q̇_j q̇_k, j ≤ k | 1]
+    multiplicity: list[np.ndarray]  # per joint, 1 or 2
+    kinds: list[np.ndarray]  # per joint, index into KINDS
+
+
+@lru_cache(maxsize=128)
+def term_layout(model: DerivedModel) -> TermLayout:
+    """The layout of the nonzero terms of ``model`` (models hash by identity)."""
+    n = model.n
+    pairs = [(j, k) for j in range(1, n + 1) for k in range(j, n + 1)]
+    pair_index = {pair: n + c for c, pair in enumerate(pairs)}
+    one = n + len(pairs)
+    terms = all_force_terms(model)
+    function_index, rate_index, multiplicity, kinds = [], [], [], []
+    for joint_terms in terms:
+        f, r, m, k = [], [], [], []
+        for term in joint_terms:
+            idx = [i - 1 for i in term.function]
+            if len(idx) == 2:
+                f.append(idx[0] * n + idx[1])
+            elif len(idx) == 3:
+                f.append(n * n + (idx[0] * n + idx[1]) * n + idx[2])
+            else:
+                f.append(n * n + n**3 + idx[0])
+            if term.rate is None:
+                r.append(one)
+            elif term.rate[0] == "qdd":
+                r.append(term.rate[1] - 1)
+            else:
+                r.append(pair_index[(term.rate[1], term.rate[2])])
+            m.append(term.multiplicity)
+            k.append(KINDS.index(term.kind))
+        function_index.append(np.array(f, dtype=int))
+        rate_index.append(np.array(r, dtype=int))
+        multiplicity.append(np.array(m, dtype=float))
+        kinds.append(np.array(k, dtype=int))
+    return TermLayout(terms, function_index, rate_index, multiplicity, kinds)
+
+
 def term_values(model: DerivedModel, samples: Samples,
                 values: dict | None = None) -> TermValues:
     """Evaluate every term D·rate of every F_i along the samples (one compiled call)."""
     D_ij, D_ijk, D_i = model.evaluator.functions(samples.q, values)
+    N, n = D_i.shape
     qd, qdd = np.asarray(samples.qd, float), np.asarray(samples.qdd, float)
-    terms = all_force_terms(model)
-    per_joint = []
-    for joint_terms in terms:
-        columns = []
-        for term in joint_terms:
-            idx = [i - 1 for i in term.function]
-            if len(idx) == 2:
-                d = D_ij[:, idx[0], idx[1]]
-            elif len(idx) == 3:
-                d = D_ijk[:, idx[0], idx[1], idx[2]]
-            else:
-                d = D_i[:, idx[0]]
-            columns.append(d * term.rate_values(qd, qdd))
-        per_joint.append(np.stack(columns, axis=1) if columns else np.zeros((len(qd), 0)))
+    j, k = np.triu_indices(n)
+    rates = np.concatenate([qdd, qd[:, j] * qd[:, k], np.ones((N, 1))], axis=1)
+    functions = np.concatenate([D_ij.reshape(N, -1), D_ijk.reshape(N, -1), D_i], axis=1)
+    layout = term_layout(model)
+    per_joint = [functions[:, f] * rates[:, r] * m for f, r, m in
+                 zip(layout.function_index, layout.rate_index, layout.multiplicity)]
     F = np.stack([v.sum(axis=1) for v in per_joint], axis=1)
-    return TermValues(terms, per_joint, F, samples)
+    return TermValues(layout.terms, per_joint, F, samples)
 
 
 def _peak(x: np.ndarray, axis: int = 0) -> np.ndarray:
@@ -86,10 +125,15 @@ def term_shares(tv: TermValues) -> list[np.ndarray]:
 
 def kind_series(terms: list[Term], values: np.ndarray) -> dict[str, np.ndarray]:
     """The summed contribution of each kind along the samples, {kind: (N,)}."""
-    series = {kind: np.zeros(len(values)) for kind in KINDS}
-    for column, term in enumerate(terms):
-        series[term.kind] = series[term.kind] + values[:, column]
-    return series
+    codes = np.array([KINDS.index(t.kind) for t in terms], dtype=int)
+    return _kind_series(codes, values)
+
+
+def _kind_series(codes: np.ndarray, values: np.ndarray) -> dict[str, np.ndarray]:
+    one_hot = np.zeros((len(codes), len(KINDS)))
+    one_hot[np.arange(len(codes)), codes] = 1.0
+    summed = values @ one_hot  # (N, kinds)
+    return {kind: summed[:, c] for c, kind in enumerate(KINDS)}
 
 
 def kind_shares(tv: TermValues) -> tuple[list[dict[str, float]], dict[str, float]]:

@@ -8,6 +8,7 @@ D_ijj q̇_j² centripetal, (D_ijk + D_ikj) q̇_j q̇_k Coriolis, D_i gravity loa
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -30,12 +31,12 @@ class Term:
     rate: tuple[str, int, int] | None  # ("qdd", j, 0), ("qd", j, k) or None for gravity
     multiplicity: int = 1  # 2 for a Coriolis pair j < k
 
-    @property
+    @cached_property
     def name(self) -> str:
         """The function's paper name, e.g. "D123"."""
         return function_name(self.function)
 
-    @property
+    @cached_property
     def label(self) -> str:
         """A readable label such as ``D12 qdd2``, ``D122 qd2^2``, ``2 D123 qd2 qd3``, ``D1``."""
         if self.rate is None:
