@@ -185,23 +185,17 @@ def _print_simplify(result: dict[str, Any]) -> None:
 @command("codegen")
 def cmd_codegen(args: argparse.Namespace) -> dict[str, Any]:
     from app.analysis.codegen import generate
-    from app.analysis.simplify import forces_accuracy, simplify_at_threshold
+    from app.analysis.simplify import simplified_code
 
     arm = _locked_arm(args)
     model = derive(arm, "numeric")
-    polynomials, basis, description = None, None, ""
+    description = f"locked {args.lock}" if getattr(args, "lock", None) else ""
     if args.threshold is not None and not args.function:
         samples = _trajectory(args, arm) or _workspace(args, arm)
-        reduced = simplify_at_threshold(model, samples, args.threshold)
-        polynomials, basis = reduced.polynomials, reduced.basis
-        accuracy = forces_accuracy(model, reduced, samples)
-        worst = max(a["max"] for a in accuracy.values())
-        description = (f"terms and sub-terms of share >= {args.threshold} kept; worst error "
-                       f"{worst:.2%} of peak |F_i| over the samples")
-    if getattr(args, "lock", None):
-        description = "; ".join(filter(None, [description, f"locked {args.lock}"]))
-    code = generate(model, lang=args.lang, function=args.function, polynomials=polynomials,
-                    basis=basis, description=description)
+        code = simplified_code(model, samples, args.threshold, lang=args.lang,
+                               description=description)
+    else:
+        code = generate(model, lang=args.lang, function=args.function, description=description)
     return {"code": code.code, "ops": code.ops, "lang": code.language, "outputs": code.outputs}
 
 

@@ -348,3 +348,18 @@ def simplify_at_threshold(model: DerivedModel, samples: Samples, threshold: floa
     kept = kept_terms(term_values(model, samples), threshold)
     return simplify_forces(model, samples, threshold, force_polynomials(model, kept),
                            quick=quick)
+
+
+def simplified_code(model: DerivedModel, samples: Samples, threshold: float, *,
+                    lang: str = "c", description: str = ""):
+    """Generated code (``codegen.GeneratedCode``) of the model at ``threshold``
+    (:func:`simplify_at_threshold`), its header giving the worst error over the samples."""
+    from app.analysis.codegen import generate
+
+    reduced = simplify_at_threshold(model, samples, threshold)
+    worst = max((a["max"] for a in forces_accuracy(model, reduced, samples).values()),
+                default=0.0)
+    text = (f"terms and sub-terms of share >= {threshold:g} kept; worst error {worst:.2%} "
+            f"of peak |F_i| over the samples")
+    return generate(model, lang=lang, polynomials=reduced.polynomials, basis=reduced.basis,
+                    description="; ".join(filter(None, [text, description])))

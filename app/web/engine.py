@@ -90,7 +90,7 @@ def arm_key(arm: Arm) -> str:
 _COMPILE = threading.Lock()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # compared and hashed by identity, as every DerivedModel
 class SharedModel(DerivedModel):
     """A symbolic model of one arm sharing the compiled evaluator of ``base`` (same structure):
     the arm's values enter as parameter values, nothing is compiled twice."""

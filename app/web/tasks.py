@@ -84,22 +84,20 @@ def derivation(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
 
 
 def codegen(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
-    """Generated code (``app.analysis.codegen.generate``) for the numeric model in ``payload``:
-    F exact, F keeping the terms of share ≥ ``threshold`` along ``samples``, or one function.
-    Symbolic printing and Horner/CSE work hold the GIL for seconds: it runs here, not in the
-    server."""
+    """Generated code for the numeric model in ``payload``: F exact, F at ``threshold`` along
+    ``samples`` (terms, then sub-terms: ``simplify.simplified_code``, as the CLI), or one
+    function. Symbolic printing and Horner/CSE work hold the GIL for seconds: it runs here,
+    not in the server."""
     from app.analysis.codegen import generate
-    from app.analysis.significance import kept_terms, term_values
+    from app.analysis.simplify import simplified_code
 
     model = rebuild(payload["arm"], payload["numeric"])
-    kept, description = None, ""
-    if payload.get("samples") is not None:
-        progress(0.2, "term significance")
-        kept = kept_terms(term_values(model, payload["samples"]), payload["threshold"])
-        description = f"terms of share >= {payload['threshold']:g} kept"
-    progress(0.5, "code generation")
-    code = generate(model, lang=payload["lang"], function=payload.get("function"), kept=kept,
-                    description=description)
+    progress(0.3, "code generation")
+    if payload.get("samples") is not None and not payload.get("function"):
+        code = simplified_code(model, payload["samples"], payload["threshold"],
+                               lang=payload["lang"])
+    else:
+        code = generate(model, lang=payload["lang"], function=payload.get("function"))
     return {"code": code.code, "ops": code.ops, "lang": code.language,
             "outputs": list(code.outputs)}
 
