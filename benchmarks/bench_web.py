@@ -21,45 +21,20 @@ import asyncio
 import json
 import os
 import signal
-import socket
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import httpx
 
+from tests.web.helpers import free_port, start_server
+
 ROOT = Path(__file__).resolve().parents[1]
 ARM = "puma560"
 CLIENTS = 20
 REQUESTS_PER_CLIENT = 15
 SAMPLES = 500
-
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def _start(data_dir: str, port: int) -> subprocess.Popen:
-    env = {**os.environ, "TERMSCOPE_DATA_DIR": data_dir, "TERMSCOPE_VIEW": "0"}
-    env.pop("DATABASE_URL", None)
-    server = subprocess.Popen([sys.executable, "-m", "app.cli", "serve", "--host", "127.0.0.1",
-                               "--port", str(port)], cwd=ROOT, env=env,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                              start_new_session=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        try:
-            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1).status_code == 200:
-                return server
-        except httpx.HTTPError:
-            time.sleep(0.1)
-    os.killpg(server.pid, signal.SIGKILL)
-    raise RuntimeError("the server did not start")
 
 
 def _motion(index: int) -> dict:
@@ -150,10 +125,10 @@ def _engine_time(arm_data: dict, mode: str) -> float:
 
 
 def main() -> None:
-    port = _free_port()
+    port = free_port()
     base = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryDirectory(prefix="termscope-bench-") as data_dir:
-        server = _start(data_dir, port)
+        server = start_server(data_dir, port)
         try:
             warm = httpx.post(f"{base}/api/significance", timeout=120,
                               json={"arm": ARM, "motion": _motion(0)})

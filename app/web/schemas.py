@@ -115,12 +115,8 @@ class DerivationStatus(BaseModel):
 
 
 # -- functions ----------------------------------------------------------------------------------
-class ZerosRequest(Strict):
-    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
-        {"arm": "stanford", "mode": "symbolic"}]})
-
-    arm: ArmRef
-    mode: Mode = "numeric"
+class ZerosRequest(DerivationRequest):
+    """An arm and a mode, as for a derivation."""
 
 
 class Zeros(BaseModel):
@@ -285,3 +281,7 @@ class LockRequest(Strict):
 
     arm: ArmRef
     lock: LockMap
+
+
+BUSY = {503: {"model": Message, "description": "the derivation queue is full; see Retry-After"}}
+"""The OpenAPI description of a 503 for the routes that may wait for a worker."""

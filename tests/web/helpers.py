@@ -2,9 +2,19 @@
 
 from __future__ import annotations
 
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
 from pathlib import Path
 
+import httpx
+
 from app.web.settings import Settings
+
+ROOT = Path(__file__).resolve().parents[2]
 
 QUINTIC = {"type": "quintic", "from": "home", "to": "reach", "duration": 2.0, "samples": 200}
 
@@ -14,3 +24,33 @@ def make_settings(data_dir: Path, **overrides) -> Settings:
     values = {"data_dir": data_dir, "view": False, "workers": 1, "database_url": None,
               **overrides}
     return Settings(**values)
+
+
+def free_port() -> int:
+    """A TCP port free on 127.0.0.1 just now."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def start_server(data_dir: Path | str, port: int, **environment: str) -> subprocess.Popen:
+    """``termscope serve`` in its own process group on 127.0.0.1:``port``, no 3D view, data in
+    ``data_dir``; returns once /api/health answers (RuntimeError with its stderr if not)."""
+    env = {**os.environ, "TERMSCOPE_DATA_DIR": str(data_dir), "TERMSCOPE_VIEW": "0",
+           **environment}
+    env.pop("DATABASE_URL", None)
+    process = subprocess.Popen([sys.executable, "-m", "app.cli", "serve", "--host", "127.0.0.1",
+                                "--port", str(port)], cwd=ROOT, env=env,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               start_new_session=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        try:
+            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1).status_code == 200:
+                return process
+        except httpx.HTTPError:
+            time.sleep(0.1)
+        if process.poll() is not None:
+            raise RuntimeError(process.stderr.read().decode())
+    os.killpg(process.pid, signal.SIGKILL)
+    raise RuntimeError("the server did not start")

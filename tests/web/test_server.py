@@ -6,40 +6,12 @@ from __future__ import annotations
 import json
 import os
 import signal
-import socket
 import subprocess
-import sys
-import time
-from pathlib import Path
 
 import httpx
 import pytest
 
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def _start(data_dir: Path, port: int) -> subprocess.Popen:
-    env = {**os.environ, "TERMSCOPE_DATA_DIR": str(data_dir), "TERMSCOPE_VIEW": "0",
-           "TERMSCOPE_WORKERS": "1"}
-    env.pop("DATABASE_URL", None)
-    process = subprocess.Popen([sys.executable, "-m", "app.cli", "serve", "--host", "127.0.0.1",
-                                "--port", str(port)], env=env, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE, start_new_session=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        try:
-            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1).status_code == 200:
-                return process
-        except httpx.HTTPError:
-            time.sleep(0.1)
-        if process.poll() is not None:
-            raise AssertionError(process.stderr.read().decode())
-    process.kill()
-    raise AssertionError("the server did not start")
+from .helpers import free_port, start_server
 
 
 def _kill(process: subprocess.Popen, sig: int) -> None:
@@ -49,9 +21,9 @@ def _kill(process: subprocess.Popen, sig: int) -> None:
 
 @pytest.mark.slow
 def test_real_server_over_http(tmp_path):
-    port = _free_port()
+    port = free_port()
     base = f"http://127.0.0.1:{port}"
-    server = _start(tmp_path, port)
+    server = start_server(tmp_path, port, TERMSCOPE_WORKERS="1")
     try:
         with httpx.Client(base_url=base, timeout=60) as client:
             assert client.get("/").status_code == 200
@@ -65,7 +37,7 @@ def test_real_server_over_http(tmp_path):
             ids = [client.post("/api/reports", json={"title": f"r{i}", "arm": "stanford"})
                    .json()["id"] for i in range(5)]
         _kill(server, signal.SIGKILL)  # no shutdown, no flush
-        server = _start(tmp_path, port)
+        server = start_server(tmp_path, port, TERMSCOPE_WORKERS="1")
         with httpx.Client(base_url=base, timeout=30) as client:
             titles = [client.get(f"/api/reports/{i}").json()["title"] for i in ids]
         assert titles == [f"r{i}" for i in range(5)]

@@ -26,10 +26,10 @@ from app.web.deps import EngineDep, resolve_arm
 from app.web.engine import DerivationError, ModelService, arm_key, wait
 from app.web.errors import InputError, core_error, finite, finite_json
 from app.web.schemas import (
+    BUSY,
     Code,
     CodegenRequest,
     LockRequest,
-    Message,
     SignificanceRequest,
     SimplifyRequest,
     SpeedsRequest,
@@ -38,7 +38,6 @@ from app.web.tasks import model_parts
 from app.web.views import function_names
 
 router = APIRouter(prefix="/api", tags=["analysis"])
-BUSY = {503: {"model": Message, "description": "the derivation queue is full; see Retry-After"}}
 
 
 def _arm(ref: Arm | str, lock: dict[str, Any] | None) -> Arm:

@@ -12,11 +12,10 @@ from fastapi.responses import StreamingResponse
 
 from app.web.deps import EngineDep, PoolDep, resolve_arm
 from app.web.jobs import FINAL, Job, JobPool
-from app.web.schemas import DerivationCreated, DerivationRequest, DerivationStatus, Message
+from app.web.schemas import BUSY, DerivationCreated, DerivationRequest, DerivationStatus, Message
 
 router = APIRouter(prefix="/api/derivations", tags=["derivations"])
 UNKNOWN = {404: {"model": Message, "description": "no such derivation"}}
-BUSY = {503: {"model": Message, "description": "the queue is full; see Retry-After"}}
 
 
 def _job(pool: JobPool, job_id: str) -> Job:

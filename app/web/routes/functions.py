@@ -10,18 +10,17 @@ from app.dynamics.evaluate import evaluate
 from app.web.deps import EngineDep, SettingsDep, resolve_arm
 from app.web.errors import InputError
 from app.web.schemas import (
+    BUSY,
     EvaluateRequest,
     Evaluation,
     Expression,
     ExpressionsRequest,
-    Message,
     Zeros,
     ZerosRequest,
 )
 from app.web.views import expressions, zero_table
 
 router = APIRouter(prefix="/api", tags=["functions"])
-BUSY = {503: {"model": Message, "description": "the derivation queue is full; see Retry-After"}}
 
 
 @router.post("/zeros", responses=BUSY)
