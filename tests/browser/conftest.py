@@ -53,10 +53,11 @@ def browser() -> Iterator[object]:
     """Chromium for one test. Not shared across tests: Playwright's sync API keeps an asyncio
     loop running in the main thread while it is open, which breaks other modules' tests
     (asyncio.run, anyio portals) that pytest-xdist schedules on the same worker."""
-    playwright_api = pytest.importorskip("playwright.sync_api")
+    import playwright.sync_api as playwright_api
+
     executable = shutil.which("chromium")
-    if executable is None:
-        pytest.skip("Debian's chromium is not installed")
+    if executable is None:  # `make test` installs it; a missing browser is a failure, not a skip
+        pytest.fail("Debian's chromium is not installed (make browser installs it)")
     with playwright_api.sync_playwright() as playwright:
         instance = playwright.chromium.launch(executable_path=executable, headless=True,
                                               args=CHROMIUM_ARGS)
