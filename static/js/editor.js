@@ -57,6 +57,9 @@ const COLUMNS = [
   { key: "inertia.yz", label: "Iyz", unit: "kg m²" },
 ];
 
+const SYMMETRY_HELP = "declared symmetries of the link, comma-separated: com_on_z, Ixx=Iyy, " +
+  "Iyy=Izz, Ixx=Izz, principal (the values must satisfy them)";
+
 // A number as typed: 8 significant digits, no exponent for ordinary magnitudes (0.0004).
 function plain(value) {
   return String(Number(value.toPrecision(8)));
@@ -107,7 +110,7 @@ export function renderEditor(root, arm, commit) {
 
   const head = el("tr", {}, el("th", {}, "#"), el("th", { title: "R revolute, P prismatic" }, "type"),
     ...COLUMNS.map((c) => el("th", { title: c.title || c.label }, c.label, el("small", {}, c.unit))),
-    el("th", {}, ""));
+    el("th", { title: SYMMETRY_HELP }, "symmetry"), el("th", {}, ""));
   const rows = arm.joints.map((joint, i) => {
     const type = el("select", { "data-path": `joints.${i}.type`, "aria-label": `joint ${i + 1} type`,
       onchange: (e) => edit((a) => {
@@ -143,7 +146,16 @@ export function renderEditor(root, arm, commit) {
         a.joints.splice(i, 1);
         for (const [k, pose] of Object.entries(a.poses || {})) if (Array.isArray(pose)) a.poses[k] = pose.filter((_, p) => p !== i);
       }) }, "✕");
-    return el("tr", { "data-joint": i + 1 }, el("td", {}, String(i + 1)), el("td", {}, type), ...cells, el("td", {}, remove));
+    // declared parameter symmetries (they make equal quantities one symbol in symbolic mode)
+    const symmetry = el("input", {
+      type: "text", class: "wide", value: (joint.symmetry || []).join(", "),
+      "data-path": `joints.${i}.symmetry`, "aria-label": `joint ${i + 1} symmetry`, title: SYMMETRY_HELP,
+      onchange: (e) => edit((a) => {
+        a.joints[i].symmetry = e.target.value.split(/[\s,]+/).filter(Boolean);
+      }),
+    });
+    return el("tr", { "data-joint": i + 1 }, el("td", {}, String(i + 1)), el("td", {}, type), ...cells,
+      el("td", {}, symmetry), el("td", {}, remove));
   });
   const table = el("table", { class: "dh" }, el("thead", {}, head), el("tbody", {}, rows));
   const add = (type) => el("button", {

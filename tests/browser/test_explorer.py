@@ -307,3 +307,29 @@ def test_two_browser_contexts_have_their_own_arm_and_view(browser, live_server, 
     finally:
         for ctx in contexts:
             ctx.close()
+
+
+def test_declared_symmetries_are_editable_and_decide_the_wrist_zeros(context, live_server):
+    """Clearing link 6's declared symmetry makes D455 nonzero (paper §4 needs a symmetric
+    wrist: link 6's Ixx = Iyy is what D455, D644, D446, D556, D45 rest on); a symmetry the
+    values do not satisfy is named inline."""
+    page = open_page(context, live_server, "stanford", pick=True, view=False)
+    assert page.input_value("#mode-select") == "symbolic"  # numerically D455 stays 0 anyway
+    d455 = "#grid-d4jk .cell[data-name='D455']"
+    assert page.get_attribute(d455, "data-zero") == "true"
+    assert page.input_value("[data-path='joints.5.symmetry']") == "com_on_z, Ixx=Iyy"
+    count = page.inner_text("#zero-count")
+    field = page.locator("[data-path='joints.5.symmetry']")
+    field.fill("")
+    field.press("Enter")
+    page.wait_for_function(f"() => document.querySelector('#zero-count').textContent !== {count!r}",
+                           timeout=60_000)
+    assert page.get_attribute(d455, "data-zero") == "false"
+    # link 2's moments differ: declaring Ixx=Iyy there is refused, naming the field
+    field = page.locator("[data-path='joints.1.symmetry']")
+    field.fill("Ixx=Iyy")
+    field.press("Enter")
+    page.wait_for_selector("#validation .error", timeout=30_000)
+    assert "joint 2" in page.inner_text("#validation")
+    assert "Ixx=Iyy" in page.inner_text("#validation")
+    assert not page.errors
