@@ -28,6 +28,7 @@ from pathlib import Path
 
 import httpx
 
+from benchmarks.timing import verdict
 from tests.web.helpers import free_port, start_server
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -141,7 +142,7 @@ def main() -> None:
                     "repeated motion (answer cache)"
                 print(f"  {label:32s} p50 {result['p50_ms']:7.1f} ms  p95 "
                       f"{result['p95_ms']:7.1f} ms  {result['throughput_per_s']:6.1f} req/s "
-                      f"({result['requests']} requests)")
+                      f"({result['requests']} requests) {verdict(result['p95_ms'] <= 50)}")
             print("new arm structure: POST /api/derivations to done (event stream), next to "
                   "the engine in-process (derive + zeros + describe_model):")
             for index, mode in enumerate(("numeric", "symbolic")):
