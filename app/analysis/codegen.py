@@ -17,7 +17,7 @@ additions of nonzero joint offsets in the prologue.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Literal
 
@@ -48,8 +48,7 @@ class Program:
     assignments: list[tuple[sympy.Symbol, sympy.Expr]]
     outputs: list[sympy.Expr]
     output_names: list[str]
-    ops: OpCount
-    prologue_ops: OpCount = field(default_factory=OpCount)
+    ops: OpCount  # the body's and the prologue's (trig evaluations, offset additions)
 
 
 def force_polynomials(model: DerivedModel, kept: list[list[Term]] | None = None
@@ -169,7 +168,7 @@ def _program_in(model: DerivedModel, polynomials: list[se.Basic], names: list[st
             prologue += OpCount(0, 0, 1)
     inputs += [(str(s), "qd", None) for s in qd if s in used]
     inputs += [(str(s), "qdd", None) for s in qdd if s in used]
-    return Program(inputs, sym_assign, sym_out, names, body + prologue, prologue)
+    return Program(inputs, sym_assign, sym_out, names, body + prologue)
 
 
 @lru_cache(maxsize=64)
@@ -206,11 +205,6 @@ def force_ops(model: DerivedModel, kept: list[list[Term]] | None, *, quick: bool
 # ----------------------------------------------------------------------------- printing
 
 
-def _c_body(program: Program) -> list[str]:
-    lines = [f"    const double {n} = {sympy.ccode(v)};" for n, v in program.assignments]
-    return lines
-
-
 def _input_value(name: str, kind: str, variable: BasisVariable | None, rate, joint,
                  prefix: str = "") -> str:
     """Source text of one input: a rate, sin/cos of a (sum of) joint angle(s), or a length."""
@@ -235,7 +229,7 @@ def render_c(model: DerivedModel, program: Program, header: str, function_name: 
               f"const double qdd[{n}], double out[{len(program.outputs)}])", "{",
               "    (void)q; (void)qd; (void)qdd;"]
     lines += [_input_c(name, kind, variable) for name, kind, variable in program.inputs]
-    lines += _c_body(program)
+    lines += [f"    const double {n} = {sympy.ccode(v)};" for n, v in program.assignments]
     lines += [f"    out[{k}] = {sympy.ccode(o)};  /* {name} */"
               for k, (o, name) in enumerate(zip(program.outputs, program.output_names))]
     lines.append("}")

@@ -11,7 +11,6 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import Literal
 
-import numpy as np
 import symengine as se
 
 from app.dynamics.model import DerivedModel, function_name
@@ -47,15 +46,6 @@ class Term:
         if j == k:
             return f"{self.name} qd{j}^2"
         return f"2 {self.name} qd{j} qd{k}"
-
-    def rate_values(self, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """The rate factor (with its multiplicity) along the samples, (N,)."""
-        if self.rate is None:
-            return np.ones(len(qd))
-        kind, j, k = self.rate
-        if kind == "qdd":
-            return qdd[:, j - 1]
-        return self.multiplicity * qd[:, j - 1] * qd[:, k - 1]
 
     def rate_expression(self, qd: list[se.Symbol], qdd: list[se.Symbol]) -> se.Basic:
         """The rate factor as an expression in qd1.., qdd1.. (with its multiplicity)."""

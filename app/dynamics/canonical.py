@@ -16,7 +16,7 @@ round-off level (below ``ROUNDOFF`` times the function's largest) is dropped.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 
 import symengine as se
 
@@ -92,24 +92,3 @@ def diff_joint(expr: se.Basic, variable: JointVariable, pairs: UnitPairs) -> se.
     derivative = variable.cos * se.diff(expr, variable.sin) - variable.sin * se.diff(
         expr, variable.cos)
     return canonical(derivative, pairs)
-
-
-def monomials(expr: se.Basic, variables: Iterable[se.Symbol]) -> dict[se.Basic, se.Basic]:
-    """Split a canonical polynomial into {monomial in ``variables``: coefficient}.
-
-    The coefficient collects the parameter part (a number in numeric mode).
-    """
-    names = set(variables)
-    result: dict[se.Basic, se.Basic] = {}
-    for term in se.Add.make_args(se.expand(expr)):
-        if term == 0:
-            continue
-        variable_part, coefficient = se.Integer(1), se.Integer(1)
-        for factor in se.Mul.make_args(term):
-            base = factor.args[0] if isinstance(factor, se.Pow) else factor
-            if base in names:
-                variable_part *= factor
-            else:
-                coefficient *= factor
-        result[variable_part] = result.get(variable_part, 0) + coefficient
-    return {key: value for key, value in result.items() if value != 0}
