@@ -58,12 +58,21 @@ export function renderMotionEditor(root, arm, motion, commit) {
   };
   const type = el("select", { "data-motion": "type", onchange: (e) => {
     const t = e.target.value;
-    if (t === "quintic") commit({ type: "quintic", from: "home", to: Object.keys(arm.poses || {}).find((p) => p !== "home") || "home", duration: m.duration || 2, samples: m.samples || 300, speed: m.speed || 1 });
-    else commit({ type: "sinusoid", centre: "home", amplitude: 0.3, frequency: 0.5, duration: m.duration || 2, samples: m.samples || 300, speed: m.speed || 1 });
+    const other = Object.keys(arm.poses || {}).find((p) => p !== "home") || "home";
+    const common = { duration: m.duration || 2, samples: m.samples || 300, speed: m.speed || 1 };
+    if (t === "quintic") commit({ type: "quintic", from: "home", to: other, ...common });
+    else if (t === "spline") commit({ type: "spline", via: ["home", other, "home"], ...common });
+    else commit({ type: "sinusoid", centre: "home", amplitude: 0.3, frequency: 0.5, ...common });
   } }, el("option", { value: "quintic", selected: m.type === "quintic" }, "quintic (rest to rest)"),
-  el("option", { value: "sinusoid", selected: m.type === "sinusoid" }, "sinusoid"));
+  el("option", { value: "sinusoid", selected: m.type === "sinusoid" }, "sinusoid"),
+  el("option", { value: "spline", selected: m.type === "spline" }, "spline through poses"));
   const fields = [el("label", {}, "type ", type)];
-  if (m.type === "sinusoid") {
+  if (m.type === "spline") {
+    // via points by pose name, e.g. "home, reach, home" (the API names an unknown one)
+    fields.push(el("label", { title: `poses of the arm: ${Object.keys(arm.poses || {}).join(", ")}` }, "via ",
+      el("input", { class: "wide", value: (m.via || []).map((v) => (typeof v === "string" ? v : poseText(arm, v))).join(", "),
+        "data-motion": "via", onchange: (e) => update({ via: e.target.value.split(",").map((v) => v.trim()).filter(Boolean) }) })));
+  } else if (m.type === "sinusoid") {
     fields.push(poseField("centre", "centre"),
       el("label", { title: "radians for R, m for P (one value for all joints)" }, "amplitude ",
         el("input", { type: "number", class: "num", step: "any", value: m.amplitude, "data-motion": "amplitude",

@@ -333,3 +333,28 @@ def test_declared_symmetries_are_editable_and_decide_the_wrist_zeros(context, li
     assert "joint 2" in page.inner_text("#validation")
     assert "Ixx=Iyy" in page.inner_text("#validation")
     assert not page.errors
+
+
+def test_spline_through_named_poses_is_analysed(context, live_server):
+    """The motion editor's spline: via points by pose name; an unknown name is refused."""
+    page = open_page(context, live_server, view=False)
+    page.click("nav.tabs button[data-tab='analysis']")
+    page.select_option("[data-motion='type']", "spline")
+    via = page.locator("[data-motion='via']")
+    assert via.input_value() == "home, reach, home"
+    via.fill("home, reach, home, reach")
+    via.press("Enter")
+    page.fill("[data-motion='samples']", "240")
+    page.press("[data-motion='samples']", "Enter")
+    page.click("#run-significance")
+    page.wait_for_function(
+        "() => document.querySelector('#status-text').textContent === 'analysed 240 samples'",
+        timeout=60_000)
+    assert page.locator("#plot-F1 .main-svg").count() >= 1
+    via = page.locator("[data-motion='via']")
+    via.fill("home, nowhere")
+    via.press("Enter")
+    page.click("#run-significance")
+    page.wait_for_function(
+        "() => /nowhere/.test(document.body.innerText)", timeout=60_000)
+    assert not page.errors
