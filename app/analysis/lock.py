@@ -37,6 +37,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from app.dynamics.arm import Arm, Joint, describe_validation_error, parse_angle, symmetry_holds
+from app.dynamics.kinematics import dh_matrices
 
 EXACT = 1e-12
 """Tolerance (relative to a unit length or angle) under which a value is an exact 0 or 90°."""
@@ -63,10 +64,7 @@ def dh_matrix(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
     """A = Rz(theta) Tz(d) Tx(a) Rx(alpha), 4x4."""
     ct, st = _cos_sin(theta)
     ca, sa = _cos_sin(alpha)
-    return np.array([[ct, -st * ca, st * sa, a * ct],
-                     [st, ct * ca, -ct * sa, a * st],
-                     [0.0, sa, ca, d],
-                     [0.0, 0.0, 0.0, 1.0]])
+    return dh_matrices(ct, st, d, a, ca, sa)
 
 
 def joint_matrix(joint: Joint, q: float) -> np.ndarray:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from functools import cached_property
 
+import numpy as np
 import symengine as se
 
 from app.dynamics.parameters import ArmParameters
@@ -29,6 +30,27 @@ def expand_matrix(matrix: Matrix) -> Matrix:
     return matrix.applyfunc(se.expand)
 
 
+def dh_entries(ct, st, d, a, ca, sa) -> tuple[tuple, ...]:
+    """The rows of A = Rz(θ) Tz(d) Tx(a) Rx(α) from cos θ, sin θ, d, a, cos α, sin α.
+
+    The one definition of the DH matrix: its entries may be symbols (the derivation), numbers
+    or numpy arrays (``dh_matrices``, for locking joints and drawing the arm).
+    """
+    return ((ct, -st * ca, st * sa, a * ct),
+            (st, ct * ca, -ct * sa, a * st),
+            (0, sa, ca, d),
+            (0, 0, 0, 1))
+
+
+def dh_matrices(ct, st, d, a, ca, sa) -> np.ndarray:
+    """A as a numpy array (..., 4, 4), broadcasting its arguments."""
+    rows = dh_entries(*np.broadcast_arrays(*(np.asarray(x, float) for x in (ct, st, d, a, ca,
+                                                                             sa))))
+    shape = np.shape(rows[0][0])
+    return np.stack([np.stack([np.broadcast_to(np.asarray(x, float), shape) for x in row],
+                              axis=-1) for row in rows], axis=-2)
+
+
 def link_transform(params: ArmParameters, i: int) -> Matrix:
     """A_i, the DH transform from frame i-1 to frame i (1-based ``i``)."""
     k = i - 1
@@ -38,12 +60,8 @@ def link_transform(params: ArmParameters, i: int) -> Matrix:
     else:
         ct, st, d = params.cos_theta[k], params.sin_theta[k], variable.length
     ca, sa, a = params.cos_alpha[k], params.sin_alpha[k], params.a[k]
-    return se.DenseMatrix(4, 4, [
-        ct, -st * ca, st * sa, a * ct,
-        st, ct * ca, -ct * sa, a * st,
-        0, sa, ca, d,
-        0, 0, 0, 1,
-    ]).applyfunc(se.expand)
+    entries = [entry for row in dh_entries(ct, st, d, a, ca, sa) for entry in row]
+    return se.DenseMatrix(4, 4, entries).applyfunc(se.expand)
 
 
 def derivative_operator(params: ArmParameters, j: int) -> Matrix:

@@ -10,31 +10,22 @@ from __future__ import annotations
 import numpy as np
 
 from app.dynamics.arm import Arm
+from app.dynamics.kinematics import dh_matrices
 
 
 def link_transforms(arm: Arm, q: np.ndarray) -> np.ndarray:
     """A_i for each sample: (N, n, 4, 4) from joint values ``q`` (N, n)."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
-    count, n = q.shape
+    n = q.shape[1]
     if n != arm.n:
         raise ValueError(f"q has {n} columns for an arm of {arm.n} joints")
-    A = np.zeros((count, n, 4, 4))
-    for k, joint in enumerate(arm.joints):
-        theta = np.full(count, joint.theta)
-        d = np.full(count, joint.d)
-        if joint.type == "R":
-            theta = theta + q[:, k]
-        else:
-            d = d + q[:, k]
-        ct, st = np.cos(theta), np.sin(theta)
-        ca, sa = np.cos(joint.alpha), np.sin(joint.alpha)
-        A[:, k, 0, 0], A[:, k, 0, 1], A[:, k, 0, 2], A[:, k, 0, 3] = ct, -st * ca, st * sa, \
-            joint.a * ct
-        A[:, k, 1, 0], A[:, k, 1, 1], A[:, k, 1, 2], A[:, k, 1, 3] = st, ct * ca, -ct * sa, \
-            joint.a * st
-        A[:, k, 2, 1], A[:, k, 2, 2], A[:, k, 2, 3] = sa, ca, d
-        A[:, k, 3, 3] = 1.0
-    return A
+    theta = np.array([joint.theta for joint in arm.joints]) + np.where(
+        [joint.type == "R" for joint in arm.joints], q, 0.0)  # (N, n)
+    d = np.array([joint.d for joint in arm.joints]) + np.where(
+        [joint.type == "P" for joint in arm.joints], q, 0.0)
+    a = np.array([joint.a for joint in arm.joints])
+    alpha = np.array([joint.alpha for joint in arm.joints])
+    return dh_matrices(np.cos(theta), np.sin(theta), d, a, np.cos(alpha), np.sin(alpha))
 
 
 def frame_poses(arm: Arm, q: np.ndarray) -> np.ndarray:
