@@ -58,7 +58,8 @@ class Basis:
         """``expr`` (canonical, in S_i, C_i, d_i) written in this basis, reduced."""
         if not self.substitution:
             return expr
-        return _reduce(se.expand(expr.xreplace(self.substitution)), self.unit_pairs)
+        # the substitution raises a C up to the 4th power, 8th for chains of three
+        return reduce_unit_pairs(expr.xreplace(self.substitution), self.unit_pairs, degree=8)
 
     def values(self, q: np.ndarray) -> np.ndarray:
         """The variables along joint positions q (N, n): (N, len(variables))."""
@@ -68,20 +69,6 @@ class Basis:
             angle = q[:, [j - 1 for j in variable.joints]].sum(axis=1) + variable.offset
             columns.append({"sin": np.sin, "cos": np.cos}.get(variable.kind, lambda x: x)(angle))
         return np.stack(columns, axis=1) if columns else np.zeros((len(q), 0))
-
-
-def _reduce(expr: se.Basic, pairs) -> se.Basic:
-    """C^k → C^(k mod 2) (1 − S²)^(k div 2) for every pair, to any power."""
-    rules = {}
-    for cos, sin in pairs:
-        for k in range(2, 9):
-            rules[cos**k] = cos ** (k % 2) * (1 - sin**2) ** (k // 2)
-    for _ in range(3):
-        reduced = se.expand(expr.subs(rules))
-        if reduced == expr:
-            break
-        expr = reduced
-    return reduce_unit_pairs(expr, pairs)
 
 
 def joint_basis(model: DerivedModel) -> Basis:

@@ -28,7 +28,7 @@ from app.analysis.basis import Basis, bases
 from app.analysis.codegen import build_program, force_program
 from app.analysis.horner import polynomial
 from app.analysis.significance import Samples, kept_terms, term_values
-from app.dynamics.canonical import canonical
+from app.dynamics.canonical import canonical, reduce_unit_pairs
 from app.dynamics.model import DerivedModel, function_name, parse_function_name
 from app.printing import as_latex, as_mathml, as_text
 
@@ -54,18 +54,8 @@ class Simplified:
 
 def _alternative(expr: se.Basic, model: DerivedModel) -> se.Basic:
     """The function with S_i² → 1 − C_i² (C_i kept to any power, S_i at most to the first)."""
-    rules = {}
-    for v in model.params.variables:
-        if v.type == "R":
-            rules[v.sin**2] = 1 - v.cos**2
-            rules[v.sin**3] = v.sin * (1 - v.cos**2)
-    value = se.expand(expr)
-    for _ in range(4):
-        reduced = se.expand(value.subs(rules))
-        if reduced == value:
-            break
-        value = reduced
-    return value
+    pairs = [(v.sin, v.cos) for v in model.params.variables if v.type == "R"]
+    return reduce_unit_pairs(expr, pairs)
 
 
 def monomial_columns(expr: se.Basic, variables: list[se.Symbol], inputs: np.ndarray

@@ -27,15 +27,17 @@ ROUNDOFF = 1e-12
 UnitPairs = Sequence[tuple[se.Symbol, se.Symbol]]
 
 
-def reduce_unit_pairs(expr: se.Basic, pairs: UnitPairs) -> se.Basic:
-    """Expand ``expr`` and reduce it by C² → 1 − S² for each (C, S) pair.
+def reduce_unit_pairs(expr: se.Basic, pairs: UnitPairs, degree: int = 3) -> se.Basic:
+    """Expand ``expr`` and reduce it by C² → 1 − S² for each (C, S) pair, i.e.
+    C^k → C^(k mod 2) (1 − S²)^(k div 2) for k ≤ ``degree``.
 
-    The inputs this module sees have each C at most squared (a product of two polynomials
-    of degree ≤ 1 in C), so one substitution pass suffices; a loop guards the general case.
+    The derivation's inputs have each C at most squared (a product of two polynomials of
+    degree ≤ 1 in C), so one pass suffices; a loop guards the general case. Passing (S, C)
+    pairs eliminates S² instead.
     """
     expr = se.expand(expr)
-    rules = {cos**2: 1 - sin**2 for cos, sin in pairs}
-    rules.update({cos**3: cos * (1 - sin**2) for cos, sin in pairs})
+    rules = {cos**k: cos ** (k % 2) * (1 - sin**2) ** (k // 2)
+             for cos, sin in pairs for k in range(2, degree + 1)}
     for _ in range(4):
         if not rules or not expr.has(*[cos for cos, _ in pairs]):
             return expr
