@@ -84,6 +84,19 @@ def view_image(page, path: Path) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"), dtype=np.int16)
 
 
+def edit_field(page, path: str, text: str, *, changes: str | None = None) -> None:
+    """Type ``text`` into the editor field ``data-path=path`` and commit it (Enter); with
+    ``changes``, wait until that element's text differs from before."""
+    before = page.text_content(changes) if changes else None
+    field = page.locator(f"[data-path='{path}']")
+    field.fill(text)
+    field.press("Enter")
+    if changes:
+        page.wait_for_function(
+            "([selector, old]) => document.querySelector(selector).textContent !== old",
+            arg=[changes, before], timeout=60_000)
+
+
 def run_analysis(page) -> None:
     page.click("nav.tabs button[data-tab='analysis']")
     page.click("#run-significance")
@@ -176,16 +189,11 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
 def test_editing_a_parameter_changes_results_and_undo_restores(context, live_server, artifacts):
     page = open_page(context, live_server, view=False)
     run_analysis(page)
-    count = page.inner_text("#zero-count")
     peak = page.text_content("#plot-F3 .gtitle")
     d1 = "#grid-di .cell[data-name='D1']"
     assert page.get_attribute(d1, "data-zero") == "true"  # gravity along joint 1's axis
     # tilt gravity: joint 1 now carries a gravity load, D1 is no longer zero
-    gx = page.locator("[data-path='gravity.0']")
-    gx.fill("5")
-    gx.press("Enter")
-    page.wait_for_function(f"() => document.querySelector('#zero-count').textContent !== {count!r}",
-                           timeout=60_000)
+    edit_field(page, "gravity.0", "5", changes="#zero-count")
     assert page.get_attribute(d1, "data-zero") == "false"
     assert "edited" in page.inner_text("#arm-badge")
     # a heavier boom changes the gravity load on joint 3
@@ -318,17 +326,10 @@ def test_declared_symmetries_are_editable_and_decide_the_wrist_zeros(context, li
     d455 = "#grid-d4jk .cell[data-name='D455']"
     assert page.get_attribute(d455, "data-zero") == "true"
     assert page.input_value("[data-path='joints.5.symmetry']") == "com_on_z, Ixx=Iyy"
-    count = page.inner_text("#zero-count")
-    field = page.locator("[data-path='joints.5.symmetry']")
-    field.fill("")
-    field.press("Enter")
-    page.wait_for_function(f"() => document.querySelector('#zero-count').textContent !== {count!r}",
-                           timeout=60_000)
+    edit_field(page, "joints.5.symmetry", "", changes="#zero-count")
     assert page.get_attribute(d455, "data-zero") == "false"
     # link 2's moments differ: declaring Ixx=Iyy there is refused, naming the field
-    field = page.locator("[data-path='joints.1.symmetry']")
-    field.fill("Ixx=Iyy")
-    field.press("Enter")
+    edit_field(page, "joints.1.symmetry", "Ixx=Iyy")
     page.wait_for_selector("#validation .error", timeout=30_000)
     assert "joint 2" in page.inner_text("#validation")
     assert "Ixx=Iyy" in page.inner_text("#validation")
