@@ -12,7 +12,7 @@ import time
 from app.analysis.codegen import build_program, generate
 from app.analysis.lock import lock_joints
 from app.analysis.motion import parse_motion, sample_motion, workspace_samples
-from app.analysis.significance import significance_report
+from app.analysis.significance import significance_report, speed_sweep
 from app.analysis.simplify import forces_accuracy, simplify_at_threshold, simplify_function
 from app.dynamics.arm import load_arm
 from app.dynamics.model import derive
@@ -66,6 +66,15 @@ def main() -> None:
           f"{result.monomials_exact} -> {result.monomials_kept} monomials, accuracy "
           f"{result.accuracy:.1%}; ops {exact.mul}/{exact.add}/{exact.trig} -> "
           f"{ops.mul}/{ops.add}/{ops.trig} (paper: ~100/75/10 -> 6/4/2)")
+
+    spec = parse_motion({"type": "quintic", "from": "home", "to": "reach", "duration": 2.0,
+                         "samples": 500})
+    sweep = speed_sweep(model, {s: sample_motion(arm, spec.model_copy(update={"speed": s}))
+                                for s in (0.1, 1.0, 3.0)})["kinds"]
+    velocity = [c + k for c, k in zip(sweep["centripetal"], sweep["coriolis"])]
+    print("Stanford quintic home -> reach at speed 0.1 / 1 / 3: gravity share "
+          + " / ".join(f"{g:.2f}" for g in sweep["gravity"]) + ", centripetal + Coriolis "
+          + " / ".join(f"{v:.2f}" for v in velocity) + " (paper 5: gravity dominates slow motion)")
 
     locked = lock_joints(arm, {"4": 0, "5": 0, "6": 0})
     ops = generate(derive(locked, "numeric")).ops
