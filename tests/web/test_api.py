@@ -230,6 +230,9 @@ def test_static_page_and_files(tmp_path):
     app = create_app(make_settings(tmp_path / "data", static_dir=static))
     with TestClient(app) as client:
         assert client.get("/").text == "<!doctype html><title>page</title>"
+        head = client.head("/")  # monitors and link checkers ask HEAD first
+        assert head.status_code == 200 and head.headers["content-type"].startswith("text/html")
+        assert head.content == b""
         assert client.get("/css/app.css").text == "body{}"
         assert client.get("/css/nothing.css").status_code == 404
         assert client.get("/vendor/plotly.min.js").status_code == 200

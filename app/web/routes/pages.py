@@ -56,7 +56,7 @@ async def plotly_js() -> Response:
                         headers={"Cache-Control": "public, max-age=86400"})
 
 
-@router.get("/", include_in_schema=False)
+@router.api_route("/", methods=["GET", "HEAD"], include_in_schema=False)
 async def index(settings: SettingsDep) -> Response:
     page = Path(settings.static_dir) / "index.html"
     if page.is_file():
