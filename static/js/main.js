@@ -8,6 +8,7 @@ import * as derivation from "./controllers/derivation.js";
 import * as equations from "./controllers/equations.js";
 import * as glossary from "./controllers/glossary.js";
 import * as ops from "./controllers/ops.js";
+import * as paper from "./controllers/paper.js";
 import * as report from "./controllers/report.js";
 import * as status from "./controllers/status.js";
 import { mountTabs } from "./controllers/tabs.js";
@@ -17,7 +18,7 @@ import { createPageStore } from "./store.js";
 import { EMPTY, applyPalette, loadVocabulary } from "./vocabulary.js";
 
 // status first, so that it shows what the others say while they start
-const CONTROLLERS = [status, arm, derivation, zeros, equations, analysis, ops, glossary, view3d, report];
+const CONTROLLERS = [status, arm, derivation, zeros, equations, analysis, ops, glossary, paper, view3d, report];
 
 const store = createPageStore();
 window.termscope = store; // for the browser tests and the curious

@@ -83,7 +83,7 @@ export function createStore(initial) {
 
 // ------------------------------------------------------------------ the termscope page
 
-const PERSISTED = ["armName", "arm", "modified", "mode", "motion", "threshold", "speeds", "undo"];
+const PERSISTED = ["armName", "arm", "modified", "mode", "motion", "threshold", "speeds", "undo", "lock"];
 
 export function initialState() {
   return {
@@ -96,6 +96,7 @@ export function initialState() {
     threshold: 0.01,     // significance threshold ε
     speeds: "0.25, 0.5, 1, 2, 4",
     undo: [],            // earlier {arm, armName, modified}
+    lock: null,          // joints held fixed (controllers/paper.js): {base, baseName, joints, arm} while the arm on screen is base locked
     // this page only
     vocabulary: null,    // GET /api/vocabulary: modes, term_kinds, zero_classes, overlay
     arms: [],            // the library (GET /api/arms)
@@ -112,6 +113,8 @@ export function initialState() {
     selected: null,      // the function shown in the Equations tab
     view: null,          // the 3D view (View3D) once started
     time: 0,             // the playback time the 3D view shows
+    paperStep: 1,        // the step of the Paper tab's walk shown (1–5)
+    paperFocus: false,   // the Paper tab highlights the paper's §4 zeros on the zero map
   };
 }
 

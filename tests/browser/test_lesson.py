@@ -503,7 +503,7 @@ def test_tabs_keyboard_skip_link_and_glossary(context, live_server, artifacts):
     assert page.evaluate("document.activeElement.dataset.tab") == "zeros"
     page.keyboard.press("ArrowLeft")
     assert selected()[-1] == ["glossary", "true", 0]
-    assert tabs.count() == 5
+    assert tabs.count() == 6
     # the glossary: the paper's functions and every term kind of the vocabulary
     text = page.inner_text("#glossary")
     for term in ("D_ij", "D_ijk", "D_i", "effective inertia", "Coriolis", "centripetal"):

@@ -2,7 +2,16 @@
 
 from __future__ import annotations
 
-from app.web.routes import analysis, arms, derivations, functions, pages, reports, vocabulary
+from app.web.routes import (
+    analysis,
+    arms,
+    derivations,
+    functions,
+    notes,
+    pages,
+    reports,
+    vocabulary,
+)
 
 ROUTERS = [arms.router, vocabulary.router, derivations.router, functions.router, analysis.router,
-           reports.router, pages.router]
+           reports.router, notes.router, pages.router]

@@ -1,0 +1,318 @@
+// The Paper tab's content: what Bejczy & Paul (1981) claim, step by step (§2–§5), and how the
+// page draws what the API computed for the arm on screen beside it. The paper's own figures are
+// quoted here (PAPER, with the place they are stated); every figure of the arm on screen comes
+// from an API answer passed in. The controller (controllers/paper.js) fetches and calls these.
+
+import { FORMS, opsExplainer, opsTable } from "./opcounts.js";
+import { termMaths } from "./equations.js";
+import { el, fmt, pct } from "./util.js";
+import { entry, paint } from "./vocabulary.js";
+import { distinctNames, functionName } from "./zeromap.js";
+
+// What the paper states, as it states it (its §4 list is the API's: /api/zeros `paper`).
+export const PAPER = {
+  wristFixed: { mul: 48, add: 26, trig: 2, where: "§4: the exact equations of the first three joints, wrist joints fixed" },
+  d11Exact: { mul: 100, add: 75, trig: 10, where: "§4: D11 exact, “about”" },
+  d11Simplified: { mul: 6, add: 4, trig: 2, accuracy: 0.95, where: "§4: D11 simplified, “about 95 percent accuracy”, no assumption on the motion" },
+  armTypes: "RRPRRR", // the Stanford-Scheinman arm's joint types (app/dynamics/paper.py)
+};
+
+export const DOC = "/notes/paper-reproduction.md";
+const STATED = "as the paper states it"; // the paper does not say how it counts
+const doc = (words = "docs/paper-reproduction.md") => el("a", { href: DOC, target: "_blank", rel: "noopener", class: "doc-link" }, words);
+
+export const STEPS = [
+  { id: 1, section: "§2", title: "The state equations (Eqs. 1–4)", short: "state equations" },
+  { id: 2, section: "§2–§4", title: "Functions that vanish (Eqs. 5, 6 and the Stanford list)", short: "zero functions" },
+  { id: 3, section: "§4", title: "Joints 1–3 with the wrist fixed", short: "wrist fixed" },
+  { id: 4, section: "§4", title: "D11 simplified", short: "D11 simplified" },
+  { id: 5, section: "§5", title: "Slow and fast motion", short: "slow vs fast" },
+];
+
+const sub = (text) => el("sub", {}, text);
+const dot = (n) => `q${"\u0307".repeat(n)}`; // q̇, q̈ (combining dots)
+
+function verdict(kind, ...children) {
+  const word = { agrees: "Agrees with the paper", differs: "Differs from the paper", note: "Note" }[kind];
+  return el("p", { class: `verdict ${kind}`, "data-verdict": kind }, el("b", {}, `${word}: `), ...children);
+}
+
+export function stanfordNote(armName, types, what) {
+  return el("p", { class: "stanford-note", "data-stanford-specific": "true" },
+    el("b", {}, "Stanford-specific: "),
+    `${what} The arm on screen is ${armName} (${types}), not the Stanford-Scheinman arm (${PAPER.armTypes}): `,
+    "the same step runs on it, and its numbers are not expected to match the paper's.");
+}
+
+// ------------------------------------------------------------------------ claims (static text)
+
+export function claim(step) {
+  const p = (...c) => el("p", {}, ...c);
+  switch (step) {
+    case 1: return [
+      p("The force or torque at joint i is a sum of three kinds of function of the joint positions (Eq. 1):"),
+      el("p", { class: "formula" }, "F", sub("i"), " = Σ", sub("j"), " D", sub("ij"), ` ${dot(2)}`, sub("j"),
+        " + Σ", sub("j"), "Σ", sub("k"), " D", sub("ijk"), ` ${dot(1)}`, sub("j"), ` ${dot(1)}`, sub("k"), " + D", sub("i"), "   (1)"),
+      el("ul", {},
+        el("li", {}, "D", sub("ij"), " = Σ", sub("p ≥ max(i,j)"), " Trace(U", sub("pj"), " J", sub("p"), " U", sub("pi"), "ᵀ): inertia, effective (i = j) and coupling (Eq. 2)"),
+        el("li", {}, "D", sub("ijk"), " = Σ", sub("p ≥ max(i,j,k)"), " Trace(U", sub("pjk"), " J", sub("p"), " U", sub("pi"), "ᵀ): centripetal (j = k) and Coriolis (Eq. 3)"),
+        el("li", {}, "D", sub("i"), " = Σ", sub("p ≥ i"), " −m", sub("p"), " ḡ U", sub("pi"), " r̄", sub("p"), ": gravity loading (Eq. 4)")),
+      p("An n-joint arm has n² functions D", sub("ij"), ", n³ functions D", sub("ijk"), " and n functions D", sub("i"),
+        "; since D", sub("ij"), " = D", sub("ji"), " and D", sub("ijk"), " = D", sub("ikj"), " fewer are distinct."),
+    ];
+    case 2: return [
+      p("Some functions are identically zero, whatever the joint values, and never need computing:"),
+      el("ul", {},
+        el("li", {}, el("b", {}, "Eq. 5"), " (§2): D", sub("ijk"), " ≡ 0 for i = j > k — the summation of Eq. 3 defines functions that do not exist for any arm."),
+        el("li", {}, el("b", {}, "Eq. 6"), " (§3): for a linear (prismatic) joint j, D", sub("ijk"), " ≡ 0 for j ≤ k."),
+        el("li", {}, "§3: further zeros follow from the arm's geometry and, once its parameters are known, from symmetry.")),
+      p("§4 lists 35 functions of the Stanford-Scheinman arm that are identically zero, with the wrist links symmetric "
+        + "(centre of mass on the z axis, Ixx = Iyy)."),
+    ];
+    case 3: return [
+      p(`“The exact dynamic equations for the first three joints of this arm — assuming only that the wrist joints are fixed — can be reduced to ${PAPER.wristFixed.mul} multiplications, ${PAPER.wristFixed.add} additions and ${PAPER.wristFixed.trig} trigonometric functions” (§4, Stanford-Scheinman arm), with every inertia, centripetal, Coriolis and gravity term and no numeric simplification.`),
+      p("Fixing joints is joint locking: the links a locked joint no longer moves are lumped into the last moving link (app/analysis/lock.py). "
+        + "Lock joints yourself with the control above; the whole page then shows the locked arm."),
+    ];
+    case 4: return [
+      p(`D11, the effective inertia of joint 1, “can be reduced from about ${PAPER.d11Exact.add} additions, ${PAPER.d11Exact.mul} multiplications and ${PAPER.d11Exact.trig} trigonometric functions to ${PAPER.d11Simplified.add} additions, ${PAPER.d11Simplified.mul} multiplications and ${PAPER.d11Simplified.trig} trigonometric functions, without making any assumption on the motion of the full arm, and still retaining about ${Math.round(PAPER.d11Simplified.accuracy * 100)} percent accuracy” (§4).`),
+      p("“No assumption on the motion”: the page simplifies over samples of the whole workspace (joints within their limits), not along the motion — "
+        + "the request POST /api/simplify with a workspace, as `termscope simplify ARM --workspace --function D11`."),
+    ];
+    case 5: return [
+      p("“For slow motion, the centripetal and Coriolis forces are insignificant” — gravity and inertia carry the load; "
+        + "the significance of the terms depends on the speed of motion, and even for fast motion simplified equations represent the dynamics with good accuracy (§5)."),
+      p("The page runs the motion on screen at a slow and a fast speed factor (the same path, time scaled) and ranks the kinds of term by their share of the load."),
+    ];
+    default: return [];
+  }
+}
+
+// ------------------------------------------------------------------------ step 1: the counts
+
+// Per family: cells of the zero map (total), distinct functions, and how many of each are zero;
+// the zero map's own counting (zeromap.js functionName / distinctNames).
+export function functionCounts(n, zeros) {
+  const isZero = (fn) => Boolean(zeros?.[fn]?.zero);
+  const families = { dij: [], dijk: [], di: [] };
+  for (let i = 1; i <= n; i++) {
+    families.di.push(functionName(i));
+    for (let j = 1; j <= n; j++) {
+      families.dij.push(functionName(i, j));
+      for (let k = 1; k <= n; k++) families.dijk.push(functionName(i, j, k));
+    }
+  }
+  const distinct = new Set(distinctNames(n));
+  const rows = Object.entries(families).map(([family, cells]) => {
+    const names = [...new Set(cells)].filter((fn) => distinct.has(fn));
+    return { family, total: cells.length, totalZero: cells.filter(isZero).length,
+      distinct: names.length, distinctZero: names.filter(isZero).length };
+  });
+  const sum = (key) => rows.reduce((a, r) => a + r[key], 0);
+  rows.push({ family: "all", total: sum("total"), totalZero: sum("totalZero"), distinct: sum("distinct"), distinctZero: sum("distinctZero") });
+  return rows;
+}
+
+const FAMILY = { dij: ["D_ij", "Eq. 2", "n²"], dijk: ["D_ijk", "Eq. 3", "n³"], di: ["D_i", "Eq. 4", "n"], all: ["all", "Eq. 1", ""] };
+
+export function renderCounts(root, { arm, mode, zeros }) {
+  const n = arm.joints.length;
+  const rows = functionCounts(n, zeros);
+  const table = el("table", { class: "data paper-counts", id: "paper-counts" },
+    el("caption", {}, `${arm.name}: ${n} joints, ${mode} mode`),
+    el("thead", {}, el("tr", {}, el("th", { scope: "col" }, "functions"), el("th", { scope: "col" }, "defined by"),
+      el("th", { scope: "col", class: "num" }, "total (cells of the zero map)"), el("th", { scope: "col", class: "num" }, "of them zero"),
+      el("th", { scope: "col", class: "num" }, "distinct"), el("th", { scope: "col", class: "num" }, "distinct zero"),
+      el("th", { scope: "col", class: "num" }, "distinct to compute"))),
+    el("tbody", {}, rows.map((r) => el("tr", { class: r.family === "all" ? "total" : "", "data-family": r.family },
+      el("th", { scope: "row" }, FAMILY[r.family][0]), el("td", {}, `${FAMILY[r.family][1]}${FAMILY[r.family][2] ? ` (${FAMILY[r.family][2]})` : ""}`),
+      el("td", { class: "num", "data-count": "total" }, r.total), el("td", { class: "num", "data-count": "total-zero" }, r.totalZero),
+      el("td", { class: "num", "data-count": "distinct" }, r.distinct), el("td", { class: "num", "data-count": "distinct-zero" }, r.distinctZero),
+      el("td", { class: "num", "data-count": "left" }, r.distinct - r.distinctZero)))));
+  const all = rows.at(-1);
+  root.append(table,
+    el("p", {}, `Of the ${all.total} functions Eqs. 2–4 define for this arm, ${all.distinct} are distinct (D_ij = D_ji, D_ijk = D_ikj); `,
+      `${all.distinctZero} of those are identically zero, so ${all.distinct - all.distinctZero} remain to be computed. `,
+      "The zero map counts the same way: one cell per (i, j) or (i, j, k), each named by its distinct function."),
+    verdict("agrees", "the symmetries D_ij = D_ji and D_ijk = D_ikj hold exactly for every arm (tests/dynamics/test_properties.py)."));
+}
+
+// ------------------------------------------------------------------------ step 2: the zeros
+
+function classCounts(n, zeros) {
+  const counts = new Map();
+  for (const fn of distinctNames(n)) {
+    const c = zeros?.[fn]?.class ?? "nonzero";
+    if (c !== "nonzero") counts.set(c, (counts.get(c) || 0) + 1);
+  }
+  return counts;
+}
+
+export function renderZeros(root, { arm, zeros, vocabulary, focus, onFocus }) {
+  const n = arm.joints.length;
+  const types = arm.joints.map((j) => j.type).join("");
+  const label = (id) => entry(vocabulary, "zero_classes", id).label;
+  const counts = classCounts(n, zeros);
+  const order = (vocabulary?.zero_classes || []).map((c) => c.id);
+  const ids = [...counts.keys()].sort((a, b) => (order.indexOf(a) + 1 || 99) - (order.indexOf(b) + 1 || 99));
+  const prismatic = arm.joints.map((j, i) => (j.type === "P" ? i + 1 : null)).filter(Boolean);
+  root.append(el("p", {}, `On ${arm.name}, by class (distinct functions): `,
+    el("span", { id: "paper-zero-classes" }, ids.length ? ids.flatMap((id, i) => [i ? ", " : "",
+      el("span", { class: "key", "data-class": id }, el("i", { class: "swatch zero", style: paint(id) }), ` ${label(id)}: ${counts.get(id)}`)]) : "none"), "."),
+  el("p", {}, `Eq. 5 accounts for ${counts.get("eq5") || 0} of them on this arm (with D_ijk = D_ikj, also i = k > j); `,
+    prismatic.length
+      ? `Eq. 6 for ${counts.get("eq6") || 0}: joint${prismatic.length > 1 ? "s" : ""} ${prismatic.join(", ")} ${prismatic.length > 1 ? "are" : "is"} prismatic.`
+      : "Eq. 6 for none: this arm has no prismatic joint."));
+  const paper = zeros?.paper;
+  if (!paper) {
+    root.append(stanfordNote(arm.name, types, "the paper's list of 35 zero functions is for the Stanford-Scheinman arm only (app/dynamics/paper.py, paper_applies): it is not set against this arm."),
+      el("p", {}, "The zero map shows this arm's own zeros, each with its class and reason."),
+      el("button", { id: "paper-show-map", onclick: () => onFocus(false, true) }, "Open the zero map"));
+    return;
+  }
+  const found = new Set(paper.found);
+  root.append(el("p", { class: "paper-found", id: "paper-found" },
+    el("b", {}, `${paper.found.length} of ${paper.listed}`), ` functions of the paper's §4 list are found identically zero on ${arm.name}`,
+    paper.missing.length ? el("span", { class: "missing" }, `; not zero here: ${paper.missing.join(", ")}`) : "", "."));
+  const chips = el("ul", { class: "paper-zeros", id: "paper-zero-list", "aria-label": "the paper's §4 list with each function's class here" },
+    [...paper.found, ...paper.missing].map((fn) => {
+      const info = zeros[fn] || { class: "nonzero" };
+      return el("li", { class: `chip${found.has(fn) ? "" : " missing"}`, style: paint(info.class), "data-name": fn, "data-class": info.class,
+        title: `${fn}: ${label(info.class)}${info.reason ? ` — ${info.reason}` : ""}` }, fn, el("small", {}, label(info.class)));
+    }));
+  root.append(chips,
+    el("div", { class: "row wrap" },
+      el("button", { id: "paper-highlight", "aria-pressed": String(Boolean(focus)), onclick: () => onFocus(!focus, !focus) },
+        focus ? "Stop highlighting on the zero map" : "Highlight the 35 on the zero map"),
+      el("span", { class: "hint" }, "The zero map outlines them and dims the other cells; hover a cell for its reason.")));
+  const symmetric = Array.from({ length: n }, (_, i) => i + 1).filter((i) => (arm.joints[i - 1].symmetry || []).length);
+  if (paper.missing.length) {
+    root.append(verdict("differs", `${paper.missing.join(", ")} ${paper.missing.length > 1 ? "are" : "is"} not zero on the arm on screen. `,
+      "The paper's list needs the wrist links symmetric (centre of mass on z, Ixx = Iyy; declared in the arm file's symmetry); see ", doc(), "."));
+  } else {
+    root.append(verdict("agrees", `all ${paper.listed} are found zero${symmetric.length ? ` (with the symmetry declared on link${symmetric.length > 1 ? "s" : ""} ${symmetric.join(", ")})` : ""}. `,
+      "Some rest on a parameter written as zero rather than on geometry — the classes above say which; see ", doc(), "."));
+  }
+}
+
+// ------------------------------------------------------------------------ step 3: wrist fixed
+
+export function renderWrist(root, { arm, base, lockJoints, code, screenCode, pageLock, onLock, onUnlock, stanford }) {
+  const types = base.joints.map((j) => j.type).join("");
+  const locked = Object.keys(lockJoints);
+  const which = locked.length ? `joints 1–3, joint${locked.length > 1 ? "s" : ""} ${locked.join(", ")} fixed at 0` : "all joints (no wrist to fix)";
+  const rows = [{ label: `the paper (Stanford arm)`, form: STATED, ops: PAPER.wristFixed },
+    { label: `${base.name}: ${which}`, form: "code", ops: code.ops }];
+  if (screenCode) rows.push({ label: `the arm on screen (${arm.name})`, form: "code", ops: screenCode.ops });
+  root.append(opsTable(rows, { id: "paper-wrist-ops", caption: "exact equations of motion, all terms (POST /api/codegen)" }),
+    el("p", { class: "hint" }, `Generated ${code.form === "rnea" ? "recursive Newton–Euler" : "closed-form (Eq. 1)"} code, the cheaper of the forms tried`,
+      code.alternatives ? ` (${Object.entries(code.alternatives).map(([f, o]) => `${f}: ${o.mul}/${o.add}/${o.trig}`).join(", ")})` : "", "."),
+    opsExplainer(["code"]));
+  const exactLock = pageLock && sameLock(pageLock.joints, lockJoints) && pageLock.base === base;
+  root.append(el("div", { class: "row wrap" },
+    locked.length && !exactLock ? el("button", { id: "paper-lock-wrist", class: "primary", onclick: () => onLock(lockJoints) },
+      `Lock joint${locked.length > 1 ? "s" : ""} ${locked.join(", ")} at 0 in the page`) : "",
+    pageLock ? el("button", { id: "paper-unlock-wrist", onclick: onUnlock }, "Unlock all joints") : "",
+    exactLock ? el("span", { class: "hint" }, "Locked in the page: the editor, zero map, equations and significance show the three-joint arm.") : ""));
+  const c = code.ops;
+  if (!stanford) {
+    root.append(stanfordNote(base.name, types, "48 / 26 / 2 counts the Stanford-Scheinman arm's first three joints."));
+  } else if (c.mul === PAPER.wristFixed.mul && c.add === PAPER.wristFixed.add && c.trig === PAPER.wristFixed.trig) {
+    root.append(verdict("agrees", "the same counts."));
+  } else {
+    const fewer = c.mul <= PAPER.wristFixed.mul && c.add <= PAPER.wristFixed.add;
+    root.append(verdict("differs", `termscope counts ${c.mul} / ${c.add} / ${c.trig}, ${fewer ? "fewer than" : "not"} the paper's ${PAPER.wristFixed.mul} / ${PAPER.wristFixed.add} / ${PAPER.wristFixed.trig}. `,
+      "The paper's arm (its references 7, 8) is not exactly the library's: where the wrist's centre of mass lies changes the count; see “Which Stanford arm” in ", doc(), "."));
+  }
+}
+
+export function sameLock(a, b) {
+  const ka = Object.keys(a || {}).sort();
+  const kb = Object.keys(b || {}).sort();
+  return ka.length === kb.length && ka.every((k, i) => k === kb[i] && Number(a[k]) === Number(b[k]));
+}
+
+// ------------------------------------------------------------------------ step 4: D11
+
+export function renderD11(root, { arm, mode, simplified, exact, stanford, locked }) {
+  const types = arm.joints.map((j) => j.type).join("");
+  const acc = simplified.accuracy?.relative_to_peak;
+  const s = simplified.ops?.simplified || {};
+  root.append(
+    el("p", { id: "paper-d11-summary" }, `Over ${simplified.samples} workspace samples D11 keeps `,
+      el("b", {}, `${simplified.monomials?.kept} of ${simplified.monomials?.exact}`), " monomials at ",
+      el("b", { id: "paper-d11-accuracy", "data-value": String(acc) }, pct(acc)), ` accuracy (target ${pct(simplified.target_accuracy)}: 1 − max|exact − simplified| / max|exact|)`,
+      simplified.error?.worst !== undefined ? `; its worst error over the box of joint limits, found by search, is ${pct(simplified.error.worst)} of max |D11|.` : "."),
+    el("div", { class: "side-by-side" },
+      el("div", {}, el("h5", {}, "D11 exact, this arm's numbers"), mathBox(simplified.mathml?.exact, simplified.exact, "paper-d11-exact")),
+      el("div", {}, el("h5", {}, "D11 simplified"), mathBox(simplified.mathml?.simplified, simplified.simplified, "paper-d11-simplified"))),
+    opsTable([
+      { label: "the paper, exact (about)", form: STATED, ops: PAPER.d11Exact },
+      exact?.ops?.expanded ? { label: `exact (${mode} mode)`, form: "expanded", ops: exact.ops.expanded } : null,
+      { label: "exact", form: "code", ops: simplified.ops?.exact },
+      { label: `the paper, simplified (~${pct(PAPER.d11Simplified.accuracy)})`, form: STATED, ops: PAPER.d11Simplified },
+      { label: `simplified (${pct(acc)})`, form: "code", ops: s, total: true },
+    ].filter(Boolean), { id: "paper-d11-ops", caption: "D11: operations (POST /api/expressions and /api/simplify)" }),
+    opsExplainer(["expanded", "code"]));
+  if (locked) root.append(el("p", { class: "stanford-note" }, "Joints are locked in the page: this is D11 of the locked arm. The paper's D11 is the full arm's: unlock to compare."));
+  if (!stanford) {
+    root.append(stanfordNote(arm.name, types, "6 / 4 / 2 at about 95 % is the Stanford-Scheinman arm's D11."));
+    return;
+  }
+  const fewer = s.mul <= PAPER.d11Simplified.mul && s.add <= PAPER.d11Simplified.add && s.trig <= PAPER.d11Simplified.trig;
+  root.append(verdict(fewer && acc >= PAPER.d11Simplified.accuracy ? "agrees" : "differs",
+    `${s.mul} / ${s.add} / ${s.trig} at ${pct(acc)} against the paper's ${PAPER.d11Simplified.mul} / ${PAPER.d11Simplified.add} / ${PAPER.d11Simplified.trig} at about 95 %`,
+    fewer ? " — fewer operations at no less accuracy. " : ". ",
+    `The exact counts differ in form: the paper's “about ${PAPER.d11Exact.mul}” is an expanded count of its own D11; the representation (S₂² or C₂²) decides how far D11 simplifies; see `, doc(), "."));
+}
+
+// "D11 = …" wrapped between terms to the box's width (equations.js termMaths), never sideways.
+function mathBox(mathml, text, id) {
+  const box = el("div", { class: "math terms", id, role: "math", "aria-label": `D11 = ${text || ""}` },
+    el("span", { class: "term lhs" }, "D", el("sub", {}, "11"), " ="));
+  if (!mathml) return box.append(el("span", { class: "term mono" }, text || "")), box;
+  const terms = termMaths(mathml);
+  for (const term of terms) box.append(el("span", { class: "term" }, term));
+  box.dataset.terms = String(terms.length);
+  return box;
+}
+
+// ------------------------------------------------------------------------ step 5: speeds
+
+export function renderSpeeds(root, { sweep, vocabulary, motionWords, threshold }) {
+  const kinds = (vocabulary?.term_kinds || []).map((k) => k.id).filter((k) => sweep.kinds[k]);
+  const speeds = sweep.speeds;
+  const last = speeds.length - 1;
+  const byShare = [...kinds].sort((a, b) => sweep.kinds[b][0] - sweep.kinds[a][0]);
+  const label = (k) => entry(vocabulary, "term_kinds", k);
+  const rank = (s, k) => 1 + kinds.filter((o) => sweep.kinds[o][s] > sweep.kinds[k][s]).length;
+  const velocity = speeds.map((_, s) => (sweep.kinds.centripetal?.[s] || 0) + (sweep.kinds.coriolis?.[s] || 0));
+  const gravity = sweep.kinds.gravity || speeds.map(() => 0);
+  root.append(el("p", {}, `The motion on screen (${motionWords}) at speed factors ${speeds.join(" and ")} (time scaled: ×${speeds[last]} is ${fmt(speeds[last] / speeds[0], 3)} times as fast as ×${speeds[0]}), `,
+    "each kind's share of the load, joints weighted by load (POST /api/significance/speeds; docs/significance.md):"),
+  el("table", { class: "data paper-speeds", id: "paper-speeds" },
+    el("caption", {}, "share of the load, ranked at the slow speed (#: rank at each speed)"),
+    el("thead", {}, el("tr", {}, el("th", { scope: "col" }, "kind of term"), ...speeds.map((s, i) => el("th", { scope: "col", class: "num" }, `×${s}${i === 0 ? " (slow)" : i === last ? " (fast)" : ""}`)))),
+    el("tbody", {}, byShare.map((k) => el("tr", { "data-kind": k },
+      el("th", { scope: "row" }, el("i", { class: "swatch", style: `background:${label(k).colour}` }), ` ${label(k).label}`),
+      ...speeds.map((_, s) => el("td", { class: "num", "data-speed": String(speeds[s]), "data-value": String(sweep.kinds[k][s]) }, fmt(sweep.kinds[k][s], 3),
+        el("small", { class: "rank", title: "rank at this speed" }, ` #${rank(s, k)}`))))),
+      el("tr", { class: "total", "data-kind": "velocity" }, el("th", { scope: "row" }, "centripetal + Coriolis"),
+        ...velocity.map((v, s) => el("td", { class: "num", "data-speed": String(speeds[s]) }, fmt(v, 3)))))));
+  const ratio = sweep.ratios?.velocity_to_gravity || [];
+  const slowTop = byShare[0];
+  const grows = velocity.every((v, s) => s === 0 || v >= velocity[s - 1]);
+  const slowQuiet = velocity[0] < threshold;
+  root.append(el("p", { id: "paper-speeds-summary" }, `Gravity's share goes ${fmt(gravity[0], 3)} → ${fmt(gravity[last], 3)}; centripetal + Coriolis ${fmt(velocity[0], 3)} → ${fmt(velocity[last], 3)}`,
+    ratio.length && ratio[0] !== null ? ` (velocity/gravity ${fmt(ratio[0], 3)} → ${fmt(ratio[last], 3)}, growing as the speed squared)` : "", "."));
+  if (!(gravity[0] > 0)) {
+    root.append(verdict("note", "gravity does not load this arm's joints (its axes are parallel to gravity): at every speed inertia and velocity terms share the load, and the ratio of velocity to inertia terms does not change with time scaling."));
+    return;
+  }
+  const agrees = slowTop === "gravity" && slowQuiet && grows;
+  root.append(verdict(agrees ? "agrees" : "differs",
+    slowTop === "gravity" ? "gravity dominates the slow motion" : `at the slow speed ${label(slowTop).label} leads, not gravity`,
+    slowQuiet ? `, where centripetal and Coriolis terms together stay below the threshold ε = ${fmt(threshold, 2)}` : `; centripetal + Coriolis reach ${fmt(velocity[0], 3)} even then (ε = ${fmt(threshold, 2)})`,
+    grows ? "; their share grows with speed." : "; their share does not grow with speed here.",
+    " (Under time scaling velocity and inertia terms both grow as the speed squared: only gravity against the rest changes.)"));
+}

@@ -1,0 +1,267 @@
+"""The Paper tab (issue 9 item 4): a walk through Bejczy & Paul's §2–§5 on the arm on screen.
+
+Every number the page shows is checked against the API's own answer for the same request,
+fetched here (never a literal): the function counts of /api/zeros, the paper's 35 zeros with
+their classes (and their highlight on the zero map), joints 1–3 with the wrist locked
+(/api/codegen with `lock`, and the page's own lock through POST /api/lock), D11 simplified over
+the workspace (/api/simplify), and the kind shares at a slow and a fast speed
+(/api/significance/speeds). The same walk on the PUMA 560 says which claims are
+Stanford-specific. One browser session; screenshots in artifacts/browser/paper-*.png.
+"""
+
+from __future__ import annotations
+
+import httpx
+import pytest
+from test_lesson import axe_violations
+
+pytestmark = pytest.mark.browser
+
+
+def canonical(i: int, j: int, k: int | None = None) -> str:
+    """The zero map's name of cell (i, j) or (i, j, k) (static/js/zeromap.js functionName)."""
+    if k is None:
+        return f"D{min(i, j)}{max(i, j)}"
+    return f"D{i}{min(j, k)}{max(j, k)}"
+
+
+def expected_counts(n: int, classes: dict[str, str]) -> dict[str, dict[str, int]]:
+    """Per family: cells, zero cells, distinct functions, distinct zero (the API's classes)."""
+    r = range(1, n + 1)
+    families = {"dij": [canonical(i, j) for i in r for j in r],
+                "dijk": [canonical(i, j, k) for i in r for j in r for k in r],
+                "di": [f"D{i}" for i in r]}
+    zero = lambda fn: classes.get(fn, "nonzero") != "nonzero"
+    out = {}
+    for family, cells in families.items():
+        names = set(cells)
+        distinct_zero = sum(map(zero, names))
+        out[family] = {"total": len(cells), "total-zero": sum(map(zero, cells)),
+                       "distinct": len(names), "distinct-zero": distinct_zero,
+                       "left": len(names) - distinct_zero}
+    out["all"] = {key: sum(f[key] for f in out.values()) for key in out["dij"]}
+    return out
+
+
+def shown_counts(page) -> dict[str, dict[str, int]]:
+    return page.eval_on_selector_all("#paper-counts tbody tr", """rows => Object.fromEntries(
+        rows.map(r => [r.dataset.family, Object.fromEntries([...r.querySelectorAll('[data-count]')]
+            .map(c => [c.dataset.count, Number(c.textContent)]))]))""")
+
+
+def ops_rows(page, table: str) -> list[list[str]]:
+    return page.eval_on_selector_all(f"{table} tbody tr",
+                                     "rows => rows.map(r => [...r.cells].map(c => c.textContent))")
+
+
+def step(page, number: int, arm_name: str) -> None:
+    """Show step `number` and wait for its result computed for `arm_name` (not stale)."""
+    page.click(f"#paper .paper-nav [data-goto='{number}']")
+    page.wait_for_function(
+        "([n, arm]) => { const b = document.querySelector(`#paper-result-${n}`);"
+        " return b && b.dataset.done === '1' && b.dataset.arm === arm && !b.dataset.busy"
+        " && !b.classList.contains('stale'); }", arg=[number, arm_name], timeout=120_000)
+
+
+def wait_done(page, title: str) -> None:
+    page.wait_for_function("title => (window.termscope.state.done || '').startsWith(title + '|')",
+                           arg=title, timeout=120_000)
+
+
+def post(base: str, path: str, body: dict) -> dict:
+    response = httpx.post(f"{base}{path}", json=body, timeout=120)
+    assert response.status_code == 200, response.text
+    return response.json()
+
+
+def shot(page, artifacts, name: str) -> None:
+    page.locator("#tab-paper").scroll_into_view_if_needed()
+    page.evaluate("() => document.querySelector('#tabs').scrollIntoView()")
+    page.screenshot(path=str(artifacts / f"paper-{name}.png"))
+
+
+def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
+    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+    ctx.route("**/viser/**", lambda route: route.abort())  # not about the 3D view
+    page = ctx.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    stanford = httpx.get(f"{live_server}/api/arms/stanford").json()
+    page.goto(f"{live_server}/?arm=stanford")
+    page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+    wait_done(page, stanford["name"])
+    page.click("nav.tabs [data-tab='paper']")
+    assert page.get_attribute("#tab-button-paper", "aria-selected") == "true"
+    assert page.is_visible("#tab-paper")
+    arm = page.evaluate("window.termscope.state.arm")  # the arm object the page sends
+    mode = page.evaluate("window.termscope.state.mode")
+
+    # 1. §2: the counts of D_ij, D_ijk, D_i, as the zero map counts them
+    zeros = post(live_server, "/api/zeros", {"arm": arm, "mode": mode})
+    step(page, 1, stanford["name"])
+    full = expected_counts(6, zeros["classes"])
+    assert shown_counts(page) == full
+    shot(page, artifacts, "1-counts")
+
+    # 2. the paper's 35 zeros with their classes, and their highlight on the zero map
+    step(page, 2, stanford["name"])
+    paper = zeros["paper"]
+    listed = paper["found"] + paper["missing"]
+    assert page.inner_text("#paper-found").startswith(f"{len(paper['found'])} of {paper['listed']}")
+    chips = page.eval_on_selector_all("#paper-zero-list li",
+                                      "cs => cs.map(c => [c.dataset.name, c.dataset.class])")
+    assert chips == [[fn, zeros["classes"][fn]] for fn in listed]
+    assert len(chips) == paper["listed"]
+    assert page.get_attribute("#paper-step-2 .verdict", "data-verdict") == (
+        "agrees" if not paper["missing"] else "differs")
+    shot(page, artifacts, "2-zeros")
+    page.click("#paper-highlight")
+    page.wait_for_selector("#zeromap.paper-focus .cell.paper")
+    assert page.is_visible("#tab-zeros") and page.is_visible("#paper-focus-bar")
+    outlined = page.eval_on_selector_all(
+        "#zeromap .cell.paper", "cs => cs.map(c => [c.dataset.name, c.dataset.class])")
+    assert {name for name, _ in outlined} == set(listed)
+    assert all(zeros["classes"][name] == cls for name, cls in outlined)
+    dimmed = page.eval_on_selector("#zeromap .cell:not(.paper)",
+                                   "c => Number(getComputedStyle(c).opacity)")
+    assert dimmed < 0.5
+    page.screenshot(path=str(artifacts / "paper-2-zero-map-highlight.png"))
+    page.click("#paper-focus-back")
+    assert page.is_visible("#paper-step-2")
+    page.click("#paper-highlight")  # stop highlighting (the button toggles)
+    page.wait_for_function("() => !document.querySelector('#zeromap.paper-focus')", arg=None)
+    page.click("nav.tabs [data-tab='paper']")
+
+    # 3. joints 1–3 with the wrist fixed: the API's count, then the page's own lock
+    wrist = {"4": 0, "5": 0, "6": 0}
+    code = post(live_server, "/api/codegen", {"arm": arm, "lock": wrist})["ops"]
+    step(page, 3, stanford["name"])
+    rows = ops_rows(page, "#paper-wrist-ops")
+    assert [int(x) for x in rows[1][2:]] == [code["mul"], code["add"], code["trig"]]
+    if (code["mul"], code["add"], code["trig"]) != (48, 26, 2):  # the paper's figure (§4)
+        assert page.get_attribute("#paper-step-3 .verdict", "data-verdict") == "differs"
+        link = page.get_attribute("#paper-step-3 .verdict a", "href")
+        assert link == "/notes/paper-reproduction.md"
+    assert "# The paper's claims" in httpx.get(f"{live_server}/notes/paper-reproduction.md").text
+    shot(page, artifacts, "3-wrist")
+    page.click("#paper-lock-wrist")
+    locked = post(live_server, "/api/lock", {"arm": arm, "lock": wrist})
+    page.wait_for_function("held => document.querySelector('#lock-state')?.dataset.locked === held",
+                           arg="4,5,6", timeout=30_000)
+    wait_done(page, locked["name"])
+    assert page.evaluate("window.termscope.state.arm.joints.length") == 3
+    held = page.eval_on_selector_all("#paper-lock .lock-joint.held",
+                                     "js => js.map(j => j.dataset.joint)")
+    assert held == ["4", "5", "6"]
+    assert "Locked in the page" in page.inner_text("#lock-state")
+    # every view follows the locked arm: the zero map has three joints' grids
+    page.wait_for_function("() => document.querySelector('#grid-d3jk')"
+                           " && !document.querySelector('#grid-d4jk')", arg=None, timeout=60_000)
+    step(page, 3, locked["name"])
+    rows = ops_rows(page, "#paper-wrist-ops")
+    assert [int(x) for x in rows[1][2:]] == [code["mul"], code["add"], code["trig"]]
+    step(page, 1, locked["name"])
+    locked_arm = page.evaluate("window.termscope.state.arm")
+    locked_zeros = post(live_server, "/api/zeros", {"arm": locked_arm, "mode": mode})
+    counts = shown_counts(page)
+    assert counts == expected_counts(3, locked_zeros["classes"])
+    assert counts != full and counts["all"]["total"] == 3 ** 2 + 3 ** 3 + 3
+    shot(page, artifacts, "3-locked")
+    page.click("#lock-clear")
+    wait_done(page, stanford["name"])
+    assert page.evaluate("window.termscope.state.arm.joints.length") == 6
+    assert page.evaluate("window.termscope.state.armName") == "stanford"
+    # the user's own lock: joint 6 held at 90°
+    page.check("#paper-lock [data-lock-joint='6']")
+    page.fill("#paper-lock [data-lock-value='6']", "90")
+    page.dispatch_event("#paper-lock [data-lock-value='6']", "change")
+    page.click("#lock-apply")
+    page.wait_for_function("held => document.querySelector('#lock-state')?.dataset.locked === held",
+                           arg="6", timeout=30_000)
+    assert "joint 6 at 90°" in page.inner_text("#lock-state")
+    assert page.evaluate("window.termscope.state.arm.joints.length") == 5
+    name6 = page.evaluate("window.termscope.state.arm.name")
+    step(page, 1, name6)
+    assert shown_counts(page)["all"]["total"] == 5 ** 2 + 5 ** 3 + 5
+    page.click("#lock-clear")
+    wait_done(page, stanford["name"])
+
+    # 4. D11 simplified over the workspace (no assumption on the motion)
+    simplified = post(live_server, "/api/simplify", {"arm": arm, "workspace": {}, "function": "D11",
+                                                     "accuracy": 0.95})
+    step(page, 4, stanford["name"])
+    shown = float(page.get_attribute("#paper-d11-accuracy", "data-value"))
+    assert shown == pytest.approx(simplified["accuracy"]["relative_to_peak"], rel=1e-9)
+    rows = {r[0]: [int(x) for x in r[2:]] for r in ops_rows(page, "#paper-d11-ops")}
+    ops = simplified["ops"]
+    assert rows["exact"] == [ops["exact"][k] for k in ("mul", "add", "trig")]
+    simple = next(v for k, v in rows.items() if k.startswith("simplified"))
+    assert simple == [ops["simplified"][k] for k in ("mul", "add", "trig")]
+    terms = page.get_attribute("#paper-d11-simplified", "data-terms")
+    assert terms == str(simplified["monomials"]["kept"])
+    shot(page, artifacts, "4-d11")
+
+    # 5. slow vs fast: the kind shares at speed factors 0.1, 1 and 3 along the motion on screen
+    motion = {k: v for k, v in page.evaluate("window.termscope.state.motion").items()
+              if v is not None}
+    sweep = post(live_server, "/api/significance/speeds",
+                 {"arm": arm, "motion": motion, "speeds": [0.1, 1, 3]})
+    step(page, 5, stanford["name"])
+    cells = page.eval_on_selector_all("#paper-speeds tbody tr[data-kind] td[data-value]",
+                                      "cs => cs.map(c => [c.closest('tr').dataset.kind,"
+                                      " Number(c.dataset.speed), Number(c.dataset.value)])")
+    assert len(cells) == 3 * len(sweep["kinds"])
+    for kind, speed, value in cells:
+        assert value == pytest.approx(sweep["kinds"][kind][sweep["speeds"].index(speed)], rel=1e-12)
+    first = page.eval_on_selector("#paper-speeds tbody tr", "r => r.dataset.kind")
+    assert first == max(sweep["kinds"], key=lambda k: sweep["kinds"][k][0])
+    gravity = sweep["kinds"]["gravity"]
+    assert gravity[0] > gravity[-1]  # gravity dominates slow motion, less so fast
+    assert page.get_attribute("#paper-step-5 .verdict", "data-verdict") == "agrees"
+    shot(page, artifacts, "5-speeds")
+
+    # accessibility on the tab, and the 800 px layout
+    found = {}
+    for n in (1, 2, 3, 4, 5):
+        step(page, n, stanford["name"])
+        found[n] = axe_violations(page, live_server, "#tab-paper")
+    (artifacts / "paper-axe.txt").write_text(repr(found))
+    assert not any(found.values()), found
+    page.set_viewport_size({"width": 800, "height": 900})
+    page.click("#paper .paper-nav [data-goto='2']")
+    assert page.evaluate("() => { const t = document.querySelector('#tab-paper');"
+                         " return t.scrollWidth <= t.clientWidth; }")
+    shot(page, artifacts, "800px-2-zeros")
+    page.click("#paper .paper-nav [data-goto='4']")
+    assert page.evaluate("() => { const t = document.querySelector('#tab-paper');"
+                         " return t.scrollWidth <= t.clientWidth; }")
+    shot(page, artifacts, "800px-4-d11")
+    page.set_viewport_size({"width": 1400, "height": 900})
+
+    # the same walk on the PUMA 560: every step runs on it, the Stanford claims say so
+    puma = httpx.get(f"{live_server}/api/arms/puma560").json()
+    page.select_option("#arm-select", "puma560")
+    wait_done(page, puma["name"])
+    page.click("nav.tabs [data-tab='paper']")
+    assert page.is_visible("#paper-intro [data-stanford-specific]")
+    puma_arm = page.evaluate("window.termscope.state.arm")
+    puma_zeros = post(live_server, "/api/zeros", {"arm": puma_arm, "mode": mode})
+    assert puma_zeros["paper"] is None
+    step(page, 1, puma["name"])
+    assert shown_counts(page) == expected_counts(6, puma_zeros["classes"])
+    step(page, 2, puma["name"])
+    assert page.is_visible("#paper-result-2 [data-stanford-specific]")
+    assert page.query_selector("#paper-zero-list") is None
+    step(page, 3, puma["name"])
+    assert page.is_visible("#paper-result-3 [data-stanford-specific]")
+    puma_code = post(live_server, "/api/codegen", {"arm": puma_arm, "lock": wrist})["ops"]
+    rows = ops_rows(page, "#paper-wrist-ops")
+    assert [int(x) for x in rows[1][2:]] == [puma_code["mul"], puma_code["add"], puma_code["trig"]]
+    step(page, 4, puma["name"])
+    assert page.is_visible("#paper-result-4 [data-stanford-specific]")
+    step(page, 5, puma["name"])
+    shot(page, artifacts, "puma-5-speeds")
+    page.click("#paper .paper-nav [data-goto='2']")
+    shot(page, artifacts, "puma-2-zeros")
+    assert not errors, errors
+    ctx.close()
