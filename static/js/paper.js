@@ -148,7 +148,7 @@ function classCounts(n, zeros) {
   return counts;
 }
 
-export function renderZeros(root, { arm, zeros, vocabulary, focus, onFocus }) {
+export function renderZeros(root, { arm, zeros, vocabulary, focus, onFocus, locked, stanford }) {
   const n = arm.joints.length;
   const types = arm.joints.map((j) => j.type).join("");
   const label = (id) => entry(vocabulary, "zero_classes", id).label;
@@ -164,6 +164,10 @@ export function renderZeros(root, { arm, zeros, vocabulary, focus, onFocus }) {
       ? `Eq. 6 for ${counts.get("eq6") || 0}: joint${prismatic.length > 1 ? "s" : ""} ${prismatic.join(", ")} ${prismatic.length > 1 ? "are" : "is"} prismatic.`
       : "Eq. 6 for none: this arm has no prismatic joint."));
   const paper = zeros?.paper;
+  if (!paper && locked && stanford) {
+    root.append(el("p", { class: "stanford-note", id: "paper-zeros-locked" }, "Joints are locked in the page: the paper's list is for the whole six-joint Stanford arm. Unlock to set this arm against it."));
+    return;
+  }
   if (!paper) {
     root.append(stanfordNote(arm.name, types, "the paper's list of 35 zero functions is for the Stanford-Scheinman arm only (app/dynamics/paper.py, paper_applies): it is not set against this arm."),
       el("p", {}, "The zero map shows this arm's own zeros, each with its class and reason."),
@@ -254,7 +258,10 @@ export function renderD11(root, { arm, mode, simplified, exact, stanford, locked
       { label: `simplified (${pct(acc)})`, form: "code", ops: s, total: true },
     ].filter(Boolean), { id: "paper-d11-ops", caption: "D11: operations (POST /api/expressions and /api/simplify)" }),
     opsExplainer(["expanded", "code"]));
-  if (locked) root.append(el("p", { class: "stanford-note" }, "Joints are locked in the page: this is D11 of the locked arm. The paper's D11 is the full arm's: unlock to compare."));
+  if (locked) {
+    root.append(el("p", { class: "stanford-note", id: "paper-d11-locked" }, "Joints are locked in the page: this is D11 of the locked arm. The paper's D11 is the whole arm's: unlock to compare."));
+    return;
+  }
   if (!stanford) {
     root.append(stanfordNote(arm.name, types, "6 / 4 / 2 at about 95 % is the Stanford-Scheinman arm's D11."));
     return;

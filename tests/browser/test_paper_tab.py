@@ -74,9 +74,17 @@ def post(base: str, path: str, body: dict) -> dict:
     return response.json()
 
 
+SCROLL_TO_TABS = """() => {
+    const header = document.querySelector('header.top');
+    const covered = getComputedStyle(header).position === 'sticky' ? header.offsetHeight : 0;
+    window.scrollTo(0, document.querySelector('#tabs').getBoundingClientRect().top
+        + window.scrollY - covered - 4);
+}"""
+"""Scroll the tab bar to the top of the window, below the header when the header is sticky."""
+
+
 def shot(page, artifacts, name: str) -> None:
-    page.locator("#tab-paper").scroll_into_view_if_needed()
-    page.evaluate("() => document.querySelector('#tabs').scrollIntoView()")
+    page.evaluate(SCROLL_TO_TABS)
     page.screenshot(path=str(artifacts / f"paper-{name}.png"))
 
 
@@ -125,6 +133,7 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     dimmed = page.eval_on_selector("#zeromap .cell:not(.paper)",
                                    "c => Number(getComputedStyle(c).opacity)")
     assert dimmed < 0.5
+    page.evaluate(SCROLL_TO_TABS)
     page.screenshot(path=str(artifacts / "paper-2-zero-map-highlight.png"))
     page.click("#paper-focus-back")
     assert page.is_visible("#paper-step-2")
@@ -167,6 +176,9 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     assert counts == expected_counts(3, locked_zeros["classes"])
     assert counts != full and counts["all"]["total"] == 3 ** 2 + 3 ** 3 + 3
     shot(page, artifacts, "3-locked")
+    assert page.is_visible("#paper-locked-note")
+    step(page, 2, locked["name"])  # the paper's list is the whole arm's: the step says so
+    assert page.is_visible("#paper-zeros-locked")
     page.click("#lock-clear")
     wait_done(page, stanford["name"])
     assert page.evaluate("window.termscope.state.arm.joints.length") == 6

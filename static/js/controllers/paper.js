@@ -40,7 +40,7 @@ export function mount(s) {
   store.subscribe(["motion"], () => requests.get(5).abort());
   store.subscribe(["arm", "mode", "motion"], markAll);
   store.subscribe(["arm", "lock"], drawLockBar);
-  store.subscribe(["arm", "mode"], drawIntro);
+  store.subscribe(["arm", "mode", "lock"], drawIntro);
   store.subscribe(["checked", "tab", "paperStep"], update);
   store.subscribe(["paperStep"], showStep);
   store.subscribe(["paperFocus", "zeros", "tab"], drawFocus);
@@ -97,8 +97,18 @@ function drawIntro() {
   intro.replaceChildren(`A walk through Bejczy & Paul, “Simplified Robot Arm Dynamics for Control” (1981), §2–§5, on the arm on screen: `,
     el("b", { id: "paper-arm" }, arm.name), ` (${types}, ${mode} mode). Each step sets what the paper claims beside what the API computes for this arm now; `,
     "where the two differ the step says so, with the reason in ", el("a", { href: P.DOC, target: "_blank", rel: "noopener" }, "docs/paper-reproduction.md"), ".",
-    types === P.PAPER.armTypes ? "" : el("span", { class: "stanford-note", "data-stanford-specific": "true" },
-      ` The paper's figures are for the Stanford-Scheinman arm (${P.PAPER.armTypes}); on ${arm.name} each step says which claims are Stanford-specific.`));
+    introNote(arm, types));
+}
+
+function introNote(arm, types) {
+  const { lock } = store.state;
+  if (lock?.arm === arm) {
+    return el("span", { class: "stanford-note", id: "paper-locked-note" }, ` Joints ${Object.keys(lock.joints).join(", ")} of ${lock.base.name} are locked in the page: `,
+      "every step runs on the locked arm; step 3 also counts the paper's own case from the unlocked arm, and steps 2 and 4 compare with the paper only once unlocked.");
+  }
+  if (types === P.PAPER.armTypes) return "";
+  return el("span", { class: "stanford-note", "data-stanford-specific": "true" },
+    ` The paper's figures are for the Stanford-Scheinman arm (${P.PAPER.armTypes}); on ${arm.name} each step says which claims are Stanford-specific.`);
 }
 
 // ------------------------------------------------------------------------ the lock bar
@@ -147,7 +157,7 @@ function drawLockBar() {
     el("button", { id: "lock-apply", onclick: () => applyLock({ ...lockDraft }) }, "lock ticked joints"),
     lock ? el("button", { id: "lock-clear", onclick: unlock }, "unlock all") : "",
     el("span", { id: "lock-state", class: `lock-state${lock ? " on" : ""}`, "data-locked": Object.keys(held).join(","), role: "status" },
-      lock ? `🔒 Locked in the page: ${words}. The editor, zero map, equations, significance and 3D view show ${store.state.arm?.name}.`
+      lock ? `Locked in the page: ${words}. The editor, zero map, equations, significance and 3D view show ${store.state.arm?.name}.`
         : "No joint locked: the page shows the whole arm."));
 }
 
@@ -278,7 +288,7 @@ async function compute(step, arm, mode, signal) {
   switch (step) {
     case 1:
     case 2:
-      return { arm, mode, zeros: await zerosOf(arm, mode, signal) };
+      return { arm, mode, zeros: await zerosOf(arm, mode, signal), base: lock?.arm === arm ? lock.base : arm, locked: lock?.arm === arm };
     case 3: {
       // the paper's case on the unlocked arm: joints after the third fixed at 0
       const base = lock?.arm === arm ? lock.base : arm;
@@ -292,7 +302,7 @@ async function compute(step, arm, mode, signal) {
       const [exact, simplified] = await Promise.all([
         post("/api/expressions", { arm, mode, functions: ["D11"] }, { signal }),
         post("/api/simplify", { arm, workspace: WORKSPACE, function: "D11", accuracy: P.PAPER.d11Simplified.accuracy }, { signal })]);
-      return { arm, mode, exact: exact.D11, simplified, locked: lock?.arm === arm };
+      return { arm, mode, exact: exact.D11, simplified, locked: lock?.arm === arm, base: lock?.arm === arm ? lock.base : arm };
     }
     case 5: {
       const spec = motionSpec(motion);
@@ -321,7 +331,7 @@ function draw(step) {
   const stanford = (data.base || data.arm).joints.map((j) => j.type).join("") === P.PAPER.armTypes;
   clear(box);
   if (step === 1) P.renderCounts(box, data);
-  else if (step === 2) P.renderZeros(box, { ...data, vocabulary, focus: paperFocus, onFocus: setFocus });
+  else if (step === 2) P.renderZeros(box, { ...data, stanford, vocabulary, focus: paperFocus, onFocus: setFocus });
   else if (step === 3) P.renderWrist(box, { ...data, stanford, onLock: (joints) => applyLock(joints), onUnlock: unlock });
   else if (step === 4) P.renderD11(box, { ...data, stanford });
   else if (step === 5) P.renderSpeeds(box, { ...data, vocabulary, threshold });
