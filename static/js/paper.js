@@ -204,9 +204,8 @@ export function renderZeros(root, { arm, zeros, vocabulary, focus, onFocus, lock
 export function renderWrist(root, { arm, base, lockJoints, code, screenCode, pageLock, onLock, onUnlock, stanford }) {
   const types = base.joints.map((j) => j.type).join("");
   const locked = Object.keys(lockJoints);
-  const which = locked.length ? `joints 1–3, joint${locked.length > 1 ? "s" : ""} ${locked.join(", ")} fixed at 0` : "all joints (no wrist to fix)";
   const rows = [{ label: `the paper (Stanford arm)`, form: STATED, ops: PAPER.wristFixed },
-    { label: `${base.name}: ${which}`, form: "code", ops: code.ops }];
+    { label: `${base.name}: ${locked.length ? `joints 1–3 with joint${locked.length > 1 ? "s" : ""} ${locked.join(", ")} fixed at 0` : "all joints (none to fix)"}`, form: "code", ops: code.ops }];
   if (screenCode) rows.push({ label: `the arm on screen (${arm.name})`, form: "code", ops: screenCode.ops });
   root.append(opsTable(rows, { id: "paper-wrist-ops", caption: "exact equations of motion, all terms (POST /api/codegen)" }),
     el("p", { class: "hint" }, `Generated ${code.form === "rnea" ? "recursive Newton–Euler" : "closed-form (Eq. 1)"} code, the cheaper of the forms tried`,

@@ -255,6 +255,8 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     page.select_option("#arm-select", "puma560")
     wait_done(page, puma["name"])
     page.click("nav.tabs [data-tab='paper']")
+    # the steps computed for the Stanford arm say so until they are computed for this one
+    assert "computed for Stanford arm" in page.get_attribute("#paper-result-1", "data-stale")
     assert page.is_visible("#paper-intro [data-stanford-specific]")
     puma_arm = page.evaluate("window.termscope.state.arm")
     puma_zeros = post(live_server, "/api/zeros", {"arm": puma_arm, "mode": mode})
