@@ -25,6 +25,7 @@ const WORKSPACE = {};          // step 4: the API's default workspace samples (t
 let store = null;
 const requests = new Map(P.STEPS.map((s) => [s.id, new Latest()]));
 const shown = new Map();       // step → {arm, mode[, motion]} its result was drawn for
+const results = new Map();     // step → the data drawn
 let zerosAnswer = null;        // {arm, mode, zeros} of the last /api/zeros answer (steps 1, 2)
 let lockDraft = {};            // the lock bar's ticks before "apply": {joint: degrees}
 
@@ -39,9 +40,10 @@ export function mount(s) {
   store.subscribe(["arm", "mode"], () => { for (const r of requests.values()) r.abort(); });
   store.subscribe(["motion"], () => requests.get(5).abort());
   store.subscribe(["arm", "mode", "motion"], markAll);
+  store.subscribe(["arm"], () => { if (!store.state.lock) lockDraft = {}; }); // ticks belong to one arm
   store.subscribe(["arm", "lock"], drawLockBar);
   store.subscribe(["arm", "mode", "lock"], drawIntro);
-  store.subscribe(["checked", "tab", "paperStep"], update);
+  store.subscribe(["checked", "armProblem", "tab", "paperStep"], update);
   store.subscribe(["paperStep"], showStep);
   store.subscribe(["paperFocus", "zeros", "tab"], drawFocus);
   store.subscribe(["vocabulary", "paperFocus", "threshold"], () => redraw());
@@ -236,8 +238,11 @@ function markAll() {
 function update() {
   const { tab: current, checked, paperStep } = store.state;
   markAll();
-  if (current !== "paper" || !checked) return;
   const step = paperStep || 1;
+  if (current === "paper" && !checked && !results.has(step)) {
+    $(`#paper-result-${step}`).replaceChildren(el("p", { class: "hint" }, store.state.armProblem || "waiting for the server to check the arm…"));
+  }
+  if (current !== "paper" || !checked) return;
   if (shown.has(step) && !staleFor(step)) return;
   if (requests.get(step).busy) return;
   run(step);
@@ -273,8 +278,6 @@ async function run(step) {
     markStale(box, staleFor(step));
   }
 }
-
-const results = new Map(); // step → the data drawn
 
 async function zerosOf(arm, mode, signal) {
   if (zerosAnswer?.arm === arm && zerosAnswer.mode === mode) return zerosAnswer.zeros;
