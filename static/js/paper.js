@@ -294,7 +294,7 @@ export function renderSpeeds(root, { sweep, vocabulary, motionWords, threshold }
   const rank = (s, k) => 1 + kinds.filter((o) => sweep.kinds[o][s] > sweep.kinds[k][s]).length;
   const velocity = speeds.map((_, s) => (sweep.kinds.centripetal?.[s] || 0) + (sweep.kinds.coriolis?.[s] || 0));
   const gravity = sweep.kinds.gravity || speeds.map(() => 0);
-  root.append(el("p", {}, `The motion on screen (${motionWords}) at speed factors ${speeds.join(" and ")} (time scaled: ×${speeds[last]} is ${fmt(speeds[last] / speeds[0], 3)} times as fast as ×${speeds[0]}), `,
+  root.append(el("p", {}, `The motion on screen (${motionWords}) at speed factors ${speeds.slice(0, -1).join(", ")} and ${speeds[last]} (time scaled: ×${speeds[last]} is ${fmt(speeds[last] / speeds[0], 3)} times as fast as ×${speeds[0]}), `,
     "each kind's share of the load, joints weighted by load (POST /api/significance/speeds; docs/significance.md):"),
   el("table", { class: "data paper-speeds", id: "paper-speeds" },
     el("caption", {}, "share of the load, ranked at the slow speed (#: rank at each speed)"),

@@ -237,6 +237,12 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     for n in (1, 2, 3, 4, 5):
         step(page, n, stanford["name"])
         found[n] = axe_violations(page, live_server, "#tab-paper")
+    page.emulate_media(color_scheme="dark")  # dark mode by prefers-color-scheme
+    for n in (2, 3, 4, 5):
+        step(page, n, stanford["name"])
+        found[f"dark {n}"] = axe_violations(page, live_server, "#tab-paper")
+    shot(page, artifacts, "dark-5-speeds")
+    page.emulate_media(color_scheme="light")
     (artifacts / "paper-axe.txt").write_text(repr(found))
     assert not any(found.values()), found
     page.set_viewport_size({"width": 800, "height": 900})
