@@ -22,10 +22,10 @@ const STATED = "as the paper states it"; // the paper does not say how it counts
 const doc = (words = "docs/paper-reproduction.md") => el("a", { href: DOC, target: "_blank", rel: "noopener", class: "doc-link" }, words);
 
 export const STEPS = [
-  { id: 1, section: "§2", title: "The state equations (Eqs. 1–4)", short: "state equations" },
-  { id: 2, section: "§2–§4", title: "Functions that vanish (Eqs. 5, 6 and the Stanford list)", short: "zero functions" },
+  { id: 1, section: "§2", title: "The state equations (Eqs. 1–4)", short: "equations" },
+  { id: 2, section: "§2–§4", title: "Functions that vanish (Eqs. 5, 6 and the Stanford list)", short: "zeros" },
   { id: 3, section: "§4", title: "Joints 1–3 with the wrist fixed", short: "wrist fixed" },
-  { id: 4, section: "§4", title: "D11 simplified", short: "D11 simplified" },
+  { id: 4, section: "§4", title: "D11 simplified", short: "D11" },
   { id: 5, section: "§5", title: "Slow and fast motion", short: "slow vs fast" },
 ];
 
