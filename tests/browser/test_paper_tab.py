@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import httpx
 import pytest
+from pagelog import LOG_REQUESTS
 from test_lesson import axe_violations
 
 pytestmark = pytest.mark.browser
@@ -283,5 +284,32 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     shot(page, artifacts, "puma-5-speeds")
     page.click("#paper .paper-nav [data-goto='2']")
     shot(page, artifacts, "puma-2-zeros")
+
+    # a new motion: step 5 says its result is for the previous one while the new one is asked
+    # for; another arm then cancels that request (AbortController), which is never drawn
+    page.evaluate(LOG_REQUESTS)
+    held = []  # the first request is kept in flight (never answered), later ones go through
+
+    def hold_first(route) -> None:
+        if held:
+            route.continue_()
+        else:
+            held.append(route)
+
+    page.route("**/api/significance/speeds", hold_first)
+    page.click("nav.tabs [data-tab='analysis']")
+    page.fill("[data-motion='duration']", "3")
+    page.press("[data-motion='duration']", "Enter")
+    page.click("nav.tabs [data-tab='paper']")
+    page.click("#paper .paper-nav [data-goto='5']")
+    page.wait_for_function("() => window.requests.includes('fetch /api/significance/speeds')",
+                           arg=None)
+    assert "previous motion" in page.get_attribute("#paper-result-5", "data-stale")
+    page.select_option("#arm-select", "stanford")
+    page.wait_for_function("() => window.requests.includes('abort /api/significance/speeds')",
+                           arg=None, timeout=30_000)
+    wait_done(page, stanford["name"])
+    step(page, 5, stanford["name"])
+    assert page.get_attribute("#paper-result-5", "data-arm") == stanford["name"]
     assert not errors, errors
     ctx.close()

@@ -43,7 +43,7 @@ export function mount(s) {
   store.subscribe(["arm"], () => { if (!store.state.lock) lockDraft = {}; }); // ticks belong to one arm
   store.subscribe(["arm", "lock"], drawLockBar);
   store.subscribe(["arm", "mode", "lock"], drawIntro);
-  store.subscribe(["checked", "armProblem", "tab", "paperStep"], update);
+  store.subscribe(["checked", "armProblem", "motion", "tab", "paperStep"], update);
   store.subscribe(["paperStep"], showStep);
   store.subscribe(["paperFocus", "zeros", "tab"], drawFocus);
   store.subscribe(["vocabulary", "paperFocus", "threshold"], () => redraw());
