@@ -188,7 +188,7 @@ export function renderZeros(root, { arm, zeros, vocabulary, focus, onFocus, lock
     el("div", { class: "row wrap" },
       el("button", { id: "paper-highlight", "aria-pressed": String(Boolean(focus)), onclick: () => onFocus(!focus, !focus) },
         focus ? "Stop highlighting on the zero map" : "Highlight the 35 on the zero map"),
-      el("span", { class: "hint" }, "The zero map outlines them and dims the other cells; hover a cell for its reason.")));
+      el("span", { class: "hint" }, "The zero map outlines them in their class colours and shows the other cells plain; hover a cell for its reason.")));
   const symmetric = Array.from({ length: n }, (_, i) => i + 1).filter((i) => (arm.joints[i - 1].symmetry || []).length);
   if (paper.missing.length) {
     root.append(verdict("differs", `${paper.missing.join(", ")} ${paper.missing.length > 1 ? "are" : "is"} not zero on the arm on screen. `,

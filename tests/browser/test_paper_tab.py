@@ -131,11 +131,14 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
         "#zeromap .cell.paper", "cs => cs.map(c => [c.dataset.name, c.dataset.class])")
     assert {name for name, _ in outlined} == set(listed)
     assert all(zeros["classes"][name] == cls for name, cls in outlined)
-    dimmed = page.eval_on_selector("#zeromap .cell:not(.paper)",
-                                   "c => Number(getComputedStyle(c).opacity)")
-    assert dimmed < 0.5
+    fills = page.eval_on_selector_all(
+        "#zeromap .cell[data-zero='true']",
+        "cs => cs.map(c => [c.classList.contains('paper'), getComputedStyle(c).backgroundColor])")
+    panel = page.evaluate("() => getComputedStyle(document.querySelector('.left')).backgroundColor")
+    assert all((colour != panel) == paper for paper, colour in fills)  # only the 35 coloured
     page.evaluate(SCROLL_TO_TABS)
     page.screenshot(path=str(artifacts / "paper-2-zero-map-highlight.png"))
+    highlight_axe = axe_violations(page, live_server, "#tab-zeros")
     page.click("#paper-focus-back")
     assert page.is_visible("#paper-step-2")
     page.click("#paper-highlight")  # stop highlighting (the button toggles)
@@ -244,6 +247,7 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
         found[f"dark {n}"] = axe_violations(page, live_server, "#tab-paper")
     shot(page, artifacts, "dark-5-speeds")
     page.emulate_media(color_scheme="light")
+    found["zero map highlight"] = highlight_axe
     (artifacts / "paper-axe.txt").write_text(repr(found))
     assert not any(found.values()), found
     page.set_viewport_size({"width": 800, "height": 900})

@@ -218,7 +218,7 @@ function drawFocus() {
   if (!paperFocus) return clear(bar);
   bar.replaceChildren(
     el("span", {}, paper
-      ? `Highlighting the paper's §4 list (from the Paper tab): ${paper.found.length} of ${paper.listed} found zero here, outlined; the other cells are dimmed.`
+      ? `Highlighting the paper's §4 list (from the Paper tab): ${paper.found.length} of ${paper.listed} found zero here, outlined in their class colours; the other cells are shown plain.`
       : "The paper's §4 list is for the Stanford-Scheinman arm (RRPRRR): nothing of it to highlight on this arm."),
     el("button", { class: "small", id: "paper-focus-off", onclick: () => setFocus(false) }, "stop highlighting"),
     el("button", { class: "small", id: "paper-focus-back", onclick: () => store.set({ tab: "paper", paperStep: 2 }) }, "back to the Paper tab"));
