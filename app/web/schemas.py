@@ -386,9 +386,12 @@ class SignificanceRequest(Strict):
         {"arm": "stanford", "motion": QUINTIC_EXAMPLE, "threshold": 0.05}]})
 
     arm: ArmRef
-    motion: MotionDoc
+    motion: MotionDoc | None = Field(None, description=(
+        "the motion the terms are weighed along; without it, the workspace samples"))
     threshold: Share | None = None
-    workspace: WorkspaceDoc | None = None
+    workspace: WorkspaceDoc | None = Field(None, description=(
+        "with a motion: the box the simplified model's error is searched over; without one: "
+        "also the samples the terms are weighed over (docs/motions.md, Workspace sampling)"))
     lock: LockMap | None = None
 
 

@@ -81,18 +81,31 @@ async def _answer(engine: ModelService, settings: Settings, key: Hashable,
 @router.post("/significance", responses=BUSY, response_model=dict[str, Any])
 async def significance(body: SignificanceRequest, engine: EngineDep, settings: SettingsDep
                        ) -> Response:
-    """Each term's share of each F_i along the motion (paper §3–5); with a threshold ε the
-    simplified model keeping terms of share ≥ ε, its accuracy and op counts."""
+    """Each term's share of each F_i along the motion, or over the workspace samples when no
+    motion is given (paper §3–5: "without making any assumption on the motion"); with a
+    threshold ε the simplified model keeping terms of share ≥ ε, its accuracy and op counts
+    (its error over the workspace box when a workspace is given)."""
     arm = _arm(body.arm, body.lock)
-    count = check_motion(body.motion, settings)
-    check_predicted(significance_numbers(count, arm.n), ("motion", "samples"), settings)
+    if body.motion is None and body.workspace is None:
+        raise FieldError(("motion",), "give a motion, or a workspace to sample instead")
+    if body.motion is None:
+        count = check_workspace(body.workspace, settings)
+        loc: tuple[str, ...] = ("workspace", "samples")
+    else:
+        count = check_motion(body.motion, settings)
+        loc = ("motion", "samples")
+    check_predicted(significance_numbers(count, arm.n), loc, settings)
     if body.threshold is not None:
         check_workspace(body.workspace, settings)
     key = ("significance", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
     if (content := engine.responses.get(key)) is not None:
         return Response(content, media_type="application/json")
-    trajectory = sample_motion(arm, body.motion)
-    workspace = workspace_samples(arm, body.workspace) if body.threshold is not None else None
+    trajectory = (sample_motion(arm, body.motion) if body.motion is not None
+                  else workspace_samples(arm, body.workspace))
+    workspace = None
+    if body.threshold is not None:
+        workspace = (trajectory if body.motion is None
+                     else workspace_samples(arm, body.workspace))
     # the (seconds-long) box search only when a workspace is asked for: the page's threshold
     # slider sends none and gets the error along the motion
     box = workspace_box(arm, body.workspace) if body.workspace is not None else None
