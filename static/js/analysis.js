@@ -122,7 +122,7 @@ export function keptAt(force, eps) {
 // The traces of one joint at ε. F̂_i is the server's (simplified.F) at the report's own ε; at
 // another ε, until its report arrives, it is drawn only where the per-kind series give it exactly
 // (every kind kept whole or dropped whole).
-function forceTraces(force, t, kinds, eps, ink, unit, served) {
+export function forceTraces(force, t, kinds, eps, ink, unit, served) {
   const at = keptAt(force, eps);
   const traces = [{ x: t, y: force.F, name: `F${force.joint} exact`, meta: unit, line: { color: ink, width: 2.5 } }];
   let exact = true;
@@ -296,7 +296,8 @@ export function renderSpeedPlot(root, sweep, kinds) {
 
 // ---------------------------------------------------------------- tables
 
-export function renderRanking(root, report, kinds, limit = 25) {
+// `along`: where the shares were measured (a workspace result says its box).
+export function renderRanking(root, report, kinds, limit = 25, { along = "along the motion" } = {}) {
   clear(root);
   if (!report) return;
   const totals = el("div", { class: "legend", id: "kind-totals", title: "Σ_i RMS of the kind at joint i / Σ_i Σ_kinds RMS: joints weighted by their load" }, ...(kinds || []).map((kind) =>
@@ -311,7 +312,7 @@ export function renderRanking(root, report, kinds, limit = 25) {
     el("tbody", {}, rows));
   const warnings = (report.warnings || []).map((w) => el("p", { class: "warning" }, w));
   root.append(totals, ...warnings, table,
-    el("p", { class: "hint", id: "share-hint" }, `share: a term's peak |value| along the motion over its joint's reference R_i — the joint's torque rating ` +
+    el("p", { class: "hint", id: "share-hint" }, `share: a term's peak |value| ${along} over its joint's reference R_i — the joint's torque rating ` +
       `when the arm file gives one (torque_limit), else its peak load max_t Σ|terms| (the force if no term cancelled another; at most 100 %). ` +
       `Kind totals: joints weighted by their load (Σ_i RMS_kind,i / Σ_i Σ_kinds RMS). The threshold ε compares a term's peak with peak |F_i| ` +
       `(the error dropping it alone leaves). ${report.ranking?.length ?? 0} terms in all; definitions in docs/significance.md.`));
@@ -321,7 +322,8 @@ function opsCells(ops) {
   return ["mul", "add", "trig"].map((k) => el("td", { class: "num" }, ops?.[k] ?? "–"));
 }
 
-export function renderSimplified(root, report) {
+// `box`: the workspace box in words (with units) when the result is over one.
+export function renderSimplified(root, report, { box = null } = {}) {
   clear(root);
   const s = report?.simplified;
   if (!s) {
@@ -333,7 +335,8 @@ export function renderSimplified(root, report) {
     el("td", { class: "num" }, fmt(a.max, 3)), el("td", { class: "num" }, fmt(a.rms, 3))));
   const e = s.error;
   const bound = (v) => (v && v.every((x) => x === v[0]) ? fmt(v[0], 3) : (v || []).map((x) => fmt(x, 3)).join(", "));
-  const where = e?.box?.along === "box"
+  const where = box && e?.box?.along === "box" ? `over the box: ${box} (searched, not proven)`
+    : e?.box?.along === "box"
     ? `over the box q within the joint limits, |q̇| ≤ ${bound(e.box.velocity)}, |q̈| ≤ ${bound(e.box.acceleration)} (searched, not proven)`
     : `along the motion (${e?.box?.samples ?? 0} samples)`;
   root.append(

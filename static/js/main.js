@@ -4,6 +4,7 @@
 
 import * as analysis from "./controllers/analysis.js";
 import * as arm from "./controllers/arm.js";
+import * as compare from "./controllers/compare.js";
 import * as derivation from "./controllers/derivation.js";
 import * as equations from "./controllers/equations.js";
 import * as glossary from "./controllers/glossary.js";
@@ -18,6 +19,7 @@ import { EMPTY, applyPalette, loadVocabulary } from "./vocabulary.js";
 
 // status first, so that it shows what the others say while they start
 const CONTROLLERS = [status, arm, derivation, zeros, equations, analysis, ops, glossary, view3d, report];
+CONTROLLERS.push(compare); // after analysis: the pinned result beside the live one
 
 const store = createPageStore();
 window.termscope = store; // for the browser tests and the curious

@@ -5,6 +5,7 @@
 // so a link opens the same arm.
 
 import { fitMotion } from "./motion.js";
+import { DEFAULT_WORKSPACE } from "./workspace.js";
 
 const KEY = "termscope.state.v1";
 const UNDO_LIMIT = 100;
@@ -84,6 +85,8 @@ export function createStore(initial) {
 // ------------------------------------------------------------------ the termscope page
 
 const PERSISTED = ["armName", "arm", "modified", "mode", "motion", "threshold", "speeds", "undo"];
+// the analysis's samples: along the motion or over the workspace box, and that box
+PERSISTED.push("sampling", "workspace");
 
 export function initialState() {
   return {
@@ -93,6 +96,8 @@ export function initialState() {
     modified: false,     // edited since loaded from the library
     mode: "symbolic",    // parameter mode: an id of vocabulary.modes
     motion: { ...DEFAULT_MOTION },
+    sampling: "motion",  // significance along the motion, or over the workspace box ("workspace")
+    workspace: { ...DEFAULT_WORKSPACE }, // the box (workspace.js): N, seed, per-joint bounds in SI
     threshold: 0.01,     // significance threshold ε
     speeds: "0.25, 0.5, 1, 2, 4",
     undo: [],            // earlier {arm, armName, modified}
@@ -107,7 +112,8 @@ export function initialState() {
     model: null,         // the finished derivation's result (describe_model)
     done: null,          // "arm name|mode|n" once a derivation is shown (for the tests)
     analysed: false,     // significance was asked for: re-run it for a new arm or motion
-    significance: null,  // {arm, motion, threshold, report} the report shown
+    significance: null,  // {arm, motion, threshold, report, sampling, workspace} the report shown (motion null over the box)
+    pinned: null,        // the result pinned for comparison (controllers/compare.js): a frozen snapshot, or null
     sweep: null,         // shares against speed (POST /api/significance/speeds)
     selected: null,      // the function shown in the Equations tab
     view: null,          // the 3D view (View3D) once started

@@ -1,19 +1,22 @@
 // The Motion & significance tab: the motion editor, the significance analysis (plots of F_i by
 // kind, ranking, simplified model), the threshold slider and shares against speed.
 // A new arm, motion or threshold aborts the request in flight; an aborted one draws nothing.
+// The analysis runs along the motion or over the workspace box (state.sampling; workspace.js):
+// the box's results are per-sample distributions, labelled with the box's conditions.
 
 import { Latest, isAbort, post } from "../api.js";
 import * as A from "../analysis.js";
 import { $, debounce, markStale, message, staleReason } from "../util.js";
 import { Stopwatch, seconds } from "../stopwatch.js";
 import { say } from "./status.js";
+import * as W from "../workspace.js";
 
 export const tab = "analysis";
 
 let store = null;
 const significance = new Latest(); // POST /api/significance
 const sweep = new Latest();        // POST /api/significance/speeds
-let plotted = null;                // {arm, motion, kinds} of the plots drawn: a new ε keeps them
+let plotted = null;                // {arm, motion, workspace, kinds} of the plots drawn: a new ε keeps them
 const ANALYSING = "analysing significance…";
 const clock = new Stopwatch(); // from the request to the plots drawn
 let sweptFor = null;               // {arm, motion} of the sweep shown
@@ -29,8 +32,15 @@ export function mount(s) {
   });
   store.subscribe(["motion"], () => {
     sweep.abort();
-    if (store.state.analysed) analyse();
+    if (store.state.analysed && store.state.sampling === "motion") analyse();
   });
+  store.subscribe(["arm", "sampling", "workspace"], renderAlong);
+  store.subscribe(["sampling", "workspace"], (state, changed) => {
+    if (changed.has("sampling")) buttons();
+    if (state.analysed && (changed.has("sampling") || state.sampling === "workspace")) analyse();
+  });
+  // ε set elsewhere (a test, the Paper tab): the slider and its label follow
+  store.subscribe(["threshold"], syncSlider);
   store.subscribe(["threshold"], () => {
     if (!store.state.analysed) return;
     significance.abort(); // its ε is no longer the one asked for
@@ -44,8 +54,9 @@ export function mount(s) {
   store.subscribe(["significance", "vocabulary"], draw);
   store.subscribe(["sweep", "vocabulary"], drawSweep);
   store.subscribe(["time"], () => A.setCursor(store.state.time));
-  store.subscribe(["arm", "motion", "threshold", "significance", "sweep"], mark);
+  store.subscribe(["arm", "motion", "threshold", "significance", "sweep", "sampling", "workspace"], mark);
   renderMotion();
+  renderAlong();
   draw();
   drawSweep();
   buttons();
@@ -57,14 +68,16 @@ function buttons() {
   let why = "";
   if (significance.busy) why = "an analysis is running: the button returns when it is done";
   else if (!checked) why = armProblem || "waiting for the server to check the arm";
+  const overBox = store.state.sampling === "workspace";
   for (const id of ["#run-significance", "#run-speeds"]) {
     const button = $(id);
     const busyOnly = id === "#run-speeds" && checked; // shares against speed need no analysis first
-    button.disabled = Boolean(why) && !busyOnly;
+    button.disabled = (Boolean(why) && !busyOnly) || (id === "#run-speeds" && overBox);
     if (button.disabled) button.setAttribute("aria-describedby", "run-why");
     else button.removeAttribute("aria-describedby");
   }
-  $("#run-why").textContent = why;
+  // speeds scale a motion in time: the box has no time to scale
+  $("#run-why").textContent = why || (overBox ? "shares against speed scale a motion in time: choose “along a motion” for them" : "");
 }
 
 export function refresh() {
@@ -76,8 +89,18 @@ export function refresh() {
 
 // Is the report shown the one for the store's arm, motion and threshold?
 function current() {
-  const { significance: s, arm, motion, threshold } = store.state;
-  return Boolean(s && s.arm === arm && s.motion === motion && s.threshold === threshold);
+  const { significance: s, arm, threshold } = store.state;
+  return Boolean(s && s.arm === arm && !alongChanged(s) && s.threshold === threshold);
+}
+
+// How the samples of result `s` differ from the ones asked for now ("" when they are the same).
+function alongChanged(s) {
+  const { sampling, motion, workspace } = store.state;
+  if ((s.sampling || "motion") !== sampling) {
+    return sampling === "workspace" ? "computed along a motion, not over the box" : "computed over the workspace box, not along the motion";
+  }
+  if (sampling === "workspace") return s.workspace === workspace ? "" : "computed for the previous box";
+  return s.motion === motion ? "" : "computed for the previous motion";
 }
 
 // One significance run for the store's arm, motion and threshold, however it was asked for
@@ -85,18 +108,22 @@ function current() {
 async function analyse() {
   analyseSoon.cancel();
   store.set({ analysed: true });
-  const { arm, motion, threshold, checked } = store.state;
+  const { arm, motion, threshold, checked, sampling, workspace } = store.state;
   if (!arm || checked?.arm !== arm) return; // runs once this arm has passed validation
+  const overBox = sampling === "workspace";
   const signal = significance.start();
   clock.begin("computing on the server");
   say(store, ANALYSING, 0.5);
   buttons();
   try {
-    const report = await post("/api/significance", { arm, motion: A.motionSpec(motion), threshold }, { signal });
+    const along = overBox ? { workspace: W.workspaceSpec(arm, workspace) } : { motion: A.motionSpec(motion) };
+    const report = await post("/api/significance", { arm, ...along, threshold }, { signal });
     if (signal.aborted) return;
     message("#analysis-messages", "");
     clock.stage("drawing");
-    store.set({ significance: { arm, motion, threshold, report } });
+    store.set({ significance: overBox
+      ? { arm, motion: null, threshold, report, sampling, workspace, spec: along.workspace }
+      : { arm, motion, threshold, report, sampling } });
     const times = clock.end();
     say(store, `analysed ${report.t.length} samples in ${seconds(times.total)}`, null, times);
   } catch (error) {
@@ -150,26 +177,48 @@ function draw() {
   const kinds = vocabulary?.term_kinds || [];
   const report = s?.report || null;
   const jointTypes = s ? s.arm.joints.map((j) => j.type).join("") : "";
+  if (s?.sampling === "workspace") {
+    drawBox(s, kinds, threshold);
+    return;
+  }
   // a new ε restyles the plots drawn from the report in hand (which terms each keeps, F̂_i,
   // the error): no request; the tables wait for the report at that ε
   if (!s || !plotted || plotted.arm !== s.arm || plotted.motion !== s.motion || plotted.kinds !== kinds) {
     A.renderForcePlots($("#plots"), report, kinds, jointTypes, (t) => store.state.view?.seekTime(t), threshold);
-    plotted = s ? { arm: s.arm, motion: s.motion, kinds } : null;
+    plotted = s ? { arm: s.arm, motion: s.motion, workspace: null, kinds } : null;
   } else {
     A.updateForcePlots($("#plots"), report, kinds, jointTypes, threshold);
   }
   A.renderRanking($("#ranking-box"), report, kinds);
   A.renderSimplified($("#simplified"), report);
+  $("#along-words").textContent = s ? `along the motion (${s.report.t.length} samples)` : "";
+}
+
+// A result over the workspace box: per-sample distributions (no time axis), the tables
+// labelled with the box's conditions.
+function drawBox(s, kinds, threshold) {
+  const words = W.boxWords(s.arm, s.spec);
+  if (!plotted || plotted.arm !== s.arm || plotted.workspace !== s.workspace || plotted.kinds !== kinds) {
+    W.renderSamplePlots($("#plots"), s.report, kinds, threshold);
+    plotted = { arm: s.arm, motion: null, workspace: s.workspace, kinds };
+  } else {
+    W.updateSamplePlots($("#plots"), s.report, kinds, threshold);
+  }
+  A.renderRanking($("#ranking-box"), s.report, kinds, 25, { along: `over the ${s.report.t.length} samples of the workspace box` });
+  A.renderSimplified($("#simplified"), s.report, { box: words });
+  $("#along-words").textContent = `over the workspace box: ${words}`;
 }
 
 // A result for another arm or motion is marked on every view it fills (ε: the tables only).
 function mark() {
   const { significance: s, sweep: swept } = store.state;
-  const plots = s ? staleReason({ arm: s.arm, motion: s.motion }, store.state) : "";
-  const tables = s ? staleReason({ arm: s.arm, motion: s.motion, threshold: s.threshold }, store.state) : "";
+  const along = s ? alongChanged(s) : "";
+  const plots = s ? staleReason({ arm: s.arm }, store.state) || along : "";
+  const tables = s ? staleReason({ arm: s.arm }, store.state) || along || staleReason({ threshold: s.threshold }, store.state) : "";
   markStale($("#plots"), plots);
   markStale($("#ranking-box"), tables);
   markStale($("#simplified"), tables);
+  markStale($("#along-words"), plots);
   markStale($("#speed-plot"), swept ? staleReason(sweptFor, store.state) : "");
 }
 
@@ -181,6 +230,9 @@ function wire() {
   const { state } = store;
   $("#run-significance").addEventListener("click", analyse);
   $("#run-speeds").addEventListener("click", runSpeeds);
+  for (const input of document.querySelectorAll("input[name='sampling']")) {
+    input.addEventListener("change", () => { if (input.checked) store.set({ sampling: input.value }); });
+  }
   $("#speeds").value = state.speeds;
   const slider = $("#threshold");
   const showEps = () => { $("#threshold-value").textContent = `ε = ${A.thresholdFromSlider(slider.value).toPrecision(2)}`; };
@@ -190,4 +242,22 @@ function wire() {
     showEps();
     store.set({ threshold: A.thresholdFromSlider(slider.value) });
   });
+}
+
+function syncSlider() {
+  const slider = $("#threshold");
+  const eps = store.state.threshold;
+  if (A.thresholdFromSlider(slider.value) === eps) return; // moved by the slider itself
+  slider.value = String(A.sliderFromThreshold(eps));
+  $("#threshold-value").textContent = `ε = ${eps.toPrecision(2)}`;
+}
+
+// The choice of samples (a motion or the workspace box) and the box's editor.
+function renderAlong() {
+  const { arm, sampling, workspace } = store.state;
+  const overBox = sampling === "workspace";
+  $("#motion-editor").hidden = overBox;
+  $("#workspace-editor").hidden = !overBox;
+  for (const input of document.querySelectorAll("input[name='sampling']")) input.checked = input.value === sampling;
+  if (overBox) W.renderBoxEditor($("#workspace-editor"), arm, workspace, (ws) => store.set({ workspace: ws }));
 }

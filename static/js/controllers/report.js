@@ -26,7 +26,7 @@ async function save() {
   try {
     const token = ownerToken();
     const saved = await post("/api/reports", {
-      title: `${arm.name}${report ? ` along a ${motion.type} motion` : ""}`,
+      title: `${arm.name}${!report ? "" : significance.sampling === "workspace" ? " over the workspace box" : ` along a ${motion.type} motion`}`,
       arm, mode: store.state.mode, motion: motionSpec(motion), thresholds: { significance: threshold }, results,
     }, { headers: token ? { "X-Owner-Token": token } : {} });
     keepOwnerToken(saved.owner_token);
