@@ -33,6 +33,7 @@ export function motionWords(arm, m) {
 
 function lockWords(lock) {
   const joints = lock?.joints;
+  if (typeof joints === "string" && joints) return `joints ${joints} locked`;
   if (!joints || typeof joints !== "object") return "";
   const entries = Array.isArray(joints) ? joints.map((j) => [j, null]) : Object.entries(joints);
   if (!entries.length) return "";
@@ -86,7 +87,7 @@ function cell(text, diff, value, attrs = {}) {
 
 function sharesTable(id, me, other, kinds) {
   return el("table", { class: "data compare-shares", id: `${id}-shares` },
-    el("caption", {}, "kind shares (Σ_i RMS of the kind at joint i / Σ_i Σ_kinds RMS: joints weighted by load)"),
+    el("caption", { title: "Σ_i RMS of the kind at joint i / Σ_i Σ_kinds RMS" }, "kind shares (joints weighted by load)"),
     el("thead", {}, el("tr", {}, el("th", { scope: "col" }, "kind"), el("th", { scope: "col", class: "num" }, "share"))),
     el("tbody", {}, (kinds || []).map((k) => el("tr", { "data-kind": k.id },
       el("th", { scope: "row", title: k.formula || "" }, el("i", { class: "swatch", style: `background:${k.colour}` }), ` ${k.label}`),
@@ -145,7 +146,7 @@ export function renderCard(root, { role, words, me, other, eps, kinds, note, pen
   const keptDiff = other ? delta(me.kept, other.kept, "count") : null;
   root.append(sharesTable(id, me, other, kinds),
     el("p", { class: `kept${keptDiff ? " differs" : ""}`, id: `${id}-kept`, "data-value": me.kept },
-      `at ε = ${fmt(eps, 3)}: keeps ${me.kept} of ${me.total} terms`, keptDiff && sayDelta ? el("span", { class: "delta" }, ` (${keptDiff})`) : null,
+      `at ε = ${fmt(eps, 2)}: keeps ${me.kept} of ${me.total} terms`, keptDiff && sayDelta ? el("span", { class: "delta" }, ` (${keptDiff})`) : null,
       me.worst && !pending ? `; worst error ${pct(me.worst.value)} of max |F${me.worst.joint}|` : ""),
     opsBlock(id, me, other, pending),
     rankingTable(id, me, other, kinds));

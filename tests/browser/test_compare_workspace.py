@@ -165,13 +165,17 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
         # ε restyles the distributions at once, without a request (the tables follow the server)
         seen: list[str] = []
         page.on("request", lambda r: seen.append(r.url) if "/api/significance" in r.url else None)
-        titles = page.evaluate("""() => {
+        titles, ms = page.evaluate("""() => {
             const s = document.querySelector('#threshold');
+            const began = performance.now();
             s.value = '90'; s.dispatchEvent(new Event('input'));
             const plot = (j) => document.querySelector('#plot-F' + j);
-            return [1, 2, 3].map(j => ({title: plot(j).layout.title.text,
-                                        names: plot(j).data.map(t => t.name)}));
+            return [[1, 2, 3].map(j => ({title: plot(j).layout.title.text,
+                                         names: plot(j).data.map(t => t.name)})),
+                    performance.now() - began];
         }""")
+        (artifacts / "workspace-restyle.txt").write_text(
+            f"slider to restyled box plots (6 joints, 200 samples): {ms:.0f} ms\n")
         assert seen == []
         eps = page.evaluate(f"() => ({SLIDER_TO_EPS})(90)")
         assert all("ε = 0.21" in t["title"] for t in titles)
@@ -230,8 +234,9 @@ def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, art
         assert page.locator("#compare-pinned td.differs").count() > 0
         assert page.is_visible("#plot-compare-shares")
         page.screenshot(path=str(artifacts / "compare-arms-1400.png"))
+        page.set_viewport_size({"width": 1400, "height": 1900})  # the panel, clear of the header
         page.locator("#compare").screenshot(path=str(artifacts / "compare-arms-panel-1400.png"))
-        page.set_viewport_size({"width": 800, "height": 900})
+        page.set_viewport_size({"width": 800, "height": 2400})
         page.wait_for_timeout(300)
         page.locator("#compare").screenshot(path=str(artifacts / "compare-arms-panel-800.png"))
         width = page.evaluate("() => document.documentElement.scrollWidth")
@@ -263,6 +268,7 @@ def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, art
         assert card(page, "pinned") == before
         assert "threshold ε = 0.05" in before["conditions"]
         assert "Δ" in live["keptText"]
+        page.set_viewport_size({"width": 1400, "height": 1900})
         page.locator("#compare").screenshot(path=str(artifacts / "compare-thresholds-1400.png"))
         page.click("#pin-result")
         assert page.is_hidden("#compare")
@@ -290,8 +296,9 @@ def test_compare_view_has_no_serious_axe_violation(browser, live_server, artifac
         wait_report(page, arm="Stanford arm", eps=0.1, sampling="workspace")
         found = {"light": axe_violations(page, live_server)}
         page.emulate_media(color_scheme="dark")
-        set_threshold(page, 0.05)  # redrawn in the dark scheme (the server's answer is cached)
-        wait_report(page, arm="Stanford arm", eps=0.05, sampling="workspace")
+        set_threshold(page, 0.2)  # redrawn in the dark scheme, differences highlighted
+        wait_report(page, arm="Stanford arm", eps=0.2, sampling="workspace")
+        page.set_viewport_size({"width": 1400, "height": 1900})
         found["dark"] = axe_violations(page, live_server)
         page.locator("#compare").screenshot(path=str(artifacts / "compare-thresholds-dark.png"))
         (artifacts / "compare-axe.txt").write_text(repr(found))

@@ -72,6 +72,7 @@ function toggle() {
   }
   if (whyNot()) return;
   store.set({ pinned: snapshot(store.state.significance) });
+  $("#compare").scrollIntoView({ block: "start" }); // the keyboard stays on the button
 }
 
 // The live result's stale reason (the page's rules: arm, then the samples, then ε for the tables).
