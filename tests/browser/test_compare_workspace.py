@@ -233,6 +233,8 @@ def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, art
         assert page.locator("#compare-live td.differs .delta").count() > 0
         assert page.locator("#compare-pinned td.differs").count() > 0
         assert page.is_visible("#plot-compare-shares")
+        left, right = (page.locator(f"#compare-{r}").bounding_box() for r in ("pinned", "live"))
+        assert left["x"] + left["width"] <= right["x"] and abs(left["y"] - right["y"]) < 1  # beside
         page.screenshot(path=str(artifacts / "compare-arms-1400.png"))
         page.set_viewport_size({"width": 1400, "height": 1900})  # the panel, clear of the header
         page.locator("#compare").screenshot(path=str(artifacts / "compare-arms-panel-1400.png"))

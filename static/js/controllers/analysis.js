@@ -10,6 +10,7 @@ import { $, debounce, markStale, message, staleReason } from "../util.js";
 import { Stopwatch, seconds } from "../stopwatch.js";
 import { say } from "./status.js";
 import * as W from "../workspace.js";
+import { motionWords } from "../compare.js";
 
 export const tab = "analysis";
 
@@ -191,7 +192,7 @@ function draw() {
   }
   A.renderRanking($("#ranking-box"), report, kinds);
   A.renderSimplified($("#simplified"), report);
-  $("#along-words").textContent = s ? `along the motion (${s.report.t.length} samples)` : "";
+  $("#along-words").textContent = s ? `along ${motionWords(s.arm, s.motion)}` : "";
 }
 
 // A result over the workspace box: per-sample distributions (no time axis), the tables
