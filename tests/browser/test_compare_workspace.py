@@ -272,6 +272,16 @@ def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, art
         assert "Δ" in live["keptText"]
         page.set_viewport_size({"width": 1400, "height": 1900})
         page.locator("#compare").screenshot(path=str(artifacts / "compare-thresholds-1400.png"))
+        # an edit marks the live card stale until its result is in, never the snapshot
+        edit(page, "[data-path='joints.2.mass']", "18")
+        marks = page.evaluate("""() => ['live', 'pinned'].map(r =>
+            document.querySelector('#compare-' + r).dataset.stale || '')""")
+        assert marks[0].startswith("computed for the arm before your edit") and marks[1] == ""
+        page.wait_for_function("""() => {
+            const live = document.querySelector('#compare-live');
+            return !live.classList.contains('stale') && live.textContent.includes('(edited)');
+        }""", timeout=120_000)
+        assert card(page, "pinned") == before
         page.click("#pin-result")
         assert page.is_hidden("#compare")
         assert page.evaluate("() => window.termscope.state.pinned") is None
