@@ -11,6 +11,7 @@ import { DEG, clear, el, fmt, pct } from "./util.js";
 
 export const DEFAULT_WORKSPACE = { samples: 500, seed: 0, velocity: null, acceleration: null, joints: null };
 export const SAMPLE_LIMIT = 5000; // the page's cap on N (the API's is larger; the plots draw every sample)
+const MAX_BOUND = 1e6; // the API's largest bound on |q̇|, |q̈| (MAX_RATE, app/analysis/motion/spec.py)
 
 const typesOf = (arm) => (arm?.joints || []).map((j) => j.type).join("");
 const revolute = (joint) => joint?.type !== "P";
@@ -98,13 +99,14 @@ export function renderBoxEditor(root, arm, ws, commit) {
   const joints = typesOf(arm);
   const spec = workspaceSpec(arm, ws);
   const update = (patch) => commit({ ...DEFAULT_WORKSPACE, ...ws, velocity: spec.velocity, acceleration: spec.acceleration, joints, ...patch });
-  const positive = (v) => (v > 0 ? "" : "must be > 0");
   const bound = (key, order, i) => {
     const joint = arm.joints[i];
     const unit = boundUnit(joint, order);
+    // the API's range, 0 … 1e6 rad/s (m/s), in the unit shown; 0 holds the joint's rate at zero
+    const check = (v) => (v < 0 ? "must be ≥ 0" : stored(joint, v) > MAX_BOUND ? `at most ${fmt(shown(joint, MAX_BOUND), 3)} ${unit}` : "");
     return el("td", {}, numberField({ "data-ws": `${key}-${i + 1}`, min: 0,
       "aria-label": `joint ${i + 1}: |${order === 1 ? "q̇" : "q̈"}| bound (${unit})` },
-    fmt(shown(joint, spec[key][i]), 4), positive, (v) => {
+    fmt(shown(joint, spec[key][i]), 4), check, (v) => {
       const values = [...spec[key]];
       values[i] = stored(joint, v);
       update({ [key]: values });

@@ -107,10 +107,15 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
         edit(page, "[data-ws='velocity-1']", "90")
         edit(page, "[data-ws='acceleration-3']", "0.5")
         edit(page, "[data-ws='samples']", "200")
-        edit(page, "[data-ws='seed']", "-1")  # refused beside the field, nothing sent
+        edit(page, "[data-ws='velocity-2']", "-5")  # refused beside the field, nothing kept
+        assert page.text_content("#velocity-2-error") == "must be ≥ 0"
+        described = page.get_attribute("[data-ws='velocity-2']", "aria-describedby")
+        assert described == "velocity-2-error"
+        edit(page, "[data-ws='seed']", "-1")
         assert page.text_content("#seed-error") == "a whole number ≥ 0"
         edit(page, "[data-ws='seed']", "0")
         assert page.text_content("#seed-error") == ""
+        assert page.input_value("[data-ws='velocity-2']") == "57.3"  # the box as kept
         set_threshold(page, 0.05)
         page.click("#run-significance")
         wait_report(page, arm="Stanford arm", eps=0.05, sampling="workspace")
