@@ -200,7 +200,7 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
 
 
 def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, artifacts):
-    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+    ctx = browser.new_context(viewport={"width": 1400, "height": 900}, accept_downloads=True)
     try:
         page = open_page(ctx, live_server, "stanford", view=False)
         page.click("nav.tabs button[data-tab='analysis']")
@@ -238,6 +238,15 @@ def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, art
         assert page.locator("#compare-live td.differs .delta").count() > 0
         assert page.locator("#compare-pinned td.differs").count() > 0
         assert page.is_visible("#plot-compare-shares")
+        with page.expect_download() as info:  # the plotted series as CSV, both results
+            page.click("#csv-compare-shares")
+        rows = list(csv.reader(io.StringIO(Path(info.value.path()).read_text(encoding="utf-8"))))
+        assert rows[0] == ["kind", "pinned: Stanford arm, ε = 0.05 (share of the load)",
+                           "live: PUMA 560, ε = 0.05 (share of the load)"]
+        kinds = httpx.get(f"{live_server}/api/vocabulary").json()["term_kinds"]
+        assert [r[0] for r in rows[1:]] == [k["label"] for k in kinds]
+        assert [float(v) for r in rows[1:] for v in r[1:]] == pytest.approx(
+            [t[k["id"]] for k in kinds for t in (stanford["totals"], puma["totals"])], rel=1e-12)
         left, right = (page.locator(f"#compare-{r}").bounding_box() for r in ("pinned", "live"))
         assert left["x"] + left["width"] <= right["x"] and abs(left["y"] - right["y"]) < 1  # beside
         page.screenshot(path=str(artifacts / "compare-arms-1400.png"))
