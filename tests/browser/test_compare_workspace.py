@@ -186,6 +186,13 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
         assert all("ε = 0.21" in t["title"] for t in titles)
         assert any(name.endswith("(dropped)") for t in titles for name in t["names"])
         wait_report(page, arm="Stanford arm", eps=eps, sampling="workspace")
+        # a saved report of a box result names the box, and no motion it was not computed along
+        page.click("#save-report")
+        page.wait_for_selector("#permalink:not([hidden])")
+        saved = httpx.get(live_server + page.get_attribute("#permalink", "href").replace(
+            "/reports/", "/api/reports/")).json()
+        assert saved["title"] == "Stanford arm over the workspace box (200 samples)"
+        assert saved["motion"] is None
         page.set_viewport_size({"width": 800, "height": 900})
         page.wait_for_timeout(300)
         page.locator("#tab-analysis").screenshot(path=str(artifacts / "workspace-tab-800.png"))

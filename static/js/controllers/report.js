@@ -22,12 +22,14 @@ async function save() {
   const { arm, motion, threshold, significance, zeros, model, sweep } = store.state;
   if (!arm) return;
   const report = significance ? { ...significance.report, q: undefined } : null;
+  const overBox = significance?.sampling === "workspace";
   const results = { significance: report, zeros, ops: model?.F_ops || null, speeds: sweep };
   try {
     const token = ownerToken();
     const saved = await post("/api/reports", {
-      title: `${arm.name}${!report ? "" : significance.sampling === "workspace" ? " over the workspace box" : ` along a ${motion.type} motion`}`,
-      arm, mode: store.state.mode, motion: motionSpec(motion), thresholds: { significance: threshold }, results,
+      title: `${arm.name}${!report ? "" : overBox ? ` over the workspace box (${significance.spec.samples} samples)` : ` along a ${motion.type} motion`}`,
+      // a result over the box was computed along no motion: none is sent with it
+      arm, mode: store.state.mode, motion: overBox ? null : motionSpec(motion), thresholds: { significance: threshold }, results,
     }, { headers: token ? { "X-Owner-Token": token } : {} });
     keepOwnerToken(saved.owner_token);
     const link = $("#permalink");
