@@ -1,5 +1,6 @@
 # termscope: the web app (`termscope serve --host 0.0.0.0` on port 8000).
-# Reports go to a SQLite file in /data (a volume) unless DATABASE_URL names PostgreSQL.
+# Reports go to a SQLite file in /data (a volume) unless DATABASE_URL names PostgreSQL
+# (psycopg comes with the postgres extra); TERMSCOPE_REDIS_URL shares the caches.
 FROM python:3.11-slim
 
 ENV PYTHONDONTWRITEBYTECODE=1 \
@@ -13,7 +14,7 @@ WORKDIR /srv/termscope
 # Dependencies first (a layer that survives code edits), then the code.
 COPY pyproject.toml README.md ./
 COPY app ./app
-RUN pip install --no-cache-dir -e . \
+RUN pip install --no-cache-dir -e '.[postgres]' \
     && useradd --create-home --uid 10001 termscope \
     && mkdir -p /data \
     && chown termscope /data

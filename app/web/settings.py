@@ -49,8 +49,11 @@ class Settings(BaseSettings):
 
     @property
     def resolved_database_url(self) -> str:
-        """The SQLAlchemy URL; ``postgres://`` is accepted for PostgreSQL."""
+        """The SQLAlchemy URL; ``postgres://`` is accepted for PostgreSQL, and a PostgreSQL URL
+        without a driver uses psycopg 3 (the ``postgres`` extra; SQLAlchemy's default,
+        psycopg2, is not installed)."""
         url = self.database_url or f"sqlite:///{self.data_dir / 'termscope.sqlite'}"
-        if url.startswith("postgres://"):
-            url = "postgresql://" + url[len("postgres://"):]
+        for scheme in ("postgres://", "postgresql://"):
+            if url.startswith(scheme):
+                url = "postgresql+psycopg://" + url[len(scheme):]
         return url

@@ -1,5 +1,6 @@
-"""The report store (app/reports/store.py) on a SQLite file: round trip, unknown ids, listing,
-deletion, unguessable ids, durability across reopening, a second store and a killed process."""
+"""The report store (app/reports/store.py) on a SQLite file and on a real PostgreSQL server
+(tests/services.py, started by the suite): round trip, unknown ids, listing, deletion,
+unguessable ids, durability across reopening, a second store and a killed process."""
 
 from __future__ import annotations
 
@@ -32,8 +33,17 @@ def sqlite_url(path: Path) -> str:
 
 
 @pytest.fixture
-def url(tmp_path: Path) -> str:
+def sqlite_file_url(tmp_path: Path) -> str:
     return sqlite_url(tmp_path / "folder" / "that" / "does-not-exist" / "reports.sqlite")
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def url(request: pytest.FixtureRequest, sqlite_file_url: str) -> str:
+    """Each store test on both databases: a SQLite file, and a new database on the session's
+    PostgreSQL (a test fails, never skips, when PostgreSQL cannot be started)."""
+    if request.param == "sqlite":
+        return sqlite_file_url
+    return request.getfixturevalue("postgres_url")
 
 
 @pytest.fixture
@@ -56,12 +66,33 @@ def test_save_and_get_round_trip(store: ReportStore) -> None:
     assert before - timedelta(seconds=1) <= row.created <= after + timedelta(seconds=1)
 
 
-def test_the_sqlite_folder_is_created_and_the_file_is_in_wal_mode(url: str,
-                                                                  store: ReportStore) -> None:
-    assert Path(url.removeprefix("sqlite:///")).is_file()
-    with store.engine.connect() as connection:
-        assert connection.execute(text("PRAGMA journal_mode")).scalar() == "wal"
-        assert connection.execute(text("PRAGMA synchronous")).scalar() == 2  # FULL
+def test_the_sqlite_folder_is_created_and_the_file_is_in_wal_mode(sqlite_file_url: str) -> None:
+    store = ReportStore(sqlite_file_url)
+    try:
+        assert Path(sqlite_file_url.removeprefix("sqlite:///")).is_file()
+        with store.engine.connect() as connection:
+            assert connection.execute(text("PRAGMA journal_mode")).scalar() == "wal"
+            assert connection.execute(text("PRAGMA synchronous")).scalar() == 2  # FULL
+    finally:
+        store.close()
+
+
+def test_the_postgresql_store_is_really_postgresql(postgres_url: str) -> None:
+    """The PostgreSQL arm of these tests runs on a PostgreSQL server, through psycopg 3,
+    committing synchronously with fsync on (what an answered save rests on)."""
+    store = ReportStore(postgres_url)
+    try:
+        assert store.engine.dialect.name == "postgresql"
+        assert store.engine.dialect.driver == "psycopg"
+        with store.engine.connect() as connection:
+            assert connection.execute(text("SELECT version()")).scalar().startswith(
+                "PostgreSQL ")
+            assert connection.execute(text("SHOW fsync")).scalar() == "on"
+            assert connection.execute(text("SHOW synchronous_commit")).scalar() == "on"
+            assert "reports" in connection.execute(text(
+                "SELECT tablename FROM pg_tables WHERE schemaname = 'public'")).scalars().all()
+    finally:
+        store.close()
 
 
 def test_unknown_ids(store: ReportStore) -> None:

@@ -246,7 +246,7 @@ def test_settings_from_the_environment(monkeypatch, tmp_path):
     monkeypatch.setenv("TERMSCOPE_QUEUE_SIZE", "3")
     monkeypatch.setenv("TERMSCOPE_VIEW", "0")
     settings = Settings()
-    assert settings.resolved_database_url == "postgresql://u:p@db/termscope"
+    assert settings.resolved_database_url == "postgresql+psycopg://u:p@db/termscope"
     assert settings.queue_size == 3 and settings.view is False
     monkeypatch.delenv("DATABASE_URL")
     monkeypatch.setenv("TERMSCOPE_DATA_DIR", str(tmp_path))

@@ -44,6 +44,6 @@ def test_dockerfile_serves_on_all_interfaces():
     command = re.search(r"^CMD (\[.*\])$", text, re.MULTILINE)
     assert command is not None
     assert json.loads(command.group(1))[:4] == ["termscope", "serve", "--host", "0.0.0.0"]
-    assert re.search(r"pip install .*-e \.", text)  # arms/ and static/ stay next to the code
+    assert re.search(r"pip install .*-e '?\.", text)  # arms/ and static/ stay next to the code
     ignored = (ROOT / ".dockerignore").read_text().split()
     assert ".venv" in ignored and "data" in ignored
