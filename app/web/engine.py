@@ -36,6 +36,7 @@ from app.dynamics.model import DerivedModel, with_arm
 from app.dynamics.parameters import exact_trig, structure_key
 from app.dynamics.vocabulary import Mode
 from app.dynamics.zeros import ZeroInfo, classify_zeros, without_symmetries
+from app.web.cache import SharedAnswers, SharedModels, SharedStore
 from app.web.estimate import Estimate, estimate
 from app.web.jobs import CURRENT_RECEIVE, ClientGoneError, Job, JobFailedError, JobPool
 from app.web.tasks import has_symmetries
@@ -128,9 +129,13 @@ class ModelService:
     """Looks models up, or derives them in the pool; all blocking work stays off the loop."""
 
     def __init__(self, pool: JobPool, *, size: int = 64,
-                 answer_cache_bytes: int = 64_000_000) -> None:
+                 answer_cache_bytes: int = 64_000_000,
+                 shared: SharedStore | None = None) -> None:
         self.pool = pool
-        self._symbolic = LRU(size)  # structure key -> DerivedModel
+        self.shared = shared  # Redis (app.web.cache), or None: per process only
+        self.derivations = 0  # symbolic derivations this process's jobs made
+        # structure key -> DerivedModel, here and (with ``shared``) in Redis
+        self._symbolic = SharedModels(LRU(size), shared)
         self._numeric = LRU(size)  # (structure key, values) -> DerivedModel
         self._descriptions = LRU(size)  # (structure, mode, values) -> describe_model(...)
         self._rebased = LRU(4 * size)  # arm -> with_arm(symbolic, arm), numeric likewise
@@ -140,7 +145,7 @@ class ModelService:
         self._deriving: dict[Hashable, Job] = {}  # structure -> the live job deriving it
         self._making: dict[Hashable, Job] = {}  # (structure, values) -> a live job of them
         # (route, arm, request) -> answered JSON bytes
-        self.responses = BytesLRU(32, answer_cache_bytes)
+        self.responses = SharedAnswers(BytesLRU(32, answer_cache_bytes), shared)
         self._limiter: Any = None
         self._memo_locks: dict[Hashable, threading.Lock] = {}
         self._locks_lock = threading.Lock()
@@ -202,7 +207,13 @@ class ModelService:
         return found
 
     async def admit(self, arm: Arm) -> None:
-        """Estimate a new structure off the event loop (then ``submit`` finds it)."""
+        """Bring the structure's models from the shared cache, else estimate a new structure,
+        off the event loop (then ``submit`` finds them)."""
+        if self.shared is not None and self._symbolic.get(self.structure(arm)) is None:
+            keys = [self.structure(arm)]
+            if has_symmetries(arm):
+                keys.append(structure_key(without_symmetries(arm)))
+            await anyio.to_thread.run_sync(self._symbolic.fetch, keys)
         if self._symbolic.get(self.structure(arm)) is None and \
                 self._estimates.get(self.structure(arm)) is None:
             await anyio.to_thread.run_sync(self.estimate, arm)
@@ -278,6 +289,8 @@ class ModelService:
     def _store(self, arm: Arm, mode: Mode, job: Job) -> None:
         result = job.result
         key = self.structure(arm)
+        if result.get("derived"):
+            self.derivations += 1
         if self._symbolic.get(key) is None:
             self._symbolic.put(key, result["symbolic"])
         if result["unsymmetric"] is not None:

@@ -15,6 +15,7 @@ from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
 from app.reports.store import ReportStore
+from app.web.cache import shared_store
 from app.web.clients import install_clients
 from app.web.engine import ModelService
 from app.web.errors import install_error_handlers
@@ -34,6 +35,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                    per_client=settings.jobs_per_client,
                    abandon_after=settings.job_abandon_seconds)
     store = ReportStore(settings.resolved_database_url)
+    shared = shared_store(settings)  # Redis when TERMSCOPE_REDIS_URL is set, else None
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -43,6 +45,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         finally:
             pool.stop()
             store.close()
+            if shared is not None:
+                shared.close()
 
     app = FastAPI(title="termscope", version="0.1.0", lifespan=lifespan,
                   max_body_size=settings.max_body_bytes,
@@ -55,7 +59,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.pool = pool
     app.state.engine = ModelService(pool, size=settings.model_cache,
-                                    answer_cache_bytes=settings.answer_cache_bytes)
+                                    answer_cache_bytes=settings.answer_cache_bytes,
+                                    shared=shared)
     app.state.store = store
     install_error_handlers(app)
     install_clients(app)

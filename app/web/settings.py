@@ -1,7 +1,8 @@
 """Settings from the environment (prefix TERMSCOPE_), read when the app is created, never at import.
 
 ``DATABASE_URL`` (no prefix, as hosting platforms set it) or ``TERMSCOPE_DATABASE_URL`` selects
-PostgreSQL; the default is a SQLite file in the data folder.
+PostgreSQL; the default is a SQLite file in the data folder. ``TERMSCOPE_REDIS_URL`` shares
+the derived models and answers between processes (app/web/cache.py).
 """
 
 from __future__ import annotations
@@ -46,6 +47,13 @@ class Settings(BaseSettings):
     view_viewers_per_session: int = Field(default=4, ge=1)  # websockets on one session
     view_idle_minutes: float = Field(default=10.0, gt=0)  # untouched, no viewer: expired
     view_release_seconds: float = Field(default=30.0, ge=0)  # last viewer gone: released
+    # shared caches (app/web/cache.py): derived models and answers in Redis, when set
+    redis_url: str | None = Field(default=None, pattern=r"^(redis|rediss|unix)://")
+    redis_prefix: str = Field(default="termscope", pattern=r"^[A-Za-z0-9_.:-]{1,64}$")
+    redis_answer_ttl: int = Field(default=3600, ge=1)  # seconds an answer stays in Redis
+    redis_model_ttl: int = Field(default=7 * 86400, ge=1)  # seconds a derived model stays
+    redis_max_item_bytes: int = Field(default=16_000_000, ge=1024)  # larger: not shared
+    redis_timeout: float = Field(default=0.5, gt=0, le=30)  # seconds per Redis call
 
     @property
     def resolved_database_url(self) -> str:
