@@ -74,9 +74,18 @@ def _service_user(name: str) -> tuple[int, int] | None:
     return entry.pw_uid, entry.pw_gid
 
 
+def _traversable(folder: Path) -> bool:
+    """Whether every user may pass through ``folder`` and each folder above it."""
+    return all(os.stat(part).st_mode & 0o001 for part in [folder, *folder.parents])
+
+
 def _owned_tempdir(prefix: str, owner: tuple[int, int] | None) -> Path:
-    """A new temporary folder (mode 0700) owned by ``owner`` (or by us)."""
-    folder = Path(tempfile.mkdtemp(prefix=prefix))
+    """A new temporary folder (mode 0700) owned by ``owner`` (or by us); for another owner,
+    in a temporary folder that user can reach (TMPDIR may be private to root: then /tmp)."""
+    base = Path(tempfile.gettempdir())
+    if owner is not None and not _traversable(base):
+        base = Path("/tmp")
+    folder = Path(tempfile.mkdtemp(prefix=prefix, dir=base))
     if owner is not None:
         os.chown(folder, *owner)
     return folder
