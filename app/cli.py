@@ -381,7 +381,29 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("serve", help="start the web app")
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)
+    p = sub.add_parser("worker", help="derive on the RQ queue of TERMSCOPE_REDIS_URL (for "
+                                      "servers with TERMSCOPE_JOB_QUEUE=rq)")
+    p.add_argument("--burst", action="store_true", help="stop when the queue is empty")
     return parser
+
+
+def _worker(args: argparse.Namespace) -> int:
+    from pydantic import ValidationError
+
+    from app.web.queue import run_worker
+    from app.web.settings import Settings
+
+    try:
+        settings = Settings()
+    except ValidationError as error:
+        print(f"termscope worker: setting: {error.errors()[0]['msg']}", file=sys.stderr)
+        return 2
+    if not settings.redis_url:
+        print("termscope worker: TERMSCOPE_REDIS_URL is not set (the queue's Redis)",
+              file=sys.stderr)
+        return 2
+    run_worker(settings.redis_url, burst=args.burst)
+    return 0
 
 
 def _serve(args: argparse.Namespace) -> int:
@@ -413,6 +435,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command == "serve":
         return _serve(args)
+    if args.command == "worker":
+        return _worker(args)
     try:
         result = COMMANDS[args.command](args)
     except FieldError as error:  # ArmError, SampleError, MotionError, ...: bad input

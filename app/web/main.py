@@ -20,7 +20,7 @@ from app.web.clients import install_clients
 from app.web.engine import ModelService
 from app.web.errors import install_error_handlers
 from app.web.guard import install_middleware
-from app.web.jobs import JobPool
+from app.web.queue import pool_class
 from app.web.routes import ROUTERS
 from app.web.schemas import InternalError, ValidationErrorResponse
 from app.web.settings import Settings
@@ -30,7 +30,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     """The app for ``settings`` (default: from the environment)."""
     settings = settings or Settings()
     Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
-    pool = JobPool(workers=settings.workers, queue_size=settings.queue_size,
+    pool = pool_class(settings)(workers=settings.workers, queue_size=settings.queue_size,
                    time_limit=settings.job_time_limit, history=settings.job_history,
                    per_client=settings.jobs_per_client,
                    abandon_after=settings.job_abandon_seconds)

@@ -8,8 +8,9 @@ the derived models and answers between processes (app/web/cache.py).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
-from pydantic import AliasChoices, Field
+from pydantic import AliasChoices, Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -54,6 +55,13 @@ class Settings(BaseSettings):
     redis_model_ttl: int = Field(default=7 * 86400, ge=1)  # seconds a derived model stays
     redis_max_item_bytes: int = Field(default=16_000_000, ge=1024)  # larger: not shared
     redis_timeout: float = Field(default=0.5, gt=0, le=30)  # seconds per Redis call
+    job_queue: Literal["local", "rq"] = "local"  # rq: derivations on `termscope worker`s
+
+    @model_validator(mode="after")
+    def _queue_needs_redis(self) -> Settings:
+        if self.job_queue == "rq" and not self.redis_url:
+            raise ValueError("job_queue rq needs TERMSCOPE_REDIS_URL (the queue's Redis)")
+        return self
 
     @property
     def resolved_database_url(self) -> str:
