@@ -324,6 +324,7 @@ class RedisServer:
 
 def main() -> None:
     """Print how long starting each server takes here (initdb + start, and a restart)."""
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     postgres = PostgresServer.create()
     try:
         postgres.kill()
