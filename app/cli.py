@@ -388,22 +388,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _worker(args: argparse.Namespace) -> int:
-    from pydantic import ValidationError
+    from app.web.worker import worker
 
-    from app.web.queue import run_worker
-    from app.web.settings import Settings
-
-    try:
-        settings = Settings()
-    except ValidationError as error:
-        print(f"termscope worker: setting: {error.errors()[0]['msg']}", file=sys.stderr)
-        return 2
-    if not settings.redis_url:
-        print("termscope worker: TERMSCOPE_REDIS_URL is not set (the queue's Redis)",
-              file=sys.stderr)
-        return 2
-    run_worker(settings.redis_url, burst=args.burst)
-    return 0
+    return worker(burst=args.burst)
 
 
 def _serve(args: argparse.Namespace) -> int:

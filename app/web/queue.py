@@ -32,6 +32,7 @@ from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, numeric_model, with_arm
 from app.dynamics.serialize import model_from_data, model_to_data
 from app.web.jobs import Job, JobPool
+from app.web.tasks import derivation
 
 QUEUE = "termscope-derivations"
 POLL = 0.05
@@ -57,8 +58,6 @@ def derivation_job(payload: dict[str, Any]) -> dict[str, Any]:
     """What a ``termscope worker`` runs: :func:`app.web.tasks.derivation` on the JSON payload,
     its progress into the RQ job's meta; bad input is answered, not raised (its loc kept)."""
     from rq import get_current_job
-
-    from app.web.tasks import derivation
 
     current = get_current_job()
 

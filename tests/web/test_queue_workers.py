@@ -186,3 +186,24 @@ def test_bad_input_from_the_worker_keeps_its_field(tmp_path, redis_url, worker,
         assert status["status"] == "failed" and status["error"] == "arm.joints[1].mass: too heavy"
         job = client.app.state.pool.get(job_id)
         assert job.error_kind == "input" and job.input_error.loc == ("arm", "joints", 0, "mass")
+
+
+@pytest.mark.parametrize(("value", "message"), [
+    (None, "TERMSCOPE_REDIS_URL is not set"),
+    ("http://127.0.0.1:6379", "setting TERMSCOPE_REDIS_URL: String should match pattern")])
+def test_termscope_worker_without_a_redis_exits_2_naming_the_setting(value, message):
+    env = {k: v for k, v in os.environ.items() if k != "TERMSCOPE_REDIS_URL"}
+    if value is not None:
+        env["TERMSCOPE_REDIS_URL"] = value
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
+    done = subprocess.run([sys.executable, "-m", "app.cli", "worker"], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2
+    assert done.stderr.startswith("termscope worker: ") and message in done.stderr
+
+
+def test_the_rq_queue_needs_a_redis_url(tmp_path):
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError, match="job_queue rq needs TERMSCOPE_REDIS_URL"):
+        make_settings(tmp_path, job_queue="rq")
