@@ -107,6 +107,10 @@ async def _derivation(request: Request, error: DerivationError) -> JSONResponse:
         retry = request.app.state.settings.retry_after
         return JSONResponse({"detail": f"the derivation was cancelled ({job.error})"},
                             status_code=503, headers={"Retry-After": str(retry)})
+    if job.error_kind == "unavailable":  # the job queue could not run it (app.web.queue)
+        retry = request.app.state.settings.retry_after
+        return JSONResponse({"detail": f"{job.error}; retry in {retry} s"}, status_code=503,
+                            headers={"Retry-After": str(retry)})
     what = "the derivation" if job.task == "derivation" else f"the {job.task} job"
     if job.error_kind == "internal":  # the worker raised: a bug, not the arm
         return internal_error(request, f"{what} failed: {job.error}")

@@ -39,6 +39,10 @@ POLL = 0.05
 """Seconds between looks at the RQ job while it runs (its progress, its end)."""
 BACKSTOP = 30
 """Seconds past the time limit after which RQ itself gives up on a job (a server gone)."""
+UNAVAILABLE = "unavailable"
+"""``Job.error_kind`` of a job the queue could not run (Redis away, no worker): the API
+answers 503 with Retry-After, as for a full queue; neither the arm's fault nor a bug."""
+"""Seconds past the time limit after which RQ itself gives up on a job (a server gone)."""
 
 
 def _connection(url: str) -> Any:
@@ -108,6 +112,7 @@ class QueuePool(JobPool):
                 job_id=f"termscope-{job.id}", timeout=int(self.time_limit) + BACKSTOP,
                 result_ttl=600, failure_ttl=600, ttl=int(self.time_limit) + BACKSTOP)
         except Exception as failure:  # Redis unreachable: the job fails, the server serves
+            job.error_kind = UNAVAILABLE
             self._finish(job, "failed", error=f"the job queue is unreachable: {failure}")
             return
         self._follow(slot, job, remote)
@@ -126,6 +131,7 @@ class QueuePool(JobPool):
                 meta = remote.get_meta(refresh=True) if status == JobStatus.STARTED else {}
             except Exception as failure:
                 self._stop(remote)
+                job.error_kind = UNAVAILABLE
                 self._finish(job, "failed", error=f"the job queue went away: {failure}")
                 return
             if job.cancel_requested:
@@ -142,6 +148,7 @@ class QueuePool(JobPool):
                 return
             if deadline is None and now - waiting_since > self.time_limit:
                 self._stop(remote)
+                job.error_kind = UNAVAILABLE
                 self._finish(job, "failed", error=f"no worker took the job in "
                              f"{self.time_limit:g} s: is `termscope worker` running?")
                 return

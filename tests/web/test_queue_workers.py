@@ -207,3 +207,16 @@ def test_the_rq_queue_needs_a_redis_url(tmp_path):
 
     with pytest.raises(ValidationError, match="job_queue rq needs TERMSCOPE_REDIS_URL"):
         make_settings(tmp_path, job_queue="rq")
+
+
+def test_a_queue_that_cannot_run_the_job_answers_503(tmp_path, redis_server, redis_url):
+    """No worker, or Redis gone: the request that needed the derivation answers 503 with
+    Retry-After (as a full queue does), not 422 (the arm is fine) or 500."""
+    with _app(tmp_path, redis_url, job_time_limit=1.0, retry_after=4) as client:
+        answer = client.post("/api/zeros", json={"arm": "planar_2r"})
+        assert answer.status_code == 503 and answer.headers["retry-after"] == "4"
+        assert "termscope worker" in answer.json()["detail"]
+        redis_server.kill()
+        answer = client.post("/api/zeros", json={"arm": "planar_3r"})
+        assert answer.status_code == 503 and "job queue" in answer.json()["detail"]
+        assert client.get("/api/health").status_code == 200  # the server serves on
