@@ -381,7 +381,16 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("serve", help="start the web app")
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)
+    p = sub.add_parser("worker", help="derive on the RQ queue of TERMSCOPE_REDIS_URL (for "
+                                      "servers with TERMSCOPE_JOB_QUEUE=rq)")
+    p.add_argument("--burst", action="store_true", help="stop when the queue is empty")
     return parser
+
+
+def _worker(args: argparse.Namespace) -> int:
+    from app.web.worker import worker
+
+    return worker(burst=args.burst)
 
 
 def _serve(args: argparse.Namespace) -> int:
@@ -413,6 +422,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command == "serve":
         return _serve(args)
+    if args.command == "worker":
+        return _worker(args)
     try:
         result = COMMANDS[args.command](args)
     except FieldError as error:  # ArmError, SampleError, MotionError, ...: bad input

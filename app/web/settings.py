@@ -1,14 +1,16 @@
 """Settings from the environment (prefix TERMSCOPE_), read when the app is created, never at import.
 
 ``DATABASE_URL`` (no prefix, as hosting platforms set it) or ``TERMSCOPE_DATABASE_URL`` selects
-PostgreSQL; the default is a SQLite file in the data folder.
+PostgreSQL; the default is a SQLite file in the data folder. ``TERMSCOPE_REDIS_URL`` shares
+the derived models and answers between processes (app/web/cache.py).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
-from pydantic import AliasChoices, Field
+from pydantic import AliasChoices, Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -46,11 +48,28 @@ class Settings(BaseSettings):
     view_viewers_per_session: int = Field(default=4, ge=1)  # websockets on one session
     view_idle_minutes: float = Field(default=10.0, gt=0)  # untouched, no viewer: expired
     view_release_seconds: float = Field(default=30.0, ge=0)  # last viewer gone: released
+    # shared caches (app/web/cache.py): derived models and answers in Redis, when set
+    redis_url: str | None = Field(default=None, pattern=r"^(redis|rediss|unix)://")
+    redis_prefix: str = Field(default="termscope", pattern=r"^[A-Za-z0-9_.:-]{1,64}$")
+    redis_answer_ttl: int = Field(default=3600, ge=1)  # seconds an answer stays in Redis
+    redis_model_ttl: int = Field(default=7 * 86400, ge=1)  # seconds a derived model stays
+    redis_max_item_bytes: int = Field(default=16_000_000, ge=1024)  # larger: not shared
+    redis_timeout: float = Field(default=0.5, gt=0, le=30)  # seconds per Redis call
+    job_queue: Literal["local", "rq"] = "local"  # rq: derivations on `termscope worker`s
+
+    @model_validator(mode="after")
+    def _queue_needs_redis(self) -> Settings:
+        if self.job_queue == "rq" and not self.redis_url:
+            raise ValueError("job_queue rq needs TERMSCOPE_REDIS_URL (the queue's Redis)")
+        return self
 
     @property
     def resolved_database_url(self) -> str:
-        """The SQLAlchemy URL; ``postgres://`` is accepted for PostgreSQL."""
+        """The SQLAlchemy URL; ``postgres://`` is accepted for PostgreSQL, and a PostgreSQL URL
+        without a driver uses psycopg 3 (the ``postgres`` extra; SQLAlchemy's default,
+        psycopg2, is not installed)."""
         url = self.database_url or f"sqlite:///{self.data_dir / 'termscope.sqlite'}"
-        if url.startswith("postgres://"):
-            url = "postgresql://" + url[len("postgres://"):]
+        for scheme in ("postgres://", "postgresql://"):
+            if url.startswith(scheme):
+                url = "postgresql+psycopg://" + url[len(scheme):]
         return url
