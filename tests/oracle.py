@@ -15,7 +15,11 @@ Written from the arm file's fields and the conventions as published, independent
   joint's frame.
 * a base placement is joint 1's parent placement, gravity stays in world axes; a tool is a
   second body appended to the last joint at the last link's frame; a rotor's G² J_m is the
-  joint's ``model.armature``.
+  joint's ``model.armature`` (Pinocchio's crba adds it to M's diagonal, its rnea armature · q̈).
+* friction: Pinocchio's ``model.damping`` and ``model.friction`` are not applied by its rnea,
+  so the oracle's ``tau`` adds the direct formula b_i q̇_i + f_i sign(q̇_i) (sign(0) = 0),
+  computed here from the arm file's ``friction`` fields (``friction_torques``), not by
+  termscope's code.
 """
 
 from __future__ import annotations
@@ -100,8 +104,24 @@ def pinocchio_model(arm: Arm, *, move_inertia: bool = True) -> pin.Model:
 
 def oracle_terms(arm: Arm, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, *,
                  move_inertia: bool = True) -> dict[str, np.ndarray]:
-    """Mass matrix (N,n,n), C(q,q̇)q̇ (N,n), gravity (N,n) and inverse dynamics (N,n)."""
-    return model_terms(pinocchio_model(arm, move_inertia=move_inertia), q, qd, qdd)
+    """Mass matrix (N,n,n), C(q,q̇)q̇ (N,n), gravity (N,n) and inverse dynamics (N,n), the
+    last with the joints' friction (:func:`friction_torques`; also under ``"friction"``)."""
+    terms = model_terms(pinocchio_model(arm, move_inertia=move_inertia), q, qd, qdd)
+    terms["friction"] = friction_torques(arm, qd)
+    terms["tau"] = terms["tau"] + terms["friction"]
+    return terms
+
+
+def friction_torques(arm: Arm, qd: np.ndarray) -> np.ndarray:
+    """b_i q̇_i + f_i sign(q̇_i) per joint (N, n), from the arm's ``friction`` fields."""
+    qd = np.asarray(qd, dtype=float).reshape(-1, arm.n)
+    out = np.zeros_like(qd)
+    for i, joint in enumerate(arm.joints):
+        if joint.friction is not None:
+            rate = qd[:, i]
+            direction = np.where(rate > 0, 1.0, np.where(rate < 0, -1.0, 0.0))
+            out[:, i] = joint.friction.viscous * rate + joint.friction.coulomb * direction
+    return out
 
 
 def model_terms(model: pin.Model, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray

@@ -66,14 +66,15 @@ def random_base(rng: np.random.Generator, nice_angles: bool = False) -> dict:
 def random_arm(rng: np.random.Generator, n: int | None = None, *, prismatic_first: bool = False,
                nice_angles: bool = False, prismatic_probability: float = 0.3,
                form: str = "standard", base: bool = False, tool: bool = False,
-               rotors: bool = False) -> Arm:
+               rotors: bool = False, friction: bool = False) -> Arm:
     """A random arm of ``n`` joints (1–8 when not given), in one of :data:`FORMS`.
 
     ``nice_angles`` draws the twists alpha (or the origins' rpy and the axes) from multiples of
     90° (as on real arms); otherwise they are arbitrary angles. Offsets theta and d, link
     lengths a, masses, centres of mass, full inertia tensors and the direction of gravity are
     always random; ``base`` and ``tool`` add a random base placement and payload, ``rotors``
-    a motor (rotor inertia, gear ratio) on every other joint.
+    a motor (rotor inertia, gear ratio) on every other joint, ``friction`` viscous and
+    Coulomb friction on every other joint from the first.
     """
     n = n or int(rng.integers(1, 9))
     joints = []
@@ -93,6 +94,9 @@ def random_arm(rng: np.random.Generator, n: int | None = None, *, prismatic_firs
         if rotors and index % 2 == 0:
             joint["rotor"] = {"inertia": float(rng.uniform(1e-5, 1e-3)),
                               "gear_ratio": float(rng.uniform(10, 150))}
+        if friction and index % 2 == 1:
+            joint["friction"] = {"viscous": float(rng.uniform(0.5, 5)),
+                                 "coulomb": float(rng.uniform(0.5, 5))}
         if form == "transform":
             for key in ("theta", "d", "a", "alpha"):
                 del joint[key]

@@ -30,6 +30,7 @@ from app.analysis.constants import canonical_constants, chop_residues
 from app.analysis.horner import best_horner, polynomial
 from app.analysis.rnea import rnea_expressions
 from app.analysis.terms import Term, all_force_terms
+from app.dynamics.actuators import sign_symbols
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, PerModel, parse_function_name, rate_symbols
 from app.dynamics.opcount import OpCount, count_ops
@@ -63,16 +64,18 @@ class Program:
 
 def force_polynomials(model: DerivedModel, kept: list[list[Term]] | None = None
                       ) -> list[se.Basic]:
-    """F_i = Σ terms (all nonzero terms, or only ``kept``), expanded, numeric coefficients."""
+    """F_i = Σ terms (all nonzero terms, or only ``kept``), expanded, numeric coefficients;
+    in qd_i, qdd_i and sgn_i = sign(q̇_i) (the Coulomb terms)."""
     if model.mode != "numeric":
         raise ValueError("model: code generation needs the numeric model")  # a caller's bug
     qd, qdd = rate_symbols(model.n)
+    sgn = sign_symbols(model.n)
     terms = kept if kept is not None else all_force_terms(model)
     forces = []
     for joint_terms in terms:
         total = se.Integer(0)
         for term in joint_terms:
-            total += model.function(term.name) * term.rate_expression(qd, qdd)
+            total += term.coefficient(model) * term.rate_expression(qd, qdd, sgn)
         forces.append(se.expand(total))
     return forces
 
@@ -155,7 +158,7 @@ def build_program(model: DerivedModel, polynomials: list[se.Basic], names: list[
 def _program_in(model: DerivedModel, polynomials: list[se.Basic], names: list[str],
                 basis: Basis, search: int | None, quick: bool = False) -> Program:
     qd, qdd = rate_symbols(model.n)
-    variables = basis.symbols + qd + qdd
+    variables = basis.symbols + qd + qdd + sign_symbols(model.n)
     factored = best_horner([polynomial(p, variables) for p in polynomials], variables, search,
                            quick=quick)
     replacements, reduced = se.cse(canonical_constants(factored))
@@ -187,6 +190,8 @@ def _finish(model: DerivedModel, basis: Basis, assignments: list[tuple[se.Symbol
             prologue += OpCount(0, 0, 1)
     inputs += [(str(s), "qd", None) for s in qd if s in used]
     inputs += [(str(s), "qdd", None) for s in qdd if s in used]
+    # sign(q̇_i) of the Coulomb terms: a comparison, not counted (docs/operation-counts.md)
+    inputs += [(str(s), "sgn", None) for s in sign_symbols(model.n) if s in used]
     return Program(inputs, sym_assign, sym_out, names, body + prologue, form)
 
 
@@ -279,9 +284,12 @@ def force_ops(model: DerivedModel, kept: list[list[Term]] | None, *, quick: bool
 
 
 def _input_value(name: str, kind: str, variable: BasisVariable | None, rate, joint,
-                 prefix: str = "") -> str:
-    """Source text of one input: a rate, sin/cos of a (sum of) joint angle(s), or a length."""
+                 prefix: str = "", sign=None) -> str:
+    """Source text of one input: a rate, the sign of a rate (``sign`` writes it), sin/cos of
+    a (sum of) joint angle(s), or a length."""
     if variable is None:
+        if kind == "sgn":  # sign(q̇_j), 0 at q̇_j = 0
+            return sign(rate("qd", int(name[len(kind):])))
         return rate(kind, int(name[len(kind):]))
     argument = variable.argument(joint)
     return argument if kind == "length" else f"{prefix}{kind}({argument})"
@@ -289,7 +297,7 @@ def _input_value(name: str, kind: str, variable: BasisVariable | None, rate, joi
 
 def _input_c(name: str, kind: str, variable: BasisVariable | None) -> str:
     value = _input_value(name, kind, variable, lambda k, j: f"{k}[{j - 1}]",
-                         lambda j: f"q[{j - 1}]")
+                         lambda j: f"q[{j - 1}]", sign=lambda x: f"(double)(({x} > 0) - ({x} < 0))")
     return f"    const double {name} = {value};"
 
 
@@ -318,7 +326,8 @@ def render_python(model: DerivedModel, program: Program, header: str, function_n
               "    qd, qdd = np.asarray(qd, float), np.asarray(qdd, float)"]
     for name, kind, variable in program.inputs:
         value = _input_value(name, kind, variable, lambda k, j: f"{k}[..., {j - 1}]",
-                             lambda j: f"q[..., {j - 1}]", prefix="np.")
+                             lambda j: f"q[..., {j - 1}]", prefix="np.",
+                             sign=lambda x: f"np.sign({x})")
         lines.append(f"    {name} = {value}")
     printer = sympy.printing.numpy.NumPyPrinter()
     lines += [f"    {n} = {printer.doprint(v)}" for n, v in program.assignments]
@@ -333,7 +342,8 @@ def render_matlab(model: DerivedModel, program: Program, header: str, function_n
     lines = [f"function out = {function_name}(q, qd, qdd)"]
     lines += [f"  % {line}" for line in header.splitlines()]
     for name, kind, variable in program.inputs:
-        value = _input_value(name, kind, variable, lambda k, j: f"{k}({j})", lambda j: f"q({j})")
+        value = _input_value(name, kind, variable, lambda k, j: f"{k}({j})", lambda j: f"q({j})",
+                             sign=lambda x: f"sign({x})")
         lines.append(f"  {name} = {value};")
     lines += [f"  {n} = {sympy.octave_code(v)};" for n, v in program.assignments]
     lines.append(f"  out = zeros({len(program.outputs)}, 1);")

@@ -381,5 +381,6 @@ def _moving_link(arm: Arm, number: int, following: int, previous: np.ndarray,
         row["torque_limit"] = original.torque_limit
     candidate = Joint.model_validate(row)
     kept = tuple(claim for claim in original.symmetry if symmetry_holds(candidate, claim))
-    rotor = {"rotor": original.rotor.model_dump()} if original.rotor else {}
-    return {**row, "symmetry": list(kept), **rotor}
+    drive = {name: getattr(original, name).model_dump() for name in ("rotor", "friction")
+             if getattr(original, name) is not None}  # the moving joint keeps its drive
+    return {**row, "symmetry": list(kept), **drive}

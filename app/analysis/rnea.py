@@ -16,6 +16,8 @@ backward, from the tip (f_{n+1} = n_{n+1} = 0):
     f_i = F_i + R_{i+1} f_{i+1}
     n_i = N_i + R_{i+1} n_{i+1} + p_i × f_i
     F_i (the joint force) = u_i · n_i (revolute) or u_i · f_i (prismatic)
+then the drive's terms (``app/dynamics/actuators.py``): F_i += J_a,i q̈_i + b_i q̇_i +
+f_i sgn_i, sgn_i = sign(q̇_i), with the arm's numbers (none without a rotor or friction)
 
 with p_i = R_iᵀ (o_i − o_{i−1}) = (a_i, d_i sin α_i, d_i cos α_i), u_i = (0, sin α_i, cos α_i),
 MS_i = m_i r̄_i the first moment and J_i the inertia about the frame origin (the inertial
@@ -30,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 import symengine as se
 
-from app.dynamics.arm import Arm
+from app.dynamics.arm import Arm, Joint
 from app.dynamics.parameters import exact_trig
 
 Vector = list[se.Basic]
@@ -184,9 +186,18 @@ def rnea_expressions(arm: Arm) -> tuple[list[tuple[se.Symbol, se.Basic]], list[s
         f_i = program.vector(f"f{i}", _add(force, f_next))
         n_i = program.vector(f"n{i}", _add(moment, n_next, _cross(p, f_i)))
         u = [zero, sin_a, cos_a]
-        outputs[i - 1] = _dot(u, n_i if joint.type == "R" else f_i)
+        outputs[i - 1] = _dot(u, n_i if joint.type == "R" else f_i) + _drive(joint, i)
         f_next, n_next = f_i, n_i
     return _live(program.assignments, outputs)
+
+
+def _drive(joint: Joint, i: int) -> se.Basic:
+    """The drive's terms of F_i: J_a,i qdd_i + b_i qd_i + f_i sgn_i (0 without a drive)."""
+    inertia = joint.rotor.reflected if joint.rotor else 0.0
+    viscous, coulomb = ((joint.friction.viscous, joint.friction.coulomb) if joint.friction
+                        else (0.0, 0.0))
+    return (_number(inertia) * se.Symbol(f"qdd{i}") + _number(viscous) * se.Symbol(f"qd{i}")
+            + _number(coulomb) * se.Symbol(f"sgn{i}"))
 
 
 def _live(assignments: list[tuple[se.Symbol, se.Basic]], outputs: list[se.Basic]

@@ -30,6 +30,7 @@ import numpy as np
 
 from app.analysis.motion import Samples
 from app.analysis.terms import KINDS, Term, all_force_terms
+from app.dynamics.actuators import FAMILIES, FAMILY_BY_KIND, coefficients, sign
 from app.dynamics.arm import Arm
 from app.dynamics.evaluate import evaluator
 from app.dynamics.model import DerivedModel, PerModel
@@ -52,8 +53,10 @@ class TermLayout:
     """Where each term's function and rate sit in flat arrays (built once per model)."""
 
     terms: list[list[Term]]
-    function_index: list[np.ndarray]  # per joint, into [D_ij (n²) | D_ijk (n³) | D_i (n)]
-    rate_index: list[np.ndarray]  # per joint, into [q̈ (n) | q̇_j q̇_k, j ≤ k | 1]
+    function_index: list[np.ndarray]  # per joint, into [D_ij (n²) | D_ijk (n³) | D_i (n) |
+    #                                    J_a (n) | b (n) | f (n)]
+    rate_index: list[np.ndarray]  # per joint, into [q̈ (n) | q̇_j q̇_k, j ≤ k | 1 | q̇ (n) |
+    #                                sign(q̇) (n)]
     multiplicity: list[np.ndarray]  # per joint, 1 or 2
     kinds: list[np.ndarray]  # per joint, index into KINDS
 
@@ -69,7 +72,10 @@ def _term_layout(model: DerivedModel) -> TermLayout:
         f, r, m, k = [], [], [], []
         for term in joint_terms:
             idx = [i - 1 for i in term.function]
-            if len(idx) == 2:
+            if term.actuator:
+                family = FAMILIES.index(FAMILY_BY_KIND[term.kind])
+                f.append(n * n + n**3 + n + family * n + idx[0])
+            elif len(idx) == 2:
                 f.append(idx[0] * n + idx[1])
             elif len(idx) == 3:
                 f.append(n * n + (idx[0] * n + idx[1]) * n + idx[2])
@@ -79,6 +85,10 @@ def _term_layout(model: DerivedModel) -> TermLayout:
                 r.append(one)
             elif term.rate[0] == "qdd":
                 r.append(term.rate[1] - 1)
+            elif term.rate[0] == "rate":
+                r.append(one + term.rate[1])
+            elif term.rate[0] == "sign":
+                r.append(one + n + term.rate[1])
             else:
                 r.append(pair_index[(term.rate[1], term.rate[2])])
             m.append(term.multiplicity)
@@ -100,13 +110,15 @@ def term_layout(model: DerivedModel) -> TermLayout:
 
 def term_values(model: DerivedModel, samples: Samples,
                 values: dict | None = None) -> TermValues:
-    """Evaluate every term D·rate of every F_i along the samples (one compiled call)."""
+    """Evaluate every term D·rate of every F_i along the samples (one compiled call), the
+    drive's terms (J_a,i q̈_i, b_i q̇_i, f_i sign(q̇_i)) included."""
     D_ij, D_ijk, D_i = evaluator(model).functions(samples.q, values)
     N, n = D_i.shape
     qd, qdd = np.asarray(samples.qd, float), np.asarray(samples.qdd, float)
     j, k = np.triu_indices(n)
-    rates = np.concatenate([qdd, qd[:, j] * qd[:, k], np.ones((N, 1))], axis=1)
-    functions = np.concatenate([D_ij.reshape(N, -1), D_ijk.reshape(N, -1), D_i], axis=1)
+    rates = np.concatenate([qdd, qd[:, j] * qd[:, k], np.ones((N, 1)), qd, sign(qd)], axis=1)
+    drive = np.broadcast_to(coefficients(model.params, values).reshape(1, -1), (N, 3 * n))
+    functions = np.concatenate([D_ij.reshape(N, -1), D_ijk.reshape(N, -1), D_i, drive], axis=1)
     layout = term_layout(model)
     per_joint = [functions[:, f] * rates[:, r] * m for f, r, m in
                  zip(layout.function_index, layout.rate_index, layout.multiplicity)]
@@ -316,7 +328,9 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
 
 
 VELOCITY_KINDS = ("centripetal", "coriolis")
-INERTIA_KINDS = ("effective_inertia", "coupling_inertia")
+INERTIA_KINDS = ("effective_inertia", "coupling_inertia", "actuator_inertia")
+"""The q̈ terms (the rotor's among them: it scales with q̈ as the links' inertia does); the
+friction kinds are in neither ratio."""
 
 
 def _ratio(numerator: float, denominator: float) -> float | None:

@@ -46,6 +46,7 @@ from app.analysis.error_bound import (
 from app.analysis.horner import polynomial
 from app.analysis.motion import Samples
 from app.analysis.significance import kept_terms, term_values
+from app.dynamics.actuators import sign, sign_symbols
 from app.dynamics.canonical import canonical, reduce_unit_pairs
 from app.dynamics.errors import FieldError
 from app.dynamics.evaluate import evaluate, joint_variables
@@ -302,16 +303,26 @@ class SimplifiedForces:
 
 
 def _basis_inputs(model: DerivedModel, basis: Basis, samples: Samples) -> np.ndarray:
-    """Values of the basis variables, then q̇ and q̈, along the samples (N, m)."""
-    return np.concatenate([basis.values(samples.q), np.asarray(samples.qd, float),
-                           np.asarray(samples.qdd, float)], axis=1)
+    """Values of the basis variables, then q̇, q̈ and sign(q̇), along the samples (N, m)."""
+    return _inputs(basis, samples.q, samples.qd, samples.qdd)
+
+
+def _inputs(basis: Basis, q, qd, qdd) -> np.ndarray:
+    qd = np.asarray(qd, float)
+    return np.concatenate([basis.values(np.asarray(q, float)), qd, np.asarray(qdd, float),
+                           sign(qd)], axis=1)
+
+
+def _variables(model: DerivedModel, basis: Basis) -> list[se.Symbol]:
+    """The variables of the force polynomials in ``basis``: its symbols, qd, qdd, sgn."""
+    qd, qdd = rate_symbols(model.n)
+    return basis.symbols + qd + qdd + sign_symbols(model.n)
 
 
 def force_monomial_values(model: DerivedModel, forces: list[se.Basic], samples: Samples,
                           basis: Basis) -> list[tuple[list[se.Basic], np.ndarray]]:
     """Per F_i (written in ``basis``), its monomials and their values along the samples."""
-    qd, qdd = rate_symbols(model.n)
-    variables = basis.symbols + qd + qdd
+    variables = _variables(model, basis)
     inputs = _basis_inputs(model, basis, samples)
     return [monomial_columns(force, variables, inputs) for force in forces]
 
@@ -357,8 +368,7 @@ def forces_accuracy(model: DerivedModel, simplified: SimplifiedForces, samples: 
                     exact: np.ndarray | None = None) -> dict[str, dict[str, float]]:
     """Max and RMS error of simplified F_i along the samples relative to the exact peak
     (``exact``: the exact F (N, n) when already known)."""
-    qd, qdd = rate_symbols(model.n)
-    compiled = se.Lambdify(simplified.basis.symbols + qd + qdd, simplified.polynomials,
+    compiled = se.Lambdify(_variables(model, simplified.basis), simplified.polynomials,
                            cse=True)
     inputs = _basis_inputs(model, simplified.basis, samples)
     values = np.asarray(compiled(inputs)).reshape(len(inputs), -1)
@@ -386,13 +396,11 @@ def simplify_at_threshold(model: DerivedModel, samples: Samples, threshold: floa
 
 def simplified_forces(model: DerivedModel, simplified: SimplifiedForces) -> Forces:
     """The simplified F̂_1..F̂_n as a function of (q, q̇, q̈), compiled once."""
-    qd, qdd = rate_symbols(model.n)
-    compiled = se.Lambdify(simplified.basis.symbols + qd + qdd, simplified.polynomials,
+    compiled = se.Lambdify(_variables(model, simplified.basis), simplified.polynomials,
                            cse=True)
 
     def forces(q: np.ndarray, qd_: np.ndarray, qdd_: np.ndarray) -> np.ndarray:
-        inputs = np.concatenate([simplified.basis.values(np.asarray(q, float)),
-                                 np.asarray(qd_, float), np.asarray(qdd_, float)], axis=1)
+        inputs = _inputs(simplified.basis, q, qd_, qdd_)
         return np.asarray(compiled(inputs)).reshape(len(inputs), -1)
 
     return forces
@@ -411,7 +419,7 @@ def simplified_error(model: DerivedModel, simplified: SimplifiedForces, samples:
 
 
 def _largest_values(model: DerivedModel, basis: Basis, box: Box) -> list[float]:
-    """The largest |value| over the box of each basis variable, then of q̇ and q̈."""
+    """The largest |value| over the box of each basis variable, then of q̇, q̈ and sign(q̇)."""
     largest = []
     for variable in basis.variables:
         index = [j - 1 for j in variable.joints]
@@ -419,7 +427,8 @@ def _largest_values(model: DerivedModel, basis: Basis, box: Box) -> list[float]:
         high = float(box.high[index].sum()) + variable.offset
         largest.append(max(abs(low), abs(high)) if variable.kind == "length"
                        else largest_trig(variable.kind, low, high))
-    return largest + [float(v) for v in box.velocity] + [float(a) for a in box.acceleration]
+    return (largest + [float(v) for v in box.velocity] + [float(a) for a in box.acceleration]
+            + [1.0] * model.n)
 
 
 def simplified_bound(model: DerivedModel, simplified: SimplifiedForces, box: Box,
@@ -427,8 +436,7 @@ def simplified_bound(model: DerivedModel, simplified: SimplifiedForces, box: Box
     """A proven upper bound of the simplified F's worst error over ``box``: F − F̂ written
     out (the dropped terms and sub-terms), each monomial at its largest over the box
     (error_bound.monomial_bound); ``peaks``: attained max |F_i| (the search's)."""
-    qd, qdd = rate_symbols(model.n)
-    variables = simplified.basis.symbols + qd + qdd
+    variables = _variables(model, simplified.basis)
     exact = [simplified.basis.convert(f) for f in force_polynomials(model)]
     dropped = [polynomial(se.expand(f - f_hat), variables)
                for f, f_hat in zip(exact, simplified.polynomials)]

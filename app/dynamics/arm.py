@@ -193,8 +193,10 @@ class Inertia(_Frozen):
 
 class Rotor(_Frozen):
     """The joint's motor: rotor inertia J_m (kg m², about its own axis) behind a gear of ratio
-    G (motor turns per joint turn). It adds the reflected inertia G² J_m to D_ii (Eq. 2), as
-    Pinocchio's ``model.armature`` does; the rotor's gyroscopic coupling is neglected."""
+    G (motor turns per joint turn). Its reflected inertia J_a,i = G² J_m is a term of F_i of
+    its own, J_a,i q̈_i (``app/dynamics/actuators.py``), beside the paper's D_ii q̈_i (Eq. 1);
+    D_ii + J_a,i is Pinocchio's mass matrix entry with ``model.armature``. The rotor's
+    gyroscopic coupling is neglected."""
 
     inertia: Finite
     gear_ratio: Finite = 1.0
@@ -210,6 +212,23 @@ class Rotor(_Frozen):
     def reflected(self) -> float:
         """G² J_m, kg m² (or kg for a prismatic joint's drive)."""
         return self.gear_ratio ** 2 * self.inertia
+
+
+def _non_negative(what: str) -> AfterValidator:
+    def check(value: float) -> float:
+        if value < 0:
+            raise ValueError(f"{what} must be >= 0")
+        return value
+    return AfterValidator(check)
+
+
+class Friction(_Frozen):
+    """The joint's friction, referred to the joint: viscous b_i (N·m·s/rad, or N·s/m for a
+    prismatic joint) and Coulomb f_i (N·m, or N), adding b_i q̇_i + f_i sign(q̇_i) to F_i
+    (sign(0) = 0), each a term of its own (``app/dynamics/actuators.py``)."""
+
+    viscous: Annotated[Finite, _non_negative("viscous friction")] = 0.0
+    coulomb: Annotated[Finite, _non_negative("Coulomb friction")] = 0.0
 
 
 class Joint(_Frozen):
@@ -230,7 +249,9 @@ class Joint(_Frozen):
     axis: Vector3 | None = None
     """The URDF form: the unit axis (joint frame) the joint turns about or slides along."""
     rotor: Rotor | None = None
-    """The joint's motor (rotor inertia and gear ratio): G² J_m joins D_ii."""
+    """The joint's motor (rotor inertia and gear ratio): the term J_a,i q̈_i, J_a,i = G² J_m."""
+    friction: Friction | None = None
+    """The joint's friction: the terms b_i q̇_i (viscous) and f_i sign(q̇_i) (Coulomb)."""
 
     torque_limit: Finite | None = None
     """The actuator's rating at the joint, N·m (R) or N (P), when published: the reference the

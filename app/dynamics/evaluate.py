@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import symengine as se
 
+from app.dynamics.actuators import actuator_forces
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, PerModel
 
@@ -31,7 +32,9 @@ class SampleError(FieldError):
 
 @dataclass(frozen=True)
 class Evaluation:
-    """Values along N samples: D_ij (N,n,n), D_ijk (N,n,n,n), D_i (N,n), F (N,n)."""
+    """Values along N samples: D_ij (N,n,n), D_ijk (N,n,n,n), D_i (N,n), F (N,n); F includes
+    the drive's terms J_a,i q̈_i + b_i q̇_i + f_i sign(q̇_i) (``actuators.py``), D_ij does not
+    (the paper's, the links' only)."""
 
     D_ij: np.ndarray
     D_ijk: np.ndarray
@@ -135,6 +138,7 @@ class Evaluator:
         q, qd, qdd = check_samples(self.model.n, q, qd, qdd)
         D_ij, D_ijk, D_i = self.functions(q, values)
         F = generalized_forces(D_ij, D_ijk, D_i, qd, qdd)
+        F = F + actuator_forces(self.model.params, qd, qdd, values)  # the drive's terms
         return Evaluation(D_ij, D_ijk, D_i, F)
 
 

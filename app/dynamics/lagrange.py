@@ -42,8 +42,9 @@ def composite_step(kin: Kinematics, j: int, W_next: se.DenseMatrix) -> se.DenseM
 
 
 def inertia_functions(kin: Kinematics) -> dict[tuple[int, int], se.Basic]:
-    """D_ij = Σ_{p=max(i,j)}^{n} Tr(U_pj J_p U_pi^T) (Eq. 2), for i ≤ j (D_ji = D_ij), with
-    a joint's reflected rotor inertia G_i² J_m,i added to D_ii.
+    """D_ij = Σ_{p=max(i,j)}^{n} Tr(U_pj J_p U_pi^T) (Eq. 2), for i ≤ j (D_ji = D_ij): the
+    links' inertia only, as the paper's; a rotor's G_i² J_m,i is a term of its own
+    (``app/dynamics/actuators.py``).
 
     Computed as Tr(T_{i-1}^{j-1} Q_j W_j (T_{i-1}^{j-1})^T Q_i^T), see the module docstring.
     """
@@ -57,9 +58,7 @@ def inertia_function(kin: Kinematics, W: dict[int, se.DenseMatrix], i: int, j: i
     """One D_ij, i ≤ j (Eq. 2), from the composite pseudo-inertias ``W``."""
     T = kin.transform(i - 1, j - 1)
     Qi, Qj = derivative_operator(kin.params, i), derivative_operator(kin.params, j)
-    value = canonical(trace(T * Qj * W[j] * T.T * Qi.T), kin.params.unit_pairs)
-    # the rotor's reflected inertia G²J_m adds to the joint's own effective inertia D_ii
-    return value + kin.params.armature[i - 1] if i == j else value
+    return canonical(trace(T * Qj * W[j] * T.T * Qi.T), kin.params.unit_pairs)
 
 
 def inertia_functions_literal(kin: Kinematics) -> dict[tuple[int, int], se.Basic]:
@@ -71,8 +70,6 @@ def inertia_functions_literal(kin: Kinematics) -> dict[tuple[int, int], se.Basic
             total = se.Integer(0)
             for p in range(max(i, j), kin.n + 1):
                 total += trace(kin.U(p, j) * params.J[p - 1] * kin.U(p, i).T)
-            if i == j:
-                total += params.armature[i - 1]
             result[(i, j)] = canonical(total, params.unit_pairs)
     return result
 

@@ -74,7 +74,11 @@ class ArmParameters:
     unit_pairs: list[tuple[se.Symbol, se.Symbol]] = field(default_factory=list)
     """(cos, sin) symbol pairs with cos² + sin² = 1: joint variables and symbolic angles."""
     armature: list[Expr] = field(default_factory=list)
-    """G_i² J_m,i of each joint's rotor (0 without one): added to D_ii."""
+    """J_a,i = G_i² J_m,i of each joint's rotor (0 without one): the term J_a,i q̈_i."""
+    viscous: list[Expr] = field(default_factory=list)
+    """b_i, each joint's viscous friction (0 without): the term b_i q̇_i."""
+    coulomb: list[Expr] = field(default_factory=list)
+    """f_i, each joint's Coulomb friction (0 without): the term f_i sign(q̇_i)."""
     operators: dict[int, se.DenseMatrix] = field(default_factory=dict, repr=False,
                                                  compare=False)
     """Cache of the derivative operators Q_j (``kinematics.derivative_operator``)."""
@@ -250,7 +254,8 @@ def _symbolic_factors(table: _Table, factors, index: int) -> list[SymbolicFactor
 def arm_parameters(arm: Arm, mode: Mode = "numeric") -> ArmParameters:
     """The arm's constants as symbols (``symbolic``) or numbers (``numeric``)."""
     table = _Table(mode)
-    variables, before, after, J, armature = [], [], [], [], []
+    variables, before, after, J = [], [], [], []
+    armature, viscous, coulomb = [], [], []
     links = effective_links(arm)
     for index, (geometry, link) in enumerate(zip(arm_geometry(arm), links), start=1):
         variable = joint_variable(index, link, geometry.offset)
@@ -265,13 +270,18 @@ def arm_parameters(arm: Arm, mode: Mode = "numeric") -> ArmParameters:
         before.append(_symbolic_factors(table, geometry.before, index))
         after.append(_symbolic_factors(table, geometry.after, index))
         J.append(_pseudo_inertia(table, link, index))
-        armature.append(table.constant(f"Jm{index}", link.rotor.reflected if link.rotor else 0.0,
-                                       f"joint {index}: rotor inertia G² J_m"))
+        armature.append(table.constant(f"Ja{index}", link.rotor.reflected if link.rotor else 0.0,
+                                       f"joint {index}: actuator inertia G² J_m"))
+        friction = link.friction
+        viscous.append(table.constant(f"Bv{index}", friction.viscous if friction else 0.0,
+                                      f"joint {index}: viscous friction"))
+        coulomb.append(table.constant(f"Fc{index}", friction.coulomb if friction else 0.0,
+                                      f"joint {index}: Coulomb friction"))
     gravity = [table.constant(f"g{axis}", value, f"gravity, {axis} component (frame 0)")
                for axis, value in zip("xyz", gravity_in_base(arm))]
     pairs = list(dict.fromkeys(table.unit_pairs))
     return ArmParameters(mode, variables, before, after, J, gravity, table.values,
-                         table.definitions, pairs, armature)
+                         table.definitions, pairs, armature, viscous, coulomb)
 
 
 def structure_key(arm: Arm) -> str:
@@ -286,7 +296,7 @@ def structure_key(arm: Arm) -> str:
     parts = [
         "".join(v.type for v in params.variables),
         params.before, params.after, [list(J) for J in params.J], params.gravity,
-        params.armature,
+        params.armature, params.viscous, params.coulomb,
     ]
     return repr(parts)
 

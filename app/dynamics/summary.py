@@ -10,6 +10,7 @@ from typing import Any
 
 import symengine as se
 
+from app.dynamics.actuators import FAMILIES, coefficient
 from app.dynamics.lagrange import generalized_force
 from app.dynamics.model import DerivedModel, function_name, rate_symbols
 from app.dynamics.opcount import MonomialStats, OpCount, count_ops_cse, monomial_stats
@@ -17,10 +18,19 @@ from app.dynamics.zeros import ZeroInfo, classify_zeros
 
 
 def force_expressions(model: DerivedModel) -> list[se.Basic]:
-    """F_1..F_n (Eq. 1) expanded, in the joint rates and the canonical joint variables."""
+    """F_1..F_n (Eq. 1) expanded, in the joint rates and the canonical joint variables; the
+    drive's terms J_a,i q̈_i + b_i q̇_i + f_i sign(q̇_i) are listed apart
+    (:func:`actuator_summary`)."""
     qd, qdd = rate_symbols(model.n)
     return [se.expand(f) for f in generalized_force(model.D_ij, model.D_ijk, model.D_i, model.n,
                                                       qd, qdd)]
+
+
+def actuator_summary(model: DerivedModel) -> dict[str, dict[str, str]]:
+    """The drive's nonzero functions ``Ja_i``, ``Bv_i``, ``Fc_i``: expression and kind."""
+    return {f"{family.prefix}{i}": {"expression": str(value), "kind": family.kind}
+            for i in range(1, model.n + 1) for family in FAMILIES
+            if (value := coefficient(model.params, family, i)) != 0}
 
 
 def trig_symbols(model: DerivedModel) -> list[se.Symbol]:
@@ -165,6 +175,7 @@ def describe_model(model: DerivedModel, *, zeros: dict[str, ZeroInfo] | None = N
         "parameters": {str(s): {"value": v, "definition": model.params.definitions[str(s)]}
                        for s, v in model.params.values.items()},
         "functions": functions,
+        "actuators": actuator_summary(model),
     }
     if ops and forces:
         result["F"] = {f"F{i}": {"expression": str(f)}

@@ -6,7 +6,9 @@ so a kind or a class is named and coloured the same everywhere.
 
 * Term kinds (paper, §2): the force on joint i (Eq. 1) is a sum of effective inertia
   D_ii q̈_i, coupling inertia D_ij q̈_j (j ≠ i), centripetal D_ijj q̇_j², Coriolis
-  D_ijk q̇_j q̇_k (j ≠ k) and gravity loading D_i terms.
+  D_ijk q̇_j q̇_k (j ≠ k) and gravity loading D_i terms; a joint's drive adds three kinds of
+  its own (issue 13): actuator inertia J_a,i q̈_i (J_a,i = G_i² J_m,i), viscous friction
+  b_i q̇_i and Coulomb friction f_i sign(q̇_i) (:mod:`app.dynamics.actuators`).
 * Zero classes (paper, Eqs. 5, 6 and §3): why a function D_ij, D_ijk or D_i vanishes
   identically, the first reason that applies (see :mod:`app.dynamics.zeros`).
 
@@ -21,7 +23,8 @@ from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
 Mode = Literal["numeric", "symbolic"]
-TermKind = Literal["effective_inertia", "coupling_inertia", "centripetal", "coriolis", "gravity"]
+TermKind = Literal["effective_inertia", "coupling_inertia", "centripetal", "coriolis", "gravity",
+                   "actuator_inertia", "viscous_friction", "coulomb_friction"]
 ZeroClass = Literal["eq5", "eq6", "geometry", "inertial_zeros", "symmetry", "parameters",
                     "nonzero"]
 OverlayState = Literal["insignificant", "significant"]
@@ -37,12 +40,16 @@ class ModeWord:
 
 @dataclass(frozen=True)
 class KindWord:
-    """A kind of term of Eq. 1 (paper, §2): its name, its general term and its plot colour."""
+    """A kind of term of F_i (Eq. 1, paper §2, and the drive's terms): its name, its general
+    term, its plot colour, the unit of its coefficient at a revolute joint (a prismatic
+    joint's: m² → m or 1, N·m → N, per rad → per m) and what it is."""
 
     id: TermKind
     label: str
     formula: str
     colour: str
+    unit: str
+    description: str
 
     @property
     def title(self) -> str:
@@ -75,16 +82,34 @@ MODE_WORDS: dict[Mode, ModeWord] = {w.id: w for w in (
 )}
 MODES: tuple[Mode, ...] = tuple(MODE_WORDS)
 
-# Colours: plotly's first five, so the page's plots, the 3D bars and the report agree.
+# Colours: plotly's default sequence (its 1st–6th, then its 10th), so the page's plots, the
+# 3D bars and the report agree.
 KIND_WORDS: dict[TermKind, KindWord] = {w.id: w for w in (
-    KindWord("effective_inertia", "effective inertia", "D_ii q̈_i", "#1f77b4"),
-    KindWord("coupling_inertia", "coupling inertia", "D_ij q̈_j", "#ff7f0e"),
-    KindWord("centripetal", "centripetal", "D_ijj q̇_j²", "#2ca02c"),
-    KindWord("coriolis", "Coriolis", "D_ijk q̇_j q̇_k", "#d62728"),
-    KindWord("gravity", "gravity", "D_i", "#9467bd"),
+    KindWord("effective_inertia", "effective inertia", "D_ii q̈_i", "#1f77b4", "kg·m²",
+             "The links' inertia joint i's own acceleration meets (Eq. 2, the paper's D_ii: "
+             "without the motor's rotor)."),
+    KindWord("coupling_inertia", "coupling inertia", "D_ij q̈_j", "#ff7f0e", "kg·m²",
+             "Joint j's acceleration felt at joint i (Eq. 2, j ≠ i)."),
+    KindWord("centripetal", "centripetal", "D_ijj q̇_j²", "#2ca02c", "kg·m²",
+             "Joint j's rate squared, felt at joint i (Eq. 3)."),
+    KindWord("coriolis", "Coriolis", "D_ijk q̇_j q̇_k", "#d62728", "kg·m²",
+             "The product of two joints' rates, felt at joint i (Eq. 3, j ≠ k)."),
+    KindWord("gravity", "gravity", "D_i", "#9467bd", "N·m",
+             "The load gravity puts on joint i (Eq. 4)."),
+    KindWord("actuator_inertia", "actuator inertia", "J_a,i q̈_i", "#8c564b", "kg·m²",
+             "The motor's rotor seen through its gear: J_a,i = G² J_m times joint i's "
+             "acceleration (Pinocchio's armature); not a link term, so not in D_ii."),
+    KindWord("viscous_friction", "viscous friction", "b_i q̇_i", "#e377c2", "N·m·s/rad",
+             "Friction growing with joint i's rate, b_i q̇_i."),
+    KindWord("coulomb_friction", "Coulomb friction", "f_i sign(q̇_i)", "#17becf", "N·m",
+             "Friction of constant size opposing joint i's motion, f_i sign(q̇_i), with "
+             "sign(0) = 0: none at rest."),
 )}
 KINDS: tuple[TermKind, ...] = tuple(KIND_WORDS)
-"""Term kinds of Eq. 1 in the order of the significance report's ``by_kind`` and ``totals``."""
+"""Term kinds of F_i in the order of the significance report's ``by_kind`` and ``totals``."""
+ACTUATOR_KINDS: tuple[TermKind, ...] = ("actuator_inertia", "viscous_friction",
+                                        "coulomb_friction")
+"""The drive's kinds: terms of F_i beside Eq. 1's, one per joint with a rotor or friction."""
 
 # Dark greys for the classes that hold for every arm (Eqs. 5, 6), four distinct light hues
 # for "zero for this arm" (kinematic geometry, zero inertial parameters, declared symmetries,

@@ -123,6 +123,8 @@ class TermKindWord(BaseModel):
     label: str = Field(examples=["effective inertia"])
     formula: str = Field(examples=["D_ii q̈_i"])
     colour: str = Field(pattern=r"^#[0-9a-f]{6}$", examples=["#1f77b4"])
+    unit: str = Field(examples=["kg·m²"], description="of the coefficient, at a revolute joint")
+    description: str
 
 
 class ZeroClassWord(BaseModel):

@@ -53,8 +53,11 @@ def test_terms_on_random_arms_sum_to_F():
 
 def test_kinds_follow_the_paper(puma):
     _, model, _ = puma
+    drive = {"Ja2": "actuator_inertia", "Bv2": "viscous_friction", "Fc2": "coulomb_friction"}
     for term in force_terms(model, 2, include_zero=True):
-        if len(term.function) == 2:
+        if term.name in drive:  # the drive's terms, kinds of their own (issue 13)
+            expected = drive[term.name]
+        elif len(term.function) == 2:
             expected = "effective_inertia" if term.function[1] == 2 else "coupling_inertia"
         elif len(term.function) == 3:
             _, j, k = term.function

@@ -36,6 +36,7 @@ from oracle import oracle_terms
 from random_arms import FORMS, random_arm, random_samples
 
 from app.arm_files import library_arms, load_arm
+from app.dynamics.actuators import coefficients
 from app.dynamics.arm import Arm
 from app.dynamics.evaluate import evaluate
 from app.dynamics.model import derive
@@ -57,7 +58,10 @@ def relative_errors(arm: Arm, model, q, qd, qdd, *, move_inertia: bool = True
     ours = evaluate(model, q, qd, qdd)
     reference = oracle_terms(arm, q, qd, qdd, move_inertia=move_inertia)
     velocity_terms = np.einsum("nijk,nj,nk->ni", ours.D_ijk, qd, qd)
-    pairs = {"M": ours.D_ij, "Cqd": velocity_terms, "g": ours.D_i, "tau": ours.F}
+    # the paper's D_ij are the links' only; the rotors' J_a,i = G² J_m (a term of their own)
+    # join them on the diagonal in Pinocchio's mass matrix (model.armature)
+    armature = np.diag(coefficients(model.params)[0])
+    pairs = {"M": ours.D_ij + armature, "Cqd": velocity_terms, "g": ours.D_i, "tau": ours.F}
     return {key: float(np.abs(value - reference[key]).max()
                        / max(1.0, float(np.abs(reference[key]).max())))
             for key, value in pairs.items()}
@@ -269,8 +273,11 @@ def test_oracle_catches_a_wrong_form(change: str) -> None:
 @pytest.mark.parametrize("form", FORMS)
 @pytest.mark.parametrize("mode", ["numeric", "symbolic"])
 def test_rotor_inertia_matches_pinocchio_armature(form: str, mode: str) -> None:
-    """Rotors (issue 13, item 6, rotor inertia only): G² J_m on D_ii equals Pinocchio's
-    ``model.armature``; the oracle without the armature disagrees (negative control)."""
+    """Rotors (issue 13, item 6): the actuator inertia J_a,i = G² J_m is a function of its
+    own, outside the paper's D_ii: D_ij equals Pinocchio's mass matrix of the bare links,
+    D_ij + diag(J_a) the one with ``model.armature`` = J_a, and F (with J_a,i q̈_i) its
+    inverse dynamics (Pinocchio's rnea adds armature · q̈); the oracle without the armature
+    disagrees on F (negative control)."""
     rng = np.random.default_rng([SEED, 15, FORMS.index(form)])
     arm = random_arm(rng, 3, form=form, rotors=True, nice_angles=form == "transform")
     assert arm.joints[0].rotor is not None and arm.joints[0].rotor.reflected > 0.01
@@ -282,4 +289,5 @@ def test_rotor_inertia_matches_pinocchio_armature(form: str, mode: str) -> None:
                                                   for j in arm.joints)})
     ours = evaluate(model, q, qd, qdd)
     without = oracle_terms(bare, q, qd, qdd)
-    assert np.abs(ours.D_ij - without["M"]).max() > 0.01  # G² J_m, kg m²
+    np.testing.assert_allclose(ours.D_ij, without["M"], atol=1e-9)  # the paper's D_ij
+    assert np.abs(ours.F - without["tau"]).max() > 0.01  # J_a,i q̈_i, N·m

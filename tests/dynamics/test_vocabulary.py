@@ -28,7 +28,9 @@ from app.dynamics.zeros import classify_zeros
 
 def test_the_literals_and_the_words_agree() -> None:
     assert KINDS == typing.get_args(TermKind) == ("effective_inertia", "coupling_inertia",
-                                                  "centripetal", "coriolis", "gravity")
+                                                  "centripetal", "coriolis", "gravity",
+                                                  "actuator_inertia", "viscous_friction",
+                                                  "coulomb_friction")
     assert typing.get_args(ZeroClass) == ZERO_CLASSES
     assert typing.get_args(Mode) == MODES
     words = vocabulary()
@@ -49,7 +51,8 @@ def test_every_kind_of_term_is_a_word() -> None:
     model = derive(load_arm("planar_2r"), "numeric")
     produced = {t.kind for i in (1, 2) for t in force_terms(model, i, include_zero=True)}
     assert produced == set(KINDS)
-    assert all(KIND_WORDS[k].label and KIND_WORDS[k].formula for k in produced)
+    assert all(KIND_WORDS[k].label and KIND_WORDS[k].formula and KIND_WORDS[k].unit
+               and KIND_WORDS[k].description.endswith(".") for k in produced)
 
 
 def test_every_zero_class_is_a_word() -> None:

@@ -24,11 +24,14 @@ def test_vocabulary_answers_every_word_of_the_core(client) -> None:
     assert [m["id"] for m in body["modes"]] == ["numeric", "symbolic"]
     assert [k["id"] for k in body["term_kinds"]] == list(KINDS)
     assert body["term_kinds"][0] == {"id": "effective_inertia", "label": "effective inertia",
-                                     "formula": "D_ii q̈_i", "colour": "#1f77b4"}
+                                     "formula": "D_ii q̈_i", "colour": "#1f77b4",
+                                     "unit": "kg·m²",
+                                     "description": KIND_WORDS["effective_inertia"].description}
     for entry in body["term_kinds"]:
         word = KIND_WORDS[entry["id"]]
         assert entry == {"id": word.id, "label": word.label, "formula": word.formula,
-                         "colour": word.colour}
+                         "colour": word.colour, "unit": word.unit,
+                         "description": word.description}
     assert [c["id"] for c in body["zero_classes"]] == list(ZERO_CLASSES) == [
         "eq5", "eq6", "geometry", "inertial_zeros", "symmetry", "parameters", "nonzero"]
     for entry in body["zero_classes"]:
