@@ -198,7 +198,7 @@ class Rotor(_Frozen):
     D_ii + J_a,i is Pinocchio's mass matrix entry with ``model.armature``. The rotor's
     gyroscopic coupling is neglected."""
 
-    inertia: Finite
+    inertia: Finite = 0.0
     gear_ratio: Finite = 1.0
 
     @field_validator("inertia")

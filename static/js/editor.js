@@ -58,6 +58,11 @@ const COLUMNS = [
   { key: "inertia.xy", label: "Ixy", unit: "kg m²" },
   { key: "inertia.xz", label: "Ixz", unit: "kg m²" },
   { key: "inertia.yz", label: "Iyz", unit: "kg m²" },
+  // the joint's drive (issue 13): terms of their own, J_a q̈ with J_a = G² J_m, b q̇, f sign(q̇)
+  { key: "rotor.inertia", label: "Jm", unit: "kg m²", title: "motor rotor inertia J_m (0: none); J_a = G² J_m" },
+  { key: "rotor.gear_ratio", label: "G", unit: "", empty: 1, title: "gear ratio G, motor turns per joint turn" },
+  { key: "friction.viscous", label: "b", unit: "N·m·s", title: "viscous friction at the joint, N·m·s/rad (N·s/m for P)" },
+  { key: "friction.coulomb", label: "fc", unit: "N·m", title: "Coulomb friction at the joint, N·m (N for P); sign(0) = 0" },
 ];
 
 const SYMMETRY_HELP = "declared symmetries of the link, comma-separated: com_on_z, Ixx=Iyy, " +
@@ -85,7 +90,7 @@ function setPath(object, path, value) {
 function shown(joint, column) {
   let value = getPath(joint, column.key);
   if (column.limit && !Array.isArray(joint.limits)) return "";
-  if (value === undefined || value === null) value = 0;
+  if (value === undefined || value === null) value = column.empty ?? 0;
   if (typeof value !== "number") return String(value);
   const inDegrees = column.angle || (column.limit && joint.type === "R");
   return plain(inDegrees ? value * DEG : value);
@@ -321,7 +326,7 @@ export function showErrors(root, messageBox, fields) {
 const KNOWN = {
   arm: ["name", "source", "convention", "gravity", "base", "tool", "joints", "poses", "snapped"],
   joint: ["type", "theta", "d", "a", "alpha", "limits", "mass", "com", "inertia", "symmetry",
-    "origin", "axis", "rotor", "torque_limit"],
+    "origin", "axis", "rotor", "friction", "torque_limit"],
   inertia: ["xx", "yy", "zz", "xy", "xz", "yz"],
 };
 
