@@ -51,6 +51,14 @@ def test_validate(client, stanford):
     (lambda a: a.update(colour="red"), ["body", "arm", "colour"], "not permitted"),
     (lambda a: a["joints"][3].update(symmetry=["com_on_z", "Ixx=Izz"]),
      ["body", "arm", "joints", 3], "symmetry"),
+    (lambda a: a["joints"][1].update(friction={"coulomb": -1}),
+     ["body", "arm", "joints", 1, "friction", "coulomb"], "Coulomb friction must be >= 0"),
+    (lambda a: a["joints"][0].update(friction={"viscous": "fast"}),
+     ["body", "arm", "joints", 0, "friction", "viscous"], "expected a number"),
+    (lambda a: a["joints"][0].update(friction={"stiction": 1.0}),
+     ["body", "arm", "joints", 0, "friction", "stiction"], "not permitted"),
+    (lambda a: a["joints"][4].update(rotor={"inertia": -2e-4, "gear_ratio": 50}),
+     ["body", "arm", "joints", 4, "rotor", "inertia"], "must be >= 0"),
 ])
 def test_malformed_arms_name_the_field(client, stanford, edit, loc, words):
     edit(stanford)
@@ -103,6 +111,29 @@ def test_evaluate_matches_the_engine(client, stanford):
     got = answer.json()
     np.testing.assert_allclose(got["F"], expected.F, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(got["D_ijk"], expected.D_ijk, rtol=1e-9, atol=1e-12)
+
+
+def test_evaluate_and_significance_carry_the_drive(client, stanford):
+    """A rotor and friction sent with the arm (issue 13): F has their terms, the report
+    their kinds, numeric edits of them reuse the structure."""
+    stanford["joints"][0]["rotor"] = {"inertia": 3.0e-4, "gear_ratio": 80.0}
+    stanford["joints"][1]["friction"] = {"viscous": 2.0, "coulomb": 1.5}
+    rng = np.random.default_rng(2)
+    q, qd, qdd = (rng.uniform(-1, 1, (10, 6)) for _ in range(3))
+    q[:, 2] = rng.uniform(0.4, 1.0, 10)
+    answer = client.post("/api/evaluate", json={"arm": stanford, "samples": {
+        "q": q.tolist(), "qd": qd.tolist(), "qdd": qdd.tolist()}})
+    assert answer.status_code == 200
+    arm = arm_from_data(stanford)
+    expected = evaluate(derive(arm, "numeric"), q, qd, qdd).F
+    np.testing.assert_allclose(answer.json()["F"], expected, rtol=1e-9, atol=1e-9)
+    bare = evaluate(derive(load_arm("stanford"), "numeric"), q, qd, qdd).F
+    np.testing.assert_allclose(expected[:, 1] - bare[:, 1],
+                               2.0 * qd[:, 1] + 1.5 * np.sign(qd[:, 1]), atol=1e-9)
+    report = client.post("/api/significance", json={"arm": stanford, "motion": QUINTIC}).json()
+    kinds = {entry["kind"] for entry in report["ranking"]}
+    assert {"actuator_inertia", "viscous_friction", "coulomb_friction"} <= kinds
+    assert {"Ja1", "Bv2", "Fc2"} <= {entry["function"] for entry in report["ranking"]}
 
 
 @pytest.mark.parametrize(("samples", "loc"), [
