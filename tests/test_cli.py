@@ -157,6 +157,15 @@ def test_bad_arm_file_exit_2(capsys, tmp_path: Path) -> None:
     assert status == 2 and err.startswith("termscope: arm: no file")
 
 
+def test_bad_friction_in_an_arm_file_exits_2_naming_the_field(capsys, tmp_path: Path) -> None:
+    text = (ROOT / "arms" / "puma560.yaml").read_text().replace("coulomb: 10.62", "coulomb: -1")
+    path = tmp_path / "bad_friction.yaml"
+    path.write_text(text)
+    status, out, err = run(capsys, "codegen", str(path), "--ops")
+    assert status == 2 and out == ""
+    assert err == "termscope: joints[2].friction.coulomb: Coulomb friction must be >= 0\n", err
+
+
 @pytest.mark.parametrize("error", [RuntimeError("boom"), ValueError("boom, not a field")])
 def test_internal_error_exits_1_with_an_id(capsys, monkeypatch, tmp_path: Path, error) -> None:
     """A bug is not bad input: status 1, one line with an error id; the traceback is in the

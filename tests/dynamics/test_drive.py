@@ -139,3 +139,19 @@ def test_puma_carries_the_published_drives() -> None:
     assert arm.joints[1].friction.viscous == pytest.approx(107.815 ** 2 * 0.817e-3, rel=1e-3)
     assert arm.joints[1].friction.coulomb == pytest.approx(107.815 * (0.126 + 0.071) / 2,
                                                            rel=1e-3)
+
+
+def test_the_summary_lists_the_drive_apart_from_the_paper_functions() -> None:
+    """describe_model: the D functions are the paper's; the drive's nonzero coefficients are
+    listed under ``actuators`` with their kinds (symbols in symbolic mode)."""
+    from app.dynamics.summary import describe_model
+
+    arm = arm_from_data(_planar())
+    numeric = describe_model(derive(arm, "numeric"), ops=False)
+    assert set(numeric["actuators"]) == {"Ja1", "Bv2", "Fc2"}
+    assert numeric["actuators"]["Ja1"]["kind"] == "actuator_inertia"
+    assert float(numeric["actuators"]["Fc2"]["expression"]) == pytest.approx(1.2)
+    symbolic = describe_model(derive(arm, "symbolic"), ops=False)
+    assert symbolic["actuators"]["Bv2"] == {"expression": "Bv2", "kind": "viscous_friction"}
+    assert symbolic["parameters"]["Ja1"]["value"] == pytest.approx(2.0)
+    assert "Ja1" not in symbolic["functions"]["D11"]["expression"]

@@ -188,9 +188,12 @@ def test_labels_carry_the_values_the_bars_show() -> None:
 
     magnitudes = np.zeros((2, 2, len(KINDS)))
     assert label_texts(magnitudes, "RP", ["a"] * len(KINDS))[0] == ["J1", "J2"]
-    magnitudes[1, 0] = [1.0, 0.5, 0.0, 0.0, -30.14]
+    magnitudes[1, 0, :5] = [1.0, 0.5, 0.0, 0.0, -30.14]  # the paper's five kinds, KINDS' first
     magnitudes[1, 1, 0] = 2.0
-    labels = ["effective inertia", "coupling inertia", "centripetal", "Coriolis", "gravity"]
+    labels = ["effective inertia", "coupling inertia", "centripetal", "Coriolis", "gravity",
+              "actuator inertia", "viscous friction", "Coulomb friction"]
+    assert KINDS[:5] == ("effective_inertia", "coupling_inertia", "centripetal", "coriolis",
+                         "gravity")
     texts = label_texts(magnitudes, "RP", labels)
     assert texts[1] == ["J1 · F −28.6 N·m · gravity −30.1", "J2 · F 2 N · effective inertia 2"]
 

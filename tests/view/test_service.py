@@ -16,6 +16,7 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
 from app.arm_files import library_arms, load_arm
+from app.dynamics.vocabulary import KINDS
 from app.view import install
 from app.view.geometry import build_glyphs
 from app.view.scene import ArmScene
@@ -77,7 +78,7 @@ def test_long_motions_are_drawn_at_evenly_spaced_samples() -> None:
     assert glyphs.count == MAX_VIEW_SAMPLES
     assert glyphs.t[0] == 0 and glyphs.t[-1] == 10
     # the kept samples keep their own pose and term values
-    np.testing.assert_allclose(glyphs.magnitudes[:, 0, -1], glyphs.t)
+    np.testing.assert_allclose(glyphs.magnitudes[:, 0, KINDS.index("gravity")], glyphs.t)
 
 
 def test_api_sessions_motion_and_playback(client: TestClient) -> None:
@@ -197,7 +198,7 @@ def test_scene_show_sends_sample_k_in_one_atomic_batch() -> None:
     arm = load_arm("stanford")
     t = np.linspace(0, 1, 4)
     q = np.tile(arm.poses["home"], (4, 1)) + np.outer(t, np.ones(6)) * 0.2
-    g = build_glyphs(arm, t, q, np.ones((4, 6, 5)))
+    g = build_glyphs(arm, t, q, np.ones((4, 6, len(KINDS))))
     fake = mock.MagicMock()
     fake.scene.add_batched_meshes_simple.side_effect = lambda *a, **k: mock.MagicMock()
     scene = ArmScene(fake, g, arm.joint_types, arm.name)
