@@ -155,3 +155,25 @@ def test_the_summary_lists_the_drive_apart_from_the_paper_functions() -> None:
     assert symbolic["actuators"]["Bv2"] == {"expression": "Bv2", "kind": "viscous_friction"}
     assert symbolic["parameters"]["Ja1"]["value"] == pytest.approx(2.0)
     assert "Ja1" not in symbolic["functions"]["D11"]["expression"]
+
+
+def test_locking_keeps_the_drives_of_the_moving_joints() -> None:
+    """A locked joint's drive goes with it (it no longer moves); the moving joints keep
+    theirs, and the locked arm's F is the full arm's at the locked value."""
+    from app.analysis.lock import lock_joints
+
+    rng = np.random.default_rng(17)
+    arm = random_arm(rng, 3, rotors=True, friction=True, nice_angles=True)
+    joints = list(arm.joints)  # friction on joint 2 (to lock) and on joint 3 (moving) too
+    joints[2] = joints[2].model_copy(update={"friction": joints[1].friction.model_copy(
+        update={"coulomb": 2.5})})
+    arm = arm.model_copy(update={"joints": tuple(joints)})
+    assert arm.joints[0].rotor and arm.joints[1].friction and arm.joints[2].friction
+    small = lock_joints(arm, {2: 0.3})
+    assert [j.friction for j in small.joints] == [arm.joints[0].friction, arm.joints[2].friction]
+    assert [j.rotor for j in small.joints] == [arm.joints[0].rotor, arm.joints[2].rotor]
+    q, qd, qdd = random_samples(rng, 3, 5)
+    q[:, 1], qd[:, 1], qdd[:, 1] = 0.3, 0.0, 0.0
+    full = evaluate(derive(arm), q, qd, qdd).F[:, [0, 2]]
+    locked = evaluate(derive(small), q[:, [0, 2]], qd[:, [0, 2]], qdd[:, [0, 2]]).F
+    np.testing.assert_allclose(locked, full, atol=1e-9 * max(1.0, np.abs(full).max()))
