@@ -138,9 +138,29 @@ def _arm_section(arm: dict[str, Any]) -> tuple[str, dict[str, Any]]:
                      Cell(_limits(joint))])
     head = ["i", "type", "θ (°)", "d (m)", "a (m)", "α (°)", "mass (kg)", "centre of mass (m)",
             "inertia (kg m²)", "symmetry", "limits (° revolute, m prismatic)"]
+    joints = arm.get("joints", [])
+    if any(isinstance(j, dict) and (j.get("rotor") or j.get("friction")) for j in joints):
+        head.append("drive (J_a = G² J_m; friction b, f at the joint)")  # issue 13
+        for row, joint in zip(rows, joints):
+            row.append(Cell(_drive_text(joint)))
     return "arm.html", {"name": str(arm.get("name", "")), "source": arm.get("source"),
                         "gravity": ", ".join(_number(g) for g in arm.get("gravity", [])),
                         "convention": _convention_text(arm), "head": head, "rows": rows}
+
+
+def _drive_text(joint: dict[str, Any]) -> str:
+    """A joint's drive in words: "J_a 4.754 (J_m 0.000409, G 107.8); b 9.497, f 10.62"."""
+    parts = []
+    rotor, friction = joint.get("rotor"), joint.get("friction")
+    if isinstance(rotor, dict):
+        inertia, ratio = rotor.get("inertia", 0.0), rotor.get("gear_ratio", 1.0)
+        if isinstance(inertia, (int, float)) and isinstance(ratio, (int, float)):
+            parts.append(f"J_a {_number(ratio ** 2 * inertia)} (J_m {_number(inertia)}, "
+                         f"G {_number(ratio)})")
+    if isinstance(friction, dict):
+        parts.append(f"b {_number(friction.get('viscous', 0.0))}, "
+                     f"f {_number(friction.get('coulomb', 0.0))}")
+    return "; ".join(parts)
 
 
 def _convention_text(arm: dict[str, Any]) -> str:

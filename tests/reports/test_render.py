@@ -74,6 +74,18 @@ def test_revolute_alpha_in_degrees():
     assert " m</td>" in prismatic and "°</td>" in prismatic  # limits in m, α in °
 
 
+def test_the_arm_table_shows_a_joints_drive_when_there_is_one():
+    """The PUMA's rotors and friction (issue 13) get a column; the Stanford arm, without
+    drives, keeps its table as it was."""
+    puma = load_arm("puma560").model_dump(mode="json")
+    page = render_report({"title": "t", "arm": puma})
+    row = re.search(r"<tr><td>2</td><td>R</td>(.*?)</tr>", page).group(1)
+    cells = re.findall(r"<td[^>]*>(.*?)</td>", row)
+    assert cells[-1] == "J_a 4.754 (J_m 0.000409, G 107.8); b 9.497, f 10.62"
+    assert "drive (J_a = G² J_m" in page
+    assert "drive (J_a" not in render_report({"title": "t", "arm": _stanford()})
+
+
 def test_motion_in_words_and_json_collapsed():
     motion = {"type": "quintic", "from": "home", "to": "reach", "duration": 2.0,
               "samples": 300, "speed": 1.0}
