@@ -381,14 +381,29 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("serve", help="start the web app")
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)
+    p.add_argument("--workers", type=_workers, default=None, metavar="N",
+                   help="compute processes for the analyses (default: TERMSCOPE_COMPUTE_WORKERS, "
+                        "else one per core; 0: in the server process); docs/deployment.md")
     return parser
+
+
+def _workers(text: str) -> int:
+    """``serve --workers``: a whole number from 0 to 64."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if not 0 <= value <= 64:
+        raise argparse.ArgumentTypeError(f"{value}: must be from 0 (analyses in the server "
+                                         "process) to 64")
+    return value
 
 
 def _serve(args: argparse.Namespace) -> int:
     from app.web.serve import StartupError, serve
 
     try:
-        serve(host=args.host, port=args.port)
+        serve(host=args.host, port=args.port, workers=args.workers)
     except StartupError as error:  # a bad data folder, database URL or setting: one line
         print(f"termscope serve: {error}", file=sys.stderr)
         return 2

@@ -1,16 +1,21 @@
-"""Web benchmarks (issue 4): a real `termscope serve` (uvicorn, one process) on a free port.
+"""Web benchmarks (issues 4 and 12): a real `termscope serve` on a free port.
 
-* Latency of ``POST /api/significance`` for the PUMA 560 (6 joints), 500 samples, derivation
-  cached, under 20 concurrent clients: p50 and p95. Goal p95 ≤ 50 ms on this 2-core machine.
-  Two loads: *repeated* (the same motion: identical requests, answered from the answer
-  cache) and *distinct* (every request a new motion: each one computed in full).
+* ``POST /api/significance`` for the PUMA 560 (6 joints), 500 samples, derivation cached:
+  throughput of one client, then p50, p95 and throughput of 20 concurrent clients. Two
+  loads: *repeated* (the same motion: identical requests, answered from the answer cache)
+  and *distinct* (every request a new motion: each one computed in full). Goals (issue 12,
+  item 1), each printed PASS/FAIL: p95 ≤ 50 ms with 20 clients; throughput with 20 clients
+  ≥ 0.8 × cores × the one-client throughput (ratios measured in this one run).
+* ``GET /api/health`` p95 idle, then while the 20 distinct clients run (one more client
+  asking it every 20 ms). Goal: under load ≤ 10 × idle.
 * Time from ``POST /api/derivations`` of an arm structure the server has not seen to its
   finished derivation (followed on the event stream), next to the engine's own time for the
   same work in this process (derive + zeros + describe_model).
 
 The load client is a minimal asyncio HTTP/1.1 client (one kept-alive connection per client;
-it checks each answer's status and start but does not parse its ~330 kB of JSON), on the same
-2 cores as the server.
+it checks each answer's status and start but does not parse its JSON), on the same cores as
+the server. ``TERMSCOPE_WORKERS`` (or ``serve --workers``) sets the server's compute
+processes; this runs the server as ``make run`` does (its defaults).
 
     .venv/bin/python -m benchmarks.run web
 """
@@ -18,12 +23,14 @@ it checks each answer's status and start but does not parse its ~330 kB of JSON)
 from __future__ import annotations
 
 import asyncio
+import itertools
 import json
 import os
 import signal
 import statistics
 import tempfile
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
@@ -35,7 +42,21 @@ ROOT = Path(__file__).resolve().parents[1]
 ARM = "puma560"
 CLIENTS = 20
 REQUESTS_PER_CLIENT = 15
+ONE_CLIENT_REQUESTS = 60
 SAMPLES = 500
+P95_GOAL_MS = 50.0
+SCALING_GOAL = 0.8  # × cores × the one-client throughput
+HEALTH_GOAL = 10.0  # × the idle p95
+HEALTH_EVERY = 0.02  # s between the health client's requests under load
+HEALTH_IDLE_REQUESTS = 100
+
+
+def cores() -> int:
+    """The cores this process may run on (what the server's default uses too)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
 
 
 def fresh_motion(index: int, *, step: float = 1e-3, samples: int = SAMPLES) -> dict:
@@ -49,13 +70,7 @@ def _percentile(values: list[float], fraction: float) -> float:
     return ordered[min(len(ordered) - 1, round(fraction * (len(ordered) - 1)))]
 
 
-async def _post(reader: asyncio.StreamReader, writer: asyncio.StreamWriter, port: int,
-                path: str, body: bytes) -> tuple[int, bytes]:
-    """One POST on a kept-alive connection: a minimal HTTP/1.1 client, so the measurement is
-    the server's and not a Python HTTP parser's (client and server share the 2 cores)."""
-    writer.write(f"POST {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nContent-Type: "
-                 f"application/json\r\nContent-Length: {len(body)}\r\n\r\n".encode() + body)
-    await writer.drain()
+async def _read(reader: asyncio.StreamReader) -> tuple[int, bytes]:
     head = await reader.readuntil(b"\r\n\r\n")
     lines = head.decode("latin-1").split("\r\n")
     status = int(lines[0].split()[1])
@@ -64,30 +79,76 @@ async def _post(reader: asyncio.StreamReader, writer: asyncio.StreamWriter, port
     return status, await reader.readexactly(length)
 
 
-async def _load(port: int, distinct: bool) -> dict[str, float]:
+async def _post(reader: asyncio.StreamReader, writer: asyncio.StreamWriter, port: int,
+                path: str, body: bytes) -> tuple[int, bytes]:
+    """One POST on a kept-alive connection: a minimal HTTP/1.1 client, so the measurement is
+    the server's and not a Python HTTP parser's (client and server share the cores)."""
+    writer.write(f"POST {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nContent-Type: "
+                 f"application/json\r\nContent-Length: {len(body)}\r\n\r\n".encode() + body)
+    await writer.drain()
+    return await _read(reader)
+
+
+async def _get(reader: asyncio.StreamReader, writer: asyncio.StreamWriter, port: int,
+               path: str) -> tuple[int, bytes]:
+    writer.write(f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+    await writer.drain()
+    return await _read(reader)
+
+
+async def _health(port: int, stop: asyncio.Event | None, count: int,
+                  every: float) -> list[float]:
+    """``GET /api/health`` latencies: ``count`` requests, or until ``stop`` is set."""
     latencies: list[float] = []
-    counter = iter(range(1, 10**9))
+    reader, writer = await asyncio.open_connection("127.0.0.1", port)
+    try:
+        while (stop is None and len(latencies) < count) or (stop is not None
+                                                            and not stop.is_set()):
+            begin = time.perf_counter()
+            status, _ = await _get(reader, writer, port, "/api/health")
+            latencies.append(time.perf_counter() - begin)
+            if status != 200:
+                raise RuntimeError(f"health answered {status}")
+            await asyncio.sleep(every)
+    finally:
+        writer.close()
+    return latencies
+
+
+async def _load(port: int, distinct: bool, counter: Iterator[int], *, clients: int,
+                requests: int, health: bool = False) -> dict[str, float]:
+    latencies: list[float] = []
 
     async def client_loop() -> None:
         reader, writer = await asyncio.open_connection("127.0.0.1", port, limit=2**22)
         try:
-            for _ in range(REQUESTS_PER_CLIENT):
+            for _ in range(requests):
                 motion = fresh_motion(next(counter) if distinct else 0)
                 body = json.dumps({"arm": ARM, "motion": motion}).encode()
                 begin = time.perf_counter()
                 status, content = await _post(reader, writer, port, "/api/significance", body)
                 latencies.append(time.perf_counter() - begin)
                 if status != 200 or not content.startswith(b'{"n":6'):
-                    raise RuntimeError(f"significance answered {status}")
+                    raise RuntimeError(f"significance answered {status}: {content[:200]!r}")
         finally:
             writer.close()
 
+    stop = asyncio.Event()
+    prober = asyncio.ensure_future(_health(port, stop, 0, HEALTH_EVERY)) if health else None
     started = time.perf_counter()
-    await asyncio.gather(*(client_loop() for _ in range(CLIENTS)))
+    try:
+        await asyncio.gather(*(client_loop() for _ in range(clients)))
+    finally:
+        stop.set()
     wall = time.perf_counter() - started
-    return {"p50_ms": 1000 * statistics.median(latencies),
-            "p95_ms": 1000 * _percentile(latencies, 0.95),
-            "requests": len(latencies), "throughput_per_s": len(latencies) / wall}
+    result = {"p50_ms": 1000 * statistics.median(latencies),
+              "p95_ms": 1000 * _percentile(latencies, 0.95),
+              "requests": len(latencies), "throughput_per_s": len(latencies) / wall}
+    if prober is not None:
+        probed = await prober
+        result["health_p95_ms"] = 1000 * _percentile(probed, 0.95)
+        result["health_requests"] = len(probed)
+    return result
 
 
 def _new_structure(index: int) -> dict:
@@ -126,6 +187,39 @@ def _engine_time(arm_data: dict, mode: str) -> float:
     return time.perf_counter() - begin
 
 
+def _significance(port: int) -> None:
+    n = cores()
+    counter = itertools.count(1)
+    print(f"significance, {ARM}, {SAMPLES} samples, derivation cached, {n} cores, server "
+          f"and load client on them; goals: p95 <= {P95_GOAL_MS:g} ms with {CLIENTS} "
+          f"clients, throughput >= {SCALING_GOAL} x {n} x one client's:")
+    for _ in range(2):  # warm every compute process (each derives its evaluator once)
+        asyncio.run(_load(port, True, counter, clients=CLIENTS, requests=2))
+    idle = asyncio.run(_health(port, None, HEALTH_IDLE_REQUESTS, HEALTH_EVERY))
+    idle_p95 = 1000 * _percentile(idle, 0.95)
+    for distinct in (False, True):
+        label = "distinct motions (computed)" if distinct else "repeated motion (answer cache)"
+        one = asyncio.run(_load(port, distinct, counter, clients=1,
+                                requests=ONE_CLIENT_REQUESTS))
+        many = asyncio.run(_load(port, distinct, counter, clients=CLIENTS,
+                                 requests=REQUESTS_PER_CLIENT, health=distinct))
+        ratio = many["throughput_per_s"] / one["throughput_per_s"]
+        print(f"  {label}:")
+        print(f"    1 client   p50 {one['p50_ms']:7.1f} ms  p95 {one['p95_ms']:7.1f} ms  "
+              f"{one['throughput_per_s']:6.1f} req/s ({one['requests']} requests)")
+        print(f"    {CLIENTS} clients p50 {many['p50_ms']:7.1f} ms  p95 {many['p95_ms']:7.1f} ms  "
+              f"{many['throughput_per_s']:6.1f} req/s ({many['requests']} requests)  "
+              f"p95 {verdict(many['p95_ms'] <= P95_GOAL_MS)}")
+        print(f"    throughput {CLIENTS} clients / 1 client {ratio:5.2f} (goal >= "
+              f"{SCALING_GOAL * n:.2f}) {verdict(ratio >= SCALING_GOAL * n)}")
+        if distinct:
+            loaded = many["health_p95_ms"]
+            print(f"  /api/health p95 idle {idle_p95:6.2f} ms, under the {CLIENTS}-client "
+                  f"distinct load {loaded:6.2f} ms ({many['health_requests']} requests): "
+                  f"{loaded / idle_p95:5.1f} x (goal <= {HEALTH_GOAL:g} x) "
+                  f"{verdict(loaded <= HEALTH_GOAL * idle_p95)}")
+
+
 def main() -> None:
     port = free_port()
     base = f"http://127.0.0.1:{port}"
@@ -135,15 +229,7 @@ def main() -> None:
             warm = httpx.post(f"{base}/api/significance", timeout=120,
                               json={"arm": ARM, "motion": fresh_motion(0)})
             warm.raise_for_status()
-            print(f"significance, {ARM}, {SAMPLES} samples, derivation cached, {CLIENTS} "
-                  f"concurrent clients x {REQUESTS_PER_CLIENT} requests (goal p95 <= 50 ms):")
-            for distinct in (False, True):
-                result = asyncio.run(_load(port, distinct))
-                label = "distinct motions (computed)" if distinct else \
-                    "repeated motion (answer cache)"
-                print(f"  {label:32s} p50 {result['p50_ms']:7.1f} ms  p95 "
-                      f"{result['p95_ms']:7.1f} ms  {result['throughput_per_s']:6.1f} req/s "
-                      f"({result['requests']} requests) {verdict(result['p95_ms'] <= 50)}")
+            _significance(port)
             print("new arm structure: POST /api/derivations to done (event stream), next to "
                   "the engine in-process (derive + zeros + describe_model):")
             for index, mode in enumerate(("numeric", "symbolic")):

@@ -21,6 +21,7 @@ from app.analysis.error_bound import (
 )
 from app.analysis.significance import (
     Samples,
+    Series,
     TermValues,
     accuracy,
     kept_forces,
@@ -40,7 +41,8 @@ threshold slider asks for a report per move); docs/significance.md."""
 def significance_report(model: DerivedModel, trajectory: Samples, *,
                         threshold: float | None = None, workspace: Samples | None = None,
                         values: dict | None = None, ops: bool = True,
-                        box: Box | None = None) -> dict[str, Any]:
+                        box: Box | None = None, series: Series | None = None
+                        ) -> dict[str, Any]:
     """Every term's contribution to every F_i along ``trajectory``, ranked (docs/api-contract.md).
 
     With ``threshold`` ε: the simplified model keeping terms of share ≥ ε, its accuracy along
@@ -48,13 +50,14 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
     and after (generated code, ``codegen.py``). ``values``: parameter values for a symbolic
     model (default: its arm's). ``box``: the box the simplified models' worst errors are
     searched over (``error``; error_bound.py), seeded by the workspace samples; without one
-    the error is along the motion.
+    the error is along the motion. ``series``: how the force series are held
+    (``significance.Series``; default lists of floats).
     """
     tv = term_values(model, trajectory, values)
-    report = significance_summary(tv, threshold, model.arm)
+    report = significance_summary(tv, threshold, model.arm, series)
     if threshold is not None:
         report["simplified"] = simplified_summary(model, tv, threshold, workspace, values, ops,
-                                                  box)
+                                                  box, series)
     return report
 
 
@@ -71,7 +74,8 @@ def _errors(model: DerivedModel, values: dict | None, models: list[Forces],
 
 def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
                        workspace: Samples | None, values: dict | None, ops: bool,
-                       box: Box | None = None) -> dict[str, Any]:
+                       box: Box | None = None, series: Series | None = None
+                       ) -> dict[str, Any]:
     """Kept and dropped terms at ``threshold``, accuracy, op counts exact and simplified, and
     the worst error over ``box`` (or along the motion)."""
     kept = kept_terms(tv, threshold)
@@ -79,7 +83,7 @@ def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
     dropped = [t.label for terms, keep in zip(tv.terms, kept) for t in terms if t not in keep]
     summary: dict[str, Any] = {"kept": kept_labels, "dropped": dropped,
                                "accuracy": {"motion": accuracy(tv, kept)},
-                               "F": simplified_series(tv, kept)}  # F̂_i along the motion
+                               "F": simplified_series(tv, kept, series)}  # F̂_i along the motion
     # over the box (searched, seeded by the workspace samples) or along the motion's samples
     searched = workspace if box is not None and workspace is not None else tv.samples
     models: list[Forces] = [kept_forces(model, kept, values)]

@@ -215,9 +215,11 @@ def simplified_forces_along(tv: TermValues, kept: list[list[Term]]) -> np.ndarra
     return np.stack(columns, axis=1) if columns else np.zeros_like(tv.F)
 
 
-def simplified_series(tv: TermValues, kept: list[list[Term]]) -> list[list[float]]:
-    """F̂_i along the samples per joint, rounded as the report's other series (for plots)."""
-    return [_round(column) for column in simplified_forces_along(tv, kept).T]
+def simplified_series(tv: TermValues, kept: list[list[Term]],
+                      series: Series | None = None) -> list[Any]:
+    """F̂_i along the samples per joint, as the report's other force series (for plots)."""
+    series = series or _round
+    return [series(column) for column in simplified_forces_along(tv, kept).T]
 
 
 def accuracy(tv: TermValues, kept: list[list[Term]]) -> dict[str, dict[str, float]]:
@@ -263,13 +265,22 @@ def _round(values: np.ndarray) -> list:
     return np.round(values, 10).tolist()
 
 
+Series = Callable[[np.ndarray], Any]
+"""How a report holds a force series (F_i, each kind's, F̂_i): by default a list of floats
+rounded to 10 decimals; the web API passes ``app.web.compute.plot_series`` (float32 arrays,
+encoded by orjson: docs/api-contract.md, "Series")."""
+
+
 def significance_summary(tv: TermValues, threshold: float | None = None,
-                         arm: Arm | None = None) -> dict[str, Any]:
+                         arm: Arm | None = None, series: Series | None = None
+                         ) -> dict[str, Any]:
     """Every term's contribution to every F_i along the samples of ``tv``, ranked by share
     (relative to the joint's reference: ``arm``'s torque_limit, else the peak load), and
     each function's significance at ``threshold`` (DEFAULT_THRESHOLD when None; the
     threshold criterion ``of_peak_F``); ``"simplified"`` is left None
-    (``report.significance_report`` fills it)."""
+    (``report.significance_report`` fills it). ``series``: how the force series are held
+    (:data:`Series`; t and q are always rounded lists)."""
+    series_of = series or _round
     trajectory = tv.samples
     of_peak = term_shares(tv)
     shares = weighted_shares(tv, arm)
@@ -291,14 +302,14 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
             ranking.append({"joint": i + 1, **entry})
             function_share[term.name] = max(function_share.get(term.name, 0.0),
                                             entry["of_peak_F"])
-        series = kind_series(terms, vals)
+        by_kind = kind_series(terms, vals)
         forces.append({
-            "joint": i + 1, "F": _round(tv.F[:, i]), "peak": float(_peak(tv.F[:, i])),
+            "joint": i + 1, "F": series_of(tv.F[:, i]), "peak": float(_peak(tv.F[:, i])),
             "rms": float(_rms(tv.F[:, i])), "unit": unit(arm, i + 1),
             "reference": float(reference[i]), "reference_kind": reference_kinds[i],
             "kind_shares": per_joint_kinds[i], "kind_rms": rms_by_kind[i],
-            "kind_peak": {k: float(_peak(v)) for k, v in series.items()},
-            "by_kind": {k: _round(v) for k, v in series.items()},
+            "kind_peak": {k: float(_peak(v)) for k, v in by_kind.items()},
+            "by_kind": {k: series_of(v) for k, v in by_kind.items()},
             "terms": entries,
         })
     ranking.sort(key=lambda e: -e["share"])

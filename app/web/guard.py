@@ -39,10 +39,9 @@ injects the app as another inline script, which no script-src short of 'unsafe-i
 'wasm-unsafe-eval' allows. The page holds no user data (the scene arrives over the
 websocket), so its policy only keeps it from being framed by other sites."""
 
-DOCS_CSP = ("default-src 'self'; script-src 'self' 'unsafe-inline' https://cdn.jsdelivr.net; "
-            "style-src 'self' 'unsafe-inline' https://cdn.jsdelivr.net; "
-            "img-src 'self' data: https://fastapi.tiangolo.com; frame-ancestors 'self'")
-"""FastAPI's /docs and /redoc: its inline start-up script and Swagger UI from jsDelivr."""
+DOCS_CSP = ("default-src 'self'; script-src 'self' 'unsafe-inline'; "
+            "style-src 'self' 'unsafe-inline'; img-src 'self' data:; frame-ancestors 'self'")
+"""/docs (app.web.docs): FastAPI's inline start-up script; Swagger UI from this server."""
 
 HEADERS = [(b"x-content-type-options", b"nosniff"),
            (b"referrer-policy", b"same-origin"),

@@ -16,6 +16,8 @@ from fastapi.staticfiles import StaticFiles
 
 from app.reports.store import ReportStore
 from app.web.clients import install_clients
+from app.web.compute import ComputePool, install_compute
+from app.web.docs import install_docs
 from app.web.engine import ModelService
 from app.web.errors import install_error_handlers
 from app.web.guard import install_middleware
@@ -29,22 +31,26 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     """The app for ``settings`` (default: from the environment)."""
     settings = settings or Settings()
     Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
-    pool = JobPool(workers=settings.workers, queue_size=settings.queue_size,
+    pool = JobPool(workers=settings.derivation_workers, queue_size=settings.queue_size,
                    time_limit=settings.job_time_limit, history=settings.job_history,
                    per_client=settings.jobs_per_client,
                    abandon_after=settings.job_abandon_seconds)
     store = ReportStore(settings.resolved_database_url)
+    compute = ComputePool(settings.compute_processes, model_cache=settings.model_cache)
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        pool.start()
+        pool.start()  # first: it starts the forkserver the compute processes fork from too
+        compute.start()
         try:
             yield
         finally:
+            compute.stop()
             pool.stop()
             store.close()
 
     app = FastAPI(title="termscope", version="0.1.0", lifespan=lifespan,
+                  docs_url=None, redoc_url=None,  # app.web.docs: /docs without a CDN
                   max_body_size=settings.max_body_bytes,
                   description="Robot-arm dynamics after Bejczy & Paul, *Simplified Robot Arm "
                               "Dynamics for Control* (1981). See docs/api-contract.md.",
@@ -57,7 +63,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.engine = ModelService(pool, size=settings.model_cache,
                                     answer_cache_bytes=settings.answer_cache_bytes)
     app.state.store = store
+    app.state.compute = compute
     install_error_handlers(app)
+    install_compute(app)
+    install_docs(app)
     install_clients(app)
     install_middleware(app)
     for router in ROUTERS:

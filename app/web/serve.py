@@ -66,10 +66,11 @@ def _check_data_dir(settings: Settings) -> None:
         raise StartupError(f"data folder {folder} (TERMSCOPE_DATA_DIR): not writable")
 
 
-def build_app() -> tuple[FastAPI, Settings]:
-    """The app from the environment's settings; StartupError naming what is wrong."""
+def build_app(**overrides: object) -> tuple[FastAPI, Settings]:
+    """The app from the environment's settings (``overrides`` win: the command line's);
+    StartupError naming what is wrong."""
     try:
-        settings = Settings()
+        settings = Settings(**overrides)
     except ValidationError as error:
         first = error.errors()[0]
         name = "TERMSCOPE_" + "_".join(str(part) for part in first["loc"]).upper()
@@ -89,9 +90,13 @@ def build_app() -> tuple[FastAPI, Settings]:
         raise StartupError(f"data folder {settings.data_dir}: {error}") from None
 
 
-def serve(host: str | None = None, port: int | None = None) -> None:
+def serve(host: str | None = None, port: int | None = None,
+          workers: int | None = None) -> None:
+    """uvicorn with the app: one HTTP process, which starts ``workers`` compute processes
+    (default TERMSCOPE_COMPUTE_WORKERS, else one per core; 0: none, analyses in its threads)
+    and the derivation workers (docs/deployment.md)."""
     limit_malloc_arenas()  # before uvicorn and the app start their threads
-    app, settings = build_app()
+    app, settings = build_app(**({} if workers is None else {"compute_workers": workers}))
     uvicorn.run(app, host=host or settings.host,
                 port=settings.port if port is None else port,
                 limit_concurrency=None, timeout_keep_alive=5)

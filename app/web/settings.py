@@ -7,8 +7,9 @@ PostgreSQL; the default is a SQLite file in the data folder.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
-from pydantic import AliasChoices, Field
+from pydantic import AliasChoices, Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -17,7 +18,8 @@ ROOT = Path(__file__).resolve().parents[2]
 class Settings(BaseSettings):
     """Where the app keeps its data, how it serves, and its limits."""
 
-    model_config = SettingsConfigDict(env_prefix="TERMSCOPE_", extra="ignore")
+    model_config = SettingsConfigDict(env_prefix="TERMSCOPE_", extra="ignore",
+                                      populate_by_name=True)
 
     host: str = "127.0.0.1"
     port: int = Field(default=8000, ge=0, le=65535)
@@ -33,7 +35,13 @@ class Settings(BaseSettings):
     max_answer_bytes: int = Field(default=16_000_000, ge=10_000)  # one JSON answer
     answer_cache_bytes: int = Field(default=64_000_000, ge=0)  # the answers kept, in all
     admin_token: str | None = Field(default=None, min_length=16)  # lists every report
-    workers: int = Field(default=2, ge=1, le=32)  # derivation worker processes
+    # compute processes for the numeric analyses (app.web.compute): None one per core, 0 in
+    # the server process (threads); `termscope serve --workers N` sets it too
+    compute_workers: int | None = Field(default=None, ge=0, le=64)
+    # derivation worker processes (the job pool); TERMSCOPE_WORKERS, its name before the
+    # compute processes came (issue 12), is still read
+    derivation_workers: int = Field(default=2, ge=1, le=32, validation_alias=AliasChoices(
+        "TERMSCOPE_DERIVATION_WORKERS", "TERMSCOPE_WORKERS"))
     queue_size: int = Field(default=32, ge=1)  # derivations waiting for a worker
     job_time_limit: float = Field(default=60.0, gt=0)  # seconds per derivation (fits a page)
     jobs_per_client: int = Field(default=3, ge=1)  # live derivations one client may start
@@ -46,6 +54,30 @@ class Settings(BaseSettings):
     view_viewers_per_session: int = Field(default=4, ge=1)  # websockets on one session
     view_idle_minutes: float = Field(default=10.0, gt=0)  # untouched, no viewer: expired
     view_release_seconds: float = Field(default=30.0, ge=0)  # last viewer gone: released
+
+    @model_validator(mode="before")
+    @classmethod
+    def _workers_of_old(cls, data: Any) -> Any:
+        """``Settings(workers=N)``, as before the rename: the derivation workers."""
+        if isinstance(data, dict) and "workers" in data:  # given by name: over the environment
+            data = {key: value for key, value in data.items() if str(key).lower() not in
+                    {"termscope_derivation_workers", "termscope_workers"}}
+            data["derivation_workers"] = data.pop("workers")
+        return data
+
+    @property
+    def workers(self) -> int:
+        """The derivation workers (the name before the compute processes came)."""
+        return self.derivation_workers
+
+    @property
+    def compute_processes(self) -> int:
+        """Compute processes to start: ``compute_workers``, or one per core when unset."""
+        if self.compute_workers is not None:
+            return self.compute_workers
+        from app.web.compute import cores
+
+        return cores()
 
     @property
     def resolved_database_url(self) -> str:

@@ -20,9 +20,10 @@ QUINTIC = {"type": "quintic", "from": "home", "to": "reach", "duration": 2.0, "s
 
 
 def make_settings(data_dir: Path, **overrides) -> Settings:
-    """Settings for a test app: its own data folder, no 3D view, one worker process."""
+    """Settings for a test app: its own data folder, no 3D view, one worker process, the
+    analyses in the app's process (``compute_workers=N`` for compute processes)."""
     values = {"data_dir": data_dir, "view": False, "workers": 1, "database_url": None,
-              **overrides}
+              "compute_workers": 0, **overrides}
     return Settings(**values)
 
 

@@ -1,35 +1,34 @@
 """Analysis over motions: term significance, speed sweeps, simplification, code, locking.
 
 Each route resolves the arm (locking joints if asked), takes the cached model and calls one
-function of app.analysis in a worker thread (code generation, seconds of symbolic work, in a
-worker process of the job pool). Identical significance requests (same arm, same
-motion) are answered from a small cache of answers. Numeric work uses the arm's symbolic model with
+function of app.analysis: significance and speed sweeps in a compute process
+(app.web.compute, one per core), simplification in a worker thread, code generation (seconds
+of symbolic work, with a time limit) in a worker process of the job pool. Identical
+significance and speed requests (same arm, same motion) are answered from a small cache of
+answers. Numeric work uses the arm's symbolic model with
 its values (one compiled evaluator per structure); simplification and code generation, which
 work on the numbers inside the expressions, use the numeric model.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable
+from collections.abc import Hashable
 from typing import Any
 
-from anyio import to_thread
 from fastapi import APIRouter, Response
 from starlette.concurrency import run_in_threadpool
 
 from app.analysis.error_bound import workspace_box
 from app.analysis.lock import lock_joints
 from app.analysis.motion import sample_motion, workspace_samples
-from app.analysis.report import significance_report
-from app.analysis.significance import speed_sweep
 from app.analysis.simplify import simplify_report
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
-from app.web.deps import EngineDep, SettingsDep, resolve_arm
+from app.web.compute import ComputePool
+from app.web.deps import ComputeDep, EngineDep, SettingsDep, resolve_arm
 from app.web.engine import DerivationError, ModelService, arm_key, wait
-from app.web.errors import finite, finite_json
+from app.web.errors import finite
 from app.web.limits import (
-    check_answer,
     check_motion,
     check_predicted,
     check_workspace,
@@ -65,22 +64,24 @@ def _samples(arm: Arm, motion: dict | None, workspace: dict | None, settings: Se
     return workspace_samples(arm, workspace)
 
 
-async def _answer(engine: ModelService, settings: Settings, key: Hashable,
-                  compute: Callable[[], Any]) -> Response:
-    """The JSON of ``compute()`` in a worker thread, remembered for identical requests;
-    refused (422 at motion) when it is larger than ``max_answer_bytes``."""
+async def _computed(engine: ModelService, compute: ComputePool, key: Hashable, arm: Arm,
+                    task: str, args: dict[str, Any]) -> Response:
+    """The JSON of ``task`` over the arm's symbolic model, computed and encoded in a compute
+    process (app.web.compute), remembered for identical requests: one answered before is
+    sent again without computing. Refused (422 at motion) when larger than
+    ``max_answer_bytes``."""
     content = engine.responses.get(key)
     if content is None:
-        content = await to_thread.run_sync(
-            lambda: check_answer(finite_json(compute(), "motion"), ("motion",), settings),
-            limiter=engine.compute_limiter())
+        models = await engine.models(arm, "symbolic")
+        content = await compute.run(task, ("symbolic", engine.structure(arm)),
+                                    models.symbolic, args)
         engine.responses.put(key, content)
     return Response(content, media_type="application/json")
 
 
 @router.post("/significance", responses=BUSY, response_model=dict[str, Any])
-async def significance(body: SignificanceRequest, engine: EngineDep, settings: SettingsDep
-                       ) -> Response:
+async def significance(body: SignificanceRequest, engine: EngineDep, compute: ComputeDep,
+                       settings: SettingsDep) -> Response:
     """Each term's share of each F_i along the motion (paper §3–5); with a threshold ε the
     simplified model keeping terms of share ≥ ε, its accuracy and op counts."""
     arm = _arm(body.arm, body.lock)
@@ -89,32 +90,24 @@ async def significance(body: SignificanceRequest, engine: EngineDep, settings: S
     if body.threshold is not None:
         check_workspace(body.workspace, settings)
     key = ("significance", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
-    if (content := engine.responses.get(key)) is not None:
-        return Response(content, media_type="application/json")
-    trajectory = sample_motion(arm, body.motion)
-    workspace = workspace_samples(arm, body.workspace) if body.threshold is not None else None
-    # the (seconds-long) box search only when a workspace is asked for: the page's threshold
-    # slider sends none and gets the error along the motion
-    box = workspace_box(arm, body.workspace) if body.workspace is not None else None
-    models = await engine.models(arm, "symbolic")
-    return await _answer(engine, settings, key, lambda: significance_report(
-        models.symbolic, trajectory, threshold=body.threshold, workspace=workspace, box=box))
+    return await _computed(engine, compute, key, arm, "significance", {
+        "motion": body.motion, "threshold": body.threshold, "workspace": body.workspace,
+        "max_bytes": settings.max_answer_bytes})
 
 
 @router.post("/significance/speeds", responses=BUSY, response_model=dict[str, Any])
-async def speeds(body: SpeedsRequest, engine: EngineDep, settings: SettingsDep) -> Response:
+async def speeds(body: SpeedsRequest, engine: EngineDep, compute: ComputeDep,
+                 settings: SettingsDep) -> Response:
     """Kind shares for the same path at several speed factors (gravity dominates slow motion)."""
     arm = _arm(body.arm, body.lock)
     count = check_motion(body.motion, settings)  # checked before speeds are applied
     if count * len(body.speeds) > settings.max_samples * 10:  # samples evaluated, in all
         raise FieldError(("speeds",), f"{len(body.speeds)} speeds of {count} samples: at most "
                                       f"{settings.max_samples * 10} samples in all")
-    trajectories = {speed: sample_motion(arm, {**body.motion, "speed": speed})
-                    for speed in body.speeds}
-    models = await engine.models(arm, "symbolic")
     key = ("speeds", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
-    return await _answer(engine, settings, key,
-                         lambda: speed_sweep(models.symbolic, trajectories))
+    return await _computed(engine, compute, key, arm, "speeds", {
+        "motion": body.motion, "speeds": list(body.speeds),
+        "max_bytes": settings.max_answer_bytes})
 
 
 @router.post("/simplify", responses=BUSY)

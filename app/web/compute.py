@@ -1,0 +1,335 @@
+"""Numeric analysis over a cached model, on every core: a pool of compute processes (issue 12).
+
+The HTTP process keeps what is stateful (the job registry, the 3D view sessions, the answer
+and model caches, reports); what is CPU-heavy and stateless — a significance report, a speed
+sweep, an evaluation along samples — runs here, encoded to JSON bytes where it was computed,
+so the HTTP process only relays bytes. One Python process holds the GIL for all its threads:
+a second core only helps in a second process (docs/deployment.md has the figures).
+
+:class:`ComputePool` is :class:`concurrent.futures.ProcessPoolExecutor` (a well-kept pool:
+processes started from the forkserver, a queue, results as futures the event loop awaits)
+plus what the executor does not do:
+
+* **models by structure key**: each compute process keeps the models it was sent in an LRU
+  (``TERMSCOPE_MODEL_CACHE``); a task names its model by key and carries no model, and a
+  process without it answers ``miss`` — then the task is sent again with the model's pickle
+  (pickled once in the HTTP process). So a model crosses to each process once, not per
+  request, and the compiled evaluator (``evaluate.evaluator``) is built once per process.
+* **a killed process**: the executor then breaks (every task in flight fails with
+  BrokenProcessPool); the pool is replaced by a fresh one and each failed task is run once
+  more on it (they are pure functions of their input). A second failure is answered 503
+  with Retry-After (:class:`ComputeUnavailableError`).
+* ``workers=0``: the same tasks in threads of the HTTP process (the embedded path of old,
+  at most :data:`IN_PROCESS_THREADS` at once), over the model as the processes get it (its
+  pickle, loaded): the answers are byte for byte the same. A pickle round trip of the
+  symengine expressions may reorder the terms of a sum, and so change the last bit of a
+  float64; every path evaluates the one pickle made per structure (the first one), so no
+  answer depends on the process or the number of processes that computed it.
+
+Answers are encoded by orjson (docs/api-contract.md, "Encoding"): the force series of a
+significance report as float32 (:func:`plot_series`), every other number as today.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import multiprocessing
+import os
+import pickle
+import re
+import threading
+from collections.abc import Callable, Hashable
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+import anyio
+import numpy as np
+import orjson
+
+from app.dynamics.arm import Arm
+from app.dynamics.errors import FieldError
+from app.dynamics.model import DerivedModel, with_arm
+
+IN_PROCESS_THREADS = 2
+"""``workers=0``: analyses at once in the HTTP process (they hold the GIL; more threads would
+only take turns)."""
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+class ComputeUnavailableError(RuntimeError):
+    """The compute processes failed twice on one request (killed, out of memory): the API
+    answers 503 with Retry-After."""
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+# -- encoding ---------------------------------------------------------------------------------
+def plot_series(values: np.ndarray) -> np.ndarray:
+    """A force series as the API sends it: float32 (orjson writes the shortest decimal that
+    reads back to the same float32: at most 9 significant digits, relative rounding
+    ≤ 6e-8), float64 where a value is beyond float32's range. FieldError (at ``motion``) when
+    a value is not finite. ``significance.Series`` for the significance report."""
+    array = np.asarray(values, dtype=np.float64)
+    if not np.isfinite(array).all():
+        raise FieldError(("motion",), "the results are not finite (values too large?)")
+    if array.size and float(np.abs(array).max()) > FLOAT32_MAX:
+        return np.ascontiguousarray(array)
+    return array.astype(np.float32)
+
+
+_NULLABLE = re.compile(rb'"(?:threshold|simplified|velocity_to_gravity|velocity_to_inertia'
+                       rb'|error|ops|workspace)":null')
+
+
+def _finite(item: Any) -> bool:
+    stack = [item]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, float):
+            if not math.isfinite(item):
+                return False
+        elif isinstance(item, dict):
+            stack.extend(item.values())
+        elif isinstance(item, (list, tuple)):
+            stack.extend(item)
+        elif isinstance(item, np.ndarray) and item.dtype.kind == "f" and \
+                not np.isfinite(item).all():
+            return False
+    return True
+
+
+def encode(result: Any, root: str, max_bytes: int) -> bytes:
+    """``result`` as JSON bytes (orjson; numpy arrays as lists). FieldError at ``root`` when a
+    number is not finite (orjson writes those as null: a null anywhere but after a key that
+    may be null is checked by a walk of ``result``) or the answer is over ``max_bytes``
+    (TERMSCOPE_MAX_ANSWER_BYTES)."""
+    content = orjson.dumps(result, option=orjson.OPT_SERIALIZE_NUMPY)
+    if content.count(b"null") != len(_NULLABLE.findall(content)) and not _finite(result):
+        raise FieldError((root,), "the results are not finite (values too large?)")
+    if len(content) > max_bytes:
+        raise FieldError((root,), f"the answer is {len(content) / 1e6:.3g} MB, over the limit "
+                                  f"of {max_bytes} bytes (TERMSCOPE_MAX_ANSWER_BYTES): ask for "
+                                  "fewer samples")
+    return content
+
+
+# -- the tasks (run in a compute process, or in a thread with workers=0) -------------------------
+def significance_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
+    """POST /api/significance: the report of ``model`` along ``args["motion"]`` (paper §3–5),
+    with the simplified model at ``threshold`` over ``workspace`` when asked."""
+    from app.analysis.error_bound import workspace_box
+    from app.analysis.motion import sample_motion, workspace_samples
+    from app.analysis.report import significance_report
+
+    arm = model.arm
+    trajectory = sample_motion(arm, args["motion"])
+    threshold, workspace = args["threshold"], args["workspace"]
+    samples = workspace_samples(arm, workspace) if threshold is not None else None
+    # the (seconds-long) box search only when a workspace is asked for: the page's threshold
+    # slider sends none and gets the error along the motion
+    box = workspace_box(arm, workspace) if workspace is not None else None
+    report = significance_report(model, trajectory, threshold=threshold, workspace=samples,
+                                 box=box, series=plot_series)
+    return encode(report, "motion", args["max_bytes"])
+
+
+def speeds_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
+    """POST /api/significance/speeds: kind shares of one path at several speed factors."""
+    from app.analysis.motion import sample_motion
+    from app.analysis.significance import speed_sweep
+
+    trajectories = {speed: sample_motion(model.arm, {**args["motion"], "speed": speed})
+                    for speed in args["speeds"]}
+    return encode(speed_sweep(model, trajectories), "motion", args["max_bytes"])
+
+
+TASKS: dict[str, Callable[[DerivedModel, dict[str, Any]], bytes]] = {
+    "significance": significance_task, "speeds": speeds_task}
+
+
+class _Models:
+    """A compute process's models: by key as sent, and re-based per arm (``with_arm``: the
+    same object for the same arm, so what is cached on it is found again)."""
+
+    def __init__(self, size: int) -> None:
+        from app.web.engine import LRU  # engine imports this module: import it late
+
+        self.sent = LRU(size)
+        self.rebased = LRU(4 * size)
+
+    def model(self, key: Hashable, arm: Arm) -> DerivedModel | None:
+        base = self.sent.get(key)
+        if base is None:
+            return None
+        arm_json = arm.model_dump_json()
+        found = self.rebased.get((key, arm_json))
+        if found is None or found.owner is not base.owner:
+            found = with_arm(base, arm)
+            self.rebased.put((key, arm_json), found)
+        return found
+
+
+_PROCESS_MODELS: _Models | None = None
+
+
+def _setup(size: int) -> None:
+    """A compute process starts: its model cache; SIGINT left to the server (a Ctrl-C stops
+    the server, which stops the pool)."""
+    import signal
+
+    global _PROCESS_MODELS
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _PROCESS_MODELS = _Models(size)
+
+
+def _run(task: str, key: Hashable, arm: Arm, pickled: bytes | None,
+         args: dict[str, Any]) -> tuple[Any, ...]:
+    """In a compute process: ("ok", bytes), or ("miss",) when it lacks the model and was sent
+    none. A FieldError (bad input found by the analysis) crosses back whole, by pickle."""
+    models = _PROCESS_MODELS if _PROCESS_MODELS is not None else _Models(8)
+    model = models.model(key, arm)
+    if model is None:
+        if pickled is None:
+            return ("miss",)
+        models.sent.put(key, pickle.loads(pickled))
+        model = models.model(key, arm)
+        assert model is not None
+    return ("ok", TASKS[task](model, args))
+
+
+def _pid() -> int:
+    return os.getpid()
+
+
+# -- the pool (in the HTTP process) -------------------------------------------------------------
+class ComputePool:
+    """The compute processes of one server (``workers`` of them; 0: threads in this one)."""
+
+    def __init__(self, workers: int, *, model_cache: int = 64,
+                 start_method: str = "forkserver") -> None:
+        self.workers = workers
+        self.model_cache = model_cache
+        self._context = multiprocessing.get_context(start_method)
+        self._executor: ProcessPoolExecutor | None = None
+        self._lock = threading.Lock()
+        self._pickles: dict[Hashable, bytes] = {}
+        self._limiter: Any = None
+        self._local: _Models | None = None  # workers=0: the models as the processes get them
+        self.restarts = 0  # pools replaced after a process died (for /api/health, tests)
+
+    # -- life cycle -------------------------------------------------------------------------
+    def _pool(self) -> ProcessPoolExecutor:
+        with self._lock:
+            if self._executor is None:
+                self._executor = ProcessPoolExecutor(
+                    self.workers, mp_context=self._context, initializer=_setup,
+                    initargs=(self.model_cache,))
+            return self._executor
+
+    def start(self) -> None:
+        """Start the processes now (they fork from the forkserver: well under a second), so
+        the first requests do not wait for them. Nothing to do with workers=0."""
+        if self.workers == 0:
+            return
+        pool = self._pool()
+        for _ in range(self.workers):  # each submit with none idle starts one more process
+            pool.submit(_pid)
+
+    def stop(self) -> None:
+        """Stop the processes (what waits is cancelled); a later call starts a new pool."""
+        with self._lock:
+            executor, self._executor = self._executor, None
+        if executor is not None:
+            executor.shutdown(wait=True, cancel_futures=True)
+
+    def _replace(self, broken: ProcessPoolExecutor) -> None:
+        """A process died: a new pool in place of the broken one (once, whoever sees it)."""
+        with self._lock:
+            if self._executor is not broken:
+                return
+            self._executor = None
+            self.restarts += 1
+        broken.shutdown(wait=False, cancel_futures=True)
+
+    def pids(self) -> list[int]:
+        """The compute processes' ids (tests, docs/deployment.md's ps lines)."""
+        with self._lock:
+            executor = self._executor
+        processes = getattr(executor, "_processes", None) or {}  # the executor's own table
+        return sorted(processes)
+
+    # -- work -------------------------------------------------------------------------------
+    def _pickled(self, key: Hashable, model: DerivedModel) -> bytes:
+        """The model's pickle, made once per key: the first one stays while the key is among
+        the ``model_cache`` last (every process evaluates the same expressions)."""
+        with self._lock:
+            found = self._pickles.get(key)
+            if found is not None:
+                return found
+        data = pickle.dumps(model, protocol=pickle.HIGHEST_PROTOCOL)
+        with self._lock:
+            data = self._pickles.setdefault(key, data)
+            while len(self._pickles) > self.model_cache:
+                self._pickles.pop(next(iter(self._pickles)))
+        return data
+
+    def _in_process(self, key: Hashable, model: DerivedModel) -> DerivedModel:
+        """workers=0: the model as a compute process would have it, re-based on its arm."""
+        with self._lock:
+            if self._local is None:
+                self._local = _Models(self.model_cache)
+            local = self._local
+        found = local.model(key, model.arm)
+        if found is None:
+            local.sent.put(key, pickle.loads(self._pickled(key, model)))
+            found = local.model(key, model.arm)
+            assert found is not None
+        return found
+
+    async def run(self, task: str, key: Hashable, model: DerivedModel,
+                  args: dict[str, Any]) -> bytes:
+        """The JSON bytes of ``task`` over ``model`` (re-based on its arm) with ``args``;
+        FieldError for bad input, ComputeUnavailableError when processes died twice."""
+        if self.workers == 0:
+            if self._limiter is None:
+                self._limiter = anyio.CapacityLimiter(IN_PROCESS_THREADS)
+            return await anyio.to_thread.run_sync(
+                lambda: TASKS[task](self._in_process(key, model), args), limiter=self._limiter)
+        pickled: bytes | None = None
+        for attempt in range(3):  # a miss, then a dead process, at most once each
+            executor = self._pool()
+            try:
+                future = executor.submit(_run, task, key, model.arm, pickled, args)
+                answer = await asyncio.wrap_future(future)
+            except BrokenProcessPool:
+                self._replace(executor)
+                if attempt == 2:
+                    break
+                pickled = self._pickled(key, model)  # the new processes have no model
+                continue
+            if answer[0] == "ok":
+                return answer[1]
+            pickled = self._pickled(key, model)  # "miss": send the model along
+        raise ComputeUnavailableError("the compute processes failed twice on this request")
+
+
+async def _unavailable(request: Any, error: ComputeUnavailableError) -> Any:
+    from fastapi.responses import JSONResponse
+
+    retry = request.app.state.settings.retry_after
+    return JSONResponse({"detail": f"{error}; retry in {retry} s"}, status_code=503,
+                        headers={"Retry-After": str(retry)})
+
+
+def install_compute(app: Any) -> None:
+    """The 503 + Retry-After of a request whose compute processes died twice."""
+    app.add_exception_handler(ComputeUnavailableError, _unavailable)

@@ -1,0 +1,186 @@
+"""The compute processes (app.web.compute, issue 12): the same answers as the in-process
+path, byte for byte; a killed process costs no request; ``serve --workers`` checked."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import signal
+import time
+from collections.abc import Iterator
+
+import numpy as np
+import orjson
+import pytest
+from fastapi.testclient import TestClient
+
+from app.arm_files import load_arm
+from app.cli import main as cli_main
+from app.dynamics.errors import FieldError
+from app.web.compute import ComputePool, encode, plot_series, significance_task
+from app.web.main import create_app
+from app.web.serve import StartupError, build_app
+from app.web.settings import Settings
+from app.web.tasks import derivation
+
+from .helpers import QUINTIC, make_settings
+
+ARGS = {"motion": QUINTIC, "threshold": None, "workspace": None, "max_bytes": 16_000_000}
+
+
+@pytest.fixture(scope="module")
+def pooled(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
+    """An app with one compute process (the module's ``client`` has none)."""
+    app = create_app(make_settings(tmp_path_factory.mktemp("pooled"), compute_workers=1))
+    with TestClient(app) as test_client:
+        yield test_client
+
+
+@pytest.fixture(scope="module")
+def stanford_model():
+    arm = load_arm("stanford")
+    return derivation({"arm": arm, "mode": "symbolic", "describe": False},
+                      lambda fraction, stage: None)["symbolic"]
+
+
+@pytest.fixture
+def pool() -> Iterator[ComputePool]:
+    compute = ComputePool(1, model_cache=4)
+    compute.start()
+    yield compute
+    compute.stop()
+
+
+@pytest.mark.parametrize("path, body", [
+    ("/api/significance", {"arm": "stanford", "motion": QUINTIC}),
+    ("/api/significance", {"arm": "stanford", "motion": QUINTIC, "threshold": 0.05}),
+    ("/api/significance", {"arm": "puma560", "motion": {**QUINTIC, "from": "qr", "to": "qn",
+                                                          "samples": 57}}),
+    ("/api/significance", {"arm": "stanford", "lock": {"4": 0, "5": 0, "6": 0},
+                           "motion": {"type": "sinusoid", "centre": [0, 0, 0.5], "amplitude": 0.2,
+                                      "frequency": 0.5, "duration": 1, "samples": 40}}),
+    ("/api/significance/speeds", {"arm": "stanford", "motion": QUINTIC,
+                                  "speeds": [0.5, 1, 2]}),
+])
+def test_a_compute_process_answers_as_the_server_process(client, pooled, path, body):
+    assert pooled.app.state.compute.workers == 1 and client.app.state.compute.workers == 0
+    here, there = client.post(path, json=body), pooled.post(path, json=body)
+    assert here.status_code == there.status_code == 200, here.text
+    assert here.content == there.content  # the same JSON, byte for byte
+    again = pooled.post(path, json=body)  # the answer cache: the same bytes
+    assert again.content == there.content
+
+
+def test_bad_input_found_in_a_compute_process_names_its_field(client, pooled):
+    body = {"arm": "stanford", "motion": {"type": "samples", "t": [0, 1, 1], "q": [[0] * 6] * 3}}
+    here, there = client.post("/api/significance", json=body), pooled.post(
+        "/api/significance", json=body)
+    assert here.status_code == there.status_code == 422
+    assert here.json() == there.json()
+    assert there.json()["detail"][0]["loc"][:2] == ["body", "motion"]
+
+
+def test_a_killed_compute_process_costs_no_request(pool, stanford_model):
+    key = ("symbolic", "stanford")
+    expected = asyncio.run(pool.run("significance", key, stanford_model, ARGS))
+    # the model's own expressions, not pickled: equal to the last bits of a float64
+    assert _close(orjson.loads(expected), orjson.loads(significance_task(stanford_model, ARGS)))
+    [pid] = pool.pids()
+    os.kill(pid, signal.SIGKILL)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and _alive(pid):
+        time.sleep(0.01)
+    # the next request finds the pool broken: a new one, the model sent again, the same answer
+    assert asyncio.run(pool.run("significance", key, stanford_model, ARGS)) == expected
+    assert pool.restarts == 1 and pool.pids() != [pid]
+
+    # killed while it computes: the request is run again on a new process
+    big = {**ARGS, "motion": {**QUINTIC, "samples": 20_000}}
+    expected_big = asyncio.run(pool.run("significance", key, stanford_model, big))
+
+    async def killed_midway() -> bytes:
+        running = asyncio.ensure_future(pool.run("significance", key, stanford_model, big))
+        await asyncio.sleep(0.05)
+        os.kill(pool.pids()[0], signal.SIGKILL)
+        return await running
+
+    assert asyncio.run(killed_midway()) == expected_big
+    assert pool.restarts == 2
+
+
+def test_a_field_error_crosses_back_whole(pool, stanford_model):
+    bad = {**ARGS, "motion": {"type": "quintic", "from": "home", "to": "nowhere"}}
+    with pytest.raises(FieldError) as raised:
+        asyncio.run(pool.run("significance", ("symbolic", "stanford"), stanford_model, bad))
+    assert raised.value.loc[0] == "motion"
+
+
+def _close(a: object, b: object) -> bool:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_close(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_close(x, y) for x, y in zip(a, b))
+    if isinstance(a, float) and isinstance(b, (int, float)):
+        return abs(a - b) <= 1e-12 * max(abs(a), abs(b), 1e-300) + 1e-300
+    return a == b
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_plot_series_keep_float32_precision():
+    values = np.random.default_rng(1).normal(size=500) * 10.0 ** np.arange(-10, 40, 0.1)
+    sent = np.array(orjson.loads(orjson.dumps(plot_series(values),
+                                              option=orjson.OPT_SERIALIZE_NUMPY)))
+    assert np.all(np.abs(sent - values) <= 6e-8 * np.abs(values))
+    assert all(len(text) <= 16 for text in orjson.dumps(plot_series(values[:400]),
+                                                        option=orjson.OPT_SERIALIZE_NUMPY
+                                                        ).decode().strip("[]").split(","))
+    huge = np.array([1e39, -2.0])  # beyond float32: kept as float64
+    assert orjson.loads(orjson.dumps(plot_series(huge), option=orjson.OPT_SERIALIZE_NUMPY)) \
+        == [1e39, -2.0]
+    with pytest.raises(FieldError):
+        plot_series(np.array([1.0, np.inf]))
+
+
+def test_encode_refuses_numbers_that_are_not_finite():
+    assert encode({"threshold": None, "a": [1.5]}, "motion", 100) == b'{"threshold":null,"a":[1.5]}'
+    with pytest.raises(FieldError, match="not finite"):
+        encode({"threshold": None, "a": [{"peak": float("nan")}]}, "motion", 100)
+    with pytest.raises(FieldError, match="not finite"):
+        encode({"threshold": float("inf")}, "motion", 100) if False else \
+            encode({"x": np.array([1.0, np.nan])}, "motion", 100)
+    with pytest.raises(FieldError, match="TERMSCOPE_MAX_ANSWER_BYTES"):
+        encode({"a": list(range(100))}, "motion", 50)
+
+
+def test_serve_workers_is_checked(capsys, monkeypatch):
+    for bad, said in (("-1", "must be from 0"), ("65", "must be from 0"),
+                      ("two", "not a whole number")):
+        with pytest.raises(SystemExit) as raised:
+            cli_main(["serve", "--workers", bad])
+        assert raised.value.code == 2
+        assert "--workers: " in capsys.readouterr().err and said
+    monkeypatch.setenv("TERMSCOPE_COMPUTE_WORKERS", "-3")
+    with pytest.raises(StartupError, match="TERMSCOPE_COMPUTE_WORKERS"):
+        build_app()
+
+
+def test_worker_settings_old_and_new_names(monkeypatch):
+    monkeypatch.delenv("TERMSCOPE_COMPUTE_WORKERS", raising=False)
+    assert Settings().compute_processes == len(os.sched_getaffinity(0))  # one per core
+    assert Settings(compute_workers=0).compute_processes == 0
+    monkeypatch.setenv("TERMSCOPE_WORKERS", "3")  # the derivation workers' name of old
+    assert Settings().derivation_workers == Settings().workers == 3
+    monkeypatch.setenv("TERMSCOPE_DERIVATION_WORKERS", "4")
+    assert Settings().derivation_workers == 4
+    assert Settings(workers=5).derivation_workers == 5
+    monkeypatch.setenv("WORKERS", "7")  # an unprefixed variable is nobody's setting
+    monkeypatch.delenv("TERMSCOPE_WORKERS")
+    monkeypatch.delenv("TERMSCOPE_DERIVATION_WORKERS")
+    assert Settings().derivation_workers == 2
