@@ -152,8 +152,23 @@ def speeds_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
     return encode(speed_sweep(model, trajectories), "motion", args["max_bytes"])
 
 
+def simplify_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
+    """POST /api/simplify: the numeric model's functions simplified to ``accuracy`` along the
+    motion's samples, or the workspace's with the worst error over its box."""
+    from app.analysis.error_bound import workspace_box
+    from app.analysis.motion import sample_motion, workspace_samples
+    from app.analysis.simplify import simplify_report
+
+    arm, motion, workspace = model.arm, args["motion"], args["workspace"]
+    samples = sample_motion(arm, motion) if motion is not None else \
+        workspace_samples(arm, workspace)
+    box = workspace_box(arm, workspace) if motion is None else None
+    report = simplify_report(model, args["function"], samples, args["accuracy"], box)
+    return encode(report, "motion", args["max_bytes"])
+
+
 TASKS: dict[str, Callable[[DerivedModel, dict[str, Any]], bytes]] = {
-    "significance": significance_task, "speeds": speeds_task}
+    "significance": significance_task, "speeds": speeds_task, "simplify": simplify_task}
 
 
 class _Models:

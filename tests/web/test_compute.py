@@ -61,6 +61,7 @@ def pool() -> Iterator[ComputePool]:
                                       "frequency": 0.5, "duration": 1, "samples": 40}}),
     ("/api/significance/speeds", {"arm": "stanford", "motion": QUINTIC,
                                   "speeds": [0.5, 1, 2]}),
+    ("/api/simplify", {"arm": "stanford", "motion": QUINTIC, "function": "D11"}),
 ])
 def test_a_compute_process_answers_as_the_server_process(client, pooled, path, body):
     assert pooled.app.state.compute.workers == 1 and client.app.state.compute.workers == 0

@@ -16,18 +16,16 @@ from collections.abc import Hashable
 from typing import Any
 
 from fastapi import APIRouter, Response
-from starlette.concurrency import run_in_threadpool
 
 from app.analysis.error_bound import workspace_box
 from app.analysis.lock import lock_joints
 from app.analysis.motion import sample_motion, workspace_samples
-from app.analysis.simplify import simplify_report
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
+from app.dynamics.vocabulary import Mode
 from app.web.compute import ComputePool
 from app.web.deps import ComputeDep, EngineDep, SettingsDep, resolve_arm
-from app.web.engine import DerivationError, ModelService, arm_key, wait
-from app.web.errors import finite
+from app.web.engine import DerivationError, ModelService, arm_key, values_key, wait
 from app.web.limits import (
     check_motion,
     check_predicted,
@@ -65,16 +63,17 @@ def _samples(arm: Arm, motion: dict | None, workspace: dict | None, settings: Se
 
 
 async def _computed(engine: ModelService, compute: ComputePool, key: Hashable, arm: Arm,
-                    task: str, args: dict[str, Any]) -> Response:
-    """The JSON of ``task`` over the arm's symbolic model, computed and encoded in a compute
-    process (app.web.compute), remembered for identical requests: one answered before is
-    sent again without computing. Refused (422 at motion) when larger than
+                    task: str, args: dict[str, Any], mode: Mode = "symbolic") -> Response:
+    """The JSON of ``task`` over the arm's model in ``mode``, computed and encoded in a
+    compute process (app.web.compute), remembered for identical requests: one answered
+    before is sent again without computing. Refused (422 at motion) when larger than
     ``max_answer_bytes``."""
     content = engine.responses.get(key)
     if content is None:
-        models = await engine.models(arm, "symbolic")
-        content = await compute.run(task, ("symbolic", engine.structure(arm)),
-                                    models.symbolic, args)
+        models = await engine.models(arm, mode)
+        model_key = (mode, engine.structure(arm)) if mode == "symbolic" else \
+            (mode, engine.structure(arm), values_key(arm))
+        content = await compute.run(task, model_key, models.model(mode), args)
         engine.responses.put(key, content)
     return Response(content, media_type="application/json")
 
@@ -110,19 +109,23 @@ async def speeds(body: SpeedsRequest, engine: EngineDep, compute: ComputeDep,
         "max_bytes": settings.max_answer_bytes})
 
 
-@router.post("/simplify", responses=BUSY)
-async def simplify(body: SimplifyRequest, engine: EngineDep, settings: SettingsDep
-                   ) -> dict[str, Any]:
+@router.post("/simplify", responses=BUSY, response_model=dict[str, Any])
+async def simplify(body: SimplifyRequest, engine: EngineDep, compute: ComputeDep,
+                   settings: SettingsDep) -> Response:
     """Drop insignificant monomials inside functions down to the asked accuracy."""
     arm = _arm(body.arm, body.lock)
-    samples = _samples(arm, body.motion, body.workspace, settings)
-    models = await engine.models(arm, "numeric")
+    if body.motion is not None and body.workspace is not None:
+        raise FieldError(("workspace",), "give motion or workspace, not both")
+    if body.motion is not None:
+        check_motion(body.motion, settings)
+    else:
+        check_workspace(body.workspace, settings)
+    key = ("simplify", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
     if body.function is not None:
-        function_names(models, [body.function], "function")
-    box = workspace_box(arm, body.workspace) if body.motion is None else None
-    report = await run_in_threadpool(simplify_report, models.numeric, body.function, samples,
-                                     body.accuracy, box)
-    return finite(report, "motion")
+        function_names(await engine.models(arm, "numeric"), [body.function], "function")
+    return await _computed(engine, compute, key, arm, "simplify", {
+        "motion": body.motion, "workspace": body.workspace, "function": body.function,
+        "accuracy": body.accuracy, "max_bytes": settings.max_answer_bytes}, mode="numeric")
 
 
 @router.post("/codegen", responses=BUSY)
