@@ -220,7 +220,38 @@ def _significance(port: int) -> None:
                   f"{verdict(loaded <= HEALTH_GOAL * idle_p95)}")
 
 
+def _work_per_request() -> None:
+    """The work of one significance answer in this process (no HTTP): the report with its
+    series as lists of float64 encoded by pydantic (the server before issue 12), and with
+    float32 series encoded by orjson (app.web.compute), median of 30 distinct motions."""
+    from app.analysis.motion import sample_motion
+    from app.analysis.report import significance_report
+    from app.arm_files import load_arm
+    from app.web.compute import encode, plot_series
+    from app.web.errors import finite_json
+    from app.web.tasks import derivation
+
+    arm = load_arm(ARM)
+    model = derivation({"arm": arm, "mode": "symbolic", "describe": False},
+                       lambda fraction, stage: None)["symbolic"]
+    ways = {"lists + pydantic JSON (before)": lambda tr: finite_json(
+                significance_report(model, tr), "motion"),
+            "float32 series + orjson (now)": lambda tr: encode(
+                significance_report(model, tr, series=plot_series), "motion", 10**9)}
+    print(f"one significance answer in-process ({ARM}, {SAMPLES} samples, median of 30):")
+    for label, way in ways.items():
+        way(sample_motion(arm, fresh_motion(0)))  # compiled once
+        times, size = [], 0
+        for index in range(30):
+            trajectory = sample_motion(arm, fresh_motion(10_000 + index))
+            begin = time.perf_counter()
+            size = len(way(trajectory))
+            times.append(time.perf_counter() - begin)
+        print(f"  {label:32s} {1000 * statistics.median(times):6.2f} ms, {size / 1000:6.1f} kB")
+
+
 def main() -> None:
+    _work_per_request()
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryDirectory(prefix="termscope-bench-") as data_dir:
