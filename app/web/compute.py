@@ -239,7 +239,7 @@ class ComputePool:
         self._pickles: dict[Hashable, bytes] = {}
         self._limiter: Any = None
         self._local: _Models | None = None  # workers=0: the models as the processes get them
-        self.restarts = 0  # pools replaced after a process died (for /api/health, tests)
+        self.restarts = 0  # pools replaced after a process died
 
     # -- life cycle -------------------------------------------------------------------------
     def _pool(self) -> ProcessPoolExecutor:
@@ -320,21 +320,23 @@ class ComputePool:
             return await anyio.to_thread.run_sync(
                 lambda: TASKS[task](self._in_process(key, model), args), limiter=self._limiter)
         pickled: bytes | None = None
-        for attempt in range(3):  # a miss, then a dead process, at most once each
+        deaths = 0
+        while True:  # at most: a miss, then one process death
             executor = self._pool()
             try:
                 future = executor.submit(_run, task, key, model.arm, pickled, args)
                 answer = await asyncio.wrap_future(future)
             except BrokenProcessPool:
                 self._replace(executor)
-                if attempt == 2:
-                    break
+                deaths += 1
+                if deaths == 2:
+                    raise ComputeUnavailableError(
+                        "the compute processes failed twice on this request") from None
                 pickled = self._pickled(key, model)  # the new processes have no model
                 continue
             if answer[0] == "ok":
                 return answer[1]
             pickled = self._pickled(key, model)  # "miss": send the model along
-        raise ComputeUnavailableError("the compute processes failed twice on this request")
 
 
 async def _unavailable(request: Any, error: ComputeUnavailableError) -> Any:

@@ -185,3 +185,27 @@ def test_worker_settings_old_and_new_names(monkeypatch):
     monkeypatch.delenv("TERMSCOPE_WORKERS")
     monkeypatch.delenv("TERMSCOPE_DERIVATION_WORKERS")
     assert Settings().derivation_workers == 2
+
+
+class _Dies:
+    """Unpickled, it ends the process at once (a compute process killed mid-request)."""
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (os._exit, (9,))
+
+
+def test_a_request_whose_processes_die_twice_is_answered_503(pooled):
+    import pickle
+
+    compute = pooled.app.state.compute
+    body = {"arm": "planar_2r", "motion": {"type": "sinusoid", "centre": 0, "amplitude": 0.3,
+                                           "frequency": 0.5, "duration": 1, "samples": 20}}
+    compute._pickles[("symbolic", pooled.app.state.engine.structure(
+        load_arm("planar_2r")))] = pickle.dumps(_Dies())  # what a process gets on a miss
+    restarts = compute.restarts
+    answer = pooled.post("/api/significance", json=body)
+    assert answer.status_code == 503 and answer.headers["retry-after"] == "5"
+    assert "failed twice" in answer.json()["detail"]
+    assert compute.restarts == restarts + 2
+    assert pooled.post("/api/significance", json={"arm": "stanford", "motion": QUINTIC}
+                       ).status_code == 200  # the next request works
