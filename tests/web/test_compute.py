@@ -63,13 +63,19 @@ def pool() -> Iterator[ComputePool]:
                                   "speeds": [0.5, 1, 2]}),
     ("/api/simplify", {"arm": "stanford", "motion": QUINTIC, "function": "D11"}),
 ])
-def test_a_compute_process_answers_as_the_server_process(client, pooled, path, body):
+def test_a_compute_process_answers_as_the_server_process(client, pooled, path, body,
+                                                         monkeypatch):
     assert pooled.app.state.compute.workers == 1 and client.app.state.compute.workers == 0
     here, there = client.post(path, json=body), pooled.post(path, json=body)
     assert here.status_code == there.status_code == 200, here.text
     assert here.content == there.content  # the same JSON, byte for byte
-    again = pooled.post(path, json=body)  # the answer cache: the same bytes
-    assert again.content == there.content
+
+    async def computing(*args: object) -> bytes:
+        raise AssertionError("an identical request was computed again")
+
+    monkeypatch.setattr(pooled.app.state.compute, "run", computing)
+    again = pooled.post(path, json=body)  # from the answer cache, without computing
+    assert again.status_code == 200 and again.content == there.content
 
 
 def test_bad_input_found_in_a_compute_process_names_its_field(client, pooled):
