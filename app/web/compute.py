@@ -11,10 +11,12 @@ processes started from the forkserver, a queue, results as futures the event loo
 plus what the executor does not do:
 
 * **models by structure key**: each compute process keeps the models it was sent in an LRU
-  (``TERMSCOPE_MODEL_CACHE``); a task names its model by key and carries no model, and a
-  process without it answers ``miss`` — then the task is sent again with the model's pickle
-  (pickled once in the HTTP process). So a model crosses to each process once, not per
-  request, and the compiled evaluator (``evaluate.evaluator``) is built once per process.
+  (``TERMSCOPE_MODEL_CACHE``); a task names its model by key and its arm by canonical JSON,
+  and carries no model: a process without it answers ``miss`` — then the task is sent again
+  with the model's pickle (pickled once in the HTTP process). So a model crosses to each
+  process once, not per request, the compiled evaluator (``evaluate.evaluator``) is built
+  once per process, and the HTTP process does not even look the model up while the
+  processes have it.
 * **a killed process**: the executor then breaks (every task in flight fails with
   BrokenProcessPool); the pool is replaced by a fresh one and each failed task is run once
   more on it (they are pure functions of their input). A second failure is answered 503
@@ -39,7 +41,7 @@ import os
 import pickle
 import re
 import threading
-from collections.abc import Callable, Hashable
+from collections.abc import Awaitable, Callable, Hashable
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
@@ -57,6 +59,10 @@ IN_PROCESS_THREADS = 2
 only take turns)."""
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+ModelSource = Callable[[], Awaitable[DerivedModel]]
+"""Gives the model of a task's key when a process lacks it (the route: the engine's model,
+derived in the job pool if need be)."""
 
 
 class ComputeUnavailableError(RuntimeError):
@@ -181,14 +187,15 @@ class _Models:
         self.sent = LRU(size)
         self.rebased = LRU(4 * size)
 
-    def model(self, key: Hashable, arm: Arm) -> DerivedModel | None:
+    def model(self, key: Hashable, arm_json: str) -> DerivedModel | None:
+        """The model sent under ``key`` re-based on the arm ``arm_json`` (its canonical JSON,
+        ``engine.arm_key``: parsed once per arm, not pickled per request)."""
         base = self.sent.get(key)
         if base is None:
             return None
-        arm_json = arm.model_dump_json()
         found = self.rebased.get((key, arm_json))
         if found is None or found.owner is not base.owner:
-            found = with_arm(base, arm)
+            found = with_arm(base, Arm.model_validate_json(arm_json))
             self.rebased.put((key, arm_json), found)
         return found
 
@@ -206,17 +213,17 @@ def _setup(size: int) -> None:
     _PROCESS_MODELS = _Models(size)
 
 
-def _run(task: str, key: Hashable, arm: Arm, pickled: bytes | None,
+def _run(task: str, key: Hashable, arm_json: str, pickled: bytes | None,
          args: dict[str, Any]) -> tuple[Any, ...]:
     """In a compute process: ("ok", bytes), or ("miss",) when it lacks the model and was sent
     none. A FieldError (bad input found by the analysis) crosses back whole, by pickle."""
     models = _PROCESS_MODELS if _PROCESS_MODELS is not None else _Models(8)
-    model = models.model(key, arm)
+    model = models.model(key, arm_json)
     if model is None:
         if pickled is None:
             return ("miss",)
         models.sent.put(key, pickle.loads(pickled))
-        model = models.model(key, arm)
+        model = models.model(key, arm_json)
         assert model is not None
     return ("ok", TASKS[task](model, args))
 
@@ -297,34 +304,44 @@ class ComputePool:
                 self._pickles.pop(next(iter(self._pickles)))
         return data
 
-    def _in_process(self, key: Hashable, model: DerivedModel) -> DerivedModel:
+    async def _pickle_for(self, key: Hashable, model: ModelSource) -> bytes:
+        """The pickle sent under ``key``; ``model()`` asked only when there is none yet."""
+        with self._lock:
+            found = self._pickles.get(key)
+        return found if found is not None else self._pickled(key, await model())
+
+    async def _in_process(self, key: Hashable, arm_json: str, model: ModelSource
+                          ) -> DerivedModel:
         """workers=0: the model as a compute process would have it, re-based on its arm."""
         with self._lock:
             if self._local is None:
                 self._local = _Models(self.model_cache)
             local = self._local
-        found = local.model(key, model.arm)
+        found = local.model(key, arm_json)
         if found is None:
-            local.sent.put(key, pickle.loads(self._pickled(key, model)))
-            found = local.model(key, model.arm)
+            local.sent.put(key, pickle.loads(await self._pickle_for(key, model)))
+            found = local.model(key, arm_json)
             assert found is not None
         return found
 
-    async def run(self, task: str, key: Hashable, model: DerivedModel,
-                  args: dict[str, Any]) -> bytes:
-        """The JSON bytes of ``task`` over ``model`` (re-based on its arm) with ``args``;
-        FieldError for bad input, ComputeUnavailableError when processes died twice."""
+    async def run(self, task: str, key: Hashable, arm_json: str, args: dict[str, Any],
+                  model: ModelSource) -> bytes:
+        """The JSON bytes of ``task`` with ``args`` over the model ``key`` re-based on the arm
+        ``arm_json``; ``model()`` gives that model (e.g. derives it) when a process lacks it
+        (not on the common path: a process that has the model needs nothing else). FieldError
+        for bad input, ComputeUnavailableError when processes died twice."""
         if self.workers == 0:
             if self._limiter is None:
                 self._limiter = anyio.CapacityLimiter(IN_PROCESS_THREADS)
-            return await anyio.to_thread.run_sync(
-                lambda: TASKS[task](self._in_process(key, model), args), limiter=self._limiter)
+            local = await self._in_process(key, arm_json, model)
+            return await anyio.to_thread.run_sync(TASKS[task], local, args,
+                                                  limiter=self._limiter)
         pickled: bytes | None = None
         deaths = 0
         while True:  # at most: a miss, then one process death
             executor = self._pool()
             try:
-                future = executor.submit(_run, task, key, model.arm, pickled, args)
+                future = executor.submit(_run, task, key, arm_json, pickled, args)
                 answer = await asyncio.wrap_future(future)
             except BrokenProcessPool:
                 self._replace(executor)
@@ -332,11 +349,11 @@ class ComputePool:
                 if deaths == 2:
                     raise ComputeUnavailableError(
                         "the compute processes failed twice on this request") from None
-                pickled = self._pickled(key, model)  # the new processes have no model
+                pickled = await self._pickle_for(key, model)  # new processes: no model
                 continue
             if answer[0] == "ok":
                 return answer[1]
-            pickled = self._pickled(key, model)  # "miss": send the model along
+            pickled = await self._pickle_for(key, model)  # "miss": send the model along
 
 
 async def _unavailable(request: Any, error: ComputeUnavailableError) -> Any:

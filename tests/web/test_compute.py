@@ -87,9 +87,16 @@ def test_bad_input_found_in_a_compute_process_names_its_field(client, pooled):
     assert there.json()["detail"][0]["loc"][:2] == ["body", "motion"]
 
 
+def _source(model):
+    async def source():
+        return model
+    return source
+
+
 def test_a_killed_compute_process_costs_no_request(pool, stanford_model):
-    key = ("symbolic", "stanford")
-    expected = asyncio.run(pool.run("significance", key, stanford_model, ARGS))
+    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    model = _source(stanford_model)
+    expected = asyncio.run(pool.run("significance", key, arm_json, ARGS, model))
     # the model's own expressions, not pickled: equal to the last bits of a float64
     assert _close(orjson.loads(expected), orjson.loads(significance_task(stanford_model, ARGS)))
     [pid] = pool.pids()
@@ -98,15 +105,15 @@ def test_a_killed_compute_process_costs_no_request(pool, stanford_model):
     while time.monotonic() < deadline and _alive(pid):
         time.sleep(0.01)
     # the next request finds the pool broken: a new one, the model sent again, the same answer
-    assert asyncio.run(pool.run("significance", key, stanford_model, ARGS)) == expected
+    assert asyncio.run(pool.run("significance", key, arm_json, ARGS, model)) == expected
     assert pool.restarts == 1 and pool.pids() != [pid]
 
     # killed while it computes: the request is run again on a new process
     big = {**ARGS, "motion": {**QUINTIC, "samples": 20_000}}
-    expected_big = asyncio.run(pool.run("significance", key, stanford_model, big))
+    expected_big = asyncio.run(pool.run("significance", key, arm_json, big, model))
 
     async def killed_midway() -> bytes:
-        running = asyncio.ensure_future(pool.run("significance", key, stanford_model, big))
+        running = asyncio.ensure_future(pool.run("significance", key, arm_json, big, model))
         await asyncio.sleep(0.05)
         os.kill(pool.pids()[0], signal.SIGKILL)
         return await running
@@ -118,7 +125,8 @@ def test_a_killed_compute_process_costs_no_request(pool, stanford_model):
 def test_a_field_error_crosses_back_whole(pool, stanford_model):
     bad = {**ARGS, "motion": {"type": "quintic", "from": "home", "to": "nowhere"}}
     with pytest.raises(FieldError) as raised:
-        asyncio.run(pool.run("significance", ("symbolic", "stanford"), stanford_model, bad))
+        asyncio.run(pool.run("significance", ("symbolic", "stanford"),
+                             stanford_model.arm.model_dump_json(), bad, _source(stanford_model)))
     assert raised.value.loc[0] == "motion"
 
 

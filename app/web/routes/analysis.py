@@ -12,7 +12,6 @@ work on the numbers inside the expressions, use the numeric model.
 
 from __future__ import annotations
 
-from collections.abc import Hashable
 from typing import Any
 
 from fastapi import APIRouter, Response
@@ -22,10 +21,11 @@ from app.analysis.lock import lock_joints
 from app.analysis.motion import sample_motion, workspace_samples
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
+from app.dynamics.model import DerivedModel
 from app.dynamics.vocabulary import Mode
 from app.web.compute import ComputePool
 from app.web.deps import ComputeDep, EngineDep, SettingsDep, resolve_arm
-from app.web.engine import DerivationError, ModelService, arm_key, values_key, wait
+from app.web.engine import LRU, DerivationError, ModelService, arm_key, values_key, wait
 from app.web.limits import (
     check_motion,
     check_predicted,
@@ -62,20 +62,34 @@ def _samples(arm: Arm, motion: dict | None, workspace: dict | None, settings: Se
     return workspace_samples(arm, workspace)
 
 
-async def _computed(engine: ModelService, compute: ComputePool, key: Hashable, arm: Arm,
-                    task: str, args: dict[str, Any], mode: Mode = "symbolic") -> Response:
-    """The JSON of ``task`` over the arm's model in ``mode``, computed and encoded in a
-    compute process (app.web.compute), remembered for identical requests: one answered
-    before is sent again without computing. Refused (422 at motion) when larger than
-    ``max_answer_bytes``."""
+async def _computed(engine: ModelService, compute: ComputePool, route: str, arm: Arm,
+                    request: str, args: dict[str, Any], mode: Mode = "symbolic") -> Response:
+    """The JSON of the task ``route`` over the arm's model in ``mode``, computed and encoded
+    in a compute process (app.web.compute), remembered for identical requests (``route``,
+    the arm, the ``request``'s other fields): one answered before is sent again without
+    computing. The model is named by key; the engine gives it (derived if need be) only to a
+    process that lacks it. Refused (422 at motion) when larger than ``max_answer_bytes``."""
+    arm_json = arm_key(arm)
+    key = (route, arm_json, request)
     content = engine.responses.get(key)
     if content is None:
-        models = await engine.models(arm, mode)
-        model_key = (mode, engine.structure(arm)) if mode == "symbolic" else \
-            (mode, engine.structure(arm), values_key(arm))
-        content = await compute.run(task, model_key, models.model(mode), args)
+        structure = _STRUCTURES.get(arm_json)
+        if structure is None:
+            structure = engine.structure(arm)
+            _STRUCTURES.put(arm_json, structure)
+        model_key = (mode, structure) if mode == "symbolic" else \
+            (mode, structure, values_key(arm))
+
+        async def model() -> DerivedModel:
+            return (await engine.models(arm, mode)).model(mode)
+
+        content = await compute.run(route, model_key, arm_json, args, model)
         engine.responses.put(key, content)
     return Response(content, media_type="application/json")
+
+
+_STRUCTURES = LRU(1024)
+"""An arm's canonical JSON → its structure key (``structure_key`` takes milliseconds)."""
 
 
 @router.post("/significance", responses=BUSY, response_model=dict[str, Any])
@@ -88,8 +102,8 @@ async def significance(body: SignificanceRequest, engine: EngineDep, compute: Co
     check_predicted(significance_numbers(count, arm.n), ("motion", "samples"), settings)
     if body.threshold is not None:
         check_workspace(body.workspace, settings)
-    key = ("significance", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
-    return await _computed(engine, compute, key, arm, "significance", {
+    return await _computed(engine, compute, "significance", arm,
+                           body.model_dump_json(exclude={"arm", "lock"}), {
         "motion": body.motion, "threshold": body.threshold, "workspace": body.workspace,
         "max_bytes": settings.max_answer_bytes})
 
@@ -103,8 +117,8 @@ async def speeds(body: SpeedsRequest, engine: EngineDep, compute: ComputeDep,
     if count * len(body.speeds) > settings.max_samples * 10:  # samples evaluated, in all
         raise FieldError(("speeds",), f"{len(body.speeds)} speeds of {count} samples: at most "
                                       f"{settings.max_samples * 10} samples in all")
-    key = ("speeds", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
-    return await _computed(engine, compute, key, arm, "speeds", {
+    return await _computed(engine, compute, "speeds", arm,
+                           body.model_dump_json(exclude={"arm", "lock"}), {
         "motion": body.motion, "speeds": list(body.speeds),
         "max_bytes": settings.max_answer_bytes})
 
@@ -120,10 +134,10 @@ async def simplify(body: SimplifyRequest, engine: EngineDep, compute: ComputeDep
         check_motion(body.motion, settings)
     else:
         check_workspace(body.workspace, settings)
-    key = ("simplify", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
     if body.function is not None:
         function_names(await engine.models(arm, "numeric"), [body.function], "function")
-    return await _computed(engine, compute, key, arm, "simplify", {
+    return await _computed(engine, compute, "simplify", arm,
+                           body.model_dump_json(exclude={"arm", "lock"}), {
         "motion": body.motion, "workspace": body.workspace, "function": body.function,
         "accuracy": body.accuracy, "max_bytes": settings.max_answer_bytes}, mode="numeric")
 
