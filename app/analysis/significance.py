@@ -268,7 +268,7 @@ def _round(values: np.ndarray) -> list:
 Series = Callable[[np.ndarray], Any]
 """How a report holds a force series (F_i, each kind's, F̂_i): by default a list of floats
 rounded to 10 decimals; the web API passes ``app.web.compute.plot_series`` (float32 arrays,
-encoded by orjson: docs/api-contract.md, "Series")."""
+encoded by orjson: docs/api-contract.md, "Encoding of the web answers")."""
 
 
 def significance_summary(tv: TermValues, threshold: float | None = None,

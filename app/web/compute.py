@@ -28,8 +28,9 @@ plus what the executor does not do:
   float64; every path evaluates the one pickle made per structure (the first one), so no
   answer depends on the process or the number of processes that computed it.
 
-Answers are encoded by orjson (docs/api-contract.md, "Encoding"): the force series of a
-significance report as float32 (:func:`plot_series`), every other number as today.
+Answers are encoded by orjson (docs/api-contract.md, "Encoding of the web answers"): the
+force series of a significance report as float32 (:func:`plot_series`), every other number
+as before.
 """
 
 from __future__ import annotations
