@@ -6,6 +6,8 @@
   and *distinct* (every request a new motion: each one computed in full). Goals (issue 12,
   item 1), each printed PASS/FAIL: p95 ≤ 50 ms with 20 clients; throughput with 20 clients
   ≥ 0.8 × cores × the one-client throughput (ratios measured in this one run).
+* CPU per answer under the 20-client load (/proc: the server process, its child processes,
+  the load client): what each answer costs, nearly independent of other load on the machine.
 * ``GET /api/health`` p95 idle, then while the 20 distinct clients run (one more client
   asking it every 20 ms). Goal: under load ≤ 10 × idle.
 * Time from ``POST /api/derivations`` of an arm structure the server has not seen to its
@@ -151,6 +153,28 @@ async def _load(port: int, distinct: bool, counter: Iterator[int], *, clients: i
     return result
 
 
+def _cpu_seconds(root: int) -> dict[str, float]:
+    """CPU seconds (user + system) used so far by process ``root`` ("server") and by its
+    descendants ("children": the forkserver's compute and derivation processes), from
+    /proc; CPU time, unlike wall time, hardly changes with what else the machine runs."""
+    ticks = os.sysconf("SC_CLK_TCK")
+    stats: dict[int, tuple[int, float]] = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        stats[int(entry.name)] = (int(fields[1]), (int(fields[11]) + int(fields[12])) / ticks)
+    children, frontier = set(), {root}
+    while frontier:
+        frontier = {pid for pid, (parent, _) in stats.items() if parent in frontier}
+        children |= frontier
+    return {"server": stats.get(root, (0, 0.0))[1],
+            "children": sum(stats[pid][1] for pid in children)}
+
+
 def _new_structure(index: int) -> dict:
     """The PUMA 560 with one more nonzero parameter: a structure the server has not seen."""
     from app.arm_files import load_arm
@@ -187,7 +211,7 @@ def _engine_time(arm_data: dict, mode: str) -> float:
     return time.perf_counter() - begin
 
 
-def _significance(port: int) -> None:
+def _significance(port: int, server_pid: int) -> None:
     n = cores()
     counter = itertools.count(1)
     print(f"significance, {ARM}, {SAMPLES} samples, derivation cached, {n} cores, server "
@@ -201,8 +225,10 @@ def _significance(port: int) -> None:
         label = "distinct motions (computed)" if distinct else "repeated motion (answer cache)"
         one = asyncio.run(_load(port, distinct, counter, clients=1,
                                 requests=ONE_CLIENT_REQUESTS))
+        before, client_before = _cpu_seconds(server_pid), time.process_time()
         many = asyncio.run(_load(port, distinct, counter, clients=CLIENTS,
                                  requests=REQUESTS_PER_CLIENT, health=distinct))
+        after, client_after = _cpu_seconds(server_pid), time.process_time()
         ratio = many["throughput_per_s"] / one["throughput_per_s"]
         print(f"  {label}:")
         print(f"    1 client   p50 {one['p50_ms']:7.1f} ms  p95 {one['p95_ms']:7.1f} ms  "
@@ -212,6 +238,11 @@ def _significance(port: int) -> None:
               f"p95 {verdict(many['p95_ms'] <= P95_GOAL_MS)}")
         print(f"    throughput {CLIENTS} clients / 1 client {ratio:5.2f} (goal >= "
               f"{SCALING_GOAL * n:.2f}) {verdict(ratio >= SCALING_GOAL * n)}")
+        per = 1000 / many["requests"]
+        print(f"    CPU per answer under the {CLIENTS}-client load: server process "
+              f"{per * (after['server'] - before['server']):5.2f} ms, its child processes "
+              f"{per * (after['children'] - before['children']):5.2f} ms, load client "
+              f"{per * (client_after - client_before):5.2f} ms")
         if distinct:
             loaded = many["health_p95_ms"]
             print(f"  /api/health p95 idle {idle_p95:6.2f} ms, under the {CLIENTS}-client "
@@ -260,7 +291,7 @@ def main() -> None:
             warm = httpx.post(f"{base}/api/significance", timeout=120,
                               json={"arm": ARM, "motion": fresh_motion(0)})
             warm.raise_for_status()
-            _significance(port)
+            _significance(port, server.pid)
             print("new arm structure: POST /api/derivations to done (event stream), next to "
                   "the engine in-process (derive + zeros + describe_model):")
             for index, mode in enumerate(("numeric", "symbolic")):
