@@ -1,35 +1,32 @@
 """Analysis over motions: term significance, speed sweeps, simplification, code, locking.
 
 Each route resolves the arm (locking joints if asked), takes the cached model and calls one
-function of app.analysis in a worker thread (code generation, seconds of symbolic work, in a
-worker process of the job pool). Identical significance requests (same arm, same
-motion) are answered from a small cache of answers. Numeric work uses the arm's symbolic model with
+function of app.analysis: significance and speed sweeps in a compute process
+(app.web.compute, one per core), simplification in a worker thread, code generation (seconds
+of symbolic work, with a time limit) in a worker process of the job pool. Identical
+significance and speed requests (same arm, same motion) are answered from a small cache of
+answers. Numeric work uses the arm's symbolic model with
 its values (one compiled evaluator per structure); simplification and code generation, which
 work on the numbers inside the expressions, use the numeric model.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable
 from typing import Any
 
-from anyio import to_thread
 from fastapi import APIRouter, Response
-from starlette.concurrency import run_in_threadpool
 
 from app.analysis.error_bound import workspace_box
 from app.analysis.lock import lock_joints
 from app.analysis.motion import sample_motion, workspace_samples
-from app.analysis.report import significance_report
-from app.analysis.significance import speed_sweep
-from app.analysis.simplify import simplify_report
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
-from app.web.deps import EngineDep, SettingsDep, resolve_arm
-from app.web.engine import DerivationError, ModelService, arm_key, wait
-from app.web.errors import finite, finite_json
+from app.dynamics.model import DerivedModel
+from app.dynamics.vocabulary import Mode
+from app.web.compute import ComputePool
+from app.web.deps import ComputeDep, EngineDep, SettingsDep, resolve_arm
+from app.web.engine import LRU, DerivationError, ModelService, arm_key, values_key, wait
 from app.web.limits import (
-    check_answer,
     check_motion,
     check_predicted,
     check_workspace,
@@ -65,22 +62,39 @@ def _samples(arm: Arm, motion: dict | None, workspace: dict | None, settings: Se
     return workspace_samples(arm, workspace)
 
 
-async def _answer(engine: ModelService, settings: Settings, key: Hashable,
-                  compute: Callable[[], Any]) -> Response:
-    """The JSON of ``compute()`` in a worker thread, remembered for identical requests;
-    refused (422 at motion) when it is larger than ``max_answer_bytes``."""
+async def _computed(engine: ModelService, compute: ComputePool, route: str, arm: Arm,
+                    request: str, args: dict[str, Any], mode: Mode = "symbolic") -> Response:
+    """The JSON of the task ``route`` over the arm's model in ``mode``, computed and encoded
+    in a compute process (app.web.compute), remembered for identical requests (``route``,
+    the arm, the ``request``'s other fields): one answered before is sent again without
+    computing. The model is named by key; the engine gives it (derived if need be) only to a
+    process that lacks it. Refused (422 at motion) when larger than ``max_answer_bytes``."""
+    arm_json = arm_key(arm)
+    key = (route, arm_json, request)
     content = engine.responses.get(key)
     if content is None:
-        content = await to_thread.run_sync(
-            lambda: check_answer(finite_json(compute(), "motion"), ("motion",), settings),
-            limiter=engine.compute_limiter())
+        structure = _STRUCTURES.get(arm_json)
+        if structure is None:
+            structure = engine.structure(arm)
+            _STRUCTURES.put(arm_json, structure)
+        model_key = (mode, structure) if mode == "symbolic" else \
+            (mode, structure, values_key(arm))
+
+        async def model() -> DerivedModel:
+            return (await engine.models(arm, mode)).model(mode)
+
+        content = await compute.run(route, model_key, arm_json, args, model)
         engine.responses.put(key, content)
     return Response(content, media_type="application/json")
 
 
+_STRUCTURES = LRU(1024)
+"""An arm's canonical JSON → its structure key (``structure_key`` takes milliseconds)."""
+
+
 @router.post("/significance", responses=BUSY, response_model=dict[str, Any])
-async def significance(body: SignificanceRequest, engine: EngineDep, settings: SettingsDep
-                       ) -> Response:
+async def significance(body: SignificanceRequest, engine: EngineDep, compute: ComputeDep,
+                       settings: SettingsDep) -> Response:
     """Each term's share of each F_i along the motion, or over the workspace samples when no
     motion is given (paper §3–5: "without making any assumption on the motion"); with a
     threshold ε the simplified model keeping terms of share ≥ ε, its accuracy and op counts
@@ -97,52 +111,44 @@ async def significance(body: SignificanceRequest, engine: EngineDep, settings: S
     check_predicted(significance_numbers(count, arm.n), loc, settings)
     if body.threshold is not None:
         check_workspace(body.workspace, settings)
-    key = ("significance", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
-    if (content := engine.responses.get(key)) is not None:
-        return Response(content, media_type="application/json")
-    trajectory = (sample_motion(arm, body.motion) if body.motion is not None
-                  else workspace_samples(arm, body.workspace))
-    workspace = None
-    if body.threshold is not None:
-        workspace = (trajectory if body.motion is None
-                     else workspace_samples(arm, body.workspace))
-    # the (seconds-long) box search only when a workspace is asked for: the page's threshold
-    # slider sends none and gets the error along the motion
-    box = workspace_box(arm, body.workspace) if body.workspace is not None else None
-    models = await engine.models(arm, "symbolic")
-    return await _answer(engine, settings, key, lambda: significance_report(
-        models.symbolic, trajectory, threshold=body.threshold, workspace=workspace, box=box))
+    return await _computed(engine, compute, "significance", arm,
+                           body.model_dump_json(exclude={"arm", "lock"}), {
+        "motion": body.motion, "threshold": body.threshold, "workspace": body.workspace,
+        "max_bytes": settings.max_answer_bytes})
 
 
 @router.post("/significance/speeds", responses=BUSY, response_model=dict[str, Any])
-async def speeds(body: SpeedsRequest, engine: EngineDep, settings: SettingsDep) -> Response:
+async def speeds(body: SpeedsRequest, engine: EngineDep, compute: ComputeDep,
+                 settings: SettingsDep) -> Response:
     """Kind shares for the same path at several speed factors (gravity dominates slow motion)."""
     arm = _arm(body.arm, body.lock)
     count = check_motion(body.motion, settings)  # checked before speeds are applied
     if count * len(body.speeds) > settings.max_samples * 10:  # samples evaluated, in all
         raise FieldError(("speeds",), f"{len(body.speeds)} speeds of {count} samples: at most "
                                       f"{settings.max_samples * 10} samples in all")
-    trajectories = {speed: sample_motion(arm, {**body.motion, "speed": speed})
-                    for speed in body.speeds}
-    models = await engine.models(arm, "symbolic")
-    key = ("speeds", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"}))
-    return await _answer(engine, settings, key,
-                         lambda: speed_sweep(models.symbolic, trajectories))
+    return await _computed(engine, compute, "speeds", arm,
+                           body.model_dump_json(exclude={"arm", "lock"}), {
+        "motion": body.motion, "speeds": list(body.speeds),
+        "max_bytes": settings.max_answer_bytes})
 
 
-@router.post("/simplify", responses=BUSY)
-async def simplify(body: SimplifyRequest, engine: EngineDep, settings: SettingsDep
-                   ) -> dict[str, Any]:
+@router.post("/simplify", responses=BUSY, response_model=dict[str, Any])
+async def simplify(body: SimplifyRequest, engine: EngineDep, compute: ComputeDep,
+                   settings: SettingsDep) -> Response:
     """Drop insignificant monomials inside functions down to the asked accuracy."""
     arm = _arm(body.arm, body.lock)
-    samples = _samples(arm, body.motion, body.workspace, settings)
-    models = await engine.models(arm, "numeric")
+    if body.motion is not None and body.workspace is not None:
+        raise FieldError(("workspace",), "give motion or workspace, not both")
+    if body.motion is not None:
+        check_motion(body.motion, settings)
+    else:
+        check_workspace(body.workspace, settings)
     if body.function is not None:
-        function_names(models, [body.function], "function")
-    box = workspace_box(arm, body.workspace) if body.motion is None else None
-    report = await run_in_threadpool(simplify_report, models.numeric, body.function, samples,
-                                     body.accuracy, box)
-    return finite(report, "motion")
+        function_names(await engine.models(arm, "numeric"), [body.function], "function")
+    return await _computed(engine, compute, "simplify", arm,
+                           body.model_dump_json(exclude={"arm", "lock"}), {
+        "motion": body.motion, "workspace": body.workspace, "function": body.function,
+        "accuracy": body.accuracy, "max_bytes": settings.max_answer_bytes}, mode="numeric")
 
 
 @router.post("/codegen", responses=BUSY)
