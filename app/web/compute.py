@@ -50,10 +50,17 @@ from typing import Any
 import anyio
 import numpy as np
 import orjson
+from fastapi.responses import JSONResponse
 
+from app.analysis.error_bound import workspace_box
+from app.analysis.motion import sample_motion, workspace_samples
+from app.analysis.report import significance_report
+from app.analysis.significance import speed_sweep
+from app.analysis.simplify import simplify_report
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, with_arm
+from app.web.engine import LRU
 
 IN_PROCESS_THREADS = 2
 """``workers=0``: analyses at once in the HTTP process (they hold the GIL; more threads would
@@ -69,14 +76,6 @@ derived in the job pool if need be)."""
 class ComputeUnavailableError(RuntimeError):
     """The compute processes failed twice on one request (killed, out of memory): the API
     answers 503 with Retry-After."""
-
-
-def cores() -> int:
-    """The cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
 
 
 # -- encoding ---------------------------------------------------------------------------------
@@ -134,9 +133,6 @@ def significance_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
     """POST /api/significance: the report of ``model`` along ``args["motion"]``, or over the
     workspace samples when no motion is given (paper §3–5: "without making any assumption on
     the motion"), with the simplified model at ``threshold`` over ``workspace`` when asked."""
-    from app.analysis.error_bound import workspace_box
-    from app.analysis.motion import sample_motion, workspace_samples
-    from app.analysis.report import significance_report
 
     arm = model.arm
     threshold, workspace = args["threshold"], args["workspace"]
@@ -156,8 +152,6 @@ def significance_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
 
 def speeds_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
     """POST /api/significance/speeds: kind shares of one path at several speed factors."""
-    from app.analysis.motion import sample_motion
-    from app.analysis.significance import speed_sweep
 
     trajectories = {speed: sample_motion(model.arm, {**args["motion"], "speed": speed})
                     for speed in args["speeds"]}
@@ -167,9 +161,6 @@ def speeds_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
 def simplify_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
     """POST /api/simplify: the numeric model's functions simplified to ``accuracy`` along the
     motion's samples, or the workspace's with the worst error over its box."""
-    from app.analysis.error_bound import workspace_box
-    from app.analysis.motion import sample_motion, workspace_samples
-    from app.analysis.simplify import simplify_report
 
     arm, motion, workspace = model.arm, args["motion"], args["workspace"]
     samples = sample_motion(arm, motion) if motion is not None else \
@@ -188,8 +179,6 @@ class _Models:
     same object for the same arm, so what is cached on it is found again)."""
 
     def __init__(self, size: int) -> None:
-        from app.web.engine import LRU  # engine imports this module: import it late
-
         self.sent = LRU(size)
         self.rebased = LRU(4 * size)
 
@@ -363,8 +352,6 @@ class ComputePool:
 
 
 async def _unavailable(request: Any, error: ComputeUnavailableError) -> Any:
-    from fastapi.responses import JSONResponse
-
     retry = request.app.state.settings.retry_after
     return JSONResponse({"detail": f"{error}; retry in {retry} s"}, status_code=503,
                         headers={"Retry-After": str(retry)})

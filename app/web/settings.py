@@ -7,6 +7,7 @@ the derived models and answers between processes (app/web/cache.py).
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any, Literal
 
@@ -14,6 +15,14 @@ from pydantic import AliasChoices, Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
 
 
 class Settings(BaseSettings):
@@ -90,8 +99,6 @@ class Settings(BaseSettings):
         """Compute processes to start: ``compute_workers``, or one per core when unset."""
         if self.compute_workers is not None:
             return self.compute_workers
-        from app.web.compute import cores
-
         return cores()
 
     @property

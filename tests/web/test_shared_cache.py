@@ -18,7 +18,7 @@ from fastapi.testclient import TestClient
 from pydantic import ValidationError
 from services import RedisServer
 
-import app.web.routes.analysis as analysis_routes
+import app.analysis.report as analysis_report
 from app.arm_files import load_arm
 from app.dynamics.model import derive
 from app.dynamics.parameters import structure_key
@@ -93,7 +93,8 @@ def test_an_answer_cached_by_one_instance_is_served_by_the_other(
     # b must not compute it: the analysis is made to fail there
     def refuse(*args, **kwargs):
         raise AssertionError("b computed the significance itself")
-    monkeypatch.setattr(analysis_routes, "significance_report", refuse)
+    # (make_settings runs the compute tasks in this process: the task imports it at call time)
+    monkeypatch.setattr(analysis_report, "significance_report", refuse)
     second = b.post("/api/significance", json=SIGNIFICANCE)
     assert second.status_code == 200 and second.content == first.content
     assert _shared(b).stats["answer hits"] == 1
