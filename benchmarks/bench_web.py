@@ -37,6 +37,7 @@ from pathlib import Path
 
 import httpx
 
+from app.web.settings import cores  # what the server's default uses too
 from benchmarks.timing import verdict
 from tests.web.helpers import free_port, start_server
 
@@ -51,14 +52,6 @@ SCALING_GOAL = 0.8  # × cores × the one-client throughput
 HEALTH_GOAL = 10.0  # × the idle p95
 HEALTH_EVERY = 0.02  # s between the health client's requests under load
 HEALTH_IDLE_REQUESTS = 100
-
-
-def cores() -> int:
-    """The cores this process may run on (what the server's default uses too)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
 
 
 def fresh_motion(index: int, *, step: float = 1e-3, samples: int = SAMPLES) -> dict:
