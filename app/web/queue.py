@@ -6,7 +6,7 @@ with Retry-After, at most a few live jobs per client answering 429), job records
 events, the reaper — and :class:`QueuePool` only changes where a ``derivation`` runs: each
 dispatcher slot hands its job to RQ and follows it there instead of sending it to a local
 process (code generation stays local). Why RQ, by what the jobs need, in
-docs/deployment-shared-state.md:
+docs/deployment.md:
 
 - **progress**: the worker writes each stage into the RQ job's ``meta``; the dispatcher reads
   it and records it as the local pool's worker messages are;
