@@ -305,7 +305,10 @@ class _Style:
 
 
 _MATHML = _Style(
-    plus="<mo>+</mo>", minus=f"<mo>{_MINUS}</mo>", first_minus=f"<mo>{_MINUS}</mo>",
+    # a sign opening a piece would be set as a prefix, tight against its term: the space an
+    # infix sign has after it (MathML's mediummathspace), so "+ J_xx1" reads as a sum
+    plus='<mo rspace="0.2222em">+</mo>', minus=f'<mo rspace="0.2222em">{_MINUS}</mo>',
+    first_minus=f"<mo>{_MINUS}</mo>",
     times=_TIMES, open="<mo>(</mo>", close="<mo>)</mo>",
     number=lambda n: (sympy.mathml(n, printer="presentation") if isinstance(n, sympy.Rational)
                       else f"<mn>{_number_text(n)}</mn>"),

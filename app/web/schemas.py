@@ -212,12 +212,29 @@ class ExpressionsRequest(Strict):
     functions: list[FunctionName] | None = Field(default=None, max_length=1000)
 
 
+class CollectedForm(BaseModel):
+    """A function collected on its parametric symbols, as the paper groups it (§3;
+    app.dynamics.collect): exactly the function, written differently."""
+
+    text: str
+    latex: str
+    mathml: str = Field(description="the whole collected form in one <math>")
+    groups: list[list[str]] = Field(description=(
+        "presentation MathML group by group, each group as the pieces a line may break "
+        "between, each a complete <math>: \"J_xx5 (2\", \"− S₂²\", …, \"+ S₂² S₅²)\""))
+    terms: int = Field(description="top-level terms as written (one per group)")
+
+
 class Expression(BaseModel):
     model_config = ConfigDict(populate_by_name=True)
 
     text: str
     latex: str
     mathml: str
+    collected: CollectedForm = Field(description=(
+        "the same function collected on the parameters (mass, first and second moments, "
+        "lengths, gravity) with the joint variables' products grouped; in numeric mode, "
+        "where the parameters are numbers, the expanded terms"))
     zero: bool
     class_: str = Field(alias="class", serialization_alias="class")
     reason: str

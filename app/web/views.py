@@ -4,8 +4,14 @@ from __future__ import annotations
 
 from typing import Any
 
+from app.dynamics.collect import collect_on_parameters
 from app.dynamics.errors import FieldError
-from app.dynamics.model import canonical_function_name, function_name, parse_function_name
+from app.dynamics.model import (
+    DerivedModel,
+    canonical_function_name,
+    function_name,
+    parse_function_name,
+)
 from app.dynamics.paper import paper_applies, paper_check
 from app.dynamics.printing import as_latex, as_mathml, as_text
 from app.dynamics.summary import function_ops
@@ -56,11 +62,18 @@ def expression(engine: ModelService, models: Models, mode: Mode, name: str,
     def compute() -> dict[str, Any]:
         expr = model.function(name)
         return {"text": as_text(expr), "latex": as_latex(expr), "mathml": as_mathml(expr),
-                "ops": function_ops(model, expr)}
+                "collected": collected_form(model, expr), "ops": function_ops(model, expr)}
 
     printed = engine.memo(key, compute)
     info = zeros[name]
     return {**printed, "zero": info.zero, "class": info.kind, "reason": info.reason}
+
+
+def collected_form(model: DerivedModel, expr: Any) -> dict[str, Any]:
+    """The function collected on the model's parameter symbols (app.dynamics.collect)."""
+    form = collect_on_parameters(expr, model.variables, model.params.symbols)
+    return {"text": form.as_text(), "latex": form.as_latex(), "mathml": form.as_mathml(),
+            "groups": form.mathml_pieces(), "terms": form.size}
 
 
 def expressions(engine: ModelService, models: Models, mode: Mode, names: list[str] | None
@@ -86,7 +99,7 @@ def report_computed(engine: ModelService, models: Models, mode: Mode) -> dict[st
                 continue  # one of D12, D21 (and of D123, D132)
             entry = expression(engine, models, mode, name, zeros)
             equations[name] = {"mathml": entry["mathml"], "text": entry["text"],
-                               "ops": entry["ops"]}
+                               "collected": entry["collected"], "ops": entry["ops"]}
         return {"n": arm.n, "joint_types": arm.joint_types, "mode": mode,
                 "zeros": zero_table(zeros), "classes": {k: v.kind for k, v in zeros.items()},
                 "equations": equations}

@@ -1,8 +1,11 @@
 // The equation of one selected function, for a student to read: "D11 =" and its terms, broken
 // between terms to the width of the box (MathML has no line breaking in Chromium, so each term is
-// its own <math> in a wrapping row); a key of every symbol that appears (meaning and unit, also
-// on hover); exact (with the arm's numbers) and simplified side by side with the accuracy; the
-// operation counts in the page's one vocabulary (opcounts.js).
+// its own <math> in a wrapping row); by default collected on the parameters as the paper writes
+// it (the server's `collected`: J_xx5 (2 − S₂² …) + 2 m z̄₅ d₃ S₂ (…)), each group kept on one
+// line where it fits and broken between its terms where it does not; a toggle shows one term per
+// monomial instead; a key of every symbol that appears (meaning and unit, also on hover); exact
+// (with the arm's numbers) and simplified side by side with the accuracy; the operation counts
+// in the page's one vocabulary (opcounts.js).
 
 import { post } from "./api.js";
 import { FORMS, opsExplainer, opsTable } from "./opcounts.js";
@@ -12,10 +15,12 @@ const MATHML_NS = "http://www.w3.org/1998/Math/MathML";
 const SUB = "₀₁₂₃₄₅₆₇₈₉";
 const sub = (digits) => String(digits).replace(/\d/g, (d) => SUB[d]);
 
+// latex: the source, or a function answering it when clicked (the form on screen).
 function latexButton(latex, label = "copy LaTeX") {
-  const button = el("button", { class: "small copy-latex", disabled: !latex, title: latex ? "copy the LaTeX source" : "no LaTeX yet" }, label);
+  const source = typeof latex === "function" ? latex : () => latex;
+  const button = el("button", { class: "small copy-latex", disabled: !source(), title: source() ? "copy the LaTeX source of the form shown" : "no LaTeX yet" }, label);
   button.addEventListener("click", async () => {
-    const ok = await copyText(latex || "");
+    const ok = await copyText(source() || "");
     button.textContent = ok ? "copied" : "copy failed";
     setTimeout(() => { button.textContent = label; }, 1200);
   });
@@ -151,6 +156,39 @@ export function termMaths(markup) {
   });
 }
 
+// The collected form: one flex item per group (it wraps as a whole where it fits), its pieces
+// ("J_xx5 (2", "− S₂²", …, "+ S₂² S₅²)") wrapping inside it where it does not.
+function typesetCollected(fn, collected, arm, { id } = {}) {
+  const box = el("div", { class: "math terms collected", id, role: "math", "data-form": "collected",
+    "aria-label": `${fn} = ${collected.text || ""}` });
+  box.append(el("span", { class: "term lhs" }, lhs(fn)));
+  for (const group of collected.groups || []) {
+    const pieces = group.map((markup) => {
+      const math = mathNode(markup);
+      annotate(math, arm);
+      return el("span", { class: "term" }, math);
+    });
+    box.append(el("span", { class: pieces.length > 1 ? "group wrapped" : "group" }, pieces));
+  }
+  box.dataset.terms = String(collected.terms ?? (collected.groups || []).length);
+  return box;
+}
+
+// How the exact equation is shown: "collected" (the paper's grouping) or "terms" (one term per
+// monomial, the expanded canonical form); kept while other functions are picked.
+let form = "collected";
+
+function formToggle(onChange) {
+  const choice = (value, label, title) => el("label", { title }, el("input", {
+    type: "radio", name: "equation-form", value, checked: form === value,
+    onchange: () => { form = value; onChange(); },
+  }), ` ${label}`);
+  return el("fieldset", { class: "equation-form", id: "equation-form" },
+    el("legend", {}, "written"),
+    choice("collected", "collected on the parameters", "grouped on the masses, moments, lengths and gravity, the joint variables' products together, as the paper writes it"),
+    choice("terms", "one term per monomial", "the expanded canonical form the engine derives, term by term"));
+}
+
 function typeset(fn, markup, text, arm, { id } = {}) {
   const box = el("div", { class: "math terms", id, role: "math", "aria-label": `${fn} = ${text || ""}` });
   box.append(el("span", { class: "term lhs" }, lhs(fn)));
@@ -180,10 +218,21 @@ export function renderEquation(root, fn, exact, simplified, simplifyError, class
   const { arm, mode, parameters } = context;
   const block = el("section", { class: "equation", id: "equation-exact", "data-function": fn });
   block.append(el("h4", {}, `${fn} exact${mode ? ` (${mode === "symbolic" ? "nonzero parameters as symbols" : "this arm's numbers"})` : ""}`, " ",
-    latexButton(exact?.latex)));
+    latexButton(exact ? () => (form === "collected" && exact.collected && !exact.zero ? exact.collected.latex : exact.latex) : null)));
   if (exact) {
     if (exact.zero) block.append(el("p", { class: "zero-note" }, `${fn} ≡ 0 (${classLabel(exact.class)}): ${exact.reason || ""}`));
-    block.append(typeset(fn, exact.mathml, exact.text, arm, { id: "math-exact" }));
+    const shown = () => (form === "collected" && exact.collected && !exact.zero
+      ? typesetCollected(fn, exact.collected, arm, { id: "math-exact" })
+      : typeset(fn, exact.mathml, exact.text, arm, { id: "math-exact" }));
+    let box = shown();
+    if (exact.collected && !exact.zero) {
+      block.append(formToggle(() => {
+        const next = shown();
+        box.replaceWith(next);
+        box = next;
+      }));
+    }
+    block.append(box);
     if (exact.ops) {
       block.append(opsTable([{ label: fn, form: "expanded", ops: exact.ops.expanded }, { label: fn, form: "cse", ops: exact.ops.cse }],
         { id: "ops-function" }));

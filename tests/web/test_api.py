@@ -10,6 +10,7 @@ import pytest
 from app.analysis.codegen import CodegenError
 from app.arm_files import library_arms, load_arm
 from app.dynamics.arm import ArmError, arm_from_data
+from app.dynamics.collect import collect_on_parameters
 from app.dynamics.errors import FieldError
 from app.dynamics.evaluate import evaluate
 from app.dynamics.model import derive
@@ -88,6 +89,22 @@ def test_expressions_match_the_engine(client):
     bad = client.post("/api/expressions", json={"arm": "stanford", "functions": ["D11", "D71"]})
     assert bad.status_code == 422
     assert bad.json()["detail"][0]["loc"] == ["body", "functions", 1]
+
+
+def test_expressions_carry_the_collected_form(client):
+    """Beside the expanded form, the function collected on its parameters (the page's
+    default view of an equation): the engine's own grouping, in text, LaTeX and MathML."""
+    answer = client.post("/api/expressions", json={
+        "arm": "stanford", "mode": "symbolic", "functions": ["D11"]}).json()["D11"]
+    model = derive(load_arm("stanford"), "symbolic")
+    form = collect_on_parameters(model.function("D11"), model.variables, model.params.symbols)
+    assert answer["collected"] == {"text": form.as_text(), "latex": form.as_latex(),
+                                   "mathml": form.as_mathml(), "groups": form.mathml_pieces(),
+                                   "terms": form.size}
+    assert answer["collected"]["terms"] < len(answer["text"].split(" + "))
+    numeric = client.post("/api/expressions", json={
+        "arm": "stanford", "functions": ["D11"]}).json()["D11"]["collected"]
+    assert "(" not in numeric["text"]  # numbers in place of the parameters: the expanded terms
 
 
 def test_evaluate_matches_the_engine(client, stanford):
