@@ -7,9 +7,12 @@ The page is rendered from Jinja2 templates (``app/reports/templates``) with auto
 piece of user text (title, arm name and source, labels, motion) is escaped by the template.
 Only the server's own markup is marked safe (``Markup``): MathML from its printers
 (``computed``) or built here from escaped labels, the CSS, the plot script (whose hash the CSP
-lists) and the plot data as JSON with ``<``, ``>``, ``&`` escaped. Plots need plotly:
-referenced at ``/vendor/plotly.min.js`` (served by the app from the plotly wheel) or, with
-``plotly_js`` given, inlined so the saved page works on its own.
+lists) and the plot data as JSON with ``<``, ``>``, ``&`` escaped. The plots are drawn by the
+page's own plot code (``static/js/plots.js``, inlined: :func:`plot_script`), so titles, the
+vocabulary's colours, units, dashed dropped kinds and the F vs F̂ overlays are the page's; the
+names they show are the vocabulary's and the code's, none from the stored body. Plots need
+plotly: referenced at ``/vendor/plotly.min.js`` (served by the app from the plotly wheel) or,
+with ``plotly_js`` given, inlined so the saved page works on its own.
 
 Kinds of term (paper, §2) and zero classes (Eqs. 5, 6) carry the labels and colours of
 :mod:`app.dynamics.vocabulary`, the same as on the page.
@@ -27,12 +30,20 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from html import escape
+from pathlib import Path
 from typing import Any
 
 from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescape
 from markupsafe import Markup
 
-from app.dynamics.vocabulary import KIND_WORDS, KINDS, MODE_WORDS, ZERO_CLASS_WORDS, ink
+from app.dynamics.vocabulary import (
+    KIND_WORDS,
+    KINDS,
+    MODE_WORDS,
+    ZERO_CLASS_WORDS,
+    ink,
+    vocabulary,
+)
 
 BASE_CSS = """
 body{font:14px/1.45 system-ui,sans-serif;margin:2em auto;max-width:70em;padding:0 1em;color:#222}
@@ -46,10 +57,15 @@ th{background:#f3f3f3;text-align:left} td.num{text-align:right;font-variant-nume
 .grid{display:flex;flex-wrap:wrap;gap:1em} pre{white-space:pre-wrap;background:#f7f7f7;padding:.5em}
 .eq.wrapped{overflow-x:visible;display:flex;flex-wrap:wrap;column-gap:.5em;padding-left:2em}
 .eq .term{margin:.1em 0} .eq.wrapped .term:first-child{margin-left:-2em}
+.eq.collected{display:flex;flex-wrap:wrap;align-items:baseline;column-gap:.5em;row-gap:.25em;
+ padding-left:2.4em;overflow-x:visible} .eq.collected .lhs{margin-left:-2.4em}
+.eq .group{display:inline-flex;flex-wrap:wrap;align-items:baseline;column-gap:.3em;max-width:100%}
+.eq .group.wrapped{padding-left:1.6em;box-sizing:border-box}
+.eq .group.wrapped>math:first-child{margin-left:-1.6em}
 @media print{body{margin:0;max-width:none;font-size:10pt} a{color:inherit;text-decoration:none}
  h2{break-after:avoid} table,.plot,.eq,.zblock{break-inside:avoid} .noprint{display:none}
  .zmap td{-webkit-print-color-adjust:exact;print-color-adjust:exact}
- .eq{overflow:visible} .eq .term{break-inside:avoid} .eq.wrapped{break-inside:auto}}
+ .eq{overflow:visible} .eq .term{break-inside:avoid} .eq.wrapped,.eq.collected{break-inside:auto}}
 """
 
 
@@ -330,17 +346,36 @@ def mathml_terms(mathml: str) -> list[str] | None:
     return terms if len(terms) > 1 else None
 
 
-def _equation(name: str, mathml: str, text: str) -> dict[str, Any]:
-    """``name = …`` typeset: a short equation on one line; a long sum term by term, the terms
-    wrapped to the width of the page (CSS flex wrapping, continuation lines indented).
-    ``mathml`` is the server's own (``computed``), so it is marked safe."""
+def _collected_groups(collected: Any) -> list[list[Markup]] | None:
+    """The collected form's MathML pieces, group by group (``computed``, the server's own
+    printer's: app.dynamics.collect), marked safe; None when not such a list (a report saved
+    before the collected form, or a damaged one)."""
+    groups = collected.get("groups") if isinstance(collected, dict) else None
+    if not isinstance(groups, list) or not groups:
+        return None
+    if not all(isinstance(g, list) and g and all(
+            isinstance(p, str) and p.startswith(_MATH_OPEN) and p.endswith("</math>")
+            for p in g) for g in groups):
+        return None
+    return [[Markup(p) for p in g] for g in groups]
+
+
+def _equation(name: str, mathml: str, text: str, collected: Any = None) -> dict[str, Any]:
+    """``name = …`` typeset: collected on the parameters as the page shows it by default
+    (groups wrapped to the width of the page, a group's own continuation lines indented), or,
+    for a report saved without that form, a short equation on one line and a long sum term by
+    term. ``mathml`` and ``collected`` are the server's own (``computed``), so marked safe."""
     lhs = f"<msub><mi>D</mi><mn>{escape(name[1:])}</mn></msub><mo>=</mo>"
+    groups = _collected_groups(collected)
+    if groups is not None:
+        return {"name": name, "math": None, "lines": None, "groups": groups,
+                "lhs": Markup(f"{_MATH_OPEN}{lhs}</math>")}
     terms = mathml_terms(mathml) if len(text) > LONG_EQUATION else None
     if terms is None:
         math_ = (mathml.replace(_MATH_OPEN, _MATH_OPEN + lhs, 1) if mathml.startswith(_MATH_OPEN)
                  else f"<b>{escape(name)}</b> = {mathml}")
-        return {"name": name, "math": Markup(math_), "lines": None}
-    return {"name": name, "math": None,
+        return {"name": name, "math": Markup(math_), "lines": None, "groups": None}
+    return {"name": name, "math": None, "groups": None,
             "lines": [Markup(f"{_MATH_OPEN}{lhs if k == 0 else ''}{term}</math>")
                       for k, term in enumerate(terms)]}
 
@@ -354,15 +389,8 @@ def _equations_section(computed: dict[str, Any]) -> tuple[str, dict[str, Any]] |
         counts = entry.get("ops", {}).get("cse", {})
         ops.append([_td(name), *(_td(counts.get(k, 0), True) for k in ("mul", "add", "trig"))])
         blocks.append(_equation(str(name), str(entry.get("mathml", "")),
-                                str(entry.get("text", ""))))
+                                str(entry.get("text", "")), entry.get("collected")))
     return "equations.html", {"equations": blocks, "ops": ops}
-
-
-def plot_text(value: Any) -> str:
-    """Text for a plotly trace name, axis title or annotation: plotly reads such text as
-    pseudo-HTML (``<a href>``, ``<b>``), so ``<``, ``>`` and ``&`` are escaped to entities,
-    which it shows as the characters (issue 11, row 16)."""
-    return escape(str(value), quote=False)
 
 
 def _numbers(values: Any) -> list[float]:
@@ -373,64 +401,98 @@ def _numbers(values: Any) -> list[float]:
             and math.isfinite(v)]
 
 
-def _plots(results: dict[str, Any]) -> tuple[list[str], dict[str, Any]]:
-    """The ids of the plot containers and the data they draw (embedded as JSON). Every name
-    shown comes from here, escaped (:func:`plot_text`); the script only places them."""
-    data: dict[str, Any] = {}
-    html: list[str] = []
+def _finite(value: Any) -> float | None:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    return float(value) if ok else None
+
+
+def _plot_force(force: Any) -> dict[str, Any] | None:
+    """One F_i of a stored significance report as plots.js reads it (forceTraces, keptAt)."""
+    if not isinstance(force, dict) or not isinstance(force.get("joint"), int):
+        return None
+    by_kind = _dict(force.get("by_kind"))
+    terms = [t for t in force.get("terms") or [] if isinstance(t, dict)]
+    return {"joint": force["joint"], "F": _numbers(force.get("F")),
+            "peak": _finite(force.get("peak")),
+            "by_kind": {k: _numbers(by_kind[k]) for k in KINDS if k in by_kind},
+            "terms": [{"kind": str(t.get("kind")), "peak": _finite(t.get("peak")) or 0.0,
+                       "of_peak_F": _finite(t.get("of_peak_F")) or 0.0} for t in terms]}
+
+
+def _plot_simplified(simplified: Any) -> dict[str, Any] | None:
+    """F̂_i and the measured errors of a stored simplified model (the F vs F̂ titles)."""
+    if not isinstance(simplified, dict):
+        return None
+    hat = simplified.get("F")
+    motion = _dict(_dict(simplified.get("accuracy")).get("motion"))
+    return {"F": [_numbers(f) for f in hat] if isinstance(hat, list) else None,
+            "accuracy": {"motion": {str(k): {"max": _finite(_dict(v).get("max"))}
+                                    for k, v in motion.items()}}}
+
+
+def _plots(results: dict[str, Any], arm: dict[str, Any]) -> tuple[list[dict[str, str]], dict]:
+    """The plot containers (id and caption) and the data the page's plot builders draw
+    (``static/js/plots.js``, inlined: :func:`plot_script`): the significance report as saved,
+    the vocabulary's term kinds (labels, colours: GET /api/vocabulary's) and the arm's joint
+    types (N·m or N). Numbers are checked finite; the names drawn are the vocabulary's."""
+    joints = arm.get("joints") if isinstance(arm.get("joints"), list) else []
+    data: dict[str, Any] = {
+        "kinds": vocabulary()["term_kinds"],
+        "joint_types": "".join("P" if isinstance(j, dict) and not _revolute(j) else "R"
+                               for j in joints)}
+    boxes: list[dict[str, str]] = []
     significance = results.get("significance")
-    forces = significance.get("forces") if isinstance(significance, dict) else None
-    if isinstance(forces, list) and forces:
-        forces = [f for f in forces if isinstance(f, dict)]
-        data["t"] = _numbers(significance.get("t"))
-        data["forces"] = [{"name": plot_text(f"F{f.get('joint', '')}"),
-                           "F": _numbers(f.get("F"))} for f in forces]
-        data["kinds"] = [{"name": plot_text(KIND_WORDS[k].label),
-                          "colour": KIND_WORDS[k].colour,
-                          "peaks": [_peak((f.get("by_kind") or {}).get(k)
-                                          if isinstance(f.get("by_kind"), dict) else None)
-                                    for f in forces]}
-                         for k in KINDS]
-        html += ["plot-forces", "plot-kinds"]
+    if isinstance(significance, dict) and isinstance(significance.get("forces"), list):
+        forces = [f for f in map(_plot_force, significance["forces"]) if f is not None]
+        if forces:
+            data["significance"] = {
+                "t": _numbers(significance.get("t")),
+                "threshold": _finite(significance.get("threshold")), "forces": forces,
+                "simplified": _plot_simplified(significance.get("simplified"))}
+            boxes += [{"id": f"plot-F{f['joint']}", "label": f"F{f['joint']} along the motion"}
+                      for f in forces]
     speeds = results.get("speeds")
     if isinstance(speeds, dict) and _numbers(speeds.get("speeds")):
-        kinds = speeds.get("kinds") if isinstance(speeds.get("kinds"), dict) else {}
-        data["speeds"] = {"x": _numbers(speeds.get("speeds")), "series": [
-            {"name": plot_text(KIND_WORDS[k].label if k in KIND_WORDS else k),
-             "colour": KIND_WORDS[k].colour if k in KIND_WORDS else None,
-             "y": _numbers(values)} for k, values in kinds.items()]}
-        html.append("plot-speeds")
-    return html, data
+        data["speeds"] = {"speeds": _numbers(speeds.get("speeds")),
+                          "kinds": {str(k): _numbers(v)
+                                    for k, v in _dict(speeds.get("kinds")).items()},
+                          "ratios": {str(k): _numbers(v)
+                                     for k, v in _dict(speeds.get("ratios")).items()}}
+        boxes += [{"id": "plot-speeds", "label": "shares of each kind against speed"},
+                  {"id": "plot-speed-ratios",
+                   "label": "velocity terms against gravity and against inertia"}]
+    return boxes, data if boxes else {}
 
 
-def _peak(values: Any) -> float:
-    return max((abs(v) for v in _numbers(values)), default=0.0)
+STATIC_JS = Path(__file__).resolve().parents[2] / "static" / "js"
+PLOT_MODULES = ("format.js", "plots.js", "report-plots.js")
+"""The page's modules the report's plot script is made of, in dependency order."""
+
+_IMPORT = re.compile(r"^import\s[^;]*;[^\n]*\n", re.M)
+_RE_EXPORT = re.compile(r"^export\s*\{[^}]*\}[^;]*;[^\n]*\n", re.M)
+_EXPORT = re.compile(r"^export\s+(?=(?:async\s+)?function\b|const\b|let\b|class\b)", re.M)
 
 
-PLOT_SCRIPT = """
-(function(){
- var d=JSON.parse(document.getElementById('report-data').textContent);
- if(typeof Plotly==='undefined'){return;}
- var cfg={staticPlot:false,displaylogo:false,responsive:true};
- function styled(s,trace){trace.name=s.name;if(s.colour){trace.marker={color:s.colour};
-  if(trace.type!=='bar'){trace.line={color:s.colour};}}return trace;}
- if(d.forces){
-  Plotly.newPlot('plot-forces',d.forces.map(function(f){return {x:d.t,y:f.F,name:f.name,
-   mode:'lines'};}),{title:{text:'Generalised forces along the motion'},
-   xaxis:{title:{text:'t (s)'}},margin:{t:40}},cfg);
-  var joints=d.forces.map(function(f){return f.name;});
-  Plotly.newPlot('plot-kinds',d.kinds.map(function(k){return styled(k,{x:joints,y:k.peaks,
-   type:'bar'});}),{title:{text:'Peak contribution of each kind of term'},barmode:'group',
-   margin:{t:40}},cfg);
- }
- if(d.speeds){
-  Plotly.newPlot('plot-speeds',d.speeds.series.map(function(s){return styled(s,{
-   x:d.speeds.x,y:s.y,mode:'lines+markers'});}),{title:
-   {text:'Share of each kind against speed'},xaxis:{title:{text:'speed factor'},type:'log'},
-   margin:{t:40}},cfg);
- }
-})();
-"""
+@lru_cache(maxsize=1)
+def plot_script() -> str:
+    """The report's one inline script: the page's own plot modules (:data:`PLOT_MODULES`)
+    joined in one function scope, their ``import`` lines and ``export`` keywords dropped (they
+    import only each other), so that a saved page draws its plots, offline too, exactly as the
+    page draws them; its hash goes in the CSP (:func:`report_csp`). Empty when the modules
+    are not installed (the report then shows no plots)."""
+    parts = []
+    for name in PLOT_MODULES:
+        try:
+            source = (STATIC_JS / name).read_text(encoding="utf-8")
+        except OSError:
+            log.warning("report plots: %s is not installed", STATIC_JS / name)
+            return ""
+        source = _EXPORT.sub("", _RE_EXPORT.sub("", _IMPORT.sub("", source)))
+        if re.search(r"^\s*(?:import|export)\b", source, re.M) or "</script" in source.lower():
+            raise RuntimeError(f"{name}: an import, export or </script that the report's "
+                               "inlining does not handle")
+        parts.append(f"// {name}\n{source}")
+    return '(function () {\n"use strict";\n' + "\n".join(parts) + "})();\n"
 
 
 def script_hash(source: str) -> str:
@@ -448,7 +510,7 @@ def report_csp(plotly_js: str | None = None) -> str:
     """The Content-Security-Policy of a report page: no inline script but the plot script
     (and plotly, inlined in a standalone page), by hash; styles inline (the page's own and
     plotly's, which it injects)."""
-    scripts = ["'self'", _cached_hash(PLOT_SCRIPT)]
+    scripts = ["'self'", _cached_hash(plot_script())]
     if plotly_js is not None:
         scripts.append(_cached_hash(plotly_js))
     return ("default-src 'self'; script-src " + " ".join(scripts) + "; style-src 'self' "
@@ -580,8 +642,10 @@ def render_report(report: dict[str, Any], *, plotly_js: str | None = None) -> st
     results = _dict(report.get("results"))
     significance = results.get("significance")
     try:
-        plot_ids, data = _plots(results)
-        plots = _render("plots.html", ids=plot_ids) if plot_ids else Markup("")
+        boxes, data = _plots(results, arm)
+        if not plot_script():
+            boxes, data = [], {}
+        plots = _render("plots.html", boxes=boxes) if boxes else Markup("")
     except Exception:  # as _safe: any stored value
         log.warning("report plots could not be shown", exc_info=True)
         plots, data = _render("unreadable.html", title="Plots"), {}
@@ -604,4 +668,4 @@ def render_report(report: dict[str, Any], *, plotly_js: str | None = None) -> st
         title=str(report.get("title", "Report")), css=Markup(CSS), sections=sections,
         data_json=Markup(_json_for_script(data)), has_plots=bool(data),
         plotly_js=None if plotly_js is None else Markup(plotly_js),
-        plot_script=Markup(PLOT_SCRIPT))
+        plot_script=Markup(plot_script()))

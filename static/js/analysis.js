@@ -3,7 +3,11 @@
 
 import { motionOfType, poseNames } from "./motion.js";
 import { FORMS, opsExplainer, opsTable } from "./opcounts.js";
+import { PLOT_CONFIG, SPEED_HINT, forcePlot, plotCsv, speedPlots } from "./plots.js";
 import { DEG, clear, el, fmt, pct } from "./util.js";
+
+// the plots' traces, titles and layouts are plots.js's, shared with the saved report
+export { forceTraces, keptAt, plotCsv } from "./plots.js";
 
 // `kinds` below is the vocabulary's term_kinds [{id, label, formula, colour}], in report order.
 const kindOf = (kinds, id) => kinds?.find((k) => k.id === id) || { id, label: id, colour: "#888" };
@@ -91,91 +95,6 @@ export function motionSpec(motion) {
 
 const cursors = [];
 
-// The plots follow the page's colours (dark mode included): transparent paper, the page's ink.
-function theme() {
-  const css = getComputedStyle(document.documentElement);
-  const fg = css.getPropertyValue("--fg").trim() || "#1d232b";
-  const line = css.getPropertyValue("--line").trim() || "#d7dbe0";
-  return { paper_bgcolor: "rgba(0,0,0,0)", plot_bgcolor: "rgba(0,0,0,0)", font: { color: fg },
-    xaxis: { gridcolor: line, zerolinecolor: line }, yaxis: { gridcolor: line, zerolinecolor: line } };
-}
-
-function themed(layout) {
-  const t = theme();
-  return { ...t, ...layout, xaxis: { ...t.xaxis, ...layout.xaxis }, yaxis: { ...t.yaxis, ...layout.yaxis } };
-}
-
-// Which terms of each F_i the simplified model at ε keeps: the server's criterion (kept_terms:
-// of_peak_F ≥ ε), so a new ε restyles the plots from the report already here, with no request.
-export function keptAt(force, eps) {
-  const kinds = {};
-  let droppedPeak = 0;
-  let kept = 0;
-  for (const term of force.terms || []) {
-    const k = (kinds[term.kind] ||= { kept: 0, dropped: 0 });
-    if (term.of_peak_F >= eps) { k.kept += 1; kept += 1; } else { k.dropped += 1; droppedPeak += term.peak; }
-  }
-  // Σ dropped peaks bounds |F − F̂| at every t (triangle inequality): a figure known without a request
-  return { kinds, kept, total: (force.terms || []).length, bound: force.peak > 0 ? droppedPeak / force.peak : 0 };
-}
-
-// The traces of one joint at ε. F̂_i is the server's (simplified.F) at the report's own ε; at
-// another ε, until its report arrives, it is drawn only where the per-kind series give it exactly
-// (every kind kept whole or dropped whole).
-function forceTraces(force, t, kinds, eps, ink, unit, served) {
-  const at = keptAt(force, eps);
-  const traces = [{ x: t, y: force.F, name: `F${force.joint} exact`, meta: unit, line: { color: ink, width: 2.5 } }];
-  let exact = true;
-  let hat = force.F.map(() => 0);
-  for (const kind of kinds || []) {
-    const y = force.by_kind?.[kind.id];
-    if (!y) continue;
-    const k = at.kinds[kind.id] || { kept: 0, dropped: 0 };
-    const gone = k.kept === 0 && k.dropped > 0; // every term of the kind dropped at ε
-    if (k.kept > 0 && k.dropped > 0) exact = false;
-    if (!gone) hat = hat.map((v, i) => v + y[i]);
-    traces.push({ x: t, y, name: gone ? `${kind.label} (dropped)` : kind.label, meta: unit, opacity: gone ? 0.35 : 1,
-      line: { color: kind.colour, width: 1.5, dash: gone ? "dash" : "solid" } });
-  }
-  if (served) { hat = served; exact = true; }
-  if (exact) {
-    traces.push({ x: t, y: hat, name: `F̂${force.joint} simplified`, meta: unit, line: { color: ink, width: 1.5, dash: "dot" } });
-    traces.push({ x: t, y: force.F.map((v, i) => Math.abs(v - hat[i])), name: `|F${force.joint} − F̂${force.joint}|`, meta: unit,
-      yaxis: "y2", line: { color: "#8a8f96", width: 1 }, fill: "tozeroy", fillcolor: "rgba(138,143,150,0.1)" }); // grey: no kind's colour
-  }
-  return { traces, at, exact };
-}
-
-function forceTitle(force, at, exact, eps, report) {
-  const measured = report.threshold === eps ? report.simplified?.accuracy?.motion?.[`F${force.joint}`] : null;
-  const error = measured ? `max error ${pct(measured.max)}` : `error ≤ ${pct(at.bound)}`;
-  const hat = exact ? "" : " (no F̂: a kind partly kept)";
-  return `F${force.joint} vs F̂ at ε = ${fmt(eps, 2)}: ${at.kept} of ${at.total} terms kept, ${error}${hat}`;
-}
-
-function layoutFor(force, unit, title) {
-  return themed({
-    title: { text: title, font: { size: 12 } },
-    margin: { l: 55, r: 55, t: 30, b: 30 }, height: 250, showlegend: force.joint === 1,
-    legend: { orientation: "h", y: -0.25, font: { size: 10 } },
-    xaxis: { title: { text: "t (s)", standoff: 2 } }, yaxis: { title: { text: `F${force.joint} (${unit})` } },
-    yaxis2: { title: { text: `|F − F̂| (${unit})` }, overlaying: "y", side: "right", showgrid: false, rangemode: "tozero" },
-  });
-}
-
-const inkColour = () => getComputedStyle(document.documentElement).getPropertyValue("--fg").trim() || "#111";
-const unitOf = (jointTypes, joint) => (jointTypes?.[joint - 1] === "P" ? "N" : "N·m");
-
-// The plotted series as CSV: t and every trace as drawn, each header naming the series and unit.
-export function plotCsv(div) {
-  const data = div.data || [];
-  const t = data[0]?.x || [];
-  const quote = (s) => `"${String(s).replaceAll('"', '""')}"`;
-  const header = ["t (s)", ...data.map((d) => `${d.name} (${d.meta || ""})`)].map(quote).join(",");
-  const rows = t.map((x, i) => [x, ...data.map((d) => d.y[i])].join(","));
-  return [header, ...rows].join("\n") + "\n";
-}
-
 function downloadCsv(div, name) {
   const url = URL.createObjectURL(new Blob([plotCsv(div)], { type: "text/csv" }));
   const a = el("a", { href: url, download: name });
@@ -201,12 +120,9 @@ export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = 
     const csv = el("button", { type: "button", class: "csv", id: `csv-F${force.joint}`, title: `t and every series of this plot as CSV`,
       onclick: () => downloadCsv(div, `F${force.joint}.csv`) }, "CSV");
     root.append(el("div", { class: "plotbox" }, div, cursor, csv));
-    const unit = unitOf(jointTypes, force.joint);
-    const served = servedHat(report, eps ?? 0, force.joint);
-    const { traces, at, exact } = forceTraces(force, t, kinds, eps ?? 0, inkColour(), unit, served);
+    const { traces, layout, at, served } = forcePlot(report, force, kinds, jointTypes, eps ?? 0);
     div.dataset.drawn = JSON.stringify([at.kinds, t.length, report.forces.length, Boolean(served)]);
-    window.Plotly.newPlot(div, traces, layoutFor(force, unit, forceTitle(force, at, exact, eps ?? 0, report)),
-      { displaylogo: false, responsive: true, modeBarButtonsToRemove: ["select2d", "lasso2d"] });
+    window.Plotly.newPlot(div, traces, layout, PLOT_CONFIG);
     div.on?.("plotly_click", (event) => {
       const x = event?.points?.[0]?.x;
       if (typeof x === "number") onPick?.(x);
@@ -215,27 +131,21 @@ export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = 
   }
 }
 
-// The server's F̂_i, when the report in hand is for this very ε.
-const servedHat = (report, eps, joint) => (report.threshold === eps ? report.simplified?.F?.[joint - 1] : null) || null;
-
 // A new ε on the plots already drawn: traces restyled from the report in hand (Plotly.react).
 export function updateForcePlots(root, report, kinds, jointTypes, eps) {
   if (!report || !plotlyReady()) return;
   for (const force of report.forces) {
     const div = root.querySelector(`#plot-F${force.joint}`);
     if (!div) continue;
-    const unit = unitOf(jointTypes, force.joint);
-    const served = servedHat(report, eps, force.joint);
-    const { traces, at, exact } = forceTraces(force, report.t, kinds, eps, inkColour(), unit, served);
-    const title = forceTitle(force, at, exact, eps, report);
+    const { traces, layout, at, served } = forcePlot(report, force, kinds, jointTypes, eps);
     // while the slider moves most steps keep the same terms: then only the title is redrawn
     const key = JSON.stringify([at.kinds, report.t.length, report.forces.length, Boolean(served)]);
     if (div.dataset.drawn === key) {
-      window.Plotly.relayout(div, { "title.text": title });
+      window.Plotly.relayout(div, { "title.text": layout.title.text });
       continue;
     }
     div.dataset.drawn = key;
-    window.Plotly.react(div, traces, layoutFor(force, unit, title));
+    window.Plotly.react(div, traces, layout);
   }
 }
 
@@ -270,28 +180,10 @@ export function renderSpeedPlot(root, sweep, kinds) {
   }
   const div = el("div", { class: "plot", id: "plot-speeds" });
   const ratios = el("div", { class: "plot", id: "plot-speed-ratios" });
-  root.append(div, ratios, el("p", { class: "hint", id: "speed-hint" },
-    "Share of a kind: Σ over joints of its RMS contribution / Σ over joints and kinds (joints weighted by their load, " +
-    "N·m and N added as they are). Under time scaling q̇ ∝ s, q̈ ∝ s²: velocity and inertia terms both grow as s², " +
-    "so velocity/inertia stays flat and only gravity against the rest changes (velocity/gravity ∝ s²) — the paper's §5. " +
-    "Per-joint RMS values: the API's joints[].rms (docs/significance.md)."));
-  const traces = (kinds || []).filter((kind) => sweep.kinds?.[kind.id]).map((kind) => ({
-    x: sweep.speeds, y: sweep.kinds[kind.id], name: kind.label, mode: "lines+markers", line: { color: kind.colour },
-  }));
-  window.Plotly.newPlot(div, traces, themed({
-    title: { text: "share of each kind against speed factor (joints weighted by load)", font: { size: 13 } },
-    margin: { l: 50, r: 10, t: 30, b: 40 }, height: 280,
-    xaxis: { title: { text: "speed factor" }, type: "log" }, yaxis: { title: { text: "share" }, tickformat: ".0%" },
-  }), { displaylogo: false, responsive: true });
-  const names = { velocity_to_gravity: "velocity / gravity", velocity_to_inertia: "velocity / inertia" };
-  const ratioTraces = Object.entries(names).filter(([id]) => sweep.ratios?.[id]).map(([id, name]) => ({
-    x: sweep.speeds, y: sweep.ratios[id], name, mode: "lines+markers", line: { dash: id === "velocity_to_inertia" ? "dot" : "solid" },
-  }));
-  window.Plotly.newPlot(ratios, ratioTraces, themed({
-    title: { text: "centripetal + Coriolis against gravity and against inertia (RMS, summed over joints)", font: { size: 13 } },
-    margin: { l: 50, r: 10, t: 30, b: 40 }, height: 240,
-    xaxis: { title: { text: "speed factor" }, type: "log" }, yaxis: { title: { text: "ratio" }, type: "log" },
-  }), { displaylogo: false, responsive: true });
+  root.append(div, ratios, el("p", { class: "hint", id: "speed-hint" }, SPEED_HINT));
+  const plots = speedPlots(sweep, kinds);
+  window.Plotly.newPlot(div, plots.shares.traces, plots.shares.layout, { displaylogo: false, responsive: true });
+  window.Plotly.newPlot(ratios, plots.ratios.traces, plots.ratios.layout, { displaylogo: false, responsive: true });
 }
 
 // ---------------------------------------------------------------- tables

@@ -1,5 +1,9 @@
 // Small DOM and timing helpers. User text always goes through textContent, never innerHTML.
 
+import { fmt, pct } from "./format.js"; // numbers: shared with the report's plots (plots.js)
+
+export { fmt, pct };
+
 export function el(tag, attrs = {}, ...children) {
   const node = document.createElement(tag);
   for (const [key, value] of Object.entries(attrs || {})) {
@@ -72,20 +76,6 @@ export function latestOnly(fn) {
 }
 
 export const DEG = 180 / Math.PI;
-
-export function fmt(value, digits = 4) {
-  if (value === null || value === undefined || Number.isNaN(value)) return "–";
-  if (typeof value !== "number") return String(value);
-  if (value === 0) return "0";
-  const abs = Math.abs(value);
-  if (abs >= 1e4 || abs < 1e-3) return value.toExponential(digits - 1);
-  return String(Number(value.toPrecision(digits)));
-}
-
-export function pct(value) {
-  if (value === null || value === undefined) return "–";
-  return `${(100 * value).toFixed(value < 0.01 ? 2 : 1)} %`;
-}
 
 export function downloadText(filename, text, type = "text/plain") {
   const url = URL.createObjectURL(new Blob([text], { type }));

@@ -1,12 +1,14 @@
 """The report page (app/reports/render.py, Jinja2 templates with autoescape) says what the
 browser page says: escaped user text, angles in degrees, the motion in words, numbers to 4
 significant digits, the distinct-function zero count (71 of 153 for Stanford), equations as
-MathML one term per line; and any stored body still opens, section by section (issue 9,
-item 11; issue 11, row 3)."""
+MathML collected on the parameters as the page shows them (term by term for reports saved
+before that form), plots drawn by the page's own plot code; and any stored body still opens,
+section by section (issue 9, item 11; issue 11, row 3)."""
 
 from __future__ import annotations
 
 import copy
+import json
 import re
 from collections.abc import Iterator
 from pathlib import Path
@@ -15,11 +17,16 @@ import pytest
 from fastapi.testclient import TestClient
 
 from app.arm_files import load_arm
+from app.dynamics.collect import collect_on_parameters
+from app.dynamics.model import derive
+from app.dynamics.vocabulary import vocabulary
 from app.reports.render import (
+    STATIC_JS,
     UNREADABLE,
     distinct_names,
     mathml_terms,
     motion_text,
+    plot_script,
     render_report,
     report_csp,
     script_hash,
@@ -102,6 +109,7 @@ def test_numbers_rounded_to_significant_digits():
                           0.000300000000000002}, "results": {"significance": significance}})
     text = page.split("<h2>Thresholds</h2>")[1].split("<details>")[0] + page.split(
         "</details>")[-1]  # all but the JSON as stored
+    text = re.sub(r"<script.*?</script>", "", text, flags=re.S)  # and the plots' data
     assert "0.000300000000000002" not in text and "2.0000000000000004" not in text
     assert "ε = 0.0003)" in page and "peak 12.35, RMS 0.0003" in page
     assert '<td class="num">0.1235</td>' in page and '<td class="num">2</td>' in page
@@ -131,8 +139,30 @@ def test_distinct_zero_count_equals_the_page_for_stanford(client):
     assert "parameter mode symbolic (nonzero parameters as symbols)" in page
 
 
-def test_equations_typeset_as_mathml_one_term_per_line(client):
+def test_equations_typeset_collected_on_the_parameters(client):
+    """The report writes each exact function as the page does by default: collected on the
+    parameters (app.dynamics.collect), one wrapping group per parameter monomial."""
     report = _saved(client, arm="stanford", mode="symbolic")
+    d11 = report["computed"]["equations"]["D11"]
+    model = derive(load_arm("stanford"), "symbolic")
+    form = collect_on_parameters(model.function("D11"), model.variables, model.params.symbols)
+    assert d11["collected"]["groups"] == form.mathml_pieces()
+    page = render_report(report)
+    block = page.split('<div class="eq collected" role="group" aria-label="D11">')[1]
+    block = block.split("</div>")[0]
+    assert block.startswith('<span class="lhs"><math xmlns="http://www.w3.org/1998/Math/MathML">'
+                            "<msub><mi>D</mi><mn>11</mn></msub><mo>=</mo></math></span>")
+    assert block.count('<span class="group') == len(form.groups)
+    assert block.count('<span class="group wrapped">') == sum(len(g.terms) > 1
+                                                             for g in form.groups)
+    assert block.count("<math") == 1 + sum(len(g) for g in form.mathml_pieces())
+    assert "0.0592686288*C2" not in page and "eqtext" not in page  # no code text
+
+
+def test_a_report_saved_without_the_collected_form_is_typeset_term_by_term(client):
+    report = _saved(client, arm="stanford", mode="symbolic")
+    for entry in report["computed"]["equations"].values():
+        del entry["collected"]  # as saved before the collected form
     d11 = report["computed"]["equations"]["D11"]
     terms = mathml_terms(d11["mathml"])
     assert terms is not None and len(terms) > 5
@@ -140,7 +170,6 @@ def test_equations_typeset_as_mathml_one_term_per_line(client):
     block = page.split('<div class="eq wrapped" title="D11: ')[1].split('<div class="eq')[0]
     assert block.count('<div class="term"><math') == len(terms)
     assert "<msub><mi>D</mi><mn>11</mn></msub><mo>=</mo>" in block  # "D11 =" first
-    assert "0.0592686288*C2" not in page and "eqtext" not in page  # no code text
     assert mathml_terms("<math><mi>x</mi></math>") is None
 
 
@@ -181,3 +210,32 @@ def test_templates_ship_with_the_package():
     templates = Path(__file__).resolve().parents[2] / "app" / "reports" / "templates"
     assert {"report.html", "macros.html", "unreadable.html"} <= {
         p.name for p in templates.glob("*.html")}
+
+
+def test_the_report_plots_with_the_pages_own_plot_code():
+    """One plot script, inlined: the page's modules (format.js, plots.js, report-plots.js)
+    without their import lines and export keywords, every builder the page exports there."""
+    script = plot_script()
+    plots = (STATIC_JS / "plots.js").read_text(encoding="utf-8")
+    exported = re.findall(r"^export (?:function|const) (\w+)", plots, re.M)
+    assert {"forceTraces", "forceTitle", "forceLayout", "keptAt", "speedPlots"} <= set(exported)
+    for name in exported:
+        assert re.search(rf"^(?:function|const) {name}\b", script, re.M), name
+    assert not re.search(r"^\s*(?:import|export)\b", script, re.M)
+    assert script.count("drawReportPlots();") == 1
+    page = render_report({"title": "t", "arm": _stanford(), "results": {"significance": {
+        "t": [0, 1], "threshold": 0.05, "forces": [
+            {"joint": j, "F": [0, 1], "by_kind": {"gravity": [0, 1], "nonsense": [1, 2]},
+             "terms": [{"kind": "gravity", "peak": 1, "of_peak_F": 1}]} for j in (1, 3)]}}})
+    assert re.findall(r"<script>(.*?)</script>", page, re.S) == [script]
+    assert 'id="plot-F1"' in page and 'id="plot-F3"' in page and 'id="plot-F2"' not in page
+    data = json.loads(re.search(r'id="report-data">(.*?)</script>', page, re.S).group(1))
+    # the vocabulary's kinds as GET /api/vocabulary answers them: the page's labels and colours
+    assert data["kinds"] == vocabulary()["term_kinds"]
+    assert data["joint_types"] == "RRPRRR"  # Stanford: F3 in N
+    assert data["significance"]["forces"][0]["by_kind"] == {"gravity": [0.0, 1.0]}
+
+
+def test_a_report_without_results_has_no_plot_script():
+    page = render_report({"title": "t", "arm": _stanford()})
+    assert "<h2>Plots</h2>" not in page and "<script>" not in page
