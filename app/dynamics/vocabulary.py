@@ -141,6 +141,12 @@ def hex_to_rgb(colour: str) -> tuple[int, int, int]:
 
 
 def ink(colour: str) -> str:
-    """A text colour readable on ``colour``: white on dark fills, near-black on light ones."""
-    r, g, b = hex_to_rgb(colour)
-    return "#fff" if 0.299 * r + 0.587 * g + 0.114 * b < 150 else "#123"
+    """Black or white text on ``colour``, whichever has the higher WCAG contrast ratio (the
+    page's rule, static/js/vocabulary.js: a mid-grey such as #6b7a8f reaches 4.5:1 only with
+    black)."""
+    def linear(c: int) -> float:
+        x = c / 255
+        return x / 12.92 if x <= 0.03928 else ((x + 0.055) / 1.055) ** 2.4
+    r, g, b = (linear(c) for c in hex_to_rgb(colour))
+    luminance = 0.2126 * r + 0.7152 * g + 0.0722 * b
+    return "#000" if (luminance + 0.05) / 0.05 >= 1.05 / (luminance + 0.05) else "#fff"

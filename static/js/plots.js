@@ -21,7 +21,8 @@ export function themed(layout) {
   return { ...t, ...layout, xaxis: { ...t.xaxis, ...layout.xaxis }, yaxis: { ...t.yaxis, ...layout.yaxis } };
 }
 
-export const inkColour = () => getComputedStyle(document.documentElement).getPropertyValue("--fg").trim() || "#111";
+// the ink of F_i and F̂_i: the page's --fg; in the report (no CSS variables) the light theme's
+export const inkColour = () => getComputedStyle(document.documentElement).getPropertyValue("--fg").trim() || "#1d232b";
 
 // jointTypes: "RRPRRR" (the unit of each F_i: N for prismatic joints, N·m for revolute ones).
 export const unitOf = (jointTypes, joint) => (jointTypes?.[joint - 1] === "P" ? "N" : "N·m");

@@ -21,6 +21,7 @@ from app.dynamics.collect import collect_on_parameters
 from app.dynamics.model import derive
 from app.dynamics.vocabulary import vocabulary
 from app.reports.render import (
+    CSS,
     STATIC_JS,
     UNREADABLE,
     distinct_names,
@@ -239,3 +240,24 @@ def test_the_report_plots_with_the_pages_own_plot_code():
 def test_a_report_without_results_has_no_plot_script():
     page = render_report({"title": "t", "arm": _stanford()})
     assert "<h2>Plots</h2>" not in page and "<script>" not in page
+
+
+def _contrast(a: str, b: str) -> float:
+    def luminance(colour: str) -> float:
+        value = colour.lstrip("#")
+        value = "".join(c * 2 for c in value) if len(value) == 3 else value
+        channels = [int(value[i:i + 2], 16) / 255 for i in (0, 2, 4)]
+        r, g, b = (c / 12.92 if c <= 0.03928 else ((c + 0.055) / 1.055) ** 2.4
+                   for c in channels)
+        return 0.2126 * r + 0.7152 * g + 0.0722 * b
+    high, low = sorted((luminance(a), luminance(b)), reverse=True)
+    return (high + 0.05) / (low + 0.05)
+
+
+def test_zero_class_fills_carry_readable_text():
+    """The zero map's fills in the report: text at WCAG AA contrast (4.5:1), as on the page
+    (axe-core found "zero by Eq. 6", white on #6b7a8f, at 4.37:1)."""
+    fills = re.findall(r"\.c-[\w-]+\{background:(#[0-9a-f]{6});color:(#[0-9a-f]{3,6})\}", CSS)
+    assert len(fills) >= 6
+    for fill, text in fills:
+        assert _contrast(fill, text) >= 4.5, (fill, text)
