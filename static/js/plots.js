@@ -83,10 +83,11 @@ export function forceTitle(force, at, exact, eps, report) {
 export function forceLayout(force, unit, title) {
   return themed({
     title: { text: title, font: { size: 12 } },
-    margin: { l: 55, r: 55, t: 30, b: 30 }, height: 250, showlegend: force.joint === 1,
+    margin: { l: 55, r: 62, t: 30, b: 30 }, height: 250, showlegend: force.joint === 1,
     legend: { orientation: "h", y: -0.25, font: { size: 10 } },
     xaxis: { title: { text: "t (s)", standoff: 2 } }, yaxis: { title: { text: `F${force.joint} (${unit})` } },
-    yaxis2: { title: { text: `|F − F̂| (${unit})` }, overlaying: "y", side: "right", showgrid: false, rangemode: "tozero", automargin: true },
+    yaxis2: { title: { text: `|F − F̂| (${unit})` }, overlaying: "y", side: "right", showgrid: false, rangemode: "tozero",
+      tickformat: ".2~g", automargin: true }, // short ticks: clear of the axis title
   });
 }
 
