@@ -325,18 +325,19 @@ def test_save_report_gives_a_permalink_that_opens(context, live_server, artifact
     assert f"{zero_count} are identically zero" in body
     assert "parameter mode symbolic (nonzero parameters as symbols)" in body
     assert "quintic from pose " in body and "α (°)" in body
-    # equations typeset in MathML, one term per line: nothing scrolls sideways
-    assert report.locator(".eq.wrapped .term math").count() > 50
+    # equations typeset in MathML, collected on the parameters and wrapped: nothing scrolls
+    # sideways
+    assert report.locator(".eq.collected .group math").count() > 50
     assert report.evaluate("() => document.documentElement.scrollWidth <= innerWidth")
-    report.locator(".eq.wrapped").first.screenshot(path=str(artifacts / "report-equation.png"))
-    report.wait_for_selector("#plot-forces .main-svg", timeout=30_000)  # the plot script ran
+    report.locator(".eq.collected").first.screenshot(path=str(artifacts / "report-equation.png"))
+    report.wait_for_selector("#plot-F1 .main-svg", timeout=30_000)  # the plot script ran
     assert report.locator("#plot-speeds .scatterlayer .trace").count() == 5
     report.screenshot(path=str(artifacts / "report.png"), full_page=False)
     standalone = context.new_page()
     standalone.on("console", lambda message: blocked.append(message.text)
                   if "Content Security Policy" in message.text else None)
     standalone.goto(f"{live_server}{href}?standalone=1")
-    standalone.wait_for_selector("#plot-forces .main-svg", timeout=30_000)  # inlined plotly
+    standalone.wait_for_selector("#plot-F1 .main-svg", timeout=30_000)  # inlined plotly
     assert blocked == []
 
 
