@@ -85,8 +85,9 @@ class Collected:
 
     @property
     def size(self) -> int:
-        """Top-level terms as written: one per group (a group of constants counts its terms)."""
-        return sum(len(g.terms) if not g.parameters and not g.common else 1 for g in self.groups)
+        """Top-level terms as written: one per group (each monomial without a parameter is a
+        group of its own)."""
+        return len(self.groups)
 
     def _written(self, style: _Style) -> str:
         text = "".join(p for k, g in enumerate(self.groups) for p in _pieces(style, g, k == 0))
