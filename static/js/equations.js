@@ -218,14 +218,16 @@ export function renderEquation(root, fn, exact, simplified, simplifyError, class
   const { arm, mode, parameters } = context;
   const block = el("section", { class: "equation", id: "equation-exact", "data-function": fn });
   block.append(el("h4", {}, `${fn} exact${mode ? ` (${mode === "symbolic" ? "nonzero parameters as symbols" : "this arm's numbers"})` : ""}`, " ",
-    latexButton(exact ? () => (form === "collected" && exact.collected && !exact.zero ? exact.collected.latex : exact.latex) : null)));
+    latexButton(exact ? () => (form === "collected" && exact.collected && !exact.zero && mode !== "numeric" ? exact.collected.latex : exact.latex) : null)));
   if (exact) {
     if (exact.zero) block.append(el("p", { class: "zero-note" }, `${fn} ≡ 0 (${classLabel(exact.class)}): ${exact.reason || ""}`));
-    const shown = () => (form === "collected" && exact.collected && !exact.zero
+    // numeric mode: the parameters are numbers, nothing to collect on (one term per monomial)
+    const collectable = Boolean(exact.collected) && !exact.zero && mode !== "numeric";
+    const shown = () => (form === "collected" && collectable
       ? typesetCollected(fn, exact.collected, arm, { id: "math-exact" })
       : typeset(fn, exact.mathml, exact.text, arm, { id: "math-exact" }));
     let box = shown();
-    if (exact.collected && !exact.zero) {
+    if (collectable) {
       block.append(formToggle(() => {
         const next = shown();
         box.replaceWith(next);
