@@ -28,12 +28,30 @@ from app.web.clients import same_origin
 MAX_MESSAGE_BYTES = 64 * 1024 * 1024
 
 
+EMBED_STYLE = (
+    b"<style id=\"termscope-embed\">"
+    # viser's own control panel, in each of its layouts: the bottom sheet of a view narrower
+    # than 576 px (viser's mobile breakpoint; the page's 3D view is ~500 px wide), and the
+    # floating window or its minimised bar of a wider one. The page carries the view's
+    # controls (play, time, speed), its title and the bar legend, so the panel is not shown
+    # and covers nothing of the arm (issue 9, item 10). viser 1.1 has no option for this: its
+    # server-side minimize() does not reach the bottom sheet.
+    b"[data-floating-window],[data-dock-bar],"
+    b"#root .mantine-Paper-root[style*=\"position: fixed\"]{display:none!important}"
+    b"</style>")
+"""A stylesheet added to viser's client page (viser's page takes any style: VISER_CSP)."""
+
+
 @lru_cache(maxsize=1)
 def client_page() -> bytes:
-    """viser's built client (one self-contained index.html)."""
+    """viser's built client (one self-contained index.html), with :data:`EMBED_STYLE`."""
     import viser
 
-    return (Path(viser.__file__).parent / "client" / "build" / "index.html").read_bytes()
+    page = (Path(viser.__file__).parent / "client" / "build" / "index.html").read_bytes()
+    head = page.find(b"</head>")
+    if head < 0:  # pragma: no cover - a viser page without a head
+        return page + EMBED_STYLE
+    return page[:head] + EMBED_STYLE + page[head:]
 
 
 def relay_router(get_service: Any) -> APIRouter:

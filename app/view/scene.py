@@ -7,7 +7,6 @@ Each viser client gets its own ``ArmScene`` in ``client.scene`` (never the share
 from __future__ import annotations
 
 import contextlib
-import html
 from typing import Any
 
 import numpy as np
@@ -21,21 +20,10 @@ LINK_RGB = (70, 80, 95)
 COM_RGB = (20, 20, 20)
 
 
-def legend_html() -> str:
-    """The bar legend (fixed text of ours, escaped all the same)."""
-    rows = "".join(
-        f'<div style="display:flex;align-items:center;gap:6px;font-size:12px">'
-        f'<span style="display:inline-block;width:12px;height:12px;background:{word.colour}">'
-        f"</span>{html.escape(word.title)}</div>"
-        for word in KIND_WORDS.values())
-    note = ('<div style="font-size:11px;opacity:.7;margin-top:4px">bars along each joint axis: '
-            "signed term / largest |term| of that joint over the motion</div>")
-    return f"<div>{rows}{note}</div>"
-
-
-FREE_BAND = (-0.35, 1.0)
-"""The image rows the arm is framed in: viser lays its panel over the bottom third of a view
-as narrow as the page's (its mobile sheet), so the arm is kept above it."""
+FREE_BAND = (-1.0, 1.0)
+"""The image rows the arm is framed in: all of them. viser's own panel is not shown in the
+page (app.view.relay.EMBED_STYLE: the page carries the view's controls and legend), so
+nothing lies over the view."""
 
 framed: dict[int, np.ndarray] = {}
 """The box each client's camera was last aimed at (by id of the client handle)."""
@@ -114,14 +102,9 @@ class ArmScene:
         self.labels = [scene.add_label(f"/arm/label_{i + 1}", self.texts[k][i],
                                        position=tuple(g.label_pos[k, i] + 0.0))
                        for i in range(n)]
+        # no GUI in viser's panel (not shown in the page, which has the title, the time, the
+        # playback controls and the legend): nothing to send per frame but the scene
         client.gui.reset()
-        client.gui.add_html(f"<b>{html.escape(title)}</b>")  # user text: escaped HTML, not markdown
-        self.time_text = client.gui.add_markdown("t = 0.000 s")
-        with client.gui.add_folder("Legend", expand_by_default=False):
-            client.gui.add_html(legend_html())
-        if aim_camera:  # viser's panel out of the arm's way: minimised once (the user may open it)
-            with contextlib.suppress(Exception):
-                client.gui.main_panel.minimize()
         self.shown = 0
 
     def show(self, k: int) -> None:
@@ -145,7 +128,6 @@ class ArmScene:
                 label.position = g.label_pos[k, i]
                 if label.text != self.texts[k][i]:
                     label.text = self.texts[k][i]
-            self.time_text.content = f"t = {g.t[k]:.3f} s"
         self.shown = k
 
     def remove(self) -> None:

@@ -79,7 +79,9 @@ export class View3D {
     this.readout = el("span", { id: "time-readout", class: "mono" }, "t = 0.000 s");
     this.rate = el("select", { id: "rate", "aria-label": "playback rate", onchange: (e) => this.send({ rate: Number(e.target.value) }) },
       ...[0.25, 0.5, 1, 2].map((r) => el("option", { value: r, selected: r === 1 }, `${r}×`)));
-    this.root.append(this.iframe, el("div", { class: "row controls" }, this.play, this.slider, this.rate, this.readout));
+    // viser's own panel is hidden in the frame (app/view/relay.py): its title is shown here
+    this.caption = el("div", { id: "view-title", class: "hint", "aria-live": "polite" });
+    this.root.append(this.caption, this.iframe, el("div", { class: "row controls" }, this.play, this.slider, this.rate, this.readout));
   }
 
   // Show `arm` along samples (t, q) with term series `forces`, or at one pose.
@@ -109,6 +111,8 @@ export class View3D {
     this.play.textContent = state.playing ? "❚❚ pause" : "▶ play";
     this.root.dataset.samples = state.samples;
     this.root.dataset.title = state.title;
+    this.caption.textContent = !state.title ? "" : state.samples > 1
+      ? `${state.title}: the motion, ${state.samples} samples` : `${state.title}: one pose`;
   }
 
   now() {

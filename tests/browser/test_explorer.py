@@ -351,9 +351,9 @@ def test_two_browser_contexts_have_their_own_arm_and_view(browser, live_server, 
         assert [s["clients"] for s in states] == [1, 1]
         for page, title, other in zip(pages, ["Stanford arm", "PUMA 560"],
                                       ["PUMA 560", "Stanford arm"]):
-            frame = page.frame_locator("#viser-frame")
-            frame.get_by_text(title, exact=True).wait_for(timeout=30_000)
-            assert frame.get_by_text(other, exact=True).count() == 0
+            page.wait_for_function("title => document.querySelector('#view-title')"
+                                   ".textContent.startsWith(title + ':')", arg=title)
+            assert other not in page.inner_text("#view-title")
             assert page.input_value("[data-path='name']") == title
         # playing one does not move the other
         pages[0].click("#play")

@@ -595,46 +595,5 @@ def test_axe_finds_no_serious_violation(browser, live_server, artifacts, scheme)
 # --------------------------------------------------------------------------- item 10: the 3D view
 
 
-def test_3d_view_frames_the_whole_arm_above_viser_panel(browser, live_server, artifacts):
-    import io
-
-    import numpy as np
-    from PIL import Image
-
-    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
-    try:
-        page = ctx.new_page()
-        errors: list[str] = []
-        page.on("pageerror", lambda error: errors.append(str(error)))
-        page.goto(f"{live_server}/?arm=stanford")
-        page.wait_for_selector("body[data-ready='1']", timeout=30_000)
-        wait_derived(page, live_server, "stanford")
-        frame = page.frame_locator("#viser-frame")
-        frame.get_by_text("Stanford arm", exact=True).wait_for(timeout=60_000)
-        run_analysis(page)
-        sid = page.get_attribute("#viser-frame", "data-session")
-        deadline = time.monotonic() + 60
-        while httpx.get(f"{live_server}/api/view/sessions/{sid}").json()["samples"] != 300:
-            assert time.monotonic() < deadline, "the motion never reached the 3D view"
-            time.sleep(0.2)
-        page.locator("#scrub").fill("500")
-        page.wait_for_timeout(2500)  # swiftshader renders slowly
-        notice = frame.get_by_text("Software WebGL rendering detected")
-        if notice.count():
-            frame.locator(".mantine-Notification-closeButton, button[class*=close]").first.click()
-            page.wait_for_timeout(500)
-        data = page.locator("#viser-frame").screenshot(path=str(artifacts / "lesson-3d.png"))
-        image = np.asarray(Image.open(io.BytesIO(data)).convert("RGB"), dtype=np.int16)
-        image = image[3:-3, 3:-3]  # (the frame's border)
-        background = np.median(image.reshape(-1, 3), axis=0)
-        drawn = np.abs(image - background).sum(axis=2) > 60
-        assert drawn.mean() > 0.01
-        rows = np.flatnonzero(drawn.mean(axis=1) > 0.002)
-        assert rows.min() > 2, "the arm touches the top edge of the view"
-        # the panel's sheet covers the bottom of the view: the arm's top joint is framed above it
-        panel_top = frame.get_by_text("Connected", exact=True).bounding_box()["y"]
-        frame_top = page.locator("#viser-frame").bounding_box()["y"]
-        assert panel_top - frame_top > 0.6 * image.shape[0]
-        assert not errors
-    finally:
-        ctx.close()
+# (tests/browser/test_view_panel.py: viser's panel never covers the arm; the camera frames
+# the whole arm at every pose, at 1400×900 and 800 px)

@@ -124,13 +124,35 @@ def test_api_rejects_bad_input_naming_the_field(client: TestClient) -> None:
     assert client.post(f"{url}/playback", json={"rate": -1}).status_code == 422
 
 
-def test_bars_and_legend_use_the_vocabulary_colours(client: TestClient) -> None:
-    from app.dynamics.vocabulary import KIND_WORDS
-    from app.view.scene import legend_html
+def test_bars_use_the_vocabulary_colours_and_viser_panel_stays_empty() -> None:
+    """The bars' colours are the vocabulary's (the page's legend: GET /api/vocabulary); the
+    scene puts nothing in viser's panel (the page has the title, time and legend)."""
+    from app.dynamics.vocabulary import KIND_WORDS, KINDS, hex_to_rgb, vocabulary
 
-    legend = legend_html()
-    assert all(w.colour in legend and w.label in legend for w in KIND_WORDS.values())
-    assert client.get("/api/view/kinds").status_code == 404  # now GET /api/vocabulary
+    arm = load_arm("scara")
+    g = build_glyphs(arm, np.arange(2.0), np.zeros((2, arm.n)), np.ones((2, arm.n, len(KINDS))))
+    fake = mock.MagicMock()
+    fake.scene.add_batched_meshes_simple.side_effect = lambda *a, **k: mock.MagicMock()
+    ArmScene(fake, g, arm.joint_types, arm.name)
+    bars = next(c for c in fake.scene.add_batched_meshes_simple.call_args_list
+                if c.args[0] == "/arm/bars")
+    served = [hex_to_rgb(word["colour"]) for word in vocabulary()["term_kinds"]]
+    assert [tuple(c) for c in bars.kwargs["batched_colors"][:len(KINDS)]] == served
+    assert served == [hex_to_rgb(KIND_WORDS[kind].colour) for kind in KINDS]
+    fake.gui.reset.assert_called_once()
+    added = [name for name, *_ in fake.gui.method_calls if name.startswith("add_")]
+    assert added == [], added
+
+
+def test_viser_page_carries_the_style_that_hides_its_panel(client: TestClient) -> None:
+    """viser's page is served with the embed style: its panel's three layouts hidden."""
+    from app.view.relay import EMBED_STYLE
+
+    page = client.get("/viser/").content
+    head = page.index(b"</head>")
+    assert page.index(EMBED_STYLE) < head
+    for selector in (b"[data-floating-window]", b"[data-dock-bar]", b".mantine-Paper-root"):
+        assert selector in EMBED_STYLE
 
 
 def test_viser_client_page_is_served_under_the_prefix(client: TestClient) -> None:
