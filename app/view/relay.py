@@ -6,7 +6,10 @@ passing the ``viser-v<version>`` subprotocol through, so one port serves everyth
 
 A websocket is refused (closed before it is accepted, code 4403) when its Origin is another
 site's — browsers send Origin with every websocket, and cookies or not, a page elsewhere must
-not drive this one's view; it is closed with 4404 for an unknown session and, once accepted
+not drive this one's view. ``Origin: null`` is taken: the page's frame is sandboxed (an opaque
+origin, in a process of its own so that viser's rendering never holds up the page), and what
+a null origin still needs is the session id, unguessable, which only its tab has. It is
+closed with 4404 for an unknown session and, once accepted
 (so that a browser sees the code and reason), 4429 when the session has its maximum of
 viewers. Each relayed websocket counts as a viewer of its session until it closes.
 """
@@ -41,17 +44,37 @@ EMBED_STYLE = (
     b"</style>")
 """A stylesheet added to viser's client page (viser's page takes any style: VISER_CSP)."""
 
+EMBED_SCRIPT = (
+    b"<script id=\"termscope-sandbox\">"
+    # The page embeds viser in a sandboxed frame (an opaque origin, run in a process of its
+    # own: static/js/view3d.js). There history.replaceState with a URL throws SecurityError,
+    # which stops viser's client before it connects (it rewrites its own URL's query); a
+    # frame shows no URL, so the rewrite is skipped.
+    b"(function(){for(var k of['replaceState','pushState']){var f=history[k].bind(history);"
+    b"history[k]=function(s,t,u){try{return f(s,t,u)}catch(e){return f(s,t)}}}"
+    # and a module worker from a blob: URL does not start there (a data: URL one does): viser's
+    # websocket worker is given its code as a data: URL
+    b"var W=window.Worker;window.Worker=function(u,o){var s=String(u);"
+    b"if(o&&o.type==='module'&&s.startsWith('blob:')){var x=new XMLHttpRequest();"
+    b"x.open('GET',s,false);x.send();"
+    b"u='data:text/javascript;charset=utf-8,'+encodeURIComponent(x.responseText)}"
+    b"return new W(u,o)};window.Worker.prototype=W.prototype})();"
+    b"</script>")
+"""A script run first in viser's client page (VISER_CSP allows it)."""
+
 
 @lru_cache(maxsize=1)
 def client_page() -> bytes:
-    """viser's built client (one self-contained index.html), with :data:`EMBED_STYLE`."""
+    """viser's built client (one self-contained index.html), with :data:`EMBED_SCRIPT` first
+    and :data:`EMBED_STYLE` last in its head."""
     import viser
 
     page = (Path(viser.__file__).parent / "client" / "build" / "index.html").read_bytes()
-    head = page.find(b"</head>")
-    if head < 0:  # pragma: no cover - a viser page without a head
-        return page + EMBED_STYLE
-    return page[:head] + EMBED_STYLE + page[head:]
+    start, end = page.find(b"<head>"), page.find(b"</head>")
+    if start < 0 or end < 0:  # pragma: no cover - a viser page without a head
+        return EMBED_SCRIPT + EMBED_STYLE + page
+    start += len(b"<head>")
+    return page[:start] + EMBED_SCRIPT + page[start:end] + EMBED_STYLE + page[end:]
 
 
 def relay_router(get_service: Any) -> APIRouter:
@@ -70,7 +93,7 @@ def relay_router(get_service: Any) -> APIRouter:
     @router.websocket("/viser/ws/{session_id}")
     async def viser_socket(websocket: WebSocket, session_id: str) -> None:
         service = get_service()
-        if not same_origin(websocket.headers):
+        if websocket.headers.get("origin") != "null" and not same_origin(websocket.headers):
             await websocket.close(code=4403, reason="websocket from another origin")
             return
         if service.get(session_id) is None:

@@ -15,6 +15,7 @@ from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
 from app.reports.store import ReportStore
+from app.web import warmup
 from app.web.clients import install_clients
 from app.web.engine import ModelService
 from app.web.errors import install_error_handlers
@@ -66,5 +67,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         from app.view import install
 
         install(app, settings)
+    if settings.warm_library:
+        warmup.install(app)
     app.mount("/", StaticFiles(directory=settings.static_dir, check_dir=False), name="static")
     return app

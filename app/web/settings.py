@@ -27,6 +27,7 @@ class Settings(BaseSettings):
     static_dir: Path = ROOT / "static"
     view: bool = True  # TERMSCOPE_VIEW=0 leaves the 3D view out (tests that don't need it)
     view_port: int = Field(default=0, ge=0, le=65535)  # viser's own port (0: any free one)
+    warm_library: bool = True  # derive the library arms at start, in the background (warmup.py)
 
     max_body_bytes: int = Field(default=2_000_000, ge=1024)
     max_samples: int = Field(default=20_000, ge=2)  # per motion, workspace or evaluate

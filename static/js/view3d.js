@@ -19,7 +19,9 @@ export class View3D {
     this.seek = latestOnly((t) => this.send({ t, playing: false }));
   }
 
-  async start() {
+  // `connect: false` builds the frame empty; connect() loads viser's client into it later.
+  async start({ connect = true } = {}) {
+    this.connectNow = connect;
     const saved = sessionStorage.getItem(KEY);
     if (saved) {
       try {
@@ -59,7 +61,7 @@ export class View3D {
       this.session = await post("/api/view/sessions", {});
     }
     sessionStorage.setItem(KEY, this.session.id);
-    this.iframe.src = this.frameSource();
+    if (this.connected) this.iframe.src = this.frameSource();
     this.iframe.dataset.session = this.session.id;
     if (this.lastShow) this.show(...this.lastShow);
   }
@@ -70,9 +72,21 @@ export class View3D {
     return `/viser/?websocket=${socket}&hideViserLogo`;
   }
 
+  // viser's client (an 0.8 MB page, React and three.js) runs on this page's main thread (a
+  // same-origin frame): the page's controller connects it once the first results are drawn.
+  connect() {
+    if (this.connected || !this.session) return;
+    this.connected = true;
+    this.iframe.src = this.frameSource();
+  }
+
+  // sandbox="allow-scripts" (no allow-same-origin): an opaque origin, which Chrome runs in a
+  // process of its own, so that viser's rendering (software WebGL: seconds of script) never
+  // holds up this page; its websocket says Origin: null (app/view/relay.py).
   build() {
-    const src = this.frameSource();
-    this.iframe = el("iframe", { id: "viser-frame", title: "3D view of the arm (viser)", src, "data-session": this.session.id });
+    this.iframe = el("iframe", { id: "viser-frame", title: "3D view of the arm (viser)", sandbox: "allow-scripts",
+      "data-session": this.session.id });
+    if (this.connectNow) this.connect();
     this.play = el("button", { id: "play", class: "small", onclick: () => this.toggle() }, "▶ play");
     this.slider = el("input", { id: "scrub", type: "range", min: 0, max: 1000, value: 0, "aria-label": "time",
       oninput: (e) => this.scrubTo(Number(e.target.value)) });

@@ -144,15 +144,35 @@ def test_bars_use_the_vocabulary_colours_and_viser_panel_stays_empty() -> None:
     assert added == [], added
 
 
-def test_viser_page_carries_the_style_that_hides_its_panel(client: TestClient) -> None:
-    """viser's page is served with the embed style: its panel's three layouts hidden."""
-    from app.view.relay import EMBED_STYLE
+def test_viser_page_carries_the_embed_script_and_style(client: TestClient) -> None:
+    """viser's page is served with the sandbox script first in its head (before viser's own
+    script) and the style that hides its panel's three layouts last."""
+    from app.view.relay import EMBED_SCRIPT, EMBED_STYLE
 
     page = client.get("/viser/").content
-    head = page.index(b"</head>")
-    assert page.index(EMBED_STYLE) < head
+    head, end = page.index(b"<head>"), page.index(b"</head>")
+    assert page.index(EMBED_SCRIPT) == head + len(b"<head>")
+    assert page.index(EMBED_STYLE) == end - len(EMBED_STYLE)
+    assert page.count(b"<script") == 2  # ours, then viser's one
     for selector in (b"[data-floating-window]", b"[data-dock-bar]", b".mantine-Paper-root"):
         assert selector in EMBED_STYLE
+
+
+def test_relay_takes_the_sandboxed_frame_and_refuses_another_site(client: TestClient) -> None:
+    """The page's frame is sandboxed (an opaque origin): its websocket says Origin: null and
+    is relayed to its session; one from another site is refused before it is relayed."""
+    from starlette.websockets import WebSocketDisconnect
+
+    sid = client.post("/api/view/sessions", json={}).json()["id"]
+    client.put(f"/api/view/sessions/{sid}", json={"arm": "planar_2r"})
+    with client.websocket_connect(f"/viser/ws/{sid}", subprotocols=["viser-v1.1.1"],
+                                  headers={"Origin": "null"}) as ws:
+        assert ws.receive_bytes()  # viser's first messages, relayed
+    with pytest.raises(WebSocketDisconnect) as closed, client.websocket_connect(
+            f"/viser/ws/{sid}", subprotocols=["viser-v1.1.1"],
+            headers={"Origin": "https://evil.example"}) as ws:
+        ws.receive_bytes()
+    assert closed.value.code == 4403
 
 
 def test_viser_client_page_is_served_under_the_prefix(client: TestClient) -> None:

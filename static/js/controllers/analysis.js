@@ -4,6 +4,7 @@
 
 import { Latest, isAbort, post } from "../api.js";
 import * as A from "../analysis.js";
+import { loadPlotly } from "../plotly.js";
 import { $, debounce, markStale, message, staleReason } from "../util.js";
 import { Stopwatch, seconds } from "../stopwatch.js";
 import { say } from "./status.js";
@@ -45,6 +46,7 @@ export function mount(s) {
   store.subscribe(["sweep", "vocabulary"], drawSweep);
   store.subscribe(["time"], () => A.setCursor(store.state.time));
   store.subscribe(["arm", "motion", "threshold", "significance", "sweep"], mark);
+  store.subscribe(["tab"], () => { if (store.state.tab === "analysis") loadPlotly().catch(() => {}); });
   renderMotion();
   draw();
   drawSweep();
@@ -88,6 +90,7 @@ async function analyse() {
   const { arm, motion, threshold, checked } = store.state;
   if (!arm || checked?.arm !== arm) return; // runs once this arm has passed validation
   const signal = significance.start();
+  loadPlotly().catch(() => {}); // (in parallel with the request; draw() waits for it)
   clock.begin("computing on the server");
   say(store, ANALYSING, 0.5);
   buttons();
@@ -145,7 +148,17 @@ function renderMotion() {
   A.renderMotionEditor($("#motion-editor"), arm, motion, (m) => store.set({ motion: m }));
 }
 
-function draw() {
+// Plots wait for plotly (plotly.js): loaded once, when first wanted; if it cannot be, the
+// plots say so (analysis.js) and the tables are drawn all the same.
+function withPlotly(draw, wanted) {
+  return () => {
+    if (!wanted() || A.plotlyReady() || plotlyFailed) return draw();
+    loadPlotly().then(draw, () => { plotlyFailed = true; draw(); });
+  };
+}
+let plotlyFailed = false;
+
+const draw = withPlotly(() => {
   const { significance: s, vocabulary, threshold } = store.state;
   const kinds = vocabulary?.term_kinds || [];
   const report = s?.report || null;
@@ -160,7 +173,7 @@ function draw() {
   }
   A.renderRanking($("#ranking-box"), report, kinds);
   A.renderSimplified($("#simplified"), report);
-}
+}, () => store.state.significance);
 
 // A result for another arm or motion is marked on every view it fills (ε: the tables only).
 function mark() {
@@ -173,9 +186,9 @@ function mark() {
   markStale($("#speed-plot"), swept ? staleReason(sweptFor, store.state) : "");
 }
 
-function drawSweep() {
+const drawSweep = withPlotly(() => {
   A.renderSpeedPlot($("#speed-plot"), store.state.sweep, store.state.vocabulary?.term_kinds || []);
-}
+}, () => store.state.sweep);
 
 function wire() {
   const { state } = store;

@@ -1,5 +1,7 @@
 // The 3D view beside the tabs: the checked arm at its home pose, or moving along the motion
 // once it has been analysed; its playback time goes to state.time (the plots' cursor).
+// viser's client is loaded into the frame once the first zero map is drawn (or after
+// CONNECT_LATEST_MS): it shares the page's main thread, and the zero map comes first.
 
 import { $, el } from "../util.js";
 import { View3D, legend } from "../view3d.js";
@@ -9,6 +11,7 @@ export const tab = null;
 let store = null;
 let view = null;
 let shown = null; // {arm, motion} sent to the view last: a new ε or mode sends nothing
+const CONNECT_LATEST_MS = 4000;
 
 export async function mount(s) {
   store = s;
@@ -16,7 +19,10 @@ export async function mount(s) {
   store.subscribe(["vocabulary"], drawLegend);
   try {
     view = new View3D($("#view3d"), { onTime: (t) => store.set({ time: t }) });
-    await view.start();
+    await view.start({ connect: false });
+    const connect = () => view?.connect();
+    store.subscribe(["zeros", "model"], () => { if (store.state.zeros || store.state.model) connect(); });
+    setTimeout(connect, CONNECT_LATEST_MS);
     store.set({ view });
     drawLegend();
     refresh();

@@ -1,0 +1,212 @@
+"""The page's goals (issue 9), timed in the browser: a real `termscope serve` (3D view on) and
+Debian's headless chromium through Playwright, on this machine.
+
+* first load: from the navigation's start to an interactive Stanford zero map (the page ready,
+  the map drawn for the Stanford arm, not marked stale). Goal ≤ 3 s.
+* every library arm: from picking it in the list to its zero map (drawn for it, not stale).
+  Goal ≤ 3 s each, iiwa7 included. Also printed: until its derivation is shown (operation
+  counts and equations: the page settled).
+* threshold: from the slider's input event to the plots redrawn (every Plotly call the event
+  made resolved, then the next animation frame: painted). Goal ≤ 200 ms.
+
+Conditions, printed with each figure: *cold* = a server started for this run (its caches
+empty, apart from what it warms by itself at start), the page opened as soon as /api/health
+answers, in a fresh browser profile; *warm* = the same server again with its caches filled,
+in a new page of a fresh browser profile (nothing cached in the browser either). The 3D view
+is on and rendered by SwiftShader (software WebGL: it takes CPU a real GPU would not).
+
+    .venv/bin/python -m benchmarks.run page
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import statistics
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import httpx
+
+from app.arm_files import library_arms
+from benchmarks.timing import verdict
+from tests.web.helpers import free_port, start_server
+
+CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+VIEWPORT = {"width": 1400, "height": 900}
+LOAD_GOAL = 3.0
+PICK_GOAL = 3.0
+THRESHOLD_GOAL = 0.200
+TIMEOUT_MS = 180_000
+
+ZERO_MAP_OF = """title => {
+    const s = window.termscope?.state;
+    const map = document.querySelector('#zeromap');
+    const drawn = document.body.dataset.ready === '1' && s && s.zeros && s.checked
+        && s.checked.arm.name === title && map && !map.classList.contains('stale')
+        && map.querySelector('.cell');
+    return drawn ? performance.now() : false;
+}"""
+"""The time (performance.now(), ms from the navigation's start) once the zero map shown is
+the interactive one of the arm titled ``title``; false before."""
+
+DERIVED_OF = """title => (window.termscope?.state.done || '').startsWith(title + '|')
+    ? performance.now() : false"""
+"""The time once the derivation of the arm titled ``title`` is shown (the page settled)."""
+
+PICK = """name => {
+    const select = document.querySelector('#arm-select');
+    select.value = name;
+    const began = performance.now();
+    select.dispatchEvent(new Event('change', {bubbles: true}));
+    return began;
+}"""
+
+SLIDE = """async value => {
+    // every Plotly call the input event makes, to wait for its promise
+    const calls = [];
+    const names = [];
+    const original = {};
+    for (const name of ['react', 'relayout', 'restyle', 'newPlot', 'update']) {
+        original[name] = window.Plotly[name];
+        window.Plotly[name] = (...args) => {
+            const done = original[name].apply(window.Plotly, args);
+            calls.push(done);
+            names.push(name);
+            return done;
+        };
+    }
+    const slider = document.querySelector('#threshold');
+    slider.value = String(value);
+    const began = performance.now();
+    slider.dispatchEvent(new Event('input', {bubbles: true}));
+    await Promise.all(calls);
+    await new Promise(requestAnimationFrame);  // the frame with the change in it
+    await new Promise(requestAnimationFrame);  // ... painted
+    const ended = performance.now();
+    Object.assign(window.Plotly, original);
+    return [ended - began, names.join('+') || 'none'];
+}"""
+"""Moves the threshold slider to ``value`` and times the redraw: [ms, the Plotly calls]."""
+
+
+@contextmanager
+def served() -> Iterator[str]:
+    """A fresh `termscope serve` (3D view on) in a temporary data folder; its base URL."""
+    port = free_port()
+    with tempfile.TemporaryDirectory(prefix="termscope-bench-page-") as data_dir:
+        server = start_server(data_dir, port, TERMSCOPE_VIEW="1", TERMSCOPE_WARM_LIBRARY="1")
+        try:
+            yield f"http://127.0.0.1:{port}"
+        finally:
+            os.killpg(server.pid, signal.SIGTERM)
+            server.wait(timeout=30)
+
+
+def titles(base: str) -> dict[str, str]:
+    """Each library arm's title (its name in the arm file)."""
+    return {name: httpx.get(f"{base}/api/arms/{name}", timeout=30).json()["name"]
+            for name in library_arms()}
+
+
+def wait_time(page: Any, script: str, arg: str) -> float:
+    """performance.now() (ms) at the first animation frame where ``script(arg)`` holds."""
+    handle = page.wait_for_function(script, arg=arg, polling="raf", timeout=TIMEOUT_MS)
+    return float(handle.json_value())
+
+
+def first_load(browser: Any, base: str) -> tuple[Any, Any, dict[str, float]]:
+    """Open the page on the Stanford arm in a fresh profile: (context, page, seconds from the
+    navigation's start to the zero map and to the derivation shown)."""
+    context = browser.new_context(viewport=VIEWPORT)
+    page = context.new_page()
+    page.goto(f"{base}/?arm=stanford")
+    zero_map = wait_time(page, ZERO_MAP_OF, "Stanford arm")
+    derived = wait_time(page, DERIVED_OF, "Stanford arm")
+    return context, page, {"zero map": zero_map / 1000, "derived": derived / 1000}
+
+
+def pick(page: Any, name: str, title: str) -> dict[str, float]:
+    """Pick ``name`` in the arm list: seconds to its zero map and to its derivation shown."""
+    began = float(page.evaluate(PICK, name))
+    zero_map = wait_time(page, ZERO_MAP_OF, title)
+    derived = wait_time(page, DERIVED_OF, title)
+    return {"zero map": (zero_map - began) / 1000, "derived": (derived - began) / 1000}
+
+
+def slide(page: Any) -> list[tuple[float, str]]:
+    """Analyse the Stanford arm's default motion, then move the threshold slider across its
+    range, one step at a time as a hand would: [(seconds, Plotly calls)] per step."""
+    page.click("nav.tabs [data-tab='analysis']")
+    page.click("#run-significance")
+    page.wait_for_selector("#plot-F1 .main-svg", timeout=TIMEOUT_MS)
+    page.wait_for_timeout(500)
+    steps = []
+    for value in [40, 30, 20, 60, 70, 80, 90, 55, 45, 50]:
+        elapsed, calls = page.evaluate(SLIDE, value)
+        steps.append((elapsed / 1000, calls))
+        # the tables' request (300 ms after the slider stops) answered and drawn
+        page.wait_for_function("() => !document.querySelector('#ranking-box.stale')",
+                               timeout=TIMEOUT_MS)
+        page.wait_for_timeout(300)
+    return steps
+
+
+def report_load(label: str, times: dict[str, float]) -> None:
+    print(f"  first load, {label:5s}: zero map {times['zero map']:6.2f} s "
+          f"{verdict(times['zero map'] <= LOAD_GOAL)}  (derivation shown "
+          f"{times['derived']:6.2f} s)")
+
+
+def report_picks(label: str, picks: dict[str, dict[str, float]]) -> None:
+    for name, times in picks.items():
+        print(f"  pick {name:11s} {label:5s}: zero map {times['zero map']:6.2f} s "
+              f"{verdict(times['zero map'] <= PICK_GOAL)}  (derivation shown "
+              f"{times['derived']:6.2f} s)")
+
+
+def main() -> None:
+    from playwright.sync_api import sync_playwright
+
+    executable = shutil.which("chromium")
+    if executable is None:
+        raise RuntimeError("Debian's chromium is not installed (make browser installs it)")
+    print(f"the page in headless chromium {VIEWPORT['width']}x{VIEWPORT['height']}, 3D view on "
+          "(SwiftShader); cold = a server just started, page opened once /api/health answers; "
+          "warm = the same server again, a fresh browser profile")
+    print(f"goals: first load <= {LOAD_GOAL:g} s, arm pick to its zero map <= {PICK_GOAL:g} s, "
+          f"threshold slider to plots redrawn <= {1000 * THRESHOLD_GOAL:g} ms")
+    with served() as base, sync_playwright() as playwright:
+        started = time.monotonic()
+        browser = playwright.chromium.launch(executable_path=executable, headless=True,
+                                             args=CHROMIUM_ARGS)
+        context, page, cold = first_load(browser, base)
+        names = titles(base)
+        order = [name for name in names if name != "stanford"] + ["stanford"]
+        cold_picks = {name: pick(page, name, names[name]) for name in order}
+        context.close()
+        report_load("cold", cold)
+        report_picks("cold", cold_picks)
+        context, page, warm = first_load(browser, base)
+        warm_picks = {name: pick(page, name, names[name]) for name in order}
+        report_load("warm", warm)
+        report_picks("warm", warm_picks)
+        steps = slide(page)
+        context.close()
+        browser.close()
+        worst = max(seconds for seconds, _ in steps)
+        median = statistics.median(seconds for seconds, _ in steps)
+        print(f"  threshold slider, Stanford, 300 samples, {len(steps)} steps (warm): median "
+              f"{1000 * median:5.1f} ms, worst {1000 * worst:5.1f} ms "
+              f"{verdict(worst <= THRESHOLD_GOAL)}"
+              f"  (Plotly calls per step: {', '.join(sorted({calls for _, calls in steps}))})")
+        print(f"  (the whole run: {time.monotonic() - started:.1f} s)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,49 @@
+"""The library arms derived at server start (app/web/warmup.py): their order, that a warmed
+arm is answered from the caches (as the page asks for it), and the lifespan's task."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fastapi.testclient import TestClient
+
+from app.arm_files import library_arms, load_arm
+from app.web.main import create_app
+from app.web.warmup import warm_library, warm_order
+
+from .helpers import make_settings
+
+
+def test_warm_order_puts_the_papers_arm_and_the_default_first() -> None:
+    order = warm_order()
+    assert sorted(order) == library_arms()
+    assert order[:2] == ["stanford", "puma560"]
+    joints = [load_arm(name).n for name in order[2:]]
+    assert joints == sorted(joints)  # the rest smallest first
+    assert warm_order(["iiwa7", "scara", "stanford"]) == ["stanford", "scara", "iiwa7"]
+
+
+def test_a_warmed_arm_is_answered_from_the_caches(tmp_path: Path) -> None:
+    app = create_app(make_settings(tmp_path, warm_library=False))
+    with TestClient(app) as client:
+        page_arm = client.get("/api/arms/planar_2r").json()  # as the page sends it
+        engine = app.state.engine
+        assert engine.description(load_arm("planar_2r"), "symbolic") is None
+        seconds = client.portal.call(warm_library, engine, ["planar_2r", "no_such_arm"])
+        assert list(seconds) == ["planar_2r"]  # the unknown one logged and skipped
+        job = client.post("/api/derivations", json={"arm": page_arm, "mode": "symbolic"}).json()
+        assert job["status"] == "done" and job["cached"] is True  # no job: the description
+        zeros = client.post("/api/zeros", json={"arm": page_arm, "mode": "symbolic"})
+        assert zeros.status_code == 200
+        assert ("zeros", "symbolic", engine.structure(load_arm("planar_2r")), "") in \
+            engine._memo._items  # classified at warm-up: the request only tabulated it
+
+
+def test_the_lifespan_warms_in_the_background_and_stops_with_the_app(tmp_path: Path) -> None:
+    app = create_app(make_settings(tmp_path, warm_library=True))
+    with TestClient(app) as client:
+        assert client.get("/api/health").status_code == 200  # serving while it warms
+        task = app.state.warming
+        assert not task.done()
+    assert task.cancelled() or task.done()
+    assert not hasattr(create_app(make_settings(tmp_path, warm_library=False)).state, "warming")
