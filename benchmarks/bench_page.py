@@ -81,18 +81,21 @@ SLIDE = """async value => {
             return done;
         };
     }
+    const frame = () => new Promise(requestAnimationFrame);
     const slider = document.querySelector('#threshold');
     slider.value = String(value);
     const began = performance.now();
     slider.dispatchEvent(new Event('input', {bubbles: true}));
     await Promise.all(calls);
-    await new Promise(requestAnimationFrame);  // the frame with the change in it
-    await new Promise(requestAnimationFrame);  // ... painted
-    const ended = performance.now();
+    await frame();  // the frame with the change in it
+    await frame();  // ... painted
+    const shown = performance.now() - began;
     Object.assign(window.Plotly, original);
-    return [ended - began, names.join('+') || 'none'];
+    return [shown, names.join('+') || 'none'];
 }"""
-"""Moves the threshold slider to ``value`` and times the redraw: [ms, the Plotly calls]."""
+"""Moves the threshold slider to ``value`` and times the redraw: [ms to the plots redrawn and
+painted, the Plotly calls the input event made]. (The tables' request, sent 300 ms after the
+slider stops, redraws the plots once more with the server's F̂: not part of the figure.)"""
 
 
 @contextmanager
@@ -141,15 +144,15 @@ def pick(page: Any, name: str, title: str) -> dict[str, float]:
 
 def slide(page: Any) -> list[tuple[float, str]]:
     """Analyse the Stanford arm's default motion, then move the threshold slider across its
-    range, one step at a time as a hand would: [(seconds, Plotly calls)] per step."""
+    range, one step at a time: [(seconds, Plotly calls)] per step."""
     page.click("nav.tabs [data-tab='analysis']")
     page.click("#run-significance")
     page.wait_for_selector("#plot-F1 .main-svg", timeout=TIMEOUT_MS)
     page.wait_for_timeout(500)
     steps = []
     for value in [40, 30, 20, 60, 70, 80, 90, 55, 45, 50]:
-        elapsed, calls = page.evaluate(SLIDE, value)
-        steps.append((elapsed / 1000, calls))
+        shown, calls = page.evaluate(SLIDE, value)
+        steps.append((shown / 1000, calls))
         # the tables' request (300 ms after the slider stops) answered and drawn
         page.wait_for_function("() => !document.querySelector('#ranking-box.stale')",
                                timeout=TIMEOUT_MS)
@@ -179,6 +182,8 @@ def main() -> None:
     print(f"the page in headless chromium {VIEWPORT['width']}x{VIEWPORT['height']}, 3D view on "
           "(SwiftShader); cold = a server just started, page opened once /api/health answers; "
           "warm = the same server again, a fresh browser profile")
+    print(f"load average at start (1, 5, 15 min, 2 cores): "
+          f"{', '.join(f'{value:.1f}' for value in os.getloadavg())}")
     print(f"goals: first load <= {LOAD_GOAL:g} s, arm pick to its zero map <= {PICK_GOAL:g} s, "
           f"threshold slider to plots redrawn <= {1000 * THRESHOLD_GOAL:g} ms")
     with served() as base, sync_playwright() as playwright:
@@ -199,13 +204,15 @@ def main() -> None:
         steps = slide(page)
         context.close()
         browser.close()
-        worst = max(seconds for seconds, _ in steps)
-        median = statistics.median(seconds for seconds, _ in steps)
-        print(f"  threshold slider, Stanford, 300 samples, {len(steps)} steps (warm): median "
-              f"{1000 * median:5.1f} ms, worst {1000 * worst:5.1f} ms "
-              f"{verdict(worst <= THRESHOLD_GOAL)}"
-              f"  (Plotly calls per step: {', '.join(sorted({calls for _, calls in steps}))})")
-        print(f"  (the whole run: {time.monotonic() - started:.1f} s)")
+        first, rest = steps[0][0], [seconds for seconds, _ in steps[1:]]
+        worst, median = max(rest), statistics.median(rest)
+        print(f"  threshold slider to the plots redrawn, Stanford, 300 samples (warm): first "
+              f"step after the analysis {1000 * first:6.1f} ms {verdict(first <= THRESHOLD_GOAL)}"
+              f"; the {len(rest)} steps after it: median {1000 * median:6.1f} ms, worst "
+              f"{1000 * worst:6.1f} ms {verdict(worst <= THRESHOLD_GOAL)}  (Plotly calls per "
+              f"step: {', '.join(sorted({calls for _, calls in steps}))})")
+        print(f"  (the whole run: {time.monotonic() - started:.1f} s; load average now "
+              f"{os.getloadavg()[0]:.1f})")
 
 
 if __name__ == "__main__":

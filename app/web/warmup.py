@@ -5,9 +5,11 @@ A page asks for an arm's derivation (``POST /api/derivations``: the models and
 symbolic. A new server would derive each library arm on its first pick — iiwa7's took ~10 s
 here — so ``install(app)`` adds a task to the app's lifespan that makes the same jobs itself,
 one arm at a time (one worker busy, the other free for users), the paper's Stanford arm and the
-page's default PUMA 560 first, then the others smallest first. A request for an arm being
-warmed shares its live job (``ModelService.submit``), so it waits for no more than the
-warm-up's remainder of that arm. ``TERMSCOPE_WARM_LIBRARY=0`` turns it off (the tests do).
+page's default PUMA 560 first, then the others largest first (iiwa7's derivation is the one
+that makes a user wait; a small arm's takes well under a second when asked for). A request
+for an arm being warmed shares its live job (``ModelService.submit``), so it waits for no
+more than the warm-up's remainder of that arm. ``TERMSCOPE_WARM_LIBRARY=0`` turns it off
+(the tests do).
 """
 
 from __future__ import annotations
@@ -31,18 +33,18 @@ FIRST = ("stanford", "puma560")
 
 def warm_order(names: list[str] | None = None) -> list[str]:
     """``names`` (default: every library arm) in warming order: :data:`FIRST`, then by
-    number of joints (the derivation's size grows fast with it)."""
+    number of joints, most first (the derivation's time grows fast with it)."""
     names = library_arms() if names is None else list(names)
     first = [name for name in FIRST if name in names]
     return first + sorted((name for name in names if name not in first), key=_joints)
 
 
 def _joints(name: str) -> tuple[int, str]:
-    """(joints, name); an arm that does not load last (warming it logs why)."""
+    """(−joints, name); an arm that does not load last (warming it logs why)."""
     try:
-        return load_arm(name).n, name
+        return -load_arm(name).n, name
     except Exception:  # any reason: warm_library says it
-        return 10**6, name
+        return 1, name
 
 
 async def warm_library(engine: ModelService, names: list[str] | None = None

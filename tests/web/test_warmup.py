@@ -19,8 +19,8 @@ def test_warm_order_puts_the_papers_arm_and_the_default_first() -> None:
     assert sorted(order) == library_arms()
     assert order[:2] == ["stanford", "puma560"]
     joints = [load_arm(name).n for name in order[2:]]
-    assert joints == sorted(joints)  # the rest smallest first
-    assert warm_order(["iiwa7", "scara", "stanford"]) == ["stanford", "scara", "iiwa7"]
+    assert joints == sorted(joints, reverse=True)  # the rest largest first
+    assert warm_order(["scara", "iiwa7", "stanford"]) == ["stanford", "iiwa7", "scara"]
 
 
 def test_a_warmed_arm_is_answered_from_the_caches(tmp_path: Path) -> None:
