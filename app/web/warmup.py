@@ -9,7 +9,7 @@ page's default PUMA 560 first, then the others largest first (iiwa7's derivation
 that makes a user wait; a small arm's takes well under a second when asked for). A request
 for an arm being warmed shares its live job (``ModelService.submit``), so it waits for no
 more than the warm-up's remainder of that arm. ``TERMSCOPE_WARM_LIBRARY=0`` turns it off
-(the tests do).
+(the tests' apps have it off: tests/web/helpers.py, tests/browser/conftest.py).
 """
 
 from __future__ import annotations

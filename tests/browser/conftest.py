@@ -32,7 +32,7 @@ def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
 
     data = tmp_path_factory.mktemp("termscope-data")
     settings = Settings(data_dir=data, database_url=f"sqlite:///{data / 'test.sqlite'}",
-                        workers=2, view=True,
+                        workers=2, view=True, warm_library=False,
                         view_release_seconds=10,  # a closed tab's session: gone in 10 s
                         # every test's browser is one client (127.0.0.1): the per-client caps
                         # are a class's, not one user's (their own tests: tests/web)

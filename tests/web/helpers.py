@@ -20,9 +20,10 @@ QUINTIC = {"type": "quintic", "from": "home", "to": "reach", "duration": 2.0, "s
 
 
 def make_settings(data_dir: Path, **overrides) -> Settings:
-    """Settings for a test app: its own data folder, no 3D view, one worker process."""
+    """Settings for a test app: its own data folder, no 3D view, one worker process, no
+    warm-up of the library arms (app/web/warmup.py)."""
     values = {"data_dir": data_dir, "view": False, "workers": 1, "database_url": None,
-              **overrides}
+              "warm_library": False, **overrides}
     return Settings(**values)
 
 
@@ -37,7 +38,7 @@ def start_server(data_dir: Path | str, port: int, **environment: str) -> subproc
     """``termscope serve`` in its own process group on 127.0.0.1:``port``, no 3D view, data in
     ``data_dir``; returns once /api/health answers (RuntimeError with its stderr if not)."""
     env = {**os.environ, "TERMSCOPE_DATA_DIR": str(data_dir), "TERMSCOPE_VIEW": "0",
-           **environment}
+           "TERMSCOPE_WARM_LIBRARY": "0", **environment}
     env.pop("DATABASE_URL", None)
     process = subprocess.Popen([sys.executable, "-m", "app.cli", "serve", "--host", "127.0.0.1",
                                 "--port", str(port)], cwd=ROOT, env=env,
