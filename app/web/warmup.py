@@ -23,7 +23,8 @@ from typing import Any
 import anyio
 
 from app.arm_files import library_arms, load_arm
-from app.web.engine import ModelService, wait
+from app.web.engine import ModelService
+from app.web.jobs import Job
 
 log = logging.getLogger(__name__)
 
@@ -58,7 +59,7 @@ async def warm_library(engine: ModelService, names: list[str] | None = None
         try:
             arm = load_arm(name)
             await engine.admit(arm)
-            await wait(engine.submit(arm, "symbolic", describe=True))
+            await _follow(engine.submit(arm, "symbolic", describe=True))
             models = engine.cached(arm, "symbolic")
             if models is not None:  # (None: evicted meanwhile by a busy server's other arms)
                 await anyio.to_thread.run_sync(engine.zeros, models, "symbolic")
@@ -70,6 +71,15 @@ async def warm_library(engine: ModelService, names: list[str] | None = None
         seconds[name] = time.perf_counter() - began
         log.info("warmed %s in %.2f s", name, seconds[name])
     return seconds
+
+
+async def _follow(job: Job) -> None:
+    """Wait for ``job`` as its follower (``engine.wait`` without a client); its outcome is
+    read even when the warm-up is cancelled first (the app stopping)."""
+    done = asyncio.wrap_future(job.future)
+    done.add_done_callback(lambda future: future.cancelled() or future.exception())
+    with job.following():
+        await asyncio.shield(done)
 
 
 def install(app: Any, names: list[str] | None = None) -> None:
