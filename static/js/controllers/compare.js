@@ -7,6 +7,7 @@
 // Unpinning returns to the single view.
 
 import * as C from "../compare.js";
+import { loadPlotly } from "../plotly.js";
 import { $, fmt, markStale, staleReason } from "../util.js";
 
 export const tab = null; // drawn inside the Motion & significance tab (its controller refreshes that tab)
@@ -134,8 +135,9 @@ function render() {
   liveCard.dataset.arm = live ? live.arm.name : "";
   pinnedCard.dataset.arm = pinned.arm.name;
   markStale(liveCard, stale);
-  C.renderSharesPlot($("#compare-plot"), mine, stale ? null : theirs, kinds,
-    { pinned: shortLabel(pinnedWords), live: liveWords ? `${liveWords.arm}, ε = ${fmt(threshold, 2)}` : "" });
+  const labels = { pinned: shortLabel(pinnedWords), live: liveWords ? `${liveWords.arm}, ε = ${fmt(threshold, 2)}` : "" };
+  const plot = () => C.renderSharesPlot($("#compare-plot"), mine, stale ? null : theirs, kinds, labels);
+  loadPlotly().then(plot, plot); // plotly comes on demand (plotly.js); without it the plot says nothing
 }
 
 // The live result with the page's mode and lock (as a snapshot would record them now).
