@@ -4,7 +4,10 @@ The canonical functions are compiled once per set of expressions into one machin
 (symengine's ``Lambdify`` with common-subexpression elimination, LLVM backend when present)
 that takes the joint variables and, in symbolic mode, the parameter values as inputs: a
 numeric edit of a symbolic model (``model.with_arm``, or ``values``) costs no recompilation.
-No per-sample symbolic work.
+No per-sample symbolic work. A ``factored`` model (``representation.py``) is compiled from
+its expression graph instead, never expanded: the graph's nodes grouped by depth and
+operation, one vectorised numpy operation per group, samples taken in chunks so that memory
+stays bounded (``dag.evaluate_chunked``).
 
 :func:`evaluator` is the way in. The routine is cached weakly by the model that owns the
 expressions (``DerivedModel.owner``): compiled once per structure, even under concurrent
@@ -21,6 +24,7 @@ from typing import Any
 import numpy as np
 import symengine as se
 
+from app.dynamics.dag import Schedule, evaluate_chunked
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, PerModel
 
@@ -69,12 +73,32 @@ class Routine:
     ijk: np.ndarray  # (distinct D_ijk, 3), 0-based
 
 
+@dataclass(frozen=True)
+class GraphRoutine:
+    """A factored model's outputs evaluated from its graph (inputs (N, m) → (N, outputs))."""
+
+    schedule: Schedule
+
+    def __call__(self, inputs: np.ndarray) -> np.ndarray:
+        return evaluate_chunked(self.schedule, inputs)
+
+
 def compile_model(model: DerivedModel) -> Routine:
-    """Compile ``model``'s functions: inputs the joint variables, then the parameter symbols."""
+    """Compile ``model``'s functions: inputs the joint variables, then the parameter symbols
+    (a factored model: its graph's, the symbolic table's symbols in either mode)."""
     n = model.n
     keys_ij = [(i, j) for i in range(1, n + 1) for j in range(i, n + 1)]
     keys_ijk = [(i, j, k) for i in range(1, n + 1) for j in range(1, n + 1)
                 for k in range(j, n + 1)]
+    factored = model.factored_graph
+    if factored is not None:
+        functions = factored.functions
+        nodes = ([functions.D_ij[k] for k in keys_ij] + [functions.D_ijk[k] for k in keys_ijk]
+                 + [functions.D_i[i] for i in range(1, n + 1)])
+        return Routine(GraphRoutine(functions.graph.schedule(nodes)),
+                       list(functions.parameters),
+                       np.array(keys_ij, dtype=int).reshape(-1, 2) - 1,
+                       np.array(keys_ijk, dtype=int).reshape(-1, 3) - 1)
     outputs = ([model.D_ij[k] for k in keys_ij] + [model.D_ijk[k] for k in keys_ijk]
                + [model.D_i[i] for i in range(1, n + 1)])
     parameter_symbols = list(model.params.values)
@@ -114,7 +138,7 @@ class Evaluator:
         q = np.asarray(q, dtype=float).reshape(-1, n)
         N = len(q)
         routine = self.routine
-        table = {**self.model.params.values, **(values or {})}
+        table = {**self.model.input_values, **(values or {})}
         parameters = np.array([table[s] for s in routine.parameter_symbols], dtype=float)
         inputs = np.concatenate([self.joint_variables(q), np.broadcast_to(
             parameters, (N, len(parameters)))], axis=1)

@@ -31,6 +31,12 @@ from app.dynamics.canonical import chop
 from app.dynamics.kinematics import Kinematics
 from app.dynamics.lagrange import coriolis_functions, gravity_functions, inertia_functions
 from app.dynamics.parameters import ArmParameters, arm_parameters, structure_key
+from app.dynamics.representation import (
+    Factored,
+    Representation,
+    choose_representation,
+    factored_functions_of,
+)
 from app.dynamics.vocabulary import Mode
 
 Kind = Literal["inertia", "coriolis", "gravity"]
@@ -70,6 +76,13 @@ class DerivedModel:
     exact: bool = True
     """The functions are the arm's own derivation (False once edited, e.g. simplified): only
     then may another method (recursive Newton–Euler) compute the same forces from the arm."""
+    representation: Representation = "expanded"
+    """``expanded`` (the canonical expanded form) or ``factored`` (a shared expression graph:
+    D_ij, D_ijk, D_i are then mappings that expand one function on first use, within a
+    budget); see :mod:`app.dynamics.representation`."""
+    representation_reason: str = ""
+    factored: Factored | None = field(default=None, repr=False)
+    """The factored functions (graph, zero tests) of a ``factored`` model, else None."""
 
     @property
     def n(self) -> int:
@@ -86,11 +99,43 @@ class DerivedModel:
             return origin
         return self
 
+    @property
+    def factored_graph(self) -> Factored | None:
+        """The factored functions while D_ij, D_ijk, D_i are still the factored ones (None for
+        an expanded model or one whose functions were replaced, e.g. simplified)."""
+        factored = self.factored
+        if factored is None or not all(getattr(d, "factored", None) is factored
+                                       for d in (self.D_ij, self.D_ijk, self.D_i)):
+            return None
+        return factored
+
+    @cached_property
+    def input_values(self) -> dict[se.Symbol, float]:
+        """The values of the parameter inputs of the compiled routine: the parameter table's
+        (symbolic mode; none in expanded numeric mode); for a factored model, whose graph has
+        the symbolic table's symbols as inputs in both modes, the arm's symbolic values."""
+        if self.factored_graph is not None:
+            return dict(arm_parameters(self.arm, "symbolic").values)
+        return dict(self.params.values)
+
     def __reduce__(self) -> tuple[Any, ...]:
         # the parameter table does not pickle (symengine matrices): the receiver rebuilds it
-        # from the arm; the origin stays behind (the copy owns the expressions it receives)
-        return (_unpickled, (self.arm, self.mode, self.D_ij, self.D_ijk, self.D_i,
-                             self.seconds, dict(self.timings), self.exact))
+        # from the arm; the origin stays behind (the copy owns the expressions it receives).
+        # A factored model's graph is rebuilt from the arm (milliseconds).
+        if self.factored_graph is not None:
+            return (_unpickled_factored, (self.arm, self.mode, self.seconds, dict(self.timings),
+                                          self.representation_reason))
+        return (_unpickled, (self.arm, self.mode, dict(self.D_ij), dict(self.D_ijk),
+                             dict(self.D_i), self.seconds, dict(self.timings), self.exact))
+
+    def is_zero(self, name: str) -> bool:
+        """Whether a function is zero, without expanding it (factored models: the exact
+        random-point test, ``identity.py``)."""
+        indices = parse_function_name(name, self.n)
+        factored = self.factored_graph
+        if factored is None:
+            return self.function(name) == 0
+        return self.D_ij.zeros.zero(_sorted_key(indices))
 
     @property
     def variables(self) -> list[se.Symbol]:
@@ -138,6 +183,27 @@ def _unpickled(arm: Arm, mode: Mode, D_ij: dict, D_ijk: dict, D_i: dict, seconds
                timings: dict[str, float], exact: bool = True) -> DerivedModel:
     return DerivedModel(arm, mode, arm_parameters(arm, mode), D_ij, D_ijk, D_i, seconds, timings,
                         exact=exact)
+
+
+def _unpickled_factored(arm: Arm, mode: Mode, seconds: float, timings: dict[str, float],
+                        reason: str) -> DerivedModel:
+    return _factored_model(arm, mode, Factored(arm), seconds, timings, reason)
+
+
+def _sorted_key(indices: tuple[int, ...]) -> tuple[int, ...]:
+    if len(indices) == 2:
+        return (min(indices), max(indices))
+    if len(indices) == 3:
+        return (indices[0], min(indices[1:]), max(indices[1:]))
+    return indices
+
+
+def _factored_model(arm: Arm, mode: Mode, factored: Factored, seconds: float,
+                    timings: dict[str, float], reason: str) -> DerivedModel:
+    D_ij, D_ijk, D_i, _ = factored_functions_of(factored, mode, arm)
+    return DerivedModel(arm, mode, arm_parameters(arm, mode), D_ij, D_ijk, D_i,  # type: ignore[arg-type]
+                        seconds, timings, representation="factored",
+                        representation_reason=reason, factored=factored)
 
 
 _MISSING = object()
@@ -227,16 +293,28 @@ def canonical_function_name(name_or_indices: str | tuple[int, ...]) -> str:
     return function_name(indices)
 
 
-def derive(arm: Arm, mode: Mode = "numeric", *, progress: Progress | None = None) -> DerivedModel:
+def derive(arm: Arm, mode: Mode = "numeric", *, progress: Progress | None = None,
+           representation: Representation | None = None) -> DerivedModel:
     """Derive D_ij (Eq. 2), D_ijk (Eq. 3) and D_i (Eq. 4) of ``arm`` in canonical form.
 
     ``mode="symbolic"``: every nonzero constant a symbol, zeros exact, declared symmetries
     applied; ``mode="numeric"``: the arm's values. ``progress(fraction, stage)`` is called
-    between stages.
+    between stages. ``representation`` (default: chosen by the structure,
+    ``representation.choose_representation``): ``expanded`` or ``factored``.
     """
     report = progress or (lambda fraction, stage: None)
     start = time.perf_counter()
     timings: dict[str, float] = {}
+    chosen, reason = choose_representation(arm)
+    if representation is not None and representation != chosen:
+        chosen, reason = representation, f"{representation} (asked for)"
+    if chosen == "factored":
+        report(0.0, "factored graph (Eqs. 2–4)")
+        factored = Factored(arm)
+        timings["factored graph (Eqs. 2–4)"] = time.perf_counter() - start
+        report(1.0, "done")
+        return _factored_model(arm, mode, factored, time.perf_counter() - start, timings,
+                               reason)
 
     def stage(name: str, fraction: float, work: Callable):
         report(fraction, name)
@@ -251,7 +329,8 @@ def derive(arm: Arm, mode: Mode = "numeric", *, progress: Progress | None = None
     D_ijk = stage("coriolis D_ijk (Eq. 3)", 0.45, lambda: coriolis_functions(kin, D_ij))
     D_i = stage("gravity D_i (Eq. 4)", 0.9, lambda: gravity_functions(kin))
     report(1.0, "done")
-    return DerivedModel(arm, mode, params, D_ij, D_ijk, D_i, time.perf_counter() - start, timings)
+    return DerivedModel(arm, mode, params, D_ij, D_ijk, D_i, time.perf_counter() - start, timings,
+                        representation="expanded", representation_reason=reason)
 
 
 def with_arm(model: DerivedModel, arm: Arm) -> DerivedModel:
@@ -281,6 +360,10 @@ def numeric_model(symbolic: DerivedModel, arm: Arm | None = None) -> DerivedMode
     if structure_key(arm) != structure_key(symbolic.arm):
         raise ValueError("arm: its structure differs from the symbolic model's; derive it")
     start = time.perf_counter()
+    factored = symbolic.factored_graph
+    if factored is not None:  # the same graph, the arm's values: nothing to substitute
+        return _factored_model(arm, "numeric", factored, time.perf_counter() - start,
+                               {"substitution": 0.0}, symbolic.representation_reason)
     numeric = arm_parameters(arm, "numeric")
     values = {s: se.RealDouble(v) for s, v in arm_parameters(arm, "symbolic").values.items()}
 

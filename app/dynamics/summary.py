@@ -140,11 +140,119 @@ def forces_ops(model: DerivedModel, counts: dict[se.Basic, FunctionCounts] | Non
         "cse": eq1_ops(model, list(range(1, model.n + 1)), counts).as_dict()}}
 
 
+NOT_EXPANDED = "(not expanded: factored representation; ask for this function alone)"
+"""The expression text of a nonzero function of a factored model in a whole-model summary:
+a dense arm's functions are expanded only one at a time, on demand (representation.py)."""
+
+
+def _factored_ops(model: DerivedModel, zeros: dict[str, ZeroInfo], forces: bool
+                  ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Per-function counts and F's counts of a factored model, from its graph (each shared
+    node once, parameter-only nodes folded as constants): ``expanded`` is None (not
+    expanded), ``cse`` the graph's; F_i adds Eq. 1's rate products as :func:`eq1_ops`."""
+    factored = model.factored_graph
+    assert factored is not None
+    functions = factored.functions
+    graph = functions.graph
+    variables = [graph.inputs.index(s) for s in functions.variables]
+    depends = graph.variable_nodes(variables)
+    trig = {graph.inputs.index(s) for s in trig_symbols(model)}
+
+    def count(nodes: list[int]) -> dict[str, int]:
+        mul, add, used = graph.operations(nodes, depends)
+        return {"mul": mul, "add": add, "trig": len(used & trig)}
+
+    per: dict[str, dict[str, Any]] = {}
+    for indices, _ in _indices(model.n):
+        name = function_name(indices)
+        per[name] = {"expanded": None, "cse": count([functions.node(indices)])}
+    if not forces:
+        return per, {}
+    n = model.n
+
+    def nonzero(*indices: int) -> bool:
+        return not zeros[function_name(indices)].zero
+
+    def force(joints: list[int]) -> dict[str, int]:
+        nodes, mul, add, products = [], 0, 0, set()
+        for i in joints:
+            terms = [(i,)] if nonzero(i) else []
+            terms += [(i, j) for j in range(1, n + 1) if nonzero(i, j)]
+            terms += [(i, j, k) for j in range(1, n + 1) for k in range(j, n + 1)
+                      if nonzero(i, j, k)]
+            add += max(len(terms) - 1, 0)
+            for term in terms:
+                nodes.append(functions.node(term))
+                if len(term) > 1:
+                    mul += 1
+                if len(term) == 3 and term[1:] not in products:
+                    products.add(term[1:])
+                    mul += 1 if term[1] == term[2] else 2
+        shared = count(nodes)
+        return {"mul": shared["mul"] + mul, "add": shared["add"] + add, "trig": shared["trig"]}
+
+    each = {f"F{i}": {"expanded": None, "cse": force([i])} for i in range(1, n + 1)}
+    return per, {"each": each, "all": {"expanded": None,
+                                       "cse": force(list(range(1, n + 1)))}}
+
+
+def _indices(n: int):
+    for i in range(1, n + 1):
+        for j in range(1, n + 1):
+            yield (i, j), None
+    for i in range(1, n + 1):
+        for j in range(1, n + 1):
+            for k in range(1, n + 1):
+                yield (i, j, k), None
+    for i in range(1, n + 1):
+        yield (i,), None
+
+
+def _describe_factored(model: DerivedModel, zeros: dict[str, ZeroInfo], ops: bool,
+                       forces: bool) -> dict[str, Any]:
+    """:func:`describe_model` of a factored model, expanding nothing: a zero function is
+    "0", a nonzero one :data:`NOT_EXPANDED` (views expand one function on demand), the
+    counts from the graph."""
+    per, force_ops = _factored_ops(model, zeros, forces) if ops else ({}, {})
+    functions = {}
+    for indices, _ in _indices(model.n):
+        name = function_name(indices)
+        info = zeros[name]
+        entry: dict[str, Any] = {"expression": "0" if info.zero else NOT_EXPANDED,
+                                 "zero": info.zero, "class": info.kind, "reason": info.reason}
+        if ops:
+            entry["ops"] = per[name]
+        functions[name] = entry
+    result = _header(model)
+    result["functions"] = functions
+    if ops and forces:
+        result["F"] = {f"F{i}": {"expression": NOT_EXPANDED} for i in range(1, model.n + 1)}
+        result["F_ops"] = force_ops
+    elif ops:
+        result["F_ops"] = _factored_ops(model, zeros, True)[1]
+    return result
+
+
+def _header(model: DerivedModel) -> dict[str, Any]:
+    return {
+        "arm": model.arm.name, "mode": model.mode, "n": model.n,
+        "joint_types": model.arm.joint_types, "seconds": round(model.seconds, 4),
+        "snapped": list(model.arm.snapped),  # angles made exact multiples of 90° (arm.py)
+        "representation": model.representation,
+        "representation_reason": model.representation_reason,
+        "parameters": {str(s): {"value": v, "definition": model.params.definitions[str(s)]}
+                       for s, v in model.params.values.items()},
+    }
+
+
 def describe_model(model: DerivedModel, *, zeros: dict[str, ZeroInfo] | None = None,
                    ops: bool = True, forces: bool = True) -> dict[str, Any]:
     """Every function with its expression, zero class and reason, and its operation counts;
-    ``forces``: also the expanded F_i (Eq. 1) as text (their counts need no expansion)."""
+    ``forces``: also the expanded F_i (Eq. 1) as text (their counts need no expansion).
+    A factored model (``representation.py``) is described without expanding it."""
     zeros = zeros or classify_zeros(model)
+    if model.factored_graph is not None:
+        return _describe_factored(model, zeros, ops, forces)
     functions = {}
     counted = all_function_counts(model) if ops else {}
     texts: dict[se.Basic, str] = {}
@@ -158,14 +266,8 @@ def describe_model(model: DerivedModel, *, zeros: dict[str, ZeroInfo] | None = N
         if ops:
             entry["ops"] = counted[expr].as_dict()
         functions[name] = entry
-    result: dict[str, Any] = {
-        "arm": model.arm.name, "mode": model.mode, "n": model.n,
-        "joint_types": model.arm.joint_types, "seconds": round(model.seconds, 4),
-        "snapped": list(model.arm.snapped),  # angles made exact multiples of 90° (arm.py)
-        "parameters": {str(s): {"value": v, "definition": model.params.definitions[str(s)]}
-                       for s, v in model.params.values.items()},
-        "functions": functions,
-    }
+    result = _header(model)
+    result["functions"] = functions
     if ops and forces:
         result["F"] = {f"F{i}": {"expression": str(f)}
                        for i, f in enumerate(force_expressions(model), 1)}

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import symengine as se
 
 from app.dynamics.arm import Arm, Joint
+from app.dynamics.identity import ZeroTest
 from app.dynamics.kinematics import Kinematics
 from app.dynamics.lagrange import (
     composite_step,
@@ -62,6 +63,12 @@ class ZeroInfo:
     rests_on: tuple[str, ...] = ()
     """The zero inertial parameters and declared symmetries it needs (empty for eq5, eq6,
     geometry: those hold whatever the inertial values)."""
+    evidence: str = "expansion"
+    """How the verdict was reached: ``expansion`` (the canonical expanded form is exactly 0
+    or not: today's path), or for a factored model the sentence of ``identity.ZeroTest``
+    (exact random points, with the Schwartz–Zippel bound of a false zero)."""
+    bound: float = 0.0
+    """Probability that a nonzero function was reported zero (0: certain)."""
 
     @property
     def zero(self) -> bool:
@@ -99,6 +106,8 @@ def classify_zeros(model: DerivedModel, *, symbolic: DerivedModel | None = None,
     """
     arm = model.arm
     has_symmetries = any(joint.symmetry for joint in arm.joints)
+    if model.factored_graph is not None:
+        return classify_factored(model)
     if symbolic is None:
         symbolic = model if model.mode == "symbolic" else derive(arm, "symbolic")
     if unsymmetric is None and has_symmetries:
@@ -234,6 +243,120 @@ def _classify(arm: Arm, indices: tuple[int, ...], expr, symbolic_expr, unsymmetr
     return ZeroInfo("geometry", "zero by the arm's kinematic geometry (joint types, lengths, "
                                 "twists, gravity direction): it cancels identically whatever "
                                 "the inertial parameters")
+
+
+# ------------------------------------------------------------------ factored models
+
+
+def classify_factored(model: DerivedModel) -> dict[str, ZeroInfo]:
+    """:func:`classify_zeros` of a factored model without expanding it (``identity.py``):
+    the same classes, each function tested by exact arithmetic at random points in the
+    model's own mode (numeric: the arm's values; symbolic: every parameter random), the
+    zero ones again with parameters random (``parameters``), without the declared
+    symmetries (``symmetry``), and per probe direction for what they rest on."""
+    arm, factored = model.arm, model.factored_graph
+    assert factored is not None
+    own = model.D_ij.zeros.tests  # type: ignore[attr-defined]
+    keys = factored.functions.keys()
+
+    def by_index(key: tuple[int, ...]) -> bool:
+        return len(key) == 3 and (zero_by_equation_5(*key) or zero_by_equation_6(arm, *key[1:]))
+
+    zero = [k for k in keys if own[k].zero and not by_index(k)]
+    own_setting = (factored.values_setting(arm) if model.mode == "numeric"
+                   else factored.structure_setting())
+    tests = dict(own)
+    for key in zero:
+        tests[key] = factored.tester.confirm(key, own_setting, own[key])
+    zero = [k for k in zero if tests[k].zero]
+    structure = (factored.test(zero, factored.structure_setting())
+                 if model.mode == "numeric" else {k: tests[k] for k in zero})
+    unsymmetric: dict[tuple[int, ...], ZeroTest] = {}
+    if any(joint.symmetry for joint in arm.joints):
+        table = arm_parameters(without_symmetries(arm), "symbolic")
+        unsymmetric = factored.test([k for k in zero if structure[k].zero],
+                                    factored.structure_setting(table))
+    flag = lambda test: se.Integer(0) if test is None or test.zero else se.Integer(1)
+    result: dict[str, ZeroInfo] = {}
+    for indices, _ in _all_indices(model.n):
+        key = _key(indices)
+        test = tests[key]
+        info = _classify(arm, indices, flag(test), flag(structure.get(key)),
+                         flag(unsymmetric.get(key)) if unsymmetric else None)
+        if info.kind not in ("eq5", "eq6"):
+            info = dataclasses.replace(info, evidence=test.evidence(), bound=test.bound)
+        result[function_name(indices)] = info
+    candidates = [name for name, info in result.items() if info.kind in ("geometry", "symmetry")]
+    causes = zero_causes_factored(model, candidates)
+    for name in candidates:
+        info, rests_on = result[name], causes[name]
+        if info.kind == "geometry" and rests_on:
+            info = dataclasses.replace(info, kind="inertial_zeros", reason=(
+                "zero because inertial parameters are written as zero: " + "; ".join(rests_on)))
+        elif info.kind == "symmetry" and rests_on:
+            claims = [r for r in rests_on if r.endswith("(declared)")]
+            zeros = [r for r in rests_on if not r.endswith("(declared)")]
+            info = dataclasses.replace(info, reason=(
+                f"zero by the declared symmetries ({'; '.join(claims)})"
+                + (f", and inertial parameters written as zero: {'; '.join(zeros)}"
+                   if zeros else "")))
+        result[name] = dataclasses.replace(info, rests_on=tuple(rests_on))
+    return result
+
+
+def _all_indices(n: int):
+    for i in range(1, n + 1):
+        for j in range(1, n + 1):
+            yield (i, j), None
+    for i in range(1, n + 1):
+        for j in range(1, n + 1):
+            for k in range(1, n + 1):
+                yield (i, j, k), None
+    for i in range(1, n + 1):
+        yield (i,), None
+
+
+def _key(indices: tuple[int, ...]) -> tuple[int, ...]:
+    if len(indices) == 2:
+        return (min(indices), max(indices))
+    if len(indices) == 3:
+        return (indices[0], min(indices[1:]), max(indices[1:]))
+    return indices
+
+
+def zero_causes_factored(model: DerivedModel, names: list[str]) -> dict[str, list[str]]:
+    """:func:`zero_causes` of a factored model: the functions are linear in the
+    pseudo-inertia entries, so a zero rests on a probe symbol exactly when it is nonzero with
+    the pseudo-inertias set to that symbol's direction (the arm's kinematics and gravity, no
+    rotor), tested at exact random points."""
+    if not names:
+        return {}
+    factored = model.factored_graph
+    assert factored is not None
+    arm = model.arm
+    keys = list(dict.fromkeys(_key(tuple(int(c) for c in name[1:])) for name in names))
+    first = min(max(key) for key in keys)
+    found: dict[tuple[int, ...], list[str]] = {key: [] for key in keys}
+    for index, joint in enumerate(arm.joints, start=1):
+        if index < first:
+            continue
+        entries, meaning = _perturbations(joint, index)
+        for symbol_name, what in meaning.items():
+            symbol = se.Symbol(symbol_name)
+            direction = {name: float(se.diff(expr, symbol)) for name, expr in entries.items()
+                         if expr != 0 and float(se.diff(expr, symbol)) != 0}
+            relevant = [k for k in keys if max(k) <= index]
+            if not relevant:
+                continue
+            tests = factored.test(relevant, factored.probe_setting({index: direction}))
+            for key in relevant:
+                if not tests[key].zero:
+                    found[key].append((symbol_name, what))
+    out = {}
+    for name in names:
+        pairs = found[_key(tuple(int(c) for c in name[1:]))]
+        out[name] = [what for _, what in sorted(pairs)]
+    return out
 
 
 def zero_names(info: dict[str, ZeroInfo]) -> list[str]:
