@@ -29,6 +29,11 @@ from fractions import Fraction
 import numpy as np
 import symengine as se
 
+try:  # FLINT's rationals: the same exact arithmetic as Fraction, an order of magnitude faster
+    from flint import fmpq as _fmpq
+except ImportError:  # pragma: no cover - python-flint is a dependency; Fraction still works
+    _fmpq = None
+
 INPUT, CONST, ADD, SUB, MUL = range(5)
 ZERO, ONE = 0, 1
 
@@ -43,6 +48,12 @@ class ExpansionTooLargeError(ValueError):
 def to_fraction(value: float | int | Fraction) -> Fraction:
     """A number as an exact rational (a float's exact binary value)."""
     return value if isinstance(value, Fraction) else Fraction(value)
+
+
+def exact_number(value: Fraction):
+    """``value`` in the exact type the evaluation uses: FLINT's ``fmpq`` when installed
+    (python-flint), else the Fraction itself; both are exact rationals."""
+    return _fmpq(value.numerator, value.denominator) if _fmpq is not None else value
 
 
 class Graph:
@@ -300,16 +311,21 @@ class Schedule:
 
     def run(self, inputs: np.ndarray, exact: bool = False) -> np.ndarray:
         """The outputs (P, outputs) at P points ``inputs`` (P, graph inputs): floats, or
-        exact rationals (object arrays of Fractions) with ``exact``."""
+        with ``exact`` exact rationals (``inputs`` Fractions; object arrays of
+        :func:`exact_number`)."""
         points = len(inputs)
         dtype = object if exact else float
         values = np.empty((self.size, points), dtype=dtype)
         if len(self.constant_ids):
-            constants = (self.constant_values if exact
+            constants = ([exact_number(c) for c in self.constant_values] if exact
                          else [float(c) for c in self.constant_values])
             column = np.empty(len(constants), dtype=dtype)
             column[:] = constants
             values[self.constant_ids] = column[:, None]
+        if exact:
+            cells = np.empty(np.shape(inputs), dtype=object)
+            cells[...] = [[exact_number(x) for x in row] for row in inputs]
+            inputs = cells
         values[self.input_ids] = np.asarray(inputs, dtype=dtype).T[self.input_index]
         for kind, nodes, a, b in self.steps:
             if kind == MUL:
@@ -319,6 +335,44 @@ class Schedule:
             else:
                 values[nodes] = values[a] - values[b]
         return values[self.outputs].T
+
+
+PRIME = 2_147_483_647
+"""2^31 − 1: residues below it multiply within int64."""
+
+
+def residue(value: Fraction, prime: int = PRIME) -> int | None:
+    """``value`` mod ``prime`` (None when its denominator is a multiple of it)."""
+    if value.denominator % prime == 0:
+        return None
+    return value.numerator % prime * pow(value.denominator, -1, prime) % prime
+
+
+def run_modular(schedule: Schedule, inputs: Sequence[Sequence[Fraction]],
+                prime: int = PRIME) -> np.ndarray | None:
+    """The outputs (P, outputs) mod ``prime`` at exact rational points (None if a
+    denominator is a multiple of ``prime``).
+
+    The map Z_(p) → Z/p is a ring homomorphism, so a nonzero residue proves the rational value
+    nonzero (its numerator is then not 0); a zero residue proves nothing (the exact
+    evaluation decides). Vectorised in int64: residues < 2^31 multiply without overflow."""
+    rows = [[residue(x, prime) for x in row] for row in inputs]
+    constants = [residue(c, prime) for c in schedule.constant_values]
+    if any(x is None for row in rows for x in row) or any(c is None for c in constants):
+        return None
+    values = np.zeros((schedule.size, len(rows)), dtype=np.int64)
+    if len(schedule.constant_ids):
+        values[schedule.constant_ids] = np.array(constants, dtype=np.int64)[:, None]
+    values[schedule.input_ids] = np.array(rows, dtype=np.int64).reshape(
+        len(rows), -1).T[schedule.input_index]
+    for kind, nodes, a, b in schedule.steps:
+        if kind == MUL:
+            values[nodes] = values[a] * values[b] % prime
+        elif kind == ADD:
+            values[nodes] = (values[a] + values[b]) % prime
+        else:
+            values[nodes] = (values[a] - values[b]) % prime
+    return values[schedule.outputs].T
 
 
 CHUNK_CELLS = 4_000_000

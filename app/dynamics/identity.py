@@ -8,20 +8,25 @@ N(t, …) = P · Π_g (1 + t_g²)^{d_g} is the zero polynomial, d_g being P's de
 N has total degree D ≤ Σ_pairs 2 d_g + Σ_others d_v (:meth:`dag.Graph.degrees` bounds each
 d from the graph).
 
-The graph is evaluated exactly (python ``Fraction``: no floating point) at points whose t and
+The graph is evaluated exactly (rationals: FLINT's ``fmpq`` from python-flint, or python's
+``Fraction`` without it; no floating point) at points whose t and
 other random inputs are drawn independently and uniformly from the integers
 T = {−2^19, …, 2^19 − 1}:
 
-* a nonzero value at any point proves the function nonzero;
+* a nonzero value at any point proves the function nonzero (found first, cheaply, as a
+  nonzero residue mod the prime 2^31 − 1: the reduction of a rational whose denominator is
+  prime to p is a ring homomorphism, so a nonzero residue proves the rational nonzero; only
+  the functions whose residue is 0 are evaluated in rationals);
 * if N ≢ 0, a point gives 0 with probability at most D/|T| (Schwartz–Zippel), so a function
   zero at k independent points is reported zero with a false-zero probability at most
   (D/|T|)^k, stated with it (``ZeroTest.bound``); where its expansion is small (``dag.expand``
   within a budget) the zero is also confirmed symbolically (``ZeroTest.confirmed``).
 
 Parameters that are not random (numeric mode: the arm's values) are exact as given: a float's
-exact binary value, and a generic fixed angle the point of the unit circle at t = tan(α/2)
-(its float), within round-off of (cos α, sin α) and exactly on the circle, so that the
-identities c² + s² = 1 the structure relies on hold exactly.
+exact binary value, and a generic fixed angle the point of the unit circle at the rational
+t nearest tan(α/2) with a denominator up to 2^26, within round-off of (cos α, sin α) and
+exactly on the circle, so that the identities c² + s² = 1 the structure relies on hold
+exactly.
 """
 
 from __future__ import annotations
@@ -36,7 +41,7 @@ import numpy as np
 import symengine as se
 
 from app.dynamics.canonical import reduce_unit_pairs
-from app.dynamics.dag import ExpansionTooLargeError, expand
+from app.dynamics.dag import ExpansionTooLargeError, Schedule, expand, run_modular
 from app.dynamics.factored import FactoredFunctions
 
 SET_BITS = 20
@@ -44,8 +49,9 @@ SET_SIZE = 2 ** SET_BITS
 """|T|: random inputs are integers in [−2^19, 2^19)."""
 POINTS = 3
 """Independent points at which a function must vanish to be reported zero."""
-CONFIRM_BUDGET = 3000
-"""Terms within which a zero is confirmed by expansion."""
+CONFIRM_BUDGET = 400
+"""Terms within which a zero is confirmed by expansion (any one product; all of them
+together at most 10 times that): beyond, the random points' bound stands."""
 
 
 def circle_point(t: Fraction) -> tuple[Fraction, Fraction]:
@@ -54,9 +60,16 @@ def circle_point(t: Fraction) -> tuple[Fraction, Fraction]:
     return (1 - t * t) / d, 2 * t / d
 
 
+ANGLE_DENOMINATOR = 2 ** 26
+"""t of a fixed angle: the closest rational with a denominator up to this to tan(α/2)
+(|error| ≲ 2^-52 for |t| ≤ 1: within round-off of the float, with half its digits)."""
+
+
 def exact_angle(cos: float, sin: float) -> tuple[Fraction, Fraction]:
-    """The rational point of the unit circle at t = tan(α/2), α = atan2(sin, cos)."""
-    return circle_point(Fraction(math.tan(math.atan2(sin, cos) / 2)))
+    """A rational point of the unit circle at t ≈ tan(α/2), α = atan2(sin, cos): within
+    round-off of (cos, sin) (see :data:`ANGLE_DENOMINATOR`) and exactly on the circle."""
+    t = Fraction(math.tan(math.atan2(sin, cos) / 2)).limit_denominator(ANGLE_DENOMINATOR)
+    return circle_point(t)
 
 
 @dataclass(frozen=True)
@@ -133,6 +146,13 @@ class ZeroTester:
         self._degrees: np.ndarray | None = None
         self.groups = groups
         self.rng = random.Random(seed)
+        self._schedules: dict[tuple[int, ...], Schedule] = {}
+
+    def _schedule(self, outputs: tuple[int, ...]) -> Schedule:
+        found = self._schedules.get(outputs)
+        if found is None:
+            found = self._schedules[outputs] = self.functions.graph.schedule(outputs)
+        return found
 
     def degrees(self) -> np.ndarray:
         if self._degrees is None:
@@ -183,11 +203,22 @@ class ZeroTester:
         for _ in range(points):
             if not pending:
                 break
-            schedule = self.functions.graph.schedule([nodes[k] for k in pending])
-            rows = np.empty((len(settings), len(self.functions.graph.inputs)), dtype=object)
-            for r, s in enumerate(settings):
-                rows[r, :] = self.point(s)
-            values = schedule.run(rows, exact=True)
+            rows = [self.point(s) for s in settings]
+            # a nonzero residue proves a value nonzero (cheap, int64); the rest exactly
+            modular = run_modular(self._schedule(tuple(nodes[k] for k in pending)), rows)
+            if modular is not None:
+                undecided = [key for column, key in enumerate(pending)
+                             if not modular[:, column].any()]
+                for key in pending:
+                    if key not in undecided:
+                        result[key] = ZeroTest(False, 1)
+                pending = undecided
+                if not pending:
+                    break
+            schedule = self._schedule(tuple(nodes[k] for k in pending))
+            cells = np.empty((len(settings), len(self.functions.graph.inputs)), dtype=object)
+            cells[...] = rows
+            values = schedule.run(cells, exact=True)
             still = []
             for column, key in enumerate(pending):
                 if any(values[r, column] != 0 for r in range(len(settings))):
@@ -222,7 +253,7 @@ class ZeroTester:
         pairs = list(setting.pairs)
         try:
             value = expand(self.functions.graph, self.functions.node(key), symbols,
-                           lambda e: reduce_unit_pairs(e, pairs), budget)
+                           lambda e: reduce_unit_pairs(e, pairs), budget, 10 * budget)
             value = reduce_unit_pairs(value, pairs)
         except ExpansionTooLargeError:
             return test

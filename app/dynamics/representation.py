@@ -40,7 +40,13 @@ EXPANSION_BUDGET = 20_000
 def generic_angles(params: ArmParameters) -> list[str]:
     """The fixed angles of a symbolic table that are not multiples of 90° (by cos name)."""
     joints = {v.cos for v in params.variables if v.type == "R"}
-    return [str(cos)[1:] for cos, _ in params.unit_pairs if cos not in joints]
+    names = []
+    for cos, _ in params.unit_pairs:
+        if cos not in joints:
+            stem = str(cos)[1:]
+            base = stem.rstrip("0123456789")
+            names.append({"a": "alpha", "th": "theta"}.get(base, base) + stem[len(base):])
+    return names
 
 
 def choose_representation(arm: Arm) -> tuple[Representation, str]:
@@ -148,8 +154,10 @@ class Factored:
 
     # ------------------------------------------------------------ expansion on demand
     def expand(self, key: tuple[int, ...], mode: Mode, values: Mapping[se.Symbol, float],
-               budget: int = EXPANSION_BUDGET) -> se.Basic:
-        """One function expanded to today's canonical form: numeric mode with ``values``."""
+               budget: int | None = None) -> se.Basic:
+        """One function expanded to today's canonical form: numeric mode with ``values``;
+        ExpansionTooLargeError past ``budget`` terms (default :data:`EXPANSION_BUDGET`)."""
+        budget = EXPANSION_BUDGET if budget is None else budget
         inputs = self.functions.graph.inputs
         variables = set(self.functions.variables)
         joint = [(v.cos, v.sin) for v in self.params.variables if v.type == "R"]
@@ -189,8 +197,9 @@ class LazyFunctions(Mapping):
                 except ExpansionTooLargeError as error:
                     name = "D" + "".join(str(i) for i in full)
                     raise ExpansionTooLargeError(
-                        f"{name}: its expanded form has {error} (budget {EXPANSION_BUDGET}); "
-                        "the arm's generic angles make it dense — evaluate it instead") from None
+                        f"{name}: its expanded form has {error} (budget {EXPANSION_BUDGET} "
+                        "terms): the arm's generic angles make it dense; evaluate it instead"
+                    ) from None
         return self._cache[key]
 
     def __iter__(self) -> Iterator:

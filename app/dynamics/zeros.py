@@ -19,11 +19,15 @@ Every function gets one class, the first that applies:
 * ``nonzero``.
 
 What a zero rests on (``ZeroInfo.rests_on``: the zero inertial parameters and the declared
-symmetries it needs) is found with one extra derivation of the functions concerned: the arm's
-numbers for its kinematics, and as its only inertial parameters one symbol per pseudo-inertia
-entry written as zero and one per declared symmetry (a perturbation that breaks it). The
-functions are linear in the pseudo-inertia entries (Eqs. 2–4), so a zero rests on exactly
-the symbols its expression there contains.
+symmetries it needs) is found with probe directions: the arm's numbers for its kinematics,
+and as its only inertial parameters one symbol per pseudo-inertia entry written as zero and
+one per declared symmetry (a perturbation that breaks it). The functions are linear in the
+pseudo-inertia entries (Eqs. 2–4), so a zero rests on exactly the symbols whose direction
+makes it nonzero, tested in exact arithmetic at random points (:func:`zero_causes`).
+
+A ``factored`` model (``representation.py``) is classified without expanding anything
+(:func:`classify_factored`): each function is tested by exact arithmetic at random points
+(``identity.py``), with the Schwartz–Zippel bound of a false zero in ``ZeroInfo.bound``.
 
 The classes' labels, colours and descriptions are in :mod:`app.dynamics.vocabulary`.
 """
@@ -38,19 +42,13 @@ import symengine as se
 
 from app.dynamics.arm import Arm, Joint
 from app.dynamics.identity import ZeroTest
-from app.dynamics.kinematics import Kinematics
-from app.dynamics.lagrange import (
-    composite_step,
-    coriolis_function,
-    gravity_functions,
-    inertia_function,
-)
 from app.dynamics.model import DerivedModel, derive, function_name
 from app.dynamics.parameters import (
     ENTRY_DEFINITIONS,
     arm_parameters,
     pseudo_inertia_structure,
 )
+from app.dynamics.representation import Factored
 from app.dynamics.vocabulary import ZeroClass
 
 
@@ -108,15 +106,18 @@ def classify_zeros(model: DerivedModel, *, symbolic: DerivedModel | None = None,
     has_symmetries = any(joint.symmetry for joint in arm.joints)
     if model.factored_graph is not None:
         return classify_factored(model)
+    path = model.representation
     if symbolic is None:
-        symbolic = model if model.mode == "symbolic" else derive(arm, "symbolic")
+        symbolic = model if model.mode == "symbolic" else derive(arm, "symbolic",
+                                                                representation=path)
     if unsymmetric is None and has_symmetries:
-        unsymmetric = derive(without_symmetries(arm), "symbolic")
+        unsymmetric = derive(without_symmetries(arm), "symbolic", representation=path)
+    flag = lambda other, name: se.Integer(0) if other.is_zero(name) else se.Integer(1)
     result: dict[str, ZeroInfo] = {}
     for indices, expr in model.functions():
         name = function_name(indices)
-        result[name] = _classify(arm, indices, expr, symbolic.function(name),
-                                 unsymmetric.function(name) if unsymmetric else None)
+        result[name] = _classify(arm, indices, expr, flag(symbolic, name),
+                                 flag(unsymmetric, name) if unsymmetric else None)
     candidates = [name for name, info in result.items() if info.kind in ("geometry", "symmetry")]
     causes = zero_causes(arm, candidates)
     for name in candidates:
@@ -168,57 +169,39 @@ def _perturbations(joint: Joint, index: int) -> tuple[dict[str, se.Basic], dict[
     return entries, meaning
 
 
-class _Lazy(dict):
-    """D_ab computed on first use (only the functions asked about are derived)."""
-
-    def __init__(self, compute) -> None:
-        super().__init__()
-        self._compute = compute
-
-    def __missing__(self, key):
-        value = self[key] = self._compute(*key)
-        return value
-
-
-def zero_causes(arm: Arm, names: list[str]) -> dict[str, list[str]]:
+def zero_causes(arm: Arm, names: list[str], factored: Factored | None = None
+                ) -> dict[str, list[str]]:
     """For each function in ``names`` (zero for ``arm``), the zero inertial parameters and
-    declared symmetries it rests on, found as the module docstring says; [] when it is zero
-    whatever the inertial values (kinematic geometry)."""
+    declared symmetries it rests on; [] when it is zero whatever the inertial values
+    (kinematic geometry).
+
+    The functions are linear in the pseudo-inertia entries (Eqs. 2–4), so a zero rests on a
+    probe symbol exactly when it is nonzero with the pseudo-inertias set to that symbol's
+    direction alone (the arm's kinematics and gravity, no rotor): tested in exact arithmetic
+    at random points of the factored graph (``identity.py``), for either representation.
+    (An expanded probe in floating point kept round-off residues such as 2.2e-16 S5 C5 Jxy5
+    as a dependence, issue 13.)"""
     if not names:
         return {}
-    params = arm_parameters(arm, "numeric")
+    factored = factored or Factored(arm)
+    keys = list(dict.fromkeys(_key(tuple(int(c) for c in name[1:])) for name in names))
     # a function of indices I involves only links p >= max(I) (Eqs. 2-4): probe those only
-    first = min(max(int(c) for c in name[1:]) for name in names)
-    meaning: dict[str, str] = {}
-    matrices = []
+    first = min(max(key) for key in keys)
+    found: dict[tuple[int, ...], list[tuple[str, str]]] = {key: [] for key in keys}
     for index, joint in enumerate(arm.joints, start=1):
         if index < first:
-            matrices.append(se.zeros(4, 4))
             continue
-        e, what = _perturbations(joint, index)
-        meaning.update(what)
-        matrices.append(se.DenseMatrix(4, 4, [
-            e["Jxx"], e["Jxy"], e["Jxz"], e["mx"], e["Jxy"], e["Jyy"], e["Jyz"], e["my"],
-            e["Jxz"], e["Jyz"], e["Jzz"], e["mz"], e["mx"], e["my"], e["mz"], e["m"]]))
-    kin = Kinematics(dataclasses.replace(params, J=matrices))
-    W: _Lazy = _Lazy(lambda j: se.zeros(4, 4) if j > arm.n else composite_step(kin, j, W[(j + 1,)]))
-    D_ij = _Lazy(lambda i, j: inertia_function(kin, {j: W[(j,)]}, i, j))
-    derivative: dict[tuple[int, int, int], se.Basic] = {}
-    gravity: dict[int, se.Basic] = {}
-    result: dict[str, list[str]] = {}
-    for name in names:
-        indices = tuple(int(c) for c in name[1:])
-        if len(indices) == 2:
-            expr = D_ij[(min(indices), max(indices))]
-        elif len(indices) == 3:
-            i, j, k = indices
-            expr = coriolis_function(kin, D_ij, i, min(j, k), max(j, k), derivative)
-        else:
-            gravity = gravity or gravity_functions(kin)  # cheap: first moments only
-            expr = gravity[indices[0]]
-        found = sorted({str(s) for s in expr.free_symbols} & set(meaning))
-        result[name] = [meaning[s] for s in found]
-    return result
+        relevant = [k for k in keys if max(k) <= index]
+        entries, meaning = _perturbations(joint, index)
+        for symbol_name, what in meaning.items():
+            symbol = se.Symbol(symbol_name)
+            direction = {name: float(se.diff(expr, symbol)) for name, expr in entries.items()}
+            tests = factored.test(relevant, factored.probe_setting({index: direction}))
+            for key in relevant:
+                if not tests[key].zero:
+                    found[key].append((symbol_name, what))
+    return {name: [what for _, what in sorted(found[_key(tuple(int(c) for c in name[1:]))])]
+            for name in names}
 
 
 def _classify(arm: Arm, indices: tuple[int, ...], expr, symbolic_expr, unsymmetric_expr
@@ -276,18 +259,18 @@ def classify_factored(model: DerivedModel) -> dict[str, ZeroInfo]:
         table = arm_parameters(without_symmetries(arm), "symbolic")
         unsymmetric = factored.test([k for k in zero if structure[k].zero],
                                     factored.structure_setting(table))
-    flag = lambda test: se.Integer(0) if test is None or test.zero else se.Integer(1)
+    verdict = lambda test: se.Integer(0) if test is None or test.zero else se.Integer(1)
     result: dict[str, ZeroInfo] = {}
     for indices, _ in _all_indices(model.n):
         key = _key(indices)
         test = tests[key]
-        info = _classify(arm, indices, flag(test), flag(structure.get(key)),
-                         flag(unsymmetric.get(key)) if unsymmetric else None)
+        info = _classify(arm, indices, verdict(test), verdict(structure.get(key)),
+                         verdict(unsymmetric.get(key)) if unsymmetric else None)
         if info.kind not in ("eq5", "eq6"):
             info = dataclasses.replace(info, evidence=test.evidence(), bound=test.bound)
         result[function_name(indices)] = info
     candidates = [name for name, info in result.items() if info.kind in ("geometry", "symmetry")]
-    causes = zero_causes_factored(model, candidates)
+    causes = zero_causes(arm, candidates, factored)
     for name in candidates:
         info, rests_on = result[name], causes[name]
         if info.kind == "geometry" and rests_on:
@@ -322,41 +305,6 @@ def _key(indices: tuple[int, ...]) -> tuple[int, ...]:
     if len(indices) == 3:
         return (indices[0], min(indices[1:]), max(indices[1:]))
     return indices
-
-
-def zero_causes_factored(model: DerivedModel, names: list[str]) -> dict[str, list[str]]:
-    """:func:`zero_causes` of a factored model: the functions are linear in the
-    pseudo-inertia entries, so a zero rests on a probe symbol exactly when it is nonzero with
-    the pseudo-inertias set to that symbol's direction (the arm's kinematics and gravity, no
-    rotor), tested at exact random points."""
-    if not names:
-        return {}
-    factored = model.factored_graph
-    assert factored is not None
-    arm = model.arm
-    keys = list(dict.fromkeys(_key(tuple(int(c) for c in name[1:])) for name in names))
-    first = min(max(key) for key in keys)
-    found: dict[tuple[int, ...], list[str]] = {key: [] for key in keys}
-    for index, joint in enumerate(arm.joints, start=1):
-        if index < first:
-            continue
-        entries, meaning = _perturbations(joint, index)
-        for symbol_name, what in meaning.items():
-            symbol = se.Symbol(symbol_name)
-            direction = {name: float(se.diff(expr, symbol)) for name, expr in entries.items()
-                         if expr != 0 and float(se.diff(expr, symbol)) != 0}
-            relevant = [k for k in keys if max(k) <= index]
-            if not relevant:
-                continue
-            tests = factored.test(relevant, factored.probe_setting({index: direction}))
-            for key in relevant:
-                if not tests[key].zero:
-                    found[key].append((symbol_name, what))
-    out = {}
-    for name in names:
-        pairs = found[_key(tuple(int(c) for c in name[1:]))]
-        out[name] = [what for _, what in sorted(pairs)]
-    return out
 
 
 def zero_names(info: dict[str, ZeroInfo]) -> list[str]:

@@ -14,13 +14,13 @@ that are near zero).
 The 200 random arms (seeded, deterministic: case c uses ``default_rng(SEED + c)``) have 1–8
 joints, random R/P mixes (every fourth arm has a prismatic first joint), random theta and d
 offsets, full inertia tensors and gravity in a random direction. Twists alpha are arbitrary
-angles for n ≤ 5 joints but multiples of 90° for n ≥ 6: measured here, arbitrary twists blow
-up the expanded canonical form from about six joints on (a generic 7-joint arm took 14 s to
-derive and seconds to tens of seconds to compile), while multiples of 90° — every real arm —
-keep 8 joints to seconds of derivation (0.1–5 s measured). Compiling the evaluator of a 7- or
-8-joint arm (common-subexpression elimination over up to ~10^5 terms) still takes up to ~6 s,
-so they are fewer than the small arms; the whole file takes about 80 s of CPU time, some 45 s
-on 2 cores.
+angles for every joint count, except on every third arm of 6 or more joints, whose twists are
+multiples of 90° (as on real arms): issue 13 lifted the old restriction to right angles from
+six joints on. Arms with a generic angle are derived in the factored representation
+(``representation.py``: a shared expression graph, milliseconds to derive and compile even
+for 8 joints), arms with right angles only in today's expanded one, whose 7- and 8-joint
+evaluators take seconds to compile (common-subexpression elimination over up to ~10^5
+terms); both are checked here.
 
 Symbolic mode is checked on a subset (every parameter a symbol, evaluated with the parameter
 values as inputs), and a negative control shows the comparison fails for a wrong model.
@@ -39,6 +39,8 @@ from app.arm_files import library_arms, load_arm
 from app.dynamics.arm import Arm
 from app.dynamics.evaluate import evaluate
 from app.dynamics.model import derive
+from app.dynamics.parameters import exact_trig
+from app.dynamics.representation import choose_representation
 
 TOLERANCE = 1e-9
 SEED = 20_260_000
@@ -67,7 +69,7 @@ def case_arm(case: int) -> tuple[Arm, np.random.Generator]:
     """The random arm of one case, and the generator its samples continue from."""
     n = CASES[case]
     rng = np.random.default_rng(SEED + case)
-    arm = random_arm(rng, n, prismatic_first=case % 4 == 0, nice_angles=n >= 6)
+    arm = random_arm(rng, n, prismatic_first=case % 4 == 0, nice_angles=n >= 6 and case % 3 == 0)
     return arm, rng
 
 
@@ -78,8 +80,12 @@ def test_cases_cover_the_issue() -> None:
     assert sum(arm.joints[0].type == "P" for arm in arms) >= 50
     mixed = [arm for arm in arms if "R" in arm.joint_types and "P" in arm.joint_types]
     assert len(mixed) >= 80
-    twists = [joint.alpha for arm in arms if arm.n <= 5 for joint in arm.joints]
-    assert any(abs(np.sin(2 * t)) > 0.1 for t in twists)  # arbitrary angles present
+    for n in range(1, 9):  # arbitrary angles at every joint count (issue 13)
+        twists = [joint.alpha for arm in arms if arm.n == n for joint in arm.joints]
+        assert sum(abs(np.sin(2 * t)) > 0.1 for t in twists) >= n
+    factored = {arm.n for arm in arms if choose_representation(arm)[0] == "factored"}
+    assert factored == set(range(1, 9))
+    assert any(arm.n == 8 and all(exact_trig(j.alpha) for j in arm.joints) for arm in arms)
     for arm in arms:
         assert np.isclose(np.linalg.norm(arm.gravity), 9.81)
         assert all(joint.inertia.xy != 0 for joint in arm.joints)
@@ -100,12 +106,13 @@ SYMBOLIC_CASES = 24
 def test_symbolic_mode_matches_pinocchio(case: int) -> None:
     """Every nonzero parameter a symbol; evaluated with the arm's values as inputs.
 
-    n ≤ 3 with arbitrary twists, n = 4–5 with multiples of 90° (symbolic twist pairs
-    ca_i, sa_i make larger arms slow to derive).
+    1–8 joints with arbitrary twists (symbolic twist pairs ca_i, sa_i: the factored graph),
+    every fourth arm with multiples of 90° (the expanded form) up to 5 joints.
     """
-    n = 1 + case % 5
+    nice = case % 4 == 3
+    n = 1 + case % 5 if nice else 1 + case % 8
     rng = np.random.default_rng(SEED + 10_000 + case)
-    arm = random_arm(rng, n, prismatic_first=case % 3 == 0, nice_angles=n >= 4)
+    arm = random_arm(rng, n, prismatic_first=case % 3 == 0, nice_angles=nice)
     q, qd, qdd = random_samples(rng, n, SAMPLES)
     model = derive(arm, "symbolic")
     assert model.params.values, "symbolic mode should have parameter symbols"
@@ -182,9 +189,10 @@ def test_oracle_catches_a_perturbed_parameter(field: str) -> None:
 # ------------------------------------------------------------ every joint form (issue 13)
 # Held-out random arms of each form, seeded apart from the cases above: modified DH (Craig)
 # and origin + axis (URDF-style) joints, and standard DH again with a base and a tool. Twists
-# (or origins' rpy and axes) are arbitrary for n ≤ 5 and right angles / principal axes for
-# n ≥ 6, as for the standard cases above (issue 13, item 1 lifts that later). Every other arm
-# has a random base placement (gravity in world axes) and a random tool on its last link.
+# (or origins' rpy and axes) are arbitrary at every joint count (issue 13, item 1 lifted the
+# restriction of n ≥ 6 to right angles), except on every third case, which has right angles
+# and principal axes. Every other arm has a random base placement (gravity in world axes) and
+# a random tool on its last link.
 
 FORM_COUNTS = {8: 3, 7: 3, 6: 4, 5: 5, 4: 6, 3: 6, 2: 6, 1: 6}
 FORM_CASES = [(form, n, c) for form in ("modified", "transform", "standard")
@@ -195,7 +203,7 @@ def form_case_arm(form: str, n: int, c: int) -> tuple[Arm, np.random.Generator]:
     """The random arm of one form case (seeded by form, joint count and case)."""
     rng = np.random.default_rng([SEED, 13, FORMS.index(form), n, c])
     extras = c % 2 == 0 or form == "standard"
-    arm = random_arm(rng, n, prismatic_first=c % 4 == 1, nice_angles=n >= 6, form=form,
+    arm = random_arm(rng, n, prismatic_first=c % 4 == 1, nice_angles=c % 3 == 2, form=form,
                      base=extras, tool=extras)
     return arm, rng
 
@@ -213,6 +221,9 @@ def test_form_cases_cover_the_issue() -> None:
     assert all(joint.form == "transform" for joint in transform)
     assert any(max(abs(x) for x in joint.axis) < 0.99 for joint in transform)  # oblique axes
     assert all(arm.convention == "modified" for f, arm in arms if f == "modified")
+    for form in FORMS:  # arbitrary angles at 6–8 joints too (issue 13)
+        assert {arm.n for f, arm in arms if f == form and arm.n >= 6
+                and choose_representation(arm)[0] == "factored"} == {6, 7, 8}
 
 
 @pytest.mark.parametrize(("form", "n", "c"), FORM_CASES)
@@ -224,12 +235,12 @@ def test_every_form_matches_pinocchio(form: str, n: int, c: int) -> None:
 
 
 @pytest.mark.parametrize("form", ["modified", "transform"])
-@pytest.mark.parametrize("n", [1, 2, 3])
+@pytest.mark.parametrize("n", [1, 2, 3, 6, 8])
 def test_every_form_symbolic_matches_pinocchio(form: str, n: int) -> None:
-    """Symbolic mode: modified DH with arbitrary twists, the URDF form with right angles
-    (every generic rpy angle is another symbol pair; item 1 of the issue handles dense arms)."""
+    """Symbolic mode: modified DH and the URDF form with arbitrary angles (every generic rpy
+    angle another symbol pair: the factored graph), and with right angles for n = 2."""
     rng = np.random.default_rng([SEED, 14, FORMS.index(form), n])
-    arm = random_arm(rng, n, nice_angles=form == "transform", form=form, base=True, tool=True)
+    arm = random_arm(rng, n, nice_angles=n == 2, form=form, base=True, tool=True)
     q, qd, qdd = random_samples(rng, n, SAMPLES)
     model = derive(arm, "symbolic")
     assert model.params.values
