@@ -28,6 +28,7 @@ from app.dynamics.canonical import canonical, reduce_unit_pairs
 from app.dynamics.dag import ExpansionTooLargeError, expand
 from app.dynamics.factored import ENTRY_NAMES, FactoredFunctions, entry_name, factored_functions
 from app.dynamics.identity import Setting, ZeroTest, ZeroTester, exact_angle
+from app.dynamics.kinematics import link_transform
 from app.dynamics.parameters import ArmParameters, arm_parameters
 from app.dynamics.vocabulary import Mode
 
@@ -49,15 +50,53 @@ def generic_angles(params: ArmParameters) -> list[str]:
     return names
 
 
+DENSE_TERMS = 500
+"""Terms of the symbolic transform products A_j⋯A_n (:func:`transform_terms`) past which an
+arm with right angles only is dense too (many nonzero offsets: an 8-joint URDF-style arm
+with every origin's xyz nonzero has 860–940 and took minutes expanded); the library arms have
+21–311 (iiwa7)."""
+PROBE_CAP = 2000
+"""Terms at which :func:`transform_terms` stops counting."""
+
+
+def _terms(expr: se.Basic) -> int:
+    if expr == 0:
+        return 0
+    return len(expr.args) if isinstance(expr, se.Add) else 1
+
+
+def transform_terms(arm: Arm, cap: int = PROBE_CAP) -> tuple[int, bool]:
+    """Σ_j terms of the symbolic A_j⋯A_n (each product expanded, as the expanded derivation
+    keeps them), and whether the count stopped at ``cap``: milliseconds, a measure of how
+    large the expanded form grows."""
+    params = arm_parameters(arm, "symbolic")
+    product = None
+    total = 0
+    for j in range(arm.n, 0, -1):
+        link = link_transform(params, j)
+        product = link if product is None else (link * product).applyfunc(se.expand)
+        total += sum(_terms(entry) for entry in product)
+        if total > cap:
+            return total, True
+    return total, False
+
+
 def choose_representation(arm: Arm) -> tuple[Representation, str]:
-    """The representation for ``arm``, and why (see the module docstring)."""
+    """The representation for ``arm``, and why (see the module docstring): ``factored``
+    when a fixed angle is generic, or when the transforms have more than
+    :data:`DENSE_TERMS` terms expanded; else ``expanded``."""
     angles = generic_angles(arm_parameters(arm, "symbolic"))
-    if not angles:
-        return "expanded", ("every fixed angle is a multiple of 90°: the expanded canonical "
-                            "form stays sparse")
-    shown = ", ".join(angles[:4]) + (", …" if len(angles) > 4 else "")
-    return "factored", (f"{len(angles)} fixed angle(s) not a multiple of 90° ({shown}): kept "
-                        "as a shared factored graph, expanded only on demand")
+    if angles:
+        shown = ", ".join(angles[:4]) + (", …" if len(angles) > 4 else "")
+        return "factored", (f"{len(angles)} fixed angle(s) not a multiple of 90° ({shown}): "
+                            "kept as a shared factored graph, expanded only on demand")
+    terms, _ = transform_terms(arm, DENSE_TERMS)
+    if terms > DENSE_TERMS:
+        return "factored", (f"right angles, but the expanded transforms have more than "
+                            f"{DENSE_TERMS} terms: kept as a shared factored graph, expanded "
+                            "only on demand")
+    return "expanded", (f"every fixed angle is a multiple of 90° and the expanded transforms "
+                        f"have {terms} terms: the expanded canonical form stays sparse")
 
 
 def _exact(value: float) -> Fraction:

@@ -1,6 +1,16 @@
 """How long deriving an arm's structure will take, estimated before a worker is spent on it.
 
-The symbolic derivation (Eqs. 2–4) works on products of the link transforms A_j⋯A_n, whose
+Two cost models, one per representation the core chooses
+(``app.dynamics.representation.choose_representation``, issue 13):
+
+* ``factored`` (a generic fixed angle, or transforms too large expanded): the shared graph
+  grows polynomially, ~n² times the number of generic angles; the worker's task measured
+  0.05–6 s for 3–8 joints in every form with every angle generic (``FACTORED_SECONDS``,
+  ``python -m benchmarks.run dense``, the shared 2-core machine at load average ~14): never
+  near the time limit, so such arms are not refused.
+* ``expanded``: as below.
+
+The expanded symbolic derivation (Eqs. 2–4) works on products of the link transforms A_j⋯A_n, whose
 entries are expanded polynomials; its time grows with their size. The probe builds those
 products of the arm's own symbolic parameter table (``kinematics.link_transform``, the
 engine's canonical expansion) and counts their terms: milliseconds, and bounded — once the
@@ -19,11 +29,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import symengine as se
-
 from app.dynamics.arm import Arm
-from app.dynamics.kinematics import link_transform
 from app.dynamics.parameters import arm_parameters
+from app.dynamics.representation import choose_representation, generic_angles
+from app.dynamics.representation import transform_terms as _transform_terms
 
 HOPELESS_TERMS = 2000
 """Terms of the transform products past which the probe stops (estimate > 9 minutes)."""
@@ -33,6 +42,12 @@ EXPONENT = 2.551
 0–5 generic twists, PUMA 560, Stanford): within a factor 3.5 of every measured time, higher
 than the measured one for the sparse library arms (×4–6) and lower for a 6-joint arm with
 one generic twist (×1/3.4)."""
+FACTORED_SECONDS = 0.006
+"""Seconds per n² (generic angles + 2) of a factored arm's task (derive symbolic, the numeric
+model, zeros, describe_model): 0.006 × 64 × 42 ≈ 16 s for the densest 8-joint URDF-style arm
+(measured 5.5 s), 1.7 s for a 6-joint modified-DH arm (measured 1.7 s): within a factor 3
+of the 15 arms measured (``benchmarks/bench_dense.py``'s arms of seed 0, 3–8 joints, three
+forms; in-process task times at load average ~14)."""
 MIN_REFUSED = 10.0
 """Seconds below which no arm is refused, whatever the time limit: the fit is for slow arms
 (it overestimates the quick ones) and the time limit catches a wrong guess."""
@@ -45,6 +60,8 @@ class Estimate:
     seconds: float
     terms: int
     capped: bool  # the probe stopped at HOPELESS_TERMS: seconds is a lower bound
+    representation: str = "expanded"
+    """The core's representation of the arm (``expanded`` or ``factored``)."""
 
     def hopeless(self, time_limit: float) -> bool:
         return self.seconds > max(time_limit, MIN_REFUSED)
@@ -53,31 +70,21 @@ class Estimate:
         return f"more than {self.seconds:.0f} s" if self.capped else f"about {self.seconds:.0f} s"
 
 
-def _terms(expr: se.Basic) -> int:
-    if expr == 0:
-        return 0
-    return len(expr.args) if isinstance(expr, se.Add) else 1
-
-
 def transform_terms(arm: Arm, cap: int = HOPELESS_TERMS) -> tuple[int, bool]:
     """Σ_j terms of A_j⋯A_n (each product expanded, as the derivation keeps them), and whether
-    the count stopped at ``cap``."""
-    params = arm_parameters(arm, "symbolic")
-    product = None
-    total = 0
-    for j in range(arm.n, 0, -1):
-        link = link_transform(params, j)
-        product = link if product is None else (link * product).applyfunc(se.expand)
-        total += sum(_terms(entry) for entry in product)
-        if total > cap:
-            return total, True
-    return total, False
+    the count stopped at ``cap`` (``representation.transform_terms``)."""
+    return _transform_terms(arm, cap)
 
 
 def estimate(arm: Arm) -> Estimate:
     """The estimated seconds of deriving ``arm``'s structure (symbolic; numeric mode derives
     the symbolic model first, so the same), with declared symmetries counted twice (a second
-    derivation without them is needed for the zeros)."""
+    derivation without them is needed for the zeros). A factored arm by the factored model
+    (module docstring), its terms the generic angles' count."""
+    representation, _ = choose_representation(arm)
+    if representation == "factored":
+        angles = len(generic_angles(arm_parameters(arm, "symbolic")))
+        return Estimate(FACTORED_SECONDS * arm.n ** 2 * (angles + 2), angles, False, "factored")
     terms, capped = transform_terms(arm)
     seconds = math.exp(LOG_SECONDS + EXPONENT * math.log(max(terms, 1)))
     if any(joint.symmetry for joint in arm.joints):

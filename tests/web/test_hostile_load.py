@@ -51,6 +51,15 @@ def _generic(n: int, seed: int = 7) -> dict:
     return arm
 
 
+def _dense_urdf(n: int = 8, seed: int = 7) -> dict:
+    """A random URDF-style arm with every origin's rpy and axis generic: the densest arms
+    (issue 13), estimated at about 16 s in the factored representation."""
+    arm = random_arm(np.random.default_rng(seed), n, prismatic_probability=0.0,
+                     form="transform").model_dump(mode="json")
+    arm["name"] = f"dense urdf {n}"
+    return arm
+
+
 def _derivations(client: TestClient) -> list:
     return [job for job in client.app.state.pool._jobs.values() if job.task == "derivation"]
 
@@ -205,16 +214,31 @@ def test_row10_the_default_time_limit_fits_a_page() -> None:
 @pytest.mark.parametrize("path", ["/api/derivations", "/api/zeros"])
 def test_row10_a_hopeless_derivation_is_refused_at_once_with_an_estimate(tmp_path: Path,
                                                                         path: str) -> None:
-    with TestClient(create_app(make_settings(tmp_path))) as client:
-        arm = _generic(6)
+    """Past the time limit by the estimate: refused before a worker is spent. Since issue 13
+    (the factored representation) no arm is near the default 60 s, so the limit here is 10 s
+    and the arm the densest kind, URDF-style with every angle generic (estimated ~16 s)."""
+    with TestClient(create_app(make_settings(tmp_path, job_time_limit=10.0))) as client:
+        arm = _dense_urdf()
         answer = client.post(path, json={"arm": arm, "mode": "numeric"})
         assert answer.status_code == 422, answer.text
         detail = answer.json()["detail"][0]
         assert detail["loc"] == ["body", "arm"]
-        assert "'generic 6'" in detail["msg"] and "time limit of 60 s" in detail["msg"]
-        assert "6 twists not a multiple of 90°" in detail["msg"]
+        assert "'dense urdf 8'" in detail["msg"] and "time limit of 10 s" in detail["msg"]
+        assert "would take about" in detail["msg"]
         assert not _derivations(client)  # no worker was spent on it
         assert client.post(path, json={"arm": "puma560"}).status_code in {200, 202}
+
+
+def test_row10_a_generic_six_joint_arm_is_derived_now(tmp_path: Path) -> None:
+    """Issue 13: the arm the old estimate refused (6 generic twists) is derived, factored."""
+    with TestClient(create_app(make_settings(tmp_path))) as client:
+        answer = client.post("/api/derivations", json={"arm": _generic(6), "mode": "numeric"})
+        assert answer.status_code == 202, answer.text
+        status = _follow(client, answer.json()["id"])
+        assert status["status"] == "done", status
+        assert status["result"]["representation"] == "factored"
+        zeros = client.post("/api/zeros", json={"arm": _generic(6), "mode": "numeric"})
+        assert zeros.status_code == 200 and "D111" in zeros.json()["zero"]
 
 
 def test_row10_a_client_that_gives_up_leaves_no_job_running(tmp_path: Path) -> None:
@@ -295,8 +319,10 @@ def test_row10_the_estimate_passes_every_library_arm_and_grows_with_generic_twis
     arm = load_arm("puma560").model_dump(mode="json")
     arm.pop("poses")
     seconds = []
-    for joint in range(4):  # one more generic twist each time: denser transforms
+    for joint in range(4):  # one more generic twist each time: a larger factored graph
         arm["joints"][joint]["alpha"] = 0.7
         seconds.append(estimate(Arm.model_validate(arm)).seconds)
-    assert seconds == sorted(seconds) and seconds[-1] > 4 * seconds[0]
-    assert estimate(Arm.model_validate(_generic(6))).hopeless(limit)
+    assert seconds == sorted(seconds) and seconds[-1] > seconds[0]
+    generic = estimate(Arm.model_validate(_generic(6)))  # factored since issue 13: seconds
+    assert generic.representation == "factored" and not generic.hopeless(limit)
+    assert estimate(Arm.model_validate(_dense_urdf())).hopeless(10.0)
