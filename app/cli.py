@@ -86,7 +86,8 @@ def cmd_derive(args: argparse.Namespace) -> dict[str, Any]:
 
 def _print_derive(result: dict[str, Any]) -> None:
     print(f"{result['arm']} ({result['joint_types']}, {result['mode']}): derived in "
-          f"{result['seconds']} s")
+          f"{result['seconds']} s, {result['representation']} "
+          f"({result['representation_reason']})")
     for name, entry in result["functions"].items():
         ops = entry["ops"]["cse"]
         if entry["zero"]:
@@ -95,7 +96,8 @@ def _print_derive(result: dict[str, Any]) -> None:
             print(f"  {name} = {entry['expression']}   "
                   f"[{ops['mul']} mul, {ops['add']} add, {ops['trig']} trig after CSE]")
     total = result["F_ops"]["all"]
-    print(f"F (all joints): expanded {total['expanded']}, after CSE {total['cse']}")
+    expanded = total["expanded"] if total["expanded"] is not None else "not expanded"
+    print(f"F (all joints): expanded {expanded}, after CSE {total['cse']}")
 
 
 @command("zeros")
