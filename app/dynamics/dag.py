@@ -389,6 +389,12 @@ def evaluate_chunked(schedule: Schedule, inputs: np.ndarray) -> np.ndarray:
                            for start in range(0, len(inputs), chunk)])
 
 
+REDUCE_ABOVE = 64
+"""Terms above which an intermediate product of :func:`expand` is reduced at once (the
+reduction's substitution costs more than it saves on small products; the result is always
+reduced)."""
+
+
 def expand(graph: Graph, node: int, symbols: Sequence[se.Basic],
            reduce: Callable[[se.Basic], se.Basic], budget: int,
            work: int | None = None) -> se.Basic:
@@ -414,11 +420,13 @@ def expand(graph: Graph, node: int, symbols: Sequence[se.Basic],
             elif op == SUB:
                 out = x - y
             else:
-                out = reduce(se.expand(x * y))
+                out = se.expand(x * y)
+                if isinstance(out, se.Add) and len(out.args) > REDUCE_ABOVE:
+                    out = reduce(out)  # C² → 1 − S² once a product grows
             if isinstance(out, se.Add):
                 size = len(out.args)
                 done += size
                 if size > budget or done > work:
                     raise ExpansionTooLargeError(f"more than {budget} terms")
             values[index] = out
-    return values[node]
+    return reduce(values[node])
