@@ -29,6 +29,8 @@ from fractions import Fraction
 import numpy as np
 import symengine as se
 
+from app.dynamics.errors import FieldError
+
 try:  # FLINT's rationals: the same exact arithmetic as Fraction, an order of magnitude faster
     from flint import fmpq as _fmpq
 except ImportError:  # pragma: no cover - python-flint is a dependency; Fraction still works
@@ -41,8 +43,16 @@ Matrix = list[list[int]]
 """A matrix of node ids (rows of columns)."""
 
 
-class ExpansionTooLargeError(ValueError):
-    """The expanded form of a function passes the size budget (see :func:`expand`)."""
+class ExpansionTooLargeError(FieldError):
+    """The expanded form of a function passes the size budget (see :func:`expand`): bad
+    input for what was asked (a whole expanded function of a dense arm), at ``loc``
+    ("function" by default), so the CLI exits 2 with its line and the API answers 422."""
+
+    def __init__(self, loc: Sequence[str | int] | str = ("function",),
+                 message: str | None = None) -> None:
+        if isinstance(loc, str):  # ExpansionTooLargeError("message")
+            loc, message = ("function",), loc
+        super().__init__(loc, message or "its expanded form is too large")
 
 
 def to_fraction(value: float | int | Fraction) -> Fraction:

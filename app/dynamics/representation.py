@@ -235,10 +235,10 @@ class LazyFunctions(Mapping):
                     self._cache[key] = self.factored.expand(full, self._mode, self._values)
                 except ExpansionTooLargeError as error:
                     name = "D" + "".join(str(i) for i in full)
-                    raise ExpansionTooLargeError(
-                        f"{name}: its expanded form has {error} (budget {EXPANSION_BUDGET} "
-                        "terms): the arm's generic angles make it dense; evaluate it instead"
-                    ) from None
+                    raise ExpansionTooLargeError(("function",), (
+                        f"{name}: its expanded form has {error.message} (budget "
+                        f"{EXPANSION_BUDGET} terms): the arm's generic angles make it dense; "
+                        "evaluate it instead")) from None
         return self._cache[key]
 
     def __iter__(self) -> Iterator:

@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import json
 import pickle
 from fractions import Fraction
 
@@ -242,3 +243,25 @@ def test_a_factored_model_is_described_without_expanding_it() -> None:
         assert entry["ops"]["expanded"] is None
     assert summary["F_ops"]["all"]["cse"]["mul"] > 0
     assert not model.D_ij._cache  # nothing was expanded
+
+
+def test_the_cli_names_the_representation_and_refuses_an_oversized_expansion(
+        tmp_path, capsys, monkeypatch) -> None:
+    """``termscope derive`` says which path an arm took; a function too large to expand is a
+    one-line input error (exit 2) naming it, not a crash."""
+    from app.cli import main
+
+    path = tmp_path / "dense.json"
+    path.write_text(json.dumps(sparse_arm(800, 4, nice=False).model_dump(mode="json")))
+    assert main(["derive", str(path)]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert "factored (" in first and "not a multiple of 90°" in first
+    assert main(["derive", "planar_2r"]) == 0
+    assert "expanded (every fixed angle is a multiple of 90°" in capsys.readouterr().out
+    monkeypatch.setattr(representation, "EXPANSION_BUDGET", 5)
+    model = derive(sparse_arm(800, 4, nice=False), "numeric")
+    name = next(n for n, info in classify_zeros(model).items()
+                if not info.zero and len(n) == 3)
+    with pytest.raises(ExpansionTooLargeError) as error:
+        model.function(name)
+    assert error.value.loc == ("function",) and str(error.value).startswith(f"function: {name}:")
