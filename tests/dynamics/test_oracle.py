@@ -20,8 +20,9 @@ six joints on. Arms with a generic angle are derived in the factored representat
 (``representation.py``: a shared expression graph, milliseconds to derive and compile even
 for 8 joints), arms with right angles only in today's expanded one, whose 7- and 8-joint
 evaluators take seconds to compile (common-subexpression elimination over up to ~10^5
-terms); both are checked here. The whole file: 382 tests, about 32 s of CPU time (user;
-``time pytest tests/dynamics/test_oracle.py`` on the shared 2-core machine, 2026-12-15).
+terms); both are checked here. The whole file: 382 tests in 16 s (15 s of CPU time;
+``time pytest tests/dynamics/test_oracle.py`` on the shared 2-core machine at load average
+5.5, 2026-12-15).
 
 Symbolic mode is checked on a subset (every parameter a symbol, evaluated with the parameter
 values as inputs), and a negative control shows the comparison fails for a wrong model.
