@@ -209,13 +209,26 @@ function typeset(fn, markup, text, arm, { id } = {}) {
 
 // classLabel(id): the vocabulary's label of a zero class ("zero by Eq. 5"); context: {arm, mode,
 // parameters} of the model (the symbol key's meanings and values).
+// The exact block stays as it is when only the simplified answer arrives (the same function and
+// exact answer): what the reader is looking at, hovering or has toggled is not rebuilt under them.
+const shownExact = new WeakMap();
+
 export function renderEquation(root, fn, exact, simplified, simplifyError, classLabel = (id) => id, context = {}) {
+  const kept = exact && shownExact.get(root)?.fn === fn && shownExact.get(root)?.exact === exact
+    ? root.querySelector("#equation-exact") : null;
   clear(root);
+  shownExact.set(root, { fn, exact });
   if (!fn) {
     root.append(el("p", { class: "hint" }, "Pick a function in the zero map or the list."));
     return;
   }
   const { arm, mode, parameters } = context;
+  if (kept) root.append(kept);
+  else root.append(exactBlock(fn, exact, classLabel, arm, mode));
+  simplifiedBlocks(root, fn, exact, simplified, simplifyError, arm, parameters);
+}
+
+function exactBlock(fn, exact, classLabel, arm, mode) {
   const block = el("section", { class: "equation", id: "equation-exact", "data-function": fn });
   block.append(el("h4", {}, `${fn} exact${mode ? ` (${mode === "symbolic" ? "nonzero parameters as symbols" : "this arm's numbers"})` : ""}`, " ",
     latexButton(exact ? () => (form === "collected" && exact.collected && !exact.zero && mode !== "numeric" ? exact.collected.latex : exact.latex) : null)));
@@ -242,8 +255,10 @@ export function renderEquation(root, fn, exact, simplified, simplifyError, class
   } else {
     block.append(el("p", { class: "hint" }, "…"));
   }
-  root.append(block);
+  return block;
+}
 
+function simplifiedBlocks(root, fn, exact, simplified, simplifyError, arm, parameters) {
   const pair = el("section", { class: "equation pair", id: "equation-simplified", "data-function": fn });
   if (simplifyError) {
     pair.append(el("h4", {}, `${fn} simplified`), el("p", { class: "hint" }, simplifyError));

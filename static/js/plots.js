@@ -56,8 +56,8 @@ export function forceTraces(force, t, kinds, eps, ink, unit, served) {
   let hat = force.F.map(() => 0);
   for (const kind of kinds || []) {
     const y = force.by_kind?.[kind.id];
-    if (!y) continue;
     const k = at.kinds[kind.id] || { kept: 0, dropped: 0 };
+    if (!y || (k.kept + k.dropped === 0 && !y.some((v) => v !== 0))) continue; // none at this joint (no drive)
     const gone = k.kept === 0 && k.dropped > 0; // every term of the kind dropped at ε
     if (k.kept > 0 && k.dropped > 0) exact = false;
     if (!gone) hat = hat.map((v, i) => v + y[i]);
@@ -118,7 +118,8 @@ export const SPEED_HINT = "Share of a kind: Σ over joints of its RMS contributi
 
 // The sweep's two plots: {shares: {traces, layout}, ratios: {traces, layout}}.
 export function speedPlots(sweep, kinds) {
-  const traces = (kinds || []).filter((kind) => sweep.kinds?.[kind.id]).map((kind) => ({
+  // a kind zero at every speed (a drive the arm has not) is not drawn
+  const traces = (kinds || []).filter((kind) => sweep.kinds?.[kind.id]?.some((v) => v !== 0)).map((kind) => ({
     x: sweep.speeds, y: sweep.kinds[kind.id], name: kind.label, mode: "lines+markers", line: { color: kind.colour },
   }));
   const shares = { traces, layout: themed({

@@ -25,6 +25,7 @@ from sqlalchemy import event
 
 from app.arm_files import load_arm
 from app.dynamics.evaluate import SampleError, check_samples
+from app.dynamics.vocabulary import vocabulary
 from app.reports.store import ReportStore
 from app.web.engine import BytesLRU
 from app.web.guard import same_origin
@@ -443,11 +444,13 @@ def test_row16_stored_labels_are_escaped_in_plots(client):
         "significance": {"t": [0, 1], "forces": [{"joint": link, "F": [1, 2]}]},
         "speeds": {"speeds": [1, 2], "kinds": {link: [0.1, 0.2]}}}})
     page = client.get(f"/reports/{row.id}").text
-    data = json.loads(page.split('id="report-data">')[1].split("</script>")[0])
-    names = [f["name"] for f in data["forces"]] + [s["name"] for s in data["speeds"]["series"]]
-    assert names == ["F&lt;a href=\"https://evil.example\"&gt;click&lt;/a&gt;",
-                     "&lt;a href=\"https://evil.example\"&gt;click&lt;/a&gt;"]
     assert "<a href" not in page
+    data = json.loads(page.split('id="report-data">')[1].split("</script>")[0])
+    assert "significance" not in data  # a joint that is not a whole number is not drawn
+    # the planted kind stays data (a key no kind of the vocabulary has: plots.js draws none);
+    # every name a plot draws is the vocabulary's
+    assert link in data["speeds"]["kinds"]
+    assert [k["label"] for k in data["kinds"]] == [k["label"] for k in vocabulary()["term_kinds"]]
     # and such a label is refused at save now: joints are integers
     response = client.post("/api/reports", json={"arm": "planar_2r", "results": {
         "significance": {"forces": [{"joint": link}]}}})

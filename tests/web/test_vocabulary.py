@@ -3,6 +3,8 @@ shape, and a report's HTML page uses the same labels and colours."""
 
 from __future__ import annotations
 
+import json
+
 from app.dynamics.vocabulary import (
     KIND_WORDS,
     KINDS,
@@ -57,9 +59,12 @@ def test_report_page_uses_the_vocabulary_colours(client) -> None:
     for word in ZERO_CLASS_WORDS.values():
         assert f".c-{word.id}{{background:{word.colour};" in html
         assert f">{word.label}</span>" in html  # the legend
+    # the plots are drawn by the page's plot code from the vocabulary the report carries
+    plotted = json.loads(html.split('id="report-data">')[1].split("</script>")[0])
+    drawn = {kind["id"]: (kind["label"], kind["colour"]) for kind in plotted["kinds"]}
     for word in KIND_WORDS.values():
         assert f".k-{word.id}{{background:{word.colour}}}" in html
-        assert f'{{"name":"{word.label}","colour":"{word.colour}"' in html  # plots
+        assert drawn[word.id] == (word.label, word.colour)  # plots
     assert f'<i class="swatch k-gravity"></i>{KIND_WORDS["gravity"].label}' in html
     assert 'class="c-eq5" title="D111: zero by Eq. 5"' in html
     owner = {"X-Owner-Token": saved.json()["owner_token"]}
