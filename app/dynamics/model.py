@@ -44,6 +44,20 @@ Progress = Callable[[float, str], None]
 T = TypeVar("T")
 
 
+def all_function_indices(n: int) -> Iterator[tuple[int, ...]]:
+    """Every function's indices in the order the paper lists them: D_ij (Eq. 2), D_ijk
+    (Eq. 3), D_i (Eq. 4), each index from 1 to n."""
+    for i in range(1, n + 1):
+        for j in range(1, n + 1):
+            yield (i, j)
+    for i in range(1, n + 1):
+        for j in range(1, n + 1):
+            for k in range(1, n + 1):
+                yield (i, j, k)
+    for i in range(1, n + 1):
+        yield (i,)
+
+
 def function_name(indices: tuple[int, ...]) -> str:
     """The paper's name of a function: (1, 2) → "D12", (4, 5, 5) → "D455", (6,) → "D6"."""
     return "D" + "".join(str(i) for i in indices)

@@ -12,7 +12,7 @@ import symengine as se
 
 from app.dynamics.actuators import FAMILIES, coefficient
 from app.dynamics.lagrange import generalized_force
-from app.dynamics.model import DerivedModel, function_name, rate_symbols
+from app.dynamics.model import DerivedModel, all_function_indices, function_name, rate_symbols
 from app.dynamics.opcount import MonomialStats, OpCount, count_ops_cse, monomial_stats
 from app.dynamics.zeros import ZeroInfo, classify_zeros
 
@@ -173,7 +173,7 @@ def _factored_ops(model: DerivedModel, zeros: dict[str, ZeroInfo], forces: bool
         return {"mul": mul, "add": add, "trig": len(used & trig)}
 
     per: dict[str, dict[str, Any]] = {}
-    for indices, _ in _indices(model.n):
+    for indices in all_function_indices(model.n):
         name = function_name(indices)
         per[name] = {"expanded": None, "cse": count([functions.node(indices)])}
     if not forces:
@@ -206,18 +206,6 @@ def _factored_ops(model: DerivedModel, zeros: dict[str, ZeroInfo], forces: bool
                                        "cse": force(list(range(1, n + 1)))}}
 
 
-def _indices(n: int):
-    for i in range(1, n + 1):
-        for j in range(1, n + 1):
-            yield (i, j), None
-    for i in range(1, n + 1):
-        for j in range(1, n + 1):
-            for k in range(1, n + 1):
-                yield (i, j, k), None
-    for i in range(1, n + 1):
-        yield (i,), None
-
-
 def _describe_factored(model: DerivedModel, zeros: dict[str, ZeroInfo], ops: bool,
                        forces: bool) -> dict[str, Any]:
     """:func:`describe_model` of a factored model, expanding nothing: a zero function is
@@ -225,7 +213,7 @@ def _describe_factored(model: DerivedModel, zeros: dict[str, ZeroInfo], ops: boo
     counts from the graph."""
     per, force_ops = _factored_ops(model, zeros, forces) if ops else ({}, {})
     functions = {}
-    for indices, _ in _indices(model.n):
+    for indices in all_function_indices(model.n):
         name = function_name(indices)
         info = zeros[name]
         entry: dict[str, Any] = {"expression": "0" if info.zero else NOT_EXPANDED,

@@ -42,7 +42,7 @@ import symengine as se
 
 from app.dynamics.arm import Arm, Joint
 from app.dynamics.identity import ZeroTest
-from app.dynamics.model import DerivedModel, derive, function_name
+from app.dynamics.model import DerivedModel, all_function_indices, derive, function_name
 from app.dynamics.parameters import (
     ENTRY_DEFINITIONS,
     arm_parameters,
@@ -261,7 +261,7 @@ def classify_factored(model: DerivedModel) -> dict[str, ZeroInfo]:
                                     factored.structure_setting(table))
     verdict = lambda test: se.Integer(0) if test is None or test.zero else se.Integer(1)
     result: dict[str, ZeroInfo] = {}
-    for indices, _ in _all_indices(model.n):
+    for indices in all_function_indices(model.n):
         key = _key(indices)
         test = tests[key]
         info = _classify(arm, indices, verdict(test), verdict(structure.get(key)),
@@ -285,18 +285,6 @@ def classify_factored(model: DerivedModel) -> dict[str, ZeroInfo]:
                    if zeros else "")))
         result[name] = dataclasses.replace(info, rests_on=tuple(rests_on))
     return result
-
-
-def _all_indices(n: int):
-    for i in range(1, n + 1):
-        for j in range(1, n + 1):
-            yield (i, j), None
-    for i in range(1, n + 1):
-        for j in range(1, n + 1):
-            for k in range(1, n + 1):
-                yield (i, j, k), None
-    for i in range(1, n + 1):
-        yield (i,), None
 
 
 def _key(indices: tuple[int, ...]) -> tuple[int, ...]:
