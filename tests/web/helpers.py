@@ -12,6 +12,7 @@ from pathlib import Path
 
 import httpx
 
+from app.arm_files import load_arm
 from app.web.settings import Settings
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -56,3 +57,23 @@ def start_server(data_dir: Path | str, port: int, **environment: str) -> subproc
             raise RuntimeError(process.stderr.read().decode())
     os.killpg(process.pid, signal.SIGKILL)
     raise RuntimeError("the server did not start")
+
+
+def assert_a_full_queue_answers_503(client, *, retry_after: str) -> None:
+    """Five derivations of distinct structures (no deduplication) into a queue of one: the
+    first is taken (202), a later one answers 503 with the app's Retry-After; the taken ones
+    are then cancelled."""
+    answers = []
+    for mass in (1.0, 2.0, 3.0, 4.0, 5.0):
+        arm = load_arm("puma560").model_dump(mode="json")
+        arm["joints"][5]["com"] = [0.0, 0.0, mass / 100]
+        arm["joints"][4]["com"] = [mass / 100, 0.0, 0.0] if mass > 2 else [0, 0, 0]
+        arm["gravity"] = [0.0, mass - 3.0, -9.81]
+        answers.append(client.post("/api/derivations", json={"arm": arm, "mode": "symbolic"}))
+    codes = [answer.status_code for answer in answers]
+    assert 503 in codes and codes[0] == 202
+    busy = next(answer for answer in answers if answer.status_code == 503)
+    assert busy.headers["retry-after"] == retry_after
+    for answer in answers:
+        if answer.status_code == 202:
+            client.delete(f"/api/derivations/{answer.json()['id']}")

@@ -13,7 +13,7 @@ from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
 from app.web.main import create_app
 
-from .helpers import make_settings
+from .helpers import assert_a_full_queue_answers_503, make_settings
 
 
 def _wait(client, job_id: str, timeout: float = 60) -> dict:
@@ -110,20 +110,7 @@ def test_worker_stops_at_the_time_limit_and_on_cancel(tmp_path):
 def test_full_queue_answers_503_with_retry_after(tmp_path):
     app = create_app(make_settings(tmp_path, queue_size=1, retry_after=7))
     with TestClient(app) as client:
-        answers = []
-        for mass in (1.0, 2.0, 3.0, 4.0, 5.0):  # distinct structures: no deduplication
-            arm = load_arm("puma560").model_dump(mode="json")
-            arm["joints"][5]["com"] = [0.0, 0.0, mass / 100]
-            arm["joints"][4]["com"] = [mass / 100, 0.0, 0.0] if mass > 2 else [0, 0, 0]
-            arm["gravity"] = [0.0, mass - 3.0, -9.81]
-            answers.append(client.post("/api/derivations", json={"arm": arm, "mode": "symbolic"}))
-        codes = [answer.status_code for answer in answers]
-        assert 503 in codes and codes[0] == 202
-        busy = next(answer for answer in answers if answer.status_code == 503)
-        assert busy.headers["retry-after"] == "7"
-        for answer in answers:
-            if answer.status_code == 202:
-                client.delete(f"/api/derivations/{answer.json()['id']}")
+        assert_a_full_queue_answers_503(client, retry_after="7")
 
 
 @pytest.mark.parametrize("path", ["/api/derivations/x", "/api/derivations/x/events"])

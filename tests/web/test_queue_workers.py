@@ -28,7 +28,7 @@ from app.dynamics.summary import describe_model
 from app.web.main import create_app
 from app.web.queue import QueuePool
 
-from .helpers import ROOT, make_settings
+from .helpers import ROOT, assert_a_full_queue_answers_503, make_settings
 
 
 @pytest.fixture
@@ -148,20 +148,7 @@ def test_the_time_limit_stops_the_work_horse(tmp_path, redis_url, worker):
 
 def test_a_full_queue_answers_503_with_retry_after(tmp_path, redis_url, worker):
     with _app(tmp_path, redis_url, queue_size=1, retry_after=7, workers=1) as client:
-        answers = []
-        for mass in (1.0, 2.0, 3.0, 4.0, 5.0):  # distinct structures: no deduplication
-            arm = load_arm("puma560").model_dump(mode="json")
-            arm["joints"][5]["com"] = [0.0, 0.0, mass / 100]
-            arm["joints"][4]["com"] = [mass / 100, 0.0, 0.0] if mass > 2 else [0, 0, 0]
-            arm["gravity"] = [0.0, mass - 3.0, -9.81]
-            answers.append(client.post("/api/derivations", json={"arm": arm, "mode": "symbolic"}))
-        codes = [answer.status_code for answer in answers]
-        assert 503 in codes and codes[0] == 202
-        busy = next(answer for answer in answers if answer.status_code == 503)
-        assert busy.headers["retry-after"] == "7"
-        for answer in answers:
-            if answer.status_code == 202:
-                client.delete(f"/api/derivations/{answer.json()['id']}")
+        assert_a_full_queue_answers_503(client, retry_after="7")
 
 
 def test_no_worker_fails_the_job_with_the_reason(tmp_path, redis_url):
