@@ -106,6 +106,7 @@ function downloadCsv(div, name) {
 
 // jointTypes: "RRPRRR" (the unit of each F_i: N for prismatic joints, N·m for revolute ones).
 export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = report?.threshold) {
+  pendingPlots.clear();
   clear(root);
   cursors.length = 0;
   if (!report) return;
@@ -131,22 +132,79 @@ export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = 
   }
 }
 
-// A new ε on the plots already drawn: traces restyled from the report in hand (Plotly.react).
+// A new ε on the plots already drawn, from the report in hand. The plots in view are redrawn
+// at once (Plotly.react; only the title when the kept terms are the same; nothing when the
+// title is too); those out of view (the page shows F1, the rest below it) get their new figure
+// at once too — their data and layout, which the CSV and the tests read — but are drawn after
+// the plots in view are painted, one per animation frame, so a slider step paints in one plot's
+// time, not six (issue 9).
+const pendingPlots = new Set(); // plot divs whose figure (div.data, div.layout) is not drawn yet
+
 export function updateForcePlots(root, report, kinds, jointTypes, eps) {
   if (!report || !plotlyReady()) return;
+  // every figure first, then every measure, then the drawing: no style or layout forced between plotly's writes
+  const figures = [];
   for (const force of report.forces) {
     const div = root.querySelector(`#plot-F${force.joint}`);
     if (!div) continue;
     const { traces, layout, at, served } = forcePlot(report, force, kinds, jointTypes, eps);
-    // while the slider moves most steps keep the same terms: then only the title is redrawn
     const key = JSON.stringify([at.kinds, report.t.length, report.forces.length, Boolean(served)]);
-    if (div.dataset.drawn === key) {
-      window.Plotly.relayout(div, { "title.text": layout.title.text });
-      continue;
-    }
-    div.dataset.drawn = key;
-    window.Plotly.react(div, traces, layout);
+    figures.push({ div, traces, layout, key });
   }
+  const inView = figures.map(({ div }) => {
+    const box = div.getBoundingClientRect();
+    return box.width > 0 && box.bottom > 0 && box.top < window.innerHeight;
+  });
+  figures.forEach(({ div, traces, layout, key }, i) => {
+    const sameTerms = div.dataset.drawn === key;
+    const pending = pendingPlots.has(div);
+    div.dataset.drawn = key;
+    if (inView[i]) {
+      if (pending || !sameTerms) {
+        pendingPlots.delete(div);
+        window.Plotly.react(div, traces, layout);
+      } else if (div.layout?.title?.text !== layout.title.text) {
+        window.Plotly.relayout(div, { "title.text": layout.title.text });
+      }
+      return;
+    }
+    // out of view: the figure now, the drawing later (Plotly.react diffs against what it drew)
+    if (!sameTerms) div.data = traces;
+    if (sameTerms && !pending && div.layout?.title?.text === layout.title.text) return;
+    div.layout = layout;
+    pendingPlots.add(div);
+  });
+  schedulePending();
+}
+
+let pendingRaf = null;
+let pendingTimer = null;
+
+// the next plot out of view, once the frame under way is painted
+function schedulePending() {
+  if (!pendingPlots.size || pendingRaf !== null || pendingTimer !== null) return;
+  pendingRaf = requestAnimationFrame(() => {
+    pendingRaf = null;
+    pendingTimer = setTimeout(drawPending, 0);
+  });
+}
+
+function drawPending() {
+  pendingTimer = null;
+  const div = pendingPlots.values().next().value;
+  if (!div) return;
+  pendingPlots.delete(div);
+  if (div.isConnected) window.Plotly.react(div, div.data, div.layout);
+  schedulePending();
+}
+
+// Every plot drawn as its figure says, now (before a resize, or when a test reads the SVG).
+export function flushForcePlots() {
+  if (pendingRaf !== null) cancelAnimationFrame(pendingRaf);
+  if (pendingTimer !== null) clearTimeout(pendingTimer);
+  pendingRaf = pendingTimer = null;
+  for (const div of pendingPlots) if (div.isConnected) window.Plotly.react(div, div.data, div.layout);
+  pendingPlots.clear();
 }
 
 let cursorFrame = null;

@@ -86,6 +86,7 @@ function buttons() {
 export function refresh() {
   draw();
   if (window.Plotly && $("#tab-analysis").classList.contains("active")) {
+    A.flushForcePlots(); // a plot out of view still to draw is drawn at its new size
     for (const p of document.querySelectorAll("#plots .plot")) window.Plotly.Plots.resize(p);
   }
 }
