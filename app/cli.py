@@ -224,6 +224,8 @@ def _print_significance(result: dict[str, Any]) -> None:
         for name, acc in simplified["accuracy"]["motion"].items():
             print(f"  {name}: max error {acc['max']:.2%} of peak, rms {acc['rms']:.2%}")
         print(f"  {_error_line(simplified['error'])}")
+    for warning in result.get("warnings") or []:
+        print(f"warning: {warning}")
 
 
 def _bound_text(values: list[float]) -> str:

@@ -55,7 +55,15 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
     """
     tv = term_values(model, trajectory, values)
     report = significance_summary(tv, threshold, model.arm, series)
-    if threshold is not None:
+    if threshold is not None and model.representation == "factored":
+        # the simplified model's code and counts need the expanded functions, which a dense
+        # arm's factored representation does not make (docs/dense-arms.md): said, not stalled
+        report["simplified"] = None
+        report.setdefault("warnings", []).append(
+            f"no simplified model at threshold {threshold:g}: {model.representation_reason}; "
+            f"the ranking is exact, but simplified code and its counts are not built for such "
+            f"arms yet (docs/dense-arms.md)")
+    elif threshold is not None:
         report["simplified"] = simplified_summary(model, tv, threshold, workspace, values, ops,
                                                   box, series)
     return report

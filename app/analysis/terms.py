@@ -107,7 +107,9 @@ def force_terms(model: DerivedModel, joint: int, *, include_zero: bool = False) 
     terms += [Term(i, family.kind, (i,), (_RATE[family.rate], i, 0)) for family in FAMILIES]
     if include_zero:
         return terms
-    return [t for t in terms if t.coefficient(model) != 0]
+    # a dense arm's functions are tested for zero without expanding them (model.is_zero)
+    return [t for t in terms if (t.coefficient(model) != 0 if t.actuator
+                                 else not model.is_zero(t.name))]
 
 
 def all_force_terms(model: DerivedModel) -> list[list[Term]]:

@@ -29,7 +29,7 @@ from app.dynamics.dag import ExpansionTooLargeError, Graph
 from app.dynamics.evaluate import evaluate
 from app.dynamics.factored import FactoredFunctions
 from app.dynamics.identity import SET_SIZE, Setting, ZeroTester
-from app.dynamics.model import derive, numeric_model, with_arm
+from app.dynamics.model import all_function_indices, derive, numeric_model, with_arm
 from app.dynamics.parameters import exact_trig
 from app.dynamics.summary import NOT_EXPANDED, describe_model
 from app.dynamics.zeros import classify_zeros
@@ -176,7 +176,7 @@ def test_zeros_of_a_dense_arm_vanish_and_nonzeros_do_not() -> None:
     q, qd, qdd = random_samples(np.random.default_rng(5), arm.n, 8)
     values = evaluate(model, q, qd, qdd)
     scale = max(np.abs(values.D_ij).max(), np.abs(values.D_ijk).max(), np.abs(values.D_i).max())
-    for indices, _ in ((k, None) for k in _indices(arm.n)):
+    for indices in all_function_indices(arm.n):
         name = "D" + "".join(map(str, indices))
         array = (values.D_ij if len(indices) == 2 else values.D_ijk if len(indices) == 3
                  else values.D_i)[(slice(None), *(i - 1 for i in indices))]
@@ -189,13 +189,6 @@ def test_zeros_of_a_dense_arm_vanish_and_nonzeros_do_not() -> None:
     assert sum(z.kind == "inertial_zeros" or z.kind == "geometry" for z in info.values()) > 0
 
 
-def _indices(n: int):
-    for i in range(1, n + 1):
-        for j in range(1, n + 1):
-            yield (i, j)
-            for k in range(1, n + 1):
-                yield (i, j, k)
-        yield (i,)
 
 
 def test_the_zero_test_proves_nonzero_and_bounds_a_zero() -> None:
