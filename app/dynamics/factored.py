@@ -3,7 +3,8 @@
 The same exact rewritings of the paper's sums as ``lagrange.py``, kept as products:
 
 * composite pseudo-inertias W_j = A_j (J_j + W_{j+1}) A_jᵀ, W_{n+1} = 0;
-* D_ij = Tr(T_{i-1}^{j-1} Q_j W_j (Q_i T_{i-1}^{j-1})ᵀ), i ≤ j (the links only: a rotor is its own term);
+* D_ij = Tr(T_{i-1}^{j-1} Q_j W_j (Q_i T_{i-1}^{j-1})ᵀ), i ≤ j (the links only: a rotor is
+  its own term);
 * D_ijk = Σ_{p ≥ max(i,j,k)} Tr(U_pjk J_p U_piᵀ) (Eq. 3) with the same composites: for
   j ≤ k, b = min(i, j) − 1 (trace invariance drops T_0^b) and, when k > i,
   D_ijk = Tr(T_b^{j-1} Q_j T_{j-1}^{k-1} Q_k W_k (T_b^{i-1} Q_i T_{i-1}^{k-1})ᵀ), when i > k,
