@@ -107,6 +107,11 @@ def test_viser_panel_never_covers_the_arm(browser, live_server, artifacts, width
                                timeout=120_000)
         sid = page.get_attribute("#viser-frame", "data-session")
         frame = page.frame_locator("#viser-frame")
+        # the view on screen, as a user looks at it: at 800 px the layout stacks and it is
+        # below the left column, and Chrome runs no animation frames in an off-screen
+        # cross-origin frame (the sandboxed viser frame's origin is opaque), so viser's
+        # client does not connect until it is scrolled to
+        page.locator("#viser-frame").scroll_into_view_if_needed()
         deadline = time.monotonic() + 60
         while not session_state(live_server, sid)["drawn"]:
             assert time.monotonic() < deadline, "viser's client never drew the arm"
