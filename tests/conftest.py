@@ -13,13 +13,19 @@ import pytest
 from services import PostgresServer, RedisServer, ServiceError
 
 
+def _started(create, name: str):
+    """A service of this session, or the test fails with why it could not start (never a skip:
+    CI must not pass by leaving the database out)."""
+    try:
+        return create()
+    except (ServiceError, OSError) as error:
+        pytest.fail(f"{name} could not be started: {error}", pytrace=False)
+
+
 @pytest.fixture(scope="session")
 def postgres_server() -> Iterator[PostgresServer]:
     """A PostgreSQL cluster of this test session on 127.0.0.1 (see tests/services.py)."""
-    try:
-        server = PostgresServer.create()
-    except (ServiceError, OSError) as error:
-        pytest.fail(f"PostgreSQL could not be started: {error}", pytrace=False)
+    server = _started(PostgresServer.create, "PostgreSQL")
     yield server
     server.remove()
 
@@ -37,10 +43,7 @@ def postgres_url(postgres_server: PostgresServer) -> Iterator[str]:
 @pytest.fixture(scope="session")
 def redis_server() -> Iterator[RedisServer]:
     """A redis-server of this test session on 127.0.0.1 (see tests/services.py)."""
-    try:
-        server = RedisServer.create()
-    except (ServiceError, OSError) as error:
-        pytest.fail(f"Redis could not be started: {error}", pytrace=False)
+    server = _started(RedisServer.create, "Redis")
     yield server
     server.remove()
 

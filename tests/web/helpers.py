@@ -77,3 +77,14 @@ def assert_a_full_queue_answers_503(client, *, retry_after: str) -> None:
     for answer in answers:
         if answer.status_code == 202:
             client.delete(f"/api/derivations/{answer.json()['id']}")
+
+
+def wait_for_job(client, job_id: str, timeout: float = 120) -> dict:
+    """The derivation job's status once it has ended (done, failed or cancelled)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        status = client.get(f"/api/derivations/{job_id}").json()
+        if status["status"] in {"done", "failed", "cancelled"}:
+            return status
+        time.sleep(0.05)
+    raise AssertionError("the derivation did not finish")

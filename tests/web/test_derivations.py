@@ -13,17 +13,7 @@ from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
 from app.web.main import create_app
 
-from .helpers import assert_a_full_queue_answers_503, make_settings
-
-
-def _wait(client, job_id: str, timeout: float = 60) -> dict:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        status = client.get(f"/api/derivations/{job_id}").json()
-        if status["status"] in {"done", "failed", "cancelled"}:
-            return status
-        time.sleep(0.05)
-    raise AssertionError("the derivation did not finish")
+from .helpers import assert_a_full_queue_answers_503, make_settings, wait_for_job
 
 
 def test_derivation_progress_and_result(client):
@@ -49,7 +39,7 @@ def test_derivation_progress_and_result(client):
 
 def test_repeat_and_numeric_edit_cost_no_derivation(client, stanford):
     first = client.post("/api/derivations", json={"arm": stanford, "mode": "numeric"}).json()
-    _wait(client, first["id"])
+    wait_for_job(client, first["id"])
     engine = client.app.state.engine
     repeat = client.post("/api/derivations", json={"arm": stanford, "mode": "numeric"}).json()
     assert repeat["cached"] and repeat["status"] == "done"  # finished at once
@@ -58,7 +48,7 @@ def test_repeat_and_numeric_edit_cost_no_derivation(client, stanford):
     edited = client.post("/api/derivations", json={"arm": stanford, "mode": "numeric"}).json()
     assert edited["cached"]
     pool = client.app.state.pool
-    result = _wait(client, edited["id"])
+    result = wait_for_job(client, edited["id"])
     assert result["status"] == "done"
     assert pool.get(edited["id"]).cached
     stages = [event["stage"] for event in pool.get(edited["id"]).events]
@@ -71,7 +61,7 @@ def test_repeat_and_numeric_edit_cost_no_derivation(client, stanford):
     stanford["joints"][1]["com"] = [0, 0, 0]  # a zero now: a new structure
     changed = client.post("/api/derivations", json={"arm": stanford, "mode": "symbolic"}).json()
     assert not changed["cached"]
-    assert _wait(client, changed["id"])["status"] == "done"
+    assert wait_for_job(client, changed["id"])["status"] == "done"
 
 
 def test_worker_stops_at_the_time_limit_and_on_cancel(tmp_path):
@@ -84,7 +74,7 @@ def test_worker_stops_at_the_time_limit_and_on_cancel(tmp_path):
                 time.monotonic() < deadline:  # until the worker reports progress
             time.sleep(0.01)
         process = pool._workers[0].process
-        status = _wait(client, job["id"])
+        status = wait_for_job(client, job["id"])
         assert status["status"] == "failed" and "time limit" in status["error"]
         assert not process.is_alive()  # really stopped, not left running
         pool.time_limit = 60
@@ -104,7 +94,7 @@ def test_worker_stops_at_the_time_limit_and_on_cancel(tmp_path):
         assert not process.is_alive()
         # the slot has a fresh process: the next job runs
         job = client.post("/api/derivations", json={"arm": "stanford", "mode": "numeric"}).json()
-        assert _wait(client, job["id"])["status"] == "done"
+        assert wait_for_job(client, job["id"])["status"] == "done"
 
 
 def test_full_queue_answers_503_with_retry_after(tmp_path):
@@ -123,5 +113,5 @@ def test_pool_restarts_with_a_new_lifespan(tmp_path):
     for _ in range(2):  # e.g. a test client per request: lifespan up, down, up again
         with TestClient(app) as client:
             job = client.post("/api/derivations", json={"arm": "stanford"}).json()
-            assert _wait(client, job["id"])["status"] == "done"
+            assert wait_for_job(client, job["id"])["status"] == "done"
         assert not app.state.pool._threads

@@ -28,7 +28,7 @@ from app.dynamics.summary import describe_model
 from app.web.main import create_app
 from app.web.queue import QueuePool
 
-from .helpers import ROOT, assert_a_full_queue_answers_503, make_settings
+from .helpers import ROOT, assert_a_full_queue_answers_503, make_settings, wait_for_job
 
 
 @pytest.fixture
@@ -63,14 +63,6 @@ def _remote(redis_url: str, job_id: str) -> RQJob:
                        serializer=JSONSerializer)
 
 
-def _wait(client: TestClient, job_id: str, timeout: float = 120) -> dict:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        status = client.get(f"/api/derivations/{job_id}").json()
-        if status["status"] in {"done", "failed", "cancelled"}:
-            return status
-        time.sleep(0.05)
-    raise AssertionError("the derivation did not finish")
 
 
 def _running(client: TestClient, job_id: str) -> None:
@@ -131,7 +123,7 @@ def test_cancelling_kills_the_work_horse(tmp_path, redis_url, worker):
         assert _remote(redis_url, job_id).get_status() == JobStatus.STOPPED
         assert worker.poll() is None  # the worker itself lives on, and takes the next job
         job_id = client.post("/api/derivations", json={"arm": "planar_2r"}).json()["id"]
-        assert _wait(client, job_id)["status"] == "done"
+        assert wait_for_job(client, job_id)["status"] == "done"
 
 
 def test_the_time_limit_stops_the_work_horse(tmp_path, redis_url, worker):
@@ -139,7 +131,7 @@ def test_the_time_limit_stops_the_work_horse(tmp_path, redis_url, worker):
         begin = time.monotonic()
         job_id = client.post("/api/derivations", json={"arm": "iiwa7",
                                                         "mode": "symbolic"}).json()["id"]
-        status = _wait(client, job_id)
+        status = wait_for_job(client, job_id)
         assert status["status"] == "failed" and "time limit of 1 s" in status["error"]
         assert time.monotonic() - begin < 10  # not the whole derivation (15 s here)
         assert _horse_gone(redis_url, worker)
@@ -154,7 +146,7 @@ def test_a_full_queue_answers_503_with_retry_after(tmp_path, redis_url, worker):
 def test_no_worker_fails_the_job_with_the_reason(tmp_path, redis_url):
     with _app(tmp_path, redis_url, job_time_limit=1.0) as client:
         job_id = client.post("/api/derivations", json={"arm": "planar_2r"}).json()["id"]
-        status = _wait(client, job_id)
+        status = wait_for_job(client, job_id)
         assert status["status"] == "failed" and "termscope worker" in status["error"]
 
 
@@ -169,7 +161,7 @@ def test_bad_input_from_the_worker_keeps_its_field(tmp_path, redis_url, worker,
                         self._finished(job, answer))
     with _app(tmp_path, redis_url) as client:
         job_id = client.post("/api/derivations", json={"arm": "planar_2r"}).json()["id"]
-        status = _wait(client, job_id)
+        status = wait_for_job(client, job_id)
         assert status["status"] == "failed" and status["error"] == "arm.joints[1].mass: too heavy"
         job = client.app.state.pool.get(job_id)
         assert job.error_kind == "input" and job.input_error.loc == ("arm", "joints", 0, "mass")
