@@ -184,10 +184,6 @@ class Graph:
         raise ValueError(f"graph: cannot represent {expr}")
 
     # ------------------------------------------------------------------ matrices
-    def matrix(self, rows: Sequence[Sequence[se.Basic | int]]) -> Matrix:
-        return [[self.from_expr(se.sympify(x)) if not isinstance(x, int) else self.const(x)
-                 for x in row] for row in rows]
-
     def matmul(self, A: Matrix, B: Matrix) -> Matrix:
         inner, cols = len(B), len(B[0])
         return [[self.total([self.mul(row[k], B[k][c]) for k in range(inner)])
