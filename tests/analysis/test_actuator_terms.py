@@ -5,10 +5,9 @@ counted."""
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 import pytest
+from generated_code import load_generated_python
 
 from app.analysis.codegen import force_program, generate, rnea_program
 from app.analysis.motion import parse_motion, sample_motion, workspace_samples
@@ -30,13 +29,6 @@ def _with_drives(name: str, drives: dict[int, dict]) -> Arm:
     return arm_from_data(data)
 
 
-def _load_python(code: str, tmp_path):
-    path = tmp_path / "generated_drive.py"
-    path.write_text(code)
-    spec = importlib.util.spec_from_file_location("generated_drive", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
@@ -117,8 +109,8 @@ def test_generated_code_with_the_drive_is_the_model(name, tmp_path):
     friction = np.array([j.friction.coulomb for j in arm.joints])
     assert np.abs(expected[:5] - evaluate(model, q[:5], qd[:5] + 1e-9, qdd[:5]).F).max() \
         == pytest.approx(friction.max(), rel=1e-3)  # the Coulomb step is in F
-    exact = _load_python(generate(model, lang="python").code, tmp_path)
-    closed = _load_python(generate(model, lang="python", kept=all_force_terms(model)).code,
+    exact = load_generated_python(generate(model, lang="python").code, tmp_path)
+    closed = load_generated_python(generate(model, lang="python", kept=all_force_terms(model)).code,
                           tmp_path)
     for module in (exact, closed):
         out = module.termscope_forces(q, qd, qdd)

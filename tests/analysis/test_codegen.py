@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import shutil
 import subprocess
 import textwrap
 
 import numpy as np
 import pytest
+from generated_code import load_generated_python
 from random_arms import random_arm
 
 from app.analysis.codegen import CodegenError, generate
@@ -95,19 +95,12 @@ def test_generated_c_matches_on_random_arms(seed, tmp_path):
     assert _relative_error(out, evaluate(model, q, qd, qdd).F) < 1e-12
 
 
-def _load_python(code: str, tmp_path):
-    path = tmp_path / "generated.py"
-    path.write_text(code)
-    spec = importlib.util.spec_from_file_location("generated", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_generated_numpy_matches_the_engine_vectorised(tmp_path):
     arm = load_arm("puma560")
     model = derive(arm, "numeric")
-    module = _load_python(generate(model, lang="python").code, tmp_path)
+    module = load_generated_python(generate(model, lang="python").code, tmp_path)
     q, qd, qdd = _samples(6, 200, 3)
     assert _relative_error(module.termscope_forces(q, qd, qdd),
                            evaluate(model, q, qd, qdd).F) < 1e-12
@@ -115,7 +108,7 @@ def test_generated_numpy_matches_the_engine_vectorised(tmp_path):
 
 def test_single_function_code_matches_the_function(tmp_path):
     model = derive(load_arm("stanford"), "numeric")
-    module = _load_python(generate(model, lang="python", function="D11").code, tmp_path)
+    module = load_generated_python(generate(model, lang="python", function="D11").code, tmp_path)
     q, qd, qdd = _samples(6, 20, 4)
     q[:, 2] = np.abs(q[:, 2]) + 0.3
     expected = evaluator(model).functions(q)[0][:, 0, 0]
