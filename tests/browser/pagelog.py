@@ -10,3 +10,18 @@ LOG_REQUESTS = """() => {
     };
 }"""
 """Log every fetch and its abort in ``window.requests`` ("fetch <path>", "abort <path>")."""
+
+
+def hold_first_request(page, pattern: str) -> list:
+    """Keep the first request matching ``pattern`` in flight (never answered unless the test
+    continues it) and let later ones through; the list holds the held route."""
+    held: list = []
+
+    def route(request_route) -> None:
+        if held:
+            request_route.continue_()
+        else:
+            held.append(request_route)
+
+    page.route(pattern, route)
+    return held

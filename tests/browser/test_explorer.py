@@ -12,7 +12,7 @@ from pathlib import Path
 import httpx
 import numpy as np
 import pytest
-from pagelog import LOG_REQUESTS
+from pagelog import LOG_REQUESTS, hold_first_request
 from PIL import Image
 
 pytestmark = pytest.mark.browser
@@ -427,15 +427,8 @@ def test_switching_arms_aborts_the_significance_request_in_flight(context, live_
         window.termscope.subscribe(['significance'], (state) =>
             window.reports.push(state.significance ? state.significance.arm.name : null));
     }""")
-    held = []
-
-    def hold_the_first(route):  # Stanford's request stays in flight until the arm is switched
-        if held:
-            route.continue_()
-        else:
-            held.append(route)
-
-    page.route("**/api/significance", hold_the_first)
+    # Stanford's request stays in flight until the arm is switched
+    held = hold_first_request(page, "**/api/significance")
     page.click("nav.tabs button[data-tab='analysis']")
     page.click("#run-significance")
     deadline = time.monotonic() + 30

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import httpx
 import pytest
-from pagelog import LOG_REQUESTS
+from pagelog import LOG_REQUESTS, hold_first_request
 from test_lesson import axe_violations
 
 pytestmark = pytest.mark.browser
@@ -292,15 +292,8 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     # a new motion: step 5 says its result is for the previous one while the new one is asked
     # for; another arm then cancels that request (AbortController), which is never drawn
     page.evaluate(LOG_REQUESTS)
-    held = []  # the first request is kept in flight (never answered), later ones go through
-
-    def hold_first(route) -> None:
-        if held:
-            route.continue_()
-        else:
-            held.append(route)
-
-    page.route("**/api/significance/speeds", hold_first)
+    # the first request is kept in flight (never answered), later ones go through
+    hold_first_request(page, "**/api/significance/speeds")
     page.click("nav.tabs [data-tab='analysis']")
     page.fill("[data-motion='duration']", "3")
     page.press("[data-motion='duration']", "Enter")
