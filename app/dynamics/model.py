@@ -149,7 +149,7 @@ class DerivedModel:
         factored = self.factored_graph
         if factored is None:
             return self.function(name) == 0
-        return self.D_ij.zeros.zero(_sorted_key(indices))
+        return self.D_ij.zeros.zero(canonical_indices(indices))
 
     @property
     def variables(self) -> list[se.Symbol]:
@@ -204,7 +204,9 @@ def _unpickled_factored(arm: Arm, mode: Mode, seconds: float, timings: dict[str,
     return _factored_model(arm, mode, Factored(arm), seconds, timings, reason)
 
 
-def _sorted_key(indices: tuple[int, ...]) -> tuple[int, ...]:
+def canonical_indices(indices: tuple[int, ...]) -> tuple[int, ...]:
+    """The indices of a function's one name (its symmetric twins share it): the pair of D_ij
+    sorted (Eq. 2), j and k of D_ijk sorted (Eq. 3), D_i as it is."""
     if len(indices) == 2:
         return (min(indices), max(indices))
     if len(indices) == 3:
@@ -300,11 +302,7 @@ def canonical_function_name(name_or_indices: str | tuple[int, ...]) -> str:
     (:func:`parse_function_name` does that)."""
     indices = (_name_indices(name_or_indices) if isinstance(name_or_indices, str)
                else tuple(name_or_indices))
-    if len(indices) == 2:
-        indices = (min(indices), max(indices))
-    elif len(indices) == 3:
-        indices = (indices[0], min(indices[1:]), max(indices[1:]))
-    return function_name(indices)
+    return function_name(canonical_indices(indices))
 
 
 def derive(arm: Arm, mode: Mode = "numeric", *, progress: Progress | None = None,

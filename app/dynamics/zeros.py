@@ -42,7 +42,13 @@ import symengine as se
 
 from app.dynamics.arm import Arm, Joint
 from app.dynamics.identity import ZeroTest
-from app.dynamics.model import DerivedModel, all_function_indices, derive, function_name
+from app.dynamics.model import (
+    DerivedModel,
+    all_function_indices,
+    canonical_indices,
+    derive,
+    function_name,
+)
 from app.dynamics.parameters import (
     ENTRY_DEFINITIONS,
     arm_parameters,
@@ -184,7 +190,7 @@ def zero_causes(arm: Arm, names: list[str], factored: Factored | None = None
     if not names:
         return {}
     factored = factored or Factored(arm)
-    keys = list(dict.fromkeys(_key(tuple(int(c) for c in name[1:])) for name in names))
+    keys = list(dict.fromkeys(canonical_indices(tuple(int(c) for c in name[1:])) for name in names))
     # a function of indices I involves only links p >= max(I) (Eqs. 2-4): probe those only
     first = min(max(key) for key in keys)
     found: dict[tuple[int, ...], list[tuple[str, str]]] = {key: [] for key in keys}
@@ -200,8 +206,8 @@ def zero_causes(arm: Arm, names: list[str], factored: Factored | None = None
             for key in relevant:
                 if not tests[key].zero:
                     found[key].append((symbol_name, what))
-    return {name: [what for _, what in sorted(found[_key(tuple(int(c) for c in name[1:]))])]
-            for name in names}
+    canonical = {name: canonical_indices(tuple(int(c) for c in name[1:])) for name in names}
+    return {name: [what for _, what in sorted(found[canonical[name]])] for name in names}
 
 
 def _classify(arm: Arm, indices: tuple[int, ...], expr, symbolic_expr, unsymmetric_expr
@@ -262,7 +268,7 @@ def classify_factored(model: DerivedModel) -> dict[str, ZeroInfo]:
     verdict = lambda test: se.Integer(0) if test is None or test.zero else se.Integer(1)
     result: dict[str, ZeroInfo] = {}
     for indices in all_function_indices(model.n):
-        key = _key(indices)
+        key = canonical_indices(indices)
         test = tests[key]
         info = _classify(arm, indices, verdict(test), verdict(structure.get(key)),
                          verdict(unsymmetric.get(key)) if unsymmetric else None)
@@ -285,14 +291,6 @@ def classify_factored(model: DerivedModel) -> dict[str, ZeroInfo]:
                    if zeros else "")))
         result[name] = dataclasses.replace(info, rests_on=tuple(rests_on))
     return result
-
-
-def _key(indices: tuple[int, ...]) -> tuple[int, ...]:
-    if len(indices) == 2:
-        return (min(indices), max(indices))
-    if len(indices) == 3:
-        return (indices[0], min(indices[1:]), max(indices[1:]))
-    return indices
 
 
 def zero_names(info: dict[str, ZeroInfo]) -> list[str]:
