@@ -28,6 +28,7 @@ import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from functools import lru_cache
 from html import escape
 from pathlib import Path
@@ -641,10 +642,21 @@ def _thresholds_section(thresholds: Any) -> Section:
                                "stored": json.dumps(thresholds, indent=1)[:5000]}
 
 
+def _when(created: Any) -> str:
+    """The saving time to the minute, in UTC ("2026-12-15 18:12 UTC"); as stored if unreadable."""
+    try:
+        moment = datetime.fromisoformat(str(created))
+    except ValueError:
+        return str(created or "")
+    if moment.tzinfo is not None:
+        moment = moment.astimezone(UTC)
+    return moment.strftime("%Y-%m-%d %H:%M UTC")
+
+
 def _header(report: dict[str, Any]) -> Section:
     return "header.html", {"title": str(report.get("title", "Report")),
                            "id": str(report.get("id", "")),
-                           "created": str(report.get("created", "")),
+                           "created": _when(report.get("created")),
                            "mode": _mode_text(report.get("mode"))}
 
 

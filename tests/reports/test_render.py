@@ -273,3 +273,9 @@ def test_zero_class_fills_carry_readable_text():
     assert len(fills) >= 6
     for fill, text in fills:
         assert _contrast(fill, text) >= 4.5, (fill, text)
+
+
+def test_the_saving_time_reads_to_the_minute_in_utc() -> None:
+    html = render_report({"id": "r1", "title": "t", "created": "2026-12-15 19:12:06.530819+01:00",
+                          "arm": {}, "results": {}})
+    assert "saved 2026-12-15 18:12 UTC" in html and "06.530819" not in html
