@@ -388,6 +388,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_workers, default=None, metavar="N",
                    help="compute processes for the analyses (default: TERMSCOPE_COMPUTE_WORKERS, "
                         "else one per core; 0: in the server process); docs/deployment.md")
+    p = sub.add_parser("view", help="serve only the 3D view (/api/view/, /viser/), for a "
+                                    "server run with TERMSCOPE_VIEW=0 behind a proxy; "
+                                    "docs/deployment.md, section 3")
+    p.add_argument("--host", default="127.0.0.1")
+    p.add_argument("--port", type=int, default=8001)
     p = sub.add_parser("worker", help="derive on the RQ queue of TERMSCOPE_REDIS_URL (for "
                                       "servers with TERMSCOPE_JOB_QUEUE=rq)")
     p.add_argument("--burst", action="store_true", help="stop when the queue is empty")
@@ -423,6 +428,17 @@ def _serve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _view(args: argparse.Namespace) -> int:
+    from app.web.serve import StartupError, view
+
+    try:
+        view(host=args.host, port=args.port)
+    except StartupError as error:  # a bad setting (TERMSCOPE_NODE, TERMSCOPE_VIEW_*): one line
+        print(f"termscope view: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def internal_error(error: Exception) -> str:
     """One line for an internal error: its id, what it was, where its traceback went."""
     error_id = uuid.uuid4().hex[:12]
@@ -443,6 +459,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _serve(args)
     if args.command == "worker":
         return _worker(args)
+    if args.command == "view":
+        return _view(args)
     try:
         result = COMMANDS[args.command](args)
     except FieldError as error:  # ArmError, SampleError, MotionError, ...: bad input

@@ -36,7 +36,8 @@ def install(app: Any, settings: Any) -> None:
         per_client=setting("view_sessions_per_client", SESSIONS_PER_CLIENT),
         viewers=setting("view_viewers_per_session", VIEWERS_PER_SESSION),
         idle_seconds=60 * setting("view_idle_minutes", SESSION_IDLE_SECONDS / 60),
-        release_seconds=setting("view_release_seconds", RELEASE_SECONDS))
+        release_seconds=setting("view_release_seconds", RELEASE_SECONDS),
+        node=setting("node", ""))
     app.state.view = service
     started = threading.Lock()
 

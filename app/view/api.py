@@ -154,6 +154,15 @@ def view_router(get_service: Any) -> APIRouter:
         if not get_service().delete(session_id):
             raise HTTPException(status_code=404, detail="unknown view session")
 
+    @router.get("/health")
+    def health() -> dict[str, Any]:
+        """This process's view: its node name (TERMSCOPE_NODE, "" when unset) and sessions;
+        a proxy's health check (it starts the viser server if it was not yet)."""
+        service = get_service()
+        with service.lock:
+            count = len(service.sessions)
+        return {"status": "ok", "node": service.node, "sessions": count}
+
     @router.get("/stats")
     def stats() -> dict[str, Any]:
         """Scene updates sent and their mean Python cost (for measuring frame rates)."""
@@ -161,5 +170,20 @@ def view_router(get_service: Any) -> APIRouter:
         frames = service.frames
         return {"frames": frames, "ticks": service.ticks, "sessions": len(service.sessions),
                 "mean_update_ms": 1000 * service.update_seconds / frames if frames else None}
+
+    return router
+
+
+def absent_router() -> APIRouter:
+    """/api/view/... of a server without the view (TERMSCOPE_VIEW=0): a JSON 404 that says
+    so, for every method (else a POST would reach the static files' 405); the page shows "no
+    3D view" in its panel. Behind a proxy these paths go to a ``termscope view`` process."""
+    router = APIRouter()
+
+    @router.api_route("/api/view/{rest:path}", include_in_schema=False,
+                      methods=["GET", "HEAD", "POST", "PUT", "PATCH", "DELETE"])
+    def no_view(rest: str) -> None:
+        raise HTTPException(status_code=404, detail="no 3D view in this process "
+                                                    "(TERMSCOPE_VIEW=0)")
 
     return router

@@ -26,7 +26,7 @@ from fastapi import APIRouter, Request, WebSocket
 from fastapi.responses import HTMLResponse, Response
 from starlette.websockets import WebSocketDisconnect
 
-from app.web.clients import same_origin
+from app.web.guard import same_origin
 
 MAX_MESSAGE_BYTES = 64 * 1024 * 1024
 
@@ -93,7 +93,10 @@ def relay_router(get_service: Any) -> APIRouter:
     @router.websocket("/viser/ws/{session_id}")
     async def viser_socket(websocket: WebSocket, session_id: str) -> None:
         service = get_service()
-        if websocket.headers.get("origin") != "null" and not same_origin(websocket.headers):
+        origin = websocket.headers.get("origin")
+        # the check the app's writes get (app.web.guard): the Origin names the Host the
+        # browser sent, default ports implied (TLS ended by a proxy: https://h and Host h)
+        if origin not in {None, "null"} and not same_origin(origin, websocket.headers.get("host")):
             await websocket.close(code=4403, reason="websocket from another origin")
             return
         if service.get(session_id) is None:

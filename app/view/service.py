@@ -16,7 +16,6 @@ websocket closing), unless the page comes back (a reload asks for it again) and 
 from __future__ import annotations
 
 import logging
-import secrets
 import threading
 import time
 import warnings
@@ -29,6 +28,7 @@ import numpy as np
 from app.dynamics.arm import Arm
 from app.view.geometry import Glyphs, build_glyphs, magnitudes_from_forces
 from app.view.scene import ArmScene
+from app.web.ids import new_id
 
 log = logging.getLogger(__name__)
 
@@ -132,8 +132,11 @@ class ViewService:
     def __init__(self, host: str = "127.0.0.1", port: int = 0, fps: float = 60.0, *,
                  max_sessions: int = MAX_SESSIONS, per_client: int = SESSIONS_PER_CLIENT,
                  viewers: int = VIEWERS_PER_SESSION, idle_seconds: float = SESSION_IDLE_SECONDS,
-                 release_seconds: float = RELEASE_SECONDS) -> None:
+                 release_seconds: float = RELEASE_SECONDS, node: str = "") -> None:
+        """``node``: the prefix of the session ids (``<node>.<token>``, app/web/ids.py), by
+        which a proxy routes a session's requests and websocket to this process."""
         self.host, self.requested_port, self.fps = host, port, fps
+        self.node = node
         self.max_sessions, self.per_client, self.max_viewers = max_sessions, per_client, viewers
         self.idle_seconds, self.release_seconds = idle_seconds, release_seconds
         self.server: Any = None
@@ -190,7 +193,7 @@ class ViewService:
             if len(self.sessions) >= self.max_sessions:
                 raise SessionLimitError(f"too many view sessions (at most {self.max_sessions}, "
                                         "TERMSCOPE_VIEW_SESSIONS)", per_client=False)
-            session = ViewSession(id=secrets.token_urlsafe(12), client=client)
+            session = ViewSession(id=new_id(self.node), client=client)
             self.sessions[session.id] = session
             return session
 

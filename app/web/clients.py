@@ -16,7 +16,6 @@ the request (and its threads, which copy the context).
 from __future__ import annotations
 
 from typing import Any
-from urllib.parse import urlsplit
 
 from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse, Response
@@ -48,19 +47,6 @@ class ClientMiddleware:
         finally:
             CURRENT_RECEIVE.reset(waiting)
             CURRENT_CLIENT.reset(token)
-
-
-def same_origin(headers: Any) -> bool:
-    """Whether the ``Origin`` header (if any) names the host the request was sent to.
-
-    Browsers send Origin with every websocket and every state-changing request; a missing one
-    is a client that is not a browser (curl, a script), which no other site can drive.
-    """
-    origin = headers.get("origin")
-    if origin is None:
-        return True
-    host = headers.get("host")
-    return origin != "null" and host is not None and urlsplit(origin).netloc == host
 
 
 def is_json(headers: Any) -> bool:

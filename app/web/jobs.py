@@ -22,7 +22,6 @@ import asyncio
 import contextlib
 import multiprocessing
 import queue
-import secrets
 import socket
 import threading
 import time
@@ -34,6 +33,7 @@ from dataclasses import dataclass, field
 from multiprocessing.connection import wait
 from typing import Any, Literal
 
+from app.web.ids import new_id
 from app.web.tasks import worker_main
 
 Status = Literal["queued", "running", "done", "failed", "cancelled"]
@@ -243,13 +243,15 @@ class JobPool:
     def __init__(self, *, workers: int = 2, queue_size: int = 32, time_limit: float = 60.0,
                  history: int = 1000, start_method: str = "forkserver",
                  worker_setup: Callable[[], None] | None = None, per_client: int | None = None,
-                 abandon_after: float | None = None) -> None:
+                 abandon_after: float | None = None, node: str = "") -> None:
         """``worker_setup``: called in each worker process before it serves tasks, e.g. a test
         adding tasks to ``app.web.tasks.TASKS``; a module-level function (it is pickled by
         name into the process). ``per_client``: live jobs one client may have started (None:
         no limit). ``abandon_after``: seconds a live job may go unfollowed before it is
-        cancelled (None: never)."""
+        cancelled (None: never). ``node``: prefix of the job ids (``<node>.<token>``,
+        app/web/ids.py), so a proxy can route ``/api/derivations/<id>`` to this process."""
         self.size = workers
+        self.node = node
         self.time_limit = time_limit
         self.history = history
         self.queue_size = queue_size
@@ -354,7 +356,7 @@ class JobPool:
                 raise TooManyJobsError(self.per_client)
             if len(self._waiting) >= self.queue_size:
                 raise QueueFullError("the derivation queue is full")
-            job = Job(secrets.token_urlsafe(12), task, payload, key=key, cached=cached,
+            job = Job(new_id(self.node), task, payload, key=key, cached=cached,
                       on_done=on_done, client=client)
             self._waiting.add(job.id)
             if client is not None:
@@ -398,7 +400,7 @@ class JobPool:
 
     def finished_job(self, result: Any, *, cached: bool = True, stage: str = "done") -> Job:
         """Record a job that needed no work (its result was cached)."""
-        job = Job(secrets.token_urlsafe(12), "cached", None, cached=cached)
+        job = Job(new_id(self.node), "cached", None, cached=cached)
         with self._lock:
             self._remember(job)
         job.started = job.created

@@ -37,7 +37,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                 queue_size=settings.queue_size,
                                 time_limit=settings.job_time_limit, history=settings.job_history,
                                 per_client=settings.jobs_per_client,
-                                abandon_after=settings.job_abandon_seconds)
+                                abandon_after=settings.job_abandon_seconds,
+                                node=settings.node)
     store = ReportStore(settings.resolved_database_url)
     shared = shared_store(settings)  # Redis when TERMSCOPE_REDIS_URL is set, else None
     compute = ComputePool(settings.compute_processes, model_cache=settings.model_cache)
@@ -82,6 +83,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         from app.view import install
 
         install(app, settings)
+    else:  # a view process elsewhere (termscope view), or none: /api/view/... answers 404
+        from app.view.api import absent_router
+
+        app.include_router(absent_router())
     if settings.warm_library:
         warmup.install(app)
     app.mount("/", StaticFiles(directory=settings.static_dir, check_dir=False), name="static")

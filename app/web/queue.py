@@ -45,6 +45,13 @@ answers 503 with Retry-After, as for a full queue; neither the arm's fault nor a
 """Seconds past the time limit after which RQ itself gives up on a job (a server gone)."""
 
 
+def rq_job_id(job_id: str) -> str:
+    """The RQ job of a termscope job: RQ ids take only letters, digits, ``_`` and ``-``, so
+    the ``.`` of a node-prefixed id (app/web/ids.py) becomes ``_`` (a node name has no ``_``:
+    two ids never map to one)."""
+    return f"termscope-{job_id.replace('.', '_')}"
+
+
 def _connection(url: str) -> Any:
     import redis
 
@@ -109,7 +116,7 @@ class QueuePool(JobPool):
         try:
             remote = self._rq_queue().enqueue_call(
                 "app.web.queue.derivation_job", args=(_payload(job.payload),),
-                job_id=f"termscope-{job.id}", timeout=int(self.time_limit) + BACKSTOP,
+                job_id=rq_job_id(job.id), timeout=int(self.time_limit) + BACKSTOP,
                 result_ttl=600, failure_ttl=600, ttl=int(self.time_limit) + BACKSTOP)
         except Exception as failure:  # Redis unreachable: the job fails, the server serves
             job.error_kind = UNAVAILABLE

@@ -66,15 +66,21 @@ def _check_data_dir(settings: Settings) -> None:
         raise StartupError(f"data folder {folder} (TERMSCOPE_DATA_DIR): not writable")
 
 
-def build_app(**overrides: object) -> tuple[FastAPI, Settings]:
-    """The app from the environment's settings (``overrides`` win: the command line's);
-    StartupError naming what is wrong."""
+def read_settings(**overrides: object) -> Settings:
+    """The environment's settings (``overrides`` win: the command line's); StartupError
+    naming the first setting that does not validate."""
     try:
-        settings = Settings(**overrides)
+        return Settings(**overrides)
     except ValidationError as error:
         first = error.errors()[0]
         name = "TERMSCOPE_" + "_".join(str(part) for part in first["loc"]).upper()
         raise StartupError(f"setting {name}: {first['msg']}") from None
+
+
+def build_app(**overrides: object) -> tuple[FastAPI, Settings]:
+    """The app from the environment's settings (``overrides`` win: the command line's);
+    StartupError naming what is wrong."""
+    settings = read_settings(**overrides)
     _check_data_dir(settings)
     try:
         return create_app(settings), settings
@@ -97,6 +103,21 @@ def serve(host: str | None = None, port: int | None = None,
     and the derivation workers (docs/deployment.md)."""
     limit_malloc_arenas()  # before uvicorn and the app start their threads
     app, settings = build_app(**({} if workers is None else {"compute_workers": workers}))
-    uvicorn.run(app, host=host or settings.host,
-                port=settings.port if port is None else port,
+    run(app, host or settings.host, settings.port if port is None else port)
+
+
+def run(app: FastAPI, host: str, port: int) -> None:
+    """uvicorn as both commands run it. Its proxy headers are on (its default): X-Forwarded-For
+    and X-Forwarded-Proto are read from the peers in FORWARDED_ALLOW_IPS (default 127.0.0.1
+    and ::1, a proxy on this machine), so the per-client limits see the real client."""
+    uvicorn.run(app, host=host, port=port, proxy_headers=True,
                 limit_concurrency=None, timeout_keep_alive=5)
+
+
+def view(host: str = "127.0.0.1", port: int = 8001) -> None:
+    """``termscope view``: the 3D view alone (app/view/standalone.py), on ``host:port``; the
+    TERMSCOPE_VIEW_* settings and TERMSCOPE_NODE from the environment."""
+    from app.view.standalone import create_view_app
+
+    settings = read_settings()
+    run(create_view_app(settings), host, port)

@@ -11,8 +11,10 @@ import os
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import AliasChoices, Field, model_validator
+from pydantic import AliasChoices, Field, field_validator, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
+
+from app.web.ids import NODE
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -39,6 +41,9 @@ class Settings(BaseSettings):
     static_dir: Path = ROOT / "static"
     view: bool = True  # TERMSCOPE_VIEW=0 leaves the 3D view out (tests that don't need it)
     view_port: int = Field(default=0, ge=0, le=65535)  # viser's own port (0: any free one)
+    # this process's node name: view session and job ids are "<node>.<token>", so a proxy
+    # can route a request by its id to the process holding it (app/web/ids.py); "": no prefix
+    node: str = ""
     warm_library: bool = True  # derive the library arms at start, in the background (warmup.py)
 
     max_body_bytes: int = Field(default=2_000_000, ge=1024)
@@ -73,6 +78,13 @@ class Settings(BaseSettings):
     redis_max_item_bytes: int = Field(default=16_000_000, ge=1024)  # larger: not shared
     redis_timeout: float = Field(default=0.5, gt=0, le=30)  # seconds per Redis call
     job_queue: Literal["local", "rq"] = "local"  # rq: derivations on `termscope worker`s
+
+    @field_validator("node")
+    @classmethod
+    def _node_name(cls, value: str) -> str:
+        if value and not NODE.fullmatch(value):
+            raise ValueError(f"{value[:40]!r}: a node name is 1 to 16 characters of a-z and 0-9")
+        return value
 
     @model_validator(mode="after")
     def _queue_needs_redis(self) -> Settings:

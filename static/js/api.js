@@ -38,7 +38,8 @@ export async function api(method, path, body, { signal, headers = {} } = {}) {
   try {
     data = text ? JSON.parse(text) : null;
   } catch {
-    data = text;
+    // a proxy's own error page (HTML: its 502 while a process is away) says only its status
+    data = text.trimStart().startsWith("<") ? null : text;
   }
   signal?.throwIfAborted(); // aborted while the body was read: the caller gets AbortError, never data
   if (!response.ok) throw new ApiError(response.status, data && data.detail !== undefined ? data.detail : data);
@@ -54,9 +55,11 @@ export const put = (path, body, opts) => api("PUT", path, body, opts);
 // `signal` stops following (the job itself runs on: its result is cached for the same arm).
 export async function derive(arm, mode, onProgress, { signal } = {}) {
   const job = await post("/api/derivations", { arm, mode }, { signal });
-  if (job.status === "done") return get(`/api/derivations/${job.id}`, { signal });
+  // a job id is "<node>.<token>" when the server has a node name (TERMSCOPE_NODE)
+  const path = `/api/derivations/${encodeURIComponent(job.id)}`;
+  if (job.status === "done") return get(path, { signal });
   await new Promise((resolve, reject) => {
-    const source = new EventSource(`/api/derivations/${job.id}/events`);
+    const source = new EventSource(`${path}/events`);
     const stop = () => {
       source.close();
       signal?.removeEventListener("abort", abort);
@@ -85,7 +88,7 @@ export async function derive(arm, mode, onProgress, { signal } = {}) {
       resolve();
     };
   });
-  const final = await get(`/api/derivations/${job.id}`, { signal });
+  const final = await get(path, { signal });
   if (final.status !== "done") throw new ApiError(500, final.error || `derivation ${final.status}`);
   return final;
 }

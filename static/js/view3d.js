@@ -9,6 +9,9 @@ import { api, get, post, put } from "./api.js";
 import { $, el, latestOnly } from "./util.js";
 
 const KEY = "termscope.view.v1";
+// A session id is "<node>.<token>" when the server has a node name (TERMSCOPE_NODE): a proxy
+// routes it to the view process that holds it. Encoded in every URL all the same.
+const sessionPath = (id) => `/api/view/sessions/${encodeURIComponent(id)}`;
 
 export class View3D {
   constructor(root, { onTime } = {}) {
@@ -25,7 +28,7 @@ export class View3D {
     const saved = sessionStorage.getItem(KEY);
     if (saved) {
       try {
-        this.session = await get(`/api/view/sessions/${encodeURIComponent(saved)}`);
+        this.session = await get(sessionPath(saved));
       } catch {
         this.session = null;
       }
@@ -47,7 +50,7 @@ export class View3D {
   release() {
     if (!this.session) return;
     this.released = true;
-    navigator.sendBeacon(`/api/view/sessions/${encodeURIComponent(this.session.id)}/release`);
+    navigator.sendBeacon(`${sessionPath(this.session.id)}/release`);
   }
 
   // Back from the back-forward cache: the session if it is still there, else a new one.
@@ -55,7 +58,7 @@ export class View3D {
     if (!this.released) return;
     this.released = false;
     try {
-      this.sync(await get(`/api/view/sessions/${encodeURIComponent(this.session.id)}`));
+      this.sync(await get(sessionPath(this.session.id)));
       return;
     } catch {
       this.session = await post("/api/view/sessions", {});
@@ -68,7 +71,7 @@ export class View3D {
 
   frameSource() {
     const scheme = location.protocol === "https:" ? "wss:" : "ws:";
-    const socket = `${scheme}//${location.host}/viser/ws/${this.session.id}`;
+    const socket = `${scheme}//${location.host}/viser/ws/${encodeURIComponent(this.session.id)}`;
     return `/viser/?websocket=${socket}&hideViserLogo`;
   }
 
@@ -106,7 +109,7 @@ export class View3D {
     if (q) Object.assign(body, { t, q, forces });
     else if (pose) body.pose = pose;
     try {
-      this.sync(await put(`/api/view/sessions/${this.session.id}`, body));
+      this.sync(await put(sessionPath(this.session.id), body));
     } catch (error) {
       console.warn("3D view:", error.message);
     }
@@ -114,7 +117,7 @@ export class View3D {
 
   async send(patch) {
     try {
-      this.sync(await api("POST", `/api/view/sessions/${this.session.id}/playback`, patch));
+      this.sync(await api("POST", `${sessionPath(this.session.id)}/playback`, patch));
     } catch (error) {
       console.warn("3D view:", error.message);
     }

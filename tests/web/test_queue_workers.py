@@ -26,7 +26,7 @@ from app.arm_files import load_arm
 from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
 from app.web.main import create_app
-from app.web.queue import QueuePool
+from app.web.queue import QueuePool, rq_job_id
 
 from .helpers import ROOT, assert_a_full_queue_answers_503, make_settings, wait_for_job
 
@@ -59,7 +59,7 @@ def _app(tmp_path: Path, redis_url: str, **overrides) -> TestClient:
 
 
 def _remote(redis_url: str, job_id: str) -> RQJob:
-    return RQJob.fetch(f"termscope-{job_id}", connection=redis.Redis.from_url(redis_url),
+    return RQJob.fetch(rq_job_id(job_id), connection=redis.Redis.from_url(redis_url),
                        serializer=JSONSerializer)
 
 

@@ -27,7 +27,9 @@ export async function mount(s) {
     drawLegend();
     refresh();
   } catch (error) {
-    $("#view3d").append(el("p", { class: "error" }, `3D view unavailable: ${error.message}`));
+    // 404: this server runs without the view (TERMSCOPE_VIEW=0, no view process behind it)
+    const text = error.status === 404 ? "No 3D view on this server." : `3D view unavailable: ${error.message}`;
+    $("#view3d").append(el("p", { class: "error", id: "view-unavailable" }, text));
     view = null;
   }
 }
