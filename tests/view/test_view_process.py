@@ -149,8 +149,9 @@ def test_the_relay_checks_origin_against_the_host_a_proxy_passes(
 
 # -- serve without the view --------------------------------------------------------------------
 def test_serve_without_the_view_answers_404_json_for_every_view_route(tmp_path: Path) -> None:
-    client = TestClient(create_app(make_settings(tmp_path, view=False)))  # no lifespan: no
-    for method, path in [("POST", "/api/view/sessions"), ("GET", "/api/view/health"),  # pool
+    # without its lifespan (the routes need no worker): nothing to start or stop
+    client = TestClient(create_app(make_settings(tmp_path, view=False)))
+    for method, path in [("POST", "/api/view/sessions"), ("GET", "/api/view/health"),
                          ("GET", "/api/view/sessions/m1.abc"),
                          ("PUT", "/api/view/sessions/m1.abc"),
                          ("POST", "/api/view/sessions/m1.abc/release")]:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import os
+import re
 import signal
 import statistics
 import time
@@ -188,6 +189,18 @@ def test_cancel_kills_the_running_worker_at_once(make_pool):
     process.join(5)
     assert not process.is_alive()
     assert pool.submit("echo", 2).future.result(timeout=60).result == 2
+
+
+def test_job_ids_carry_the_node_name_when_there_is_one(make_pool):
+    """TERMSCOPE_NODE: "<node>.<token>", by which a proxy routes /api/derivations/<id> to the
+    process holding the job; without it the token alone, as before."""
+    named, plain = make_pool(node="m1"), make_pool()
+    for pool, pattern in ((named, r"m1\.[A-Za-z0-9_-]{16}"), (plain, r"[A-Za-z0-9_-]{16}")):
+        job = pool.submit("echo", 3)
+        assert re.fullmatch(pattern, job.id) and pool.get(job.id) is job
+        assert job.future.result(timeout=60).result == 3
+        cached = pool.finished_job(3)
+        assert re.fullmatch(pattern, cached.id) and pool.get(cached.id) is cached
 
 
 def test_a_full_queue_answers_busy(make_pool):
