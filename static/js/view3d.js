@@ -59,14 +59,28 @@ export class View3D {
     this.released = false;
     try {
       this.sync(await get(sessionPath(this.session.id)));
-      return;
     } catch {
-      this.session = await post("/api/view/sessions", {});
+      await this.replace();
     }
-    sessionStorage.setItem(KEY, this.session.id);
-    if (this.connected) this.iframe.src = this.frameSource();
-    this.iframe.dataset.session = this.session.id;
-    if (this.lastShow) this.show(...this.lastShow);
+  }
+
+  // The session is gone (expired, or the view process that held it restarted: a 404): a new
+  // one, the frame pointed at it, and the arm and motion sent to it again. Once at a time.
+  async replace() {
+    if (this.replacing) return;
+    this.replacing = true;
+    try {
+      this.session = await post("/api/view/sessions", {});
+      sessionStorage.setItem(KEY, this.session.id);
+      if (this.connected) this.iframe.src = this.frameSource();
+      this.iframe.dataset.session = this.session.id;
+      this.sync(this.session);
+      if (this.lastShow) await this.show(...this.lastShow);
+    } catch (error) {
+      console.warn("3D view:", error.message);
+    } finally {
+      this.replacing = false;
+    }
   }
 
   frameSource() {
@@ -111,7 +125,8 @@ export class View3D {
     try {
       this.sync(await put(sessionPath(this.session.id), body));
     } catch (error) {
-      console.warn("3D view:", error.message);
+      if (error.status === 404 && !this.replacing) await this.replace();
+      else console.warn("3D view:", error.message);
     }
   }
 
@@ -119,7 +134,8 @@ export class View3D {
     try {
       this.sync(await api("POST", `${sessionPath(this.session.id)}/playback`, patch));
     } catch (error) {
-      console.warn("3D view:", error.message);
+      if (error.status === 404 && !this.replacing) await this.replace();
+      else console.warn("3D view:", error.message);
     }
   }
 
