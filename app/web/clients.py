@@ -2,8 +2,9 @@
 
 A client is the request's peer host (``scope["client"]``). Not a cookie or a header id: a
 client that wants more than its share would drop or rotate one; its address it cannot choose.
-Behind a reverse proxy run uvicorn with ``--proxy-headers --forwarded-allow-ips=<proxy>``, so
-that the peer is the real client (uvicorn rewrites ``scope["client"]`` from X-Forwarded-For).
+Behind a reverse proxy the peer is the proxy: ``termscope serve`` and ``termscope view`` run
+uvicorn with its proxy headers on, which rewrites ``scope["client"]`` from X-Forwarded-For when
+the peer is in FORWARDED_ALLOW_IPS (default 127.0.0.1 and ::1; app/web/serve.py ``run``).
 
 :class:`ClientMiddleware` puts the client in ``app.web.jobs.CURRENT_CLIENT`` for the request,
 and its ``receive`` in ``CURRENT_RECEIVE`` (a request awaiting a job stops following it when
