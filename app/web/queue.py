@@ -1,48 +1,57 @@
-"""Derivations on RQ (Redis Queue) workers, when ``TERMSCOPE_JOB_QUEUE=rq``: ``termscope
-worker`` on any machine that reaches the Redis of ``TERMSCOPE_REDIS_URL`` derives them.
+"""Derivations and code generation on RQ (Redis Queue) workers, when
+``TERMSCOPE_JOB_QUEUE=rq``: ``termscope worker`` on any machine that reaches the Redis of
+``TERMSCOPE_REDIS_URL`` runs them.
 
 The server keeps its :class:`~app.web.jobs.JobPool` — admission (a bounded queue answering 503
 with Retry-After, at most a few live jobs per client answering 429), job records, progress
-events, the reaper — and :class:`QueuePool` only changes where a ``derivation`` runs: each
-dispatcher slot hands its job to RQ and follows it there instead of sending it to a local
-process (code generation stays local). Why RQ, by what the jobs need, in
+events, the reaper — and :class:`QueuePool` only changes where a ``derivation`` or a
+``codegen`` job runs (app/web/queue_tasks.py): each dispatcher slot hands its job to RQ and
+follows it there instead of sending it to a local process. Why RQ, by what the jobs need, in
 docs/deployment.md:
 
-- **progress**: the worker writes each stage into the RQ job's ``meta``; the dispatcher reads
-  it and records it as the local pool's worker messages are;
+- **progress**: the worker appends each stage to the RQ job's ``meta``; the dispatcher relays
+  every one, in order, as the local pool's worker messages are;
 - **cancellation** and **the time limit** stop the work by killing the work horse (RQ's
   stop-job command: SIGKILL), which stops C-level symengine work too — RQ's own
   ``job_timeout`` raises in Python only when the C++ call returns, so the limit is the
   dispatcher's, as in the local pool (``job_timeout`` stays as a backstop for a server gone);
+- **a worker that dies** (kill -9, a machine lost) leaves its RQ job "started" for good: the
+  dispatcher watches the heartbeat the worker writes every ``HEARTBEAT`` s while it works, and
+  when it stops for ``DEAD_AFTER`` s (or the worker is no longer registered) it fails the RQ
+  job and enqueues it once more, for another worker (the jobs are pure functions); with no
+  other worker registered, or a second death, the job fails as "unavailable" (503 +
+  Retry-After);
 - **memory**: RQ forks a fresh work horse for every job, which exits after it.
-
-Payloads and results cross Redis as JSON (RQ's JSONSerializer): arms as the arm file's JSON,
-models as node tables (app/dynamics/serialize.py), never pickles.
 """
 
 from __future__ import annotations
 
 import functools
+import re
 import time
 from collections.abc import Callable
 from typing import Any
 
-from app.dynamics.arm import Arm, arm_from_data
 from app.dynamics.errors import FieldError
-from app.dynamics.model import DerivedModel, numeric_model, with_arm
-from app.dynamics.serialize import model_from_data, model_to_data
 from app.web.jobs import Job, JobPool
-from app.web.tasks import derivation
+from app.web.queue_tasks import REMOTE, RemoteTask
 
 QUEUE = "termscope-derivations"
 POLL = 0.05
 """Seconds between looks at the RQ job while it runs (its progress, its end)."""
 BACKSTOP = 30
 """Seconds past the time limit after which RQ itself gives up on a job (a server gone)."""
+HEARTBEAT = 1
+"""Seconds between a working ``termscope worker``'s heartbeats (RQ's job monitoring
+interval: the worker process writes ``last_heartbeat`` while its work horse runs)."""
+DEAD_AFTER = 5.0
+"""Seconds without a heartbeat after which the worker running a job counts as dead."""
+LOOK_AT_WORKER = 0.5
+"""Seconds between looks at the running job's worker (its heartbeat)."""
 UNAVAILABLE = "unavailable"
-"""``Job.error_kind`` of a job the queue could not run (Redis away, no worker): the API
-answers 503 with Retry-After, as for a full queue; neither the arm's fault nor a bug."""
-"""Seconds past the time limit after which RQ itself gives up on a job (a server gone)."""
+"""``Job.error_kind`` of a job the queue could not run (Redis away, no worker, its workers
+died): the API answers 503 with Retry-After, as for a full queue; neither the arm's fault nor
+a bug."""
 
 
 def _connection(url: str) -> Any:
@@ -58,39 +67,50 @@ def _queue(connection: Any) -> Any:
     return Queue(QUEUE, connection=connection, serializer=JSONSerializer)
 
 
-def derivation_job(payload: dict[str, Any]) -> dict[str, Any]:
-    """What a ``termscope worker`` runs: :func:`app.web.tasks.derivation` on the JSON payload,
-    its progress into the RQ job's meta; bad input is answered, not raised (its loc kept)."""
-    from rq import get_current_job
-
-    current = get_current_job()
-
-    def progress(fraction: float, stage: str) -> None:
-        if current is not None:
-            current.meta.update(progress=float(fraction), stage=str(stage))
-            current.save_meta()
-
-    given = {"arm": arm_from_data(payload["arm"]), "mode": payload["mode"],
-             "describe": payload["describe"], "numeric": False,
-             "symbolic": _model(payload.get("symbolic")),
-             "unsymmetric": _model(payload.get("unsymmetric"))}
-    try:
-        result = derivation(given, progress)
-    except FieldError as error:
-        return {"input_error": {"loc": list(error.loc), "message": error.message,
-                                "text": str(error)}}
-    return {"symbolic": None if given["symbolic"] else model_to_data(result["symbolic"]),
-            "unsymmetric": (None if given["unsymmetric"] or result["unsymmetric"] is None
-                            else model_to_data(result["unsymmetric"])),
-            "derived": result["derived"], "description": result.get("description")}
+def rq_job_id(job_id: str, attempt: int = 0) -> str:
+    """The RQ job id of the pool's job ``job_id`` (its ``attempt``-th run): RQ takes letters,
+    digits, ``_`` and ``-`` only, so anything else in the pool's id becomes ``_``."""
+    safe = re.sub(r"[^A-Za-z0-9_-]", "_", job_id)
+    return f"termscope-{safe}" if attempt == 0 else f"termscope-{safe}-retry{attempt}"
 
 
-def _model(data: dict[str, Any] | None) -> DerivedModel | None:
-    return None if data is None else model_from_data(data)
+class _Heartbeat:
+    """Whether the worker running an RQ job still lives: its ``last_heartbeat`` changes.
+
+    Judged by this server's own clock (when the value last changed), not by comparing the
+    worker's timestamp with ours, so clocks of different machines need not agree."""
+
+    def __init__(self) -> None:
+        self.worker: str | None = None
+        self.beat: bytes | None = None
+        self.changed = 0.0
+        self.looked = 0.0
+
+    def dead(self, remote: Any, now: float) -> str | None:
+        """The name of the job's worker if it has stopped, else None (looks at most every
+        ``LOOK_AT_WORKER`` s)."""
+        from rq import Worker
+
+        if now - self.looked < LOOK_AT_WORKER:
+            return None
+        self.looked = now
+        name = remote.connection.hget(remote.key, "worker_name")
+        name = name.decode() if isinstance(name, bytes) else name
+        if not name:
+            return None
+        beat = remote.connection.hget(Worker.redis_worker_namespace_prefix + name,
+                                      "last_heartbeat")
+        if beat is None:  # no longer registered: it shut down, or its key expired
+            return name
+        if name != self.worker or beat != self.beat:
+            self.worker, self.beat, self.changed = name, beat, now
+            return None
+        return name if now - self.changed > DEAD_AFTER else None
 
 
 class QueuePool(JobPool):
-    """A :class:`JobPool` whose derivations run on RQ workers (see the module's docstring)."""
+    """A :class:`JobPool` whose derivations and code generation run on RQ workers (see the
+    module's docstring)."""
 
     def __init__(self, *, redis_url: str, **options: Any) -> None:
         super().__init__(**options)
@@ -103,71 +123,99 @@ class QueuePool(JobPool):
         return self._rq
 
     def _run(self, slot: int, job: Job) -> None:
-        if job.task != "derivation":
+        task = REMOTE.get(job.task)
+        if task is None:
             super()._run(slot, job)
             return
         try:
-            remote = self._rq_queue().enqueue_call(
-                "app.web.queue.derivation_job", args=(_payload(job.payload),),
-                job_id=f"termscope-{job.id}", timeout=int(self.time_limit) + BACKSTOP,
-                result_ttl=600, failure_ttl=600, ttl=int(self.time_limit) + BACKSTOP)
-        except Exception as failure:  # Redis unreachable: the job fails, the server serves
-            job.error_kind = UNAVAILABLE
-            self._finish(job, "failed", error=f"the job queue is unreachable: {failure}")
+            payload = task.payload(job.payload)
+        except Exception as failure:  # a payload that is not JSON-able: a bug, said as one
+            job.error_kind = "internal"
+            self._finish(job, "failed", error=f"{type(failure).__name__}: {failure}")
             return
-        self._follow(slot, job, remote)
+        for attempt in range(2):
+            try:
+                remote = self._rq_queue().enqueue_call(
+                    task.function, args=(payload,), job_id=rq_job_id(job.id, attempt),
+                    timeout=int(self.time_limit) + BACKSTOP, result_ttl=600, failure_ttl=600,
+                    ttl=int(self.time_limit) + BACKSTOP, at_front=attempt > 0)
+            except Exception as failure:  # Redis unreachable: the job fails, the server serves
+                job.error_kind = UNAVAILABLE
+                self._finish(job, "failed", error=f"the job queue is unreachable: {failure}")
+                return
+            dead = self._follow(slot, job, remote, task)
+            if dead is None:
+                return
+            self._abandon(remote, dead)
+            if attempt == 0 and self._other_workers(remote, dead):
+                with self._lock:
+                    job.stage = f"its worker {dead} stopped: retrying on another"
+                    job.record()
+                continue
+            job.error_kind = UNAVAILABLE
+            self._finish(job, "failed", error=(
+                f"the worker running the job ({dead}) stopped answering"
+                + (" twice" if attempt else " and no other worker is registered")))
+            return
 
-    def _follow(self, slot: int, job: Job, remote: Any) -> None:
+    def _follow(self, slot: int, job: Job, remote: Any, task: RemoteTask) -> str | None:
         """Relay the RQ job's progress, and its end, to ``job``; stop it (kill its work
-        horse) when ``job`` is cancelled or reaches its time limit."""
+        horse) when ``job`` is cancelled or reaches its time limit. None once ``job`` is
+        final; the name of the worker if the one running it died (``job`` still running)."""
         from rq.job import JobStatus
 
         waiting_since = time.monotonic()
         deadline: float | None = None  # from the moment a worker takes it
         wakeup = self._wakeups[slot]
+        heartbeat = _Heartbeat()
+        relayed = 0
         while True:
             try:
                 status = remote.get_status(refresh=True)
                 meta = remote.get_meta(refresh=True) if status == JobStatus.STARTED else {}
+                now = time.monotonic()
+                dead = heartbeat.dead(remote, now) if status == JobStatus.STARTED else None
             except Exception as failure:
                 self._stop(remote)
                 job.error_kind = UNAVAILABLE
                 self._finish(job, "failed", error=f"the job queue went away: {failure}")
-                return
+                return None
             if job.cancel_requested:
                 self._stop(remote)
                 self._finish(job, "cancelled", error=job.cancel_reason)
-                return
-            now = time.monotonic()
+                return None
             if status == JobStatus.STARTED and deadline is None:
                 deadline = now + self.time_limit
             if deadline is not None and now >= deadline:
                 self._stop(remote)
                 self._finish(job, "failed",
                              error=f"stopped: the time limit of {self.time_limit:g} s was reached")
-                return
+                return None
             if deadline is None and now - waiting_since > self.time_limit:
                 self._stop(remote)
                 job.error_kind = UNAVAILABLE
                 self._finish(job, "failed", error=f"no worker took the job in "
                              f"{self.time_limit:g} s: is `termscope worker` running?")
-                return
+                return None
             if status == JobStatus.FINISHED:
-                self._finished(job, remote.return_value(refresh=True))
-                return
+                self._finished(job, task, remote.return_value(refresh=True))
+                return None
             if status in (JobStatus.FAILED, JobStatus.STOPPED, JobStatus.CANCELED):
                 self._finish(job, "failed", error=_failure(remote))
-                return
-            if meta.get("stage"):
+                return None
+            if dead is not None:
+                return dead
+            events = meta.get("events") or []
+            if len(events) > relayed:
                 with self._lock:
-                    progress = float(meta.get("progress", 0.0))
-                    if (progress, meta["stage"]) != (job.progress, job.stage):
-                        job.progress, job.stage = max(job.progress, progress), meta["stage"]
+                    for fraction, stage in events[relayed:]:
+                        job.progress, job.stage = max(job.progress, float(fraction)), str(stage)
                         job.record()
+                relayed = len(events)
             if wakeup.reader in _ready(wakeup.reader, POLL):  # a cancellation wakes us now
                 wakeup.clear()
 
-    def _finished(self, job: Job, answer: Any) -> None:
+    def _finished(self, job: Job, task: RemoteTask, answer: Any) -> None:
         if not isinstance(answer, dict):
             self._finish(job, "failed", error="the worker answered nothing")
             return
@@ -177,20 +225,16 @@ class QueuePool(JobPool):
             job.input_error = FieldError(tuple(error["loc"]), error["message"])
             self._finish(job, "failed", error=str(error.get("text") or job.input_error))
             return
-        payload = job.payload
-        arm: Arm = payload["arm"]
+        if answer.get("error"):
+            job.error_kind = "internal"
+            self._finish(job, "failed", error=str(answer["error"]))
+            return
         try:
-            symbolic = payload.get("symbolic") or model_from_data(answer["symbolic"])
-            unsymmetric = payload.get("unsymmetric") or _model(answer.get("unsymmetric"))
-            symbolic = with_arm(symbolic, arm)
-            numeric = numeric_model(symbolic, arm)
+            result = task.result(job.payload, answer)
         except (ValueError, TypeError, KeyError) as failure:
             self._finish(job, "failed", error=f"the worker's answer does not decode: {failure}")
             return
-        self._finish(job, "done", result={"symbolic": symbolic, "unsymmetric": unsymmetric,
-                                          "numeric": numeric,
-                                          "derived": bool(answer.get("derived")),
-                                          "description": answer.get("description")})
+        self._finish(job, "done", result=result)
 
     def _stop(self, remote: Any) -> None:
         """Stop the RQ job: dequeue it if it waits, kill its work horse if it runs."""
@@ -206,16 +250,31 @@ class QueuePool(JobPool):
         except Exception:  # gone already, or Redis is: nothing left to stop
             pass
 
+    def _abandon(self, remote: Any, worker: str) -> None:
+        """End the RQ job of a dead worker: out of the started registry, failed (as RQ's own
+        cleanup of abandoned jobs does, minutes later), its horse told to stop in case the
+        worker only stopped beating."""
+        from rq.job_lifecycle import record_job_failure
 
-def _payload(payload: dict[str, Any]) -> dict[str, Any]:
-    """The JSON the worker gets: the arm as its file's JSON, models as node tables."""
-    arm = payload["arm"]
-    return {"arm": arm.model_dump(mode="json") if isinstance(arm, Arm) else arm,
-            "mode": payload["mode"], "describe": bool(payload.get("describe")),
-            "symbolic": (model_to_data(payload["symbolic"]) if payload.get("symbolic")
-                         else None),
-            "unsymmetric": (model_to_data(payload["unsymmetric"])
-                            if payload.get("unsymmetric") else None)}
+        self._stop(remote)
+        try:
+            with remote.connection.pipeline() as pipeline:
+                remote.started_job_registry.remove_executions(remote, pipeline=pipeline)
+                record_job_failure(remote, f"its worker {worker} stopped answering", pipeline)
+                pipeline.execute()
+        except Exception:  # Redis away: the retry (or the failure) says so next
+            pass
+
+    def _other_workers(self, remote: Any, dead: str) -> bool:
+        """Whether a worker other than ``dead`` is registered on the queue (one that may take
+        the retry; a dead one still registered makes the retry wait its time limit)."""
+        from rq import Worker
+
+        try:
+            return any(worker.name != dead for worker in
+                       Worker.all(connection=remote.connection, queue=self._rq_queue()))
+        except Exception:
+            return False
 
 
 def _failure(remote: Any) -> str:
@@ -242,10 +301,11 @@ def pool_class(settings: Any) -> Callable[..., JobPool]:
 
 
 def run_worker(redis_url: str, *, burst: bool = False) -> None:
-    """``termscope worker``: an RQ worker on the derivation queue (a work horse per job)."""
+    """``termscope worker``: an RQ worker on the derivation queue (a work horse per job; a
+    heartbeat every ``HEARTBEAT`` s while it works, which the servers watch)."""
     from rq import Worker
     from rq.serializers import JSONSerializer
 
     connection = _connection(redis_url)
     Worker([_queue(connection)], connection=connection, serializer=JSONSerializer,
-           job_monitoring_interval=5).work(burst=burst, with_scheduler=False)
+           job_monitoring_interval=HEARTBEAT).work(burst=burst, with_scheduler=False)

@@ -157,8 +157,8 @@ def test_bad_input_from_the_worker_keeps_its_field(tmp_path, redis_url, worker,
 
     answer = {"input_error": {"loc": ["arm", "joints", 0, "mass"], "message": "too heavy",
                               "text": "arm.joints[1].mass: too heavy"}}
-    monkeypatch.setattr(Pool, "_follow", lambda self, slot, job, remote:
-                        self._finished(job, answer))
+    monkeypatch.setattr(Pool, "_follow", lambda self, slot, job, remote, task:
+                        self._finished(job, task, answer))
     with _app(tmp_path, redis_url) as client:
         job_id = client.post("/api/derivations", json={"arm": "planar_2r"}).json()["id"]
         status = wait_for_job(client, job_id)
