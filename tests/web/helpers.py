@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import socket
@@ -57,6 +58,66 @@ def start_server(data_dir: Path | str, port: int, **environment: str) -> subproc
             raise RuntimeError(process.stderr.read().decode())
     os.killpg(process.pid, signal.SIGKILL)
     raise RuntimeError("the server did not start")
+
+
+def start_rq_worker(redis_url: str) -> subprocess.Popen:
+    """One ``termscope worker`` on ``redis_url`` in its own process group, returned once it is
+    registered with RQ (RuntimeError with its stderr if it exits or does not register)."""
+    import redis
+    from rq import Worker
+
+    env = {**os.environ, "TERMSCOPE_REDIS_URL": redis_url,
+           "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    process = subprocess.Popen([sys.executable, "-m", "app.cli", "worker"], cwd=ROOT, env=env,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               start_new_session=True)
+    deadline = time.monotonic() + 60
+    with redis.Redis.from_url(redis_url) as connection:
+        while not any(worker.pid == process.pid for worker in
+                      Worker.all(connection=connection)):
+            if process.poll() is not None:
+                raise RuntimeError(f"termscope worker exited: {process.stderr.read().decode()}")
+            if time.monotonic() > deadline:
+                os.killpg(process.pid, signal.SIGKILL)
+                raise RuntimeError("termscope worker did not register with RQ in 60 s")
+            time.sleep(0.05)
+    return process
+
+
+def kill_rq_worker(process: subprocess.Popen) -> None:
+    """kill -9 of a ``termscope worker`` and of its work horse (RQ forks it into a process
+    group of its own: killing the worker's group would leave it running)."""
+    horses = children(process.pid)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGKILL)  # first: a live worker would fail the job
+    for horse in horses:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(horse, signal.SIGKILL)
+    process.wait(timeout=30)
+
+
+def children(pid: int) -> list[int]:
+    """The child processes of ``pid`` (Linux /proc)."""
+    try:
+        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+    except OSError:
+        return []
+    return [int(child) for child in text.split()]
+
+
+def process_gone(pid: int, timeout: float = 10.0) -> bool:
+    """Whether process ``pid`` is gone (or a zombie: killed, not yet reaped) within
+    ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            return True
+        if state in {"Z", "X"}:
+            return True
+        time.sleep(0.02)
+    return False
 
 
 def assert_a_full_queue_answers_503(client, *, retry_after: str) -> None:

@@ -7,11 +7,10 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -26,31 +25,41 @@ from app.arm_files import load_arm
 from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
 from app.web.main import create_app
-from app.web.queue import QueuePool
+from app.web.queue import DEAD_AFTER, QueuePool, rq_job_id
 
-from .helpers import ROOT, assert_a_full_queue_answers_503, make_settings, wait_for_job
+from .helpers import (
+    ROOT,
+    assert_a_full_queue_answers_503,
+    kill_rq_worker,
+    make_settings,
+    start_rq_worker,
+    wait_for_job,
+)
 
 
 @pytest.fixture
-def worker(redis_url: str) -> Iterator[subprocess.Popen]:
-    """One ``termscope worker`` on the session's Redis, registered with RQ before we go on."""
-    env = {**os.environ, "TERMSCOPE_REDIS_URL": redis_url,
-           "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    process = subprocess.Popen([sys.executable, "-m", "app.cli", "worker"], cwd=ROOT, env=env,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                               start_new_session=True)
-    connection = redis.Redis.from_url(redis_url)
-    deadline = time.monotonic() + 60
-    while not Worker.all(connection=connection):
-        if process.poll() is not None:
-            pytest.fail(f"termscope worker exited: {process.stderr.read().decode()}")
-        if time.monotonic() > deadline:
-            pytest.fail("termscope worker did not register with RQ in 60 s")
-        time.sleep(0.05)
-    yield process
-    os.killpg(process.pid, signal.SIGKILL)
-    process.wait(timeout=30)
-    connection.close()
+def start_worker(redis_url: str) -> Iterator[Callable[[], subprocess.Popen]]:
+    """Start ``termscope worker`` processes on the session's Redis (each registered with RQ
+    before it is returned); all are killed after the test."""
+    started: list[subprocess.Popen] = []
+
+    def start() -> subprocess.Popen:
+        try:
+            started.append(start_rq_worker(redis_url))
+        except RuntimeError as error:
+            pytest.fail(str(error))
+        return started[-1]
+
+    yield start
+    for process in started:
+        if process.poll() is None:
+            kill_rq_worker(process)
+
+
+@pytest.fixture
+def worker(start_worker) -> subprocess.Popen:
+    """One ``termscope worker`` on the session's Redis."""
+    return start_worker()
 
 
 def _app(tmp_path: Path, redis_url: str, **overrides) -> TestClient:
@@ -58,8 +67,8 @@ def _app(tmp_path: Path, redis_url: str, **overrides) -> TestClient:
                                                **overrides)))
 
 
-def _remote(redis_url: str, job_id: str) -> RQJob:
-    return RQJob.fetch(f"termscope-{job_id}", connection=redis.Redis.from_url(redis_url),
+def _remote(redis_url: str, job_id: str, attempt: int = 0) -> RQJob:
+    return RQJob.fetch(rq_job_id(job_id, attempt), connection=redis.Redis.from_url(redis_url),
                        serializer=JSONSerializer)
 
 
@@ -199,3 +208,90 @@ def test_a_queue_that_cannot_run_the_job_answers_503(tmp_path, redis_server, red
         answer = client.post("/api/zeros", json={"arm": "planar_3r"})
         assert answer.status_code == 503 and "job queue" in answer.json()["detail"]
         assert client.get("/api/health").status_code == 200  # the server serves on
+
+
+# -- code generation on the workers; a worker killed mid-job -----------------------------------
+def test_code_generation_runs_on_the_worker(tmp_path, redis_url, worker):
+    """POST /api/codegen is an RQ job (JSON payload: the numeric model as a node table, the
+    workspace samples and box as lists) and answers what the in-process task answers."""
+    from app.analysis.codegen import generate
+    from app.dynamics.model import numeric_model
+
+    with _app(tmp_path, redis_url) as client:
+        answer = client.post("/api/codegen", json={"arm": "planar_2r", "lang": "python"})
+        assert answer.status_code == 200, answer.text
+        pool = client.app.state.pool
+        job = next(job for job in pool._jobs.values() if job.task == "codegen")
+        assert _remote(redis_url, job.id).get_status() == JobStatus.FINISHED
+        arm = load_arm("planar_2r")
+        expected = generate(numeric_model(derive(arm, "symbolic"), arm), lang="python")
+        assert answer.json()["code"] == expected.code and answer.json()["ops"] == expected.ops
+        simplified = client.post("/api/codegen", json={
+            "arm": "planar_2r", "lang": "c", "threshold": 0.05,
+            "workspace": {"samples": 40, "seed": 3}})
+        assert simplified.status_code == 200, simplified.text
+        assert simplified.json()["error"]["box"]["along"] == "box"  # the box crossed as JSON
+        jobs = [job for job in pool._jobs.values() if job.task == "codegen"]
+        assert len(jobs) == 2
+        assert _remote(redis_url, jobs[1].id).get_status() == JobStatus.FINISHED
+
+
+def _running_job(client: TestClient, timeout: float = 60) -> str:
+    """The id of the pool's job once its worker reports a stage of the work itself."""
+    pool = client.app.state.pool
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        for job in list(pool._jobs.values()):
+            if job.status == "running" and job.stage not in {"queued", "starting"}:
+                return job.id
+        time.sleep(0.02)
+    raise AssertionError("no job reported progress")
+
+
+def test_a_worker_killed_mid_job_fails_it_as_unavailable(tmp_path, redis_url, worker):
+    """kill -9 of the only worker and its work horse: within seconds (not the time limit of
+    60 s) the request waiting for the derivation answers 503 with Retry-After."""
+    import threading
+
+    with _app(tmp_path, redis_url, retry_after=9) as client:
+        answers: list = []
+        request = threading.Thread(target=lambda: answers.append(
+            client.post("/api/zeros", json={"arm": "puma560", "mode": "symbolic"})))
+        request.start()
+        job_id = _running_job(client)
+        kill_rq_worker(worker)
+        killed = time.monotonic()
+        request.join(60)
+        assert time.monotonic() - killed < DEAD_AFTER + 10
+        answer = answers[0]
+        assert answer.status_code == 503 and answer.headers["retry-after"] == "9"
+        assert "stopped answering" in answer.json()["detail"]
+        job = client.app.state.pool.get(job_id)
+        assert job.error_kind == "unavailable" and "no other worker" in job.error
+        # the RQ job is ended too, not left "started" for RQ's cleanup minutes later
+        assert _remote(redis_url, job_id).get_status() == JobStatus.FAILED
+
+
+def test_a_worker_killed_mid_job_has_it_retried_on_the_other(tmp_path, redis_url,
+                                                              start_worker):
+    processes = [start_worker(), start_worker()]
+    with _app(tmp_path, redis_url) as client:
+        job_id = client.post("/api/derivations", json={"arm": "puma560",
+                                                        "mode": "symbolic"}).json()["id"]
+        _running(client, job_id)
+        connection = redis.Redis.from_url(redis_url)
+        name = _remote(redis_url, job_id).worker_name
+        pid = Worker.find_by_key(Worker.redis_worker_namespace_prefix + name,
+                                 connection=connection).pid
+        victim = next(process for process in processes if process.pid == pid)
+        kill_rq_worker(victim)
+        status = wait_for_job(client, job_id)
+        assert status["status"] == "done", status
+        first, retry = _remote(redis_url, job_id), _remote(redis_url, job_id, attempt=1)
+        assert first.get_status() == JobStatus.FAILED
+        assert retry.get_status() == JobStatus.FINISHED and retry.worker_name != name
+        stages = [event["stage"] for event in client.app.state.pool.get(job_id).events]
+        assert f"its worker {name} stopped: retrying on another" in stages
+        expected = describe_model(derive(load_arm("puma560"), "symbolic"))
+        assert {k: v["class"] for k, v in status["result"]["functions"].items()} == \
+            {k: v["class"] for k, v in expected["functions"].items()}
