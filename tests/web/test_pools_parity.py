@@ -1,0 +1,219 @@
+"""The same scenarios through both job pools (issue 12 item 3): the in-process
+:class:`~app.web.jobs.JobPool` and the RQ queue (:class:`~app.web.queue.QueuePool`, a real
+redis-server and a real ``termscope worker``). Progress events arrive in the same order with
+the same stages, cancellation and the time limit kill the process doing the work and end the
+job alike, a full queue answers 503 with Retry-After, and derivations and generated code are
+the same.
+
+One app per pool for the module (each test sets what it changes on the pool and puts it
+back), so the worker processes start once."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterator
+
+import pytest
+import redis
+from fastapi.testclient import TestClient
+from rq import Worker
+from rq.job import Job as RQJob
+from rq.job import JobStatus
+from rq.serializers import JSONSerializer
+
+from app.arm_files import load_arm
+from app.dynamics.model import derive
+from app.dynamics.summary import describe_model
+from app.web.jobs import JobPool
+from app.web.main import create_app
+from app.web.queue import QueuePool, rq_job_id
+
+from .helpers import (
+    assert_a_full_queue_answers_503,
+    children,
+    kill_rq_worker,
+    make_settings,
+    process_gone,
+    start_rq_worker,
+    wait_for_job,
+)
+
+RETRY_AFTER = 7
+
+STANFORD_EVENTS = [  # Stanford declares symmetries: derived twice, with and without them
+    ("queued", "queued", 0.0), ("running", "starting", 0.0),
+    ("running", "inertia D_ij (Eq. 2)", 0.0), ("running", "coriolis D_ijk (Eq. 3)", 0.27),
+    ("running", "gravity D_i (Eq. 4)", 0.54), ("running", "done", 0.6),
+    ("running", "inertia D_ij (Eq. 2)", 0.6), ("running", "coriolis D_ijk (Eq. 3)", 0.6675),
+    ("running", "gravity D_i (Eq. 4)", 0.735), ("running", "done", 0.75),
+    ("running", "numeric values substituted", 0.75),
+    ("running", "zeros and operation counts", 0.8), ("running", "done", 1.0),
+    ("done", "done", 1.0)]
+"""The event stream of a Stanford derivation (POST /api/derivations, symbolic)."""
+
+
+@pytest.fixture(scope="module")
+def queue_redis(redis_server) -> str:
+    """The session's Redis, running and emptied once for this module."""
+    if redis_server.process is None or redis_server.process.poll() is not None:
+        redis_server.start()  # a test before this module killed it
+    redis_server.flush()
+    return redis_server.url
+
+
+@pytest.fixture(scope="module")
+def rq_worker(queue_redis: str) -> Iterator:
+    process = start_rq_worker(queue_redis)
+    yield process
+    kill_rq_worker(process)
+
+
+@pytest.fixture(scope="module")
+def local_client(tmp_path_factory) -> Iterator[TestClient]:
+    settings = make_settings(tmp_path_factory.mktemp("local"), retry_after=RETRY_AFTER)
+    with TestClient(create_app(settings)) as client:
+        assert type(client.app.state.pool) is JobPool
+        yield client
+
+
+@pytest.fixture(scope="module")
+def rq_client(tmp_path_factory, queue_redis, rq_worker) -> Iterator[TestClient]:
+    settings = make_settings(tmp_path_factory.mktemp("rq"), retry_after=RETRY_AFTER,
+                             redis_url=queue_redis, job_queue="rq")
+    with TestClient(create_app(settings)) as client:
+        assert isinstance(client.app.state.pool, QueuePool)
+        yield client
+
+
+@pytest.fixture(params=["local", "rq"])
+def client(request) -> TestClient:
+    return request.getfixturevalue(f"{request.param}_client")
+
+
+def _remote(client: TestClient, job_id: str) -> RQJob:
+    return RQJob.fetch(rq_job_id(job_id), connection=redis.Redis.from_url(
+        client.app.state.settings.redis_url), serializer=JSONSerializer)
+
+
+def _work_process(client: TestClient) -> int:
+    """The pid of the process doing the pool's running job: the local worker process, or the
+    RQ worker's work horse."""
+    pool = client.app.state.pool
+    if not isinstance(pool, QueuePool):
+        return pool._workers[0].process.pid
+    with redis.Redis.from_url(pool.redis_url) as connection:
+        (worker,) = Worker.all(connection=connection)
+    deadline = time.monotonic() + 30
+    while not (horses := children(worker.pid)):
+        assert time.monotonic() < deadline, "the worker forked no work horse"
+        time.sleep(0.02)
+    return horses[0]
+
+
+def _running(client: TestClient, job_id: str) -> None:
+    """Until the job reports a stage of the derivation itself (it is in the work process)."""
+    deadline = time.monotonic() + 60
+    while client.get(f"/api/derivations/{job_id}").json()["stage"] in {"queued", "starting"}:
+        assert time.monotonic() < deadline, "the job never reported progress"
+        time.sleep(0.02)
+
+
+def _ended_remotely(client: TestClient, job_id: str) -> None:
+    """With RQ: the RQ job was stopped (its horse killed), not left running."""
+    if isinstance(client.app.state.pool, QueuePool):
+        assert _remote(client, job_id).get_status() == JobStatus.STOPPED
+
+
+def test_progress_events_and_result_are_the_same(client):
+    job_id = client.post("/api/derivations", json={"arm": "stanford",
+                                                    "mode": "symbolic"}).json()["id"]
+    with client.stream("GET", f"/api/derivations/{job_id}/events") as stream:
+        events = [json.loads(line[6:]) for line in stream.iter_lines()
+                  if line.startswith("data: ")]
+    assert [(e["status"], e["stage"], e["progress"]) for e in events] == STANFORD_EVENTS
+    result = client.get(f"/api/derivations/{job_id}").json()["result"]
+    expected = describe_model(derive(load_arm("stanford"), "symbolic"))
+    assert {k: v["class"] for k, v in result["functions"].items()} == \
+        {k: v["class"] for k, v in expected["functions"].items()}
+    if isinstance(client.app.state.pool, QueuePool):
+        assert _remote(client, job_id).get_status() == JobStatus.FINISHED  # ran on RQ
+
+
+def test_cancel_kills_the_work_process(client):
+    job_id = client.post("/api/derivations", json={"arm": "iiwa7",
+                                                    "mode": "symbolic"}).json()["id"]
+    _running(client, job_id)
+    process = _work_process(client)
+    cancelled = client.delete(f"/api/derivations/{job_id}").json()
+    assert cancelled["status"] == "cancelled"
+    status = wait_for_job(client, job_id, timeout=10)
+    assert (status["status"], status.get("error")) == ("cancelled", "cancelled")
+    assert process_gone(process)
+    _ended_remotely(client, job_id)
+
+
+def test_the_time_limit_stops_a_long_job(client):
+    pool = client.app.state.pool
+    pool.time_limit = 1.5
+    try:
+        begin = time.monotonic()
+        job_id = client.post("/api/derivations", json={"arm": "iiwa7",
+                                                        "mode": "symbolic"}).json()["id"]
+        _running(client, job_id)
+        process = _work_process(client)
+        status = wait_for_job(client, job_id, timeout=30)
+    finally:
+        pool.time_limit = 60.0
+    assert (status["status"], status["error"]) == \
+        ("failed", "stopped: the time limit of 1.5 s was reached")
+    assert time.monotonic() - begin < 15  # not the whole derivation (15 s and more here)
+    assert process_gone(process)
+    _ended_remotely(client, job_id)
+    answer = client.post("/api/derivations", json={"arm": "planar_2r"}).json()  # served on
+    assert wait_for_job(client, answer["id"])["status"] == "done"
+
+
+def test_a_full_queue_answers_503_with_retry_after(client):
+    pool = client.app.state.pool
+    pool.queue_size = 1
+    try:
+        assert_a_full_queue_answers_503(client, retry_after=str(RETRY_AFTER))
+    finally:
+        pool.queue_size = 32
+
+
+def _close(got: object, expected: object, path: str = "error") -> None:
+    """``got`` is ``expected``, numbers to 1e-9 relative: the worker computes on a model
+    decoded from its node table, whose sums symengine orders otherwise, so the last bits of
+    its numbers differ, and the box search's local optima move by ~1e-10 (the code and its
+    operation counts are compared exactly, by the caller)."""
+    if isinstance(expected, dict):
+        assert isinstance(got, dict) and got.keys() == expected.keys(), path
+        for key in expected:
+            _close(got[key], expected[key], f"{path}.{key}")
+    elif isinstance(expected, list):
+        assert isinstance(got, list) and len(got) == len(expected), path
+        for i, (a, b) in enumerate(zip(got, expected)):
+            _close(a, b, f"{path}[{i}]")
+    elif isinstance(expected, float):
+        assert got == pytest.approx(expected, rel=1e-9, abs=1e-12), path
+    else:
+        assert got == expected, path
+
+
+def test_generated_code_is_the_same(local_client, rq_client):
+    requests = [{"arm": "planar_2r", "lang": "python"},
+                {"arm": "planar_2r", "lang": "c", "threshold": 0.05,
+                 "workspace": {"samples": 40, "seed": 3}}]
+    for body in requests:
+        local = local_client.post("/api/codegen", json=body)
+        remote = rq_client.post("/api/codegen", json=body)
+        assert local.status_code == remote.status_code == 200, (local.text, remote.text)
+        local, remote = local.json(), remote.json()
+        assert {k: v for k, v in remote.items() if k != "error"} == \
+            {k: v for k, v in local.items() if k != "error"}  # the code itself, ops, form
+        _close(remote["error"], local["error"])
+    jobs = [job for job in rq_client.app.state.pool._jobs.values() if job.task == "codegen"]
+    assert len(jobs) == 2
+    assert all(_remote(rq_client, job.id).get_status() == JobStatus.FINISHED for job in jobs)
