@@ -86,6 +86,13 @@ def rq_client(tmp_path_factory, queue_redis, rq_worker) -> Iterator[TestClient]:
         yield client
 
 
+@pytest.fixture(scope="module")
+def stanford_classes() -> dict[str, str]:
+    """The zero class of each function of Stanford's symbolic model, derived here."""
+    expected = describe_model(derive(load_arm("stanford"), "symbolic"))
+    return {k: v["class"] for k, v in expected["functions"].items()}
+
+
 @pytest.fixture(params=["local", "rq"])
 def client(request) -> TestClient:
     return request.getfixturevalue(f"{request.param}_client")
@@ -120,12 +127,16 @@ def _running(client: TestClient, job_id: str) -> None:
 
 
 def _ended_remotely(client: TestClient, job_id: str) -> None:
-    """With RQ: the RQ job was stopped (its horse killed), not left running."""
+    """With RQ: the RQ job ends as stopped (its horse killed), not left running; the worker
+    records it once it has reaped the horse, a moment after the kill."""
     if isinstance(client.app.state.pool, QueuePool):
-        assert _remote(client, job_id).get_status() == JobStatus.STOPPED
+        deadline = time.monotonic() + 10
+        while (status := _remote(client, job_id).get_status()) != JobStatus.STOPPED:
+            assert time.monotonic() < deadline, status
+            time.sleep(0.05)
 
 
-def test_progress_events_and_result_are_the_same(client):
+def test_progress_events_and_result_are_the_same(client, stanford_classes):
     job_id = client.post("/api/derivations", json={"arm": "stanford",
                                                     "mode": "symbolic"}).json()["id"]
     with client.stream("GET", f"/api/derivations/{job_id}/events") as stream:
@@ -133,9 +144,7 @@ def test_progress_events_and_result_are_the_same(client):
                   if line.startswith("data: ")]
     assert [(e["status"], e["stage"], e["progress"]) for e in events] == STANFORD_EVENTS
     result = client.get(f"/api/derivations/{job_id}").json()["result"]
-    expected = describe_model(derive(load_arm("stanford"), "symbolic"))
-    assert {k: v["class"] for k, v in result["functions"].items()} == \
-        {k: v["class"] for k, v in expected["functions"].items()}
+    assert {k: v["class"] for k, v in result["functions"].items()} == stanford_classes
     if isinstance(client.app.state.pool, QueuePool):
         assert _remote(client, job_id).get_status() == JobStatus.FINISHED  # ran on RQ
 
