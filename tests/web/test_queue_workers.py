@@ -161,19 +161,23 @@ def test_no_worker_fails_the_job_with_the_reason(tmp_path, redis_url):
 
 def test_bad_input_from_the_worker_keeps_its_field(tmp_path, redis_url, worker,
                                                    monkeypatch) -> None:
-    """The worker answers a FieldError as data; the API answers it as the local pool does."""
+    """The worker answers a FieldError as data; the API answers it as the local pool does
+    (422 at the field), and a task that raised as a bug (500)."""
     from app.web.queue import QueuePool as Pool
 
-    answer = {"input_error": {"loc": ["arm", "joints", 0, "mass"], "message": "too heavy",
-                              "text": "arm.joints[1].mass: too heavy"}}
+    answers = [{"input_error": {"loc": ["arm", "joints", 0, "mass"], "message": "too heavy",
+                                "text": "arm.joints[1].mass: too heavy"}},
+               {"error": "ZeroDivisionError: division by zero"}]
     monkeypatch.setattr(Pool, "_follow", lambda self, slot, job, remote, task:
-                        self._finished(job, task, answer))
+                        self._finished(job, task, answers.pop(0)))
     with _app(tmp_path, redis_url) as client:
         job_id = client.post("/api/derivations", json={"arm": "planar_2r"}).json()["id"]
         status = wait_for_job(client, job_id)
         assert status["status"] == "failed" and status["error"] == "arm.joints[1].mass: too heavy"
         job = client.app.state.pool.get(job_id)
         assert job.error_kind == "input" and job.input_error.loc == ("arm", "joints", 0, "mass")
+        answer = client.post("/api/zeros", json={"arm": "planar_3r"})
+        assert answer.status_code == 500 and "error_id" in answer.json()
 
 
 @pytest.mark.parametrize(("value", "message"), [
@@ -295,3 +299,24 @@ def test_a_worker_killed_mid_job_has_it_retried_on_the_other(tmp_path, redis_url
         expected = describe_model(derive(load_arm("puma560"), "symbolic"))
         assert {k: v["class"] for k, v in status["result"]["functions"].items()} == \
             {k: v["class"] for k, v in expected["functions"].items()}
+
+
+def test_what_the_worker_runs_answers_failures_as_data():
+    """app/web/queue_tasks.py on its own (no RQ): bad input comes back with its field, a
+    failure as its text, both JSON; neither raises in the work horse."""
+    import json as json_module
+
+    from app.dynamics.model import numeric_model
+    from app.web.queue_tasks import codegen_job, codegen_payload, derivation_job
+
+    arm = load_arm("planar_2r")
+    payload = codegen_payload({"numeric": numeric_model(derive(arm, "symbolic"), arm),
+                               "lang": "cobol"})
+    answer = codegen_job(json_module.loads(json_module.dumps(payload)))
+    assert answer["input_error"]["loc"] == ["lang"]
+    broken = derivation_job({"arm": {"joints": "none"}, "mode": "symbolic",
+                             "describe": False})
+    assert set(broken) == {"input_error"}  # the arm's schema names what is wrong
+    failed = derivation_job({"arm": arm.model_dump(mode="json"), "mode": "symbolic",
+                             "describe": False, "symbolic": {"format": "x"}})
+    assert set(failed) == {"error"} and failed["error"].startswith("ValueError: not a ")
