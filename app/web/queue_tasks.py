@@ -2,17 +2,20 @@
 payloads and answers cross Redis as (RQ's JSONSerializer; never pickles).
 
 Each task is the in-process pool's own (:mod:`app.web.tasks`: ``derivation``, ``codegen``)
-run on decoded JSON: arms as their file's JSON, models as node tables
-(app/dynamics/serialize.py), sample and box arrays as lists of floats (``repr`` round-trips a
-float exactly, so the worker computes on the same numbers as the server). Every progress
-message is appended to the RQ job's ``meta["events"]``, so the server relays each stage, in
-order, as the local pool's pipe does. Bad input (a FieldError) and a failure of the task are
-answered, not raised, so the API answers them as with the local pool (422 with the field;
-500 for a bug).
+run on decoded JSON: arms as their file's JSON; models as node tables
+(app/dynamics/serialize.py), but a factored model (issue 13) as its arm, its graph rebuilt
+from it as the model's pickle does (a node table would expand every function, the work the
+factored representation exists to avoid); sample and box arrays as lists of floats (``repr``
+round-trips a float exactly, so the worker computes on the same numbers as the server). Every
+progress message is appended to the RQ job's ``meta["events"]``, so the server relays each
+stage, in order, as the local pool's pipe does. Bad input (a FieldError) and a failure of the
+task are answered, not raised, so the API answers them as with the local pool (422 with the
+field; 500 for a bug).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -23,13 +26,43 @@ from app.analysis.error_bound import Box
 from app.analysis.motion.sampling import Trajectory
 from app.dynamics.arm import Arm, arm_from_data
 from app.dynamics.errors import FieldError
-from app.dynamics.model import DerivedModel, numeric_model, with_arm
+from app.dynamics.model import DerivedModel, derive, numeric_model, with_arm
 from app.dynamics.serialize import model_from_data, model_to_data
 from app.web.tasks import Progress, codegen, derivation
 
 
+def model_json(model: DerivedModel) -> dict[str, Any]:
+    """``model`` as JSON: a node table (:func:`model_to_data`), or for a factored model its
+    arm, mode and timings (``{"factored": ...}``), as its pickle carries it."""
+    if model.factored_graph is None:
+        return model_to_data(model)
+    return {"factored": {"arm": model.arm.model_dump(mode="json"), "mode": model.mode,
+                         "seconds": model.seconds, "timings": dict(model.timings),
+                         "reason": model.representation_reason}}
+
+
+def model_from_json(data: Any) -> DerivedModel:
+    """The model of :func:`model_json`'s JSON: decoded from its node table, or a factored
+    model's graph rebuilt from its arm. ValueError (or the arm's FieldError) if it is
+    neither."""
+    if not (isinstance(data, dict) and "factored" in data):
+        return model_from_data(data)
+    factored = data["factored"]
+    if not (isinstance(factored, dict) and factored.get("mode") in ("symbolic", "numeric")
+            and isinstance(factored.get("seconds"), int | float)
+            and isinstance(factored.get("timings"), dict)
+            and all(isinstance(v, int | float) for v in factored["timings"].values())):
+        raise ValueError("factored: expected arm, mode, seconds and timings")
+    model = derive(arm_from_data(factored.get("arm")), factored["mode"],
+                   representation="factored")
+    return dataclasses.replace(model, seconds=float(factored["seconds"]),
+                               timings={str(k): float(v) for k, v in
+                                        factored["timings"].items()},
+                               representation_reason=str(factored.get("reason", "")))
+
+
 def _model(data: dict[str, Any] | None) -> DerivedModel | None:
-    return None if data is None else model_from_data(data)
+    return None if data is None else model_from_json(data)
 
 
 def _plain(value: Any) -> Any:
@@ -79,9 +112,9 @@ def derivation_payload(payload: dict[str, Any]) -> dict[str, Any]:
     return {"arm": arm.model_dump(mode="json") if isinstance(arm, Arm) else arm,
             "mode": payload["mode"], "describe": bool(payload.get("describe")),
             "numeric": bool(payload.get("numeric")),
-            "symbolic": (model_to_data(payload["symbolic"]) if payload.get("symbolic")
+            "symbolic": (model_json(payload["symbolic"]) if payload.get("symbolic")
                          else None),
-            "unsymmetric": (model_to_data(payload["unsymmetric"])
+            "unsymmetric": (model_json(payload["unsymmetric"])
                             if payload.get("unsymmetric") else None)}
 
 
@@ -94,9 +127,9 @@ def derivation_job(payload: dict[str, Any]) -> dict[str, Any]:
                  "symbolic": _model(payload.get("symbolic")),
                  "unsymmetric": _model(payload.get("unsymmetric"))}
         result = derivation(given, _progress())
-        return {"symbolic": None if given["symbolic"] else model_to_data(result["symbolic"]),
+        return {"symbolic": None if given["symbolic"] else model_json(result["symbolic"]),
                 "unsymmetric": (None if given["unsymmetric"] or result["unsymmetric"] is None
-                                else model_to_data(result["unsymmetric"])),
+                                else model_json(result["unsymmetric"])),
                 "derived": result["derived"], "description": _plain(result.get("description"))}
 
     return _answered(run)
@@ -106,7 +139,7 @@ def derivation_result(payload: dict[str, Any], answer: dict[str, Any]) -> dict[s
     """The local task's result from the worker's answer: its models (or the ones the payload
     carried) re-based on the payload's arm, and the numeric model made here (milliseconds)."""
     arm: Arm = payload["arm"]
-    symbolic = payload.get("symbolic") or model_from_data(answer["symbolic"])
+    symbolic = payload.get("symbolic") or model_from_json(answer["symbolic"])
     unsymmetric = payload.get("unsymmetric") or _model(answer.get("unsymmetric"))
     symbolic = with_arm(symbolic, arm)
     return {"symbolic": symbolic, "unsymmetric": unsymmetric,
@@ -134,7 +167,7 @@ def codegen_payload(payload: dict[str, Any]) -> dict[str, Any]:
     """The JSON the worker gets for code generation: the numeric model as a node table, the
     samples and the box as lists of floats, the options as they are."""
     box: Box | None = payload.get("box")
-    return {"numeric": model_to_data(payload["numeric"]),
+    return {"numeric": model_json(payload["numeric"]),
             "samples": _samples_to_data(payload.get("samples")),
             "box": None if box is None else {
                 name: np.asarray(getattr(box, name), dtype=float).tolist()
@@ -146,7 +179,7 @@ def codegen_job(payload: dict[str, Any]) -> dict[str, Any]:
     """:func:`app.web.tasks.codegen` on the JSON payload; answers its result (JSON already)."""
     def run() -> dict[str, Any]:
         box = payload.get("box")
-        given = {"numeric": model_from_data(payload["numeric"]),
+        given = {"numeric": model_from_json(payload["numeric"]),
                  "samples": _samples_from_data(payload.get("samples")),
                  "box": None if box is None else Box(*(np.asarray(box[name], dtype=float)
                                                        for name in ("low", "high", "velocity",

@@ -14,6 +14,7 @@ import json
 import time
 from collections.abc import Iterator
 
+import numpy as np
 import pytest
 import redis
 from fastapi.testclient import TestClient
@@ -28,6 +29,7 @@ from app.dynamics.summary import describe_model
 from app.web.jobs import JobPool
 from app.web.main import create_app
 from app.web.queue import QueuePool, rq_job_id
+from tests.random_arms import random_arm
 
 from .helpers import (
     assert_a_full_queue_answers_503,
@@ -190,6 +192,34 @@ def test_a_full_queue_answers_503_with_retry_after(client):
         assert_a_full_queue_answers_503(client, retry_after=str(RETRY_AFTER))
     finally:
         pool.queue_size = 32
+
+
+def _events(client: TestClient, body: dict) -> tuple[list[tuple], dict]:
+    """The (status, stage, progress) of each event of a derivation job, and its end."""
+    job_id = client.post("/api/derivations", json=body).json()["id"]
+    with client.stream("GET", f"/api/derivations/{job_id}/events") as stream:
+        events = [json.loads(line[6:]) for line in stream.iter_lines()
+                  if line.startswith("data: ")]
+    return ([(e["status"], e["stage"], e["progress"]) for e in events],
+            client.get(f"/api/derivations/{job_id}").json())
+
+
+def test_a_factored_derivation_is_the_same(local_client, rq_client):
+    """A 4-joint arm with generic twists is derived as a factored graph (issue 13): it crosses
+    Redis as its arm and the graph is rebuilt, as the local pool's pickle does (a node table
+    would expand every function: minutes, past the time limit)."""
+    rng = np.random.default_rng(7)
+    arm = random_arm(rng, 4, prismatic_probability=0.0).model_dump(mode="json")
+    for joint in arm["joints"]:
+        joint["alpha"] = float(rng.uniform(0.2, 1.3))
+    body = {"arm": arm, "mode": "numeric"}
+    local_events, local = _events(local_client, body)
+    remote_events, remote = _events(rq_client, body)
+    assert remote_events == local_events and local_events[-1][0] == "done"
+    assert local["result"]["representation"] == remote["result"]["representation"] == \
+        "factored"
+    assert {k: v["class"] for k, v in remote["result"]["functions"].items()} == \
+        {k: v["class"] for k, v in local["result"]["functions"].items()}
 
 
 def _close(got: object, expected: object, path: str = "error") -> None:
