@@ -242,17 +242,16 @@ def _close(got: object, expected: object, path: str = "error") -> None:
 
 
 def test_generated_code_is_the_same(local_client, rq_client):
-    requests = [{"arm": "planar_2r", "lang": "python"},
-                {"arm": "planar_2r", "lang": "c", "threshold": 0.05,
-                 "workspace": {"samples": 40, "seed": 3}}]
-    for body in requests:
-        local = local_client.post("/api/codegen", json=body)
-        remote = rq_client.post("/api/codegen", json=body)
-        assert local.status_code == remote.status_code == 200, (local.text, remote.text)
-        local, remote = local.json(), remote.json()
-        assert {k: v for k, v in remote.items() if k != "error"} == \
-            {k: v for k, v in local.items() if k != "error"}  # the code itself, ops, form
-        _close(remote["error"], local["error"])
-    jobs = [job for job in rq_client.app.state.pool._jobs.values() if job.task == "codegen"]
-    assert len(jobs) == 2
-    assert all(_remote(rq_client, job.id).get_status() == JobStatus.FINISHED for job in jobs)
+    """Simplified code with its error over a workspace box: the numeric model, the samples
+    and the box cross as JSON (exact code: tests/web/test_queue_workers.py)."""
+    body = {"arm": "planar_2r", "lang": "c", "threshold": 0.05,
+            "workspace": {"samples": 40, "seed": 3}}
+    local = local_client.post("/api/codegen", json=body)
+    remote = rq_client.post("/api/codegen", json=body)
+    assert local.status_code == remote.status_code == 200, (local.text, remote.text)
+    local, remote = local.json(), remote.json()
+    assert {k: v for k, v in remote.items() if k != "error"} == \
+        {k: v for k, v in local.items() if k != "error"}  # the code itself, ops, form
+    _close(remote["error"], local["error"])
+    (job,) = [job for job in rq_client.app.state.pool._jobs.values() if job.task == "codegen"]
+    assert _remote(rq_client, job.id).get_status() == JobStatus.FINISHED
