@@ -320,3 +320,26 @@ def test_what_the_worker_runs_answers_failures_as_data():
     failed = derivation_job({"arm": arm.model_dump(mode="json"), "mode": "symbolic",
                              "describe": False, "symbolic": {"format": "x"}})
     assert set(failed) == {"error"} and failed["error"].startswith("ValueError: not a ")
+
+
+def test_a_live_worker_busy_longer_than_dead_after_is_not_taken_for_dead(redis_url, worker,
+                                                                         monkeypatch):
+    """Its heartbeat goes on while the work horse works: a job of DEAD_AFTER + 3 s (the
+    worker runs ``time.sleep``: the same length on any machine) runs to its end on its
+    worker, neither retried nor failed as unavailable."""
+    from app.web import queue_tasks
+    from app.web.queue_tasks import RemoteTask
+
+    monkeypatch.setitem(queue_tasks.REMOTE, "sleep", RemoteTask(
+        "time.sleep", lambda seconds: seconds, lambda payload, answer: answer))
+    pool = QueuePool(redis_url=redis_url, workers=1, time_limit=DEAD_AFTER + 20)
+    try:
+        job = pool.submit("sleep", DEAD_AFTER + 3)
+        job.future.exception(timeout=60)
+        # time.sleep answers None, which no task does: the RQ job ran to its end
+        assert (job.status, job.error) == ("failed", "the worker answered nothing"), job.events
+        assert job.finished - job.started >= DEAD_AFTER + 3
+        assert job.error_kind is None and not any("retrying" in e["stage"] for e in job.events)
+        assert _remote(redis_url, job.id).get_status() == JobStatus.FINISHED
+    finally:
+        pool.stop()
