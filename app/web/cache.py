@@ -215,7 +215,10 @@ class SharedModels:
 
     def put(self, key: str, model: DerivedModel) -> None:
         self.local.put(key, model)
-        if self.shared is not None:
+        # A factored model (a dense arm, app/dynamics/factored.py) is not shared: its graph is
+        # rebuilt from the arm in well under a second, while its node table would expand every
+        # function (minutes for a 4-joint arm with generic twists).
+        if self.shared is not None and model.factored_graph is None:
             self.shared.put(MODEL, digest(key), lambda: serialize.dumps(model))
 
     def fetch(self, keys: Iterable[str]) -> int:

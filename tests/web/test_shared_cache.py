@@ -183,3 +183,35 @@ def test_the_redis_settings_are_checked(monkeypatch: pytest.MonkeyPatch) -> None
     settings = Settings()
     assert settings.redis_url == "redis://cache.internal:6379/2"
     assert settings.redis_answer_ttl == 60
+
+
+class _RecordingStore:
+    """A shared store that keeps what is put in it (the value's encoder is called, as the
+    background writer of RedisStore does)."""
+
+    def __init__(self) -> None:
+        self.items: dict[tuple[str, str], bytes] = {}
+
+    def get(self, kind: str, key: str) -> bytes | None:
+        return self.items.get((kind, key))
+
+    def put(self, kind: str, key: str, value: object) -> None:
+        self.items[(kind, key)] = value() if callable(value) else value  # type: ignore[assignment]
+
+
+def test_a_factored_model_stays_in_its_process_a_sparse_one_is_shared() -> None:
+    from app.web.cache import SharedModels
+    from app.web.engine import LRU
+
+    arm = load_arm("planar_2r")
+    store = _RecordingStore()
+    models = SharedModels(LRU(4), store)  # type: ignore[arg-type]
+    factored = derive(arm, "symbolic", representation="factored")
+    assert factored.factored_graph is not None
+    models.put("dense", factored)
+    assert models.get("dense") is factored and store.items == {}
+    sparse = derive(arm, "symbolic")
+    models.put("sparse", sparse)
+    assert list(store.items) == [(MODEL, digest("sparse"))]
+    decoded = loads(store.items[(MODEL, digest("sparse"))])
+    assert [str(e) for _, e in decoded.functions()] == [str(e) for _, e in sparse.functions()]
