@@ -573,12 +573,10 @@ class JobPool:
                 try:
                     message = worker.conn.recv()
                 except (EOFError, OSError):
-                    self._replace(slot)
-                    self._finish(job, "failed", error="the worker process died")
+                    self._worker_died(slot, job)
                     return
             elif worker.process.sentinel in ready:
-                self._replace(slot)
-                self._finish(job, "failed", error="the worker process died")
+                self._worker_died(slot, job)
                 return
             else:
                 continue
@@ -596,6 +594,14 @@ class JobPool:
                 self._finish(job, "failed", error=message[2])
                 return
 
+
+    def _worker_died(self, slot: int, job: Job) -> None:
+        """The job's worker process died (killed from outside, out of memory): a new one takes
+        the slot and the job fails as ``unavailable`` (503 + Retry-After), as a job whose RQ
+        worker died does (app.web.queue), not as the arm's fault."""
+        self._replace(slot)
+        job.error_kind = "unavailable"
+        self._finish(job, "failed", error="the worker process died (killed, or out of memory)")
 
 class JobFailedError(RuntimeError):
     """Raised by a job's future when it failed or was cancelled."""

@@ -224,7 +224,8 @@ def test_a_worker_killed_from_outside_fails_its_job_and_the_pool_recovers(make_p
     process = pool._workers[0].process
     os.kill(process.pid, signal.SIGKILL)
     failure = _failure(job, timeout=10)  # the sentinel wakes the dispatcher, not the deadline
-    assert job.status == "failed" and str(failure) == "the worker process died"
+    assert job.status == "failed" and job.error_kind == "unavailable"  # 503, not 422
+    assert str(failure) == "the worker process died (killed, or out of memory)"
     after = pool.submit("echo", "again")
     assert after.future.result(timeout=60).result == "again"
     assert pool._workers[0].process.pid != process.pid
