@@ -1,5 +1,5 @@
 # The two Quick-start commands: `make run` and `make test`; each sets up .venv itself.
-# `make test` also installs Debian's chromium, postgresql and redis-server when missing.
+# `make test` also installs Debian's chromium, postgresql, redis-server and nginx when missing.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -24,11 +24,14 @@ browser:
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq chromium >/dev/null; \
 	  else sudo apt-get update -qq && sudo apt-get install -y -qq chromium >/dev/null; fi; }
 
-# Debian's PostgreSQL and Redis servers for the tests that start their own (tests/services.py).
+# Debian's PostgreSQL, Redis and nginx for the tests that start their own (tests/services.py;
+# nginx: tests/deploy). The tests run the programs themselves; on a machine with systemd,
+# Debian's nginx package also starts its own site on port 80 (`systemctl disable --now nginx`).
 services:
-	@{ ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 && command -v redis-server >/dev/null 2>&1; } || { \
-	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql redis-server >/dev/null; \
-	  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql redis-server >/dev/null; fi; }
+	@{ ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 && command -v redis-server >/dev/null 2>&1 \
+	  && { command -v nginx || test -x /usr/sbin/nginx; } >/dev/null 2>&1; } || { \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql redis-server nginx >/dev/null; \
+	  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql redis-server nginx >/dev/null; fi; }
 
 test: $(STAMP) browser services
 	$(BIN)/ruff check app tests benchmarks
