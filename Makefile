@@ -34,11 +34,11 @@ services:
 	  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql redis-server nginx >/dev/null; fi; }
 
 test: $(STAMP) browser services
-	$(BIN)/ruff check app tests benchmarks
-	$(BIN)/pytest -n 2 -q
+	$(BIN)/ruff check app tests benchmarks deploy
+	$(BIN)/pytest -n 2 --dist loadgroup -q
 
 lint: $(STAMP)
-	$(BIN)/ruff check app tests benchmarks
+	$(BIN)/ruff check app tests benchmarks deploy
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks.run

@@ -1,4 +1,4 @@
-"""Real servers for the tests: PostgreSQL and Redis from Debian's packages, started here.
+"""Real servers for the tests: PostgreSQL, Redis and nginx from Debian's packages, started here.
 
 Each runs on 127.0.0.1 and a free port, with its data in a temporary folder of its own (no
 unix socket in /var/run, nothing of the machine's own clusters or services touched). The
@@ -319,6 +319,94 @@ class RedisServer:
                 self.process.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 self.kill()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def nginx_bin() -> Path:
+    """Debian's nginx (/usr/sbin is not on every user's PATH); ServiceError naming the
+    package if there is none."""
+    found = shutil.which("nginx") or ("/usr/sbin/nginx" if Path("/usr/sbin/nginx").exists()
+                                      else None)
+    if found is None:
+        raise ServiceError("nginx was not found: install Debian's nginx package (make test "
+                           "does)")
+    return Path(found)
+
+
+@dataclass
+class NginxServer:
+    """nginx without root, its configuration, pid, logs and temp files in one folder:
+    ``nginx -p <folder> -c <folder>/nginx.conf -g 'daemon off;'`` (deploy/render.py writes
+    the configuration). Under root it runs as Debian's ``www-data`` user, as PostgreSQL runs
+    as ``postgres``; ``port`` is the one the configuration listens on."""
+
+    folder: Path
+    port: int
+    owner: tuple[int, int] | None
+    process: subprocess.Popen | None = None
+    start_seconds: float = 0.0
+
+    @classmethod
+    def folder_for(cls) -> tuple[Path, tuple[int, int] | None]:
+        """A new folder for nginx's prefix, owned by the user it will run as."""
+        owner = _service_user("www-data")
+        return _owned_tempdir("termscope-nginx-", owner), owner
+
+    @property
+    def config(self) -> Path:
+        return self.folder / "nginx.conf"
+
+    @property
+    def error_log(self) -> Path:
+        return self.folder / "error.log"
+
+    def _command(self, *extra: str) -> list[str]:
+        return [str(nginx_bin()), "-p", str(self.folder), "-e", str(self.error_log),
+                "-c", str(self.config), *extra]
+
+    def check(self) -> str:
+        """``nginx -t`` on the configuration: its output (ServiceError if it fails)."""
+        self._own()
+        done = subprocess.run(self._command("-t"), capture_output=True, text=True,
+                              timeout=30, cwd=self.folder, **_as(self.owner))
+        if done.returncode != 0:
+            raise ServiceError(f"nginx -t failed: {done.stderr.strip()}")
+        return done.stderr
+
+    def _own(self) -> None:
+        if self.owner is not None:  # what deploy/render.py wrote as root
+            for path in [self.folder, *self.folder.rglob("*")]:
+                os.chown(path, *self.owner)
+
+    def start(self) -> None:
+        begin = time.perf_counter()
+        self.check()
+        self.process = subprocess.Popen(self._command("-g", "daemon off;"),
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                        cwd=self.folder, start_new_session=True,
+                                        **_as(self.owner))
+        deadline = time.monotonic() + START_TIMEOUT
+        while not _port_open(self.port):
+            if self.process.poll() is not None:
+                raise ServiceError(f"nginx exited ({self.process.returncode}): "
+                                   f"{self.process.stderr.read().decode()}")
+            if time.monotonic() > deadline:
+                raise ServiceError(f"nginx did not listen in {START_TIMEOUT:g} s")
+            time.sleep(0.02)
+        self.start_seconds = time.perf_counter() - begin
+
+    def stop(self) -> None:
+        """Fast shutdown (SIGTERM to the master), SIGKILL of its group if it lingers."""
+        if self.process is not None and self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.process.pid, signal.SIGKILL)
+                self.process.wait(timeout=10)
+
+    def remove(self) -> None:
+        self.stop()
         shutil.rmtree(self.folder, ignore_errors=True)
 
 

@@ -1,0 +1,464 @@
+"""The deployment of deploy/ on loopback ports, every request through nginx (docs/deployment.md
+section 4): nginx (deploy/render.py's configuration, run without root) → two app processes
+(``termscope serve``, TERMSCOPE_NODE a1 and a2, no 3D view) and one view process
+(``termscope view``, v1) → Redis (caches and the RQ queue) → two ``termscope worker``s →
+PostgreSQL (reports). PostgreSQL is the session's (tests/services.py); Redis is this module's
+own, because it kills workers and another test's ``redis_url`` would flush its queue.
+
+What is checked: the API end to end (a derivation's id routes its status and event stream
+back to the app node that holds the job); every answered report save survives kill -9 of an
+app process; under a steady stream of requests a killed app process costs at most the
+requests in flight on it; a queue worker killed mid-job (with its work horse) ends the job
+cleanly; two browsers keep their own view session, which an app process's restart does not
+end.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import httpx
+import pytest
+import redis
+from rq import Worker
+from services import NginxServer, PostgresServer, RedisServer, free_port
+
+from deploy.render import Node, write_standalone
+
+ROOT = Path(__file__).resolve().parents[2]
+ARTIFACTS = ROOT / "artifacts" / "deploy"
+ADMIN = "admin-token-of-the-deployment-test"
+TIME_LIMIT = 30
+"""TERMSCOPE_JOB_TIME_LIMIT of the deployment (seconds): a job whose worker died ends by it."""
+START_TIMEOUT = 90.0
+QUINTIC = {"type": "quintic", "from": "home", "to": "reach", "duration": 2.0, "samples": 100}
+CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("deployment")]
+
+
+@dataclass
+class Process:
+    """One process of the deployment, in its own process group, its output in ``log``."""
+
+    name: str
+    command: list[str]
+    env: dict[str, str]
+    log: Path
+    ready_url: str | None = None
+    process: subprocess.Popen | None = None
+
+    def start(self) -> None:
+        with self.log.open("ab") as out:
+            self.process = subprocess.Popen(self.command, cwd=ROOT, env=self.env, stdout=out,
+                                            stderr=subprocess.STDOUT, start_new_session=True)
+
+    def wait_ready(self, deadline: float) -> None:
+        """Until ``ready_url`` answers 200 (AssertionError with the log's end if it never
+        does or the process exits)."""
+        while True:
+            assert self.process is not None
+            if self.process.poll() is not None:
+                raise AssertionError(f"{self.name} exited ({self.process.returncode}):\n"
+                                     f"{self.log_tail()}")
+            if self.ready_url is None:
+                return
+            with contextlib.suppress(httpx.HTTPError):
+                if httpx.get(self.ready_url, timeout=2).status_code == 200:
+                    return
+            if time.monotonic() > deadline:
+                raise AssertionError(f"{self.name} did not answer {self.ready_url}:\n"
+                                     f"{self.log_tail()}")
+            time.sleep(0.1)
+
+    def kill(self) -> None:
+        """SIGKILL of its process group (an app's compute processes go with it): a crash."""
+        if self.process is not None and self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.wait(timeout=30)
+
+    def restart(self) -> None:
+        self.kill()
+        self.start()
+        self.wait_ready(time.monotonic() + START_TIMEOUT)
+
+    def stop(self) -> None:
+        if self.process is not None and self.process.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.process.pid, signal.SIGTERM)
+            try:
+                self.process.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                self.kill()
+
+    def log_tail(self, lines: int = 30) -> str:
+        with contextlib.suppress(OSError):
+            return "\n".join(self.log.read_text(errors="replace").splitlines()[-lines:])
+        return ""
+
+
+@dataclass
+class Deployment:
+    base: str
+    apps: dict[str, Process]
+    view: Process
+    workers: list[Process]
+    nginx: NginxServer
+    redis_url: str
+    started_seconds: float
+    processes: list[Process] = field(default_factory=list)
+
+    def client(self, timeout: float = 60) -> httpx.Client:
+        return httpx.Client(base_url=self.base, timeout=timeout)
+
+
+def _python(*args: str) -> list[str]:
+    return [sys.executable, "-m", "app.cli", *args]
+
+
+def _environment(tmp: Path, database_url: str, redis_url: str) -> dict[str, str]:
+    env = {**os.environ,
+           "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+           "TERMSCOPE_DATABASE_URL": database_url, "TERMSCOPE_REDIS_URL": redis_url,
+           "TERMSCOPE_REDIS_PREFIX": f"deploy{secrets.token_hex(3)}",
+           "TERMSCOPE_JOB_QUEUE": "rq", "TERMSCOPE_COMPUTE_WORKERS": "1",
+           "TERMSCOPE_DERIVATION_WORKERS": "1", "TERMSCOPE_JOB_TIME_LIMIT": str(TIME_LIMIT),
+           "TERMSCOPE_WARM_LIBRARY": "0", "TERMSCOPE_ADMIN_TOKEN": ADMIN,
+           # every request of this test comes from 127.0.0.1: one client for the limits
+           "TERMSCOPE_JOBS_PER_CLIENT": "32", "TERMSCOPE_VIEW_SESSIONS_PER_CLIENT": "50",
+           "FORWARDED_ALLOW_IPS": "127.0.0.1"}
+    env.pop("DATABASE_URL", None)
+    return env
+
+
+@pytest.fixture(scope="module")
+def deployment(tmp_path_factory: pytest.TempPathFactory,
+               postgres_server: PostgresServer) -> Iterator[Deployment]:
+    begin = time.perf_counter()
+    tmp = tmp_path_factory.mktemp("deployment")
+    if postgres_server.process is None or postgres_server.process.poll() is not None:
+        postgres_server.start()  # a test before this one killed it
+    database = postgres_server.create_database()
+    redis_server = RedisServer.create()
+    env = _environment(tmp, database, redis_server.url)
+    ports = {name: free_port() for name in ("a1", "a2", "v1")}
+    apps = {node: Process(f"app {node}", _python("serve", "--host", "127.0.0.1", "--port",
+                                                 str(ports[node])),
+                          {**env, "TERMSCOPE_NODE": node, "TERMSCOPE_VIEW": "0",
+                           "TERMSCOPE_DATA_DIR": str(tmp / f"data-{node}")},
+                          tmp / f"app-{node}.log",
+                          f"http://127.0.0.1:{ports[node]}/api/health")
+            for node in ("a1", "a2")}
+    view = Process("view v1", _python("view", "--host", "127.0.0.1", "--port", str(ports["v1"])),
+                   {**env, "TERMSCOPE_NODE": "v1", "TERMSCOPE_DATA_DIR": str(tmp / "data-v1")},
+                   tmp / "view-v1.log", f"http://127.0.0.1:{ports['v1']}/api/view/health")
+    workers = [Process(f"worker {k}", _python("worker"), env, tmp / f"worker-{k}.log")
+               for k in (1, 2)]
+    folder, owner = NginxServer.folder_for()
+    nginx = NginxServer(folder, free_port(), owner)
+    write_standalone(folder, [Node(n, f"127.0.0.1:{ports[n]}") for n in apps],
+                     [Node("v1", f"127.0.0.1:{ports['v1']}")],
+                     listen=f"127.0.0.1:{nginx.port}", access_log=True)
+    processes = [*apps.values(), view, *workers]
+    try:
+        nginx.start()
+        for process in processes:  # all at once: their imports overlap
+            process.start()
+        deadline = time.monotonic() + START_TIMEOUT
+        for process in processes:
+            process.wait_ready(deadline)
+        _wait_workers(redis_server.url, workers, deadline)
+        yield Deployment(f"http://127.0.0.1:{nginx.port}", apps, view, workers, nginx,
+                         redis_server.url, time.perf_counter() - begin, processes)
+    finally:
+        for process in processes:
+            process.stop()
+        nginx.remove()
+        redis_server.remove()
+        with contextlib.suppress(Exception):
+            postgres_server.drop_database(database.rsplit("/", 1)[1])
+
+
+def _workers(redis_url: str) -> list[Worker]:
+    """The RQ workers registered (a worker killed -9 stays listed until its key expires)."""
+    with redis.Redis.from_url(redis_url) as connection:
+        return Worker.all(connection=connection)
+
+
+def _wait_workers(redis_url: str, processes: list[Process], deadline: float) -> None:
+    """Until every one of ``processes`` is registered with RQ (by its pid)."""
+    wanted = {p.process.pid for p in processes if p.process is not None}
+    while not wanted <= {w.pid for w in _workers(redis_url)}:
+        assert time.monotonic() < deadline, "the termscope workers did not register with RQ"
+        time.sleep(0.1)
+
+
+def _save(client: httpx.Client, title: str, owner: str) -> httpx.Response:
+    return client.post("/api/reports", json={"title": title, "arm": "planar_2r"},
+                       headers={"X-Owner-Token": owner})
+
+
+def _listed(client: httpx.Client) -> dict[str, str]:
+    answer = client.get("/api/reports", headers={"Authorization": f"Bearer {ADMIN}"})
+    assert answer.status_code == 200, answer.text
+    return {row["id"]: row["title"] for row in answer.json()}
+
+
+def _events(client: httpx.Client, job_id: str) -> list[dict]:
+    import json
+
+    with client.stream("GET", f"/api/derivations/{job_id}/events") as stream:
+        assert stream.status_code == 200
+        return [json.loads(line[6:]) for line in stream.iter_lines()
+                if line.startswith("data: ")]
+
+
+def test_the_api_through_nginx(deployment: Deployment) -> None:
+    """Health, the arm library, the page, a significance answer, a derivation followed by its
+    event stream to done (its id names its app node and routes back to it), a report saved,
+    listed and fetched; the body limit and the Host header as the apps need them."""
+    owner = secrets.token_urlsafe(32)
+    print(f"deployment up in {deployment.started_seconds:.1f} s "
+          f"(load average {os.getloadavg()[0]:.1f})")
+    with deployment.client() as client:
+        assert client.get("/api/health").json() == {"status": "ok", "database": "ok"}
+        names = [arm["name"] for arm in client.get("/api/arms").json()]
+        assert {"stanford", "puma560", "iiwa7"} <= set(names)
+        page = client.get("/")
+        assert page.status_code == 200 and "text/html" in page.headers["content-type"]
+        significance = client.post("/api/significance",
+                                   json={"arm": "planar_2r", "motion": QUINTIC})
+        assert significance.status_code == 200, significance.text
+        assert len(significance.json()["t"]) == QUINTIC["samples"]
+        job = client.post("/api/derivations", json={"arm": "stanford", "mode": "symbolic"})
+        assert job.status_code == 202, job.text
+        job_id = job.json()["id"]
+        node, _, token = job_id.partition(".")
+        assert node in deployment.apps and token and "." not in token
+        events = _events(client, job_id)
+        assert events[-1]["status"] == "done", events[-1]
+        assert len(events) >= 3  # its stages, streamed through nginx as they came
+        for _ in range(6):  # round robin would send half of these to the other node: 404
+            status = client.get(f"/api/derivations/{job_id}")
+            assert status.status_code == 200 and status.json()["status"] == "done"
+        nodes = {client.post("/api/derivations", json={"arm": "stanford", "mode": "symbolic"})
+                 .json()["id"].split(".")[0] for _ in range(4)}
+        assert nodes == {"a1", "a2"}  # new jobs go to both app processes
+        saved = _save(client, "through nginx", owner)
+        assert saved.status_code == 201, saved.text
+        report_id = saved.json()["id"]
+        mine = client.get("/api/reports", headers={"X-Owner-Token": owner}).json()
+        assert [row["id"] for row in mine] == [report_id]
+        assert client.get(f"/api/reports/{report_id}").json()["title"] == "through nginx"
+        assert client.get(f"/reports/{report_id}").status_code == 200
+        # the Host header reaches the apps with its port: a browser's same-origin write passes
+        browser_like = client.post("/api/reports", json={"title": "from the page",
+                                                          "arm": "planar_2r"},
+                                   headers={"Origin": deployment.base})
+        assert browser_like.status_code == 201, browser_like.text
+        foreign = client.post("/api/reports", json={"title": "x", "arm": "planar_2r"},
+                              headers={"Origin": "http://elsewhere.example"})
+        assert foreign.status_code == 403
+        too_big = client.post("/api/arms/validate", content=b"{" + b" " * 2_000_001 + b"}",
+                              headers={"Content-Type": "application/json"})
+        assert too_big.status_code == 413  # client_max_body_size = TERMSCOPE_MAX_BODY_BYTES
+
+
+def test_answered_saves_survive_kill_9_of_an_app_process(deployment: Deployment) -> None:
+    owner = secrets.token_urlsafe(32)
+    saved: dict[str, str] = {}
+
+    def save(title: str) -> None:
+        answer = _save(client, title, owner)
+        assert answer.status_code == 201, answer.text  # one at a time: none in flight at a kill
+        saved[answer.json()["id"]] = title
+
+    with deployment.client() as client:
+        for k in range(4):
+            save(f"before the kill {k}")
+        deployment.apps["a1"].kill()
+        for k in range(6):  # nginx finds a1 refusing and sends each save to a2
+            save(f"a1 down {k}")
+        deployment.apps["a1"].restart()
+        for k in range(4):
+            save(f"a1 back {k}")
+        listed = _listed(client)
+        assert {key: listed.get(key) for key in saved} == saved
+        for report_id, title in saved.items():
+            assert client.get(f"/api/reports/{report_id}").json()["title"] == title
+
+
+@dataclass
+class Answer:
+    start: float
+    end: float
+    status: int
+    what: str
+
+
+def test_a_killed_app_process_loses_only_requests_in_flight(deployment: Deployment) -> None:
+    """Four clients ask steadily (GET an arm, POST a significance answer, POST a validation)
+    while a2 is killed: every request that was not in flight at the kill is answered 200, and
+    no more failed than were in flight (nginx re-sends a GET, never a POST once sent)."""
+    answers: list[Answer] = []
+    stop = threading.Event()
+    requests = [("GET", "/api/arms/puma560", None),
+                ("POST", "/api/significance", {"arm": "planar_2r", "motion": QUINTIC}),
+                ("POST", "/api/arms/validate", {"arm": "stanford"})]
+
+    def client_loop(offset: int) -> None:
+        with deployment.client(timeout=60) as client:
+            k = offset
+            while not stop.is_set():
+                method, path, body = requests[k % len(requests)]
+                begin = time.monotonic()
+                try:
+                    status = client.request(method, path, json=body).status_code
+                except httpx.HTTPError:
+                    status = 0
+                answers.append(Answer(begin, time.monotonic(), status, f"{method} {path}"))
+                k += 1
+
+    threads = [threading.Thread(target=client_loop, args=(k,)) for k in range(4)]
+    for thread in threads:
+        thread.start()
+    try:
+        time.sleep(2.0)
+        kill_begin = time.monotonic()
+        deployment.apps["a2"].kill()
+        kill_end = time.monotonic()
+        time.sleep(3.0)
+    finally:
+        stop.set()
+        for thread in threads:
+            thread.join(timeout=60)
+    in_flight = [a for a in answers if a.start <= kill_end and a.end >= kill_begin]
+    after = [a for a in answers if a.start > kill_end]
+    failed = [a for a in answers if a.status != 200]
+    print(f"{len(answers)} requests, {len(in_flight)} in flight at the kill, "
+          f"{len(failed)} failed: {[(a.what, a.status) for a in failed]}")
+    assert len(after) >= 10  # the stream went on after the kill
+    assert all(a.status == 200 for a in answers if a not in in_flight), failed
+    assert len(failed) <= len(in_flight)
+    deployment.apps["a2"].restart()
+
+
+def _children(pid: int) -> list[int]:
+    """Processes whose parent is ``pid`` (from /proc)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            with contextlib.suppress(OSError, IndexError, ValueError):
+                stat = (entry / "stat").read_text()
+                if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                    found.append(int(entry.name))
+    return found
+
+
+def test_a_queue_worker_killed_mid_job(deployment: Deployment) -> None:
+    """kill -9 of the worker running a derivation and of its work horse: the job ends, failed
+    with the reason or done by the other worker, and no later than its time limit; the other
+    worker takes the next job."""
+    with deployment.client() as client:
+        job_id = client.post("/api/derivations", json={"arm": "iiwa7", "mode": "symbolic"}
+                             ).json()["id"]
+        started = time.monotonic()
+        while client.get(f"/api/derivations/{job_id}").json()["stage"] in {"queued",
+                                                                            "starting"}:
+            assert time.monotonic() - started < 60, "no worker reported progress"
+            time.sleep(0.05)
+        ours = {p.process.pid: p for p in deployment.workers}
+        busy = [w for w in _workers(deployment.redis_url)
+                if w.pid in ours and w.get_state() == "busy"]
+        assert len(busy) == 1, [(w.pid, w.get_state()) for w in busy]
+        taken = ours[busy[0].pid]
+        horses = _children(taken.process.pid)
+        assert horses, "the busy worker has no work horse"
+        killed = time.monotonic()
+        taken.kill()  # the worker first: it cannot mark the job failed when its horse dies
+        for horse in horses:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(horse, signal.SIGKILL)
+        while (status := client.get(f"/api/derivations/{job_id}").json())["status"] not in {
+                "done", "failed", "cancelled"}:
+            assert time.monotonic() - started < TIME_LIMIT + 20, \
+                f"the job hangs past its time limit: {status}"
+            time.sleep(0.2)
+        ended = time.monotonic()
+        print(f"job {status['status']} {ended - killed:.1f} s after the kill: "
+              f"{status.get('error')}")
+        assert status["status"] in {"done", "failed"}
+        if status["status"] == "failed":
+            assert status["error"], status
+        other = next(p for p in deployment.workers if p is not taken)
+        assert other.process.poll() is None
+        job = client.post("/api/derivations", json={"arm": "scara", "mode": "symbolic"}).json()
+        assert not job["cached"]
+        assert _events(client, job["id"])[-1]["status"] == "done"  # by the other worker
+    taken.start()
+    _wait_workers(deployment.redis_url, deployment.workers, time.monotonic() + START_TIMEOUT)
+
+
+def _view_session(client: httpx.Client, page, title: str, timeout: float = 90) -> dict:
+    """The page's view session (through nginx) once it shows ``title`` with a viewer."""
+    deadline = time.monotonic() + timeout
+    state: dict = {}
+    while time.monotonic() < deadline:
+        session = page.get_attribute("#viser-frame", "data-session")
+        if session:
+            state = client.get(f"/api/view/sessions/{session}").json()
+            if state.get("title") == title and state.get("clients") == 1:
+                return state
+        time.sleep(0.3)
+    raise AssertionError(f"the view session did not show {title} with its viewer: {state}")
+
+
+@pytest.mark.browser
+def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> None:
+    """Two browser contexts load the page from nginx and pick different library arms: each
+    view session (on the view process, by its id) shows its own arm with its own viewer, and
+    killing and restarting an app process ends neither."""
+    import playwright.sync_api as playwright_api
+
+    executable = shutil.which("chromium")
+    if executable is None:
+        pytest.fail("Debian's chromium is not installed (make browser installs it)")
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    arms = [("stanford", "Stanford arm"), ("puma560", "PUMA 560")]
+    with playwright_api.sync_playwright() as playwright, deployment.client() as client:
+        browser = playwright.chromium.launch(executable_path=executable, headless=True,
+                                             args=CHROMIUM_ARGS)
+        try:
+            pages = []
+            for name, _ in arms:
+                page = browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
+                page.goto(f"{deployment.base}/")
+                page.wait_for_selector("body[data-ready='1']", timeout=60_000)
+                page.select_option("#arm-select", name)
+                pages.append(page)
+            states = [_view_session(client, page, title)
+                      for page, (_, title) in zip(pages, arms)]
+            assert states[0]["id"] != states[1]["id"]
+            assert all(state["id"].startswith("v1.") for state in states)
+            deployment.apps["a1"].restart()  # kill -9 and start again
+            for state, (_, title) in zip(states, arms):
+                again = client.get(f"/api/view/sessions/{state['id']}")
+                assert again.status_code == 200
+                assert again.json()["title"] == title and again.json()["clients"] == 1
+            for index, page in enumerate(pages):
+                page.wait_for_timeout(1500)  # swiftshader draws slowly
+                page.screenshot(path=str(ARTIFACTS / f"two-browsers-{index}.png"))
+        finally:
+            browser.close()
