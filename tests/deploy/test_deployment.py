@@ -39,10 +39,10 @@ from deploy.render import Node, write_standalone
 ROOT = Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "artifacts" / "deploy"
 ADMIN = "admin-token-of-the-deployment-test"
-TIME_LIMIT = 30
+TIME_LIMIT = 20
 """TERMSCOPE_JOB_TIME_LIMIT of the deployment (seconds): a job whose worker died ends by it."""
 START_TIMEOUT = 90.0
-QUINTIC = {"type": "quintic", "from": "home", "to": "reach", "duration": 2.0, "samples": 100}
+QUINTIC = {"type": "quintic", "from": "stretched", "to": "up", "duration": 2.0, "samples": 100}
 CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
 
@@ -94,12 +94,16 @@ class Process:
         self.start()
         self.wait_ready(time.monotonic() + START_TIMEOUT)
 
-    def stop(self) -> None:
+    def terminate(self) -> None:
         if self.process is not None and self.process.poll() is None:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(self.process.pid, signal.SIGTERM)
+
+    def stop(self, deadline: float) -> None:
+        """After :meth:`terminate`: wait until ``deadline``, then SIGKILL."""
+        if self.process is not None:
             try:
-                self.process.wait(timeout=15)
+                self.process.wait(timeout=max(0.1, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
                 self.kill()
 
@@ -183,8 +187,11 @@ def deployment(tmp_path_factory: pytest.TempPathFactory,
         yield Deployment(f"http://127.0.0.1:{nginx.port}", apps, view, workers, nginx,
                          redis_server.url, time.perf_counter() - begin, processes)
     finally:
+        for process in processes:  # all at once, then a common grace period
+            process.terminate()
+        deadline = time.monotonic() + 10
         for process in processes:
-            process.stop()
+            process.stop(deadline)
         nginx.remove()
         redis_server.remove()
         with contextlib.suppress(Exception):
@@ -352,7 +359,7 @@ def test_a_killed_app_process_loses_only_requests_in_flight(deployment: Deployme
     assert len(after) >= 10  # the stream went on after the kill
     assert all(a.status == 200 for a in answers if a not in in_flight), failed
     assert len(failed) <= len(in_flight)
-    deployment.apps["a2"].restart()
+    deployment.apps["a2"].start()  # back for the next tests, which wait for it if they need it
 
 
 def _children(pid: int) -> list[int]:
@@ -407,8 +414,7 @@ def test_a_queue_worker_killed_mid_job(deployment: Deployment) -> None:
         job = client.post("/api/derivations", json={"arm": "scara", "mode": "symbolic"}).json()
         assert not job["cached"]
         assert _events(client, job["id"])[-1]["status"] == "done"  # by the other worker
-    taken.start()
-    _wait_workers(deployment.redis_url, deployment.workers, time.monotonic() + START_TIMEOUT)
+    taken.start()  # the last test needs one worker only: not waited for
 
 
 def _view_session(client: httpx.Client, page, title: str, timeout: float = 90) -> dict:
@@ -452,6 +458,7 @@ def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> Non
                       for page, (_, title) in zip(pages, arms)]
             assert states[0]["id"] != states[1]["id"]
             assert all(state["id"].startswith("v1.") for state in states)
+            deployment.apps["a2"].wait_ready(time.monotonic() + START_TIMEOUT)
             deployment.apps["a1"].restart()  # kill -9 and start again
             for state, (_, title) in zip(states, arms):
                 again = client.get(f"/api/view/sessions/{state['id']}")
