@@ -39,7 +39,7 @@ from deploy.render import Node, write_standalone
 ROOT = Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "artifacts" / "deploy"
 ADMIN = "admin-token-of-the-deployment-test"
-TIME_LIMIT = 20
+TIME_LIMIT = 15
 """TERMSCOPE_JOB_TIME_LIMIT of the deployment (seconds): a job whose worker died ends by it."""
 START_TIMEOUT = 90.0
 QUINTIC = {"type": "quintic", "from": "stretched", "to": "up", "duration": 2.0, "samples": 100}
@@ -260,7 +260,7 @@ def test_the_api_through_nginx(deployment: Deployment) -> None:
         for _ in range(6):  # round robin would send half of these to the other node: 404
             status = client.get(f"/api/derivations/{job_id}")
             assert status.status_code == 200 and status.json()["status"] == "done"
-        nodes = {client.post("/api/derivations", json={"arm": "stanford", "mode": "symbolic"})
+        nodes = {client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"})
                  .json()["id"].split(".")[0] for _ in range(4)}
         assert nodes == {"a1", "a2"}  # new jobs go to both app processes
         saved = _save(client, "through nginx", owner)
@@ -281,6 +281,61 @@ def test_the_api_through_nginx(deployment: Deployment) -> None:
         too_big = client.post("/api/arms/validate", content=b"{" + b" " * 2_000_001 + b"}",
                               headers={"Content-Type": "application/json"})
         assert too_big.status_code == 413  # client_max_body_size = TERMSCOPE_MAX_BODY_BYTES
+
+
+def _children(pid: int) -> list[int]:
+    """Processes whose parent is ``pid`` (from /proc)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            with contextlib.suppress(OSError, IndexError, ValueError):
+                stat = (entry / "stat").read_text()
+                if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                    found.append(int(entry.name))
+    return found
+
+
+def test_a_queue_worker_killed_mid_job(deployment: Deployment) -> None:
+    """kill -9 of the worker running a derivation and of its work horse: the job ends, failed
+    with the reason or done by the other worker, and no later than its time limit; the other
+    worker takes the next job."""
+    with deployment.client() as client:
+        job_id = client.post("/api/derivations", json={"arm": "iiwa7", "mode": "symbolic"}
+                             ).json()["id"]
+        started = time.monotonic()
+        while client.get(f"/api/derivations/{job_id}").json()["stage"] in {"queued",
+                                                                            "starting"}:
+            assert time.monotonic() - started < 60, "no worker reported progress"
+            time.sleep(0.05)
+        ours = {p.process.pid: p for p in deployment.workers}
+        busy = [w for w in _workers(deployment.redis_url)
+                if w.pid in ours and w.get_state() == "busy"]
+        assert len(busy) == 1, [(w.pid, w.get_state()) for w in busy]
+        taken = ours[busy[0].pid]
+        horses = _children(taken.process.pid)
+        assert horses, "the busy worker has no work horse"
+        killed = time.monotonic()
+        taken.kill()  # the worker first: it cannot mark the job failed when its horse dies
+        for horse in horses:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(horse, signal.SIGKILL)
+        while (status := client.get(f"/api/derivations/{job_id}").json())["status"] not in {
+                "done", "failed", "cancelled"}:
+            assert time.monotonic() - started < TIME_LIMIT + 20, \
+                f"the job hangs past its time limit: {status}"
+            time.sleep(0.2)
+        ended = time.monotonic()
+        print(f"job {status['status']} {ended - killed:.1f} s after the kill: "
+              f"{status.get('error')}")
+        assert status["status"] in {"done", "failed"}
+        if status["status"] == "failed":
+            assert status["error"], status
+        other = next(p for p in deployment.workers if p is not taken)
+        assert other.process.poll() is None
+        job = client.post("/api/derivations", json={"arm": "scara", "mode": "symbolic"}).json()
+        assert not job["cached"]
+        assert _events(client, job["id"])[-1]["status"] == "done"  # by the other worker
+    taken.start()  # the last test needs one worker only: not waited for
 
 
 def test_answered_saves_survive_kill_9_of_an_app_process(deployment: Deployment) -> None:
@@ -362,61 +417,6 @@ def test_a_killed_app_process_loses_only_requests_in_flight(deployment: Deployme
     deployment.apps["a2"].start()  # back for the next tests, which wait for it if they need it
 
 
-def _children(pid: int) -> list[int]:
-    """Processes whose parent is ``pid`` (from /proc)."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            with contextlib.suppress(OSError, IndexError, ValueError):
-                stat = (entry / "stat").read_text()
-                if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
-                    found.append(int(entry.name))
-    return found
-
-
-def test_a_queue_worker_killed_mid_job(deployment: Deployment) -> None:
-    """kill -9 of the worker running a derivation and of its work horse: the job ends, failed
-    with the reason or done by the other worker, and no later than its time limit; the other
-    worker takes the next job."""
-    with deployment.client() as client:
-        job_id = client.post("/api/derivations", json={"arm": "iiwa7", "mode": "symbolic"}
-                             ).json()["id"]
-        started = time.monotonic()
-        while client.get(f"/api/derivations/{job_id}").json()["stage"] in {"queued",
-                                                                            "starting"}:
-            assert time.monotonic() - started < 60, "no worker reported progress"
-            time.sleep(0.05)
-        ours = {p.process.pid: p for p in deployment.workers}
-        busy = [w for w in _workers(deployment.redis_url)
-                if w.pid in ours and w.get_state() == "busy"]
-        assert len(busy) == 1, [(w.pid, w.get_state()) for w in busy]
-        taken = ours[busy[0].pid]
-        horses = _children(taken.process.pid)
-        assert horses, "the busy worker has no work horse"
-        killed = time.monotonic()
-        taken.kill()  # the worker first: it cannot mark the job failed when its horse dies
-        for horse in horses:
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(horse, signal.SIGKILL)
-        while (status := client.get(f"/api/derivations/{job_id}").json())["status"] not in {
-                "done", "failed", "cancelled"}:
-            assert time.monotonic() - started < TIME_LIMIT + 20, \
-                f"the job hangs past its time limit: {status}"
-            time.sleep(0.2)
-        ended = time.monotonic()
-        print(f"job {status['status']} {ended - killed:.1f} s after the kill: "
-              f"{status.get('error')}")
-        assert status["status"] in {"done", "failed"}
-        if status["status"] == "failed":
-            assert status["error"], status
-        other = next(p for p in deployment.workers if p is not taken)
-        assert other.process.poll() is None
-        job = client.post("/api/derivations", json={"arm": "scara", "mode": "symbolic"}).json()
-        assert not job["cached"]
-        assert _events(client, job["id"])[-1]["status"] == "done"  # by the other worker
-    taken.start()  # the last test needs one worker only: not waited for
-
-
 def _view_session(client: httpx.Client, page, title: str, timeout: float = 90) -> dict:
     """The page's view session (through nginx) once it shows ``title`` with a viewer."""
     deadline = time.monotonic() + timeout
@@ -435,7 +435,7 @@ def _view_session(client: httpx.Client, page, title: str, timeout: float = 90) -
 def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> None:
     """Two browser contexts load the page from nginx and pick different library arms: each
     view session (on the view process, by its id) shows its own arm with its own viewer, and
-    killing and restarting an app process ends neither."""
+    killing and restarting an app process ends neither (nor takes their viewers away)."""
     import playwright.sync_api as playwright_api
 
     executable = shutil.which("chromium")
@@ -447,25 +447,36 @@ def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> Non
         browser = playwright.chromium.launch(executable_path=executable, headless=True,
                                              args=CHROMIUM_ARGS)
         try:
-            pages = []
-            for name, _ in arms:
-                page = browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
-                page.goto(f"{deployment.base}/")
-                page.wait_for_selector("body[data-ready='1']", timeout=60_000)
+            pages = [browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
+                     for _ in arms]
+            for page in pages:  # both load at once
+                page.goto(f"{deployment.base}/", wait_until="commit")
+            for page, (name, _) in zip(pages, arms):
+                page.wait_for_selector("body[data-ready='1']", timeout=90_000)
                 page.select_option("#arm-select", name)
-                pages.append(page)
             states = [_view_session(client, page, title)
                       for page, (_, title) in zip(pages, arms)]
             assert states[0]["id"] != states[1]["id"]
             assert all(state["id"].startswith("v1.") for state in states)
+
+            def unchanged() -> None:
+                for state, (_, title) in zip(states, arms):
+                    again = client.get(f"/api/view/sessions/{state['id']}")
+                    assert again.status_code == 200, again.text
+                    assert again.json()["title"] == title and again.json()["clients"] == 1
+
             deployment.apps["a2"].wait_ready(time.monotonic() + START_TIMEOUT)
-            deployment.apps["a1"].restart()  # kill -9 and start again
-            for state, (_, title) in zip(states, arms):
-                again = client.get(f"/api/view/sessions/{state['id']}")
-                assert again.status_code == 200
-                assert again.json()["title"] == title and again.json()["clients"] == 1
+            deployment.apps["a1"].kill()
+            unchanged()  # the view process holds the sessions and their websockets
+            deployment.apps["a1"].start()
             for index, page in enumerate(pages):
-                page.wait_for_timeout(1500)  # swiftshader draws slowly
-                page.screenshot(path=str(ARTIFACTS / f"two-browsers-{index}.png"))
+                with contextlib.suppress(playwright_api.Error):  # viser's WebGL notice
+                    page.frame_locator("#viser-frame").locator(
+                        ".mantine-Notification-closeButton").first.click(timeout=2000)
+                page.screenshot(path=str(ARTIFACTS / f"two-browsers-{index}.png"),
+                                timeout=120_000, animations="disabled")
+            deployment.apps["a1"].wait_ready(time.monotonic() + START_TIMEOUT)
+            unchanged()  # and once a1 serves again
+            assert client.get("/api/health").status_code == 200
         finally:
             browser.close()
