@@ -447,8 +447,9 @@ def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> Non
         browser = playwright.chromium.launch(executable_path=executable, headless=True,
                                              args=CHROMIUM_ARGS)
         try:
-            pages = [browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
+            pages = [browser.new_context(viewport={"width": 1280, "height": 800}).new_page()
                      for _ in arms]
+            begin = time.monotonic()
             for page in pages:  # both load at once
                 page.goto(f"{deployment.base}/", wait_until="commit")
             for page, (name, _) in zip(pages, arms):
@@ -456,6 +457,7 @@ def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> Non
                 page.select_option("#arm-select", name)
             states = [_view_session(client, page, title)
                       for page, (_, title) in zip(pages, arms)]
+            print(f"both views connected {time.monotonic() - begin:.1f} s after loading")
             assert states[0]["id"] != states[1]["id"]
             assert all(state["id"].startswith("v1.") for state in states)
 
@@ -469,14 +471,16 @@ def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> Non
             deployment.apps["a1"].kill()
             unchanged()  # the view process holds the sessions and their websockets
             deployment.apps["a1"].start()
-            for index, page in enumerate(pages):
-                with contextlib.suppress(playwright_api.Error):  # viser's WebGL notice
-                    page.frame_locator("#viser-frame").locator(
-                        ".mantine-Notification-closeButton").first.click(timeout=2000)
-                page.screenshot(path=str(ARTIFACTS / f"two-browsers-{index}.png"),
-                                timeout=120_000, animations="disabled")
             deployment.apps["a1"].wait_ready(time.monotonic() + START_TIMEOUT)
+            print(f"a1 back {time.monotonic() - begin:.1f} s after loading")
             unchanged()  # and once a1 serves again
             assert client.get("/api/health").status_code == 200
+            # each page alone once checked: two software-rendered views at once take minutes
+            # to give a screenshot on two loaded cores
+            for index, page in enumerate(pages):
+                page.screenshot(path=str(ARTIFACTS / f"two-browsers-{index}.png"),
+                                timeout=120_000, animations="disabled")
+                page.context.close()
+            print(f"screenshots taken {time.monotonic() - begin:.1f} s after loading")
         finally:
             browser.close()
