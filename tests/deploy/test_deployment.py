@@ -32,8 +32,13 @@ import httpx
 import pytest
 import redis
 from rq import Worker
+from rq.job import Job as RQJob
+from rq.job import JobStatus
+from rq.serializers import JSONSerializer
 from services import NginxServer, PostgresServer, RedisServer, free_port
+from web.helpers import children, kill_rq_worker
 
+from app.web.queue import rq_job_id
 from deploy.render import Node, write_standalone
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -283,53 +288,58 @@ def test_the_api_through_nginx(deployment: Deployment) -> None:
         assert too_big.status_code == 413  # client_max_body_size = TERMSCOPE_MAX_BODY_BYTES
 
 
-def _children(pid: int) -> list[int]:
-    """Processes whose parent is ``pid`` (from /proc)."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            with contextlib.suppress(OSError, IndexError, ValueError):
-                stat = (entry / "stat").read_text()
-                if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
-                    found.append(int(entry.name))
-    return found
+def _fresh_arm() -> dict:
+    """The PUMA 560 with a structure no other test derives (every link's centre of mass off
+    its axes): a derivation of a few seconds that no cache answers."""
+    from app.arm_files import load_arm
+
+    arm = load_arm("puma560").model_dump(mode="json")
+    for k, joint in enumerate(arm["joints"]):
+        joint["com"] = [0.01 * (k + 1), 0.02, 0.03]
+    arm["name"] = "PUMA 560, centres of mass moved"
+    return arm
 
 
 def test_a_queue_worker_killed_mid_job(deployment: Deployment) -> None:
-    """kill -9 of the worker running a derivation and of its work horse: the job ends, failed
-    with the reason or done by the other worker, and no later than its time limit; the other
-    worker takes the next job."""
+    """kill -9 of the worker running a derivation and of its work horse: the job ends — done
+    on the other worker, or failed with the reason — well within its time limit, and the
+    other worker takes the next job."""
     with deployment.client() as client:
-        job_id = client.post("/api/derivations", json={"arm": "iiwa7", "mode": "symbolic"}
-                             ).json()["id"]
+        job = client.post("/api/derivations", json={"arm": _fresh_arm(), "mode": "symbolic"})
+        assert job.status_code == 202 and not job.json()["cached"], job.text
+        job_id = job.json()["id"]
         started = time.monotonic()
         while client.get(f"/api/derivations/{job_id}").json()["stage"] in {"queued",
                                                                             "starting"}:
             assert time.monotonic() - started < 60, "no worker reported progress"
-            time.sleep(0.05)
+            time.sleep(0.02)
         ours = {p.process.pid: p for p in deployment.workers}
         busy = [w for w in _workers(deployment.redis_url)
                 if w.pid in ours and w.get_state() == "busy"]
         assert len(busy) == 1, [(w.pid, w.get_state()) for w in busy]
         taken = ours[busy[0].pid]
-        horses = _children(taken.process.pid)
-        assert horses, "the busy worker has no work horse"
+        assert children(taken.process.pid), "the busy worker has no work horse"
         killed = time.monotonic()
-        taken.kill()  # the worker first: it cannot mark the job failed when its horse dies
-        for horse in horses:
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(horse, signal.SIGKILL)
+        kill_rq_worker(taken.process)  # the worker first, then its horse (its own group)
+        stages = []
         while (status := client.get(f"/api/derivations/{job_id}").json())["status"] not in {
                 "done", "failed", "cancelled"}:
-            assert time.monotonic() - started < TIME_LIMIT + 20, \
+            stages.append(status["stage"])
+            assert time.monotonic() - killed < 2 * TIME_LIMIT + 10, \
                 f"the job hangs past its time limit: {status}"
-            time.sleep(0.2)
-        ended = time.monotonic()
-        print(f"job {status['status']} {ended - killed:.1f} s after the kill: "
-              f"{status.get('error')}")
+            time.sleep(0.1)
+        print(f"job {status['status']} {time.monotonic() - killed:.1f} s after the kill "
+              f"({status.get('error') or 'no error'}); stages after it: "
+              f"{sorted(set(stages))}")
         assert status["status"] in {"done", "failed"}
         if status["status"] == "failed":
             assert status["error"], status
+        else:  # run again on the other worker (app/web/queue.py: a dead worker's job)
+            with redis.Redis.from_url(deployment.redis_url) as connection:
+                retry = RQJob.fetch(rq_job_id(job_id, 1), connection=connection,
+                                    serializer=JSONSerializer)
+                assert retry.get_status() == JobStatus.FINISHED
+                assert retry.worker_name != busy[0].name
         other = next(p for p in deployment.workers if p is not taken)
         assert other.process.poll() is None
         job = client.post("/api/derivations", json={"arm": "scara", "mode": "symbolic"}).json()
