@@ -86,9 +86,10 @@ def render_site(apps: Sequence[Node], views: Sequence[Node], *, listen: str = "8
         raise ValueError("at least one app process")
     if not views:
         raise ValueError("at least one view process")
-    names = [node.name for node in apps] + [node.name for node in views]
-    if len(set(names)) != len(names):
-        raise ValueError(f"node names must differ: {names}")
+    for kind, nodes in (("app", apps), ("view", views)):  # an app and a view may share one
+        names = [node.name for node in nodes]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{kind} node names must differ: {names}")
     body = default_max_body_bytes() if max_body_bytes is None else int(max_body_bytes)
     if body < 1:
         raise ValueError("max_body_bytes must be positive")
