@@ -488,9 +488,10 @@ def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> Non
             # each page alone once checked: two software-rendered views at once take minutes
             # to give a screenshot on two loaded cores
             for index, page in enumerate(pages):
+                shot = time.monotonic()
                 page.screenshot(path=str(ARTIFACTS / f"two-browsers-{index}.png"),
-                                timeout=120_000, animations="disabled")
+                                timeout=120_000)
+                print(f"screenshot {index}: {time.monotonic() - shot:.1f} s")
                 page.context.close()
-            print(f"screenshots taken {time.monotonic() - begin:.1f} s after loading")
         finally:
             browser.close()
