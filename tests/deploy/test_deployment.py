@@ -265,9 +265,11 @@ def test_the_api_through_nginx(deployment: Deployment) -> None:
         for _ in range(6):  # round robin would send half of these to the other node: 404
             status = client.get(f"/api/derivations/{job_id}")
             assert status.status_code == 200 and status.json()["status"] == "done"
-        nodes = {client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"})
-                 .json()["id"].split(".")[0] for _ in range(4)}
-        assert nodes == {"a1", "a2"}  # new jobs go to both app processes
+        jobs = [client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"})
+                .json()["id"] for _ in range(4)]
+        assert {job.split(".")[0] for job in jobs} == {"a1", "a2"}  # both app processes
+        for other in jobs:  # each followed on its own node to its end
+            assert _events(client, other)[-1]["status"] == "done"
         saved = _save(client, "through nginx", owner)
         assert saved.status_code == 201, saved.text
         report_id = saved.json()["id"]
@@ -315,7 +317,7 @@ def test_a_queue_worker_killed_mid_job(deployment: Deployment) -> None:
             time.sleep(0.02)
         ours = {p.process.pid: p for p in deployment.workers}
         busy = [w for w in _workers(deployment.redis_url)
-                if w.pid in ours and w.get_state() == "busy"]
+                if w.pid in ours and w.get_current_job_id() == rq_job_id(job_id)]
         assert len(busy) == 1, [(w.pid, w.get_state()) for w in busy]
         taken = ours[busy[0].pid]
         assert children(taken.process.pid), "the busy worker has no work horse"
