@@ -14,6 +14,7 @@ import json
 import time
 from collections.abc import Iterator
 
+import numpy as np
 import pytest
 import redis
 from fastapi.testclient import TestClient
@@ -28,6 +29,7 @@ from app.dynamics.summary import describe_model
 from app.web.jobs import JobPool
 from app.web.main import create_app
 from app.web.queue import QueuePool, rq_job_id
+from tests.random_arms import random_arm
 
 from .helpers import (
     assert_a_full_queue_answers_503,
@@ -86,6 +88,13 @@ def rq_client(tmp_path_factory, queue_redis, rq_worker) -> Iterator[TestClient]:
         yield client
 
 
+@pytest.fixture(scope="module")
+def stanford_classes() -> dict[str, str]:
+    """The zero class of each function of Stanford's symbolic model, derived here."""
+    expected = describe_model(derive(load_arm("stanford"), "symbolic"))
+    return {k: v["class"] for k, v in expected["functions"].items()}
+
+
 @pytest.fixture(params=["local", "rq"])
 def client(request) -> TestClient:
     return request.getfixturevalue(f"{request.param}_client")
@@ -120,12 +129,16 @@ def _running(client: TestClient, job_id: str) -> None:
 
 
 def _ended_remotely(client: TestClient, job_id: str) -> None:
-    """With RQ: the RQ job was stopped (its horse killed), not left running."""
+    """With RQ: the RQ job ends as stopped (its horse killed), not left running; the worker
+    records it once it has reaped the horse, a moment after the kill."""
     if isinstance(client.app.state.pool, QueuePool):
-        assert _remote(client, job_id).get_status() == JobStatus.STOPPED
+        deadline = time.monotonic() + 10
+        while (status := _remote(client, job_id).get_status()) != JobStatus.STOPPED:
+            assert time.monotonic() < deadline, status
+            time.sleep(0.05)
 
 
-def test_progress_events_and_result_are_the_same(client):
+def test_progress_events_and_result_are_the_same(client, stanford_classes):
     job_id = client.post("/api/derivations", json={"arm": "stanford",
                                                     "mode": "symbolic"}).json()["id"]
     with client.stream("GET", f"/api/derivations/{job_id}/events") as stream:
@@ -133,9 +146,7 @@ def test_progress_events_and_result_are_the_same(client):
                   if line.startswith("data: ")]
     assert [(e["status"], e["stage"], e["progress"]) for e in events] == STANFORD_EVENTS
     result = client.get(f"/api/derivations/{job_id}").json()["result"]
-    expected = describe_model(derive(load_arm("stanford"), "symbolic"))
-    assert {k: v["class"] for k, v in result["functions"].items()} == \
-        {k: v["class"] for k, v in expected["functions"].items()}
+    assert {k: v["class"] for k, v in result["functions"].items()} == stanford_classes
     if isinstance(client.app.state.pool, QueuePool):
         assert _remote(client, job_id).get_status() == JobStatus.FINISHED  # ran on RQ
 
@@ -183,6 +194,34 @@ def test_a_full_queue_answers_503_with_retry_after(client):
         pool.queue_size = 32
 
 
+def _events(client: TestClient, body: dict) -> tuple[list[tuple], dict]:
+    """The (status, stage, progress) of each event of a derivation job, and its end."""
+    job_id = client.post("/api/derivations", json=body).json()["id"]
+    with client.stream("GET", f"/api/derivations/{job_id}/events") as stream:
+        events = [json.loads(line[6:]) for line in stream.iter_lines()
+                  if line.startswith("data: ")]
+    return ([(e["status"], e["stage"], e["progress"]) for e in events],
+            client.get(f"/api/derivations/{job_id}").json())
+
+
+def test_a_factored_derivation_is_the_same(local_client, rq_client):
+    """A 4-joint arm with generic twists is derived as a factored graph (issue 13): it crosses
+    Redis as its arm and the graph is rebuilt, as the local pool's pickle does (a node table
+    would expand every function: minutes, past the time limit)."""
+    rng = np.random.default_rng(7)
+    arm = random_arm(rng, 4, prismatic_probability=0.0).model_dump(mode="json")
+    for joint in arm["joints"]:
+        joint["alpha"] = float(rng.uniform(0.2, 1.3))
+    body = {"arm": arm, "mode": "numeric"}
+    local_events, local = _events(local_client, body)
+    remote_events, remote = _events(rq_client, body)
+    assert remote_events == local_events and local_events[-1][0] == "done"
+    assert local["result"]["representation"] == remote["result"]["representation"] == \
+        "factored"
+    assert {k: v["class"] for k, v in remote["result"]["functions"].items()} == \
+        {k: v["class"] for k, v in local["result"]["functions"].items()}
+
+
 def _close(got: object, expected: object, path: str = "error") -> None:
     """``got`` is ``expected``, numbers to 1e-9 relative: the worker computes on a model
     decoded from its node table, whose sums symengine orders otherwise, so the last bits of
@@ -203,17 +242,16 @@ def _close(got: object, expected: object, path: str = "error") -> None:
 
 
 def test_generated_code_is_the_same(local_client, rq_client):
-    requests = [{"arm": "planar_2r", "lang": "python"},
-                {"arm": "planar_2r", "lang": "c", "threshold": 0.05,
-                 "workspace": {"samples": 40, "seed": 3}}]
-    for body in requests:
-        local = local_client.post("/api/codegen", json=body)
-        remote = rq_client.post("/api/codegen", json=body)
-        assert local.status_code == remote.status_code == 200, (local.text, remote.text)
-        local, remote = local.json(), remote.json()
-        assert {k: v for k, v in remote.items() if k != "error"} == \
-            {k: v for k, v in local.items() if k != "error"}  # the code itself, ops, form
-        _close(remote["error"], local["error"])
-    jobs = [job for job in rq_client.app.state.pool._jobs.values() if job.task == "codegen"]
-    assert len(jobs) == 2
-    assert all(_remote(rq_client, job.id).get_status() == JobStatus.FINISHED for job in jobs)
+    """Simplified code with its error over a workspace box: the numeric model, the samples
+    and the box cross as JSON (exact code: tests/web/test_queue_workers.py)."""
+    body = {"arm": "planar_2r", "lang": "c", "threshold": 0.05,
+            "workspace": {"samples": 40, "seed": 3}}
+    local = local_client.post("/api/codegen", json=body)
+    remote = rq_client.post("/api/codegen", json=body)
+    assert local.status_code == remote.status_code == 200, (local.text, remote.text)
+    local, remote = local.json(), remote.json()
+    assert {k: v for k, v in remote.items() if k != "error"} == \
+        {k: v for k, v in local.items() if k != "error"}  # the code itself, ops, form
+    _close(remote["error"], local["error"])
+    (job,) = [job for job in rq_client.app.state.pool._jobs.values() if job.task == "codegen"]
+    assert _remote(rq_client, job.id).get_status() == JobStatus.FINISHED
