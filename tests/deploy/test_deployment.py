@@ -487,9 +487,16 @@ def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> Non
             print(f"a1 back {time.monotonic() - begin:.1f} s after loading")
             unchanged()  # and once a1 serves again
             assert client.get("/api/health").status_code == 200
-            # each page alone once checked: two software-rendered views at once take minutes
-            # to give a screenshot on two loaded cores
+            # one page's view drawn at a time once checked: with both software-rendered
+            # (swiftshader), a screenshot waited 51 s for its frame on the loaded cores, 7.5 s
+            # alone
+            hide = "hidden => { document.querySelector('#viser-frame').style.display = " \
+                   "hidden ? 'none' : '' }"
+            pages[1].evaluate(hide, True)
             for index, page in enumerate(pages):
+                if index:
+                    page.evaluate(hide, False)
+                    page.wait_for_timeout(2000)  # the frame drawn again
                 shot = time.monotonic()
                 page.screenshot(path=str(ARTIFACTS / f"two-browsers-{index}.png"),
                                 timeout=120_000)
