@@ -487,16 +487,11 @@ def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> Non
             print(f"a1 back {time.monotonic() - begin:.1f} s after loading")
             unchanged()  # and once a1 serves again
             assert client.get("/api/health").status_code == 200
-            # one page's view drawn at a time once checked: with both software-rendered
-            # (swiftshader), a screenshot waited 51 s for its frame on the loaded cores, 7.5 s
-            # alone
-            hide = "hidden => { document.querySelector('#viser-frame').style.display = " \
-                   "hidden ? 'none' : '' }"
-            pages[1].evaluate(hide, True)
+            # after the checks, each page's screenshot, then its context closed: the first
+            # took 51-59 s for its frame on the loaded cores (chromium drawing two 3D views in
+            # software, swiftshader), the second 4-7.5 s; hiding the other page's frame did
+            # not shorten the first
             for index, page in enumerate(pages):
-                if index:
-                    page.evaluate(hide, False)
-                    page.wait_for_timeout(2000)  # the frame drawn again
                 shot = time.monotonic()
                 page.screenshot(path=str(ARTIFACTS / f"two-browsers-{index}.png"),
                                 timeout=120_000)
