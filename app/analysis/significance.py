@@ -178,29 +178,55 @@ def unit(arm: Arm | None, joint: int) -> str:
     return "N" if arm is not None and arm.joints[joint - 1].type == "P" else "N·m"
 
 
+KIND_CODES = {kind: code for code, kind in enumerate(KINDS)}
+
+
 def kind_series(terms: list[Term], values: np.ndarray) -> dict[str, np.ndarray]:
     """The summed contribution of each kind along the samples, {kind: (N,)}."""
-    codes = np.array([KINDS.index(t.kind) for t in terms], dtype=int)
-    return _kind_series(codes, values)
+    return dict(zip(KINDS, kind_rows(terms, values)))
 
 
-def _kind_series(codes: np.ndarray, values: np.ndarray) -> dict[str, np.ndarray]:
+def kind_rows(terms: list[Term], values: np.ndarray) -> np.ndarray:
+    """(kinds, N): row c the summed contribution of KINDS[c] along the samples, each row
+    contiguous (so a row's RMS sums in the order a lone series' does: the same bits)."""
+    codes = np.array([KIND_CODES[t.kind] for t in terms], dtype=int)
+    return np.ascontiguousarray(_kind_series(codes, values).T)
+
+
+def _kind_series(codes: np.ndarray, values: np.ndarray) -> np.ndarray:
     one_hot = np.zeros((len(codes), len(KINDS)))
     one_hot[np.arange(len(codes)), codes] = 1.0
-    summed = values @ one_hot  # (N, kinds)
-    return {kind: summed[:, c] for c, kind in enumerate(KINDS)}
+    return values @ one_hot  # (N, kinds)
+
+
+def _rows_rms(rows: np.ndarray) -> list[float]:
+    """The RMS of each row (one reduction for all kinds, not one per kind)."""
+    if not rows.shape[1]:
+        return [0.0] * len(rows)
+    return np.sqrt(np.mean(np.square(rows), axis=1)).tolist()
+
+
+def _rows_peak(rows: np.ndarray) -> list[float]:
+    if not rows.shape[1]:
+        return [0.0] * len(rows)
+    return np.abs(rows).max(axis=1).tolist()
 
 
 def kind_rms(tv: TermValues) -> list[dict[str, float]]:
     """Per joint {kind: RMS of the kind's summed contribution} (N·m, or N)."""
-    return [{kind: float(_rms(s)) for kind, s in kind_series(terms, values).items()}
+    return [dict(zip(KINDS, _rows_rms(kind_rows(terms, values))))
             for terms, values in zip(tv.terms, tv.values)]
 
 
 def kind_shares(tv: TermValues) -> tuple[list[dict[str, float]], dict[str, float]]:
     """Per joint {kind: share} (RMS-based, summing to 1) and the arm's totals weighted by
     load: Σ_i RMS_kind,i / Σ_i Σ_kinds RMS_kind,i."""
-    rms = kind_rms(tv)
+    return _shares_of(kind_rms(tv))
+
+
+def _shares_of(rms: list[dict[str, float]]
+               ) -> tuple[list[dict[str, float]], dict[str, float]]:
+    """kind_shares from the joints' kind RMS (``kind_rms``)."""
     per_joint = []
     for joint in rms:
         total = sum(joint.values())
@@ -294,34 +320,41 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
     (:data:`Series`; t and q are always rounded lists)."""
     series_of = series or _round
     trajectory = tv.samples
-    of_peak = term_shares(tv)
-    shares = weighted_shares(tv, arm)
+    # each statistic once (peaks, loads, the kinds' series), reused by every field below
+    peaks_of = [_peak(vals) for vals in tv.values]
+    peak_F = [float(_peak(tv.F[:, i])) for i in range(len(tv.values))]
     reference, reference_kinds = references(tv, arm)
-    per_joint_kinds, totals = kind_shares(tv)
-    rms_by_kind = kind_rms(tv)
+    rows_of = [kind_rows(terms, vals) for terms, vals in zip(tv.terms, tv.values)]
+    rms_by_kind = [dict(zip(KINDS, _rows_rms(rows))) for rows in rows_of]
+    per_joint_kinds, totals = _shares_of(rms_by_kind)
     forces, ranking = [], []
     function_share: dict[str, float] = {}
     for i, (terms, vals) in enumerate(zip(tv.terms, tv.values)):
-        order = np.argsort(-shares[i], kind="stable")
-        peaks, rms = _peak(vals), _rms(vals)
+        peaks = peaks_of[i]
+        share = peaks / reference[i] if reference[i] > 0 else np.zeros(vals.shape[1])
+        of_peak = peaks / peak_F[i] if peak_F[i] > 0 else np.zeros_like(peaks)
+        order = np.argsort(-share, kind="stable").tolist()
+        # Python floats once per array (tolist), not a numpy scalar per term and field
+        peak_list, rms_list = peaks.tolist(), _rms(vals).tolist()
+        share_list, of_peak_list = share.tolist(), of_peak.tolist()
         entries = []
         for c in order:
             term = terms[c]
             entry = {"label": term.label, "function": term.name, "kind": term.kind,
-                     "peak": float(peaks[c]), "rms": float(rms[c]), "share": float(shares[i][c]),
-                     "of_peak_F": float(of_peak[i][c])}
+                     "peak": peak_list[c], "rms": rms_list[c], "share": share_list[c],
+                     "of_peak_F": of_peak_list[c]}
             entries.append(entry)
             ranking.append({"joint": i + 1, **entry})
             function_share[term.name] = max(function_share.get(term.name, 0.0),
                                             entry["of_peak_F"])
-        by_kind = kind_series(terms, vals)
+        rows = rows_of[i]
         forces.append({
-            "joint": i + 1, "F": series_of(tv.F[:, i]), "peak": float(_peak(tv.F[:, i])),
+            "joint": i + 1, "F": series_of(tv.F[:, i]), "peak": peak_F[i],
             "rms": float(_rms(tv.F[:, i])), "unit": unit(arm, i + 1),
             "reference": float(reference[i]), "reference_kind": reference_kinds[i],
             "kind_shares": per_joint_kinds[i], "kind_rms": rms_by_kind[i],
-            "kind_peak": {k: float(_peak(v)) for k, v in by_kind.items()},
-            "by_kind": {k: series_of(v) for k, v in by_kind.items()},
+            "kind_peak": dict(zip(KINDS, _rows_peak(rows))),
+            "by_kind": {k: series_of(row) for k, row in zip(KINDS, rows)},
             "terms": entries,
         })
     ranking.sort(key=lambda e: -e["share"])
@@ -371,8 +404,8 @@ def speed_sweep(model: DerivedModel, trajectories: dict[float, Samples],
                                                  "velocity_to_inertia": []}
     for speed in speeds:
         tv = term_values(model, trajectories[speed], values)
-        _, totals = kind_shares(tv)
         rms = kind_rms(tv)
+        _, totals = _shares_of(rms)
         for kind in KINDS:
             kinds[kind].append(totals[kind])
         for i, joint_rms in enumerate(rms):

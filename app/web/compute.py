@@ -93,7 +93,20 @@ def plot_series(values: np.ndarray) -> np.ndarray:
 
 
 _NULLABLE = re.compile(rb'"(?:threshold|simplified|velocity_to_gravity|velocity_to_inertia'
-                       rb'|error|ops|workspace)":null')
+                       rb'|error|ops|workspace)":null\Z')
+_KEY_WINDOW = 32  # bytes before a null that hold the longest nullable key and its quotes
+
+
+def _unexpected_null(content: bytes) -> bool:
+    """A null in ``content`` that is not the value of a key that may be null: each null
+    found (bytes.find: a few per answer) is checked against the keys just before it, where a
+    regular expression over the whole answer (400 kB) cost more than orjson's encoding."""
+    at = content.find(b"null")
+    while at != -1:
+        if not _NULLABLE.search(content, max(0, at - _KEY_WINDOW), at + 4):
+            return True
+        at = content.find(b"null", at + 4)
+    return False
 
 
 def _finite(item: Any) -> bool:
@@ -119,7 +132,7 @@ def encode(result: Any, root: str, max_bytes: int) -> bytes:
     may be null is checked by a walk of ``result``) or the answer is over ``max_bytes``
     (TERMSCOPE_MAX_ANSWER_BYTES)."""
     content = orjson.dumps(result, option=orjson.OPT_SERIALIZE_NUMPY)
-    if content.count(b"null") != len(_NULLABLE.findall(content)) and not _finite(result):
+    if _unexpected_null(content) and not _finite(result):
         raise FieldError((root,), "the results are not finite (values too large?)")
     if len(content) > max_bytes:
         raise FieldError((root,), f"the answer is {len(content) / 1e6:.3g} MB, over the limit "

@@ -1,6 +1,9 @@
 """Injected dependencies: settings, the model service, the job pool, the report store; arms.
 
 Routes take what they need as ``Annotated`` parameters (``EngineDep`` ...), nothing global.
+The getters are ``async``: FastAPI runs a plain ``def`` dependency in its thread pool, and
+three thread hand-offs per request cost the HTTP process more CPU than the route itself
+(docs/deployment.md, "CPU per answer").
 """
 
 from __future__ import annotations
@@ -19,23 +22,23 @@ from app.web.jobs import JobPool
 from app.web.settings import Settings
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-def get_engine(request: Request) -> ModelService:
+async def get_engine(request: Request) -> ModelService:
     return request.app.state.engine
 
 
-def get_pool(request: Request) -> JobPool:
+async def get_pool(request: Request) -> JobPool:
     return request.app.state.pool
 
 
-def get_store(request: Request) -> ReportStore:
+async def get_store(request: Request) -> ReportStore:
     return request.app.state.store
 
 
-def get_compute(request: Request) -> ComputePool:
+async def get_compute(request: Request) -> ComputePool:
     return request.app.state.compute
 
 
@@ -51,10 +54,16 @@ def _library_arm(name: str, mtime: float) -> Arm:
     return load_arm(name)
 
 
+@lru_cache(maxsize=4)
+def _library_names(folder_mtime_ns: int) -> frozenset[str]:
+    return frozenset(library_arms())
+
+
 def library_arm(name: str) -> Arm:
     """A library arm by name; ArmError (→ 422) when there is none. Only names listed in arms/
-    reach the file system: a request never chooses a path."""
-    if name not in library_arms():
+    reach the file system: a request never chooses a path. The listing is read again when
+    the folder's mtime changes (a file added, removed or renamed), not per request."""
+    if name not in _library_names(ARMS_DIR.stat().st_mtime_ns):
         known = ", ".join(library_arms())
         raise ArmError(("arm",), f"no library arm {name[:64]!r} (library: {known})")
     return _library_arm(name, (ARMS_DIR / f"{name}.yaml").stat().st_mtime)
