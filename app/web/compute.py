@@ -21,6 +21,13 @@ plus what the executor does not do:
   BrokenProcessPool); the pool is replaced by a fresh one and each failed task is run once
   more on it (they are pure functions of their input). A second failure is answered 503
   with Retry-After (:class:`ComputeUnavailableError`).
+* **a time limit** (``TERMSCOPE_COMPUTE_TIME_LIMIT``, :class:`ComputeTimeLimitError`): a task
+  that runs longer has its process killed (found by the slot board each process writes its
+  running task on, watched by one thread of the HTTP process); the pool is then replaced as
+  after a crash, the other requests in flight run once more, and the slow one is answered
+  422 at its motion (or workspace), as a request whose derivation ran past the job time
+  limit is answered at its arm. The time counts from when a process starts the task, not
+  while it waits for one.
 * ``workers=0``: the same tasks in threads of the HTTP process (the embedded path of old,
   at most :data:`IN_PROCESS_THREADS` at once), over the model as the processes get it (its
   pickle, loaded): the answers are byte for byte the same. A pickle round trip of the
@@ -36,15 +43,19 @@ as before.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import math
 import multiprocessing
 import os
 import pickle
 import re
+import signal
 import threading
-from collections.abc import Awaitable, Callable, Hashable
+import time
+from collections.abc import Awaitable, Callable, Hashable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from itertools import count
 from typing import Any
 
 import anyio
@@ -78,6 +89,12 @@ class ComputeUnavailableError(RuntimeError):
     answers 503 with Retry-After."""
 
 
+class ComputeTimeLimitError(FieldError):
+    """A task ran past the compute time limit and its process was killed: 422 at the
+    request's motion (or workspace), type ``compute_failed`` (a derivation past its limit:
+    422 at the arm, ``derivation_failed``)."""
+
+
 # -- encoding ---------------------------------------------------------------------------------
 def plot_series(values: np.ndarray) -> np.ndarray:
     """A force series as the API sends it: float32 (orjson writes the shortest decimal that
@@ -85,9 +102,11 @@ def plot_series(values: np.ndarray) -> np.ndarray:
     ≤ 6e-8), float64 where a value is beyond float32's range. FieldError (at ``motion``) when
     a value is not finite. ``significance.Series`` for the significance report."""
     array = np.asarray(values, dtype=np.float64)
-    if not np.isfinite(array).all():
+    # one reduction checks both: the peak is NaN or infinite exactly when a value is
+    peak = float(np.abs(array).max()) if array.size else 0.0
+    if not math.isfinite(peak):
         raise FieldError(("motion",), "the results are not finite (values too large?)")
-    if array.size and float(np.abs(array).max()) > FLOAT32_MAX:
+    if peak > FLOAT32_MAX:
         return np.ascontiguousarray(array)
     return array.astype(np.float32)
 
@@ -209,31 +228,58 @@ class _Models:
 
 
 _PROCESS_MODELS: _Models | None = None
+_board: Any = None  # this pool's slot board (a shared array of doubles), this process's slot
+_slot = -1
+SLOT_FIELDS = 3  # per process on the board: pid, the running task's token (0: none), its start
 
 
-def _setup(size: int) -> None:
-    """A compute process starts: its model cache; SIGINT left to the server (a Ctrl-C stops
-    the server, which stops the pool)."""
-    import signal
-
-    global _PROCESS_MODELS
+def _setup(size: int, board: Any = None, slots: Any = None) -> None:
+    """A compute process starts: its model cache and its slot on ``board`` (taken from the
+    shared counter ``slots``); SIGINT left to the server (a Ctrl-C stops the server, which
+    stops the pool)."""
+    global _PROCESS_MODELS, _board, _slot
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _PROCESS_MODELS = _Models(size)
+    if board is not None and slots is not None:
+        with slots.get_lock():
+            _slot, slots.value = slots.value, slots.value + 1
+        if _slot < len(board) // SLOT_FIELDS:
+            _board = board
 
 
-def _run(task: str, key: Hashable, arm_json: str, pickled: bytes | None,
-         args: dict[str, Any]) -> tuple[Any, ...]:
+def _post(token: float) -> None:
+    """Say on the board which task this process runs since when (token 0: none). The token
+    is written last and cleared first, and the watcher reads it before and after the rest:
+    it believes a slot only when both reads agree."""
+    if _board is None:
+        return
+    base = SLOT_FIELDS * _slot
+    _board[base + 1] = 0.0
+    if token:
+        _board[base] = float(os.getpid())
+        _board[base + 2] = time.monotonic()  # CLOCK_MONOTONIC: one clock for every process
+        _board[base + 1] = token
+
+
+def _run(task: Callable[[DerivedModel, dict[str, Any]], bytes], token: float, key: Hashable,
+         arm_json: str, pickled: bytes | None, args: dict[str, Any]) -> tuple[Any, ...]:
     """In a compute process: ("ok", bytes), or ("miss",) when it lacks the model and was sent
-    none. A FieldError (bad input found by the analysis) crosses back whole, by pickle."""
+    none. ``task`` is one of :data:`TASKS` (pickled by name); ``token`` names this run on the
+    board for the time limit. A FieldError (bad input found by the analysis) crosses back
+    whole, by pickle."""
     models = _PROCESS_MODELS if _PROCESS_MODELS is not None else _Models(8)
-    model = models.model(key, arm_json)
-    if model is None:
-        if pickled is None:
-            return ("miss",)
-        models.sent.put(key, pickle.loads(pickled))
+    _post(token)
+    try:
         model = models.model(key, arm_json)
-        assert model is not None
-    return ("ok", TASKS[task](model, args))
+        if model is None:
+            if pickled is None:
+                return ("miss",)
+            models.sent.put(key, pickle.loads(pickled))
+            model = models.model(key, arm_json)
+            assert model is not None
+        return ("ok", task(model, args))
+    finally:
+        _post(0.0)
 
 
 def _pid() -> int:
@@ -244,12 +290,18 @@ def _pid() -> int:
 class ComputePool:
     """The compute processes of one server (``workers`` of them; 0: threads in this one)."""
 
-    def __init__(self, workers: int, *, model_cache: int = 64,
+    def __init__(self, workers: int, *, model_cache: int = 64, time_limit: float = 60.0,
                  start_method: str = "forkserver") -> None:
         self.workers = workers
         self.model_cache = model_cache
+        self.time_limit = time_limit  # seconds a task may run (TERMSCOPE_COMPUTE_TIME_LIMIT)
         self._context = multiprocessing.get_context(start_method)
         self._executor: ProcessPoolExecutor | None = None
+        self._board: Any = None  # the executor's slot board (_setup)
+        self._tokens: Iterator[int] = count(1)
+        self._timed_out: set[float] = set()  # tokens whose process the watcher killed
+        self._watcher: threading.Thread | None = None
+        self._stopping = threading.Event()
         self._lock = threading.Lock()
         self._pickles: dict[Hashable, bytes] = {}
         self._limiter: Any = None
@@ -260,10 +312,36 @@ class ComputePool:
     def _pool(self) -> ProcessPoolExecutor:
         with self._lock:
             if self._executor is None:
+                self._board = self._context.RawArray("d", SLOT_FIELDS * self.workers)
                 self._executor = ProcessPoolExecutor(
                     self.workers, mp_context=self._context, initializer=_setup,
-                    initargs=(self.model_cache,))
+                    initargs=(self.model_cache, self._board, self._context.Value("i", 0)))
+            if self._watcher is None:
+                self._stopping.clear()
+                self._watcher = threading.Thread(target=self._watch, daemon=True,
+                                                 name="compute-time-limit")
+                self._watcher.start()
             return self._executor
+
+    def _watch(self) -> None:
+        """The time limit: every tenth of it (at most 1 s), a process whose task has run past
+        it is killed (SIGKILL: a task does not get to clean up, as after a crash); the
+        executor then breaks, and ``run`` answers that request ComputeTimeLimitError."""
+        every = min(1.0, max(0.01, self.time_limit / 10))
+        while not self._stopping.wait(every):
+            with self._lock:
+                board = self._board
+            if board is None:
+                continue
+            now = time.monotonic()
+            for base in range(0, len(board), SLOT_FIELDS):
+                token, pid, start = board[base + 1], board[base], board[base + 2]
+                if not token or board[base + 1] != token or now - start <= self.time_limit:
+                    continue
+                with self._lock:
+                    self._timed_out.add(token)
+                with contextlib.suppress(ProcessLookupError):  # it ended meanwhile
+                    os.kill(int(pid), signal.SIGKILL)
 
     def start(self) -> None:
         """Start the processes now (they fork from the forkserver: well under a second), so
@@ -277,7 +355,11 @@ class ComputePool:
     def stop(self) -> None:
         """Stop the processes (what waits is cancelled); a later call starts a new pool."""
         with self._lock:
-            executor, self._executor = self._executor, None
+            executor, self._executor, self._board = self._executor, None, None
+            watcher, self._watcher = self._watcher, None
+        self._stopping.set()
+        if watcher is not None:
+            watcher.join(timeout=5)
         if executor is not None:
             executor.shutdown(wait=True, cancel_futures=True)
 
@@ -286,7 +368,7 @@ class ComputePool:
         with self._lock:
             if self._executor is not broken:
                 return
-            self._executor = None
+            self._executor, self._board = None, None
             self.restarts += 1
         broken.shutdown(wait=False, cancel_futures=True)
 
@@ -337,7 +419,9 @@ class ComputePool:
         """The JSON bytes of ``task`` with ``args`` over the model ``key`` re-based on the arm
         ``arm_json``; ``model()`` gives that model (e.g. derives it) when a process lacks it
         (not on the common path: a process that has the model needs nothing else). FieldError
-        for bad input, ComputeUnavailableError when processes died twice."""
+        for bad input, ComputeUnavailableError when processes died twice,
+        ComputeTimeLimitError when the task ran past ``time_limit`` (workers=0: no limit, a
+        thread cannot be killed)."""
         if self.workers == 0:
             if self._limiter is None:
                 self._limiter = anyio.CapacityLimiter(IN_PROCESS_THREADS)
@@ -348,11 +432,22 @@ class ComputePool:
         deaths = 0
         while True:  # at most: a miss, then one process death
             executor = self._pool()
+            token = float(next(self._tokens))
             try:
-                future = executor.submit(_run, task, key, arm_json, pickled, args)
+                future = executor.submit(_run, TASKS[task], token, key, arm_json, pickled,
+                                         args)
                 answer = await asyncio.wrap_future(future)
             except BrokenProcessPool:
                 self._replace(executor)
+                with self._lock:
+                    timed_out = token in self._timed_out
+                    self._timed_out.discard(token)
+                if timed_out:
+                    root = "workspace" if args.get("motion") is None else "motion"
+                    raise ComputeTimeLimitError((root,), (
+                        f"the {task} computation failed: stopped: the time limit of "
+                        f"{self.time_limit:g} s (TERMSCOPE_COMPUTE_TIME_LIMIT) was reached; "
+                        "ask for fewer samples")) from None
                 deaths += 1
                 if deaths == 2:
                     raise ComputeUnavailableError(
@@ -370,6 +465,13 @@ async def _unavailable(request: Any, error: ComputeUnavailableError) -> Any:
                         headers={"Retry-After": str(retry)})
 
 
+async def _timed_out(request: Any, error: ComputeTimeLimitError) -> Any:
+    return JSONResponse({"detail": [{"loc": ["body", *error.loc], "msg": str(error),
+                                     "type": "compute_failed"}]}, status_code=422)
+
+
 def install_compute(app: Any) -> None:
-    """The 503 + Retry-After of a request whose compute processes died twice."""
+    """The 503 + Retry-After of a request whose compute processes died twice; the 422 of one
+    that ran past the time limit."""
     app.add_exception_handler(ComputeUnavailableError, _unavailable)
+    app.add_exception_handler(ComputeTimeLimitError, _timed_out)

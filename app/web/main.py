@@ -40,7 +40,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                 abandon_after=settings.job_abandon_seconds)
     store = ReportStore(settings.resolved_database_url)
     shared = shared_store(settings)  # Redis when TERMSCOPE_REDIS_URL is set, else None
-    compute = ComputePool(settings.compute_processes, model_cache=settings.model_cache)
+    compute = ComputePool(settings.compute_processes, model_cache=settings.model_cache,
+                          time_limit=settings.compute_time_limit)
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:

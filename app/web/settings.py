@@ -49,6 +49,9 @@ class Settings(BaseSettings):
     # compute processes for the numeric analyses (app.web.compute): None one per core, 0 in
     # the server process (threads); `termscope serve --workers N` sets it too
     compute_workers: int | None = Field(default=None, ge=0, le=64)
+    # seconds a significance / speeds / simplify task may run in a compute process: past it
+    # the process is killed and replaced, the request answered 422 (app.web.compute)
+    compute_time_limit: float = Field(default=60.0, gt=0)
     # derivation worker processes (the job pool); TERMSCOPE_WORKERS, its name before the
     # compute processes came (issue 12), is still read
     derivation_workers: int = Field(default=2, ge=1, le=32, validation_alias=AliasChoices(

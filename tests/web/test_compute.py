@@ -17,7 +17,14 @@ from fastapi.testclient import TestClient
 from app.arm_files import load_arm
 from app.cli import main as cli_main
 from app.dynamics.errors import FieldError
-from app.web.compute import ComputePool, encode, plot_series, significance_task
+from app.web import compute as compute_module
+from app.web.compute import (
+    ComputePool,
+    ComputeTimeLimitError,
+    encode,
+    plot_series,
+    significance_task,
+)
 from app.web.main import create_app
 from app.web.serve import StartupError, build_app
 from app.web.settings import Settings
@@ -223,3 +230,78 @@ def test_a_request_whose_processes_die_twice_is_answered_503(pooled):
     assert compute.restarts == restarts + 2
     assert pooled.post("/api/significance", json={"arm": "stanford", "motion": QUINTIC}
                        ).status_code == 200  # the next request works
+
+
+def _slow(model: object, args: dict) -> bytes:
+    """A task made slow (test-only: requests name only the three tasks of TASKS); pickled
+    by name, it runs in the compute process."""
+    time.sleep(float(args.get("sleep", 30)))
+    return b'{"slept":true}'
+
+
+def test_a_task_past_the_time_limit_is_stopped_and_its_process_replaced(
+        stanford_model, monkeypatch):
+    monkeypatch.setitem(compute_module.TASKS, "slow", _slow)
+    pool = ComputePool(1, model_cache=4, time_limit=3)
+    pool.start()
+    quick = {**ARGS, "sleep": 0}
+    try:
+        key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+        model = _source(stanford_model)
+        assert asyncio.run(pool.run("slow", key, arm_json, quick, model)) == b'{"slept":true}'
+        [pid] = pool.pids()
+
+        async def slow_and_queued() -> tuple[BaseException | None, bytes, float]:
+            begin = time.monotonic()
+            slow = asyncio.ensure_future(pool.run("slow", key, arm_json, ARGS, model))
+            await asyncio.sleep(0.05)
+            # waits behind the slow task for longer than the limit: its time does not count
+            # until a process starts it; the kill breaks the pool, it runs again on the new one
+            queued = asyncio.ensure_future(pool.run("slow", key, arm_json, quick, model))
+            try:
+                await slow
+            except ComputeTimeLimitError as error:
+                stopped = time.monotonic() - begin
+                return error, await queued, stopped
+            return None, await queued, time.monotonic() - begin
+
+        error, queued, stopped = asyncio.run(slow_and_queued())
+        assert isinstance(error, ComputeTimeLimitError) and error.loc == ("motion",)
+        assert "time limit of 3 s (TERMSCOPE_COMPUTE_TIME_LIMIT)" in str(error)
+        assert 3 <= stopped < 20  # stopped past the limit (+ at most 1 s), not slept out (30 s)
+        assert not _alive(pid) and pool.restarts == 1 and pool.pids() != [pid]
+        assert queued == b'{"slept":true}'  # the request waiting behind it: answered
+        assert asyncio.run(pool.run("slow", key, arm_json, quick, model)) == b'{"slept":true}'
+        assert pool.restarts == 1  # under the limit: untouched
+    finally:
+        pool.stop()
+
+
+def test_a_request_past_the_compute_time_limit_is_answered_422(pooled, monkeypatch):
+    compute = pooled.app.state.compute
+    monkeypatch.setattr(compute, "time_limit", 0.5)
+    monkeypatch.setitem(compute_module.TASKS, "significance", _slow)
+    restarts = compute.restarts
+    answer = pooled.post("/api/significance", json={
+        "arm": "stanford", "motion": {**QUINTIC, "samples": 77}})  # not in the answer cache
+    assert answer.status_code == 422, answer.text
+    [item] = answer.json()["detail"]
+    assert item["loc"] == ["body", "motion"] and item["type"] == "compute_failed"
+    assert item["msg"] == ("motion: the significance computation failed: stopped: the time "
+                           "limit of 0.5 s (TERMSCOPE_COMPUTE_TIME_LIMIT) was reached; ask "
+                           "for fewer samples")
+    assert compute.restarts == restarts + 1
+    monkeypatch.undo()  # the real task again: the next request works
+    assert pooled.post("/api/significance", json={"arm": "stanford", "motion": QUINTIC}
+                       ).status_code == 200
+
+
+def test_compute_time_limit_setting(monkeypatch, capsys):
+    monkeypatch.delenv("TERMSCOPE_COMPUTE_TIME_LIMIT", raising=False)
+    assert Settings().compute_time_limit == 60
+    for bad in ("0", "-1", "soon"):
+        monkeypatch.setenv("TERMSCOPE_COMPUTE_TIME_LIMIT", bad)
+        with pytest.raises(StartupError, match="setting TERMSCOPE_COMPUTE_TIME_LIMIT: "):
+            build_app()
+    assert cli_main(["serve"]) == 2  # the CLI: one line naming it, exit status 2
+    assert "TERMSCOPE_COMPUTE_TIME_LIMIT" in capsys.readouterr().err
