@@ -70,6 +70,10 @@ class LRU:
         return len(self._items)
 
 
+_ARM_KEYS = LRU(256)
+"""id(arm) → (arm, its canonical JSON), for :func:`arm_key`."""
+
+
 class BytesLRU(LRU):
     """An LRU of byte strings bounded in count and in total bytes (the answer cache: four
     100k-sample answers took 240 MB in an LRU bounded by count only, issue 11 row 12).
@@ -121,8 +125,15 @@ def values_key(arm: Arm) -> str:
 
 
 def arm_key(arm: Arm) -> str:
-    """The whole arm as canonical JSON."""
-    return arm.model_dump_json()
+    """The whole arm as canonical JSON; remembered for the last arm objects (a library arm is
+    one object per file version, asked for by every request that names it: its JSON is made
+    once, not per request). Held by identity with the arm itself, so an id is not reused."""
+    found = _ARM_KEYS.get(id(arm))
+    if found is not None and found[0] is arm:
+        return found[1]
+    key = arm.model_dump_json()
+    _ARM_KEYS.put(id(arm), (arm, key))
+    return key
 
 
 class ModelService:
