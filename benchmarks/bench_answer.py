@@ -1,0 +1,140 @@
+"""CPU per computed significance answer, by stage (issue 12 item 1: where the 7–8 ms go).
+
+PUMA 560, 500 samples, distinct motions (``bench_web.fresh_motion``), derivation done first.
+Every figure is CPU time (``time.process_time``: all threads of this process), not wall time,
+so it hardly depends on what else the machine runs; the load average is printed with it.
+
+* in a compute process (``app.web.compute``): sampling the motion, ``term_values`` (the
+  compiled evaluation), ``significance_summary`` (ranking, shares, series), ``encode``
+  (orjson + the finiteness check), and pickling the task's arguments and its answer;
+* in the HTTP process: parsing and validating the body (pydantic), the route's own work
+  (arm, limits, cache keys), and the hand-over to a compute process and back (the
+  executor's threads and pipes, a task that returns a 412 kB answer at once, 20 in flight).
+
+What is left of the HTTP process's CPU per answer (``bench_web``'s figure) is uvicorn's
+HTTP parsing and response, the middleware and FastAPI's routing.
+
+    .venv/bin/python -m benchmarks.run answer
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import os
+import pickle
+import time
+
+from benchmarks.bench_web import fresh_motion
+
+ARM = "puma560"
+ANSWERS = 100
+HANDOVERS = 600
+IN_FLIGHT = 20
+ANSWER_BYTES = 412_674  # a PUMA 560 answer of 500 samples
+
+
+def echo(model: object, args: dict) -> bytes:
+    """A task that costs nothing (module level: pickled by name to the compute process)."""
+    return b"x" * ANSWER_BYTES
+
+
+def _load() -> str:
+    return f"load {os.getloadavg()[0]:.2f}"
+
+
+def compute_stages() -> None:
+    from app.analysis.motion import sample_motion
+    from app.analysis.significance import significance_summary, term_values
+    from app.arm_files import load_arm
+    from app.web.compute import encode, plot_series
+    from app.web.engine import arm_key
+    from app.web.tasks import derivation
+
+    arm = load_arm(ARM)
+    model = pickle.loads(pickle.dumps(derivation(  # as a compute process gets it
+        {"arm": arm, "mode": "symbolic", "describe": False}, lambda f, s: None)["symbolic"]))
+    encode(significance_summary(term_values(model, sample_motion(arm, fresh_motion(0))),
+                                None, arm, plot_series), "motion", 10**9)  # compiled once
+    stages = dict.fromkeys(("sample motion", "term_values", "summary", "encode",
+                            "pickle args + answer"), 0.0)
+    began = _load()
+    for index in range(ANSWERS):
+        spec = fresh_motion(20_000 + index)
+        t0 = time.process_time()
+        samples = sample_motion(arm, spec)
+        t1 = time.process_time()
+        values = term_values(model, samples)
+        t2 = time.process_time()
+        report = significance_summary(values, None, arm, plot_series)
+        t3 = time.process_time()
+        content = encode(report, "motion", 10**9)
+        t4 = time.process_time()
+        pickle.loads(pickle.dumps(("significance", 1.0, ("symbolic", "key"), arm_key(arm),
+                                   None, {"motion": spec, "threshold": None})))
+        pickle.loads(pickle.dumps(("ok", content)))
+        t5 = time.process_time()
+        for stage, seconds in zip(stages, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
+            stages[stage] += seconds
+    total = sum(stages.values())
+    print(f"compute process, CPU per answer ({ARM}, 500 samples, {ANSWERS} distinct motions; "
+          f"{began} -> {_load()}):")
+    for stage, seconds in stages.items():
+        print(f"  {stage:22s} {1000 * seconds / ANSWERS:6.2f} ms")
+    print(f"  {'in all':22s} {1000 * total / ANSWERS:6.2f} ms ({len(content) / 1000:.1f} kB)")
+
+
+def http_stages() -> None:
+    from app.web import compute
+    from app.web.engine import LRU, arm_key
+    from app.web.limits import check_motion, check_predicted, significance_numbers
+    from app.web.routes.analysis import _arm
+    from app.web.schemas import SignificanceRequest
+    from app.web.settings import Settings
+
+    settings = Settings(view=False)
+    bodies = [json.dumps({"arm": ARM, "motion": fresh_motion(i)}).encode()
+              for i in range(HANDOVERS)]
+    began = _load()
+    t0 = time.process_time()
+    parsed = [SignificanceRequest.model_validate_json(body) for body in bodies]
+    t1 = time.process_time()
+    cache = LRU(4)
+    for body in parsed:
+        arm = _arm(body.arm, body.lock)
+        count = check_motion(body.motion, settings)
+        check_predicted(significance_numbers(count, arm.n), ("motion", "samples"), settings)
+        cache.get(("significance", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"})))
+    t2 = time.process_time()
+    pool = compute.ComputePool(2)
+    pool.start()
+
+    async def handovers(count: int) -> None:
+        gate = asyncio.Semaphore(IN_FLIGHT)
+
+        async def one() -> None:
+            async with gate:
+                await asyncio.wrap_future(pool._pool().submit(echo, None, {}))
+        await asyncio.gather(*(one() for _ in range(count)))
+
+    try:
+        asyncio.run(handovers(40))  # the processes started and warm
+        t3 = time.process_time()
+        asyncio.run(handovers(HANDOVERS))
+        t4 = time.process_time()
+    finally:
+        pool.stop()
+    print(f"HTTP process, CPU per request ({HANDOVERS} requests; {began} -> {_load()}):")
+    print(f"  {'parse + validate':22s} {1000 * (t1 - t0) / HANDOVERS:6.3f} ms")
+    print(f"  {'route work':22s} {1000 * (t2 - t1) / HANDOVERS:6.3f} ms")
+    print(f"  {'hand-over and back':22s} {1000 * (t4 - t3) / HANDOVERS:6.3f} ms "
+          f"({ANSWER_BYTES / 1000:.0f} kB answer, {IN_FLIGHT} in flight, 2 processes)")
+
+
+def main() -> None:
+    compute_stages()
+    http_stages()
+
+
+if __name__ == "__main__":
+    main()
