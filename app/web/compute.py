@@ -340,6 +340,7 @@ class ComputePool:
                     continue
                 with self._lock:
                     self._timed_out.add(token)
+                board[base + 1] = 0.0  # killed once: its pid is not looked at again
                 with contextlib.suppress(ProcessLookupError):  # it ended meanwhile
                     os.kill(int(pid), signal.SIGKILL)
 
