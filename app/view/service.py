@@ -42,6 +42,26 @@ MAX_VIEW_SAMPLES = 1000
 every sample; 1000 frames are more than a 30 s motion needs at 30 fps)."""
 
 
+FILL_LIGHT = ((235, 240, 255), (120, 110, 100), 1.6)
+"""The hemisphere light (sky colour, ground colour, intensity) that stands in for viser's
+environment map: the sides of the bars turned from the default lights stay readable."""
+
+
+def configure_lighting(scene: Any) -> None:
+    """Light every scene without viser's environment map and without shadows.
+
+    Both cost seconds on software WebGL (SwiftShader, a machine without a GPU): the map's
+    prefiltering (PMREM, 256 GGX samples per texel) and the cascaded shadow maps run in the
+    GPU process, which draws the page too, so the page's own frames wait for them (the
+    threshold slider's first step after an analysis waited 0.3–57 s, issue 9). A glyph
+    diagram needs neither: the default lights without shadows and a hemisphere fill.
+    ``scene`` is the server's (broadcast to every client, first on connect)."""
+    scene.configure_environment_map(hdri=None)
+    scene.configure_default_lights(enabled=True, cast_shadow=False)
+    sky, ground, intensity = FILL_LIGHT
+    scene.add_light_hemisphere("/fill", sky_color=sky, ground_color=ground, intensity=intensity)
+
+
 @dataclass
 class Playback:
     """A clock: time ``t`` at wall time ``wall``, advancing at ``rate`` while playing."""
@@ -154,6 +174,7 @@ class ViewService:
 
         self.server = viser.ViserServer(host=self.host, port=self.requested_port, verbose=False)
         self.server.scene.world_axes.visible = False
+        configure_lighting(self.server.scene)
         self.server.gui.configure_theme(control_width="small", show_logo=False,
                                         show_share_button=False)
         # A browser may ask viser for a public share tunnel (ShareUrlRequest); never open one.

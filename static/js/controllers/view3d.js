@@ -38,9 +38,18 @@ export function refresh() {
   const arm = checked.arm;
   const motion = s && s.arm === arm ? s.motion : null;
   if (shown && shown.arm === arm && shown.motion === motion) return;
-  shown = { arm, motion };
-  if (motion) view.show(arm, { t: s.report.t, q: s.report.q, forces: s.report.forces });
-  else view.show(arm, { pose: arm.poses?.home ? "home" : undefined });
+  const wanted = { arm, motion };
+  shown = wanted;
+  if (!motion) {
+    view.show(arm, { pose: arm.poses?.home ? "home" : undefined });
+    return;
+  }
+  // A new motion rebuilds the view's scene: the server's work and the frame's redraw come
+  // after the plots of the analysis are painted, not in the frames that paint them (issue 9).
+  const report = s.report;
+  requestAnimationFrame(() => setTimeout(() => {
+    if (shown === wanted) view.show(arm, { t: report.t, q: report.q, forces: report.forces });
+  }, 0));
 }
 
 function drawLegend() {
