@@ -211,6 +211,14 @@ def kind_shares(tv: TermValues) -> tuple[list[dict[str, float]], dict[str, float
     return per_joint, totals
 
 
+def absent_kinds(tv: TermValues) -> list[str]:
+    """The kinds no F_i of the arm has a term of (the layout holds the nonzero terms only):
+    e.g. the drive's kinds for an arm file without rotors or friction, gravity for an arm
+    moving in a horizontal plane. Their totals are 0 by construction, not by the motion."""
+    present = {term.kind for terms in tv.terms for term in terms}
+    return [kind for kind in KINDS if kind not in present]
+
+
 def kept_terms(tv: TermValues, threshold: float) -> list[list[Term]]:
     """The terms of each F_i whose share is at least ``threshold``."""
     return [[t for t, s in zip(terms, shares) if s >= threshold]
@@ -329,7 +337,8 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
     return {
         "n": tv.F.shape[1], "t": _round(np.asarray(trajectory.t, float)),
         "q": _round(np.asarray(trajectory.q, float)),
-        "forces": forces, "totals": totals, "ranking": ranking, "threshold": threshold,
+        "forces": forces, "totals": totals, "absent_kinds": absent_kinds(tv),
+        "ranking": ranking, "threshold": threshold,
         "significance_threshold": cut,
         "function_significance": {name: {"share": s, "significant": s >= cut}
                                   for name, s in function_share.items()},

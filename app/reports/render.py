@@ -241,7 +241,12 @@ def _zero_map(computed: dict[str, Any]) -> tuple[str, dict[str, Any]] | None:
 
 
 def _significance_section(report: dict[str, Any]) -> tuple[str, dict[str, Any]]:
-    totals = [[_kind_td(k), _td(v, True)] for k, v in (report.get("totals") or {}).items()]
+    # a kind no F_i has a term of (an arm without drives: rotor, friction) is named apart,
+    # not tabulated at 0.00 %
+    absent = [str(k) for k in report.get("absent_kinds") or []]
+    totals = [[_kind_td(k), _td(v, True)] for k, v in (report.get("totals") or {}).items()
+              if k not in absent]
+    not_in_arm = [KIND_WORDS[k].label if k in KIND_WORDS else k for k in absent]
     forces = []
     for force in report.get("forces") or []:
         if not isinstance(force, dict):
@@ -259,7 +264,7 @@ def _significance_section(report: dict[str, Any]) -> tuple[str, dict[str, Any]]:
                        "peak": _number(force.get("peak")) + unit,
                        "rms": _number(force.get("rms")) + unit, "reference": reference,
                        "rows": rows})
-    return "significance.html", {"totals": totals, "forces": forces}
+    return "significance.html", {"totals": totals, "not_in_arm": not_in_arm, "forces": forces}
 
 
 _LABEL = re.compile(r"^(?:(\d+) )?D(\d+)(?: (.*))?$")

@@ -250,9 +250,17 @@ export function renderSpeedPlot(root, sweep, kinds) {
 export function renderRanking(root, report, kinds, limit = 25, { along = "along the motion" } = {}) {
   clear(root);
   if (!report) return;
-  const totals = el("div", { class: "legend", id: "kind-totals", title: "Σ_i RMS of the kind at joint i / Σ_i Σ_kinds RMS: joints weighted by their load" }, ...(kinds || []).map((kind) =>
+  // a kind no F_i has a term of (no rotor or friction in the arm file: the drive's) is named
+  // apart, not listed at 0.00 %; a kind the motion leaves at 0 is still listed
+  const absent = new Set(report.absent_kinds || []);
+  const totals = el("div", { class: "legend", id: "kind-totals", title: "Σ_i RMS of the kind at joint i / Σ_i Σ_kinds RMS: joints weighted by their load" }, ...(kinds || []).filter((kind) => !absent.has(kind.id)).map((kind) =>
     el("span", { class: "key", "data-kind": kind.id, title: kind.formula || "" },
       el("i", { class: "swatch", style: `background:${kind.colour}` }), `${kind.label} ${pct(report.totals?.[kind.id])}`)));
+  const missing = (kinds || []).filter((kind) => absent.has(kind.id));
+  if (missing.length) {
+    totals.append(el("span", { class: "hint", id: "kinds-absent", "data-kinds": missing.map((k) => k.id).join(" ") },
+      `not in this arm: ${missing.map((k) => k.label).join(", ")}`));
+  }
   const rows = (report.ranking || []).slice(0, limit).map((r, index) => el("tr", {},
     el("td", {}, String(index + 1)), el("td", {}, `F${r.joint}`), el("td", {}, r.label),
     el("td", {}, el("i", { class: "swatch", style: `background:${kindOf(kinds, r.kind).colour}` }), ` ${kindOf(kinds, r.kind).label}`),

@@ -167,11 +167,15 @@ export class View3D {
   }
 }
 
-// kinds: the vocabulary's term_kinds, the colours of the bars the server draws.
-export function legend(root, kinds) {
-  root.append(el("div", { class: "legend", id: "view-legend" }, ...kinds.map((k) =>
+// kinds: the vocabulary's term_kinds, the colours of the bars the server draws; absent: the
+// ids of those the arm has no term of (no bar of theirs ever grows), named apart.
+export function legend(root, kinds, absent = []) {
+  const missing = kinds.filter((k) => absent.includes(k.id));
+  root.append(el("div", { class: "legend", id: "view-legend" }, ...kinds.filter((k) => !absent.includes(k.id)).map((k) =>
     el("span", { class: "key", "data-kind": k.id, title: k.formula || "" },
       el("i", { class: "swatch", style: `background:${k.colour}` }), k.label)),
+  ...(missing.length ? [el("span", { class: "hint", id: "view-legend-absent", "data-kinds": missing.map((k) => k.id).join(" ") },
+    `not in this arm: ${missing.map((k) => k.label).join(", ")}`)] : []),
   el("span", { class: "hint" }, "bars along each joint axis: term / largest |term| of that joint")));
   return $("#view-legend", root);
 }

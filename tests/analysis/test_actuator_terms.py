@@ -53,6 +53,25 @@ def test_the_puma_ranks_its_rotor_first_on_joint_2(puma_fast):
     assert set(ACTUATOR_KINDS) <= ranked
     assert set(report["totals"]) == set(KINDS)
     assert report["totals"]["actuator_inertia"] > report["totals"]["effective_inertia"]
+    assert report["absent_kinds"] == []  # rotors and friction on every joint
+
+
+def test_an_arm_without_drives_names_their_kinds_absent():
+    """Stanford's file gives no rotor nor friction: no F_i has a term of the drive's kinds
+    (0 by construction, not by the motion), and every other kind has terms; giving one joint
+    viscous friction brings that kind back alone."""
+    arm = load_arm("stanford")
+    spec = parse_motion({"type": "quintic", "from": "home", "to": "reach", "duration": 1,
+                         "samples": 20})
+    motion = sample_motion(arm, spec)
+    report = significance_summary(term_values(derive(arm), motion), 0.01, arm)
+    assert report["absent_kinds"] == list(ACTUATOR_KINDS)
+    assert all(report["totals"][kind] == 0.0 for kind in ACTUATOR_KINDS)
+    assert all(report["totals"][kind] > 0 for kind in KINDS if kind not in ACTUATOR_KINDS)
+    damped = _with_drives("stanford", {2: {"friction": {"viscous": 3.0}}})
+    motion = sample_motion(damped, spec)
+    report = significance_summary(term_values(derive(damped), motion), 0.01, damped)
+    assert report["absent_kinds"] == ["actuator_inertia", "coulomb_friction"]
 
 
 def test_the_kinds_sum_to_the_model_force(puma_fast):

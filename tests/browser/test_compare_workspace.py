@@ -35,6 +35,25 @@ def api_significance(base: str, body: dict) -> dict:
     return answer.json()
 
 
+DRIVE_KINDS = ("actuator_inertia", "viscous_friction", "coulomb_friction")
+
+
+def assert_kind_totals(page, api: dict, labels: dict[str, str]) -> None:
+    """#kind-totals lists every kind the arm has a term of, with the API's total, and names
+    those it has none of (``absent_kinds``) apart, without a percentage."""
+    absent = api["absent_kinds"]
+    listed = page.eval_on_selector_all("#kind-totals .key", "keys => keys.map(k => "
+                                       "[k.dataset.kind, k.textContent.trim()])")
+    assert listed == [[k, f"{labels[k]} {pct(v)}"] for k, v in api["totals"].items()
+                      if k not in absent]
+    if absent:
+        apart = page.locator("#kinds-absent")
+        assert apart.get_attribute("data-kinds") == " ".join(absent)
+        assert apart.text_content() == "not in this arm: " + ", ".join(labels[k] for k in absent)
+    else:
+        assert page.locator("#kinds-absent").count() == 0
+
+
 def set_threshold(page, eps: float) -> None:
     page.evaluate("eps => window.termscope.set({threshold: eps})", eps)
 
@@ -135,8 +154,9 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
                   httpx.get(f"{live_server}/api/vocabulary").json()["term_kinds"]}
         assert rows == [[str(i + 1), f"F{r['joint']}", r["label"], labels[r["kind"]],
                          pct(r["share"])] for i, r in enumerate(api["ranking"][:25])]
-        totals = page.text_content("#kind-totals")
-        assert all(f"{labels[k]} {pct(v)}" in totals for k, v in api["totals"].items())
+        assert_kind_totals(page, api, labels)
+        # Stanford's file gives no rotor and no friction: the drive's kinds are named apart
+        assert api["absent_kinds"] == list(DRIVE_KINDS)
         # the box's conditions, in the editor's units, on the results
         words = page.text_content("#along-words")
         for part in ("over the workspace box", "|q̇| ≤ 90 °/s (joint 1), 57.3 °/s (joints 2, 4–6)",
@@ -238,6 +258,11 @@ def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, art
                                               "threshold": 0.05})
         live = card(page, "live")
         assert not live["stale"] and "PUMA 560" in live["conditions"]
+        # PUMA 560 has drives: every kind listed with its total, none named apart
+        labels = {k["id"]: k["label"] for k in
+                  httpx.get(f"{live_server}/api/vocabulary").json()["term_kinds"]}
+        assert puma["absent_kinds"] == [] and set(DRIVE_KINDS) <= set(puma["totals"])
+        assert_kind_totals(page, puma, labels)
         assert_card_is(live, puma)
         assert card(page, "pinned") == pinned
         assert not page.eval_on_selector("#compare-pinned", "c => c.classList.contains('stale')")

@@ -109,6 +109,26 @@ def test_motion_in_words_and_json_collapsed():
     assert poses.startswith("quintic from (0°, 90°, 0.5 m, 0°, 0°, 0°) to pose reach in 1 s")
 
 
+def test_kinds_the_arm_has_no_term_of_are_named_apart_not_tabulated():
+    totals = {"gravity": 0.75, "effective_inertia": 0.25, "viscous_friction": 0.0,
+              "coulomb_friction": 0.0}
+    significance = {"totals": totals, "absent_kinds": ["viscous_friction", "coulomb_friction"],
+                    "forces": [], "ranking": []}
+    page = render_report({"title": "t", "arm": _stanford(),
+                          "results": {"significance": significance}})
+    table = page.split("Share of each kind of term")[1].split("</table>")[0]
+    assert "gravity" in table and "effective inertia" in table
+    assert "friction" not in table.lower()
+    assert ("Not in this arm (no term of the kind): viscous friction, Coulomb friction."
+            in page)
+    # a stored report from before absent_kinds: every kind tabulated, as it was
+    del significance["absent_kinds"]
+    page = render_report({"title": "t", "arm": _stanford(),
+                          "results": {"significance": significance}})
+    assert "Not in this arm" not in page
+    assert "friction" in page.split("Share of each kind of term")[1].split("</table>")[0].lower()
+
+
 def test_numbers_rounded_to_significant_digits():
     significance = {"threshold": 0.000300000000000002, "totals": {"gravity": 0.123456789},
                     "forces": [{"joint": 1, "peak": 12.3456, "rms": 0.000300000000000002,

@@ -16,7 +16,7 @@ const CONNECT_LATEST_MS = 4000;
 export async function mount(s) {
   store = s;
   store.subscribe(["checked", "significance"], refresh);
-  store.subscribe(["vocabulary"], drawLegend);
+  store.subscribe(["vocabulary", "checked", "significance"], drawLegend);
   try {
     view = new View3D($("#view3d"), { onTime: (t) => store.set({ time: t }) });
     await view.start({ connect: false });
@@ -55,5 +55,21 @@ export function refresh() {
 function drawLegend() {
   const box = $("#view-legend-box");
   box.replaceChildren();
-  if (view) legend(box, store.state.vocabulary?.term_kinds || []);
+  if (view) legend(box, store.state.vocabulary?.term_kinds || [], absentKinds());
+}
+
+// The kinds the shown arm has no term of: the analysis's (absent_kinds) once there is one for
+// this arm, else the drive's kinds its file gives no rotor or friction for.
+export function absentKinds() {
+  const { checked, significance: s } = store.state;
+  const arm = checked?.arm;
+  if (!arm) return [];
+  if (s && s.arm === arm && s.report?.absent_kinds) return s.report.absent_kinds;
+  const joints = arm.joints || [];
+  const has = (test) => joints.some((joint) => test(joint));
+  return [
+    ["actuator_inertia", (j) => j.rotor && j.rotor.inertia > 0 && (j.rotor.gear_ratio ?? 1) !== 0],
+    ["viscous_friction", (j) => j.friction?.viscous > 0],
+    ["coulomb_friction", (j) => j.friction?.coulomb > 0],
+  ].filter(([, test]) => !has(test)).map(([kind]) => kind);
 }
