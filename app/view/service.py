@@ -52,9 +52,11 @@ def configure_lighting(scene: Any) -> None:
 
     Both cost seconds on software WebGL (SwiftShader, a machine without a GPU): the map's
     prefiltering (PMREM, 256 GGX samples per texel) and the cascaded shadow maps run in the
-    GPU process, which draws the page too, so the page's own frames wait for them (the
-    threshold slider's first step after an analysis waited 0.3–57 s, issue 9). A glyph
-    diagram needs neither: the default lights without shadows and a hemisphere fill.
+    GPU process, which draws the page too, so the page's own frames wait for them: a CDP
+    trace showed the page's frame swap waiting 24–27 s (load average 7–9) on the GPU's
+    finish while viser prefiltered its map, the threshold slider's first step after an
+    analysis with it (issue 9). A glyph diagram needs neither: the default lights without
+    shadows and a hemisphere fill.
     ``scene`` is the server's (broadcast to every client, first on connect)."""
     scene.configure_environment_map(hdri=None)
     scene.configure_default_lights(enabled=True, cast_shadow=False)
