@@ -145,6 +145,11 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
     assert page.locator("#accuracy tbody tr").count() == 6
     state = wait_drawn(live_server, page, samples=300)
     assert state["title"] == "Stanford arm"
+    # the legend: Stanford's file has no rotor nor friction, whose kinds are named apart
+    drives = "actuator_inertia viscous_friction coulomb_friction"
+    assert page.get_attribute("#view-legend-absent", "data-kinds") == drives
+    legend = page.eval_on_selector_all("#view-legend .key", "keys => keys.map(k => k.dataset.kind)")
+    assert legend == ["effective_inertia", "coupling_inertia", "centripetal", "coriolis", "gravity"]
     time.sleep(2.0)  # swiftshader renders slowly
     dismiss_webgl_notice(page)
     time.sleep(0.5)

@@ -256,3 +256,25 @@ def test_scene_show_sends_sample_k_in_one_atomic_batch() -> None:
     # R joints are cylinders, P joints boxes, each added once in this client's own scene
     names = [c.args[0] for c in fake.scene.add_batched_meshes_simple.call_args_list]
     assert names == ["/arm/joints_R", "/arm/joints_P", "/arm/bars"]
+
+
+def test_scenes_are_lit_without_environment_map_or_shadows() -> None:
+    """Every client gets the server scene's lighting: viser's environment map off (its PMREM
+    prefiltering) and the default lights without shadows (their cascades), a hemisphere fill
+    instead (issue 9: both held the page's frames on software WebGL)."""
+    from app.view.service import FILL_LIGHT, configure_lighting
+
+    scene = mock.MagicMock()
+    configure_lighting(scene)
+    scene.configure_environment_map.assert_called_once_with(hdri=None)
+    scene.configure_default_lights.assert_called_once_with(enabled=True, cast_shadow=False)
+    sky, ground, intensity = FILL_LIGHT
+    scene.add_light_hemisphere.assert_called_once_with(
+        "/fill", sky_color=sky, ground_color=ground, intensity=intensity)
+    service = ViewService()
+    with mock.patch("app.view.service.configure_lighting") as configured:
+        service.start()
+        try:
+            configured.assert_called_once_with(service.server.scene)
+        finally:
+            service.stop()
