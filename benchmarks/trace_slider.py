@@ -4,7 +4,8 @@ The slider part of ``bench_page`` without the arm picks before it: a `termscope 
 view on), the Stanford page opened in a fresh profile, the 3D view given ``--pre`` ms to
 connect and draw (the benchmark's picks give it a minute), the analysis run, then five slider
 steps timed as ``bench_page.SLIDE`` times them. ``--trace FILE`` records a Chrome trace of the
-first step (the GPU process's categories too: what its frame swap waited for);
+first step, or of step ``--trace-step`` (the GPU process's categories too: what its frame swap
+waited for);
 ``--hide-view`` hides the 3D view's frame before the analysis (it then renders nothing), to
 tell the view's cost from the page's. Prints each run's steps with the load average.
 
@@ -33,7 +34,7 @@ TIMEOUT_MS = 300_000
 
 
 def run(browser: object, base: str, *, pre_ms: int, hide_view: bool,
-        trace: str | None) -> tuple[float, list[int]]:
+        trace: str | None, trace_step: int = 0) -> tuple[float, list[int]]:
     """One fresh page: (seconds the analysis took, ms per slider step)."""
     context = browser.new_context(viewport=VIEWPORT)  # type: ignore[attr-defined]
     try:
@@ -54,11 +55,11 @@ def run(browser: object, base: str, *, pre_ms: int, hide_view: bool,
         page.wait_for_timeout(500)  # as bench_page
         steps = []
         for value in STEPS:
-            if trace and not steps:
+            if trace and len(steps) == trace_step:
                 browser.start_tracing(page=page, path=trace,  # type: ignore[attr-defined]
                                       categories=TRACE_CATEGORIES)
             shown, _calls = page.evaluate(SLIDE, value)
-            if trace and not steps:
+            if trace and len(steps) == trace_step:
                 browser.stop_tracing()  # type: ignore[attr-defined]
             steps.append(round(shown))
             page.wait_for_function("() => !document.querySelector('#ranking-box.stale')",
@@ -76,6 +77,8 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=2)
     parser.add_argument("--pre", type=int, default=20_000, help="ms for the 3D view to settle")
     parser.add_argument("--trace", help="a Chrome trace of the last run's first step")
+    parser.add_argument("--trace-step", type=int, default=0,
+                        help="which step to trace (0: the first after the analysis)")
     parser.add_argument("--hide-view", action="store_true")
     args = parser.parse_args()
     port = free_port()
@@ -90,7 +93,8 @@ def main() -> None:
                     last = index == args.runs - 1
                     analysed, steps = run(browser, f"http://127.0.0.1:{port}", pre_ms=args.pre,
                                           hide_view=args.hide_view,
-                                          trace=args.trace if last else None)
+                                          trace=args.trace if last else None,
+                                          trace_step=args.trace_step)
                     print(f"run {index + 1}: analysis {analysed:.2f} s; slider steps "
                           f"{', '.join(map(str, steps))} ms (the first after the analysis "
                           f"first); load average {load:.1f} at its start, "
