@@ -205,8 +205,12 @@ def cmd_significance(args: argparse.Namespace) -> dict[str, Any]:
 def _print_significance(result: dict[str, Any]) -> None:
     print("share of each kind, joints weighted by load (sum of RMS over joints / sum of all "
           "RMS; docs/significance.md):")
+    absent = result.get("absent_kinds") or []
     for kind, share in result["totals"].items():
-        print(f"  {kind:18s} {share:6.1%}")
+        if kind not in absent:  # 0 by construction: named apart below
+            print(f"  {kind:18s} {share:6.1%}")
+    if absent:
+        print(f"  not in this arm (no term of the kind): {', '.join(absent)}")
     print("per joint: reference R_i, and RMS of each kind:")
     for force in result["forces"]:
         rms = ", ".join(f"{k} {v:.3g}" for k, v in force["kind_rms"].items())

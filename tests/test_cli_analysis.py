@@ -36,6 +36,15 @@ def test_significance_json_ranks_terms(capsys, motion_file):
     assert simplified["ops"]["simplified"]["mul"] < simplified["ops"]["exact"]["mul"]
 
 
+def test_significance_text_names_the_kinds_the_arm_has_none_of(capsys, motion_file):
+    code, out, _ = run(capsys, "significance", "stanford", "--motion", motion_file)
+    assert code == 0
+    shares = out.split("per joint:")[0]
+    assert "gravity" in shares and "friction" not in shares.split("not in this arm")[0]
+    assert ("not in this arm (no term of the kind): actuator_inertia, viscous_friction, "
+            "coulomb_friction") in shares
+
+
 def test_significance_over_the_workspace_without_a_motion(capsys):
     code, out, _ = run(capsys, "significance", "puma560", "--workspace", "--json")
     assert code == 0 and len(json.loads(out)["t"]) == 500
