@@ -55,6 +55,8 @@ LAZY_IMPORTS: dict[Edge, str] = {
     ("app.cli", "app.web.worker"): "cli start-up (RQ and Redis only for `worker`)",
     # viser is loaded only when the 3D view is switched on (TERMSCOPE_VIEW)
     ("app.web.main", "app.view"): "viser only with the view enabled",
+    ("app.web.main", "app.view.api"): "with the view off, only its 404 router is loaded",
+    ("app.web.serve", "app.view.standalone"): "the view-only app for `termscope view` only",
 }
 """``app`` imports inside functions that are there on purpose; any other one fails."""
 

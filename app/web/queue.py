@@ -158,6 +158,17 @@ class QueuePool(JobPool):
                 + (" twice" if attempt else " and no other worker is registered")))
             return
 
+    def _relay(self, job: Job, meta: dict[str, Any], relayed: int) -> int:
+        """Record the stages of the RQ job's ``meta`` after the first ``relayed`` as the job's
+        events, in order; how many are relayed now."""
+        events = meta.get("events") or []
+        if len(events) > relayed:
+            with self._lock:
+                for fraction, stage in events[relayed:]:
+                    job.progress, job.stage = max(job.progress, float(fraction)), str(stage)
+                    job.record()
+        return max(relayed, len(events))
+
     def _follow(self, slot: int, job: Job, remote: Any, task: RemoteTask) -> str | None:
         """Relay the RQ job's progress, and its end, to ``job``; stop it (kill its work
         horse) when ``job`` is cancelled or reaches its time limit. None once ``job`` is
@@ -172,7 +183,9 @@ class QueuePool(JobPool):
         while True:
             try:
                 status = remote.get_status(refresh=True)
-                meta = remote.get_meta(refresh=True) if status == JobStatus.STARTED else {}
+                # a finished job's last stages too: they may have come after the last look
+                meta = (remote.get_meta(refresh=True)
+                        if status in (JobStatus.STARTED, JobStatus.FINISHED) else {})
                 now = time.monotonic()
                 dead = heartbeat.dead(remote, now) if status == JobStatus.STARTED else None
             except Exception as failure:
@@ -198,6 +211,7 @@ class QueuePool(JobPool):
                              f"{self.time_limit:g} s: is `termscope worker` running?")
                 return None
             if status == JobStatus.FINISHED:
+                self._relay(job, meta, relayed)
                 self._finished(job, task, remote.return_value(refresh=True))
                 return None
             if status in (JobStatus.FAILED, JobStatus.STOPPED, JobStatus.CANCELED):
@@ -205,13 +219,7 @@ class QueuePool(JobPool):
                 return None
             if dead is not None:
                 return dead
-            events = meta.get("events") or []
-            if len(events) > relayed:
-                with self._lock:
-                    for fraction, stage in events[relayed:]:
-                        job.progress, job.stage = max(job.progress, float(fraction)), str(stage)
-                        job.record()
-                relayed = len(events)
+            relayed = self._relay(job, meta, relayed)
             if wakeup.reader in _ready(wakeup.reader, POLL):  # a cancellation wakes us now
                 wakeup.clear()
 
