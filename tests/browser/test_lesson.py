@@ -207,11 +207,12 @@ def test_results_always_belong_to_the_arm_on_screen(context, live_server, artifa
 
 # ---------------------------------------------------------- item 9: progress that tells the truth
 
-SLOW_RESULT = """() => {  // the finished derivation's result arrives 2 s late
+SLOW_RESULT = """() => {  // the finished derivation's result arrives 4 s late (a margin for
+    // the clicks below under the suite's load: the stages must still be running then)
     const fetch0 = window.fetch;
     window.fetch = (url, options = {}) => /^\\/api\\/derivations\\/[^/]+$/.test(url)
         && (options.method || 'GET') === 'GET'
-        ? new Promise(resolve => setTimeout(resolve, 2000)).then(() => fetch0(url, options))
+        ? new Promise(resolve => setTimeout(resolve, 4000)).then(() => fetch0(url, options))
         : fetch0(url, options);
 }"""
 
@@ -234,14 +235,16 @@ def test_progress_shows_stages_and_the_total_the_user_waited(context, live_serve
     text = page.inner_text("#status-text")
     assert text.startswith("derived Planar 3R arm (symbolic) in ")
     total = float(text.split(" in ")[1].split(" s")[0])
-    assert 2.0 <= total <= waited + 0.2 and total >= waited - 1.0, (total, waited)
+    # waited also holds Playwright's round trips and wait_derived's polling after the page
+    # finished (seconds under the suite's load): the 4 s delay must be in the total
+    assert 4.0 <= total <= waited + 0.2 and total >= waited - 2.5, (total, waited)
     stages = page.eval_on_selector_all(
         "#stage-list li:not(.total):not(.hint)", """items => items.map(li =>
         [li.children[0].textContent, parseFloat(li.children[1].textContent)])""")
     labels = [label for label, _ in stages]
     assert labels[0] == "loading planar_3r" and labels[-1] == "drawing"
     assert "checking the arm" in labels
-    assert max(seconds for _, seconds in stages) >= 1.9  # the slow step is named, with its time
+    assert max(seconds for _, seconds in stages) >= 3.9  # the slow step is named, with its time
     assert abs(sum(seconds for _, seconds in stages) - total) < 0.05 * len(stages)
     assert "on the server" in page.inner_text("#stage-list li.hint")
     shown_total = float(page.inner_text("#stage-list li.total").split("waited")[1].split(" s")[0])

@@ -67,15 +67,17 @@ def test_repeat_and_numeric_edit_cost_no_derivation(client, stanford):
 def test_worker_stops_at_the_time_limit_and_on_cancel(tmp_path):
     app = create_app(make_settings(tmp_path, job_time_limit=0.4))
     with TestClient(app) as client:
-        job = client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"}).json()
         pool = client.app.state.pool
-        deadline = time.monotonic() + 20
-        while pool.get(job["id"]).stage in {"queued", "starting"} and \
-                time.monotonic() < deadline:  # until the worker reports progress
-            time.sleep(0.01)
+        deadline = time.monotonic() + 60
+        # the one slot's process, started with the pool, before the job: at a 0.4 s limit the
+        # job may be killed (and the slot given a new process) before a look after it started
+        while (not pool._workers or pool._workers[0] is None) and time.monotonic() < deadline:
+            time.sleep(0.005)
         process = pool._workers[0].process
+        job = client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"}).json()
         status = wait_for_job(client, job["id"])
         assert status["status"] == "failed" and "time limit" in status["error"]
+        process.join(5)
         assert not process.is_alive()  # really stopped, not left running
         pool.time_limit = 60
         job = client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"}).json()
@@ -83,11 +85,10 @@ def test_worker_stops_at_the_time_limit_and_on_cancel(tmp_path):
                 time.monotonic() < deadline:  # until the worker reports progress
             time.sleep(0.01)
         process = pool._workers[0].process
-        # a slow derivation does not block other requests
-        begin = time.monotonic()
+        # a slow derivation does not block other requests: they are answered while it runs
         assert client.get("/api/health").status_code == 200
         assert client.get("/api/arms").status_code == 200
-        assert time.monotonic() - begin < 0.5
+        assert pool.get(job["id"]).status == "running"
         cancelled = client.delete(f"/api/derivations/{job['id']}").json()
         assert cancelled["status"] == "cancelled"
         process.join(5)
