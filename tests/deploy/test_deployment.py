@@ -46,7 +46,9 @@ ARTIFACTS = ROOT / "artifacts" / "deploy"
 ADMIN = "admin-token-of-the-deployment-test"
 TIME_LIMIT = 15
 """TERMSCOPE_JOB_TIME_LIMIT of the deployment (seconds): a job whose worker died ends by it."""
-START_TIMEOUT = 90.0
+START_TIMEOUT = 240.0
+"""Seconds for the processes to answer: five import at once (31–48 s at load 7–12), and at
+the suite's start beside the other xdist worker's first tests, on a cold cache, more."""
 QUINTIC = {"type": "quintic", "from": "stretched", "to": "up", "duration": 2.0, "samples": 100}
 CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
