@@ -21,6 +21,7 @@ import hashlib
 import json
 import os
 import secrets
+import time
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -37,7 +38,7 @@ from sqlalchemy import (
     text,
 )
 from sqlalchemy.engine import Engine, make_url
-from sqlalchemy.exc import OperationalError
+from sqlalchemy.exc import IntegrityError, OperationalError, ProgrammingError
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, sessionmaker
 
 RESERVE_BYTES = 1_000_000
@@ -101,10 +102,24 @@ class ReportStore:
         if (parsed.get_backend_name() == "sqlite" and parsed.database
                 and parsed.database != ":memory:"):
             self.reserve = Path(f"{parsed.database}.reserve")
-        Base.metadata.create_all(self.engine)
+        self._create_tables()
         self._migrate()
         self._keep_reserve()
         self._session = sessionmaker(self.engine, expire_on_commit=False)
+
+    def _create_tables(self) -> None:
+        """The tables, if missing. Several processes starting at once on a new PostgreSQL
+        database race on ``CREATE TABLE``: the loser's fails — on PostgreSQL's catalog
+        (``pg_type_typname_nsp_index``), on SQLite "table already exists" — although the table
+        is then there, so it looks again (a database that is away fails after the third)."""
+        for attempt in range(3):
+            try:
+                Base.metadata.create_all(self.engine)
+                return
+            except (IntegrityError, OperationalError, ProgrammingError):
+                if attempt == 2:
+                    raise
+                time.sleep(0.2 * (attempt + 1))
 
     def _migrate(self) -> None:
         """Add the columns a database made by an older version lacks (additive only)."""

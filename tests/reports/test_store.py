@@ -198,3 +198,29 @@ def test_an_answered_save_survives_a_killed_process(url: str) -> None:
         assert found is not None and found[0].title == "before the kill"
     finally:
         store.close()
+
+
+def test_stores_opened_at_once_on_a_new_database_all_open(url: str) -> None:
+    """Several app processes started together on a new database (the deployment): each makes
+    the tables; on PostgreSQL the losers of that race used to fail to start."""
+    import threading
+
+    start = threading.Barrier(4)
+    opened: list[ReportStore] = []
+    failures: list[BaseException] = []
+
+    def open_store() -> None:
+        start.wait()
+        try:
+            opened.append(ReportStore(url))
+        except BaseException as error:  # the test reports any failure
+            failures.append(error)
+
+    threads = [threading.Thread(target=open_store) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(60)
+    assert not failures and len(opened) == 4
+    for store in opened:
+        store.close()
