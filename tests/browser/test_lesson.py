@@ -207,13 +207,19 @@ def test_results_always_belong_to_the_arm_on_screen(context, live_server, artifa
 
 # ---------------------------------------------------------- item 9: progress that tells the truth
 
-SLOW_RESULT = """() => {  // the finished derivation's result arrives 4 s late (a margin for
-    // the clicks below under the suite's load: the stages must still be running then)
+SLOW_RESULT = """() => {  // the finished derivation's result is held until the test releases it
+    // (a fixed delay raced the clicks below under the suite's load); the page records how long
     const fetch0 = window.fetch;
-    window.fetch = (url, options = {}) => /^\\/api\\/derivations\\/[^/]+$/.test(url)
-        && (options.method || 'GET') === 'GET'
-        ? new Promise(resolve => setTimeout(resolve, 4000)).then(() => fetch0(url, options))
-        : fetch0(url, options);
+    let release = null;
+    const held = new Promise(resolve => { release = resolve; });
+    window.heldResult = { calledAt: null, releasedAt: null };
+    window.releaseResult = () => { window.heldResult.releasedAt = performance.now(); release(); };
+    window.fetch = (url, options = {}) => {
+        if (!(/^\\/api\\/derivations\\/[^/]+$/.test(url) && (options.method || 'GET') === 'GET'))
+            return fetch0(url, options);
+        window.heldResult.calledAt ??= performance.now();
+        return held.then(() => fetch0(url, options));
+    };
 }"""
 
 
@@ -230,21 +236,26 @@ def test_progress_shows_stages_and_the_total_the_user_waited(context, live_serve
     page.click("#stages > summary")
     page.wait_for_selector("#stage-list li.current")
     page.screenshot(path=str(artifacts / "lesson-progress-running.png"))
+    page.wait_for_function("window.heldResult.calledAt !== null")  # the job is done, its result held
+    time.sleep(max(0.0, began + 4.0 - time.monotonic()))  # at least 4 s waited in all
+    page.evaluate("window.releaseResult()")
     wait_derived(page, live_server, "planar_3r")
+    held = page.evaluate("(window.heldResult.releasedAt - window.heldResult.calledAt) / 1000")
     waited = time.monotonic() - began
     text = page.inner_text("#status-text")
     assert text.startswith("derived Planar 3R arm (symbolic) in ")
     total = float(text.split(" in ")[1].split(" s")[0])
     # waited also holds Playwright's round trips and wait_derived's polling after the page
-    # finished (seconds under the suite's load): the 4 s delay must be in the total
-    assert 4.0 <= total <= waited + 0.2 and total >= waited - 2.5, (total, waited)
+    # finished (seconds under the suite's load); the page's total is at least the 4 s held
+    assert 4.0 - 0.2 <= total <= waited + 0.2 and total >= waited - 2.5, (total, waited)
     stages = page.eval_on_selector_all(
         "#stage-list li:not(.total):not(.hint)", """items => items.map(li =>
         [li.children[0].textContent, parseFloat(li.children[1].textContent)])""")
     labels = [label for label, _ in stages]
     assert labels[0] == "loading planar_3r" and labels[-1] == "drawing"
     assert "checking the arm" in labels
-    assert max(seconds for _, seconds in stages) >= 3.9  # the slow step is named, with its time
+    # the slow step is named, with its time (the fetch held from its call to its release)
+    assert max(seconds for label, seconds in stages if label == "fetching the result") >= held - 0.05, (stages, held)
     assert abs(sum(seconds for _, seconds in stages) - total) < 0.05 * len(stages)
     assert "on the server" in page.inner_text("#stage-list li.hint")
     shown_total = float(page.inner_text("#stage-list li.total").split("waited")[1].split(" s")[0])
