@@ -246,8 +246,8 @@ def test_progress_shows_stages_and_the_total_the_user_waited(context, live_serve
     assert text.startswith("derived Planar 3R arm (symbolic) in ")
     total = float(text.split(" in ")[1].split(" s")[0])
     # waited also holds Playwright's round trips and wait_derived's polling after the page
-    # finished (seconds under the suite's load); the page's total is at least the 4 s held
-    assert 4.0 - 0.2 <= total <= waited + 0.2 and total >= waited - 2.5, (total, waited)
+    # finished (seconds under the suite's load); the page's total holds the time the result was held
+    assert held <= total <= waited + 0.2 and total >= waited - 2.5, (held, total, waited)
     stages = page.eval_on_selector_all(
         "#stage-list li:not(.total):not(.hint)", """items => items.map(li =>
         [li.children[0].textContent, parseFloat(li.children[1].textContent)])""")
