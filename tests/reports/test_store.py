@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import threading
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
@@ -203,7 +204,6 @@ def test_an_answered_save_survives_a_killed_process(url: str) -> None:
 def test_stores_opened_at_once_on_a_new_database_all_open(url: str) -> None:
     """Several app processes started together on a new database (the deployment): each makes
     the tables; on PostgreSQL the losers of that race used to fail to start."""
-    import threading
 
     start = threading.Barrier(4)
     opened: list[ReportStore] = []
