@@ -57,7 +57,10 @@ export async function derive(arm, mode, onProgress, { signal } = {}) {
   const job = await post("/api/derivations", { arm, mode }, { signal });
   // a job id is "<node>.<token>" when the server has a node name (TERMSCOPE_NODE)
   const path = `/api/derivations/${encodeURIComponent(job.id)}`;
-  if (job.status === "done") return get(path, { signal });
+  if (job.status === "done") { // derived before (a cache): the result is all there is to wait for
+    onProgress?.({ status: "done" });
+    return get(path, { signal });
+  }
   await new Promise((resolve, reject) => {
     const source = new EventSource(`${path}/events`);
     const stop = () => {

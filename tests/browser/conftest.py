@@ -53,18 +53,24 @@ def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
 
 
 @pytest.fixture
-def browser() -> Iterator[object]:
+def browser(request: pytest.FixtureRequest) -> Iterator[object]:
     """Chromium for one test. Not shared across tests: Playwright's sync API keeps an asyncio
     loop running in the main thread while it is open, which breaks other modules' tests
-    (asyncio.run, anyio portals) that pytest-xdist schedules on the same worker."""
+    (asyncio.run, anyio portals) that pytest-xdist schedules on the same worker.
+
+    WebGL (SwiftShader) only for tests marked ``webgl`` (they draw the 3D view); the others
+    run with ``--disable-gpu``: chromium's software compositor instead of SwiftShader's GL
+    emulation, a third less of chromium's CPU in the suite, where every test shares 2 cores."""
     import playwright.sync_api as playwright_api
 
     executable = shutil.which("chromium")
     if executable is None:  # `make test` installs it; a missing browser is a failure, not a skip
         pytest.fail("Debian's chromium is not installed (make browser installs it)")
+    webgl = request.node.get_closest_marker("webgl") is not None
     with playwright_api.sync_playwright() as playwright:
-        instance = playwright.chromium.launch(executable_path=executable, headless=True,
-                                              args=CHROMIUM_ARGS)
+        instance = playwright.chromium.launch(
+            executable_path=executable, headless=True,
+            args=CHROMIUM_ARGS if webgl else [*CHROMIUM_ARGS, "--disable-gpu"])
         yield instance
         instance.close()
 

@@ -137,6 +137,7 @@ def test_stanford_zero_map_shows_the_papers_35_zero_functions(context, live_serv
     assert not page.errors
 
 
+@pytest.mark.webgl
 def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_server, artifacts):
     page = open_page(context, live_server)
     run_analysis(page)
@@ -348,6 +349,7 @@ def test_save_report_gives_a_permalink_that_opens(context, live_server, artifact
     assert blocked == []
 
 
+@pytest.mark.webgl
 def test_two_browser_contexts_have_their_own_arm_and_view(browser, live_server, artifacts):
     contexts = [browser.new_context(viewport={"width": 1600, "height": 1000}) for _ in range(2)]
     try:

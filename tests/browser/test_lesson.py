@@ -236,7 +236,7 @@ def test_progress_shows_stages_and_the_total_the_user_waited(context, live_serve
     page.click("#stages > summary")
     page.wait_for_selector("#stage-list li.current")
     page.screenshot(path=str(artifacts / "lesson-progress-running.png"))
-    page.wait_for_function("window.heldResult.calledAt !== null")  # the job is done, its result held
+    page.wait_for_function("window.heldResult.calledAt !== null")  # job done, its result held
     time.sleep(max(0.0, began + 4.0 - time.monotonic()))  # at least 4 s waited in all
     page.evaluate("window.releaseResult()")
     wait_derived(page, live_server, "planar_3r")
@@ -255,7 +255,8 @@ def test_progress_shows_stages_and_the_total_the_user_waited(context, live_serve
     assert labels[0] == "loading planar_3r" and labels[-1] == "drawing"
     assert "checking the arm" in labels
     # the slow step is named, with its time (the fetch held from its call to its release)
-    assert max(seconds for label, seconds in stages if label == "fetching the result") >= held - 0.05, (stages, held)
+    fetching = [seconds for label, seconds in stages if label == "fetching the result"]
+    assert fetching and max(fetching) >= held - 0.05, (stages, held)
     assert abs(sum(seconds for _, seconds in stages) - total) < 0.05 * len(stages)
     assert "on the server" in page.inner_text("#stage-list li.hint")
     shown_total = float(page.inner_text("#stage-list li.total").split("waited")[1].split(" s")[0])

@@ -95,6 +95,7 @@ def check_view(page, frame, artifacts, name: str) -> None:
 
 
 @pytest.mark.parametrize("width", [1400, 800])
+@pytest.mark.webgl
 def test_viser_panel_never_covers_the_arm(browser, live_server, artifacts, width) -> None:
     ctx = browser.new_context(viewport={"width": width, "height": 900})
     try:

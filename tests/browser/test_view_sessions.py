@@ -43,6 +43,7 @@ def test_the_page_says_no_3d_view_and_works_on(browser, tmp_path) -> None:
         server.wait(timeout=30)
 
 
+@pytest.mark.webgl
 def test_a_lost_session_is_replaced_and_gets_the_arm_again(browser, live_server) -> None:
     page = browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
     problems: list[str] = []
