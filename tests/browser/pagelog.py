@@ -1,5 +1,7 @@
 """Scripts the browser tests run in the page (shared by the test modules of this folder)."""
 
+import time
+
 LOG_REQUESTS = """() => {
     window.requests = [];  // "fetch <path>" and "abort <path>", in order
     const fetch0 = window.fetch;
@@ -25,3 +27,16 @@ def hold_first_request(page, pattern: str) -> list:
 
     page.route(pattern, route)
     return held
+
+
+def close_webgl_notice(page, wait: float = 0.0) -> None:
+    """Close viser's "Software WebGL rendering detected" notice in the page's 3D view (headless
+    chromium renders WebGL in software; a browser with a GPU shows none), waiting up to
+    ``wait`` seconds for it to appear."""
+    frame = page.frame_locator("#viser-frame")
+    notice = frame.get_by_text("Software WebGL rendering detected")
+    deadline = time.monotonic() + wait
+    while not notice.count() and time.monotonic() < deadline:
+        page.wait_for_timeout(250)  # (not time.sleep: Playwright delivers events meanwhile)
+    if notice.count():
+        frame.locator(".mantine-Notification-closeButton, button[class*=close]").first.click()

@@ -26,6 +26,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def main(path: Path = ROOT / "docs" / "screenshot.png") -> None:
     import uvicorn
     from conftest import CHROMIUM_ARGS, free_port
+    from pagelog import close_webgl_notice
     from playwright.sync_api import sync_playwright
 
     from app.web.main import create_app
@@ -52,13 +53,7 @@ def main(path: Path = ROOT / "docs" / "screenshot.png") -> None:
             page.click("#run-significance")
             page.wait_for_selector("#plot-F1 .main-svg", timeout=120_000)
             page.wait_for_selector("#ranking tbody tr", timeout=120_000)
-            frame = page.frame_locator("#viser-frame")
-            notice = frame.get_by_text("Software WebGL rendering detected")
-            deadline = time.monotonic() + 30
-            while not notice.count() and time.monotonic() < deadline:
-                page.wait_for_timeout(500)
-            if notice.count():
-                frame.locator(".mantine-Notification-closeButton").first.click()
+            close_webgl_notice(page, wait=30)
             # the tabs at the top (the 3D view is sticky): the plots and tables in sight
             page.evaluate("""() => {
                 document.querySelector('nav.tabs').scrollIntoView({block: 'start'});

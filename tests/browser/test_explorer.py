@@ -12,7 +12,7 @@ from pathlib import Path
 import httpx
 import numpy as np
 import pytest
-from pagelog import LOG_REQUESTS, hold_first_request
+from pagelog import LOG_REQUESTS, close_webgl_notice, hold_first_request
 from PIL import Image
 
 pytestmark = pytest.mark.browser
@@ -73,13 +73,6 @@ def wait_drawn(base: str, page, samples: int | None = None, timeout: float = 30)
             return state
         time.sleep(0.2)
     raise AssertionError(f"the 3D view was not drawn: {state}")
-
-
-def dismiss_webgl_notice(page) -> None:
-    frame = page.frame_locator("#viser-frame")
-    notice = frame.get_by_text("Software WebGL rendering detected")
-    if notice.count():
-        frame.locator(".mantine-Notification-closeButton, button[class*=close]").first.click()
 
 
 def view_image(page, path: Path) -> np.ndarray:
@@ -152,7 +145,7 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
     legend = page.eval_on_selector_all("#view-legend .key", "keys => keys.map(k => k.dataset.kind)")
     assert legend == ["effective_inertia", "coupling_inertia", "centripetal", "coriolis", "gravity"]
     time.sleep(2.0)  # swiftshader renders slowly
-    dismiss_webgl_notice(page)
+    close_webgl_notice(page)
     time.sleep(0.5)
     first = view_image(page, artifacts / "view-start.png")
     background = np.median(first.reshape(-1, 3), axis=0)
@@ -372,7 +365,7 @@ def test_two_browser_contexts_have_their_own_arm_and_view(browser, live_server, 
         pages[0].click("#play")
         time.sleep(1.5)
         for index, page in enumerate(pages):
-            dismiss_webgl_notice(page)
+            close_webgl_notice(page)
             shot = artifacts / f"view-context-{index}.png"
             page.locator("#viser-frame").screenshot(path=str(shot))
     finally:

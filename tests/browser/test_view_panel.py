@@ -18,6 +18,7 @@ import time
 import httpx
 import numpy as np
 import pytest
+from pagelog import close_webgl_notice
 from PIL import Image
 
 pytestmark = pytest.mark.browser
@@ -69,13 +70,11 @@ def wait_version(base: str, sid: str, version: int, samples: int | None = None) 
     raise AssertionError(f"the 3D view never drew version {version + 1}: {state}")
 
 
-def check_view(page, frame, artifacts, name: str) -> None:
+def check_view(page, artifacts, name: str) -> None:
     """The arm inside the view with a margin, and no panel of viser's over it."""
     page.wait_for_timeout(2500)  # swiftshader renders slowly
-    notice = frame.get_by_text("Software WebGL rendering detected")
-    if notice.count():  # headless chromium's notice (a real GPU shows none)
-        frame.locator(".mantine-Notification-closeButton").first.click()
-        page.wait_for_timeout(600)
+    close_webgl_notice(page)
+    page.wait_for_timeout(600)
     data = page.locator("#viser-frame").screenshot(path=str(artifacts / f"{name}.png"))
     image = np.asarray(Image.open(io.BytesIO(data)).convert("RGB"), dtype=np.int16)[2:-2, 2:-2]
     height, width = image.shape[:2]
@@ -107,7 +106,6 @@ def test_viser_panel_never_covers_the_arm(browser, live_server, artifacts, width
         page.wait_for_function("() => (window.termscope.state.done || '').startsWith('Stanford')",
                                timeout=120_000)
         sid = page.get_attribute("#viser-frame", "data-session")
-        frame = page.frame_locator("#viser-frame")
         # the view on screen, as a user looks at it: at 800 px the layout stacks and it is
         # below the left column, and Chrome runs no animation frames in an off-screen
         # cross-origin frame (the sandboxed viser frame's origin is opaque), so viser's
@@ -127,7 +125,7 @@ def test_viser_panel_never_covers_the_arm(browser, live_server, artifacts, width
                                json={"arm": "stanford", "pose": pose})
             assert answer.status_code == 200, answer.text
             wait_version(live_server, sid, version)
-            check_view(page, frame, artifacts, f"view-panel-{width}-{pose}")
+            check_view(page, artifacts, f"view-panel-{width}-{pose}")
         # the analysed motion, half-way: its labels carry the term values
         version = session_state(live_server, sid)["version"]
         page.click("nav.tabs [data-tab='analysis']")
@@ -137,7 +135,7 @@ def test_viser_panel_never_covers_the_arm(browser, live_server, artifacts, width
         page.locator("#scrub").fill("500")
         page.wait_for_function("() => document.querySelector('#view-title').textContent"
                                " === 'Stanford arm: the motion, 300 samples'")
-        check_view(page, frame, artifacts, f"view-panel-{width}-motion")
+        check_view(page, artifacts, f"view-panel-{width}-motion")
         assert not errors
     finally:
         ctx.close()

@@ -31,6 +31,7 @@ from pathlib import Path
 import httpx
 import pytest
 import redis
+from browser.pagelog import close_webgl_notice
 from rq import Worker
 from rq.job import Job as RQJob
 from rq.job import JobStatus
@@ -495,6 +496,7 @@ def test_two_browsers_keep_their_own_view_session(deployment: Deployment) -> Non
             # not shorten the first
             for index, page in enumerate(pages):
                 shot = time.monotonic()
+                close_webgl_notice(page)  # headless chromium's (a browser with a GPU shows none)
                 page.screenshot(path=str(ARTIFACTS / f"two-browsers-{index}.png"),
                                 timeout=120_000)
                 print(f"screenshot {index}: {time.monotonic() - shot:.1f} s")
