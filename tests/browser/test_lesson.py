@@ -566,14 +566,23 @@ def test_dark_mode_and_800_px(browser, live_server, artifacts):
 AXE = Path(__file__).resolve().parent / "vendor" / "axe.min.js"
 
 
-def axe_violations(page, base: str, context=None) -> list[dict]:
-    """axe-core's serious and critical violations on the page as it stands."""
+COLOUR_RULES = ["color-contrast", "link-in-text-block"]
+"""axe-core's rules that read colours: all that a colour scheme can change (the structure,
+names and roles are the light scheme's, checked there with every rule)."""
+
+
+def axe_violations(page, base: str, context=None, *, colours_only: bool = False) -> list[dict]:
+    """axe-core's serious and critical violations on the page as it stands (``colours_only``:
+    its colour rules alone, for a second colour scheme)."""
     page.route(f"{base}/__tests__/axe.min.js", lambda route: route.fulfill(
         path=str(AXE), content_type="text/javascript"))
     if not page.evaluate("() => Boolean(window.axe)"):
         page.add_script_tag(url=f"{base}/__tests__/axe.min.js")
-    results = page.evaluate("ctx => window.axe.run(ctx || document, {resultTypes: ['violations']})",
-                            context)
+    options = {"resultTypes": ["violations"]}
+    if colours_only:
+        options["runOnly"] = {"type": "rule", "values": COLOUR_RULES}
+    results = page.evaluate("([ctx, options]) => window.axe.run(ctx || document, options)",
+                            [context, options])
     return [{"id": v["id"], "impact": v["impact"], "help": v["help"],
              "nodes": [n["target"] for n in v["nodes"]][:5]}
             for v in results["violations"] if v["impact"] in ("serious", "critical")]
@@ -583,24 +592,29 @@ def axe_violations(page, base: str, context=None) -> list[dict]:
 def test_axe_finds_no_serious_violation(browser, live_server, artifacts, scheme):
     ctx = browser.new_context(viewport={"width": 1400, "height": 900}, color_scheme=scheme)
     ctx.route("**/viser/**", lambda route: route.abort())
+    colours_only = scheme == "dark"  # the rest is the light scheme's, checked there
+
+    def violations() -> list[dict]:
+        return axe_violations(page, live_server, colours_only=colours_only)
+
     try:
         page = open_page(ctx, live_server, "stanford")
         found = {}
-        found["zeros"] = axe_violations(page, live_server)
+        found["zeros"] = violations()
         page.click("#grid-dij .cell[data-name='D11']")
         page.wait_for_selector("#math-simplified", timeout=60_000)
-        found["equations"] = axe_violations(page, live_server)
+        found["equations"] = violations()
         run_analysis(page)
-        found["analysis"] = axe_violations(page, live_server)
+        found["analysis"] = violations()
         for name in ("ops", "glossary"):
             tab(page, name)
-            found[name] = axe_violations(page, live_server)
+            found[name] = violations()
         # a stale view and an editing error are states a lecturer sees too
         field = page.locator("[data-path='joints.1.mass']")
         field.fill("-1")
         field.press("Enter")
         page.wait_for_selector(".field-error", timeout=30_000)
-        found["invalid"] = axe_violations(page, live_server)
+        found["invalid"] = violations()
         (artifacts / f"lesson-axe-{scheme}.txt").write_text(repr(found))
         assert not any(found.values()), found
     finally:

@@ -244,7 +244,7 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     page.emulate_media(color_scheme="dark")  # dark mode by prefers-color-scheme
     for n in (2, 3, 4, 5):
         step(page, n, stanford["name"])
-        found[f"dark {n}"] = axe_violations(page, live_server, "#tab-paper")
+        found[f"dark {n}"] = axe_violations(page, live_server, "#tab-paper", colours_only=True)
     shot(page, artifacts, "dark-5-speeds")
     page.emulate_media(color_scheme="light")
     found["zero map highlight"] = highlight_axe
