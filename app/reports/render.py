@@ -322,13 +322,22 @@ def _simplified_section(report: dict[str, Any], n: int) -> tuple[str, dict[str, 
     ops = simplified.get("ops")
     op_rows = None
     if isinstance(ops, dict):
-        op_rows = [[_td(which), *(_td((counts or {}).get(k, ""), True)
-                                  for k in ("mul", "add", "trig"))]
+        op_rows = [[_td(_ops_label(which, ops)), *(_td((counts or {}).get(k, ""), True)
+                                                   for k in ("mul", "add", "trig"))]
                    for which, counts in ops.items() if isinstance(counts, dict)]
     return "simplified.html", {"threshold": _number(report.get("threshold")),
                                "equations": equations, "kept": len(kept),
                                "dropped": len(simplified.get("dropped") or []),
                                "accuracy": accuracy, "ops": op_rows}
+
+
+def _ops_label(which: str, ops: dict) -> str:
+    """The page's row names for the generated code's counts (static/js/opcounts.js
+    exactSimplifiedRows): the exact F is the cheaper of the closed form and Newton–Euler."""
+    if which == "exact":
+        return "F exact, Newton–Euler" if ops.get("exact_form") == "rnea" else "F exact"
+    return {"exact_closed_form": "F exact, closed form",
+            "simplified": "F simplified (closed form)"}.get(which, which)
 
 
 LONG_EQUATION = 140

@@ -313,11 +313,21 @@ class ErrorSize(Loose):
     rms: FiniteFloat | None = None
 
 
+class ReportOps(Loose):
+    """The generated code's counts: the exact F (the cheaper of the closed form and Newton–
+    Euler: ``exact_form``), the exact closed form's, the simplified model's."""
+
+    exact: dict[Label, StrictInt] | None = None
+    exact_form: Literal["lagrange", "rnea"] | None = None
+    exact_closed_form: dict[Label, StrictInt] | None = None
+    simplified: dict[Label, StrictInt] | None = None
+
+
 class ReportSimplified(Loose):
     kept: list[Label] = []
     dropped: list[Label] = []
     accuracy: dict[Label, dict[Label, ErrorSize]] = {}
-    ops: dict[Label, dict[Label, StrictInt]] | None = None
+    ops: ReportOps | None = None
 
 
 class ReportSignificance(Loose):

@@ -2,7 +2,7 @@
 // threshold slider (simplified model, accuracy, op counts) and the op-count tables.
 
 import { motionOfType, poseNames } from "./motion.js";
-import { FORMS, opsExplainer, opsTable } from "./opcounts.js";
+import { FORMS, costlierThanExact, exactSimplifiedRows, opsExplainer, opsTable } from "./opcounts.js";
 import { PLOT_CONFIG, SPEED_HINT, forcePlot, plotCsv, speedPlots } from "./plots.js";
 import { DEG, clear, el, fmt, pct } from "./util.js";
 
@@ -306,8 +306,8 @@ export function renderSimplified(root, report, { box = null } = {}) {
       el("tbody", {}, accRows)),
   );
   if (s.ops) {
-    root.append(opsTable([{ label: "F exact", form: "code", ops: s.ops.exact }, { label: "F simplified", form: "code", ops: s.ops.simplified }],
-      { id: "ops-simplified" }), opsExplainer(["code"]));
+    root.append(opsTable(exactSimplifiedRows(s.ops), { id: "ops-simplified" }),
+      ...[costlierThanExact(s.ops)].filter(Boolean), opsExplainer(["code"]));
   }
 }
 
@@ -316,8 +316,8 @@ export function renderOps(root, result, report = null) {
   const simplified = report?.simplified?.ops;
   if (simplified) {
     root.append(el("div", { id: "ops-generated-box" }, el("h4", {}, `All F_i as generated code, exact and simplified at ε = ${fmt(report.threshold, 3)}`),
-      opsTable([{ label: "F exact", form: "code", ops: simplified.exact }, { label: "F simplified", form: "code", ops: simplified.simplified }],
-        { id: "ops-generated" })),
+      opsTable(exactSimplifiedRows(simplified), { id: "ops-generated" }),
+      ...[costlierThanExact(simplified)].filter(Boolean)),
       el("h4", {}, "Each F_i as derived"));
   }
   if (!result?.F_ops) {

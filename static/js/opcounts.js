@@ -31,3 +31,29 @@ export function opsExplainer(forms = Object.keys(FORMS)) {
     forms.flatMap((f, i) => [i ? " · " : "", el("b", {}, FORMS[f].label), `: ${FORMS[f].explain}`]),
     " (docs/operation-counts.md).");
 }
+
+// The exact F's row name: its form when it is Newton–Euler (app/reports/render.py the same).
+export const exactLabel = (ops) => (ops?.exact_form === "rnea" ? "F exact, Newton–Euler" : "F exact");
+
+// The rows of the exact and simplified F as generated code (a significance report's
+// simplified.ops, or a simplify report's ops): the exact F is the cheaper of the closed form
+// and recursive Newton–Euler; when that is Newton–Euler, the closed form's row is shown too,
+// since the simplified model is the closed form with terms dropped.
+export function exactSimplifiedRows(ops) {
+  const rnea = ops.exact_form === "rnea";
+  return [
+    { label: exactLabel(ops), form: "code", ops: ops.exact },
+    ...(rnea && ops.exact_closed_form ? [{ label: "F exact, closed form", form: "code", ops: ops.exact_closed_form }] : []),
+    { label: "F simplified (closed form)", form: "code", ops: ops.simplified },
+  ];
+}
+
+// One line when the simplified closed form costs more than the exact Newton–Euler code (many
+// joints: Newton–Euler's cost grows with n, the closed form's much faster); else null.
+export function costlierThanExact(ops) {
+  if (ops?.exact_form !== "rnea" || !ops.simplified || ops.simplified.mul <= ops.exact.mul) return null;
+  return el("p", { class: "hint", "data-ops-note": "costlier" },
+    `The simplified closed form costs more multiplications (${ops.simplified.mul}) than the exact `
+    + `Newton–Euler code (${ops.exact.mul}): for this arm and ε, dropping terms pays against the `
+    + `closed form (${ops.exact_closed_form?.mul ?? "?"} exact), not against the recursive form.`);
+}

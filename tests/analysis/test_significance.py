@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from random_arms import random_arm
 
-from app.analysis.codegen import generate
+from app.analysis.codegen import force_program, generate
 from app.analysis.error_bound import workspace_box
 from app.analysis.motion import parse_motion, sample_motion, workspace_samples
 from app.analysis.report import significance_report
@@ -79,7 +79,14 @@ def test_report_is_ranked_and_consistent(puma):
         summed = np.sum([force["by_kind"][k] for k in KINDS], axis=0)
         assert np.allclose(summed, force["F"], atol=1e-8)
     simplified = report["simplified"]
-    assert simplified["ops"]["simplified"]["mul"] < simplified["ops"]["exact"]["mul"]
+    ops = simplified["ops"]
+    # the exact code is the cheaper of the closed form and Newton–Euler (the PUMA's: Newton–
+    # Euler); the simplified model is the closed form with terms dropped, cheaper than it
+    program = force_program(model.as_numeric, quick=True)
+    assert ops["exact"] == program.ops.as_dict() and ops["exact_form"] == program.form == "rnea"
+    assert ops["exact_closed_form"] == program.alternatives["lagrange"]
+    assert ops["exact"]["mul"] < ops["exact_closed_form"]["mul"]
+    assert ops["simplified"]["mul"] < ops["exact_closed_form"]["mul"]
     assert len(simplified["kept"]) + len(simplified["dropped"]) == len(report["ranking"])
 
 

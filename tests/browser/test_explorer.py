@@ -286,9 +286,13 @@ def test_save_report_gives_a_permalink_that_opens(context, live_server, artifact
     kept = lambda text: int(text.split("keeps ")[1].split(" ")[0])
     assert kept(page.inner_text("#simplified-summary")) < kept(summary)
     page.click("nav.tabs button[data-tab='ops']")
-    muls = page.eval_on_selector_all("#ops-generated tbody tr td:nth-child(3)",
-                                     "cells => cells.map(c => Number(c.textContent))")
-    assert len(muls) == 2 and 0 < muls[1] < muls[0]  # simplified code needs fewer products
+    rows = page.eval_on_selector_all("#ops-generated tbody tr", """rows => rows.map(r =>
+        [r.children[0].textContent, Number(r.children[2].textContent)])""")
+    # Stanford's exact code is Newton–Euler's (cheaper than its closed form); the simplified
+    # model is the closed form with terms dropped: fewer products than the exact closed form
+    assert [label for label, _ in rows] == [
+        "F exact, Newton–Euler", "F exact, closed form", "F simplified (closed form)"], rows
+    assert 0 < rows[2][1] < rows[1][1] and rows[0][1] < rows[1][1], rows
     assert page.locator("#ops-exact tbody tr").count() == 7  # F1..F6 and all
     page.locator("#tab-ops").screenshot(path=str(artifacts / "ops.png"))
     page.click("nav.tabs button[data-tab='analysis']")

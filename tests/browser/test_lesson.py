@@ -101,6 +101,11 @@ def test_every_library_arm_runs_every_tabs_default_action(context, live_server, 
         # operation counts
         tab(page, "ops")
         page.wait_for_selector("#ops-exact tbody tr")
+        # where the simplified closed form costs more than the exact Newton–Euler code (iiwa7
+        # at ε = 0.01), the page says so beside the counts
+        ops = page.evaluate("window.termscope.state.significance.report.simplified.ops")
+        costlier = ops["exact_form"] == "rnea" and ops["simplified"]["mul"] > ops["exact"]["mul"]
+        assert page.locator("#tab-ops [data-ops-note='costlier']").count() == costlier, name
         assert shown_errors(page) == [], name
         page.screenshot(path=str(artifacts / f"lesson-arm-{name}.png"))
     assert not page.errors

@@ -129,6 +129,25 @@ def test_kinds_the_arm_has_no_term_of_are_named_apart_not_tabulated():
     assert "friction" in page.split("Share of each kind of term")[1].split("</table>")[0].lower()
 
 
+def test_operation_counts_name_the_form_of_the_exact_code():
+    counts = {"exact": {"mul": 212, "add": 147, "trig": 8}, "exact_form": "rnea",
+              "exact_closed_form": {"mul": 285, "add": 186, "trig": 6},
+              "simplified": {"mul": 149, "add": 91, "trig": 6}}
+    significance = {"totals": {}, "forces": [], "ranking": [], "threshold": 0.01,
+                    "simplified": {"kept": [], "dropped": [], "ops": counts}}
+    page = render_report({"title": "t", "arm": _stanford(),
+                          "results": {"significance": significance}})
+    table = page.split("Operation counts of the generated code")[1].split("</table>")[0]
+    rows = re.findall(r"<tr><td>([^<]*)</td><td[^>]*>(\d+)</td>", table)
+    assert rows == [("F exact, Newton–Euler", "212"), ("F exact, closed form", "285"),
+                    ("F simplified (closed form)", "149")], rows
+    # a report from before exact_form: the exact row as it was named then
+    del counts["exact_form"], counts["exact_closed_form"]
+    page = render_report({"title": "t", "arm": _stanford(),
+                          "results": {"significance": significance}})
+    assert "<td>F exact</td>" in page and "Newton–Euler" not in page
+
+
 def test_numbers_rounded_to_significant_digits():
     significance = {"threshold": 0.000300000000000002, "totals": {"gravity": 0.123456789},
                     "forces": [{"joint": 1, "peak": 12.3456, "rms": 0.000300000000000002,
