@@ -224,7 +224,7 @@ def _print_significance(result: dict[str, Any]) -> None:
     simplified = result.get("simplified")
     if simplified:
         print(f"threshold {result['threshold']}: kept {len(simplified['kept'])} terms, "
-              f"dropped {len(simplified['dropped'])}; ops {simplified['ops']}")
+              f"dropped {len(simplified['dropped'])}; {_ops_words(simplified['ops'])}")
         for name, acc in simplified["accuracy"]["motion"].items():
             print(f"  {name}: max error {acc['max']:.2%} of peak, rms {acc['rms']:.2%}")
         print(f"  {_error_line(simplified['error'])}")
@@ -272,7 +272,7 @@ def _print_simplify(result: dict[str, Any]) -> None:
               f"{entry['ops']['simplified']}")
         print(f"  = {entry['simplified']}")
     if "functions" in result:
-        print(f"F: ops {result['ops']['exact']} -> {result['ops']['simplified']}")
+        print(f"F: {_ops_words(result['ops'])}")
     print(_error_line(result["error"], result.get("function")))
 
 
@@ -441,6 +441,21 @@ def _view(args: argparse.Namespace) -> int:
         print(f"termscope view: {error}", file=sys.stderr)
         return 2
     return 0
+
+
+def _ops_words(ops: dict[str, Any]) -> str:
+    """The generated code's counts as the page names them (mul/add/trig): the exact F in its
+    cheaper form, the exact closed form when that is Newton–Euler, the simplified model."""
+
+    def counts(c: dict[str, int]) -> str:
+        return f"{c['mul']}/{c['add']}/{c['trig']}"
+
+    words = [f"exact {counts(ops['exact'])}"]
+    if ops.get("exact_form") == "rnea":
+        words = [f"exact (Newton–Euler) {counts(ops['exact'])}",
+                 f"exact closed form {counts(ops['exact_closed_form'])}"]
+    words.append(f"simplified (closed form) {counts(ops['simplified'])}")
+    return "generated code, mul/add/trig: " + ", ".join(words)
 
 
 def internal_error(error: Exception) -> str:

@@ -45,6 +45,20 @@ def test_significance_text_names_the_kinds_the_arm_has_none_of(capsys, motion_fi
             "coulomb_friction") in shares
 
 
+def test_significance_text_names_the_form_of_each_count(capsys, motion_file):
+    code, out, _ = run(capsys, "significance", "stanford", "--motion", motion_file,
+                       "--threshold", "0.05")
+    assert code == 0
+    line = next(line for line in out.splitlines() if line.startswith("threshold 0.05"))
+    _, json_out, _ = run(capsys, "significance", "stanford", "--motion", motion_file,
+                         "--threshold", "0.05", "--json")
+    ops = json.loads(json_out)["simplified"]["ops"]
+    words = [f"{name} {c['mul']}/{c['add']}/{c['trig']}" for name, c in (
+        ("exact (Newton–Euler)", ops["exact"]), ("exact closed form", ops["exact_closed_form"]),
+        ("simplified (closed form)", ops["simplified"]))]
+    assert line.endswith("generated code, mul/add/trig: " + ", ".join(words)), line
+
+
 def test_significance_over_the_workspace_without_a_motion(capsys):
     code, out, _ = run(capsys, "significance", "puma560", "--workspace", "--json")
     assert code == 0 and len(json.loads(out)["t"]) == 500
