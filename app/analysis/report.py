@@ -41,8 +41,8 @@ threshold slider asks for a report per move); docs/significance.md."""
 def significance_report(model: DerivedModel, trajectory: Samples, *,
                         threshold: float | None = None, workspace: Samples | None = None,
                         values: dict | None = None, ops: bool = True,
-                        box: Box | None = None, series: Series | None = None
-                        ) -> dict[str, Any]:
+                        box: Box | None = None, series: Series | None = None,
+                        positions: Series | None = None) -> dict[str, Any]:
     """Every term's contribution to every F_i along ``trajectory``, ranked (docs/api-contract.md).
 
     With ``threshold`` ε: the simplified model keeping terms of share ≥ ε, its accuracy along
@@ -51,10 +51,11 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
     model (default: its arm's). ``box``: the box the simplified models' worst errors are
     searched over (``error``; error_bound.py), seeded by the workspace samples; without one
     the error is along the motion. ``series``: how the force series are held
-    (``significance.Series``; default lists of floats).
+    (``significance.Series``; default lists of floats); ``positions``: how t and q are held
+    (default lists).
     """
     tv = term_values(model, trajectory, values)
-    report = significance_summary(tv, threshold, model.arm, series)
+    report = significance_summary(tv, threshold, model.arm, series, positions)
     if threshold is not None and model.representation == "factored":
         # the simplified model's code and counts need the expanded functions, which a dense
         # arm's factored representation does not make (docs/dense-arms.md): said, not stalled

@@ -32,7 +32,7 @@ from app.analysis.motion import Samples
 from app.analysis.terms import KINDS, Term, all_force_terms
 from app.dynamics.actuators import FAMILIES, FAMILY_BY_KIND, coefficients, sign
 from app.dynamics.arm import Arm
-from app.dynamics.evaluate import evaluator
+from app.dynamics.evaluate import evaluator, output_keys
 from app.dynamics.model import DerivedModel, PerModel
 
 DEFAULT_THRESHOLD = 0.01
@@ -46,6 +46,7 @@ class TermValues:
     values: list[np.ndarray]  # per joint, (N, number of terms)
     F: np.ndarray  # (N, n)
     samples: Samples
+    layout: TermLayout | None = None  # the model's (term_values): its kinds' one-hot, once
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,11 @@ class TermLayout:
     #                                sign(q̇) (n)]
     multiplicity: list[np.ndarray]  # per joint, 1 or 2
     kinds: list[np.ndarray]  # per joint, index into KINDS
+    output_index: list[np.ndarray]  # per joint, into [the compiled outputs as computed
+    #                                 (Evaluator.outputs: distinct D_ij, D_ijk, then D_i) |
+    #                                 J_a (n) | b (n) | f (n)]: function_index without the
+    #                                 full D_ij, D_ijk arrays
+    one_hot: list[np.ndarray]  # per joint, (terms, KINDS): 1 where the term is of the kind
 
 
 def _term_layout(model: DerivedModel) -> TermLayout:
@@ -66,21 +72,30 @@ def _term_layout(model: DerivedModel) -> TermLayout:
     pairs = [(j, k) for j in range(1, n + 1) for k in range(j, n + 1)]
     pair_index = {pair: n + c for c, pair in enumerate(pairs)}
     one = n + len(pairs)
+    keys_ij, keys_ijk = output_keys(n)
+    at_ij = {key: c for c, key in enumerate(keys_ij)}
+    at_ijk = {key: len(keys_ij) + c for c, key in enumerate(keys_ijk)}
+    at_i = len(keys_ij) + len(keys_ijk)  # D_1 in the outputs; the drive's numbers follow D_n
     terms = all_force_terms(model)
-    function_index, rate_index, multiplicity, kinds = [], [], [], []
+    function_index, rate_index, multiplicity, kinds, output_index = [], [], [], [], []
     for joint_terms in terms:
-        f, r, m, k = [], [], [], []
+        f, o, r, m, k = [], [], [], [], []
         for term in joint_terms:
             idx = [i - 1 for i in term.function]
             if term.actuator:
                 family = FAMILIES.index(FAMILY_BY_KIND[term.kind])
                 f.append(n * n + n**3 + n + family * n + idx[0])
+                o.append(at_i + n + family * n + idx[0])
             elif len(idx) == 2:
                 f.append(idx[0] * n + idx[1])
+                o.append(at_ij[(min(term.function), max(term.function))])
             elif len(idx) == 3:
                 f.append(n * n + (idx[0] * n + idx[1]) * n + idx[2])
+                i, j, kk = term.function
+                o.append(at_ijk[(i, min(j, kk), max(j, kk))])
             else:
                 f.append(n * n + n**3 + idx[0])
+                o.append(at_i + idx[0])
             if term.rate is None:
                 r.append(one)
             elif term.rate[0] == "qdd":
@@ -94,10 +109,13 @@ def _term_layout(model: DerivedModel) -> TermLayout:
             m.append(term.multiplicity)
             k.append(KINDS.index(term.kind))
         function_index.append(np.array(f, dtype=int))
+        output_index.append(np.array(o, dtype=int))
         rate_index.append(np.array(r, dtype=int))
         multiplicity.append(np.array(m, dtype=float))
         kinds.append(np.array(k, dtype=int))
-    return TermLayout(terms, function_index, rate_index, multiplicity, kinds)
+    one_hot = [_one_hot(codes) for codes in kinds]
+    return TermLayout(terms, function_index, rate_index, multiplicity, kinds, output_index,
+                      one_hot)
 
 
 _layouts: PerModel[TermLayout] = PerModel(_term_layout)
@@ -111,19 +129,23 @@ def term_layout(model: DerivedModel) -> TermLayout:
 def term_values(model: DerivedModel, samples: Samples,
                 values: dict | None = None) -> TermValues:
     """Evaluate every term D·rate of every F_i along the samples (one compiled call), the
-    drive's terms (J_a,i q̈_i, b_i q̇_i, f_i sign(q̇_i)) included."""
-    D_ij, D_ijk, D_i = evaluator(model).functions(samples.q, values)
-    N, n = D_i.shape
+    drive's terms (J_a,i q̈_i, b_i q̇_i, f_i sign(q̇_i)) included: Eq. 1,
+    F_i = Σ_j D_ij q̈_j + Σ_j Σ_k D_ijk q̇_j q̇_k + D_i, term by term.
+
+    Each term is read from the compiled outputs as computed (``Evaluator.outputs``): the
+    full, symmetric D_ij and D_ijk arrays are not built (the same numbers, bit for bit)."""
+    outputs = evaluator(model).outputs(samples.q, values)
+    N, n = len(outputs), model.n
     qd, qdd = np.asarray(samples.qd, float), np.asarray(samples.qdd, float)
     j, k = np.triu_indices(n)
     rates = np.concatenate([qdd, qd[:, j] * qd[:, k], np.ones((N, 1)), qd, sign(qd)], axis=1)
     drive = np.broadcast_to(coefficients(model.params, values).reshape(1, -1), (N, 3 * n))
-    functions = np.concatenate([D_ij.reshape(N, -1), D_ijk.reshape(N, -1), D_i, drive], axis=1)
+    functions = np.concatenate([outputs, drive], axis=1)
     layout = term_layout(model)
     per_joint = [functions[:, f] * rates[:, r] * m for f, r, m in
-                 zip(layout.function_index, layout.rate_index, layout.multiplicity)]
+                 zip(layout.output_index, layout.rate_index, layout.multiplicity)]
     F = np.stack([v.sum(axis=1) for v in per_joint], axis=1)
-    return TermValues(layout.terms, per_joint, F, samples)
+    return TermValues(layout.terms, per_joint, F, samples, layout)
 
 
 def _peak(x: np.ndarray, axis: int = 0) -> np.ndarray:
@@ -157,7 +179,11 @@ def peak_loads(tv: TermValues) -> np.ndarray:
 
 def references(tv: TermValues, arm: Arm | None = None) -> tuple[np.ndarray, list[str]]:
     """Per joint, the reference R_i of its shares and what it is (REFERENCE_KINDS)."""
-    loads = peak_loads(tv)
+    return _references(peak_loads(tv), arm)
+
+
+def _references(loads: np.ndarray, arm: Arm | None) -> tuple[np.ndarray, list[str]]:
+    """references() from the joints' peak loads."""
     limits = [j.torque_limit for j in arm.joints] if arm is not None else [None] * len(loads)
     if len(limits) != len(loads):  # a caller's bug: the arm is not the model's
         raise ValueError("arm: not the arm of these term values")
@@ -190,13 +216,18 @@ def kind_rows(terms: list[Term], values: np.ndarray) -> np.ndarray:
     """(kinds, N): row c the summed contribution of KINDS[c] along the samples, each row
     contiguous (so a row's RMS sums in the order a lone series' does: the same bits)."""
     codes = np.array([KIND_CODES[t.kind] for t in terms], dtype=int)
-    return np.ascontiguousarray(_kind_series(codes, values).T)
+    return _kind_rows(_one_hot(codes), values)
 
 
-def _kind_series(codes: np.ndarray, values: np.ndarray) -> np.ndarray:
+def _one_hot(codes: np.ndarray) -> np.ndarray:
+    """(terms, KINDS): 1 at each term's kind."""
     one_hot = np.zeros((len(codes), len(KINDS)))
     one_hot[np.arange(len(codes)), codes] = 1.0
-    return values @ one_hot  # (N, kinds)
+    return one_hot
+
+
+def _kind_rows(one_hot: np.ndarray, values: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray((values @ one_hot).T)  # (kinds, N)
 
 
 def _rows_rms(rows: np.ndarray) -> list[float]:
@@ -265,7 +296,8 @@ def simplified_series(tv: TermValues, kept: list[list[Term]],
                       series: Series | None = None) -> list[Any]:
     """F̂_i along the samples per joint, as the report's other force series (for plots)."""
     series = series or _round
-    return [series(column) for column in simplified_forces_along(tv, kept).T]
+    rows = np.ascontiguousarray(simplified_forces_along(tv, kept).T)  # (n, N)
+    return list(series(rows)) if len(rows) else []
 
 
 def accuracy(tv: TermValues, kept: list[list[Term]]) -> dict[str, dict[str, float]]:
@@ -314,27 +346,52 @@ def _round(values: np.ndarray) -> list:
 Series = Callable[[np.ndarray], Any]
 """How a report holds a force series (F_i, each kind's, F̂_i): by default a list of floats
 rounded to 10 decimals; the web API passes ``app.web.compute.plot_series`` (float32 arrays,
-encoded by orjson: docs/api-contract.md, "Encoding of the web answers")."""
+encoded by orjson: docs/api-contract.md, "Encoding of the web answers"). Called with one
+series (1-D) or with several as the rows of a 2-D array: then it gives a list, one item per
+row, each as that row alone would give (one call per joint, not per series).
+
+For ``t`` and ``q`` (``positions`` of :func:`significance_summary`): given the 10-decimal
+rounded arrays, how they are held (by default lists)."""
+
+
+def _tolist(values: np.ndarray) -> list:
+    return values.tolist()
+
+
+def _mean_square_root(x: np.ndarray) -> np.ndarray:
+    """_rms over axis 0 of a non-empty x: np.mean's own sum and division (the same bits),
+    without its Python-level checks (once per joint per answer)."""
+    return np.sqrt(np.add.reduce(np.square(x), axis=0) / x.shape[0])
 
 
 def significance_summary(tv: TermValues, threshold: float | None = None,
-                         arm: Arm | None = None, series: Series | None = None
-                         ) -> dict[str, Any]:
+                         arm: Arm | None = None, series: Series | None = None,
+                         positions: Series | None = None) -> dict[str, Any]:
     """Every term's contribution to every F_i along the samples of ``tv``, ranked by share
     (relative to the joint's reference: ``arm``'s torque_limit, else the peak load), and
     each function's significance at ``threshold`` (DEFAULT_THRESHOLD when None; the
     threshold criterion ``of_peak_F``); ``"simplified"`` is left None
     (``report.significance_report`` fills it). ``series``: how the force series are held
-    (:data:`Series`; t and q are always rounded lists)."""
+    (:data:`Series`); ``positions``: how t and q, rounded to 10 decimals, are held (by
+    default lists). Paper §3–5: a term's weight is its peak |D·rate| along the motion."""
     series_of = series or _round
+    positions_of = positions or _tolist
     trajectory = tv.samples
+    N = len(tv.F)
     # each statistic once (peaks, loads, the kinds' series), reused by every field below
-    peaks_of = [_peak(vals) for vals in tv.values]
-    peak_F = [float(_peak(tv.F[:, i])) for i in range(len(tv.values))]
-    reference, reference_kinds = references(tv, arm)
-    rows_of = [kind_rows(terms, vals) for terms, vals in zip(tv.terms, tv.values)]
+    magnitudes = [np.abs(vals) for vals in tv.values]  # |term_k(t)|: peaks and loads
+    peaks_of = [x.max(axis=0) if N else np.zeros(x.shape[1]) for x in magnitudes]
+    loads = np.array([float(x.sum(axis=1).max()) if x.size else 0.0 for x in magnitudes])
+    F_rows = np.ascontiguousarray(tv.F.T)  # (n, N): each F_i contiguous
+    peak_F = [float(_peak(row)) for row in F_rows]
+    rms_F = [float(_rms(row)) for row in F_rows]
+    reference, reference_kinds = _references(loads, arm)
+    one_hot = tv.layout.one_hot if tv.layout is not None else [
+        _one_hot(np.array([KIND_CODES[t.kind] for t in terms], dtype=int)) for terms in tv.terms]
+    rows_of = [_kind_rows(hot, vals) for hot, vals in zip(one_hot, tv.values)]
     rms_by_kind = [dict(zip(KINDS, _rows_rms(rows))) for rows in rows_of]
     per_joint_kinds, totals = _shares_of(rms_by_kind)
+    F_series = series_of(F_rows) if len(F_rows) else []
     forces, ranking = [], []
     function_share: dict[str, float] = {}
     for i, (terms, vals) in enumerate(zip(tv.terms, tv.values)):
@@ -343,33 +400,31 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
         of_peak = peaks / peak_F[i] if peak_F[i] > 0 else np.zeros_like(peaks)
         order = np.argsort(-share, kind="stable").tolist()
         # Python floats once per array (tolist), not a numpy scalar per term and field
-        peak_list, rms_list = peaks.tolist(), _rms(vals).tolist()
+        peak_list = peaks.tolist()
+        rms_list = _mean_square_root(vals).tolist() if N else [0.0] * vals.shape[1]
         share_list, of_peak_list = share.tolist(), of_peak.tolist()
-        entries = []
-        for c in order:
-            term = terms[c]
-            entry = {"label": term.label, "function": term.name, "kind": term.kind,
-                     "peak": peak_list[c], "rms": rms_list[c], "share": share_list[c],
-                     "of_peak_F": of_peak_list[c]}
-            entries.append(entry)
-            ranking.append({"joint": i + 1, **entry})
-            function_share[term.name] = max(function_share.get(term.name, 0.0),
-                                            entry["of_peak_F"])
+        entries = [{"label": terms[c].label, "function": terms[c].name, "kind": terms[c].kind,
+                    "peak": peak_list[c], "rms": rms_list[c], "share": share_list[c],
+                    "of_peak_F": of_peak_list[c]} for c in order]
+        ranking += [{"joint": i + 1, **entry} for entry in entries]
+        for c in order:  # in ranking order: the order of function_significance's keys
+            name = terms[c].name
+            function_share[name] = max(function_share.get(name, 0.0), of_peak_list[c])
         rows = rows_of[i]
         forces.append({
-            "joint": i + 1, "F": series_of(tv.F[:, i]), "peak": peak_F[i],
-            "rms": float(_rms(tv.F[:, i])), "unit": unit(arm, i + 1),
+            "joint": i + 1, "F": F_series[i], "peak": peak_F[i],
+            "rms": rms_F[i], "unit": unit(arm, i + 1),
             "reference": float(reference[i]), "reference_kind": reference_kinds[i],
             "kind_shares": per_joint_kinds[i], "kind_rms": rms_by_kind[i],
             "kind_peak": dict(zip(KINDS, _rows_peak(rows))),
-            "by_kind": {k: series_of(row) for k, row in zip(KINDS, rows)},
+            "by_kind": dict(zip(KINDS, series_of(rows))),
             "terms": entries,
         })
     ranking.sort(key=lambda e: -e["share"])
     cut = DEFAULT_THRESHOLD if threshold is None else threshold
     return {
-        "n": tv.F.shape[1], "t": _round(np.asarray(trajectory.t, float)),
-        "q": _round(np.asarray(trajectory.q, float)),
+        "n": tv.F.shape[1], "t": positions_of(np.round(np.asarray(trajectory.t, float), 10)),
+        "q": positions_of(np.round(np.asarray(trajectory.q, float), 10)),
         "forces": forces, "totals": totals, "absent_kinds": absent_kinds(tv),
         "ranking": ranking, "threshold": threshold,
         "significance_threshold": cut,

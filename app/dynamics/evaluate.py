@@ -86,13 +86,20 @@ class GraphRoutine:
         return evaluate_chunked(self.schedule, inputs)
 
 
+def output_keys(n: int) -> tuple[list[tuple[int, int]], list[tuple[int, int, int]]]:
+    """The 1-based keys of the compiled outputs, in their order: the D_ij with i ≤ j, then the
+    D_ijk with j ≤ k (then the n D_i)."""
+    keys_ij = [(i, j) for i in range(1, n + 1) for j in range(i, n + 1)]
+    keys_ijk = [(i, j, k) for i in range(1, n + 1) for j in range(1, n + 1)
+                for k in range(j, n + 1)]
+    return keys_ij, keys_ijk
+
+
 def compile_model(model: DerivedModel) -> Routine:
     """Compile ``model``'s functions: inputs the joint variables, then the parameter symbols
     (a factored model: its graph's, the symbolic table's symbols in either mode)."""
     n = model.n
-    keys_ij = [(i, j) for i in range(1, n + 1) for j in range(i, n + 1)]
-    keys_ijk = [(i, j, k) for i in range(1, n + 1) for j in range(1, n + 1)
-                for k in range(j, n + 1)]
+    keys_ij, keys_ijk = output_keys(n)
     factored = model.factored_graph
     if factored is not None:
         functions = factored.functions
@@ -134,9 +141,11 @@ class Evaluator:
         """The canonical inputs (N, m) at q (N, n); see :func:`joint_variables`."""
         return joint_variables(self.model, q)
 
-    def functions(self, q: np.ndarray, values: dict[se.Symbol, float] | None = None
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """D_ij (N,n,n), D_ijk (N,n,n,n), D_i (N,n) at joint positions q (N,n)."""
+    def outputs(self, q: np.ndarray, values: dict[se.Symbol, float] | None = None
+                ) -> np.ndarray:
+        """The compiled outputs at joint positions q (N,n), as computed: (N, outputs), the
+        distinct D_ij (i ≤ j), then the distinct D_ijk (j ≤ k), then D_i, each in the order of
+        :func:`output_keys` (what :meth:`functions` scatters into full arrays)."""
         n = self.model.n
         q = np.asarray(q, dtype=float).reshape(-1, n)
         N = len(q)
@@ -145,7 +154,15 @@ class Evaluator:
         parameters = np.array([table[s] for s in routine.parameter_symbols], dtype=float)
         inputs = np.concatenate([self.joint_variables(q), np.broadcast_to(
             parameters, (N, len(parameters)))], axis=1)
-        flat = np.asarray(routine.function(inputs)).reshape(N, -1)
+        return np.asarray(routine.function(inputs)).reshape(N, -1)
+
+    def functions(self, q: np.ndarray, values: dict[se.Symbol, float] | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """D_ij (N,n,n), D_ijk (N,n,n,n), D_i (N,n) at joint positions q (N,n)."""
+        n = self.model.n
+        flat = self.outputs(q, values)
+        N = len(flat)
+        routine = self.routine
         ij, ijk = routine.ij, routine.ijk
         D_ij = np.empty((N, n, n))
         values_ij = flat[:, : len(ij)]

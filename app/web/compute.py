@@ -43,6 +43,7 @@ as before.
 from __future__ import annotations
 
 import asyncio
+import base64
 import contextlib
 import math
 import multiprocessing
@@ -96,19 +97,68 @@ class ComputeTimeLimitError(FieldError):
 
 
 # -- encoding ---------------------------------------------------------------------------------
-def plot_series(values: np.ndarray) -> np.ndarray:
+def plot_series(values: np.ndarray) -> Any:
     """A force series as the API sends it: float32 (orjson writes the shortest decimal that
     reads back to the same float32: at most 9 significant digits, relative rounding
     ≤ 6e-8), float64 where a value is beyond float32's range. FieldError (at ``motion``) when
-    a value is not finite. ``significance.Series`` for the significance report."""
+    a value is not finite. ``significance.Series`` for the significance report: a 2-D
+    ``values`` is several series, one per row (a list of them, each decided alone)."""
     array = np.asarray(values, dtype=np.float64)
     # one reduction checks both: the peak is NaN or infinite exactly when a value is
     peak = float(np.abs(array).max()) if array.size else 0.0
     if not math.isfinite(peak):
         raise FieldError(("motion",), "the results are not finite (values too large?)")
+    if array.ndim == 2:
+        if peak > FLOAT32_MAX:  # some row beyond float32: each row decides for itself
+            return [plot_series(row) for row in array]
+        return list(array.astype(np.float32))  # each row a C-contiguous view
     if peak > FLOAT32_MAX:
         return np.ascontiguousarray(array)
     return array.astype(np.float32)
+
+
+SERIES_ENCODINGS = ("lists", "base64")
+"""How a significance answer's series are written (the request's ``series``): JSON lists of
+numbers (the default), or each series packed in one string (:func:`packed`)."""
+
+
+def packed(array: np.ndarray) -> dict[str, Any]:
+    """A series in a compact form: ``{"dtype": "float32" | "float64", "base64": ...}``, the
+    base64 of its values little-endian, with ``"shape": [rows, columns]`` for a 2-D array
+    (rows one after another). Decoded, the very numbers of the list form: JSON's decimal of a
+    float32 reads back to the same float32, of a float64 to the same float64."""
+    dtype = "<f4" if array.dtype == np.float32 else "<f8"
+    data = np.ascontiguousarray(array, dtype=dtype).tobytes()
+    item: dict[str, Any] = {"dtype": "float32" if dtype == "<f4" else "float64",
+                            "base64": base64.b64encode(data).decode("ascii")}
+    if array.ndim == 2:
+        item["shape"] = list(array.shape)
+    return item
+
+
+def packed_series(values: np.ndarray) -> Any:
+    """:func:`plot_series`, each series packed (``series: "base64"``): the same float32 (or
+    float64 beyond float32's range) and the same FieldError for a value not finite."""
+    held = plot_series(values)
+    return [packed(row) for row in held] if isinstance(held, list) else packed(held)
+
+
+def _finite_positions(values: np.ndarray) -> np.ndarray:
+    if not np.isfinite(values).all():
+        raise FieldError(("motion",), "the results are not finite (values too large?)")
+    return values
+
+
+def packed_positions(values: np.ndarray) -> dict[str, Any]:
+    """t or q (rounded to 10 decimals) packed as float64 (``series: "base64"``)."""
+    return packed(_finite_positions(np.asarray(values, dtype=np.float64)))
+
+
+def list_positions(values: np.ndarray) -> np.ndarray:
+    """t or q as they are: orjson writes a float64 array as the lists ``tolist`` would give,
+    byte for byte, without making a Python float of each number (a value not finite is
+    written null, which :func:`encode` refuses)."""
+    return values
 
 
 _NULLABLE = re.compile(rb'"(?:threshold|simplified|velocity_to_gravity|velocity_to_inertia'
@@ -177,8 +227,10 @@ def significance_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
     # the (seconds-long) box search only when a workspace is asked for: the page's threshold
     # slider sends none and gets the error along the motion
     box = workspace_box(arm, workspace) if workspace is not None else None
+    compact = args.get("series", "lists") == "base64"
     report = significance_report(model, trajectory, threshold=threshold, workspace=samples,
-                                 box=box, series=plot_series)
+                                 box=box, series=packed_series if compact else plot_series,
+                                 positions=packed_positions if compact else list_positions)
     return encode(report, "motion", args["max_bytes"])
 
 

@@ -412,6 +412,10 @@ class SignificanceRequest(Strict):
         "with a motion: the box the simplified model's error is searched over; without one: "
         "also the samples the terms are weighed over (docs/motions.md, Workspace sampling)"))
     lock: LockMap | None = None
+    series: Literal["lists", "base64"] = Field("lists", description=(
+        "how the answer's series (t, q, forces[].F, forces[].by_kind, simplified.F) are "
+        "written: JSON lists of numbers, or each as {dtype, base64[, shape]}, the base64 of "
+        "its values little-endian (docs/api-contract.md, Encoding of the web answers)"))
 
 
 class SpeedsRequest(Strict):

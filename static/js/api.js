@@ -50,6 +50,60 @@ export const get = (path, opts) => api("GET", path, undefined, opts);
 export const post = (path, body, opts) => api("POST", path, body ?? {}, opts);
 export const put = (path, body, opts) => api("PUT", path, body, opts);
 
+// A significance answer asked for with series: "base64" (docs/api-contract.md, Encoding of the
+// web answers) in the list form: each packed series {dtype, base64[, shape]} — the base64 of its
+// values little-endian — becomes a plain array of its numbers (rows of a 2-D one), in place.
+// The same numbers as the list form's, to float32 rounding: a float32 as its exact value, not
+// the shortest decimal JSON writes (format.js csvNumber prints it so); float64 exactly.
+export function unpackSeries(value) {
+  if (Array.isArray(value)) {
+    for (let i = 0; i < value.length; i += 1) {
+      if (value[i] !== null && typeof value[i] === "object") value[i] = unpackSeries(value[i]);
+    }
+    return value;
+  }
+  if (value === null || typeof value !== "object") return value;
+  if (typeof value.base64 === "string" && typeof value.dtype === "string") return unpacked(value);
+  for (const key of Object.keys(value)) value[key] = unpackSeries(value[key]);
+  return value;
+}
+
+const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
+const BASE64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+const SEXTET = new Uint8Array(128);
+for (let i = 0; i < 64; i += 1) SEXTET[BASE64.charCodeAt(i)] = i;
+
+// The bytes of base64 `text` (a table, not atob and a copy: half the time, in a fresh buffer
+// that a Float32Array can view whole).
+function base64Bytes(text) {
+  const pad = text.endsWith("==") ? 2 : text.endsWith("=") ? 1 : 0;
+  const bytes = new Uint8Array((text.length / 4) * 3 - pad);
+  let j = 0;
+  for (let i = 0; i < text.length; i += 4) {
+    const v = (SEXTET[text.charCodeAt(i)] << 18) | (SEXTET[text.charCodeAt(i + 1)] << 12)
+      | (SEXTET[text.charCodeAt(i + 2)] << 6) | SEXTET[text.charCodeAt(i + 3)];
+    bytes[j++] = v >> 16;
+    if (j < bytes.length) bytes[j++] = (v >> 8) & 255;
+    if (j < bytes.length) bytes[j++] = v & 255;
+  }
+  return bytes;
+}
+
+function unpacked({ dtype, base64, shape }) {
+  const bytes = base64Bytes(base64);
+  const size = dtype === "float32" ? 4 : 8;
+  const count = bytes.length / size;
+  const view = new DataView(bytes.buffer);
+  const typed = !LITTLE_ENDIAN ? null : size === 4 ? new Float32Array(bytes.buffer) : new Float64Array(bytes.buffer);
+  const values = new Array(count); // a plain array (a loop: Array.from of a typed array is 10 x slower)
+  for (let i = 0; i < count; i += 1) {
+    values[i] = typed ? typed[i] : size === 4 ? view.getFloat32(4 * i, true) : view.getFloat64(8 * i, true);
+  }
+  if (!shape) return values;
+  const [rows, columns] = shape;
+  return Array.from({ length: rows }, (_, r) => values.slice(r * columns, (r + 1) * columns));
+}
+
 // A derivation: POST, then follow its server-sent events until it ends; resolves with the
 // finished job (GET /api/derivations/{id}). onProgress({status, progress, stage}). Aborting
 // `signal` stops following (the job itself runs on: its result is cached for the same arm).

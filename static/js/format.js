@@ -14,3 +14,19 @@ export function pct(value) {
   if (value === null || value === undefined) return "–";
   return `${(100 * value).toFixed(value < 0.01 ? 2 : 1)} %`;
 }
+
+// The shortest decimal that reads back to the float32 `value` (a number that is exactly a
+// float32: a packed series' value, api.js unpackSeries), as the list form of the answer writes
+// it (orjson); any other number as String() writes it. For the CSV downloads, so that they read
+// as before the page asked for packed series. (p digits round-trip ⇒ p + 1 do: a binary search.)
+export function csvNumber(value) {
+  if (typeof value !== "number" || value === 0 || !Number.isFinite(value) || Math.fround(value) !== value) return String(value);
+  let low = 1;
+  let high = 9; // 9 significant digits always read back to the same float32
+  while (low < high) {
+    const mid = (low + high) >> 1;
+    if (Math.fround(Number(value.toPrecision(mid))) === value) high = mid;
+    else low = mid + 1;
+  }
+  return String(Number(value.toPrecision(low)));
+}

@@ -5,7 +5,7 @@
 // the light theme's values where there are none, as in the report). Imports only format.js (the
 // report's inlining joins the modules and drops their import lines).
 
-import { fmt, pct } from "./format.js";
+import { csvNumber, fmt, pct } from "./format.js";
 
 // The plots follow the page's colours (dark mode included): transparent paper, the page's ink.
 export function theme() {
@@ -105,7 +105,7 @@ export function plotCsv(div) {
   const t = data[0]?.x || [];
   const quote = (s) => `"${String(s).replaceAll('"', '""')}"`;
   const header = ["t (s)", ...data.map((d) => `${d.name} (${d.meta || ""})`)].map(quote).join(",");
-  const rows = t.map((x, i) => [x, ...data.map((d) => d.y[i])].join(","));
+  const rows = t.map((x, i) => [x, ...data.map((d) => d.y[i])].map(csvNumber).join(","));
   return [header, ...rows].join("\n") + "\n";
 }
 

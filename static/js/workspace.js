@@ -8,6 +8,7 @@
 
 import { forceTraces, keptAt, plotlyReady } from "./analysis.js";
 import { DEG, clear, el, fmt, pct } from "./util.js";
+import { csvNumber } from "./format.js";
 
 export const DEFAULT_WORKSPACE = { samples: 500, seed: 0, velocity: null, acceleration: null, joints: null };
 export const SAMPLE_LIMIT = 5000; // the page's cap on N (the API's is larger; the plots draw every sample)
@@ -194,7 +195,7 @@ export function sampleCsv(div, report) {
   const units = (report.forces || []).map((f) => (f.unit === "N" ? "m" : "rad"));
   const header = ["sample", ...Array.from({ length: n }, (_, i) => `q${i + 1} (${units[i] || ""})`),
     ...data.map((d) => `${d.name} (${d.meta || ""})`)].map(quote).join(",");
-  const rows = report.t.map((s, i) => [s, ...(report.q?.[i] || []), ...data.map((d) => d.y[i])].join(","));
+  const rows = report.t.map((s, i) => [s, ...(report.q?.[i] || []), ...data.map((d) => d.y[i])].map(csvNumber).join(","));
   return [header, ...rows].join("\n") + "\n";
 }
 

@@ -114,7 +114,7 @@ async def significance(body: SignificanceRequest, engine: EngineDep, compute: Co
     return await _computed(engine, compute, "significance", arm,
                            body.model_dump_json(exclude={"arm", "lock"}), {
         "motion": body.motion, "threshold": body.threshold, "workspace": body.workspace,
-        "max_bytes": settings.max_answer_bytes})
+        "series": body.series, "max_bytes": settings.max_answer_bytes})
 
 
 @router.post("/significance/speeds", responses=BUSY, response_model=dict[str, Any])

@@ -4,7 +4,7 @@
 // The analysis runs along the motion or over the workspace box (state.sampling; workspace.js):
 // the box's results are per-sample distributions, labelled with the box's conditions.
 
-import { Latest, isAbort, post } from "../api.js";
+import { Latest, isAbort, post, unpackSeries } from "../api.js";
 import * as A from "../analysis.js";
 import { loadPlotly } from "../plotly.js";
 import { $, debounce, markStale, message, staleReason } from "../util.js";
@@ -122,7 +122,8 @@ async function analyse() {
   buttons();
   try {
     const along = overBox ? { workspace: W.workspaceSpec(arm, workspace) } : { motion: A.motionSpec(motion) };
-    const report = await post("/api/significance", { arm, ...along, threshold }, { signal });
+    // the series packed (base64 of float32): no decimals to write on the server or parse here
+    const report = unpackSeries(await post("/api/significance", { arm, ...along, threshold, series: "base64" }, { signal }));
     if (signal.aborted) return;
     message("#analysis-messages", "");
     clock.stage("drawing");
