@@ -6,10 +6,15 @@ so it hardly depends on what else the machine runs; the load average is printed 
 
 * in a compute process (``app.web.compute``): sampling the motion, ``term_values`` (the
   compiled evaluation), ``significance_summary`` (ranking, shares, series), ``encode``
-  (orjson + the finiteness check), and pickling the task's arguments and its answer;
+  (orjson + the finiteness check), and pickling the task's arguments and its answer. Three
+  ways, each motion through all three in turn (so they share the machine's conditions):
+  *before* (``answer_before``: the code before this work, the list form), *now, lists* (the
+  default answer: the same bytes as before, checked) and *now, base64* (``series: "base64"``,
+  what the page asks for: each series packed);
 * in the HTTP process: parsing and validating the body (pydantic), the route's own work
   (arm, limits, cache keys), and the hand-over to a compute process and back (the
-  executor's threads and pipes, a task that returns a 412 kB answer at once, 20 in flight).
+  executor's threads and pipes, a task that returns an answer of either size at once, 20 in
+  flight).
 
 What is left of the HTTP process's CPU per answer (``bench_web``'s figure) is uvicorn's
 HTTP parsing and response, the middleware and FastAPI's routing.
@@ -24,19 +29,24 @@ import json
 import os
 import pickle
 import time
+from collections.abc import Callable
+from typing import Any
 
+from benchmarks import answer_before
 from benchmarks.bench_web import fresh_motion
 
 ARM = "puma560"
 ANSWERS = 100
 HANDOVERS = 600
 IN_FLIGHT = 20
-ANSWER_BYTES = 412_674  # a PUMA 560 answer of 500 samples
+ANSWER_BYTES = 412_674  # a PUMA 560 answer of 500 samples before (and in the list form now)
+STAGES = ("sample motion", "term_values", "summary", "encode", "pickle args + answer")
+_sizes: dict[str, int] = {}  # the answers' sizes measured by compute_stages, by way
 
 
 def echo(model: object, args: dict) -> bytes:
     """A task that costs nothing (module level: pickled by name to the compute process)."""
-    return b"x" * ANSWER_BYTES
+    return b"x" * args.get("bytes", ANSWER_BYTES)
 
 
 def _load() -> str:
@@ -47,41 +57,64 @@ def compute_stages() -> None:
     from app.analysis.motion import sample_motion
     from app.analysis.significance import significance_summary, term_values
     from app.arm_files import load_arm
-    from app.web.compute import encode, plot_series
+    from app.web.compute import (
+        encode,
+        list_positions,
+        packed_positions,
+        packed_series,
+        plot_series,
+    )
     from app.web.engine import arm_key
     from app.web.tasks import derivation
 
     arm = load_arm(ARM)
     model = pickle.loads(pickle.dumps(derivation(  # as a compute process gets it
         {"arm": arm, "mode": "symbolic", "describe": False}, lambda f, s: None)["symbolic"]))
-    encode(significance_summary(term_values(model, sample_motion(arm, fresh_motion(0))),
-                                None, arm, plot_series), "motion", 10**9)  # compiled once
-    stages = dict.fromkeys(("sample motion", "term_values", "summary", "encode",
-                            "pickle args + answer"), 0.0)
+    Way = tuple[Callable[..., Any], Callable[..., dict[str, Any]]]
+    ways: dict[str, Way] = {
+        "before": (answer_before.term_values, lambda tv: answer_before.significance_summary(
+            tv, None, arm, plot_series)),
+        "now, lists": (term_values, lambda tv: significance_summary(
+            tv, None, arm, plot_series, list_positions)),
+        "now, base64": (term_values, lambda tv: significance_summary(
+            tv, None, arm, packed_series, packed_positions)),
+    }
+    for evaluate, summarise in ways.values():  # compiled once
+        encode(summarise(evaluate(model, sample_motion(arm, fresh_motion(0)))), "motion", 10**9)
+    spent = {way: dict.fromkeys(STAGES, 0.0) for way in ways}
     began = _load()
     for index in range(ANSWERS):
         spec = fresh_motion(20_000 + index)
-        t0 = time.process_time()
-        samples = sample_motion(arm, spec)
-        t1 = time.process_time()
-        values = term_values(model, samples)
-        t2 = time.process_time()
-        report = significance_summary(values, None, arm, plot_series)
-        t3 = time.process_time()
-        content = encode(report, "motion", 10**9)
-        t4 = time.process_time()
-        pickle.loads(pickle.dumps(("significance", 1.0, ("symbolic", "key"), arm_key(arm),
-                                   None, {"motion": spec, "threshold": None})))
-        pickle.loads(pickle.dumps(("ok", content)))
-        t5 = time.process_time()
-        for stage, seconds in zip(stages, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
-            stages[stage] += seconds
-    total = sum(stages.values())
-    print(f"compute process, CPU per answer ({ARM}, 500 samples, {ANSWERS} distinct motions; "
-          f"{began} -> {_load()}):")
-    for stage, seconds in stages.items():
-        print(f"  {stage:22s} {1000 * seconds / ANSWERS:6.2f} ms")
-    print(f"  {'in all':22s} {1000 * total / ANSWERS:6.2f} ms ({len(content) / 1000:.1f} kB)")
+        answers = {}
+        for way, (evaluate, summarise) in ways.items():
+            t0 = time.process_time()
+            samples = sample_motion(arm, spec)
+            t1 = time.process_time()
+            values = evaluate(model, samples)
+            t2 = time.process_time()
+            report = summarise(values)
+            t3 = time.process_time()
+            content = encode(report, "motion", 10**9)
+            t4 = time.process_time()
+            pickle.loads(pickle.dumps(("significance", 1.0, ("symbolic", "key"), arm_key(arm),
+                                       None, {"motion": spec, "threshold": None})))
+            pickle.loads(pickle.dumps(("ok", content)))
+            t5 = time.process_time()
+            for stage, seconds in zip(STAGES, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
+                spent[way][stage] += seconds
+            answers[way] = content
+        if answers["now, lists"] != answers["before"]:
+            raise AssertionError(f"motion {index}: the list form's bytes are not as before")
+        _sizes.update((way, len(content)) for way, content in answers.items())
+    print(f"compute process, CPU per answer ({ARM}, 500 samples, {ANSWERS} distinct motions, "
+          f"each through the three ways in turn; {began} -> {_load()}); the list form's bytes "
+          f"checked equal to before's:")
+    print(f"  {'':22s} " + "".join(f"{way:>13s}" for way in ways))
+    for stage in (*STAGES, "in all"):
+        figures = [sum(spent[way].values()) if stage == "in all" else spent[way][stage]
+                   for way in ways]
+        print(f"  {stage:22s} " + "".join(f"{1000 * f / ANSWERS:10.2f} ms" for f in figures))
+    print(f"  {'answer':22s} " + "".join(f"{_sizes[way] / 1000:10.1f} kB" for way in ways))
 
 
 def http_stages() -> None:
@@ -109,26 +142,32 @@ def http_stages() -> None:
     pool = compute.ComputePool(2)
     pool.start()
 
-    async def handovers(count: int) -> None:
+    async def handovers(count: int, size: int) -> None:
         gate = asyncio.Semaphore(IN_FLIGHT)
 
         async def one() -> None:
             async with gate:
-                await asyncio.wrap_future(pool._pool().submit(echo, None, {}))
+                await asyncio.wrap_future(pool._pool().submit(echo, None, {"bytes": size}))
         await asyncio.gather(*(one() for _ in range(count)))
 
+    sizes = {"lists": _sizes.get("now, lists", ANSWER_BYTES),
+             "base64": _sizes.get("now, base64", ANSWER_BYTES)}
+    handed: dict[str, float] = {}
     try:
-        asyncio.run(handovers(40))  # the processes started and warm
-        t3 = time.process_time()
-        asyncio.run(handovers(HANDOVERS))
-        t4 = time.process_time()
+        asyncio.run(handovers(40, ANSWER_BYTES))  # the processes started and warm
+        for _ in range(2):  # in turn, twice: both under the same conditions
+            for form, size in sizes.items():
+                t3 = time.process_time()
+                asyncio.run(handovers(HANDOVERS // 2, size))
+                handed[form] = handed.get(form, 0.0) + time.process_time() - t3
     finally:
         pool.stop()
     print(f"HTTP process, CPU per request ({HANDOVERS} requests; {began} -> {_load()}):")
     print(f"  {'parse + validate':22s} {1000 * (t1 - t0) / HANDOVERS:6.3f} ms")
     print(f"  {'route work':22s} {1000 * (t2 - t1) / HANDOVERS:6.3f} ms")
-    print(f"  {'hand-over and back':22s} {1000 * (t4 - t3) / HANDOVERS:6.3f} ms "
-          f"({ANSWER_BYTES / 1000:.0f} kB answer, {IN_FLIGHT} in flight, 2 processes)")
+    for form, size in sizes.items():
+        print(f"  {'hand-over and back':22s} {1000 * handed[form] / HANDOVERS:6.3f} ms "
+              f"({size / 1000:.0f} kB answer: {form}; {IN_FLIGHT} in flight, 2 processes)")
 
 
 def main() -> None:

@@ -111,15 +111,17 @@ async def _health(port: int, stop: asyncio.Event | None, count: int,
 
 
 async def _load(port: int, distinct: bool, counter: Iterator[int], *, clients: int,
-                requests: int, health: bool = False) -> dict[str, float]:
+                requests: int, health: bool = False, series: str = "lists"
+                ) -> dict[str, float]:
     latencies: list[float] = []
+    extra = {} if series == "lists" else {"series": series}  # lists: the API's default
 
     async def client_loop() -> None:
         reader, writer = await asyncio.open_connection("127.0.0.1", port, limit=2**22)
         try:
             for _ in range(requests):
                 motion = fresh_motion(next(counter) if distinct else 0)
-                body = json.dumps({"arm": ARM, "motion": motion}).encode()
+                body = json.dumps({"arm": ARM, "motion": motion, **extra}).encode()
                 begin = time.perf_counter()
                 status, content = await _post(reader, writer, port, "/api/significance", body)
                 latencies.append(time.perf_counter() - begin)
@@ -214,16 +216,23 @@ def _significance(port: int, server_pid: int) -> None:
         asyncio.run(_load(port, True, counter, clients=CLIENTS, requests=2))
     idle = asyncio.run(_health(port, None, HEALTH_IDLE_REQUESTS, HEALTH_EVERY))
     idle_p95 = 1000 * _percentile(idle, 0.95)
-    for distinct in (False, True):
-        label = "distinct motions (computed)" if distinct else "repeated motion (answer cache)"
+    loads = (("repeated motion (answer cache), series as lists (the API's default)", False,
+              "lists"),
+             ("distinct motions (computed), series as lists (the API's default)", True,
+              "lists"),
+             ('distinct motions (computed), series: "base64" (what the page asks for)', True,
+              "base64"))
+    for label, distinct, series in loads:
         one = asyncio.run(_load(port, distinct, counter, clients=1,
-                                requests=ONE_CLIENT_REQUESTS))
+                                requests=ONE_CLIENT_REQUESTS, series=series))
         before, client_before = _cpu_seconds(server_pid), time.process_time()
+        load_before = os.getloadavg()[0]
         many = asyncio.run(_load(port, distinct, counter, clients=CLIENTS,
-                                 requests=REQUESTS_PER_CLIENT, health=distinct))
+                                 requests=REQUESTS_PER_CLIENT, health=distinct,
+                                 series=series))
         after, client_after = _cpu_seconds(server_pid), time.process_time()
         ratio = many["throughput_per_s"] / one["throughput_per_s"]
-        print(f"  {label}:")
+        print(f"  {label} (load average {load_before:.2f} -> {os.getloadavg()[0]:.2f}):")
         print(f"    1 client   p50 {one['p50_ms']:7.1f} ms  p95 {one['p95_ms']:7.1f} ms  "
               f"{one['throughput_per_s']:6.1f} req/s ({one['requests']} requests)")
         print(f"    {CLIENTS} clients p50 {many['p50_ms']:7.1f} ms  p95 {many['p95_ms']:7.1f} ms  "
@@ -238,8 +247,8 @@ def _significance(port: int, server_pid: int) -> None:
               f"{per * (client_after - client_before):5.2f} ms")
         if distinct:
             loaded = many["health_p95_ms"]
-            print(f"  /api/health p95 idle {idle_p95:6.2f} ms, under the {CLIENTS}-client "
-                  f"distinct load {loaded:6.2f} ms ({many['health_requests']} requests): "
+            print(f"    /api/health p95 idle {idle_p95:6.2f} ms, under this {CLIENTS}-client "
+                  f"load {loaded:6.2f} ms ({many['health_requests']} requests): "
                   f"{loaded / idle_p95:5.1f} x (goal <= {HEALTH_GOAL:g} x) "
                   f"{verdict(loaded <= HEALTH_GOAL * idle_p95)}")
 

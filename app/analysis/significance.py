@@ -47,6 +47,7 @@ class TermValues:
     F: np.ndarray  # (N, n)
     samples: Samples
     layout: TermLayout | None = None  # the model's (term_values): its kinds' one-hot, once
+    every: np.ndarray | None = None  # (N, all terms): ``values`` are views of its columns
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,12 @@ class TermLayout:
     #                                 J_a (n) | b (n) | f (n)]: function_index without the
     #                                 full D_ij, D_ijk arrays
     one_hot: list[np.ndarray]  # per joint, (terms, KINDS): 1 where the term is of the kind
+    bounds: list[tuple[int, int]]  # per joint, its terms' columns in the arrays of all terms
+    all_output_index: np.ndarray  # output_index of every joint, one after another
+    all_rate_index: np.ndarray
+    all_multiplicity: np.ndarray
+    pairs: tuple[np.ndarray, np.ndarray]  # j, k of the q̇_j q̇_k rates (np.triu_indices(n))
+    words: list[list[tuple[str, str, str]]]  # per joint, each term's (label, name, kind)
 
 
 def _term_layout(model: DerivedModel) -> TermLayout:
@@ -114,8 +121,16 @@ def _term_layout(model: DerivedModel) -> TermLayout:
         multiplicity.append(np.array(m, dtype=float))
         kinds.append(np.array(k, dtype=int))
     one_hot = [_one_hot(codes) for codes in kinds]
+    ends = np.cumsum([len(t) for t in terms]).tolist()
+    bounds = list(zip([0, *ends[:-1]], ends))
     return TermLayout(terms, function_index, rate_index, multiplicity, kinds, output_index,
-                      one_hot)
+                      one_hot, bounds, _joined(output_index, int), _joined(rate_index, int),
+                      _joined(multiplicity, float), np.triu_indices(n),
+                      [[(t.label, t.name, t.kind) for t in joint] for joint in terms])
+
+
+def _joined(arrays: list[np.ndarray], dtype: type) -> np.ndarray:
+    return np.concatenate(arrays).astype(dtype) if arrays else np.zeros(0, dtype=dtype)
 
 
 _layouts: PerModel[TermLayout] = PerModel(_term_layout)
@@ -137,15 +152,18 @@ def term_values(model: DerivedModel, samples: Samples,
     outputs = evaluator(model).outputs(samples.q, values)
     N, n = len(outputs), model.n
     qd, qdd = np.asarray(samples.qd, float), np.asarray(samples.qdd, float)
-    j, k = np.triu_indices(n)
+    layout = term_layout(model)
+    j, k = layout.pairs
     rates = np.concatenate([qdd, qd[:, j] * qd[:, k], np.ones((N, 1)), qd, sign(qd)], axis=1)
     drive = np.broadcast_to(coefficients(model.params, values).reshape(1, -1), (N, 3 * n))
     functions = np.concatenate([outputs, drive], axis=1)
-    layout = term_layout(model)
-    per_joint = [functions[:, f] * rates[:, r] * m for f, r, m in
-                 zip(layout.output_index, layout.rate_index, layout.multiplicity)]
-    F = np.stack([v.sum(axis=1) for v in per_joint], axis=1)
-    return TermValues(layout.terms, per_joint, F, samples, layout)
+    # every term at once, (N, terms); each joint's terms a view of its columns
+    every = functions[:, layout.all_output_index] * rates[:, layout.all_rate_index] \
+        * layout.all_multiplicity
+    per_joint = [every[:, a:b] for a, b in layout.bounds]
+    F = np.stack([v.sum(axis=1) for v in per_joint], axis=1) if per_joint else \
+        np.zeros((N, 0))
+    return TermValues(layout.terms, per_joint, F, samples, layout, every)
 
 
 def _peak(x: np.ndarray, axis: int = 0) -> np.ndarray:
@@ -234,7 +252,8 @@ def _rows_rms(rows: np.ndarray) -> list[float]:
     """The RMS of each row (one reduction for all kinds, not one per kind)."""
     if not rows.shape[1]:
         return [0.0] * len(rows)
-    return np.sqrt(np.mean(np.square(rows), axis=1)).tolist()
+    # np.mean's own sum and division (the same bits), without its Python-level checks
+    return np.sqrt(np.add.reduce(np.square(rows), axis=1) / rows.shape[1]).tolist()
 
 
 def _rows_peak(rows: np.ndarray) -> list[float]:
@@ -379,12 +398,22 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
     trajectory = tv.samples
     N = len(tv.F)
     # each statistic once (peaks, loads, the kinds' series), reused by every field below
-    magnitudes = [np.abs(vals) for vals in tv.values]  # |term_k(t)|: peaks and loads
-    peaks_of = [x.max(axis=0) if N else np.zeros(x.shape[1]) for x in magnitudes]
+    if tv.every is not None and tv.layout is not None and N:  # one reduction for all terms
+        every = np.abs(tv.every)  # |term_k(t)|: peaks and loads
+        magnitudes = [every[:, a:b] for a, b in tv.layout.bounds]
+        peaks_all = every.max(axis=0)
+        rms_all = _mean_square_root(tv.every).tolist()
+        peaks_of = [peaks_all[a:b] for a, b in tv.layout.bounds]
+        rms_of = [rms_all[a:b] for a, b in tv.layout.bounds]
+    else:
+        magnitudes = [np.abs(vals) for vals in tv.values]
+        peaks_of = [x.max(axis=0) if N else np.zeros(x.shape[1]) for x in magnitudes]
+        rms_of = [_mean_square_root(vals).tolist() if N else [0.0] * vals.shape[1]
+                  for vals in tv.values]
     loads = np.array([float(x.sum(axis=1).max()) if x.size else 0.0 for x in magnitudes])
     F_rows = np.ascontiguousarray(tv.F.T)  # (n, N): each F_i contiguous
     peak_F = [float(_peak(row)) for row in F_rows]
-    rms_F = [float(_rms(row)) for row in F_rows]
+    rms_F = _rows_rms(F_rows)  # each row alone, as _rms of it: the same bits
     reference, reference_kinds = _references(loads, arm)
     one_hot = tv.layout.one_hot if tv.layout is not None else [
         _one_hot(np.array([KIND_CODES[t.kind] for t in terms], dtype=int)) for terms in tv.terms]
@@ -401,15 +430,19 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
         order = np.argsort(-share, kind="stable").tolist()
         # Python floats once per array (tolist), not a numpy scalar per term and field
         peak_list = peaks.tolist()
-        rms_list = _mean_square_root(vals).tolist() if N else [0.0] * vals.shape[1]
+        rms_list = rms_of[i]
         share_list, of_peak_list = share.tolist(), of_peak.tolist()
-        entries = [{"label": terms[c].label, "function": terms[c].name, "kind": terms[c].kind,
-                    "peak": peak_list[c], "rms": rms_list[c], "share": share_list[c],
-                    "of_peak_F": of_peak_list[c]} for c in order]
+        words = tv.layout.words[i] if tv.layout is not None else [
+            (t.label, t.name, t.kind) for t in terms]
+        entries = []
+        for c in order:  # in ranking order (also the order of function_significance's keys)
+            label, name, kind = words[c]
+            value = of_peak_list[c]
+            entries.append({"label": label, "function": name, "kind": kind,
+                            "peak": peak_list[c], "rms": rms_list[c], "share": share_list[c],
+                            "of_peak_F": value})
+            function_share[name] = max(function_share.get(name, 0.0), value)
         ranking += [{"joint": i + 1, **entry} for entry in entries]
-        for c in order:  # in ranking order: the order of function_significance's keys
-            name = terms[c].name
-            function_share[name] = max(function_share.get(name, 0.0), of_peak_list[c])
         rows = rows_of[i]
         forces.append({
             "joint": i + 1, "F": F_series[i], "peak": peak_F[i],

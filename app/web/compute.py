@@ -43,7 +43,7 @@ as before.
 from __future__ import annotations
 
 import asyncio
-import base64
+import binascii
 import contextlib
 import math
 import multiprocessing
@@ -130,7 +130,7 @@ def packed(array: np.ndarray) -> dict[str, Any]:
     dtype = "<f4" if array.dtype == np.float32 else "<f8"
     data = np.ascontiguousarray(array, dtype=dtype).tobytes()
     item: dict[str, Any] = {"dtype": "float32" if dtype == "<f4" else "float64",
-                            "base64": base64.b64encode(data).decode("ascii")}
+                            "base64": binascii.b2a_base64(data, newline=False).decode("ascii")}
     if array.ndim == 2:
         item["shape"] = list(array.shape)
     return item
@@ -138,9 +138,18 @@ def packed(array: np.ndarray) -> dict[str, Any]:
 
 def packed_series(values: np.ndarray) -> Any:
     """:func:`plot_series`, each series packed (``series: "base64"``): the same float32 (or
-    float64 beyond float32's range) and the same FieldError for a value not finite."""
+    float64 beyond float32's range) and the same FieldError for a value not finite. Rows of
+    float32 are cut from one buffer (one conversion per joint, not per series)."""
     held = plot_series(values)
-    return [packed(row) for row in held] if isinstance(held, list) else packed(held)
+    if not isinstance(held, list):
+        return packed(held)
+    if not held or not len(held[0]) or any(row.dtype != np.float32 for row in held):
+        return [packed(row) for row in held]
+    data = memoryview(np.ascontiguousarray(held, dtype="<f4").tobytes())
+    step = 4 * len(held[0])
+    return [{"dtype": "float32", "base64": binascii.b2a_base64(
+        data[at: at + step], newline=False).decode("ascii")}
+        for at in range(0, len(data), step)]
 
 
 def _finite_positions(values: np.ndarray) -> np.ndarray:

@@ -282,8 +282,9 @@ class Sinusoid(_Spec):
         t = np.linspace(0.0, self.duration, self.samples)
         omega = 2 * np.pi * frequency
         angle = np.outer(t, omega) + phase
-        return (t, centre + amplitude * np.sin(angle), amplitude * omega * np.cos(angle),
-                -amplitude * omega**2 * np.sin(angle))
+        sine = np.sin(angle)  # once for q and q̈
+        return (t, centre + amplitude * sine, amplitude * omega * np.cos(angle),
+                -amplitude * omega**2 * sine)
 
     def limit_field(self, arm: Arm, joint: int, out: Outside) -> Loc:
         centre = per_joint(arm, self.centre, ("motion", "centre"))[joint]
