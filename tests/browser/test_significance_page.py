@@ -10,6 +10,8 @@ import csv
 import io
 from pathlib import Path
 
+import httpx
+import numpy as np
 import pytest
 
 from tests.browser.test_explorer import open_page, run_analysis
@@ -139,4 +141,38 @@ def test_csv_download_has_every_series_with_units(context, live_server, artifact
     assert [float(v) for v in body[0][1:]] == pytest.approx(first)
     page.locator("#plot-F3").locator("xpath=..").screenshot(
         path=str(artifacts / "significance-csv-button.png"))
+    assert not page.errors
+
+
+def test_the_page_asks_for_packed_series_and_holds_the_list_forms_numbers(context, live_server):
+    """The page asks for ``series: "base64"`` (issue 12: far less for the server to write)
+    and, unpacked, holds the numbers of the list form: t and q exactly, each force series
+    the same float32; its CSV prints them as the list form writes them."""
+    page = open_page(context, live_server, view=False)
+    bodies: list[dict] = []
+    page.on("request", lambda r: bodies.append(r.post_data_json)
+            if r.url.endswith("/api/significance") else None)
+    run_analysis(page)
+    assert bodies and all(body["series"] == "base64" for body in bodies)
+    asked = {key: value for key, value in bodies[-1].items() if key != "series"}
+    listed = httpx.post(f"{live_server}/api/significance", json=asked, timeout=120).json()
+    held = page.evaluate("""() => {
+        const r = window.termscope.state.significance.report;
+        return {t: r.t, q: r.q, F: r.forces.map(f => f.F), by_kind: r.forces.map(f => f.by_kind),
+                plain: [r.t, r.q, r.forces[0].F].every(Array.isArray)};
+    }""")
+    assert held["plain"]  # plain arrays, as from the list form
+    assert held["t"] == listed["t"] and held["q"] == listed["q"]
+    for force, F, by_kind in zip(listed["forces"], held["F"], held["by_kind"], strict=True):
+        assert np.array_equal(np.float32(F), np.float32(force["F"]))
+        assert by_kind.keys() == force["by_kind"].keys()
+        for kind, series in force["by_kind"].items():
+            assert np.array_equal(np.float32(by_kind[kind]), np.float32(series))
+    with page.expect_download() as info:
+        page.click("#csv-F1")
+    rows = list(csv.reader(io.StringIO(Path(info.value.path()).read_text(encoding="utf-8"))))
+    assert rows[0][1].startswith("F1 exact")
+    # each number reads back to the very double of the list form (its shortest decimal)
+    assert [float(row[0]) for row in rows[1:]] == listed["t"]
+    assert [float(row[1]) for row in rows[1:]] == listed["forces"][0]["F"]
     assert not page.errors
