@@ -10,7 +10,8 @@ so it hardly depends on what else the machine runs; the load average is printed 
   ways, each motion through all three in turn (so they share the machine's conditions):
   *before* (``answer_before``: the code before this work, the list form), *now, lists* (the
   default answer: the same bytes as before, checked) and *now, base64* (``series: "base64"``,
-  what the page asks for: each series packed);
+  what the page asks for: each series packed). Sampling the motion is the same code in all
+  three (its columns differ by the measurement's noise alone: a scale for the others);
 * in the HTTP process: parsing and validating the body (pydantic), the route's own work
   (arm, limits, cache keys), and the hand-over to a compute process and back (the
   executor's threads and pipes, a task that returns an answer of either size at once, 20 in
