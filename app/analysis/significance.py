@@ -72,6 +72,7 @@ class TermLayout:
     all_multiplicity: np.ndarray
     pairs: tuple[np.ndarray, np.ndarray]  # j, k of the q̇_j q̇_k rates (np.triu_indices(n))
     words: list[list[tuple[str, str, str]]]  # per joint, each term's (label, name, kind)
+    absent: list[str]  # the kinds no F_i has a term of (absent_kinds)
 
 
 def _term_layout(model: DerivedModel) -> TermLayout:
@@ -126,7 +127,8 @@ def _term_layout(model: DerivedModel) -> TermLayout:
     return TermLayout(terms, function_index, rate_index, multiplicity, kinds, output_index,
                       one_hot, bounds, _joined(output_index, int), _joined(rate_index, int),
                       _joined(multiplicity, float), np.triu_indices(n),
-                      [[(t.label, t.name, t.kind) for t in joint] for joint in terms])
+                      [[(t.label, t.name, t.kind) for t in joint] for joint in terms],
+                      _absent(terms))
 
 
 def _joined(arrays: list[np.ndarray], dtype: type) -> np.ndarray:
@@ -291,7 +293,11 @@ def absent_kinds(tv: TermValues) -> list[str]:
     """The kinds no F_i of the arm has a term of (the layout holds the nonzero terms only):
     e.g. the drive's kinds for an arm file without rotors or friction, gravity for an arm
     moving in a horizontal plane. Their totals are 0 by construction, not by the motion."""
-    present = {term.kind for terms in tv.terms for term in terms}
+    return list(tv.layout.absent) if tv.layout is not None else _absent(tv.terms)
+
+
+def _absent(terms: list[list[Term]]) -> list[str]:
+    present = {term.kind for joint in terms for term in joint}
     return [kind for kind in KINDS if kind not in present]
 
 
