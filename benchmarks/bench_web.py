@@ -255,12 +255,20 @@ def _significance(port: int, server_pid: int) -> None:
 
 def _work_per_request() -> None:
     """The work of one significance answer in this process (no HTTP): the report with its
-    series as lists of float64 encoded by pydantic (the server before issue 12), and with
-    float32 series encoded by orjson (app.web.compute), median of 30 distinct motions."""
+    series as lists of float64 encoded by pydantic (the server before issue 12), with
+    float32 series encoded by orjson (app.web.compute: the API's default), and with the
+    series packed (``series: "base64"``: what the page asks for), median of 30 distinct
+    motions."""
     from app.analysis.motion import sample_motion
     from app.analysis.report import significance_report
     from app.arm_files import load_arm
-    from app.web.compute import encode, plot_series
+    from app.web.compute import (
+        encode,
+        list_positions,
+        packed_positions,
+        packed_series,
+        plot_series,
+    )
     from app.web.errors import finite_json
     from app.web.tasks import derivation
 
@@ -270,7 +278,11 @@ def _work_per_request() -> None:
     ways = {"lists + pydantic JSON (before)": lambda tr: finite_json(
                 significance_report(model, tr), "motion"),
             "float32 series + orjson (now)": lambda tr: encode(
-                significance_report(model, tr, series=plot_series), "motion", 10**9)}
+                significance_report(model, tr, series=plot_series, positions=list_positions),
+                "motion", 10**9),
+            "packed series + orjson (the page's)": lambda tr: encode(
+                significance_report(model, tr, series=packed_series,
+                                    positions=packed_positions), "motion", 10**9)}
     print(f"one significance answer in-process ({ARM}, {SAMPLES} samples, median of 30):")
     for label, way in ways.items():
         way(sample_motion(arm, fresh_motion(0)))  # compiled once
@@ -280,7 +292,7 @@ def _work_per_request() -> None:
             begin = time.perf_counter()
             size = len(way(trajectory))
             times.append(time.perf_counter() - begin)
-        print(f"  {label:32s} {1000 * statistics.median(times):6.2f} ms, {size / 1000:6.1f} kB")
+        print(f"  {label:35s} {1000 * statistics.median(times):6.2f} ms, {size / 1000:6.1f} kB")
 
 
 def main() -> None:
