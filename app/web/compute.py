@@ -97,6 +97,15 @@ class ComputeTimeLimitError(FieldError):
 
 
 # -- encoding ---------------------------------------------------------------------------------
+def _peak(array: np.ndarray) -> float:
+    """max |value| of ``array``; FieldError (at ``motion``) when a value is not finite (one
+    reduction checks both: the peak is NaN or infinite exactly when a value is)."""
+    peak = float(np.abs(array).max()) if array.size else 0.0
+    if not math.isfinite(peak):
+        raise FieldError(("motion",), "the results are not finite (values too large?)")
+    return peak
+
+
 def plot_series(values: np.ndarray) -> Any:
     """A force series as the API sends it: float32 (orjson writes the shortest decimal that
     reads back to the same float32: at most 9 significant digits, relative rounding
@@ -104,10 +113,7 @@ def plot_series(values: np.ndarray) -> Any:
     a value is not finite. ``significance.Series`` for the significance report: a 2-D
     ``values`` is several series, one per row (a list of them, each decided alone)."""
     array = np.asarray(values, dtype=np.float64)
-    # one reduction checks both: the peak is NaN or infinite exactly when a value is
-    peak = float(np.abs(array).max()) if array.size else 0.0
-    if not math.isfinite(peak):
-        raise FieldError(("motion",), "the results are not finite (values too large?)")
+    peak = _peak(array)
     if array.ndim == 2:
         if peak > FLOAT32_MAX:  # some row beyond float32: each row decides for itself
             return [plot_series(row) for row in array]
@@ -140,13 +146,12 @@ def packed_series(values: np.ndarray) -> Any:
     """:func:`plot_series`, each series packed (``series: "base64"``): the same float32 (or
     float64 beyond float32's range) and the same FieldError for a value not finite. Rows of
     float32 are cut from one buffer (one conversion per joint, not per series)."""
-    held = plot_series(values)
-    if not isinstance(held, list):
-        return packed(held)
-    if not held or not len(held[0]) or any(row.dtype != np.float32 for row in held):
-        return [packed(row) for row in held]
-    data = memoryview(np.ascontiguousarray(held, dtype="<f4").tobytes())
-    step = 4 * len(held[0])
+    array = np.asarray(values, dtype=np.float64)
+    if array.ndim != 2 or not array.size or _peak(array) > FLOAT32_MAX:
+        held = plot_series(array)
+        return [packed(row) for row in held] if isinstance(held, list) else packed(held)
+    data = memoryview(array.astype("<f4").tobytes())  # every row float32, as plot_series
+    step = 4 * array.shape[1]
     return [{"dtype": "float32", "base64": binascii.b2a_base64(
         data[at: at + step], newline=False).decode("ascii")}
         for at in range(0, len(data), step)]
