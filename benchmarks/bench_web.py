@@ -1,13 +1,17 @@
 """Web benchmarks (issues 4 and 12): a real `termscope serve` on a free port.
 
 * ``POST /api/significance`` for the PUMA 560 (6 joints), 500 samples, derivation cached:
-  throughput of one client, then p50, p95 and throughput of 20 concurrent clients. Two
+  throughput of one client, then p50, p95 and throughput of 20 concurrent clients. Three
   loads: *repeated* (the same motion: identical requests, answered from the answer cache)
-  and *distinct* (every request a new motion: each one computed in full). Goals (issue 12,
+  and *distinct* (every request a new motion: each one computed in full), with the API's
+  default answer (series as lists), then *distinct* again asking what the page asks for
+  (``"series": "base64"``: each series packed, docs/api-contract.md). Goals (issue 12,
   item 1), each printed PASS/FAIL: p95 ≤ 50 ms with 20 clients; throughput with 20 clients
   ≥ 0.8 × cores × the one-client throughput (ratios measured in this one run).
-* CPU per answer under the 20-client load (/proc: the server process, its child processes,
-  the load client): what each answer costs, nearly independent of other load on the machine.
+* CPU per answer under the 20-client load (/proc: the server process — its event loop's
+  thread and its other threads (the compute pool's executor threads, the thread pool) —,
+  its child processes, the load client): what each answer costs, nearly independent of
+  other load on the machine.
 * ``GET /api/health`` p95 idle, then while the 20 distinct clients run (one more client
   asking it every 20 ms). Goal: under load ≤ 10 × idle.
 * Time from ``POST /api/derivations`` of an arm structure the server has not seen to its
@@ -166,7 +170,13 @@ def _cpu_seconds(root: int) -> dict[str, float]:
     while frontier:
         frontier = {pid for pid, (parent, _) in stats.items() if parent in frontier}
         children |= frontier
-    return {"server": stats.get(root, (0, 0.0))[1],
+    try:  # the server's main thread alone (its event loop: task id = process id)
+        fields = (Path(f"/proc/{root}/task/{root}/stat").read_text().rsplit(")", 1)[1]
+                  .split())
+        loop = (int(fields[11]) + int(fields[12])) / ticks
+    except OSError:
+        loop = 0.0
+    return {"server": stats.get(root, (0, 0.0))[1], "loop": loop,
             "children": sum(stats[pid][1] for pid in children)}
 
 
@@ -241,8 +251,11 @@ def _significance(port: int, server_pid: int) -> None:
         print(f"    throughput {CLIENTS} clients / 1 client {ratio:5.2f} (goal >= "
               f"{SCALING_GOAL * n:.2f}) {verdict(ratio >= SCALING_GOAL * n)}")
         per = 1000 / many["requests"]
+        server = after["server"] - before["server"]
+        loop = after["loop"] - before["loop"]
         print(f"    CPU per answer under the {CLIENTS}-client load: server process "
-              f"{per * (after['server'] - before['server']):5.2f} ms, its child processes "
+              f"{per * server:5.2f} ms (event loop {per * loop:4.2f}, its other threads "
+              f"{per * (server - loop):4.2f}), its child processes "
               f"{per * (after['children'] - before['children']):5.2f} ms, load client "
               f"{per * (client_after - client_before):5.2f} ms")
         if distinct:
