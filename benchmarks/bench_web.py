@@ -5,7 +5,9 @@
   loads: *repeated* (the same motion: identical requests, answered from the answer cache)
   and *distinct* (every request a new motion: each one computed in full), with the API's
   default answer (series as lists), then *distinct* again asking what the page asks for
-  (``"series": "base64"``: each series packed, docs/api-contract.md). Goals (issue 12,
+  (``"series": "base64"``: each series packed, docs/api-contract.md); the two distinct
+  loads' 20 clients run in turns (``ROUNDS``), so neither gets the machine's later minutes
+  alone, and each form's figures sum its rounds (300 requests). Goals (issue 12,
   item 1), each printed PASS/FAIL: p95 ≤ 50 ms with 20 clients; throughput with 20 clients
   ≥ 0.8 × cores × the one-client throughput (ratios measured in this one run).
 * CPU per answer under the 20-client load (/proc: the server process — its event loop's
@@ -38,6 +40,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import httpx
 
@@ -56,6 +59,8 @@ SCALING_GOAL = 0.8  # × cores × the one-client throughput
 HEALTH_GOAL = 10.0  # × the idle p95
 HEALTH_EVERY = 0.02  # s between the health client's requests under load
 HEALTH_IDLE_REQUESTS = 100
+ROUNDS = 3  # the two forms' distinct 20-client loads run in turns, in rounds of 5 requests
+# per client: whichever ran last paid more CPU in every run of one load after the other
 
 
 def fresh_motion(index: int, *, step: float = 1e-3, samples: int = SAMPLES) -> dict:
@@ -116,7 +121,7 @@ async def _health(port: int, stop: asyncio.Event | None, count: int,
 
 async def _load(port: int, distinct: bool, counter: Iterator[int], *, clients: int,
                 requests: int, health: bool = False, series: str = "lists"
-                ) -> dict[str, float]:
+                ) -> dict[str, Any]:
     latencies: list[float] = []
     extra = {} if series == "lists" else {"series": series}  # lists: the API's default
 
@@ -142,11 +147,16 @@ async def _load(port: int, distinct: bool, counter: Iterator[int], *, clients: i
     finally:
         stop.set()
     wall = time.perf_counter() - started
-    result = {"p50_ms": 1000 * statistics.median(latencies),
-              "p95_ms": 1000 * _percentile(latencies, 0.95),
-              "requests": len(latencies), "throughput_per_s": len(latencies) / wall}
-    if prober is not None:
-        probed = await prober
+    return _summary(latencies, wall, await prober if prober is not None else None)
+
+
+def _summary(latencies: list[float], wall: float, probed: list[float] | None) -> dict[str, Any]:
+    result: dict[str, Any] = {"p50_ms": 1000 * statistics.median(latencies),
+                              "p95_ms": 1000 * _percentile(latencies, 0.95),
+                              "requests": len(latencies),
+                              "throughput_per_s": len(latencies) / wall,
+                              "latencies": latencies, "wall": wall, "probed": probed}
+    if probed is not None:
         result["health_p95_ms"] = 1000 * _percentile(probed, 0.95)
         result["health_requests"] = len(probed)
     return result
@@ -226,23 +236,45 @@ def _significance(port: int, server_pid: int) -> None:
         asyncio.run(_load(port, True, counter, clients=CLIENTS, requests=2))
     idle = asyncio.run(_health(port, None, HEALTH_IDLE_REQUESTS, HEALTH_EVERY))
     idle_p95 = 1000 * _percentile(idle, 0.95)
-    loads = (("repeated motion (answer cache), series as lists (the API's default)", False,
-              "lists"),
-             ("distinct motions (computed), series as lists (the API's default)", True,
-              "lists"),
-             ('distinct motions (computed), series: "base64" (what the page asks for)', True,
-              "base64"))
-    for label, distinct, series in loads:
-        one = asyncio.run(_load(port, distinct, counter, clients=1,
-                                requests=ONE_CLIENT_REQUESTS, series=series))
+    loads = {"repeated": ("repeated motion (answer cache), series as lists (the API's "
+                          "default)", False, "lists"),
+             "lists": ("distinct motions (computed), series as lists (the API's default)",
+                       True, "lists"),
+             "base64": ('distinct motions (computed), series: "base64" (what the page asks '
+                        "for)", True, "base64")}
+    ones = {name: asyncio.run(_load(port, distinct, counter, clients=1,
+                                    requests=ONE_CLIENT_REQUESTS, series=series))
+            for name, (_, distinct, series) in loads.items()}
+    tallies: dict[str, dict[str, Any]] = {name: {} for name in loads}
+
+    def measure(name: str, requests: int) -> None:
+        _, distinct, series = loads[name]
+        tally = tallies[name]
+        tally.setdefault("loads", []).append(os.getloadavg()[0])
         before, client_before = _cpu_seconds(server_pid), time.process_time()
-        load_before = os.getloadavg()[0]
-        many = asyncio.run(_load(port, distinct, counter, clients=CLIENTS,
-                                 requests=REQUESTS_PER_CLIENT, health=distinct,
-                                 series=series))
+        run = asyncio.run(_load(port, distinct, counter, clients=CLIENTS, requests=requests,
+                                health=distinct, series=series))
         after, client_after = _cpu_seconds(server_pid), time.process_time()
+        tally.setdefault("latencies", []).extend(run["latencies"])
+        tally["wall"] = tally.get("wall", 0.0) + run["wall"]
+        if run["probed"] is not None:
+            tally.setdefault("probed", []).extend(run["probed"])
+        for key in ("server", "loop", "children"):
+            tally[key] = tally.get(key, 0.0) + after[key] - before[key]
+        tally["client"] = tally.get("client", 0.0) + client_after - client_before
+        tally["loads"].append(os.getloadavg()[0])
+
+    measure("repeated", REQUESTS_PER_CLIENT)
+    for _ in range(ROUNDS):
+        for name in ("lists", "base64"):
+            measure(name, REQUESTS_PER_CLIENT // ROUNDS)
+    for name, (label, distinct, _) in loads.items():
+        one, tally = ones[name], tallies[name]
+        many = _summary(tally["latencies"], tally["wall"], tally.get("probed"))
         ratio = many["throughput_per_s"] / one["throughput_per_s"]
-        print(f"  {label} (load average {load_before:.2f} -> {os.getloadavg()[0]:.2f}):")
+        turns = f", in {ROUNDS} turns with the other form" if distinct else ""
+        print(f"  {label} (load average {min(tally['loads']):.2f}-{max(tally['loads']):.2f}"
+              f"{turns}):")
         print(f"    1 client   p50 {one['p50_ms']:7.1f} ms  p95 {one['p95_ms']:7.1f} ms  "
               f"{one['throughput_per_s']:6.1f} req/s ({one['requests']} requests)")
         print(f"    {CLIENTS} clients p50 {many['p50_ms']:7.1f} ms  p95 {many['p95_ms']:7.1f} ms  "
@@ -251,13 +283,11 @@ def _significance(port: int, server_pid: int) -> None:
         print(f"    throughput {CLIENTS} clients / 1 client {ratio:5.2f} (goal >= "
               f"{SCALING_GOAL * n:.2f}) {verdict(ratio >= SCALING_GOAL * n)}")
         per = 1000 / many["requests"]
-        server = after["server"] - before["server"]
-        loop = after["loop"] - before["loop"]
         print(f"    CPU per answer under the {CLIENTS}-client load: server process "
-              f"{per * server:5.2f} ms (event loop {per * loop:4.2f}, its other threads "
-              f"{per * (server - loop):4.2f}), its child processes "
-              f"{per * (after['children'] - before['children']):5.2f} ms, load client "
-              f"{per * (client_after - client_before):5.2f} ms")
+              f"{per * tally['server']:5.2f} ms (event loop {per * tally['loop']:4.2f}, its "
+              f"other threads {per * (tally['server'] - tally['loop']):4.2f}), its child "
+              f"processes {per * tally['children']:5.2f} ms, load client "
+              f"{per * tally['client']:5.2f} ms")
         if distinct:
             loaded = many["health_p95_ms"]
             print(f"    /api/health p95 idle {idle_p95:6.2f} ms, under this {CLIENTS}-client "
