@@ -54,7 +54,8 @@ export const put = (path, body, opts) => api("PUT", path, body, opts);
 // web answers) in the list form: each packed series {dtype, base64[, shape]} — the base64 of its
 // values little-endian — becomes a plain array of its numbers (rows of a 2-D one), in place.
 // The same numbers as the list form's, to float32 rounding: a float32 as its exact value, not
-// the shortest decimal JSON writes (format.js csvNumber prints it so); float64 exactly.
+// the shortest decimal JSON writes (format.js shortestFloat32 gives that one, for the CSV
+// downloads and a saved report); float64 exactly.
 export function unpackSeries(value) {
   if (Array.isArray(value)) {
     for (let i = 0; i < value.length; i += 1) {

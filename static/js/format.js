@@ -15,12 +15,13 @@ export function pct(value) {
   return `${(100 * value).toFixed(value < 0.01 ? 2 : 1)} %`;
 }
 
-// The shortest decimal that reads back to the float32 `value` (a number that is exactly a
-// float32: a packed series' value, api.js unpackSeries), as the list form of the answer writes
-// it (orjson); any other number as String() writes it. For the CSV downloads, so that they read
-// as before the page asked for packed series. (p digits round-trip ⇒ p + 1 do: a binary search.)
-export function csvNumber(value) {
-  if (typeof value !== "number" || value === 0 || !Number.isFinite(value) || Math.fround(value) !== value) return String(value);
+// A number that is exactly a float32 (a packed series' value, api.js unpackSeries) as the
+// shortest decimal that reads back to that float32 — the number the list form of the answer
+// writes (orjson) and JSON.parse gives; any other value as it is. (p digits round-trip ⇒
+// p + 1 do: a binary search; a tie rounded to even, as Ryu does.) For what leaves the page:
+// the CSV downloads, a saved report.
+export function shortestFloat32(value) {
+  if (typeof value !== "number" || value === 0 || !Number.isFinite(value) || Math.fround(value) !== value) return value;
   let low = 1;
   let high = 9; // 9 significant digits always read back to the same float32
   while (low < high) {
@@ -28,5 +29,17 @@ export function csvNumber(value) {
     if (Math.fround(Number(value.toPrecision(mid))) === value) high = mid;
     else low = mid + 1;
   }
-  return String(Number(value.toPrecision(low)));
+  const digits = Math.abs(value).toExponential(99); // its exact digits (a float32 has few)
+  if (digits[low + 1] === "5" && /^0*$/.test(digits.slice(low + 2, digits.indexOf("e")))) {
+    // a tie: toPrecision rounds it away from zero, the list form (orjson's Ryu) to even
+    const kept = digits.slice(0, low + 1).replace(".", "");
+    if (Number(kept.at(-1)) % 2 === 0) {
+      const even = Number(`${value < 0 ? "-" : ""}${kept[0]}.${kept.slice(1)}e${digits.slice(digits.indexOf("e") + 1)}`);
+      if (Math.fround(even) === value) return even;
+    }
+  }
+  return Number(value.toPrecision(low));
 }
+
+// A CSV field: a number as the list form writes it (shortestFloat32), anything else as text.
+export const csvNumber = (value) => String(shortestFloat32(value));

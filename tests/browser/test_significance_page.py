@@ -175,4 +175,13 @@ def test_the_page_asks_for_packed_series_and_holds_the_list_forms_numbers(contex
     # each number reads back to the very double of the list form (its shortest decimal)
     assert [float(row[0]) for row in rows[1:]] == listed["t"]
     assert [float(row[1]) for row in rows[1:]] == listed["forces"][0]["F"]
+    # a saved report holds the list form's numbers too (not the float32's longer exact value)
+    page.click("#save-report")
+    page.wait_for_selector("#permalink:not([hidden])", timeout=30_000)
+    report_id = page.get_attribute("#permalink", "href").rsplit("/", 1)[1]
+    saved = httpx.get(f"{live_server}/api/reports/{report_id}", timeout=30).json()
+    kept = saved["results"]["significance"]
+    assert [f["F"] for f in kept["forces"]] == [f["F"] for f in listed["forces"]]
+    assert [f["by_kind"] for f in kept["forces"]] == [f["by_kind"] for f in listed["forces"]]
+    assert kept["t"] == listed["t"]
     assert not page.errors

@@ -4,6 +4,7 @@
 
 import { post } from "../api.js";
 import { motionSpec } from "../analysis.js";
+import { shortestFloat32 } from "../format.js";
 import { $ } from "../util.js";
 import { say } from "./status.js";
 
@@ -21,7 +22,7 @@ export function refresh() {}
 async function save() {
   const { arm, motion, threshold, significance, zeros, model, sweep } = store.state;
   if (!arm) return;
-  const report = significance ? { ...significance.report, q: undefined } : null;
+  const report = significance ? listed({ ...significance.report, q: undefined }) : null;
   const overBox = significance?.sampling === "workspace";
   const results = { significance: report, zeros, ops: model?.F_ops || null, speeds: sweep };
   try {
@@ -40,6 +41,19 @@ async function save() {
   } catch (error) {
     say(store, `save failed: ${error.message}`);
   }
+}
+
+// The report's force series with the list form's numbers (format.js shortestFloat32): the
+// page holds a packed series' float32 values exactly, whose JSON would be about twice as long
+// (the report is sent whole, within the server's body limit).
+function listed(report) {
+  const numbers = (series) => (Array.isArray(series) ? series.map(shortestFloat32) : series);
+  const byKind = (kinds) => (kinds ? Object.fromEntries(Object.entries(kinds).map(([k, v]) => [k, numbers(v)])) : kinds);
+  return {
+    ...report,
+    forces: report.forces?.map((force) => ({ ...force, F: numbers(force.F), by_kind: byKind(force.by_kind) })),
+    simplified: report.simplified && { ...report.simplified, F: report.simplified.F?.map(numbers) },
+  };
 }
 
 const OWNER_TOKEN = "termscope.ownerToken";
