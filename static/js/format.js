@@ -43,3 +43,11 @@ export function shortestFloat32(value) {
 
 // A CSV field: a number as the list form writes it (shortestFloat32), anything else as text.
 export const csvNumber = (value) => String(shortestFloat32(value));
+
+// A float32 value (a packed series') in 9 significant digits, which read back to the same
+// float32: half the JSON of its exact value, at a toPrecision each (shortestFloat32 costs
+// several). Any other value as it is. For what the page sends on (the 3D view's series).
+export function float32Digits(value) {
+  if (typeof value !== "number" || value === 0 || !Number.isFinite(value) || Math.fround(value) !== value) return value;
+  return Number(value.toPrecision(9));
+}

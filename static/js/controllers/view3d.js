@@ -4,6 +4,7 @@
 // CONNECT_LATEST_MS): it shares the page's main thread, and the zero map comes first.
 
 import { $, el } from "../util.js";
+import { float32Digits } from "../format.js";
 import { View3D, legend } from "../view3d.js";
 
 export const tab = null;
@@ -50,8 +51,18 @@ export function refresh() {
   // after the plots of the analysis are painted, not in the frames that paint them (issue 9).
   const report = s.report;
   requestAnimationFrame(() => setTimeout(() => {
-    if (shown === wanted) view.show(arm, { t: report.t, q: report.q, forces: report.forces });
+    if (shown === wanted) view.show(arm, { t: report.t, q: report.q, forces: viewForces(report.forces) });
   }, 0));
+}
+
+// What the 3D view reads of the forces (app/web/schemas.py ViewForce: the joint and its kinds'
+// series), each float32 in 9 digits (format.js float32Digits): the view is sent no more than
+// it draws, and no float32 as its longer exact value.
+function viewForces(forces) {
+  return forces?.map((force) => ({
+    joint: force.joint,
+    by_kind: Object.fromEntries(Object.entries(force.by_kind || {}).map(([kind, series]) => [kind, series.map(float32Digits)])),
+  }));
 }
 
 function drawLegend() {
