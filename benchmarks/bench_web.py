@@ -1,13 +1,19 @@
 """Web benchmarks (issues 4 and 12): a real `termscope serve` on a free port.
 
 * ``POST /api/significance`` for the PUMA 560 (6 joints), 500 samples, derivation cached:
-  throughput of one client, then p50, p95 and throughput of 20 concurrent clients. Two
+  throughput of one client, then p50, p95 and throughput of 20 concurrent clients. Three
   loads: *repeated* (the same motion: identical requests, answered from the answer cache)
-  and *distinct* (every request a new motion: each one computed in full). Goals (issue 12,
+  and *distinct* (every request a new motion: each one computed in full), with the API's
+  default answer (series as lists), then *distinct* again asking what the page asks for
+  (``"series": "base64"``: each series packed, docs/api-contract.md); the two distinct
+  loads' 20 clients run in turns (``ROUNDS``), so neither gets the machine's later minutes
+  alone, and each form's figures sum its rounds (300 requests). Goals (issue 12,
   item 1), each printed PASS/FAIL: p95 ≤ 50 ms with 20 clients; throughput with 20 clients
   ≥ 0.8 × cores × the one-client throughput (ratios measured in this one run).
-* CPU per answer under the 20-client load (/proc: the server process, its child processes,
-  the load client): what each answer costs, nearly independent of other load on the machine.
+* CPU per answer under the 20-client load (/proc: the server process — its event loop's
+  thread and its other threads (the compute pool's executor threads, the thread pool) —,
+  its child processes, the load client): what each answer costs, nearly independent of
+  other load on the machine.
 * ``GET /api/health`` p95 idle, then while the 20 distinct clients run (one more client
   asking it every 20 ms). Goal: under load ≤ 10 × idle.
 * Time from ``POST /api/derivations`` of an arm structure the server has not seen to its
@@ -34,6 +40,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import httpx
 
@@ -52,6 +59,8 @@ SCALING_GOAL = 0.8  # × cores × the one-client throughput
 HEALTH_GOAL = 10.0  # × the idle p95
 HEALTH_EVERY = 0.02  # s between the health client's requests under load
 HEALTH_IDLE_REQUESTS = 100
+ROUNDS = 3  # the two forms' distinct 20-client loads run in turns, in rounds of 5 requests
+# per client: whichever ran last paid more CPU in every run of one load after the other
 
 
 def fresh_motion(index: int, *, step: float = 1e-3, samples: int = SAMPLES) -> dict:
@@ -111,15 +120,17 @@ async def _health(port: int, stop: asyncio.Event | None, count: int,
 
 
 async def _load(port: int, distinct: bool, counter: Iterator[int], *, clients: int,
-                requests: int, health: bool = False) -> dict[str, float]:
+                requests: int, health: bool = False, series: str = "lists"
+                ) -> dict[str, Any]:
     latencies: list[float] = []
+    extra = {} if series == "lists" else {"series": series}  # lists: the API's default
 
     async def client_loop() -> None:
         reader, writer = await asyncio.open_connection("127.0.0.1", port, limit=2**22)
         try:
             for _ in range(requests):
                 motion = fresh_motion(next(counter) if distinct else 0)
-                body = json.dumps({"arm": ARM, "motion": motion}).encode()
+                body = json.dumps({"arm": ARM, "motion": motion, **extra}).encode()
                 begin = time.perf_counter()
                 status, content = await _post(reader, writer, port, "/api/significance", body)
                 latencies.append(time.perf_counter() - begin)
@@ -136,11 +147,16 @@ async def _load(port: int, distinct: bool, counter: Iterator[int], *, clients: i
     finally:
         stop.set()
     wall = time.perf_counter() - started
-    result = {"p50_ms": 1000 * statistics.median(latencies),
-              "p95_ms": 1000 * _percentile(latencies, 0.95),
-              "requests": len(latencies), "throughput_per_s": len(latencies) / wall}
-    if prober is not None:
-        probed = await prober
+    return _summary(latencies, wall, await prober if prober is not None else None)
+
+
+def _summary(latencies: list[float], wall: float, probed: list[float] | None) -> dict[str, Any]:
+    result: dict[str, Any] = {"p50_ms": 1000 * statistics.median(latencies),
+                              "p95_ms": 1000 * _percentile(latencies, 0.95),
+                              "requests": len(latencies),
+                              "throughput_per_s": len(latencies) / wall,
+                              "latencies": latencies, "wall": wall, "probed": probed}
+    if probed is not None:
         result["health_p95_ms"] = 1000 * _percentile(probed, 0.95)
         result["health_requests"] = len(probed)
     return result
@@ -164,7 +180,13 @@ def _cpu_seconds(root: int) -> dict[str, float]:
     while frontier:
         frontier = {pid for pid, (parent, _) in stats.items() if parent in frontier}
         children |= frontier
-    return {"server": stats.get(root, (0, 0.0))[1],
+    try:  # the server's main thread alone (its event loop: task id = process id)
+        fields = (Path(f"/proc/{root}/task/{root}/stat").read_text().rsplit(")", 1)[1]
+                  .split())
+        loop = (int(fields[11]) + int(fields[12])) / ticks
+    except OSError:
+        loop = 0.0
+    return {"server": stats.get(root, (0, 0.0))[1], "loop": loop,
             "children": sum(stats[pid][1] for pid in children)}
 
 
@@ -214,16 +236,45 @@ def _significance(port: int, server_pid: int) -> None:
         asyncio.run(_load(port, True, counter, clients=CLIENTS, requests=2))
     idle = asyncio.run(_health(port, None, HEALTH_IDLE_REQUESTS, HEALTH_EVERY))
     idle_p95 = 1000 * _percentile(idle, 0.95)
-    for distinct in (False, True):
-        label = "distinct motions (computed)" if distinct else "repeated motion (answer cache)"
-        one = asyncio.run(_load(port, distinct, counter, clients=1,
-                                requests=ONE_CLIENT_REQUESTS))
+    loads = {"repeated": ("repeated motion (answer cache), series as lists (the API's "
+                          "default)", False, "lists"),
+             "lists": ("distinct motions (computed), series as lists (the API's default)",
+                       True, "lists"),
+             "base64": ('distinct motions (computed), series: "base64" (what the page asks '
+                        "for)", True, "base64")}
+    ones = {name: asyncio.run(_load(port, distinct, counter, clients=1,
+                                    requests=ONE_CLIENT_REQUESTS, series=series))
+            for name, (_, distinct, series) in loads.items()}
+    tallies: dict[str, dict[str, Any]] = {name: {} for name in loads}
+
+    def measure(name: str, requests: int) -> None:
+        _, distinct, series = loads[name]
+        tally = tallies[name]
+        tally.setdefault("loads", []).append(os.getloadavg()[0])
         before, client_before = _cpu_seconds(server_pid), time.process_time()
-        many = asyncio.run(_load(port, distinct, counter, clients=CLIENTS,
-                                 requests=REQUESTS_PER_CLIENT, health=distinct))
+        run = asyncio.run(_load(port, distinct, counter, clients=CLIENTS, requests=requests,
+                                health=distinct, series=series))
         after, client_after = _cpu_seconds(server_pid), time.process_time()
+        tally.setdefault("latencies", []).extend(run["latencies"])
+        tally["wall"] = tally.get("wall", 0.0) + run["wall"]
+        if run["probed"] is not None:
+            tally.setdefault("probed", []).extend(run["probed"])
+        for key in ("server", "loop", "children"):
+            tally[key] = tally.get(key, 0.0) + after[key] - before[key]
+        tally["client"] = tally.get("client", 0.0) + client_after - client_before
+        tally["loads"].append(os.getloadavg()[0])
+
+    measure("repeated", REQUESTS_PER_CLIENT)
+    for _ in range(ROUNDS):
+        for name in ("lists", "base64"):
+            measure(name, REQUESTS_PER_CLIENT // ROUNDS)
+    for name, (label, distinct, _) in loads.items():
+        one, tally = ones[name], tallies[name]
+        many = _summary(tally["latencies"], tally["wall"], tally.get("probed"))
         ratio = many["throughput_per_s"] / one["throughput_per_s"]
-        print(f"  {label}:")
+        turns = f", in {ROUNDS} turns with the other form" if distinct else ""
+        print(f"  {label} (load average {min(tally['loads']):.2f}-{max(tally['loads']):.2f}"
+              f"{turns}):")
         print(f"    1 client   p50 {one['p50_ms']:7.1f} ms  p95 {one['p95_ms']:7.1f} ms  "
               f"{one['throughput_per_s']:6.1f} req/s ({one['requests']} requests)")
         print(f"    {CLIENTS} clients p50 {many['p50_ms']:7.1f} ms  p95 {many['p95_ms']:7.1f} ms  "
@@ -233,25 +284,34 @@ def _significance(port: int, server_pid: int) -> None:
               f"{SCALING_GOAL * n:.2f}) {verdict(ratio >= SCALING_GOAL * n)}")
         per = 1000 / many["requests"]
         print(f"    CPU per answer under the {CLIENTS}-client load: server process "
-              f"{per * (after['server'] - before['server']):5.2f} ms, its child processes "
-              f"{per * (after['children'] - before['children']):5.2f} ms, load client "
-              f"{per * (client_after - client_before):5.2f} ms")
+              f"{per * tally['server']:5.2f} ms (event loop {per * tally['loop']:4.2f}, its "
+              f"other threads {per * (tally['server'] - tally['loop']):4.2f}), its child "
+              f"processes {per * tally['children']:5.2f} ms, load client "
+              f"{per * tally['client']:5.2f} ms")
         if distinct:
             loaded = many["health_p95_ms"]
-            print(f"  /api/health p95 idle {idle_p95:6.2f} ms, under the {CLIENTS}-client "
-                  f"distinct load {loaded:6.2f} ms ({many['health_requests']} requests): "
+            print(f"    /api/health p95 idle {idle_p95:6.2f} ms, under this {CLIENTS}-client "
+                  f"load {loaded:6.2f} ms ({many['health_requests']} requests): "
                   f"{loaded / idle_p95:5.1f} x (goal <= {HEALTH_GOAL:g} x) "
                   f"{verdict(loaded <= HEALTH_GOAL * idle_p95)}")
 
 
 def _work_per_request() -> None:
     """The work of one significance answer in this process (no HTTP): the report with its
-    series as lists of float64 encoded by pydantic (the server before issue 12), and with
-    float32 series encoded by orjson (app.web.compute), median of 30 distinct motions."""
+    series as lists of float64 encoded by pydantic (the server before issue 12), with
+    float32 series encoded by orjson (app.web.compute: the API's default), and with the
+    series packed (``series: "base64"``: what the page asks for), median of 30 distinct
+    motions."""
     from app.analysis.motion import sample_motion
     from app.analysis.report import significance_report
     from app.arm_files import load_arm
-    from app.web.compute import encode, plot_series
+    from app.web.compute import (
+        encode,
+        list_positions,
+        packed_positions,
+        packed_series,
+        plot_series,
+    )
     from app.web.errors import finite_json
     from app.web.tasks import derivation
 
@@ -261,7 +321,11 @@ def _work_per_request() -> None:
     ways = {"lists + pydantic JSON (before)": lambda tr: finite_json(
                 significance_report(model, tr), "motion"),
             "float32 series + orjson (now)": lambda tr: encode(
-                significance_report(model, tr, series=plot_series), "motion", 10**9)}
+                significance_report(model, tr, series=plot_series, positions=list_positions),
+                "motion", 10**9),
+            "packed series + orjson (the page's)": lambda tr: encode(
+                significance_report(model, tr, series=packed_series,
+                                    positions=packed_positions), "motion", 10**9)}
     print(f"one significance answer in-process ({ARM}, {SAMPLES} samples, median of 30):")
     for label, way in ways.items():
         way(sample_motion(arm, fresh_motion(0)))  # compiled once
@@ -271,7 +335,7 @@ def _work_per_request() -> None:
             begin = time.perf_counter()
             size = len(way(trajectory))
             times.append(time.perf_counter() - begin)
-        print(f"  {label:32s} {1000 * statistics.median(times):6.2f} ms, {size / 1000:6.1f} kB")
+        print(f"  {label:35s} {1000 * statistics.median(times):6.2f} ms, {size / 1000:6.1f} kB")
 
 
 def main() -> None:

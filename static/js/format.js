@@ -14,3 +14,40 @@ export function pct(value) {
   if (value === null || value === undefined) return "–";
   return `${(100 * value).toFixed(value < 0.01 ? 2 : 1)} %`;
 }
+
+// A number that is exactly a float32 (a packed series' value, api.js unpackSeries) as the
+// shortest decimal that reads back to that float32 — the number the list form of the answer
+// writes (orjson) and JSON.parse gives; any other value as it is. (p digits round-trip ⇒
+// p + 1 do: a binary search; a tie rounded to even, as Ryu does.) For what leaves the page:
+// the CSV downloads, a saved report.
+export function shortestFloat32(value) {
+  if (typeof value !== "number" || value === 0 || !Number.isFinite(value) || Math.fround(value) !== value) return value;
+  let low = 1;
+  let high = 9; // 9 significant digits always read back to the same float32
+  while (low < high) {
+    const mid = (low + high) >> 1;
+    if (Math.fround(Number(value.toPrecision(mid))) === value) high = mid;
+    else low = mid + 1;
+  }
+  const digits = Math.abs(value).toExponential(99); // its exact digits (a float32 has few)
+  if (digits[low + 1] === "5" && /^0*$/.test(digits.slice(low + 2, digits.indexOf("e")))) {
+    // a tie: toPrecision rounds it away from zero, the list form (orjson's Ryu) to even
+    const kept = digits.slice(0, low + 1).replace(".", "");
+    if (Number(kept.at(-1)) % 2 === 0) {
+      const even = Number(`${value < 0 ? "-" : ""}${kept[0]}.${kept.slice(1)}e${digits.slice(digits.indexOf("e") + 1)}`);
+      if (Math.fround(even) === value) return even;
+    }
+  }
+  return Number(value.toPrecision(low));
+}
+
+// A CSV field: a number as the list form writes it (shortestFloat32), anything else as text.
+export const csvNumber = (value) => String(shortestFloat32(value));
+
+// A float32 value (a packed series') in 9 significant digits, which read back to the same
+// float32: half the JSON of its exact value, at a toPrecision each (shortestFloat32 costs
+// several). Any other value as it is. For what the page sends on (the 3D view's series).
+export function float32Digits(value) {
+  if (typeof value !== "number" || value === 0 || !Number.isFinite(value) || Math.fround(value) !== value) return value;
+  return Number(value.toPrecision(9));
+}
