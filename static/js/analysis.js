@@ -106,7 +106,7 @@ function downloadCsv(div, name) {
 
 // jointTypes: "RRPRRR" (the unit of each F_i: N for prismatic joints, N·m for revolute ones).
 export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = report?.threshold) {
-  pendingPlots.clear();
+  forgetPlots();
   clear(root);
   cursors.length = 0;
   if (!report) return;
@@ -124,6 +124,7 @@ export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = 
     const { traces, layout, at, served } = forcePlot(report, force, kinds, jointTypes, eps ?? 0);
     div.dataset.drawn = JSON.stringify([at.kinds, t.length, report.forces.length, Boolean(served)]);
     window.Plotly.newPlot(div, traces, layout, PLOT_CONFIG);
+    watchPlot(div);
     div.on?.("plotly_click", (event) => {
       const x = event?.points?.[0]?.x;
       if (typeof x === "number") onPick?.(x);
@@ -134,15 +135,49 @@ export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = 
 
 // A new ε on the plots already drawn, from the report in hand. The plots in view are redrawn
 // at once (Plotly.react; only the title when the kept terms are the same; nothing when the
-// title is too); those out of view (the page shows F1, the rest below it) get their new figure
-// at once too — their data and layout, which the CSV and the tests read — but are drawn after
-// the plots in view are painted, one per animation frame, so a slider step paints in one plot's
-// time, not six (issue 9).
+// title is too). Those out of view (the page shows F1 and F2, the rest below them) get their new
+// figure at once too — their data and layout, which the CSV and the tests read — but are drawn
+// only when they come near the view (an IntersectionObserver), once the slider has rested
+// (REST_MS, one plot per idle moment), or before a resize or print (flushForcePlots): a slider
+// step draws the plots in view and nothing else, and no step waits behind an unseen one (issue 9).
+// Which plots are in view comes from the observers, so a step reads no layout.
 const pendingPlots = new Set(); // plot divs whose figure (div.data, div.layout) is not drawn yet
+const shown = new Map();        // plot div → in the viewport (the observers' last word)
+const REST_MS = 1000;           // the slider still this long: the plots out of view are drawn
+let inViewObserver = null;      // the viewport: which plots a step draws at once
+let nearObserver = null;        // the viewport and a margin: a plot scrolled towards is drawn
+
+function observers() {
+  if (inViewObserver || typeof IntersectionObserver === "undefined") return;
+  inViewObserver = new IntersectionObserver((entries) => {
+    for (const entry of entries) shown.set(entry.target, entry.isIntersecting);
+  });
+  nearObserver = new IntersectionObserver((entries) => {
+    for (const entry of entries) if (entry.isIntersecting && pendingPlots.has(entry.target)) drawPlot(entry.target);
+  }, { rootMargin: "300px 0px" });
+}
+
+export function watchPlot(div) {
+  observers();
+  inViewObserver?.observe(div);
+  nearObserver?.observe(div);
+}
+
+// The plots are about to be replaced: nothing of theirs is pending or watched.
+export function forgetPlots() {
+  for (const div of shown.keys()) { inViewObserver?.unobserve(div); nearObserver?.unobserve(div); }
+  shown.clear();
+  pendingPlots.clear();
+  cancelRest();
+}
+
+// In the viewport, as far as the observers know (a plot they have not reported on yet counts as
+// in view: drawn at once, as before they existed).
+const inView = (div) => shown.get(div) ?? true;
 
 export function updateForcePlots(root, report, kinds, jointTypes, eps) {
   if (!report || !plotlyReady()) return;
-  // every figure first, then every measure, then the drawing: no style or layout forced between plotly's writes
+  // every figure first, then the drawing: no style forced between plotly's writes
   const figures = [];
   for (const force of report.forces) {
     const div = root.querySelector(`#plot-F${force.joint}`);
@@ -151,61 +186,75 @@ export function updateForcePlots(root, report, kinds, jointTypes, eps) {
     const key = JSON.stringify([at.kinds, report.t.length, report.forces.length, Boolean(served)]);
     figures.push({ div, traces, layout, key });
   }
-  const inView = figures.map(({ div }) => {
-    const box = div.getBoundingClientRect();
-    return box.width > 0 && box.bottom > 0 && box.top < window.innerHeight;
-  });
-  figures.forEach(({ div, traces, layout, key }, i) => {
+  for (const { div, traces, layout, key } of figures) {
     const sameTerms = div.dataset.drawn === key;
-    const pending = pendingPlots.has(div);
     div.dataset.drawn = key;
-    if (inView[i]) {
-      if (pending || !sameTerms) {
-        pendingPlots.delete(div);
-        window.Plotly.react(div, traces, layout);
-      } else if (div.layout?.title?.text !== layout.title.text) {
-        window.Plotly.relayout(div, { "title.text": layout.title.text });
-      }
-      return;
+    showFigure(div, sameTerms ? null : traces, layout);
+  }
+  restSoon();
+}
+
+// A plot's new figure (`traces` null: its traces as they are, only the layout new): drawn at once
+// in view (Plotly.react; Plotly.relayout of the title when only the title changed; nothing when
+// nothing did), else set on the div and drawn later (above). The workspace box's plots too.
+export function showFigure(div, traces, layout) {
+  const pending = pendingPlots.has(div);
+  if (inView(div)) {
+    if (pending || traces) {
+      pendingPlots.delete(div);
+      window.Plotly.react(div, traces || div.data, layout);
+    } else if (div.layout?.title?.text !== layout.title.text) {
+      window.Plotly.relayout(div, { "title.text": layout.title.text });
     }
-    // out of view: the figure now, the drawing later (Plotly.react diffs against what it drew)
-    if (!sameTerms) div.data = traces;
-    if (sameTerms && !pending && div.layout?.title?.text === layout.title.text) return;
-    div.layout = layout;
-    pendingPlots.add(div);
-  });
-  schedulePending();
+    return;
+  }
+  // out of view: the figure now, the drawing later (Plotly.react diffs against what it drew)
+  if (traces) div.data = traces;
+  if (!traces && !pending && div.layout?.title?.text === layout.title.text) return;
+  div.layout = layout;
+  pendingPlots.add(div);
 }
 
-let pendingRaf = null;
-let pendingTimer = null;
-
-// the next plot out of view, once the frame under way is painted
-function schedulePending() {
-  if (!pendingPlots.size || pendingRaf !== null || pendingTimer !== null) return;
-  pendingRaf = requestAnimationFrame(() => {
-    pendingRaf = null;
-    pendingTimer = setTimeout(drawPending, 0);
-  });
-}
-
-function drawPending() {
-  pendingTimer = null;
-  const div = pendingPlots.values().next().value;
-  if (!div) return;
+function drawPlot(div) {
   pendingPlots.delete(div);
   if (div.isConnected) window.Plotly.react(div, div.data, div.layout);
-  schedulePending();
 }
 
-// Every plot drawn as its figure says, now (before a resize, or when a test reads the SVG).
-export function flushForcePlots() {
-  if (pendingRaf !== null) cancelAnimationFrame(pendingRaf);
-  if (pendingTimer !== null) clearTimeout(pendingTimer);
-  pendingRaf = pendingTimer = null;
-  for (const div of pendingPlots) if (div.isConnected) window.Plotly.react(div, div.data, div.layout);
-  pendingPlots.clear();
+let restTimer = null;
+let idleHandle = null;
+const idle = (fn) => (window.requestIdleCallback ? window.requestIdleCallback(fn, { timeout: REST_MS }) : setTimeout(fn, 0));
+const cancelIdle = (handle) => (window.cancelIdleCallback ? window.cancelIdleCallback(handle) : clearTimeout(handle));
+
+function cancelRest() {
+  if (restTimer !== null) clearTimeout(restTimer);
+  if (idleHandle !== null) cancelIdle(idleHandle);
+  restTimer = idleHandle = null;
 }
+
+// The slider has rested REST_MS: the plots still pending are drawn, one per idle moment.
+export function restSoon() {
+  cancelRest();
+  if (!pendingPlots.size) return;
+  restTimer = setTimeout(() => { restTimer = null; drawIdle(); }, REST_MS);
+}
+
+function drawIdle() {
+  idleHandle = null;
+  const div = pendingPlots.values().next().value;
+  if (!div) return;
+  drawPlot(div);
+  if (pendingPlots.size) idleHandle = idle(drawIdle);
+}
+
+// Every plot drawn as its figure says, now (before a resize or print, or when a test reads the SVG).
+export function flushForcePlots() {
+  cancelRest();
+  for (const div of [...pendingPlots]) drawPlot(div);
+}
+
+// a plot resized by plotly (responsive) or printed is drawn from its figure first
+window.addEventListener("resize", flushForcePlots);
+window.addEventListener("beforeprint", flushForcePlots);
 
 let cursorFrame = null;
 let cursorTime = 0;

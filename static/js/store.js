@@ -9,6 +9,7 @@ import { DEFAULT_WORKSPACE } from "./workspace.js";
 
 const KEY = "termscope.state.v1";
 const UNDO_LIMIT = 100;
+const SAVE_MS = 250; // sessionStorage and the URL follow the store this long after a change
 
 // A placeholder until the first arm arrives: every arm change fits the motion to the arm's own
 // poses (motion.js fitMotion), in the same set() as the arm, so no subscriber sees a mismatch.
@@ -170,6 +171,17 @@ export function createPageStore() {
     return true;
   }
 
-  store.subscribe(PERSISTED, save);
+  // saved once the changes of a moment are in (a slider dragged is saved once, not per step,
+  // and off the step's path: issue 9), and at once when the page is left
+  let saveTimer = null;
+  const saveNow = () => {
+    if (saveTimer === null) return;
+    clearTimeout(saveTimer);
+    saveTimer = null;
+    save();
+  };
+  store.subscribe(PERSISTED, () => { if (saveTimer === null) saveTimer = setTimeout(saveNow, SAVE_MS); });
+  window.addEventListener("pagehide", saveNow);
+  document.addEventListener("visibilitychange", () => { if (document.visibilityState === "hidden") saveNow(); });
   return { ...store, restore, setArm, undo };
 }

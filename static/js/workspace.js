@@ -6,7 +6,7 @@
 // A workspace has no time axis: its plots are per-sample distributions (box plots), not time
 // series, and its CSV is one row per sample.
 
-import { forceTraces, keptAt, plotlyReady } from "./analysis.js";
+import { forceTraces, forgetPlots, keptAt, plotlyReady, restSoon, showFigure, watchPlot } from "./analysis.js";
 import { DEG, clear, el, fmt, pct } from "./util.js";
 
 export const DEFAULT_WORKSPACE = { samples: 500, seed: 0, velocity: null, acceleration: null, joints: null };
@@ -210,6 +210,7 @@ function download(name, text) {
 // Every joint's distributions over the box samples at ε (the same ids as the time plots:
 // #plot-F<j>, #csv-F<j>), under a line stating the box.
 export function renderSamplePlots(root, report, kinds, eps) {
+  forgetPlots();
   clear(root);
   if (!report) return;
   if (!plotlyReady()) {
@@ -228,10 +229,12 @@ export function renderSamplePlots(root, report, kinds, eps) {
     div.dataset.drawn = JSON.stringify([at.kinds, Boolean(report.threshold === eps)]);
     window.Plotly.newPlot(div, traces, boxLayout(force, boxTitle(force, report, at, exact, eps)),
       { displaylogo: false, responsive: true, modeBarButtonsToRemove: ["select2d", "lasso2d"] });
+    watchPlot(div);
   }
 }
 
-// A new ε on the distributions drawn: restyled from the report in hand, no request.
+// A new ε on the distributions drawn: restyled from the report in hand, no request; those out
+// of view are drawn when they come near it or the slider rests (analysis.js showFigure).
 export function updateSamplePlots(root, report, kinds, eps) {
   if (!report || !plotlyReady()) return;
   for (const force of report.forces) {
@@ -240,13 +243,11 @@ export function updateSamplePlots(root, report, kinds, eps) {
     const { traces, at, exact } = boxTraces(force, report, kinds, eps);
     const title = boxTitle(force, report, at, exact, eps);
     const key = JSON.stringify([at.kinds, Boolean(report.threshold === eps)]);
-    if (div.dataset.drawn === key) {
-      window.Plotly.relayout(div, { "title.text": title });
-      continue;
-    }
+    const sameTerms = div.dataset.drawn === key;
     div.dataset.drawn = key;
-    window.Plotly.react(div, traces, boxLayout(force, title));
+    showFigure(div, sameTerms ? null : traces, boxLayout(force, title));
   }
+  restSoon();
 }
 
 // How many terms the model at ε keeps, over all joints (from the report in hand).

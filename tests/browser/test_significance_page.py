@@ -10,6 +10,7 @@ import csv
 import io
 from pathlib import Path
 
+import httpx
 import pytest
 
 from tests.browser.test_explorer import open_page, run_analysis
@@ -139,4 +140,68 @@ def test_csv_download_has_every_series_with_units(context, live_server, artifact
     assert [float(v) for v in body[0][1:]] == pytest.approx(first)
     page.locator("#plot-F3").locator("xpath=..").screenshot(
         path=str(artifacts / "significance-csv-button.png"))
+    assert not page.errors
+
+
+HAT = """j => (document.querySelector('#plot-F' + j).data
+    .find(t => t.name === 'F̂' + j + ' simplified') || {y: null}).y"""
+"""Joint j's F̂ trace as plotted (its figure: what is drawn, or will be once in view); null when
+the plot shows none."""
+
+
+def served_hat(base: str, page, eps: float) -> list[list[float]]:
+    """The server's F̂_i at ``eps`` for the page's arm and motion: a request of the test's own."""
+    arm, motion = page.evaluate("() => [window.termscope.state.significance.arm,"
+                                " window.termscope.state.motion]")
+    report = httpx.post(f"{base}/api/significance",
+                        json={"arm": arm, "motion": motion, "threshold": eps}, timeout=60).json()
+    assert report["threshold"] == pytest.approx(eps)
+    return report["simplified"]["F"]
+
+
+def test_plotted_simplified_force_follows_eps_and_is_the_servers(context, live_server, artifacts):
+    """The F̂ a slider step plots is the server's F̂ at the new ε (within float32) and differs
+    from the one at the ε before — at once from the report in hand where every kind is kept or
+    dropped whole, for every joint once the report at that ε is in; a plot out of view is drawn
+    at the new ε when scrolled to."""
+    page = open_page(context, live_server, view=False)
+    run_analysis(page)
+    before = {j: page.evaluate(HAT, j) for j in range(1, 7)}
+    assert all(before.values())  # at the report's own ε, F̂ on every joint
+    peaks = page.evaluate("() => window.termscope.state.significance.report.forces"
+                          ".map(f => Math.max(...f.F.map(Math.abs)))")
+    value = 90
+    eps = page.evaluate("v => 10 ** (-4 + (3.7 * v) / 100)", value)  # thresholdFromSlider
+    # the step, read in the same task: the figures drawn from the report in hand
+    at_once = page.evaluate("""v => {
+        const s = document.querySelector('#threshold');
+        s.value = String(v); s.dispatchEvent(new Event('input', {bubbles: true}));
+        return [1, 2, 3, 4, 5, 6].map(j => (document.querySelector('#plot-F' + j).data
+            .find(t => t.name === 'F̂' + j + ' simplified') || {y: null}).y);
+    }""", value)
+    served = served_hat(live_server, page, eps)
+    tolerance = lambda j: 1e-6 * peaks[j - 1]  # float32 series summed over a few kinds
+    from_kinds = [j for j in range(1, 7) if at_once[j - 1] is not None]
+    assert from_kinds, "no joint plots F̂ at once (every kind kept or dropped whole somewhere)"
+    for j in from_kinds:
+        assert at_once[j - 1] == pytest.approx(served[j - 1], abs=tolerance(j)), j
+    # once the report at ε is in, every joint plots the server's F̂ at ε, changed by ε
+    page.wait_for_function("eps => window.termscope.state.significance.threshold === eps",
+                           arg=eps, timeout=60_000)
+    after = {j: page.evaluate(HAT, j) for j in range(1, 7)}
+    for j in range(1, 7):
+        assert after[j] == pytest.approx(served[j - 1], abs=tolerance(j)), j
+    changed = [j for j in range(1, 7)
+               if max(abs(a - b) for a, b in zip(after[j], before[j])) > 100 * tolerance(j)]
+    assert changed, "no joint's F̂ changed from ε = 0.01 to ε = 0.21"
+    # F6 is below the fold: scrolled to, it is drawn at the new ε (its SVG, not only its figure)
+    page.locator("#plot-F6").evaluate("e => e.parentElement.scrollIntoView({block: 'center'})")
+    page.wait_for_function("() => (document.querySelector('#plot-F6 .gtitle') || {})"
+                           ".textContent?.includes('ε = 0.21')", timeout=10_000)
+    drawn = page.evaluate("""() => { const d = document.querySelector('#plot-F6');
+        return [d._fullData.length, d.data.length,
+                d.querySelectorAll('.scatterlayer .trace').length]; }""")
+    assert drawn[0] == drawn[1] == drawn[2]
+    page.locator("#plot-F6").locator("xpath=..").screenshot(
+        path=str(artifacts / "significance-F6-scrolled.png"))
     assert not page.errors
