@@ -7,7 +7,9 @@ Debian's headless chromium through Playwright, on this machine.
   Goal ≤ 3 s each, iiwa7 included. Also printed: until its derivation is shown (operation
   counts and equations: the page settled).
 * threshold: from the slider's input event to the plots redrawn (every Plotly call the event
-  made resolved, then the next animation frame: painted). Goal ≤ 200 ms.
+  made resolved, then the next animation frame: painted). Goal ≤ 200 ms. Timed twice: with the
+  page as the analysis leaves it (at 1400×900 the top of F1 in view), then scrolled so that the
+  slider is at the top of the window and F1–F3 are in view under it (three plots to redraw).
 
 Conditions, printed with each figure: *cold* = a server started for this run (its caches
 empty, apart from what it warms by itself at start), the page opened as soon as /api/health
@@ -142,13 +144,27 @@ def pick(page: Any, name: str, title: str) -> dict[str, float]:
     return {"zero map": (zero_map - began) / 1000, "derived": (derived - began) / 1000}
 
 
-def slide(page: Any) -> list[tuple[float, str]]:
-    """Analyse the Stanford arm's default motion, then move the threshold slider across its
-    range, one step at a time: [(seconds, Plotly calls)] per step."""
+SCROLL_TO_SLIDER = """() => {
+    window.scrollBy(0, document.querySelector('#threshold').getBoundingClientRect().top - 100);
+    return [1, 2, 3, 4, 5, 6].filter(j => {
+        const box = document.querySelector('#plot-F' + j).getBoundingClientRect();
+        return box.bottom > 0 && box.top < window.innerHeight;
+    }).map(j => 'F' + j).join(', ');
+}"""
+"""Scrolls the slider to 100 px from the window's top: the plots then in view."""
+
+
+def analyse(page: Any) -> None:
+    """Analyse the Stanford arm's default motion (the Motion & significance tab)."""
     page.click("nav.tabs [data-tab='analysis']")
     page.click("#run-significance")
     page.wait_for_selector("#plot-F1 .main-svg", timeout=TIMEOUT_MS)
     page.wait_for_timeout(500)
+
+
+def slide(page: Any) -> list[tuple[float, str]]:
+    """Move the threshold slider across its range, one step at a time: [(seconds, Plotly
+    calls)] per step."""
     steps = []
     for value in [40, 30, 20, 60, 70, 80, 90, 55, 45, 50]:
         shown, calls = page.evaluate(SLIDE, value)
@@ -201,7 +217,11 @@ def main() -> None:
         warm_picks = {name: pick(page, name, names[name]) for name in order}
         report_load("warm", warm)
         report_picks("warm", warm_picks)
+        analyse(page)
         steps = slide(page)
+        in_view = page.evaluate(SCROLL_TO_SLIDER)
+        page.wait_for_timeout(1500)  # the plots scrolled into view drawn, the page still
+        scrolled = slide(page)
         context.close()
         browser.close()
         first, rest = steps[0][0], [seconds for seconds, _ in steps[1:]]
@@ -211,6 +231,11 @@ def main() -> None:
               f"; the {len(rest)} steps after it: median {1000 * median:6.1f} ms, worst "
               f"{1000 * worst:6.1f} ms {verdict(worst <= THRESHOLD_GOAL)}  (Plotly calls per "
               f"step: {', '.join(sorted({calls for _, calls in steps}))})")
+        times = [seconds for seconds, _ in scrolled]
+        print(f"  the same, scrolled to the slider ({in_view} in view): {len(times)} steps, "
+              f"median {1000 * statistics.median(times):6.1f} ms, worst "
+              f"{1000 * max(times):6.1f} ms {verdict(max(times) <= THRESHOLD_GOAL)}  (Plotly "
+              f"calls per step: {', '.join(sorted({calls for _, calls in scrolled}))})")
         print(f"  (the whole run: {time.monotonic() - started:.1f} s; load average now "
               f"{os.getloadavg()[0]:.1f})")
 

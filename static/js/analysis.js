@@ -123,6 +123,7 @@ export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = 
     root.append(el("div", { class: "plotbox" }, div, cursor, csv));
     const { traces, layout, at, served } = forcePlot(report, force, kinds, jointTypes, eps ?? 0);
     div.dataset.drawn = JSON.stringify([at.kinds, t.length, report.forces.length, Boolean(served)]);
+    drawnLayouts.set(div, withoutTitle(layout));
     window.Plotly.newPlot(div, traces, layout, PLOT_CONFIG);
     watchPlot(div);
     div.on?.("plotly_click", (event) => {
@@ -200,8 +201,13 @@ export function updateForcePlots(root, report, kinds, jointTypes, eps) {
 export function showFigure(div, traces, layout) {
   const pending = pendingPlots.has(div);
   if (inView(div)) {
-    if (pending || traces) {
+    const restyle = !pending && traces ? styleChanges(div, traces, layout) : null;
+    if (restyle) {
+      // the same series, only which are dropped (name, opacity, dash) and the title: no recalc
+      window.Plotly.update(div, restyle.changes, { "title.text": layout.title.text }, restyle.indices);
+    } else if (pending || traces) {
       pendingPlots.delete(div);
+      drawnLayouts.set(div, withoutTitle(layout));
       window.Plotly.react(div, traces || div.data, layout);
     } else if (div.layout?.title?.text !== layout.title.text) {
       window.Plotly.relayout(div, { "title.text": layout.title.text });
@@ -217,25 +223,64 @@ export function showFigure(div, traces, layout) {
 
 function drawPlot(div) {
   pendingPlots.delete(div);
-  if (div.isConnected) window.Plotly.react(div, div.data, div.layout);
+  if (!div.isConnected) return;
+  drawnLayouts.set(div, withoutTitle(div.layout));
+  window.Plotly.react(div, div.data, div.layout);
 }
 
+// What a plot's new figure changes, when it is only the traces' style: {changes, indices} for
+// Plotly.update (name, opacity, line.dash of the traces that differ), else null — another series
+// (F̂ and the error: new arrays), another trace, or a layout that differs beyond its title.
+const STYLE_KEYS = ["name", "opacity"];
+const sameExcept = (a, b, skip) => {
+  const keys = new Set([...Object.keys(a || {}), ...Object.keys(b || {})]);
+  for (const key of keys) if (!skip.includes(key) && a?.[key] !== b?.[key]) return false;
+  return true;
+};
+const withoutTitle = (layout) => JSON.stringify({ ...layout, title: { ...layout.title, text: null } });
+const drawnLayouts = new WeakMap(); // plot div → withoutTitle of the layout last given to plotly (which then adds to it)
+
+function styleChanges(div, traces, layout) {
+  const drawn = div.data;
+  if (!drawn || drawn.length !== traces.length || drawnLayouts.get(div) !== withoutTitle(layout)) return null;
+  const changes = { name: [], opacity: [], "line.dash": [] };
+  const indices = [];
+  for (let i = 0; i < traces.length; i++) {
+    const [old, now] = [drawn[i], traces[i]];
+    if (!sameExcept(old, now, [...STYLE_KEYS, "line", "uid"]) || !sameExcept(old.line, now.line, ["dash"])) return null;
+    if (STYLE_KEYS.every((key) => old[key] === now[key]) && old.line?.dash === now.line?.dash) continue;
+    indices.push(i);
+    changes.name.push(now.name);
+    changes.opacity.push(now.opacity ?? 1);
+    changes["line.dash"].push(now.line?.dash ?? "solid");
+  }
+  return { changes, indices };
+}
+
+let restFrame = null;
 let restTimer = null;
 let idleHandle = null;
 const idle = (fn) => (window.requestIdleCallback ? window.requestIdleCallback(fn, { timeout: REST_MS }) : setTimeout(fn, 0));
 const cancelIdle = (handle) => (window.cancelIdleCallback ? window.cancelIdleCallback(handle) : clearTimeout(handle));
 
 function cancelRest() {
+  if (restFrame !== null) cancelAnimationFrame(restFrame);
   if (restTimer !== null) clearTimeout(restTimer);
   if (idleHandle !== null) cancelIdle(idleHandle);
-  restTimer = idleHandle = null;
+  restFrame = restTimer = idleHandle = null;
 }
 
-// The slider has rested REST_MS: the plots still pending are drawn, one per idle moment.
+// The slider has rested REST_MS since the step was painted (two frames: however slow the frames,
+// the rest never lands in the step's): the plots still pending are drawn, one per idle moment.
 export function restSoon() {
   cancelRest();
   if (!pendingPlots.size) return;
-  restTimer = setTimeout(() => { restTimer = null; drawIdle(); }, REST_MS);
+  restFrame = requestAnimationFrame(() => {
+    restFrame = requestAnimationFrame(() => {
+      restFrame = null;
+      restTimer = setTimeout(() => { restTimer = null; drawIdle(); }, REST_MS);
+    });
+  });
 }
 
 function drawIdle() {

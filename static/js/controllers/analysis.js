@@ -204,10 +204,20 @@ const draw = withPlotly(() => {
   } else {
     A.updateForcePlots($("#plots"), report, kinds, jointTypes, threshold);
   }
+  if (!tablesShow(s, kinds)) return;
   A.renderRanking($("#ranking-box"), report, kinds);
   A.renderSimplified($("#simplified"), report);
   $("#along-words").textContent = s ? `along ${motionWords(s.arm, s.motion)}` : "";
 }, () => store.state.significance);
+
+// The tables (ranking, simplified model, the samples' words) show one result: a new ε alone
+// leaves them as drawn (marked stale until the report at that ε is in), not rebuilt per slider step.
+let tabled = { s: undefined, kinds: undefined };
+function tablesShow(s, kinds) {
+  if (tabled.s === s && tabled.kinds === kinds) return false;
+  tabled = { s, kinds };
+  return true;
+}
 
 // A result over the workspace box: per-sample distributions (no time axis), the tables
 // labelled with the box's conditions.
@@ -219,6 +229,7 @@ function drawBox(s, kinds, threshold) {
   } else {
     W.updateSamplePlots($("#plots"), s.report, kinds, threshold);
   }
+  if (!tablesShow(s, kinds)) return;
   A.renderRanking($("#ranking-box"), s.report, kinds, 25, { along: `over the ${s.report.t.length} samples of the workspace box` });
   A.renderSimplified($("#simplified"), s.report, { box: words });
   $("#along-words").textContent = `over the workspace box: ${words}`;

@@ -46,7 +46,8 @@ export function mount(s) {
   store.subscribe(["checked", "armProblem", "motion", "tab", "paperStep"], update);
   store.subscribe(["paperStep"], showStep);
   store.subscribe(["paperFocus", "zeros", "tab"], drawFocus);
-  store.subscribe(["vocabulary", "paperFocus", "threshold"], () => redraw());
+  store.subscribe(["vocabulary", "paperFocus"], () => redraw());
+  store.subscribe(["threshold"], () => draw(5)); // the one step that shows ε (a slider step redraws no other)
   drawIntro();
   drawLockBar();
   showStep();
