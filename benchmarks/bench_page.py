@@ -145,13 +145,17 @@ def pick(page: Any, name: str, title: str) -> dict[str, float]:
 
 
 SCROLL_TO_SLIDER = """() => {
-    window.scrollBy(0, document.querySelector('#threshold').getBoundingClientRect().top - 100);
-    return [1, 2, 3, 4, 5, 6].filter(j => {
-        const box = document.querySelector('#plot-F' + j).getBoundingClientRect();
-        return box.bottom > 0 && box.top < window.innerHeight;
+    const slider = document.querySelector('#threshold');
+    window.scrollBy(0, slider.getBoundingClientRect().top - 100);
+    const box = slider.getBoundingClientRect();
+    const shown = [1, 2, 3, 4, 5, 6].filter(j => {
+        const plot = document.querySelector('#plot-F' + j).getBoundingClientRect();
+        return plot.bottom > 0 && plot.top < window.innerHeight;
     }).map(j => 'F' + j).join(', ');
+    return [shown, box.left + box.width / 2, box.top + box.height / 2];
 }"""
-"""Scrolls the slider to 100 px from the window's top: the plots then in view."""
+"""Scrolls the slider to 100 px from the window's top: [the plots then in view, the slider's
+centre]."""
 
 
 def analyse(page: Any) -> None:
@@ -219,7 +223,8 @@ def main() -> None:
         report_picks("warm", warm_picks)
         analyse(page)
         steps = slide(page)
-        in_view = page.evaluate(SCROLL_TO_SLIDER)
+        in_view, x, y = page.evaluate(SCROLL_TO_SLIDER)
+        page.mouse.move(x, y)  # the pointer on the slider, as when it is dragged (not on a plot)
         page.wait_for_timeout(1500)  # the plots scrolled into view drawn, the page still
         scrolled = slide(page)
         context.close()

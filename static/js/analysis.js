@@ -135,8 +135,10 @@ export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = 
 }
 
 // A new ε on the plots already drawn, from the report in hand. The plots in view are redrawn
-// at once (Plotly.react; only the title when the kept terms are the same; nothing when the
-// title is too). Those out of view (the page shows F1 and F2, the rest below them) get their new
+// at once: Plotly.update of the traces' style and the title when only which kinds are dropped
+// changed, Plotly.react when a series did (F̂ and the error), Plotly.relayout of the title when
+// the kept terms are the same, nothing when the title is too. Those out of view (at 1400×900
+// the page as the analysis leaves it shows the top of F1, the rest below it) get their new
 // figure at once too — their data and layout, which the CSV and the tests read — but are drawn
 // only when they come near the view (an IntersectionObserver), once the slider has rested
 // (REST_MS, one plot per idle moment), or before a resize or print (flushForcePlots): a slider
@@ -196,8 +198,7 @@ export function updateForcePlots(root, report, kinds, jointTypes, eps) {
 }
 
 // A plot's new figure (`traces` null: its traces as they are, only the layout new): drawn at once
-// in view (Plotly.react; Plotly.relayout of the title when only the title changed; nothing when
-// nothing did), else set on the div and drawn later (above). The workspace box's plots too.
+// in view (as above), else set on the div and drawn later. The workspace box's plots too.
 export function showFigure(div, traces, layout) {
   const pending = pendingPlots.has(div);
   if (inView(div)) {
