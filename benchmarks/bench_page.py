@@ -10,6 +10,8 @@ Debian's headless chromium through Playwright, on this machine.
   made resolved, then the next animation frame: painted). Goal ≤ 200 ms. Timed twice: with the
   page as the analysis leaves it (at 1400×900 the top of F1 in view), then scrolled so that the
   slider is at the top of the window and F1–F3 are in view under it (three plots to redraw).
+  Printed with each: the median CPU time per step of the browser's renderer processes and of
+  its GPU process (/proc), which the machine's other work inflates far less than the times.
 
 Conditions, printed with each figure: *cold* = a server started for this run (its caches
 empty, apart from what it warms by itself at start), the page opened as soon as /api/health
@@ -166,18 +168,73 @@ def analyse(page: Any) -> None:
     page.wait_for_timeout(500)
 
 
-def slide(page: Any) -> list[tuple[float, str]]:
+def _descendants() -> list[int]:
+    """The processes under this one (Playwright's driver, the browser and its children)."""
+    children: dict[int, list[int]] = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as stat:
+                parent = int(stat.read().rsplit(")", 1)[1].split()[1])
+        except OSError:
+            continue
+        children.setdefault(parent, []).append(int(entry))
+    found, todo = [], [os.getpid()]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            found.append(child)
+            todo.append(child)
+    return found
+
+
+def browser_cpu() -> tuple[float, float]:
+    """CPU seconds so far (user + system, from /proc) of the browser's renderer processes
+    (the page's and the 3D view's frame) and of its GPU process (SwiftShader's drawing):
+    a figure the other work on a shared machine inflates far less than wall-clock time.
+    (0, 0) without /proc."""
+    if not os.path.isdir("/proc"):
+        return 0.0, 0.0
+    tick = os.sysconf("SC_CLK_TCK")
+    renderers = gpu = 0.0
+    for pid in _descendants():
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as cmdline:
+                command = cmdline.read()
+            with open(f"/proc/{pid}/stat") as stat:
+                fields = stat.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        seconds = (int(fields[11]) + int(fields[12])) / tick
+        if b"--type=renderer" in command:
+            renderers += seconds
+        elif b"--type=gpu-process" in command:
+            gpu += seconds
+    return renderers, gpu
+
+
+def slide(page: Any) -> list[tuple[float, str, float, float]]:
     """Move the threshold slider across its range, one step at a time: [(seconds, Plotly
-    calls)] per step."""
+    calls, renderer CPU seconds, GPU process CPU seconds)] per step (browser_cpu)."""
     steps = []
     for value in [40, 30, 20, 60, 70, 80, 90, 55, 45, 50]:
+        before = browser_cpu()
         shown, calls = page.evaluate(SLIDE, value)
-        steps.append((shown / 1000, calls))
+        after = browser_cpu()
+        steps.append((shown / 1000, calls, after[0] - before[0], after[1] - before[1]))
         # the tables' request (300 ms after the slider stops) answered and drawn
         page.wait_for_function("() => !document.querySelector('#ranking-box.stale')",
                                timeout=TIMEOUT_MS)
         page.wait_for_timeout(300)
     return steps
+
+
+def cpu_words(steps: list[tuple[float, str, float, float]]) -> str:
+    """The steps' median CPU, in words."""
+    renderers = statistics.median(step[2] for step in steps)
+    gpu = statistics.median(step[3] for step in steps)
+    return (f"CPU per step, median: renderers {1000 * renderers:.0f} ms, GPU process "
+            f"{1000 * gpu:.0f} ms")
 
 
 def report_load(label: str, times: dict[str, float]) -> None:
@@ -229,18 +286,19 @@ def main() -> None:
         scrolled = slide(page)
         context.close()
         browser.close()
-        first, rest = steps[0][0], [seconds for seconds, _ in steps[1:]]
+        first, rest = steps[0][0], [step[0] for step in steps[1:]]
         worst, median = max(rest), statistics.median(rest)
         print(f"  threshold slider to the plots redrawn, Stanford, 300 samples (warm): first "
               f"step after the analysis {1000 * first:6.1f} ms {verdict(first <= THRESHOLD_GOAL)}"
               f"; the {len(rest)} steps after it: median {1000 * median:6.1f} ms, worst "
               f"{1000 * worst:6.1f} ms {verdict(worst <= THRESHOLD_GOAL)}  (Plotly calls per "
-              f"step: {', '.join(sorted({calls for _, calls in steps}))})")
-        times = [seconds for seconds, _ in scrolled]
+              f"step: {', '.join(sorted({step[1] for step in steps}))}; {cpu_words(steps[1:])})")
+        times = [step[0] for step in scrolled]
         print(f"  the same, scrolled to the slider ({in_view} in view): {len(times)} steps, "
               f"median {1000 * statistics.median(times):6.1f} ms, worst "
               f"{1000 * max(times):6.1f} ms {verdict(max(times) <= THRESHOLD_GOAL)}  (Plotly "
-              f"calls per step: {', '.join(sorted({calls for _, calls in scrolled}))})")
+              f"calls per step: {', '.join(sorted({step[1] for step in scrolled}))}; "
+              f"{cpu_words(scrolled)})")
         print(f"  (the whole run: {time.monotonic() - started:.1f} s; load average now "
               f"{os.getloadavg()[0]:.1f})")
 
