@@ -19,7 +19,14 @@ answers, in a fresh browser profile; *warm* = the same server again with its cac
 in a new page of a fresh browser profile (nothing cached in the browser either). The 3D view
 is on and rendered by SwiftShader (software WebGL: it takes CPU a real GPU would not).
 
+The page is composited through SwiftShader as well (chromium's GPU compositing on software
+GL), the condition of every run in docs/page-benchmarks.md. No real browser does that (a GPU
+composites in hardware; without one, Chrome composites in software):
+``TERMSCOPE_BENCH_COMPOSITING=software`` adds ``--disable-gpu-compositing``, the page
+composited in software as on a machine without a GPU, the 3D view's WebGL still on SwiftShader.
+
     .venv/bin/python -m benchmarks.run page
+    TERMSCOPE_BENCH_COMPOSITING=software .venv/bin/python -m benchmarks.run page
 """
 
 from __future__ import annotations
@@ -42,6 +49,9 @@ from tests.web.helpers import free_port, start_server
 
 CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
+COMPOSITING = os.environ.get("TERMSCOPE_BENCH_COMPOSITING", "gpu")
+"""How chromium composites the page: "gpu" (through SwiftShader: every run's condition so far)
+or "software" (as on a machine without a GPU)."""
 VIEWPORT = {"width": 1400, "height": 900}
 LOAD_GOAL = 3.0
 PICK_GOAL = 3.0
@@ -256,17 +266,23 @@ def main() -> None:
     executable = shutil.which("chromium")
     if executable is None:
         raise RuntimeError("Debian's chromium is not installed (make browser installs it)")
+    if COMPOSITING not in ("software", "gpu"):
+        raise RuntimeError(f"TERMSCOPE_BENCH_COMPOSITING={COMPOSITING!r}: software or gpu")
     print(f"the page in headless chromium {VIEWPORT['width']}x{VIEWPORT['height']}, 3D view on "
-          "(SwiftShader); cold = a server just started, page opened once /api/health answers; "
-          "warm = the same server again, a fresh browser profile")
+          f"(WebGL by SwiftShader), the page composited "
+          f"{'in software' if COMPOSITING == 'software' else 'through SwiftShader'}; cold = a "
+          "server just started, page opened once /api/health answers; warm = the same server "
+          "again, a fresh browser profile")
     print(f"load average at start (1, 5, 15 min, 2 cores): "
           f"{', '.join(f'{value:.1f}' for value in os.getloadavg())}")
     print(f"goals: first load <= {LOAD_GOAL:g} s, arm pick to its zero map <= {PICK_GOAL:g} s, "
           f"threshold slider to plots redrawn <= {1000 * THRESHOLD_GOAL:g} ms")
     with served() as base, sync_playwright() as playwright:
         started = time.monotonic()
+        args = [*CHROMIUM_ARGS, *(["--disable-gpu-compositing"] if COMPOSITING == "software"
+                                  else [])]
         browser = playwright.chromium.launch(executable_path=executable, headless=True,
-                                             args=CHROMIUM_ARGS)
+                                             args=args)
         context, page, cold = first_load(browser, base)
         names = titles(base)
         order = [name for name in names if name != "stanford"] + ["stanford"]
