@@ -20,7 +20,7 @@ additions of nonzero joint offsets in the prologue.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Any, Literal
 
 import symengine as se
 import sympy
@@ -263,6 +263,16 @@ def force_program(model: DerivedModel, kept: list[list[Term]] | None = None, *,
     the model lives."""
     key = None if kept is None else tuple(tuple(terms) for terms in kept)
     return _force_programs(model, key, quick)
+
+
+def exact_force_counts(model: DerivedModel, *, quick: bool = False) -> dict[str, Any]:
+    """The exact F's generated-code counts as the answers carry them: ``exact`` (the cheaper
+    of the closed form and Newton–Euler), ``exact_form`` (which), ``exact_closed_form`` (the
+    closed form's, Eq. 1: what a simplified model, terms dropped, is cut from)."""
+    exact = force_program(model, quick=quick)
+    counts = exact.ops.as_dict()
+    return {"exact": counts, "exact_form": exact.form,
+            "exact_closed_form": exact.alternatives.get("lagrange", counts)}
 
 
 def function_program(model: DerivedModel, name: str) -> Program:

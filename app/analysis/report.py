@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from app.analysis.codegen import build_program, force_ops, force_polynomials, force_program
+from app.analysis.codegen import build_program, exact_force_counts, force_ops, force_polynomials
 from app.analysis.error_bound import (
     Box,
     Forces,
@@ -107,10 +107,7 @@ def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
         # the exact F as the cheaper of the closed form and Newton–Euler, as `codegen` writes
         # it; the closed form's own counts beside it: the simplified model is a closed form
         # with terms dropped, and can cost more than Newton–Euler (a 7-joint arm)
-        exact = force_program(numeric, None, quick=True)
-        summary["ops"] = {"exact": exact.ops.as_dict(), "exact_form": exact.form,
-                          "exact_closed_form": exact.alternatives.get("lagrange",
-                                                                      exact.ops.as_dict()),
+        summary["ops"] = {**exact_force_counts(numeric, quick=True),
                           "simplified": force_ops(numeric, numeric_kept, quick=True)}
         sub = simplify_forces(numeric, tv.samples, threshold,
                               force_polynomials(numeric, numeric_kept), quick=True)

@@ -28,6 +28,7 @@ from app.analysis.basis import Basis, bases
 from app.analysis.codegen import (
     GeneratedCode,
     build_program,
+    exact_force_counts,
     force_polynomials,
     force_program,
     generate,
@@ -278,15 +279,12 @@ def simplify_report(model: DerivedModel, function: str | None, samples: Samples,
     simple_F = evaluate(reduced, samples.q, samples.qd, samples.qdd).F
     peaks = np.abs(exact_F).max(axis=0)
     errors = np.abs(exact_F - simple_F).max(axis=0)
-    exact = force_program(model)  # the cheaper of the closed form and Newton–Euler
     return {
         "target_accuracy": accuracy, "samples": len(samples.q),
         "functions": {n: _function_entry(model, r) for n, r in results.items()},
         "forces": {f"F{i + 1}": {"accuracy": float(1 - errors[i] / peaks[i]) if peaks[i] else 1.0}
                    for i in range(model.n)},
-        "ops": {"exact": exact.ops.as_dict(), "exact_form": exact.form,
-                "exact_closed_form": exact.alternatives.get("lagrange", exact.ops.as_dict()),
-                "simplified": force_program(reduced).ops.as_dict()},
+        "ops": {**exact_force_counts(model), "simplified": force_program(reduced).ops.as_dict()},
         "error": _error(model_forces(model), model_forces(reduced), samples, box),
     }
 
