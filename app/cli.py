@@ -27,6 +27,7 @@ from app.dynamics.evaluate import evaluate
 from app.dynamics.model import derive
 from app.dynamics.paper import paper_applies, paper_check
 from app.dynamics.summary import describe_model
+from app.dynamics.vocabulary import count_row_label
 from app.dynamics.zeros import classify_zeros, zero_names
 
 COMMANDS: dict[str, Callable[[argparse.Namespace], Any]] = {}
@@ -444,18 +445,14 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _ops_words(ops: dict[str, Any]) -> str:
-    """The generated code's counts as the page names them (mul/add/trig): the exact F in its
-    cheaper form, the exact closed form when that is Newton–Euler, the simplified model."""
-
-    def counts(c: dict[str, int]) -> str:
-        return f"{c['mul']}/{c['add']}/{c['trig']}"
-
-    words = [f"exact {counts(ops['exact'])}"]
-    if ops.get("exact_form") == "rnea":
-        words = [f"exact (Newton–Euler) {counts(ops['exact'])}",
-                 f"exact closed form {counts(ops['exact_closed_form'])}"]
-    words.append(f"simplified (closed form) {counts(ops['simplified'])}")
-    return "generated code, mul/add/trig: " + ", ".join(words)
+    """The generated code's counts (mul/add/trig) under the vocabulary's row names, as the page
+    and the report show them: the exact F in its cheaper form, the exact closed form when that
+    is Newton–Euler, the simplified model."""
+    shown = ["exact", *(["exact_closed_form"] if ops.get("exact_form") == "rnea" else []),
+             "simplified"]
+    words = [f"{count_row_label(which, ops.get('exact_form'))} {ops[which]['mul']}/"
+             f"{ops[which]['add']}/{ops[which]['trig']}" for which in shown]
+    return "generated code, mul/add/trig: " + "; ".join(words)
 
 
 def internal_error(error: Exception) -> str:

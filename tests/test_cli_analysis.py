@@ -53,10 +53,13 @@ def test_significance_text_names_the_form_of_each_count(capsys, motion_file):
     _, json_out, _ = run(capsys, "significance", "stanford", "--motion", motion_file,
                          "--threshold", "0.05", "--json")
     ops = json.loads(json_out)["simplified"]["ops"]
+    # the row names the page and the report show (app.dynamics.vocabulary), Stanford's exact
+    # code being Newton–Euler's
+    assert ops["exact_form"] == "rnea"
     words = [f"{name} {c['mul']}/{c['add']}/{c['trig']}" for name, c in (
-        ("exact (Newton–Euler)", ops["exact"]), ("exact closed form", ops["exact_closed_form"]),
-        ("simplified (closed form)", ops["simplified"]))]
-    assert line.endswith("generated code, mul/add/trig: " + ", ".join(words)), line
+        ("F exact, Newton–Euler", ops["exact"]), ("F exact, closed form", ops["exact_closed_form"]),
+        ("F simplified (closed form)", ops["simplified"]))]
+    assert line.endswith("generated code, mul/add/trig: " + "; ".join(words)), line
 
 
 def test_significance_over_the_workspace_without_a_motion(capsys):

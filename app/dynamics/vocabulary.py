@@ -11,6 +11,8 @@ so a kind or a class is named and coloured the same everywhere.
   b_i q̇_i and Coulomb friction f_i sign(q̇_i) (:mod:`app.dynamics.actuators`).
 * Zero classes (paper, Eqs. 5, 6 and §3): why a function D_ij, D_ijk or D_i vanishes
   identically, the first reason that applies (see :mod:`app.dynamics.zeros`).
+* Operation counts (docs/operation-counts.md): the forms they are counted in, and the names
+  of the generated code's rows for F (the page, the report and the CLI say the same).
 
 Function names (D12, D123, D6) and their canonical form (D21 → D12) live beside the model, in
 :mod:`app.dynamics.model` (``function_name``, ``parse_function_name``,
@@ -28,6 +30,8 @@ TermKind = Literal["effective_inertia", "coupling_inertia", "centripetal", "cori
 ZeroClass = Literal["eq5", "eq6", "geometry", "inertial_zeros", "symmetry", "parameters",
                     "nonzero"]
 OverlayState = Literal["insignificant", "significant"]
+CountForm = Literal["expanded", "cse", "code"]
+CountRow = Literal["exact", "exact_rnea", "exact_closed_form", "simplified"]
 
 
 @dataclass(frozen=True)
@@ -150,13 +154,58 @@ OVERLAY_WORDS: dict[OverlayState, OverlayWord] = {w.id: w for w in (
 OVERLAY: tuple[OverlayState, ...] = tuple(OVERLAY_WORDS)
 
 
+@dataclass(frozen=True)
+class CountFormWord:
+    """A form in which operations are counted (docs/operation-counts.md): the same formula
+    costs different counts in each, which is not a contradiction."""
+
+    id: CountForm
+    label: str
+    explain: str
+
+
+@dataclass(frozen=True)
+class CountRowWord:
+    """A row of the generated code's counts of F (Eq. 1): the exact F is the cheaper of the
+    closed form and recursive Newton–Euler; the simplified model is the closed form with
+    terms dropped."""
+
+    id: CountRow
+    label: str
+
+
+COUNT_FORM_WORDS: dict[CountForm, CountFormWord] = {w.id: w for w in (
+    CountFormWord("expanded", "expanded", "the sum of monomials as derived, nothing shared"),
+    CountFormWord("cse", "shared subexpressions", "each repeated product computed once (CSE)"),
+    CountFormWord("code", "generated code", "Horner-factored and shared, this arm's numbers "
+                  "folded in, sin/cos evaluations counted"),
+)}
+
+COUNT_ROW_WORDS: dict[CountRow, CountRowWord] = {w.id: w for w in (
+    CountRowWord("exact", "F exact"),
+    CountRowWord("exact_rnea", "F exact, Newton–Euler"),
+    CountRowWord("exact_closed_form", "F exact, closed form"),
+    CountRowWord("simplified", "F simplified (closed form)"),
+)}
+
+
+def count_row_label(which: str, exact_form: str | None) -> str:
+    """The name of the counts ``which`` of a report's ops (``exact``, ``exact_closed_form``,
+    ``simplified``), the exact F named by its form (``exact_form``: "rnea" or "lagrange")."""
+    row = "exact_rnea" if which == "exact" and exact_form == "rnea" else which
+    return next((word.label for word in COUNT_ROW_WORDS.values() if word.id == row), which)
+
+
 def vocabulary() -> dict[str, list[dict[str, Any]]]:
-    """Every word as plain data: ``{"modes", "term_kinds", "zero_classes", "overlay"}``, each a
-    list in the order above (what ``GET /api/vocabulary`` answers)."""
+    """Every word as plain data: ``{"modes", "term_kinds", "zero_classes", "overlay",
+    "count_forms", "count_rows"}``, each a list in the order above (what
+    ``GET /api/vocabulary`` answers)."""
     return {"modes": [asdict(w) for w in MODE_WORDS.values()],
             "term_kinds": [asdict(w) for w in KIND_WORDS.values()],
             "zero_classes": [asdict(w) for w in ZERO_CLASS_WORDS.values()],
-            "overlay": [asdict(w) for w in OVERLAY_WORDS.values()]}
+            "overlay": [asdict(w) for w in OVERLAY_WORDS.values()],
+            "count_forms": [asdict(w) for w in COUNT_FORM_WORDS.values()],
+            "count_rows": [asdict(w) for w in COUNT_ROW_WORDS.values()]}
 
 
 def hex_to_rgb(colour: str) -> tuple[int, int, int]:

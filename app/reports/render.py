@@ -42,6 +42,7 @@ from app.dynamics.vocabulary import (
     KINDS,
     MODE_WORDS,
     ZERO_CLASS_WORDS,
+    count_row_label,
     ink,
     vocabulary,
 )
@@ -332,12 +333,9 @@ def _simplified_section(report: dict[str, Any], n: int) -> tuple[str, dict[str, 
 
 
 def _ops_label(which: str, ops: dict) -> str:
-    """The page's row names for the generated code's counts (static/js/opcounts.js
-    exactSimplifiedRows): the exact F is the cheaper of the closed form and Newton–Euler."""
-    if which == "exact":
-        return "F exact, Newton–Euler" if ops.get("exact_form") == "rnea" else "F exact"
-    return {"exact_closed_form": "F exact, closed form",
-            "simplified": "F simplified (closed form)"}.get(which, which)
+    """The row's name, the vocabulary's (app.dynamics.vocabulary.count_row_label), as the page
+    and the CLI name it."""
+    return count_row_label(which, ops.get("exact_form"))
 
 
 LONG_EQUATION = 140

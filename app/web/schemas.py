@@ -12,7 +12,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, StringConstraints, Tag
 
 from app.dynamics.arm import Arm
-from app.dynamics.vocabulary import Mode, OverlayState, TermKind, ZeroClass
+from app.dynamics.vocabulary import CountForm, CountRow, Mode, OverlayState, TermKind, ZeroClass
 from app.urdf import MAX_URDF_CHARS
 
 LibraryName = Annotated[str, StringConstraints(min_length=1, max_length=64)]
@@ -144,6 +144,22 @@ class OverlayWord(BaseModel):
     colour: str = Field(pattern=r"^#[0-9a-f]{6}$")
 
 
+class CountFormWord(BaseModel):
+    """A form operations are counted in (docs/operation-counts.md)."""
+
+    id: CountForm
+    label: str = Field(examples=["shared subexpressions"])
+    explain: str
+
+
+class CountRowWord(BaseModel):
+    """The name of a row of the generated code's counts of F (``exact_rnea``: the exact F
+    when its code is Newton–Euler's; ``simplified.ops``' other keys by their own id)."""
+
+    id: CountRow
+    label: str = Field(examples=["F exact, Newton–Euler"])
+
+
 class Vocabulary(BaseModel):
     """app.dynamics.vocabulary: the names and colours the page, the 3D view and reports share."""
 
@@ -151,6 +167,8 @@ class Vocabulary(BaseModel):
     term_kinds: list[TermKindWord] = Field(description="in the significance report's order")
     zero_classes: list[ZeroClassWord]
     overlay: list[OverlayWord]
+    count_forms: list[CountFormWord]
+    count_rows: list[CountRowWord]
 
 
 # -- derivations --------------------------------------------------------------------------------

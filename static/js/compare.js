@@ -6,7 +6,7 @@
 // Kinds, their labels and colours come from the vocabulary (GET /api/vocabulary).
 
 import { plotlyReady } from "./analysis.js";
-import { FORMS, KINDS, exactLabel } from "./opcounts.js";
+import { FORMS, KINDS, exactLabel, rowLabel } from "./opcounts.js";
 import { DEG, clear, el, fmt, pct } from "./util.js";
 import { boxWords, keptCount } from "./workspace.js";
 
@@ -95,7 +95,7 @@ function sharesTable(id, me, other, kinds) {
 }
 
 function opsBlock(id, me, other, pending) {
-  const rows = [["exact", exactLabel(me.ops)], ["simplified", "F simplified (closed form)"]].map(([key, label]) => el("tr", { "data-ops": key },
+  const rows = [["exact", exactLabel(me.ops)], ["simplified", rowLabel("simplified", me.ops)]].map(([key, label]) => el("tr", { "data-ops": key },
     el("th", { scope: "row" }, label),
     ...KINDS.map(([k]) => {
       const value = me.ops?.[key]?.[k] ?? null;

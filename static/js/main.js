@@ -15,6 +15,7 @@ import * as status from "./controllers/status.js";
 import { mountTabs } from "./controllers/tabs.js";
 import * as view3d from "./controllers/view3d.js";
 import * as zeros from "./controllers/zeros.js";
+import { useCountWords } from "./opcounts.js";
 import { createPageStore } from "./store.js";
 import { EMPTY, applyPalette, loadVocabulary } from "./vocabulary.js";
 
@@ -33,6 +34,7 @@ async function boot() {
     store.set({ status: { text: `cannot load the vocabulary: ${error.message}`, progress: null } });
   }
   applyPalette(vocabulary);
+  useCountWords(vocabulary);
   store.set({ vocabulary });
   // every controller subscribes before its first await, so none misses another's first change
   const started = CONTROLLERS.map((c) => c.mount(store));

@@ -5,11 +5,20 @@
 
 import { el } from "./util.js";
 
-export const FORMS = {
-  expanded: { label: "expanded", explain: "the sum of monomials as derived, nothing shared" },
-  cse: { label: "shared subexpressions", explain: "each repeated product computed once (CSE)" },
-  code: { label: "generated code", explain: "Horner-factored and shared, this arm's numbers folded in, sin/cos evaluations counted" },
-};
+// The forms and the generated code's row names are the server's vocabulary (GET /api/vocabulary,
+// app/dynamics/vocabulary.py: the report and the CLI say the same), filled in by useCountWords
+// at start-up; until then (or when the vocabulary did not load) a form or row shows its id.
+export const FORMS = {};
+const ROWS = {};
+
+export function useCountWords(vocabulary) {
+  for (const f of vocabulary?.count_forms || []) FORMS[f.id] = { label: f.label, explain: f.explain };
+  for (const r of vocabulary?.count_rows || []) ROWS[r.id] = r.label;
+}
+
+// The name of the counts `which` of a report's ops ("exact", "exact_closed_form", "simplified"):
+// the exact F by its form (app.dynamics.vocabulary.count_row_label).
+export const rowLabel = (which, ops) => ROWS[which === "exact" && ops?.exact_form === "rnea" ? "exact_rnea" : which] || which;
 
 export const KINDS = [["mul", "multiplications"], ["add", "additions"], ["trig", "sin/cos"]];
 
@@ -28,12 +37,12 @@ export function opsTable(rows, { id, caption } = {}) {
 // The one line explaining the forms (those given, in FORMS' order).
 export function opsExplainer(forms = Object.keys(FORMS)) {
   return el("p", { class: "hint ops-explained" },
-    forms.flatMap((f, i) => [i ? " · " : "", el("b", {}, FORMS[f].label), `: ${FORMS[f].explain}`]),
+    forms.filter((f) => FORMS[f]).flatMap((f, i) => [i ? " · " : "", el("b", {}, FORMS[f].label), `: ${FORMS[f].explain}`]),
     " (docs/operation-counts.md).");
 }
 
-// The exact F's row name: its form when it is Newton–Euler (app/reports/render.py the same).
-export const exactLabel = (ops) => (ops?.exact_form === "rnea" ? "F exact, Newton–Euler" : "F exact");
+// The exact F's row name: its form when it is Newton–Euler.
+export const exactLabel = (ops) => rowLabel("exact", ops);
 
 // The rows of the exact and simplified F as generated code (a significance report's
 // simplified.ops, or a simplify report's ops): the exact F is the cheaper of the closed form
@@ -43,8 +52,8 @@ export function exactSimplifiedRows(ops) {
   const rnea = ops.exact_form === "rnea";
   return [
     { label: exactLabel(ops), form: "code", ops: ops.exact },
-    ...(rnea && ops.exact_closed_form ? [{ label: "F exact, closed form", form: "code", ops: ops.exact_closed_form }] : []),
-    { label: "F simplified (closed form)", form: "code", ops: ops.simplified },
+    ...(rnea && ops.exact_closed_form ? [{ label: rowLabel("exact_closed_form", ops), form: "code", ops: ops.exact_closed_form }] : []),
+    { label: rowLabel("simplified", ops), form: "code", ops: ops.simplified },
   ];
 }
 

@@ -1,10 +1,10 @@
 // The server's vocabulary (GET /api/vocabulary): parameter modes, term kinds (report order),
-// zero classes and the significance overlay, each {id, label, colour, …}. The page keeps no
+// zero classes, the significance overlay, the operation counts' forms and rows, each {id, label, …}. The page keeps no
 // copy of its own; it is loaded once at start-up into the store.
 
 import { get } from "./api.js";
 
-export const EMPTY = { modes: [], term_kinds: [], zero_classes: [], overlay: [] };
+export const EMPTY = { modes: [], term_kinds: [], zero_classes: [], overlay: [], count_forms: [], count_rows: [] };
 
 export async function loadVocabulary() {
   return { ...EMPTY, ...(await get("/api/vocabulary")) };

@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 
 from app.dynamics.vocabulary import (
+    COUNT_FORM_WORDS,
+    COUNT_ROW_WORDS,
     KIND_WORDS,
     KINDS,
     MODE_WORDS,
@@ -21,7 +23,8 @@ def test_vocabulary_answers_every_word_of_the_core(client) -> None:
     response = client.get("/api/vocabulary")
     assert response.status_code == 200
     body = response.json()
-    assert list(body) == ["modes", "term_kinds", "zero_classes", "overlay"]
+    assert list(body) == ["modes", "term_kinds", "zero_classes", "overlay", "count_forms",
+                          "count_rows"]
     assert body["modes"] == [{"id": w.id, "label": w.label} for w in MODE_WORDS.values()]
     assert [m["id"] for m in body["modes"]] == ["numeric", "symbolic"]
     assert [k["id"] for k in body["term_kinds"]] == list(KINDS)
@@ -46,6 +49,32 @@ def test_vocabulary_answers_every_word_of_the_core(client) -> None:
         {"id": "significant", "label": "significant", "colour": "#5fb37c"}]
     assert body["overlay"] == [{"id": w.id, "label": w.label, "colour": w.colour}
                                for w in OVERLAY_WORDS.values()]
+    assert [f["id"] for f in body["count_forms"]] == ["expanded", "cse", "code"]
+    assert body["count_forms"] == [{"id": w.id, "label": w.label, "explain": w.explain}
+                                   for w in COUNT_FORM_WORDS.values()]
+    assert body["count_rows"] == [{"id": w.id, "label": w.label}
+                                  for w in COUNT_ROW_WORDS.values()]
+    assert body["count_rows"][1] == {"id": "exact_rnea", "label": "F exact, Newton–Euler"}
+
+
+def test_report_cli_and_vocabulary_name_the_counts_alike(client) -> None:
+    """The saved report's counts table and the CLI's line use the vocabulary's row names."""
+    from app.cli import _ops_words
+    from app.dynamics.vocabulary import count_row_label
+
+    significance = client.post("/api/significance", json={"arm": "stanford", "motion": QUINTIC,
+                                                          "threshold": 0.05}).json()
+    ops = significance["simplified"]["ops"]
+    assert ops["exact_form"] == "rnea"  # Stanford: Newton–Euler is the cheaper exact code
+    saved = client.post("/api/reports", json={"title": "counts", "arm": "stanford",
+                                              "mode": "symbolic", "motion": QUINTIC,
+                                              "results": {"significance": significance}})
+    html = client.get(saved.json()["url"]).text
+    line = _ops_words(ops)
+    for which in ("exact", "exact_closed_form", "simplified"):
+        label = count_row_label(which, ops["exact_form"])
+        assert f"<td>{label}</td>" in html and label in line
+    assert count_row_label("exact", "lagrange") == "F exact"
 
 
 def test_report_page_uses_the_vocabulary_colours(client) -> None:

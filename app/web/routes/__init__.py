@@ -13,5 +13,5 @@ from app.web.routes import (
     vocabulary,
 )
 
-ROUTERS = [arms.router, vocabulary.router, derivations.router, functions.router, analysis.router,
+ROUTERS = [analysis.router, arms.router, vocabulary.router, derivations.router, functions.router,
            reports.router, notes.router, pages.router]
