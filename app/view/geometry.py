@@ -43,6 +43,7 @@ class Glyphs:
     bar_pos: np.ndarray         # (N, n*K, 3) box centres
     bar_scale: np.ndarray       # (N, n*K, 3) box sizes
     label_pos: np.ndarray       # (N, n, 3) joint labels, stacked where joints coincide
+    label_leftwards: np.ndarray  # (N, n) bool: the label reads to the left of its point
     magnitudes: np.ndarray      # (N, n, K) the term values drawn (N·m or N)
     size: float                 # glyph length unit, metres
     bounds: np.ndarray          # (2, 3) min and max corner of everything drawn, all samples
@@ -147,16 +148,28 @@ def build_glyphs(arm: Arm, t: np.ndarray, q: np.ndarray,
                              np.zeros((1, 3))])
     margin = 0.12 * size  # joint bodies and bars stand out of the frame origins
     bounds = np.stack([points.min(axis=0) - margin, points.max(axis=0) + margin])
+    label_leftwards = labels_leftwards(label_pos, bounds)
     return Glyphs(
         t=t, frame_wxyz=frame_wxyz, frame_pos=origin, links=links,
         joint_wxyz=joint_wxyz, joint_pos=joint_origin, com=com,
         bar_wxyz=bar_wxyz.reshape(count, n * K, 4), bar_pos=bar_pos.reshape(count, n * K, 3),
         bar_scale=bar_scale.reshape(count, n * K, 3), magnitudes=magnitudes, size=size,
-        bounds=bounds, label_pos=label_pos,
+        bounds=bounds, label_pos=label_pos, label_leftwards=label_leftwards,
     )
 
 
 VIEW_DIRECTION = np.array([1.0, -1.0, 0.75]) / np.linalg.norm([1.0, -1.0, 0.75])
+VIEW_RIGHT = np.cross(-VIEW_DIRECTION, [0.0, 0.0, 1.0]) / np.linalg.norm(
+    np.cross(-VIEW_DIRECTION, [0.0, 0.0, 1.0]))
+"""The image's rightward direction in the world, for a camera looking along -VIEW_DIRECTION."""
+
+
+def labels_leftwards(label_pos: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """(N, n) whether each label should read leftwards of its point: those right of the framed
+    box's centre as the camera sees it (camera_framing), so a label of ~40 characters near the
+    view's right edge runs back into the view instead of out of it."""
+    centre = (np.asarray(bounds)[0] + np.asarray(bounds)[1]) / 2
+    return (label_pos - centre) @ VIEW_RIGHT > 0
 
 
 def camera_framing(bounds: np.ndarray, fov: float, aspect: float = 1.0,

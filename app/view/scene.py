@@ -7,7 +7,7 @@ Each viser client gets its own ``ArmScene`` in ``client.scene`` (never the share
 from __future__ import annotations
 
 import contextlib
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -38,6 +38,12 @@ def within(bounds: np.ndarray, framed_box: np.ndarray | None) -> bool:
     slack = 0.1 * (f_high - f_low).max()
     fits = bool(np.all(low >= f_low - slack) and np.all(high <= f_high + slack))
     return fits and (high - low).max() > 0.5 * (f_high - f_low).max()
+
+
+def _anchor(leftwards: bool) -> Literal["top-left", "top-right"]:
+    """viser's anchor of a label that reads leftwards of its point (its top right corner
+    there) or rightwards."""
+    return "top-right" if leftwards else "top-left"
 
 
 class ArmScene:
@@ -100,7 +106,8 @@ class ArmScene:
         self.texts = label_texts(g.magnitudes, joint_types,
                                  [KIND_WORDS[kind].label for kind in KINDS])
         self.labels = [scene.add_label(f"/arm/label_{i + 1}", self.texts[k][i],
-                                       position=tuple(g.label_pos[k, i] + 0.0))
+                                       position=tuple(g.label_pos[k, i] + 0.0),
+                                       anchor=_anchor(g.label_leftwards[k, i]))
                        for i in range(n)]
         # no GUI in viser's panel (not shown in the page, which has the title, the time, the
         # playback controls and the legend): nothing to send per frame but the scene
@@ -128,6 +135,9 @@ class ArmScene:
                 label.position = g.label_pos[k, i]
                 if label.text != self.texts[k][i]:
                     label.text = self.texts[k][i]
+                anchor = _anchor(g.label_leftwards[k, i])
+                if label.anchor != anchor:
+                    label.anchor = anchor
         self.shown = k
 
     def remove(self) -> None:

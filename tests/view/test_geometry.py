@@ -232,3 +232,26 @@ def test_every_form_and_base_and_tool_place_the_mass_where_pinocchio_does(form: 
     T = frame_poses(unplaced, q[-1:])
     off = masses @ centres_of_mass(unplaced, T)[0] / masses.sum()
     assert np.linalg.norm(off - reference) > 1e-3
+
+
+@pytest.mark.parametrize("name", ["stanford", "puma560", "iiwa7", "scara"])
+def test_labels_right_of_the_view_centre_read_leftwards(name: str) -> None:
+    """A label reads away from the view's nearer edge: those of joints right of the framed
+    box's centre, as the camera sees it, leftwards (their text would run out of the view),
+    the others rightwards; the Stanford wrist's labels, at the right at home, leftwards."""
+    from app.view.geometry import VIEW_DIRECTION, VIEW_RIGHT, camera_framing
+
+    arm = load_arm(name)
+    pose = arm.poses.get("home", [0.0] * arm.n)
+    glyphs = build_glyphs(arm, np.zeros(1), np.array([pose]))
+    position, look_at = camera_framing(glyphs.bounds, 75 * np.pi / 180, 1.1)
+    assert abs(float(VIEW_RIGHT @ VIEW_DIRECTION)) < 1e-12 and VIEW_RIGHT[2] == 0
+    # the image's x of each label point, by projecting it through the framed camera
+    forward = (look_at - position) / np.linalg.norm(look_at - position)
+    relative = glyphs.label_pos[0] - position
+    image_x = (relative @ VIEW_RIGHT) / (relative @ forward)
+    centre = (glyphs.bounds[0] + glyphs.bounds[1]) / 2
+    centre_x = ((centre - position) @ VIEW_RIGHT) / ((centre - position) @ forward)
+    assert np.array_equal(glyphs.label_leftwards[0], image_x > centre_x)
+    if name == "stanford":
+        assert glyphs.label_leftwards[0, 3:].all()
