@@ -392,6 +392,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_workers, default=None, metavar="N",
                    help="compute processes for the analyses (default: TERMSCOPE_COMPUTE_WORKERS, "
                         "else one per core; 0: in the server process); docs/deployment.md")
+    p.add_argument("--http-processes", type=_processes, default=None, metavar="N",
+                   help="app processes answering on the port, each with its share of the "
+                        "workers (default: TERMSCOPE_HTTP_PROCESSES, else 1); "
+                        "docs/deployment.md")
     p = sub.add_parser("view", help="serve only the 3D view (/api/view/, /viser/), for a "
                                     "server run with TERMSCOPE_VIEW=0 behind a proxy; "
                                     "docs/deployment.md, section 3")
@@ -415,6 +419,14 @@ def _workers(text: str) -> int:
     return value
 
 
+def _processes(text: str) -> int:
+    """``serve --http-processes``: a whole number from 1 to 64."""
+    value = _workers(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError("0: at least one process answers")
+    return value
+
+
 def _worker(args: argparse.Namespace) -> int:
     from app.web.worker import worker
 
@@ -425,7 +437,8 @@ def _serve(args: argparse.Namespace) -> int:
     from app.web.serve import StartupError, serve
 
     try:
-        serve(host=args.host, port=args.port, workers=args.workers)
+        serve(host=args.host, port=args.port, workers=args.workers,
+              http_processes=args.http_processes)
     except StartupError as error:  # a bad data folder, database URL or setting: one line
         print(f"termscope serve: {error}", file=sys.stderr)
         return 2

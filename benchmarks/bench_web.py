@@ -23,7 +23,9 @@
 The load client is a minimal asyncio HTTP/1.1 client (one kept-alive connection per client;
 it checks each answer's status and start but does not parse its JSON), on the same cores as
 the server. ``TERMSCOPE_WORKERS`` (or ``serve --workers``) sets the server's compute
-processes; this runs the server as ``make run`` does (its defaults).
+processes; this runs the server as ``make run`` does (its defaults: one HTTP process), then
+again with one HTTP process per core (``serve --http-processes N``, app/web/processes.py: the
+compute and derivation workers shared out between them), each load measured the same way.
 
     .venv/bin/python -m benchmarks.run web
 """
@@ -162,10 +164,12 @@ def _summary(latencies: list[float], wall: float, probed: list[float] | None) ->
     return result
 
 
-def _cpu_seconds(root: int) -> dict[str, float]:
-    """CPU seconds (user + system) used so far by process ``root`` ("server") and by its
-    descendants ("children": the forkserver's compute and derivation processes), from
-    /proc; CPU time, unlike wall time, hardly changes with what else the machine runs."""
+def _cpu_seconds(root: int, http_processes: int = 1) -> dict[str, float]:
+    """CPU seconds (user + system) used so far by the server's HTTP processes ("server": the
+    process ``root``, or with ``http_processes`` > 1 the app processes its supervisor ``root``
+    started), their main threads ("loop": each event loop's thread) and their descendants
+    ("children": the forkserver's compute and derivation processes), from /proc; CPU time,
+    unlike wall time, hardly changes with what else the machine runs."""
     ticks = os.sysconf("SC_CLK_TCK")
     stats: dict[int, tuple[int, float]] = {}
     for entry in Path("/proc").iterdir():
@@ -176,17 +180,21 @@ def _cpu_seconds(root: int) -> dict[str, float]:
         except OSError:
             continue
         stats[int(entry.name)] = (int(fields[1]), (int(fields[11]) + int(fields[12])) / ticks)
-    children, frontier = set(), {root}
+    http = {root} if http_processes == 1 else {pid for pid, (parent, _) in stats.items()
+                                                if parent == root}
+    children, frontier = set(), set(http)
     while frontier:
         frontier = {pid for pid, (parent, _) in stats.items() if parent in frontier}
         children |= frontier
-    try:  # the server's main thread alone (its event loop: task id = process id)
-        fields = (Path(f"/proc/{root}/task/{root}/stat").read_text().rsplit(")", 1)[1]
-                  .split())
-        loop = (int(fields[11]) + int(fields[12])) / ticks
-    except OSError:
-        loop = 0.0
-    return {"server": stats.get(root, (0, 0.0))[1], "loop": loop,
+    loop = 0.0
+    for pid in http:  # a process's main thread alone (its event loop: task id = process id)
+        try:
+            fields = (Path(f"/proc/{pid}/task/{pid}/stat").read_text().rsplit(")", 1)[1]
+                      .split())
+            loop += (int(fields[11]) + int(fields[12])) / ticks
+        except OSError:
+            pass
+    return {"server": sum(stats.get(pid, (0, 0.0))[1] for pid in http), "loop": loop,
             "children": sum(stats[pid][1] for pid in children)}
 
 
@@ -226,12 +234,15 @@ def _engine_time(arm_data: dict, mode: str) -> float:
     return time.perf_counter() - begin
 
 
-def _significance(port: int, server_pid: int) -> None:
+def _significance(port: int, server_pid: int, http_processes: int) -> None:
     n = cores()
     counter = itertools.count(1)
+    server = ("one HTTP process (termscope serve's default)" if http_processes == 1 else
+              f"{http_processes} HTTP processes (termscope serve --http-processes "
+              f"{http_processes})")
     print(f"significance, {ARM}, {SAMPLES} samples, derivation cached, {n} cores, server "
-          f"and load client on them; goals: p95 <= {P95_GOAL_MS:g} ms with {CLIENTS} "
-          f"clients, throughput >= {SCALING_GOAL} x {n} x one client's:")
+          f"({server}) and load client on them; goals: p95 <= {P95_GOAL_MS:g} ms with "
+          f"{CLIENTS} clients, throughput >= {SCALING_GOAL} x {n} x one client's:")
     for _ in range(2):  # warm every compute process (each derives its evaluator once)
         asyncio.run(_load(port, True, counter, clients=CLIENTS, requests=2))
     idle = asyncio.run(_health(port, None, HEALTH_IDLE_REQUESTS, HEALTH_EVERY))
@@ -251,10 +262,10 @@ def _significance(port: int, server_pid: int) -> None:
         _, distinct, series = loads[name]
         tally = tallies[name]
         tally.setdefault("loads", []).append(os.getloadavg()[0])
-        before, client_before = _cpu_seconds(server_pid), time.process_time()
+        before, client_before = _cpu_seconds(server_pid, http_processes), time.process_time()
         run = asyncio.run(_load(port, distinct, counter, clients=CLIENTS, requests=requests,
                                 health=distinct, series=series))
-        after, client_after = _cpu_seconds(server_pid), time.process_time()
+        after, client_after = _cpu_seconds(server_pid, http_processes), time.process_time()
         tally.setdefault("latencies", []).extend(run["latencies"])
         tally["wall"] = tally.get("wall", 0.0) + run["wall"]
         if run["probed"] is not None:
@@ -283,9 +294,10 @@ def _significance(port: int, server_pid: int) -> None:
         print(f"    throughput {CLIENTS} clients / 1 client {ratio:5.2f} (goal >= "
               f"{SCALING_GOAL * n:.2f}) {verdict(ratio >= SCALING_GOAL * n)}")
         per = 1000 / many["requests"]
-        print(f"    CPU per answer under the {CLIENTS}-client load: server process "
-              f"{per * tally['server']:5.2f} ms (event loop {per * tally['loop']:4.2f}, its "
-              f"other threads {per * (tally['server'] - tally['loop']):4.2f}), its child "
+        what = "server process" if http_processes == 1 else "HTTP processes"
+        print(f"    CPU per answer under the {CLIENTS}-client load: {what} "
+              f"{per * tally['server']:5.2f} ms (event loop {per * tally['loop']:4.2f}, "
+              f"other threads {per * (tally['server'] - tally['loop']):4.2f}), their child "
               f"processes {per * tally['children']:5.2f} ms, load client "
               f"{per * tally['client']:5.2f} ms")
         if distinct:
@@ -338,17 +350,18 @@ def _work_per_request() -> None:
         print(f"  {label:35s} {1000 * statistics.median(times):6.2f} ms, {size / 1000:6.1f} kB")
 
 
-def main() -> None:
-    _work_per_request()
+def _serve_and_measure(http_processes: int, derivations: bool) -> None:
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryDirectory(prefix="termscope-bench-") as data_dir:
-        server = start_server(data_dir, port)
+        server = start_server(data_dir, port, TERMSCOPE_HTTP_PROCESSES=str(http_processes))
         try:
             warm = httpx.post(f"{base}/api/significance", timeout=120,
                               json={"arm": ARM, "motion": fresh_motion(0)})
             warm.raise_for_status()
-            _significance(port, server.pid)
+            _significance(port, server.pid, http_processes)
+            if not derivations:
+                return
             print("new arm structure: POST /api/derivations to done (event stream), next to "
                   "the engine in-process (derive + zeros + describe_model):")
             for index, mode in enumerate(("numeric", "symbolic")):
@@ -361,6 +374,14 @@ def main() -> None:
         finally:
             os.killpg(server.pid, signal.SIGTERM)
             server.wait(timeout=30)
+
+
+def main() -> None:
+    """The default server (one HTTP process), then one HTTP process per core."""
+    _work_per_request()
+    _serve_and_measure(1, derivations=True)
+    if cores() > 1:
+        _serve_and_measure(cores(), derivations=False)
 
 
 if __name__ == "__main__":

@@ -119,20 +119,42 @@ def relay_router(get_service: Any) -> APIRouter:
 async def _relay(websocket: WebSocket, service: Any, session_id: str, offered: list[str]
                  ) -> None:
     """Connect to viser for ``session_id`` and pass messages both ways until one side closes."""
+    await relay_websocket(websocket, f"ws://127.0.0.1:{service.port}/?session={session_id}",
+                          offered)
+
+
+UNSENDABLE = {1005, 1006, 1015}
+"""Close codes that say no close frame came: never sent in one (RFC 6455, 7.4.1)."""
+
+
+async def relay_websocket(websocket: WebSocket, url: str, offered: list[str], *,
+                          headers: dict[str, str] | None = None,
+                          refused_before_accept: bool = False) -> None:
+    """Connect to the websocket ``url`` (offering the browser's subprotocols), accept the
+    browser's with the one chosen, and pass messages both ways until one side closes; the
+    browser's socket is closed with the code and reason the other side closed with. An
+    upstream that refuses the handshake: closed 4404 before accepting when
+    ``refused_before_accept`` (the other process of this server did not know the session),
+    else 1011, as an upstream that cannot be reached."""
     import websockets
     import websockets.asyncio.client
 
-    url = f"ws://127.0.0.1:{service.port}/?session={session_id}"
     try:
         upstream = await websockets.asyncio.client.connect(
             url, subprotocols=offered or None, max_size=MAX_MESSAGE_BYTES,
-            compression=None, open_timeout=10)
-    except (OSError, websockets.exceptions.WebSocketException):
+            compression=None, open_timeout=10, additional_headers=headers)
+    except websockets.exceptions.InvalidStatus:
+        if refused_before_accept:
+            await websocket.close(code=4404, reason="unknown view session")
+        else:
+            await websocket.close(code=1011, reason="3D view unavailable")
+        return
+    except (TimeoutError, OSError, websockets.exceptions.WebSocketException):
         await websocket.close(code=1011, reason="3D view unavailable")
         return
     await websocket.accept(subprotocol=upstream.subprotocol)
 
-    async def browser_to_viser() -> None:
+    async def browser_to_upstream() -> None:
         while True:
             message = await websocket.receive()
             if message["type"] == "websocket.disconnect":
@@ -142,14 +164,15 @@ async def _relay(websocket: WebSocket, service: Any, session_id: str, offered: l
             elif message.get("text") is not None:
                 await upstream.send(message["text"])
 
-    async def viser_to_browser() -> None:
+    async def upstream_to_browser() -> None:
         async for data in upstream:
             if isinstance(data, bytes):
                 await websocket.send_bytes(data)
             else:
                 await websocket.send_text(data)
 
-    tasks = [asyncio.create_task(browser_to_viser()), asyncio.create_task(viser_to_browser())]
+    tasks = [asyncio.create_task(browser_to_upstream()),
+             asyncio.create_task(upstream_to_browser())]
     try:
         await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
     finally:
@@ -160,5 +183,9 @@ async def _relay(websocket: WebSocket, service: Any, session_id: str, offered: l
                                      websockets.exceptions.ConnectionClosed, RuntimeError):
                 await task
         await upstream.close()
+        code = upstream.close_code
         with contextlib.suppress(RuntimeError, WebSocketDisconnect):
-            await websocket.close()
+            if code is None or code in UNSENDABLE:
+                await websocket.close()
+            else:
+                await websocket.close(code=code, reason=upstream.close_reason or "")

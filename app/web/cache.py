@@ -189,9 +189,99 @@ class RedisStore:
             self.client.close()
 
 
+class SqliteStore:
+    """A :class:`SharedStore` of derived models in a SQLite file, for the processes of one
+    ``termscope serve --http-processes N`` on one machine (app/web/processes.py) without
+    Redis. Models only: an answer costs milliseconds to compute again, less than a file
+    write of its hundreds of kB per computed answer, so answers stay in each process.
+
+    The standard library's sqlite3 (a file many processes read and write, with locking) rather
+    than a cache library: one table, two statements. Writes go through one background thread
+    (the encoding of a model takes a while; a derivation's callback never waits for it); a
+    read that fails (locked past the timeout, a damaged file) is a miss, logged."""
+
+    def __init__(self, path: Any, *, timeout: float = 2.0) -> None:
+        import sqlite3
+
+        self.path = str(path)
+        self.timeout = timeout
+        self._local = threading.local()
+        self._errors = (sqlite3.Error,)
+        self.stats: Counter[str] = Counter()
+        with self._connection() as connection:
+            connection.execute("CREATE TABLE IF NOT EXISTS entries (name TEXT PRIMARY KEY, "
+                               "value BLOB NOT NULL)")
+        self._writes: queue.Queue[tuple[str, str, bytes | Callable[[], bytes]]] = \
+            queue.Queue(maxsize=256)
+        threading.Thread(target=self._write_loop, daemon=True, name="sqlite-store").start()
+
+    def _connection(self) -> Any:
+        import sqlite3
+
+        connection = getattr(self._local, "connection", None)
+        if connection is None:
+            connection = sqlite3.connect(self.path, timeout=self.timeout)
+            connection.execute("PRAGMA journal_mode=WAL")
+            self._local.connection = connection
+        return connection
+
+    @staticmethod
+    def _name(kind: str, key: str) -> str:
+        return f"{APP_VERSION}:m{serialize.VERSION}:{kind}:{key}"
+
+    def get(self, kind: str, key: str) -> bytes | None:
+        if kind != MODEL:
+            return None
+        try:
+            row = self._connection().execute("SELECT value FROM entries WHERE name = ?",
+                                              (self._name(kind, key),)).fetchone()
+        except self._errors as error:
+            log.warning("model store %s: reading failed: %s", self.path, error)
+            return None
+        self.stats[f"{kind} {'hits' if row is not None else 'misses'}"] += 1
+        return None if row is None else bytes(row[0])
+
+    def put(self, kind: str, key: str, value: bytes | Callable[[], bytes]) -> None:
+        if kind != MODEL:
+            return
+        try:
+            self._writes.put_nowait((kind, key, value))
+        except queue.Full:
+            self.stats[f"{kind} dropped"] += 1
+
+    def _write_loop(self) -> None:
+        while True:
+            kind, key, value = self._writes.get()
+            try:
+                data = value() if callable(value) else value
+                with self._connection() as connection:
+                    connection.execute("INSERT OR REPLACE INTO entries VALUES (?, ?)",
+                                       (self._name(kind, key), data))
+                self.stats[f"{kind} stored"] += 1
+            except Exception:  # a bug in an encoder, a locked file: it is a cache
+                log.exception("model store %s: storing a %s failed", self.path, kind)
+            finally:
+                self._writes.task_done()
+
+    def drain(self) -> None:
+        """Wait until every write queued so far is done (tests; shutdown)."""
+        self._writes.join()
+
+    def close(self) -> None:
+        connection = getattr(self._local, "connection", None)
+        if connection is not None:
+            with contextlib.suppress(*self._errors):
+                connection.close()
+            self._local.connection = None
+
+
 def shared_store(settings: Any) -> SharedStore | None:
-    """The shared store the settings configure (``TERMSCOPE_REDIS_URL``), else None."""
+    """The shared store the settings configure: Redis (``TERMSCOPE_REDIS_URL``); else, for
+    the processes of one ``serve --http-processes N`` (``peers`` set), the models in a SQLite
+    file of the data folder; else None."""
     if not settings.redis_url:
+        if settings.peers:
+            return SqliteStore(settings.data_dir / "models.sqlite")
         return None
     return RedisStore(settings.redis_url, prefix=settings.redis_prefix,
                       answer_ttl=settings.redis_answer_ttl, model_ttl=settings.redis_model_ttl,

@@ -22,6 +22,7 @@ from app.web.compute import ComputePool, install_compute
 from app.web.docs import install_docs
 from app.web.engine import ModelService
 from app.web.errors import install_error_handlers
+from app.web.forward import PeerForwarding
 from app.web.guard import install_middleware
 from app.web.queue import pool_class
 from app.web.routes import ROUTERS
@@ -78,6 +79,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_docs(app)
     install_clients(app)
     install_middleware(app)
+    if settings.peers:  # one of several processes of `serve --http-processes N`
+        app.add_middleware(PeerForwarding, node=settings.node, peers=settings.peer_ports,
+                           max_body_bytes=settings.max_body_bytes,
+                           retry_after=settings.retry_after)
     for router in ROUTERS:
         app.include_router(router)
     if settings.view:

@@ -97,13 +97,29 @@ def build_app(**overrides: object) -> tuple[FastAPI, Settings]:
 
 
 def serve(host: str | None = None, port: int | None = None,
-          workers: int | None = None) -> None:
-    """uvicorn with the app: one HTTP process, which starts ``workers`` compute processes
-    (default TERMSCOPE_COMPUTE_WORKERS, else one per core; 0: none, analyses in its threads)
-    and the derivation workers (docs/deployment.md)."""
+          workers: int | None = None, http_processes: int | None = None) -> None:
+    """uvicorn with the app: ``http_processes`` (default TERMSCOPE_HTTP_PROCESSES, 1) app
+    processes on the port (app/web/processes.py), each starting its share of ``workers``
+    compute processes (default TERMSCOPE_COMPUTE_WORKERS, else one per core; 0: none,
+    analyses in its threads) and of the derivation workers (docs/deployment.md)."""
+    overrides: dict[str, object] = {} if workers is None else {"compute_workers": workers}
+    if http_processes is not None:
+        overrides["http_processes"] = http_processes
+    settings = read_settings(**overrides)
+    host = host or settings.host
+    port = settings.port if port is None else port
+    if settings.http_processes > 1:
+        from app.web.processes import serve_processes
+
+        _check_data_dir(settings)
+        serve_processes(host, port, settings.http_processes, overrides,
+                        data_dir=settings.data_dir, compute_workers=settings.compute_workers,
+                        derivation_workers=settings.derivation_workers,
+                        warm_library=settings.warm_library)
+        return
     limit_malloc_arenas()  # before uvicorn and the app start their threads
-    app, settings = build_app(**({} if workers is None else {"compute_workers": workers}))
-    run(app, host or settings.host, settings.port if port is None else port)
+    app, settings = build_app(**overrides)
+    run(app, host, port)
 
 
 def run(app: FastAPI, host: str, port: int) -> None:

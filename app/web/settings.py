@@ -44,6 +44,13 @@ class Settings(BaseSettings):
     # this process's node name: view session and job ids are "<node>.<token>", so a proxy
     # can route a request by its id to the process holding it (app/web/ids.py); "": no prefix
     node: str = ""
+    # HTTP processes `termscope serve` starts on its port (app/web/processes.py), each a whole
+    # app with its own node name; `serve --http-processes N` sets it too
+    http_processes: int = Field(default=1, ge=1, le=64)
+    # the other processes of this server, "node=port,node=port" on 127.0.0.1 (set by the
+    # supervisor, app/web/processes.py): a request for an id of theirs is forwarded there
+    peers: str = Field(default="", pattern=r"^([a-z0-9]{1,16}=[0-9]{1,5}(,[a-z0-9]{1,16}="
+                                           r"[0-9]{1,5})*)?$")
     warm_library: bool = True  # derive the library arms at start, in the background (warmup.py)
 
     max_body_bytes: int = Field(default=2_000_000, ge=1024)
@@ -104,6 +111,12 @@ class Settings(BaseSettings):
                     {"termscope_derivation_workers", "termscope_workers"}}
             data["derivation_workers"] = data.pop("workers")
         return data
+
+    @property
+    def peer_ports(self) -> dict[str, int]:
+        """``peers`` as {node: loopback port}."""
+        return {node: int(port) for node, port in
+                (item.split("=") for item in self.peers.split(",") if item)}
 
     @property
     def workers(self) -> int:
