@@ -123,6 +123,22 @@ async def _relay(websocket: WebSocket, service: Any, session_id: str, offered: l
                           offered)
 
 
+async def until_first(coroutines: list[Any], ignored: tuple[type[BaseException], ...]
+                      ) -> None:
+    """Run ``coroutines`` until one of them ends, then cancel the others and wait for them
+    (the two directions of a relay: either side closing ends both); ``ignored`` are the
+    errors a side ends with when its connection goes."""
+    tasks = [asyncio.ensure_future(coroutine) for coroutine in coroutines]
+    try:
+        await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+    finally:
+        for task in tasks:
+            task.cancel()
+        for task in tasks:
+            with contextlib.suppress(asyncio.CancelledError, *ignored):
+                await task
+
+
 UNSENDABLE = {1005, 1006, 1015}
 """Close codes that say no close frame came: never sent in one (RFC 6455, 7.4.1)."""
 
@@ -171,17 +187,11 @@ async def relay_websocket(websocket: WebSocket, url: str, offered: list[str], *,
             else:
                 await websocket.send_text(data)
 
-    tasks = [asyncio.create_task(browser_to_upstream()),
-             asyncio.create_task(upstream_to_browser())]
     try:
-        await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+        await until_first([browser_to_upstream(), upstream_to_browser()],
+                          (WebSocketDisconnect, websockets.exceptions.ConnectionClosed,
+                           RuntimeError))
     finally:
-        for task in tasks:
-            task.cancel()
-        for task in tasks:
-            with contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect,
-                                     websockets.exceptions.ConnectionClosed, RuntimeError):
-                await task
         await upstream.close()
         code = upstream.close_code
         with contextlib.suppress(RuntimeError, WebSocketDisconnect):

@@ -19,8 +19,6 @@ for a deployment of many machines.
 
 from __future__ import annotations
 
-import asyncio
-import contextlib
 import re
 from typing import Any
 
@@ -28,7 +26,7 @@ import httpx
 from starlette.responses import JSONResponse
 from starlette.websockets import WebSocket
 
-from app.view.relay import relay_websocket
+from app.view.relay import relay_websocket, until_first
 from app.web.guard import same_origin
 
 ROUTED = re.compile(r"^/(?:api/derivations|api/view/sessions|viser/ws)/([a-z0-9]{1,16})\.")
@@ -118,15 +116,7 @@ class PeerForwarding:
                 while (await receive())["type"] != "http.disconnect":
                     pass
 
-            tasks = [asyncio.ensure_future(relay()), asyncio.ensure_future(gone())]
-            try:
-                await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
-            finally:
-                for task in tasks:
-                    task.cancel()
-                for task in tasks:
-                    with contextlib.suppress(asyncio.CancelledError, httpx.HTTPError, OSError):
-                        await task
+            await until_first([relay(), gone()], (httpx.HTTPError, OSError))
         finally:
             await response.aclose()
 
