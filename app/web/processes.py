@@ -39,7 +39,8 @@ an operator (or a test) asking one process directly."""
 RESTART_PAUSE = 1.0  # seconds between a process's death and its new start (no tight loop)
 
 
-def _listening(host: str, port: int) -> socket.socket:
+def listen(host: str, port: int) -> socket.socket:
+    """A listening TCP socket on ``host:port`` that child processes can accept on."""
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     sock = socket.socket(family, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -74,15 +75,14 @@ def _process_main(public: socket.socket, private: socket.socket, overrides: dict
     uvicorn.Server(config).run(sockets=[public, private])
 
 
-def serve_processes(host: str, port: int, count: int, overrides: dict[str, Any],
+def serve_processes(public: socket.socket, count: int, overrides: dict[str, Any],
                     *, data_dir: Path, compute_workers: int | None, derivation_workers: int,
                     warm_library: bool) -> None:
-    """Bind ``host:port``, start ``count`` app processes on it, keep them running until
+    """Start ``count`` app processes on the socket ``public``, keep them running until
     SIGTERM or SIGINT. ``overrides`` are the command line's settings; the compute and
     derivation workers are shared out between the processes; only ``p0`` warms the library
     (the others find its models in the shared store)."""
-    public = _listening(host, port)
-    privates = [_listening("127.0.0.1", 0) for _ in range(count)]
+    privates = [listen("127.0.0.1", 0) for _ in range(count)]
     nodes = [f"p{index}" for index in range(count)]
     peers = ",".join(f"{node}={sock.getsockname()[1]}" for node, sock in zip(nodes, privates))
     context = multiprocessing.get_context("spawn")

@@ -109,10 +109,15 @@ def serve(host: str | None = None, port: int | None = None,
     host = host or settings.host
     port = settings.port if port is None else port
     if settings.http_processes > 1:
-        from app.web.processes import serve_processes
+        from app.web.processes import listen, serve_processes
 
         _check_data_dir(settings)
-        serve_processes(host, port, settings.http_processes, overrides,
+        try:
+            listening = listen(host, port)
+        except OSError as error:
+            raise StartupError(f"{host}:{port} (TERMSCOPE_HOST, TERMSCOPE_PORT): cannot listen: "
+                               f"{error.strerror or error}") from None
+        serve_processes(listening, settings.http_processes, overrides,
                         data_dir=settings.data_dir, compute_workers=settings.compute_workers,
                         derivation_workers=settings.derivation_workers,
                         warm_library=settings.warm_library)

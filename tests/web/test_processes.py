@@ -179,3 +179,32 @@ def test_a_killed_process_is_started_again_while_the_other_serves(server) -> Non
     job = httpx.post(f"{_url(again, 'p1')}/api/derivations",
                      json={"arm": ARM, "mode": "numeric"}).json()["id"]
     assert httpx.get(f"{_url(again, 'p0')}/api/derivations/{job}").status_code == 200
+
+
+def test_a_port_in_use_is_one_line_and_exit_2(tmp_path, capsys, monkeypatch) -> None:
+    import socket
+
+    from app.cli import main as cli_main
+
+    monkeypatch.setenv("TERMSCOPE_DATA_DIR", str(tmp_path))
+    taken = socket.socket()
+    taken.bind(("127.0.0.1", 0))
+    taken.listen()
+    port = taken.getsockname()[1]
+    try:
+        code = cli_main(["serve", "--port", str(port), "--http-processes", "2"])
+    finally:
+        taken.close()
+    assert code == 2
+    assert capsys.readouterr().err.strip() == (
+        f"termscope serve: 127.0.0.1:{port} (TERMSCOPE_HOST, TERMSCOPE_PORT): cannot listen: "
+        "Address already in use")
+
+
+def test_http_processes_must_be_at_least_one(capsys) -> None:
+    from app.cli import main as cli_main
+
+    with pytest.raises(SystemExit) as exited:
+        cli_main(["serve", "--http-processes", "0"])
+    assert exited.value.code == 2
+    assert "at least one process answers" in capsys.readouterr().err
