@@ -8,7 +8,10 @@ code (``codegen.py``). None of those modules imports this one.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
+
+import numpy as np
 
 from app.analysis.codegen import build_program, exact_force_counts, force_ops, force_polynomials
 from app.analysis.error_bound import (
@@ -42,7 +45,8 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
                         threshold: float | None = None, workspace: Samples | None = None,
                         values: dict | None = None, ops: bool = True,
                         box: Box | None = None, series: Series | None = None,
-                        positions: Series | None = None) -> dict[str, Any]:
+                        positions: Series | None = None,
+                        check: Callable[[np.ndarray], Any] | None = None) -> dict[str, Any]:
     """Every term's contribution to every F_i along ``trajectory``, ranked (docs/api-contract.md).
 
     With ``threshold`` ε: the simplified model keeping terms of share ≥ ε, its accuracy along
@@ -52,10 +56,11 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
     searched over (``error``; error_bound.py), seeded by the workspace samples; without one
     the error is along the motion. ``series``: how the force series are held
     (``significance.Series``; default lists of floats); ``positions``: how t and q are held
-    (default lists).
+    (default lists); ``check``: called with the ranking's other numbers
+    (``significance_summary``; not the simplified model's).
     """
     tv = term_values(model, trajectory, values)
-    report = significance_summary(tv, threshold, model.arm, series, positions)
+    report = significance_summary(tv, threshold, model.arm, series, positions, check)
     if threshold is not None and model.representation == "factored":
         # the simplified model's code and counts need the expanded functions, which a dense
         # arm's factored representation does not make (docs/dense-arms.md): said, not stalled

@@ -73,6 +73,8 @@ class TermLayout:
     pairs: tuple[np.ndarray, np.ndarray]  # j, k of the q̇_j q̇_k rates (np.triu_indices(n))
     words: list[list[tuple[str, str, str]]]  # per joint, each term's (label, name, kind)
     absent: list[str]  # the kinds no F_i has a term of (absent_kinds)
+    flat_words: np.ndarray  # (terms, 3) objects: ``words`` of every joint, one after another
+    names_distinct: bool  # no two terms of the arm have the same function name
 
 
 def _term_layout(model: DerivedModel) -> TermLayout:
@@ -124,11 +126,22 @@ def _term_layout(model: DerivedModel) -> TermLayout:
     one_hot = [_one_hot(codes) for codes in kinds]
     ends = np.cumsum([len(t) for t in terms]).tolist()
     bounds = list(zip([0, *ends[:-1]], ends))
+    words = [[(t.label, t.name, t.kind) for t in joint] for joint in terms]
+    flat_words = _word_table([word for joint in words for word in joint])
     return TermLayout(terms, function_index, rate_index, multiplicity, kinds, output_index,
                       one_hot, bounds, _joined(output_index, int), _joined(rate_index, int),
-                      _joined(multiplicity, float), np.triu_indices(n),
-                      [[(t.label, t.name, t.kind) for t in joint] for joint in terms],
-                      _absent(terms))
+                      _joined(multiplicity, float), np.triu_indices(n), words,
+                      _absent(terms), flat_words,
+                      len(set(flat_words[:, 1].tolist())) == len(flat_words))
+
+
+def _word_table(words: list[tuple[str, str, str]]) -> np.ndarray:
+    """(terms, 3) objects: each term's label, function name and kind (taken in any order at
+    C speed)."""
+    table = np.empty((len(words), 3), dtype=object)
+    for row, word in enumerate(words):
+        table[row] = word
+    return table
 
 
 def _joined(arrays: list[np.ndarray], dtype: type) -> np.ndarray:
@@ -155,17 +168,43 @@ def term_values(model: DerivedModel, samples: Samples,
     N, n = len(outputs), model.n
     qd, qdd = np.asarray(samples.qd, float), np.asarray(samples.qdd, float)
     layout = term_layout(model)
-    j, k = layout.pairs
-    rates = np.concatenate([qdd, qd[:, j] * qd[:, k], np.ones((N, 1)), qd, sign(qd)], axis=1)
-    drive = np.broadcast_to(coefficients(model.params, values).reshape(1, -1), (N, 3 * n))
-    functions = np.concatenate([outputs, drive], axis=1)
-    # every term at once, (N, terms); each joint's terms a view of its columns
-    every = functions[:, layout.all_output_index] * rates[:, layout.all_rate_index] \
-        * layout.all_multiplicity
-    per_joint = [every[:, a:b] for a, b in layout.bounds]
-    F = np.stack([v.sum(axis=1) for v in per_joint], axis=1) if per_joint else \
-        np.zeros((N, 0))
+    # every term at once, (terms, N): each term's function and rate a row (rows gathered, not
+    # columns); (f · rate) · multiplicity
+    every_rows = _function_rows(model, outputs, values)[layout.all_output_index]
+    every_rows *= _rate_rows(qd, qdd, layout.pairs)[layout.all_rate_index]
+    every_rows *= layout.all_multiplicity[:, None]
+    every = every_rows.T  # (N, terms), each term's samples contiguous
+    per_joint = [every[:, a:b] for a, b in layout.bounds]  # views of its columns
+    F = np.empty((N, n))
+    for i, values_i in enumerate(per_joint):
+        F[:, i] = np.add.reduce(values_i, axis=1)  # Σ_k term_k, as values_i.sum(axis=1)
     return TermValues(layout.terms, per_joint, F, samples, layout, every)
+
+
+def _function_rows(model: DerivedModel, outputs: np.ndarray, values: dict | None
+                   ) -> np.ndarray:
+    """(outputs + 3n, N): the compiled outputs, then J_a, b, f per joint, one row each."""
+    N, count = outputs.shape
+    drive = coefficients(model.params, values).reshape(-1)
+    rows = np.empty((count + len(drive), N))
+    rows[:count] = outputs.T
+    rows[count:] = drive[:, None]
+    return rows
+
+
+def _rate_rows(qd: np.ndarray, qdd: np.ndarray, pairs: tuple[np.ndarray, np.ndarray]
+               ) -> np.ndarray:
+    """(rates, N): [q̈ (n) | q̇_j q̇_k, j ≤ k | 1 | q̇ (n) | sign(q̇) (n)], what each
+    function of Eq. 1 (and of the drive) multiplies, one row each."""
+    (N, n), (j, k) = qd.shape, pairs
+    qd_rows = qd.T
+    rows = np.empty((3 * n + len(j) + 1, N))
+    rows[:n] = qdd.T
+    np.multiply(qd_rows[j], qd_rows[k], out=rows[n: n + len(j)])
+    rows[n + len(j)] = 1.0
+    rows[n + len(j) + 1: 2 * n + len(j) + 1] = qd_rows
+    rows[2 * n + len(j) + 1:] = sign(qd_rows)
+    return rows
 
 
 def _peak(x: np.ndarray, axis: int = 0) -> np.ndarray:
@@ -391,87 +430,184 @@ def _mean_square_root(x: np.ndarray) -> np.ndarray:
 
 def significance_summary(tv: TermValues, threshold: float | None = None,
                          arm: Arm | None = None, series: Series | None = None,
-                         positions: Series | None = None) -> dict[str, Any]:
+                         positions: Series | None = None,
+                         check: Callable[[np.ndarray], Any] | None = None) -> dict[str, Any]:
     """Every term's contribution to every F_i along the samples of ``tv``, ranked by share
     (relative to the joint's reference: ``arm``'s torque_limit, else the peak load), and
     each function's significance at ``threshold`` (DEFAULT_THRESHOLD when None; the
     threshold criterion ``of_peak_F``); ``"simplified"`` is left None
     (``report.significance_report`` fills it). ``series``: how the force series are held
     (:data:`Series`); ``positions``: how t and q, rounded to 10 decimals, are held (by
-    default lists). Paper §3–5: a term's weight is its peak |D·rate| along the motion."""
+    default lists). ``check``: called once with every number of the summary that is neither
+    a series nor t, q (the web API refuses one not finite before encoding). Paper §3–5: a
+    term's weight is its peak |D·rate| along the motion.
+
+    Each statistic is computed once for all terms (or all series) of the arm, in numpy, and
+    made Python floats once per array; the dicts are then built from those lists."""
     series_of = series or _round
     positions_of = positions or _tolist
     trajectory = tv.samples
-    N = len(tv.F)
-    # each statistic once (peaks, loads, the kinds' series), reused by every field below
-    if tv.every is not None and tv.layout is not None and N:  # one reduction for all terms
-        every = np.abs(tv.every)  # |term_k(t)|: peaks and loads
-        magnitudes = [every[:, a:b] for a, b in tv.layout.bounds]
-        peaks_all = every.max(axis=0)
-        rms_all = _mean_square_root(tv.every).tolist()
-        peaks_of = [peaks_all[a:b] for a, b in tv.layout.bounds]
-        rms_of = [rms_all[a:b] for a, b in tv.layout.bounds]
-    else:
-        magnitudes = [np.abs(vals) for vals in tv.values]
-        peaks_of = [x.max(axis=0) if N else np.zeros(x.shape[1]) for x in magnitudes]
-        rms_of = [_mean_square_root(vals).tolist() if N else [0.0] * vals.shape[1]
-                  for vals in tv.values]
-    loads = np.array([float(x.sum(axis=1).max()) if x.size else 0.0 for x in magnitudes])
+    n = tv.F.shape[1]
+    stats = _term_statistics(tv)
     F_rows = np.ascontiguousarray(tv.F.T)  # (n, N): each F_i contiguous
-    peak_F = [float(_peak(row)) for row in F_rows]
+    peak_F = _rows_peak(F_rows)
     rms_F = _rows_rms(F_rows)  # each row alone, as _rms of it: the same bits
-    reference, reference_kinds = _references(loads, arm)
-    one_hot = tv.layout.one_hot if tv.layout is not None else [
-        _one_hot(np.array([KIND_CODES[t.kind] for t in terms], dtype=int)) for terms in tv.terms]
-    rows_of = [_kind_rows(hot, vals) for hot, vals in zip(one_hot, tv.values)]
-    rms_by_kind = [dict(zip(KINDS, _rows_rms(rows))) for rows in rows_of]
+    reference, reference_kinds = _references(stats.loads, arm)
+    rows = _series_rows(tv, F_rows)  # F_1..F_n, then each joint's KINDS rows
+    K = len(KINDS)
+    kind_rms_all, kind_peak_all = _rows_rms(rows[n:]), _rows_peak(rows[n:])
+    rms_by_kind = [dict(zip(KINDS, kind_rms_all[K * i: K * (i + 1)])) for i in range(n)]
     per_joint_kinds, totals = _shares_of(rms_by_kind)
-    F_series = series_of(F_rows) if len(F_rows) else []
-    forces, ranking = [], []
-    function_share: dict[str, float] = {}
-    for i, (terms, vals) in enumerate(zip(tv.terms, tv.values)):
-        peaks = peaks_of[i]
-        share = peaks / reference[i] if reference[i] > 0 else np.zeros(vals.shape[1])
-        of_peak = peaks / peak_F[i] if peak_F[i] > 0 else np.zeros_like(peaks)
-        order = np.argsort(-share, kind="stable").tolist()
-        # Python floats once per array (tolist), not a numpy scalar per term and field
-        peak_list = peaks.tolist()
-        rms_list = rms_of[i]
-        share_list, of_peak_list = share.tolist(), of_peak.tolist()
-        words = tv.layout.words[i] if tv.layout is not None else [
-            (t.label, t.name, t.kind) for t in terms]
-        entries = []
-        for c in order:  # in ranking order (also the order of function_significance's keys)
-            label, name, kind = words[c]
-            value = of_peak_list[c]
-            entries.append({"label": label, "function": name, "kind": kind,
-                            "peak": peak_list[c], "rms": rms_list[c], "share": share_list[c],
-                            "of_peak_F": value})
-            function_share[name] = max(function_share.get(name, 0.0), value)
-        ranking += [{"joint": i + 1, **entry} for entry in entries]
-        rows = rows_of[i]
+    held = series_of(rows) if len(rows) else []  # one call: every series of the answer
+    share, of_peak = _term_shares(stats, reference, np.array(peak_F, dtype=float))
+    if check is not None:  # every other number below is one of these, or max(0, of_peak)
+        check(np.array([*peak_F, *rms_F, *kind_rms_all, *kind_peak_all, *totals.values(),
+                        *(v for joint in per_joint_kinds for v in joint.values())], dtype=float))
+        check(np.concatenate([reference, stats.peaks, stats.rms, share, of_peak]))
+    ranked = _ranked_terms(stats, share, of_peak)
+    forces = []
+    for i in range(n):
         forces.append({
-            "joint": i + 1, "F": F_series[i], "peak": peak_F[i],
+            "joint": i + 1, "F": held[i], "peak": peak_F[i],
             "rms": rms_F[i], "unit": unit(arm, i + 1),
             "reference": float(reference[i]), "reference_kind": reference_kinds[i],
             "kind_shares": per_joint_kinds[i], "kind_rms": rms_by_kind[i],
-            "kind_peak": dict(zip(KINDS, _rows_peak(rows))),
-            "by_kind": dict(zip(KINDS, series_of(rows))),
-            "terms": entries,
+            "kind_peak": dict(zip(KINDS, kind_peak_all[K * i: K * (i + 1)])),
+            "by_kind": dict(zip(KINDS, held[n + K * i: n + K * (i + 1)])),
+            "terms": ranked.entries[i],
         })
-    ranking.sort(key=lambda e: -e["share"])
     cut = DEFAULT_THRESHOLD if threshold is None else threshold
     return {
-        "n": tv.F.shape[1], "t": positions_of(np.round(np.asarray(trajectory.t, float), 10)),
+        "n": n, "t": positions_of(np.round(np.asarray(trajectory.t, float), 10)),
         "q": positions_of(np.round(np.asarray(trajectory.q, float), 10)),
         "forces": forces, "totals": totals, "absent_kinds": absent_kinds(tv),
-        "ranking": ranking, "threshold": threshold,
+        "ranking": ranked.ranking, "threshold": threshold,
         "significance_threshold": cut,
-        "function_significance": {name: {"share": s, "significant": s >= cut}
-                                  for name, s in function_share.items()},
+        "function_significance": _function_significance(ranked, cut),
         "simplified": None,
         "warnings": list(getattr(trajectory, "warnings", []) or []),
     }
+
+
+@dataclass(frozen=True)
+class _TermStatistics:
+    """Each term's peak |value| and RMS, all joints' terms one after another (the columns of
+    ``TermValues.every``), each joint's peak load, and what the ranking names."""
+
+    peaks: np.ndarray  # (terms,)
+    rms: np.ndarray  # (terms,)
+    loads: np.ndarray  # (n,): max_t Σ_k |term_k(t)|
+    bounds: list[tuple[int, int]]  # per joint, its terms' positions in the arrays above
+    words: np.ndarray  # (terms, 3) objects: each term's label, function name and kind
+    names_distinct: bool  # no two terms of the arm have the same function name
+
+
+def _term_statistics(tv: TermValues) -> _TermStatistics:
+    """The peaks, RMS and loads of every term (one reduction over all terms when ``tv`` has
+    them side by side, ``tv.every``; else per joint: the same numbers either way)."""
+    N = len(tv.F)
+    layout = tv.layout
+    if tv.every is not None and layout is not None and N:
+        every = np.abs(tv.every)  # |term_k(t)|: peaks and loads
+        magnitudes = [every[:, a:b] for a, b in layout.bounds]
+        peaks = every.max(axis=0)
+        rms = _mean_square_root(tv.every)
+        bounds = layout.bounds
+        words = layout.flat_words
+        distinct = layout.names_distinct
+    else:
+        magnitudes = [np.abs(vals) for vals in tv.values]
+        peaks = _joined([x.max(axis=0) if N else np.zeros(x.shape[1]) for x in magnitudes],
+                        float)
+        rms = _joined([_mean_square_root(vals) if N else np.zeros(vals.shape[1])
+                       for vals in tv.values], float)
+        ends = np.cumsum([vals.shape[1] for vals in tv.values]).tolist()
+        bounds = list(zip([0, *ends[:-1]], ends))
+        words = _word_table([(t.label, t.name, t.kind) for terms in tv.terms for t in terms])
+        distinct = len(set(words[:, 1].tolist())) == len(words)
+    loads = np.array([float(x.sum(axis=1).max()) if x.size else 0.0 for x in magnitudes])
+    return _TermStatistics(peaks, rms, loads, bounds, words, distinct)
+
+
+def _series_rows(tv: TermValues, F_rows: np.ndarray) -> np.ndarray:
+    """(n + n·KINDS, N): the rows F_1..F_n, then per joint the summed contribution of each
+    kind (``kind_rows``), each row contiguous (reduced alone: the same bits as a lone
+    series)."""
+    n, N = F_rows.shape[0], F_rows.shape[1]
+    K = len(KINDS)
+    rows = np.empty((n + n * K, N))
+    rows[:n] = F_rows
+    one_hot = tv.layout.one_hot if tv.layout is not None else [
+        _one_hot(np.array([KIND_CODES[t.kind] for t in terms], dtype=int)) for terms in tv.terms]
+    for i, (hot, vals) in enumerate(zip(one_hot, tv.values)):
+        rows[n + K * i: n + K * (i + 1)] = (vals @ hot).T
+    return rows
+
+
+@dataclass(frozen=True)
+class _Ranked:
+    """The term entries per joint (each joint's in ranking order) and the arm's ranking."""
+
+    entries: list[list[dict[str, Any]]]
+    ranking: list[dict[str, Any]]
+    names: list[str]  # every term's function name, joint by joint in ranking order
+    of_peak_F: np.ndarray  # the terms' of_peak_F, in the order of ``names``
+    names_distinct: bool
+
+
+def _term_shares(stats: _TermStatistics, reference: np.ndarray, peak_F: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Each term's ``share`` (peak over its joint's reference R_i) and ``of_peak_F`` (peak over
+    peak |F_i|), 0 where the divisor is not positive."""
+    counts = [b - a for a, b in stats.bounds]
+    term_reference, term_peak_F = np.repeat(reference, counts), np.repeat(peak_F, counts)
+    share = np.zeros(len(stats.peaks))
+    np.divide(stats.peaks, term_reference, out=share, where=term_reference > 0)
+    of_peak = np.zeros(len(stats.peaks))
+    np.divide(stats.peaks, term_peak_F, out=of_peak, where=term_peak_F > 0)
+    return share, of_peak
+
+
+def _ranked_terms(stats: _TermStatistics, share: np.ndarray, of_peak: np.ndarray) -> _Ranked:
+    """Each term's entry (label, function, kind, peak, rms, share, of_peak_F), per joint by
+    decreasing share (stable: ties keep the terms' order), and the arm's ranking: every
+    entry with its joint, by decreasing share (stable over the joints' orders)."""
+    joint_of = np.repeat(np.arange(len(stats.bounds)), [b - a for a, b in stats.bounds])
+    order = np.concatenate([a + np.argsort(-share[a:b], kind="stable")
+                            for a, b in stats.bounds]) if len(share) else np.zeros(0, int)
+    labels, names, kinds = stats.words[order].T.tolist()
+    columns = [labels, names, kinds, stats.peaks[order].tolist(), stats.rms[order].tolist(),
+               share[order].tolist(), of_peak[order].tolist()]
+    entries = [[{"label": label, "function": name, "kind": kind, "peak": p, "rms": r,
+                 "share": s, "of_peak_F": o}
+                for label, name, kind, p, r, s, o in zip(*(column[a:b] for column in columns))]
+               for a, b in stats.bounds]
+    visit_share = share[order]
+    if np.isfinite(visit_share).all():  # the same stable order as sorting by -share
+        at = order[np.argsort(-visit_share, kind="stable")]  # the terms in ranking order
+        ranking = [{"joint": j, "label": label, "function": name, "kind": kind, "peak": p,
+                    "rms": r, "share": s, "of_peak_F": o}
+                   for j, label, name, kind, p, r, s, o in zip(
+                       (joint_of[at] + 1).tolist(), *stats.words[at].T.tolist(),
+                       stats.peaks[at].tolist(), stats.rms[at].tolist(), share[at].tolist(),
+                       of_peak[at].tolist())]
+    else:  # NaN: as list.sort orders it
+        ranking = sorted(({"joint": i + 1, **entry} for i, joint in enumerate(entries)
+                          for entry in joint), key=lambda e: -e["share"])
+    return _Ranked(entries, ranking, names, of_peak[order], stats.names_distinct)
+
+
+def _function_significance(ranked: _Ranked, cut: float) -> dict[str, dict[str, Any]]:
+    """Per function (in the ranking's visiting order) its share, the largest ``of_peak_F`` of
+    its terms (at least 0), and whether that reaches the threshold ``cut``."""
+    if ranked.names_distinct:  # one term per function: max(0, its of_peak_F), NaN as 0
+        shares = np.where(ranked.of_peak_F > 0.0, ranked.of_peak_F, 0.0)
+        return {name: {"share": s, "significant": b} for name, s, b in
+                zip(ranked.names, shares.tolist(), (shares >= cut).tolist())}
+    function_share: dict[str, float] = {}
+    for name, value in zip(ranked.names, ranked.of_peak_F.tolist()):
+        function_share[name] = max(function_share.get(name, 0.0), value)
+    return {name: {"share": s, "significant": s >= cut} for name, s in function_share.items()}
 
 
 VELOCITY_KINDS = ("centripetal", "coriolis")

@@ -122,11 +122,28 @@ _routines: PerModel[Routine] = PerModel(compile_model)
 
 def joint_variables(model: DerivedModel, q: np.ndarray) -> np.ndarray:
     """The canonical inputs (N, m): S_i, C_i of theta_i = q_i + offset, d_i = q_i + offset."""
-    columns = []
+    return _write_joint_variables(model, q, np.empty((len(q), _variable_columns(model))))
+
+
+def _variable_columns(model: DerivedModel) -> int:
+    """m: two inputs (S_i, C_i) per revolute joint, one (d_i) per prismatic joint."""
+    return sum(2 if variable.type == "R" else 1 for variable in model.params.variables)
+
+
+def _write_joint_variables(model: DerivedModel, q: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """:func:`joint_variables` written into the first columns of ``out`` (N, ≥ m), each
+    column computed as a lone column (the same bits whatever ``out`` is)."""
+    column = 0
     for index, variable in enumerate(model.params.variables):
         value = q[:, index] + variable.offset if variable.offset else q[:, index]
-        columns += [np.sin(value), np.cos(value)] if variable.type == "R" else [value]
-    return np.stack(columns, axis=1) if columns else np.zeros((len(q), 0))
+        if variable.type == "R":
+            out[:, column] = np.sin(value)
+            out[:, column + 1] = np.cos(value)
+            column += 2
+        else:
+            out[:, column] = value
+            column += 1
+    return out
 
 
 class Evaluator:
@@ -152,8 +169,10 @@ class Evaluator:
         routine = self.routine
         table = {**self.model.input_values, **(values or {})}
         parameters = np.array([table[s] for s in routine.parameter_symbols], dtype=float)
-        inputs = np.concatenate([self.joint_variables(q), np.broadcast_to(
-            parameters, (N, len(parameters)))], axis=1)
+        width = _variable_columns(self.model)
+        inputs = np.empty((N, width + len(parameters)))  # [joint variables | parameters]
+        _write_joint_variables(self.model, q, inputs)
+        inputs[:, width:] = parameters
         return np.asarray(routine.function(inputs)).reshape(N, -1)
 
     def functions(self, q: np.ndarray, values: dict[se.Symbol, float] | None = None

@@ -43,7 +43,6 @@ as before.
 from __future__ import annotations
 
 import asyncio
-import binascii
 import contextlib
 import math
 import multiprocessing
@@ -62,6 +61,7 @@ from typing import Any
 import anyio
 import numpy as np
 import orjson
+import pybase64
 from fastapi.responses import JSONResponse
 
 from app.analysis.error_bound import workspace_box
@@ -136,7 +136,7 @@ def packed(array: np.ndarray) -> dict[str, Any]:
     dtype = "<f4" if array.dtype == np.float32 else "<f8"
     data = np.ascontiguousarray(array, dtype=dtype).tobytes()
     item: dict[str, Any] = {"dtype": "float32" if dtype == "<f4" else "float64",
-                            "base64": binascii.b2a_base64(data, newline=False).decode("ascii")}
+                            "base64": pybase64.b64encode_as_string(data)}
     if array.ndim == 2:
         item["shape"] = list(array.shape)
     return item
@@ -152,27 +152,29 @@ def packed_series(values: np.ndarray) -> Any:
         return [packed(row) for row in held] if isinstance(held, list) else packed(held)
     data = memoryview(array.astype("<f4").tobytes())  # every row float32, as plot_series
     step = 4 * array.shape[1]
-    return [{"dtype": "float32", "base64": binascii.b2a_base64(
-        data[at: at + step], newline=False).decode("ascii")}
-        for at in range(0, len(data), step)]
+    return [{"dtype": "float32", "base64": pybase64.b64encode_as_string(data[at: at + step])}
+            for at in range(0, len(data), step)]
 
 
-def _finite_positions(values: np.ndarray) -> np.ndarray:
+def finite_numbers(values: np.ndarray) -> np.ndarray:
+    """``values`` when every one is finite, else FieldError (at ``motion``): the check of the
+    significance report's numbers (``significance_summary``'s ``check``) and of t and q."""
     if not np.isfinite(values).all():
         raise FieldError(("motion",), "the results are not finite (values too large?)")
     return values
 
 
 def packed_positions(values: np.ndarray) -> dict[str, Any]:
-    """t or q (rounded to 10 decimals) packed as float64 (``series: "base64"``)."""
-    return packed(_finite_positions(np.asarray(values, dtype=np.float64)))
+    """t or q (rounded to 10 decimals) packed as float64 (``series: "base64"``); FieldError
+    (at ``motion``) when a value is not finite."""
+    return packed(finite_numbers(np.asarray(values, dtype=np.float64)))
 
 
 def list_positions(values: np.ndarray) -> np.ndarray:
     """t or q as they are: orjson writes a float64 array as the lists ``tolist`` would give,
-    byte for byte, without making a Python float of each number (a value not finite is
-    written null, which :func:`encode` refuses)."""
-    return values
+    byte for byte, without making a Python float of each number; FieldError (at ``motion``)
+    when a value is not finite (orjson would write it null)."""
+    return finite_numbers(values)
 
 
 _NULLABLE = re.compile(rb'"(?:threshold|simplified|velocity_to_gravity|velocity_to_inertia'
@@ -209,13 +211,15 @@ def _finite(item: Any) -> bool:
     return True
 
 
-def encode(result: Any, root: str, max_bytes: int) -> bytes:
+def encode(result: Any, root: str, max_bytes: int, *, checked: bool = False) -> bytes:
     """``result`` as JSON bytes (orjson; numpy arrays as lists). FieldError at ``root`` when a
     number is not finite (orjson writes those as null: a null anywhere but after a key that
     may be null is checked by a walk of ``result``) or the answer is over ``max_bytes``
-    (TERMSCOPE_MAX_ANSWER_BYTES)."""
+    (TERMSCOPE_MAX_ANSWER_BYTES). ``checked``: every number of ``result`` was found finite
+    where it was made (a significance report without a simplified model: its series,
+    positions and ``check`` hooks), so any null is a None and the answer is not scanned."""
     content = orjson.dumps(result, option=orjson.OPT_SERIALIZE_NUMPY)
-    if _unexpected_null(content) and not _finite(result):
+    if not checked and _unexpected_null(content) and not _finite(result):
         raise FieldError((root,), "the results are not finite (values too large?)")
     if len(content) > max_bytes:
         raise FieldError((root,), f"the answer is {len(content) / 1e6:.3g} MB, over the limit "
@@ -244,8 +248,11 @@ def significance_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
     compact = args.get("series", "lists") == "base64"
     report = significance_report(model, trajectory, threshold=threshold, workspace=samples,
                                  box=box, series=packed_series if compact else plot_series,
-                                 positions=packed_positions if compact else list_positions)
-    return encode(report, "motion", args["max_bytes"])
+                                 positions=packed_positions if compact else list_positions,
+                                 check=finite_numbers)
+    # without a threshold every number went through a hook that refuses one not finite (the
+    # simplified model's, with one, did not)
+    return encode(report, "motion", args["max_bytes"], checked=threshold is None)
 
 
 def speeds_task(model: DerivedModel, args: dict[str, Any]) -> bytes:

@@ -66,20 +66,26 @@ def _outside(low: float, high: float) -> Outside:
     return lambda value: not low - LIMIT_TOLERANCE <= value <= high + LIMIT_TOLERANCE
 
 
+def _joints_out(arm: Arm, q: np.ndarray) -> list[int]:
+    """The joints (0-based) that leave their limits (± LIMIT_TOLERANCE) at some sample: one
+    comparison of all samples with all limits (a joint without limits is never out)."""
+    limits = [joint.limits or (-math.inf, math.inf) for joint in arm.joints]
+    low = np.array([limit[0] for limit in limits], dtype=float) - LIMIT_TOLERANCE
+    high = np.array([limit[1] for limit in limits], dtype=float) + LIMIT_TOLERANCE
+    return np.flatnonzero(((q < low) | (q > high)).any(axis=0)).tolist()
+
+
 def check_limits(arm: Arm, spec: Motion, t: np.ndarray, q: np.ndarray) -> list[MotionError]:
     """Problems of a sampled path with the joint limits, one per joint (the first time out),
     each at the field of ``spec`` that puts the joint out.
 
     Checked at every sample, which includes the ends and the via points or given samples."""
     problems = []
-    for index, joint in enumerate(arm.joints):
-        if joint.limits is None:
-            continue
+    for index in _joints_out(arm, q):
+        joint = arm.joints[index]
         low, high = joint.limits
         column = q[:, index]
         outside = (column < low - LIMIT_TOLERANCE) | (column > high + LIMIT_TOLERANCE)
-        if not outside.any():
-            continue
         first = int(np.argmax(outside))
         value = column[first]
         below = value < low
