@@ -10,8 +10,11 @@ so it hardly depends on what else the machine runs; the load average is printed 
   ways, each motion through all three in turn (so they share the machine's conditions):
   *before* (``answer_before``: the code before this work, the list form), *now, lists* (the
   default answer: the same bytes as before, checked) and *now, base64* (``series: "base64"``,
-  what the page asks for: each series packed). Sampling the motion is the same code in all
-  three (its columns differ by the measurement's noise alone: a scale for the others);
+  what the page asks for: each series packed), both as ``significance_task`` runs them
+  without a threshold (the summary's numbers checked where they are made, the answer not
+  scanned for nulls). Sampling the motion is the same code in all three (its columns differ
+  by the measurement's noise alone: a scale for the others); then the packing of an answer's
+  series by the standard library's base64 and by pybase64;
 * in the HTTP process: parsing and validating the body (pydantic), the route's own work
   (arm, limits, cache keys), and the hand-over to a compute process and back (the
   executor's threads and pipes, a task that returns an answer of either size at once, 20 in
@@ -60,6 +63,7 @@ def compute_stages() -> None:
     from app.arm_files import load_arm
     from app.web.compute import (
         encode,
+        finite_numbers,
         list_positions,
         packed_positions,
         packed_series,
@@ -71,23 +75,27 @@ def compute_stages() -> None:
     arm = load_arm(ARM)
     model = pickle.loads(pickle.dumps(derivation(  # as a compute process gets it
         {"arm": arm, "mode": "symbolic", "describe": False}, lambda f, s: None)["symbolic"]))
-    Way = tuple[Callable[..., Any], Callable[..., dict[str, Any]]]
+    Way = tuple[Callable[..., Any], Callable[..., dict[str, Any]], Callable[..., bytes]]
+
+    def checked(report: dict[str, Any]) -> bytes:  # as significance_task without a threshold
+        return encode(report, "motion", 10**9, checked=True)
+
     ways: dict[str, Way] = {
         "before": (answer_before.term_values, lambda tv: answer_before.significance_summary(
-            tv, None, arm, plot_series)),
+            tv, None, arm, plot_series), lambda report: encode(report, "motion", 10**9)),
         "now, lists": (term_values, lambda tv: significance_summary(
-            tv, None, arm, plot_series, list_positions)),
+            tv, None, arm, plot_series, list_positions, finite_numbers), checked),
         "now, base64": (term_values, lambda tv: significance_summary(
-            tv, None, arm, packed_series, packed_positions)),
+            tv, None, arm, packed_series, packed_positions, finite_numbers), checked),
     }
-    for evaluate, summarise in ways.values():  # compiled once
-        encode(summarise(evaluate(model, sample_motion(arm, fresh_motion(0)))), "motion", 10**9)
+    for evaluate, summarise, encoded in ways.values():  # compiled once
+        encoded(summarise(evaluate(model, sample_motion(arm, fresh_motion(0)))))
     spent = {way: dict.fromkeys(STAGES, 0.0) for way in ways}
     began = _load()
     for index in range(ANSWERS):
         spec = fresh_motion(20_000 + index)
         answers = {}
-        for way, (evaluate, summarise) in ways.items():
+        for way, (evaluate, summarise, encoded) in ways.items():
             t0 = time.process_time()
             samples = sample_motion(arm, spec)
             t1 = time.process_time()
@@ -95,7 +103,7 @@ def compute_stages() -> None:
             t2 = time.process_time()
             report = summarise(values)
             t3 = time.process_time()
-            content = encode(report, "motion", 10**9)
+            content = encoded(report)
             t4 = time.process_time()
             pickle.loads(pickle.dumps(("significance", 1.0, ("symbolic", "key"), arm_key(arm),
                                        None, {"motion": spec, "threshold": None})))
@@ -116,6 +124,32 @@ def compute_stages() -> None:
                    for way in ways]
         print(f"  {stage:22s} " + "".join(f"{1000 * f / ANSWERS:10.2f} ms" for f in figures))
     print(f"  {'answer':22s} " + "".join(f"{_sizes[way] / 1000:10.1f} kB" for way in ways))
+    _packing(model.n)
+
+
+def _packing(n: int) -> None:
+    """The base64 of an answer's series (F_i and each kind's, float32, one string each), by
+    the standard library and by pybase64 (the dependency's reason, README)."""
+    import binascii
+
+    import numpy as np
+    import pybase64
+
+    from app.analysis.terms import KINDS
+
+    rows = np.random.default_rng(0).normal(size=(n * (1 + len(KINDS)), 500)).astype("<f4")
+    data, step = memoryview(rows.tobytes()), 4 * rows.shape[1]
+    ways = {"binascii": lambda b: binascii.b2a_base64(b, newline=False).decode("ascii"),
+            "pybase64": pybase64.b64encode_as_string}
+    spent = dict.fromkeys(ways, 0.0)
+    for _ in range(200):
+        for name, way in ways.items():
+            t0 = time.process_time()
+            strings = [way(data[at: at + step]) for at in range(0, len(data), step)]
+            spent[name] += time.process_time() - t0
+        assert len(set(strings)) == len(rows)
+    print(f"  packing the {len(rows)} series of an answer: " + ", ".join(
+        f"{name} {1000 * seconds / 200:.3f} ms" for name, seconds in spent.items()))
 
 
 def http_stages() -> None:

@@ -185,11 +185,21 @@ def _function_rows(model: DerivedModel, outputs: np.ndarray, values: dict | None
                    ) -> np.ndarray:
     """(outputs + 3n, N): the compiled outputs, then J_a, b, f per joint, one row each."""
     N, count = outputs.shape
-    drive = coefficients(model.params, values).reshape(-1)
+    drive = _drive(model) if not values else coefficients(model.params, values).reshape(-1)
     rows = np.empty((count + len(drive), N))
     rows[:count] = outputs.T
     rows[count:] = drive[:, None]
     return rows
+
+
+def _model_drive(model: DerivedModel) -> np.ndarray:
+    drive = coefficients(model.params).reshape(-1)
+    drive.setflags(write=False)
+    return drive
+
+
+_drive: PerModel[np.ndarray] = PerModel(_model_drive)
+"""J_a, b, f per joint of a model's own values, (3n,), once per model."""
 
 
 def _rate_rows(qd: np.ndarray, qdd: np.ndarray, pairs: tuple[np.ndarray, np.ndarray]
@@ -573,8 +583,7 @@ def _ranked_terms(stats: _TermStatistics, share: np.ndarray, of_peak: np.ndarray
     decreasing share (stable: ties keep the terms' order), and the arm's ranking: every
     entry with its joint, by decreasing share (stable over the joints' orders)."""
     joint_of = np.repeat(np.arange(len(stats.bounds)), [b - a for a, b in stats.bounds])
-    order = np.concatenate([a + np.argsort(-share[a:b], kind="stable")
-                            for a, b in stats.bounds]) if len(share) else np.zeros(0, int)
+    order = np.lexsort((-share, joint_of))  # by joint, then by -share (lexsort is stable)
     labels, names, kinds = stats.words[order].T.tolist()
     columns = [labels, names, kinds, stats.peaks[order].tolist(), stats.rms[order].tolist(),
                share[order].tolist(), of_peak[order].tolist()]

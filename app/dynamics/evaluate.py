@@ -146,6 +146,24 @@ def _write_joint_variables(model: DerivedModel, q: np.ndarray, out: np.ndarray) 
     return out
 
 
+def _parameter_vector(model: DerivedModel, routine: Routine,
+                      values: dict[se.Symbol, float] | None = None) -> np.ndarray:
+    """The routine's parameter inputs: ``model``'s values (``input_values``), or ``values``
+    where given."""
+    table = {**model.input_values, **(values or {})}
+    return np.array([table[s] for s in routine.parameter_symbols], dtype=float)
+
+
+def _model_parameters(model: DerivedModel) -> np.ndarray:
+    vector = _parameter_vector(model, _routines(model.owner))
+    vector.setflags(write=False)
+    return vector
+
+
+_parameters: PerModel[np.ndarray] = PerModel(_model_parameters)
+"""The parameter inputs of a model's own values, once per model (not per evaluation)."""
+
+
 class Evaluator:
     """The compiled functions of one derived model, evaluated with its arm's joint offsets
     and parameter values (or ``values`` given per call)."""
@@ -167,8 +185,8 @@ class Evaluator:
         q = np.asarray(q, dtype=float).reshape(-1, n)
         N = len(q)
         routine = self.routine
-        table = {**self.model.input_values, **(values or {})}
-        parameters = np.array([table[s] for s in routine.parameter_symbols], dtype=float)
+        parameters = _parameters(self.model) if not values else _parameter_vector(
+            self.model, routine, values)
         width = _variable_columns(self.model)
         inputs = np.empty((N, width + len(parameters)))  # [joint variables | parameters]
         _write_joint_variables(self.model, q, inputs)
