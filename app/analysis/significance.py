@@ -519,9 +519,10 @@ def _term_statistics(tv: TermValues) -> _TermStatistics:
     layout = tv.layout
     if tv.every is not None and layout is not None and N:
         every = np.abs(tv.every)  # |term_k(t)|: peaks and loads
-        magnitudes = [every[:, a:b] for a, b in layout.bounds]
         peaks = every.max(axis=0)
-        rms = _mean_square_root(tv.every)
+        loads = _loads([every[:, a:b] for a, b in layout.bounds])
+        # then |term_k|², which is term_k² bit for bit, in the same buffer: the RMS
+        rms = np.sqrt(np.add.reduce(np.square(every, out=every), axis=0) / N)
         bounds = layout.bounds
         words = layout.flat_words
         distinct = layout.names_distinct
@@ -535,8 +536,13 @@ def _term_statistics(tv: TermValues) -> _TermStatistics:
         bounds = list(zip([0, *ends[:-1]], ends))
         words = _word_table([(t.label, t.name, t.kind) for terms in tv.terms for t in terms])
         distinct = len(set(words[:, 1].tolist())) == len(words)
-    loads = np.array([float(x.sum(axis=1).max()) if x.size else 0.0 for x in magnitudes])
+        loads = _loads(magnitudes)
     return _TermStatistics(peaks, rms, loads, bounds, words, distinct)
+
+
+def _loads(magnitudes: list[np.ndarray]) -> np.ndarray:
+    """Per joint, max_t Σ_k |term_k(t)| from its terms' magnitudes (N, terms)."""
+    return np.array([float(x.sum(axis=1).max()) if x.size else 0.0 for x in magnitudes])
 
 
 def _series_rows(tv: TermValues, F_rows: np.ndarray) -> np.ndarray:
