@@ -113,8 +113,9 @@ def sample_motion(arm: Arm, spec: Any) -> Trajectory:
             t, q, qd, qdd = spec.path(arm)
         except (OverflowError, FloatingPointError):
             raise MotionError(("motion",), "the motion overflows (values too large)") from None
-        s = np.float64(spec.speed)
-        t, qd, qdd = t / s, qd * s, qdd * s**2
+        if spec.speed != 1:  # at speed 1 the division and products change no bit
+            s = np.float64(spec.speed)
+            t, qd, qdd = t / s, qd * s, qdd * s**2
     for name, array in (("t", t), ("q", q), ("qd", qd), ("qdd", qdd)):
         if not np.isfinite(array).all():
             raise MotionError(("motion",), f"the sampled {name} is not finite (values too "

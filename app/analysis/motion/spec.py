@@ -181,6 +181,8 @@ def per_joint(arm: Arm, value: Any, where: Loc, *, angle: bool = False) -> np.nd
         if len(value) != arm.n:
             raise MotionError(where, f"{len(value)} values for {arm.n} joints")
         located = [(index, item, (*where, index)) for index, item in enumerate(value)]
+    elif not isinstance(value, str):  # one number for every joint: its float n times
+        return np.full(arm.n, float(value))
     else:
         located = [(index, value, where) for index in range(arm.n)]
     return np.array([_joint_value(arm, index, item, loc, angle)
