@@ -449,8 +449,8 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
     (``report.significance_report`` fills it). ``series``: how the force series are held
     (:data:`Series`); ``positions``: how t and q, rounded to 10 decimals, are held (by
     default lists). ``check``: called with every number of the summary that is neither a
-    series nor t, q, in two arrays (the web API refuses one not finite before encoding). Paper §3–5: a
-    term's weight is its peak |D·rate| along the motion.
+    series nor t, q, in two arrays (the web API refuses one not finite before encoding).
+    Paper §3–5: a term's weight is its peak |D·rate| along the motion.
 
     Each statistic is computed once for all terms (or all series) of the arm, in numpy, and
     made Python floats once per array; the dicts are then built from those lists."""
