@@ -13,7 +13,10 @@
 * CPU per answer under the 20-client load (/proc: the server process — its event loop's
   thread and its other threads (the compute pool's executor threads, the thread pool) —,
   its child processes, the load client): what each answer costs, nearly independent of
-  other load on the machine.
+  other load on the machine; and what the cores allow at that cost (Little's law): the
+  throughput of 20 clients is at most cores / CPU per answer, their mean latency at least
+  20 × CPU per answer / cores — the bound any server on these cores meets, with the load
+  client's share in it.
 * ``GET /api/health`` p95 idle, then while the 20 distinct clients run (one more client
   asking it every 20 ms). Goal: under load ≤ 10 × idle.
 * Time from ``POST /api/derivations`` of an arm structure the server has not seen to its
@@ -300,6 +303,15 @@ def _significance(port: int, server_pid: int, http_processes: int) -> None:
               f"other threads {per * (tally['server'] - tally['loop']):4.2f}), their child "
               f"processes {per * tally['children']:5.2f} ms, load client "
               f"{per * tally['client']:5.2f} ms")
+        # what the cores allow at this CPU per answer (Little's law: clients = throughput ×
+        # mean latency), so a FAIL says whether the server or the 2 cores it shares with the
+        # load client set the limit
+        cpu = per * (tally["server"] + tally["children"] + tally["client"]) / 1000  # s
+        ceiling = n / cpu
+        print(f"    on {n} cores at {1000 * cpu:5.2f} ms of CPU per answer in all: at most "
+              f"{ceiling:6.1f} req/s with {CLIENTS} clients (ratio at most "
+              f"{ceiling / one['throughput_per_s']:4.2f}), mean latency at least "
+              f"{1000 * CLIENTS / ceiling:6.1f} ms")
         if distinct:
             loaded = many["health_p95_ms"]
             print(f"    /api/health p95 idle {idle_p95:6.2f} ms, under this {CLIENTS}-client "
