@@ -21,6 +21,7 @@ What is left of the HTTP process's CPU per answer (``bench_web``'s figure) is uv
 HTTP parsing and response, the middleware and FastAPI's routing.
 
     .venv/bin/python -m benchmarks.run answer
+    .venv/bin/python -m benchmarks.bench_answer handover   # the hand-over stage alone
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ import os
 import pickle
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from benchmarks import answer_before
@@ -38,7 +40,8 @@ from benchmarks.bench_web import fresh_motion
 
 ARM = "puma560"
 ANSWERS = 100
-HANDOVERS = 600
+HANDOVERS = 1200
+ROUNDS = 6  # the hand-over's ways in turn, this many times
 IN_FLIGHT = 20
 ANSWER_BYTES = 412_674  # a PUMA 560 answer of 500 samples before (and in the list form now)
 STAGES = ("sample motion", "term_values", "summary", "encode", "pickle args + answer")
@@ -119,7 +122,6 @@ def compute_stages() -> None:
 
 
 def http_stages() -> None:
-    from app.web import compute
     from app.web.engine import LRU, arm_key
     from app.web.limits import check_motion, check_predicted, significance_numbers
     from app.web.routes.analysis import _arm
@@ -140,35 +142,127 @@ def http_stages() -> None:
         check_predicted(significance_numbers(count, arm.n), ("motion", "samples"), settings)
         cache.get(("significance", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"})))
     t2 = time.process_time()
-    pool = compute.ComputePool(2)
-    pool.start()
+    print(f"HTTP process, CPU per request ({HANDOVERS} requests; {began} -> {_load()}):")
+    print(f"  {'parse + validate':22s} {1000 * (t1 - t0) / HANDOVERS:6.3f} ms")
+    print(f"  {'route work':22s} {1000 * (t2 - t1) / HANDOVERS:6.3f} ms")
+    handover_stage()
 
-    async def handovers(count: int, size: int) -> None:
+
+def _child_seconds(pids: list[int]) -> float:
+    """CPU seconds (user + system) the processes ``pids`` used so far (/proc)."""
+    ticks, total = os.sysconf("SC_CLK_TCK"), 0.0
+    for pid in pids:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        total += (int(fields[11]) + int(fields[12])) / ticks
+    return total
+
+
+class _Executor:
+    """The hand-over as it was: ``ProcessPoolExecutor`` (forkserver), its pipes as they are
+    or widened to 1 MB (``F_SETPIPE_SZ``, the brief's cheapest candidate)."""
+
+    def __init__(self, widened: bool) -> None:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        from app.web import compute
+
+        self.executor = ProcessPoolExecutor(2, mp_context=multiprocessing.get_context(
+            "forkserver"))
+        if widened:  # the result queue (shared by the processes) and the call queue
+            for queue in (self.executor._result_queue, self.executor._call_queue):
+                compute._widen(queue._reader.fileno())
+        for future in [self.executor.submit(os.getpid) for _ in range(8)]:
+            future.result()
+
+    def pids(self) -> list[int]:
+        return sorted(self.executor._processes)
+
+    async def one(self, size: int) -> bytes:
+        return await asyncio.wrap_future(self.executor.submit(echo, None, {"bytes": size}))
+
+    def stop(self) -> None:
+        self.executor.shutdown()
+
+
+class _Pool:
+    """The hand-over now: ``ComputePool`` (its own pipes, read by the event loop), a real
+    task's path (the model by key: sent once, then named) with a task that only answers."""
+
+    def __init__(self, model: object) -> None:
+        from app.web import compute
+
+        compute.TASKS["echo"] = echo  # pickled by name: the process finds it by import
+        self.pool = compute.ComputePool(2)
+        self.pool.start()
+        self.model = model
+        self.arm_json = model.arm.model_dump_json()  # type: ignore[attr-defined]
+
+    def pids(self) -> list[int]:
+        return self.pool.pids()
+
+    async def _model(self) -> object:
+        return self.model
+
+    async def one(self, size: int) -> bytes:
+        return await self.pool.run("echo", ("bench", "echo"), self.arm_json, {"bytes": size},
+                                   self._model)  # type: ignore[arg-type]
+
+    def stop(self) -> None:
+        self.pool.stop()
+
+
+def handover_stage() -> None:
+    """The hand-over to a compute process and back, three ways in alternating rounds (the
+    machine's speed changes from minute to minute): CPU of this process (the event loop and
+    the executor's threads) and of the 2 compute processes, per task."""
+    from app.arm_files import load_arm
+    from app.web.tasks import derivation
+
+    model = derivation({"arm": load_arm("planar_2r"), "mode": "symbolic", "describe": False},
+                       lambda f, s: None)["symbolic"]
+    size = _sizes.get("now, base64", ANSWER_BYTES)
+    ways = {"executor": lambda: _Executor(False),
+            "executor, pipes 1 MB": lambda: _Executor(True),
+            "ComputePool": lambda: _Pool(model)}
+
+    async def handovers(way: Any, count: int) -> None:
         gate = asyncio.Semaphore(IN_FLIGHT)
 
         async def one() -> None:
             async with gate:
-                await asyncio.wrap_future(pool._pool().submit(echo, None, {"bytes": size}))
+                if len(await way.one(size)) != size:
+                    raise AssertionError("an answer came back cut")
         await asyncio.gather(*(one() for _ in range(count)))
 
-    sizes = {"lists": _sizes.get("now, lists", ANSWER_BYTES),
-             "base64": _sizes.get("now, base64", ANSWER_BYTES)}
-    handed: dict[str, float] = {}
-    try:
-        asyncio.run(handovers(40, ANSWER_BYTES))  # the processes started and warm
-        for _ in range(2):  # in turn, twice: both under the same conditions
-            for form, size in sizes.items():
-                t3 = time.process_time()
-                asyncio.run(handovers(HANDOVERS // 2, size))
-                handed[form] = handed.get(form, 0.0) + time.process_time() - t3
-    finally:
-        pool.stop()
-    print(f"HTTP process, CPU per request ({HANDOVERS} requests; {began} -> {_load()}):")
-    print(f"  {'parse + validate':22s} {1000 * (t1 - t0) / HANDOVERS:6.3f} ms")
-    print(f"  {'route work':22s} {1000 * (t2 - t1) / HANDOVERS:6.3f} ms")
-    for form, size in sizes.items():
-        print(f"  {'hand-over and back':22s} {1000 * handed[form] / HANDOVERS:6.3f} ms "
-              f"({size / 1000:.0f} kB answer: {form}; {IN_FLIGHT} in flight, 2 processes)")
+    spent = {name: [0.0, 0.0] for name in ways}
+    loads = []
+    for _ in range(ROUNDS):
+        loads.append(os.getloadavg()[0])
+        for name, make in ways.items():
+            way = make()
+            try:
+                asyncio.run(handovers(way, 40))  # warm: the model sent, the processes busy
+                pids = way.pids()
+                here, there = time.process_time(), _child_seconds(pids)
+                asyncio.run(handovers(way, HANDOVERS // ROUNDS))
+                spent[name][0] += time.process_time() - here
+                spent[name][1] += _child_seconds(pids) - there
+            finally:
+                way.stop()
+    print(f"hand-over to a compute process and back, CPU per task ({size / 1000:.0f} kB answer, "
+          f"{IN_FLIGHT} in flight, 2 processes, {HANDOVERS} tasks per way in {ROUNDS} "
+          f"alternating rounds; load {min(loads):.2f}-{max(loads):.2f}):")
+    print(f"  {'':22s} {'HTTP process':>14s} {'processes':>12s} {'in all':>10s}")
+    totals = {}
+    for name, (here, there) in spent.items():
+        totals[name] = here + there
+        print(f"  {name:22s} {1000 * here / HANDOVERS:11.3f} ms {1000 * there / HANDOVERS:9.3f} ms "
+              f"{1000 * (here + there) / HANDOVERS:7.3f} ms")
+    for name in ("executor, pipes 1 MB", "ComputePool"):
+        print(f"  {name} / executor: HTTP process "
+              f"{spent[name][0] / spent['executor'][0]:.2f}, in all "
+              f"{totals[name] / totals['executor']:.2f}")
 
 
 def main() -> None:
@@ -176,5 +270,7 @@ def main() -> None:
     http_stages()
 
 
-if __name__ == "__main__":
-    main()
+if __name__ == "__main__":  # ``python -m benchmarks.bench_answer handover``: that stage alone
+    import sys
+
+    handover_stage() if sys.argv[1:] == ["handover"] else main()

@@ -45,18 +45,22 @@ from __future__ import annotations
 import asyncio
 import binascii
 import contextlib
+import fcntl
+import logging
 import math
 import multiprocessing
 import os
 import pickle
 import re
 import signal
+import struct
 import threading
 import time
-from collections.abc import Awaitable, Callable, Hashable, Iterator
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
+import traceback
+from collections import deque
+from collections.abc import Awaitable, Callable, Hashable
 from itertools import count
+from pathlib import Path
 from typing import Any
 
 import anyio
@@ -73,6 +77,8 @@ from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, with_arm
 from app.web.engine import LRU
+
+log = logging.getLogger("termscope.compute")
 
 IN_PROCESS_THREADS = 2
 """``workers=0``: analyses at once in the HTTP process (they hold the GIL; more threads would
@@ -294,67 +300,228 @@ class _Models:
 
 
 _PROCESS_MODELS: _Models | None = None
-_board: Any = None  # this pool's slot board (a shared array of doubles), this process's slot
-_slot = -1
-SLOT_FIELDS = 3  # per process on the board: pid, the running task's token (0: none), its start
+_TASK_HEADER = struct.Struct("<Q")  # a task's frame: its pickle's length, then the pickle
+_RESULT_HEADER = struct.Struct("<cQ")  # an answer's frame: its kind, its length, its bytes
+_OK, _MISS, _ERROR = b"o", b"m", b"e"  # the answer's bytes / "miss" (no bytes) / an error
+RESULT_PIPE_BYTES = 1 << 20
+"""A result pipe's capacity (``F_SETPIPE_SZ``, at most ``/proc/sys/fs/pipe-max-size``): an
+answer of up to ~1 MB is written at once, and read by the event loop at one wake-up."""
 
 
-def _setup(size: int, board: Any = None, slots: Any = None) -> None:
-    """A compute process starts: its model cache and its slot on ``board`` (taken from the
-    shared counter ``slots``); SIGINT left to the server (a Ctrl-C stops the server, which
-    stops the pool)."""
-    global _PROCESS_MODELS, _board, _slot
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _PROCESS_MODELS = _Models(size)
-    if board is not None and slots is not None:
-        with slots.get_lock():
-            _slot, slots.value = slots.value, slots.value + 1
-        if _slot < len(board) // SLOT_FIELDS:
-            _board = board
+class RemoteTracebackError(Exception):
+    """The traceback of an error raised in a compute process (the ``__cause__`` of the error
+    re-raised here, as ``concurrent.futures`` does)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
 
 
-def _post(token: float) -> None:
-    """Say on the board which task this process runs since when (token 0: none). The token
-    is written last and cleared first, and the watcher reads it before and after the rest:
-    it believes a slot only when both reads agree."""
-    if _board is None:
-        return
-    base = SLOT_FIELDS * _slot
-    _board[base + 1] = 0.0
-    if token:
-        _board[base] = float(os.getpid())
-        _board[base + 2] = time.monotonic()  # CLOCK_MONOTONIC: one clock for every process
-        _board[base + 1] = token
-
-
-def _run(task: Callable[[DerivedModel, dict[str, Any]], bytes], token: float, key: Hashable,
-         arm_json: str, pickled: bytes | None, args: dict[str, Any]) -> tuple[Any, ...]:
-    """In a compute process: ("ok", bytes), or ("miss",) when it lacks the model and was sent
-    none. ``task`` is one of :data:`TASKS` (pickled by name); ``token`` names this run on the
-    board for the time limit. A FieldError (bad input found by the analysis) crosses back
-    whole, by pickle."""
-    models = _PROCESS_MODELS if _PROCESS_MODELS is not None else _Models(8)
-    _post(token)
-    try:
+def _run(task: Callable[[DerivedModel, dict[str, Any]], bytes], key: Hashable,
+         arm_json: str, pickled: bytes | None, args: dict[str, Any]) -> bytes | None:
+    """In a compute process: the answer's bytes, or None ("miss") when it lacks the model and
+    was sent none. ``task`` is one of :data:`TASKS` (pickled by name)."""
+    global _PROCESS_MODELS
+    if _PROCESS_MODELS is None:
+        _PROCESS_MODELS = _Models(8)
+    models = _PROCESS_MODELS
+    model = models.model(key, arm_json)
+    if model is None:
+        if pickled is None:
+            return None
+        models.sent.put(key, pickle.loads(pickled))
         model = models.model(key, arm_json)
-        if model is None:
-            if pickled is None:
-                return ("miss",)
-            models.sent.put(key, pickle.loads(pickled))
-            model = models.model(key, arm_json)
-            assert model is not None
-        return ("ok", task(model, args))
-    finally:
-        _post(0.0)
+        assert model is not None
+    return task(model, args)
 
 
-def _pid() -> int:
-    return os.getpid()
+def _read_exactly(fd: int, size: int) -> bytearray | None:
+    """``size`` bytes from the blocking ``fd``; None at end of file."""
+    buffer = bytearray(size)
+    view, got = memoryview(buffer), 0
+    while got < size:
+        read = os.readv(fd, [view[got:]])
+        if read == 0:
+            return None
+        got += read
+    return buffer
+
+
+def _write_all(fd: int, parts: list[bytes]) -> None:
+    """Every byte of ``parts`` to the blocking ``fd`` (one ``writev`` when the pipe has room)."""
+    views = [memoryview(part) for part in parts]
+    while views:
+        written = os.writev(fd, views)
+        while views and written >= len(views[0]):
+            written -= len(views[0])
+            views.pop(0)
+        if views:
+            views[0] = views[0][written:]
+
+
+def _answer_frame(task: bytes, board: Any, number: int) -> list[bytes]:
+    """The task ``number`` (its pickle) run: the frame that answers it. Its start is written
+    on ``board`` (a shared array: the number of the task started last, then its start) for
+    the time limit, once it is read and loaded (the process may have started meanwhile)."""
+    try:
+        function, key, arm_json, pickled, args = pickle.loads(task)
+        board[1] = time.monotonic()  # CLOCK_MONOTONIC: one clock for every process
+        board[0] = number  # written last: the HTTP process reads it first
+        content = _run(function, key, arm_json, pickled, args)
+    except Exception as error:
+        text = traceback.format_exc()
+        try:
+            data = pickle.dumps((error, text), protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception:
+            data = pickle.dumps((RuntimeError(repr(error)), text))
+        return [_RESULT_HEADER.pack(_ERROR, len(data)), data]
+    if content is None:
+        return [_RESULT_HEADER.pack(_MISS, 0)]
+    return [_RESULT_HEADER.pack(_OK, len(content)), content]
+
+
+def _serve(tasks: Any, results: Any, board: Any, model_cache: int) -> None:
+    """A compute process: read a task from ``tasks`` (a pipe's read end), write its answer to
+    ``results`` (another pipe's write end), until the HTTP process closes ``tasks`` (or
+    dies). SIGINT is left to the server (a Ctrl-C stops the server, which stops the pool)."""
+    global _PROCESS_MODELS
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _PROCESS_MODELS = _Models(model_cache)
+    read_fd, write_fd = tasks.fileno(), results.fileno()
+    for number in count(1):
+        header = _read_exactly(read_fd, _TASK_HEADER.size)
+        task = None if header is None else _read_exactly(read_fd,
+                                                         _TASK_HEADER.unpack(header)[0])
+        if task is None:
+            return
+        try:
+            _write_all(write_fd, _answer_frame(bytes(task), board, number))
+        except BrokenPipeError:  # the HTTP process stopped the pool meanwhile
+            return
+
+
+def _widen(fd: int, size: int = RESULT_PIPE_BYTES) -> None:
+    """The pipe of ``fd`` made ``size`` bytes (or the system's most); kept as is when refused
+    (another kernel, the user's pipe pages spent): then an answer takes several reads."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        limit = int(Path("/proc/sys/fs/pipe-max-size").read_text())
+        fcntl.fcntl(fd, fcntl.F_SETPIPE_SZ, min(size, limit))
+
+
+class _DiedError(Exception):
+    """A task's process died under it (``timed_out``: killed at the time limit)."""
+
+    def __init__(self, timed_out: bool) -> None:
+        super().__init__(timed_out)
+        self.timed_out = timed_out
+
+
+class _Task:
+    """A task given to the pool: its pickle, the future its request awaits."""
+
+    __slots__ = ("future", "number", "payload", "timed_out", "timer")
+
+    def __init__(self, payload: bytes, future: asyncio.Future[bytes | None]) -> None:
+        self.number = 0  # its number among the tasks of the process it is sent to
+        self.payload = payload
+        self.future = future
+        self.timer: asyncio.TimerHandle | None = None
+        self.timed_out = False
+
+
+class _Process:
+    """One compute process as the event loop sees it: its task pipe (written), its result
+    pipe (read; one frame per task, in order), the tasks sent to it (the first runs)."""
+
+    __slots__ = (
+        "board",
+        "count",
+        "dead",
+        "got",
+        "head",
+        "kind",
+        "length",
+        "parts",
+        "process",
+        "results",
+        "sent",
+        "tasks",
+        "unsent",
+    )
+
+    def __init__(self, process: Any, tasks: Any, results: Any, board: Any) -> None:
+        self.process = process
+        self.board = board  # the process's [number of the task started last, its start]
+        self.count = 0  # tasks sent to it
+        self.tasks, self.results = tasks, results  # Connections: our ends of the two pipes
+        self.sent: deque[_Task] = deque()  # sent, not answered: the first one runs
+        self.unsent: memoryview | None = None  # the rest of a task the pipe had no room for
+        self.head = b""  # the answer's frame as read so far: its header,
+        self.kind = b""
+        self.length = -1  # its length once the header is read (-1: none yet),
+        self.parts: list[bytes] = []  # and its bytes
+        self.got = 0
+        self.dead = False
 
 
 # -- the pool (in the HTTP process) -------------------------------------------------------------
 class ComputePool:
-    """The compute processes of one server (``workers`` of them; 0: threads in this one)."""
+    """The compute processes of one server (``workers`` of them; 0: threads in this one).
+
+    Hand-written, not :class:`concurrent.futures.ProcessPoolExecutor` (which it was until
+    issue 12's item 1 asked for ≈ 4 ms of CPU per computed answer on the 2 cores, where the
+    executor's hand-over alone took 1.9–2.6 ms in the HTTP process and ~1.5–2 ms in the
+    compute processes). The executor sends every answer through ONE result pipe shared by
+    all its processes, under a lock (``SemLock``), read by a manager thread that hands it to
+    the event loop, tasks through a feeder thread: a 256 kB answer through a 64 kB pipe is
+    several wake-ups of that thread while the child blocks on the lock and the pipe (a
+    py-spy profile of a compute process: 14 % of its samples in ``Connection._send``, 8 % in
+    ``SemLock``). Here each process has its own two pipes, the result pipe widened to
+    :data:`RESULT_PIPE_BYTES`, so an answer is one ``writev`` in the child and one wake-up
+    of the event loop, which reads it itself (``loop.add_reader``: no thread, no lock, no
+    pickle of the answer's bytes). Measured (``python -m benchmarks.run answer``, its
+    hand-over stage: both ways and the executor with widened pipes in alternating rounds,
+    one run): HANDOVER_FIGURES. The whole server (``python -m benchmarks.run web``):
+    WEB_FIGURES (docs/deployment.md section 1 has the rounds and their load).
+
+    * **dispatch**: a task goes to an idle process (the one idle longest last: its caches
+      are warm), or waits in a FIFO queue while all are busy; each process runs one task at
+      a time. The event loop does it all (``run``, the readers): no lock on the common path.
+    * **models by structure key**: each compute process keeps the models it was sent in an
+      LRU (``TERMSCOPE_MODEL_CACHE``); a task names its model by key and its arm by
+      canonical JSON, and carries no model: a process without it answers ``miss`` — then the
+      task is sent again with the model's pickle (pickled once in the HTTP process). So a
+      model crosses to each process once, not per request, the compiled evaluator
+      (``evaluate.evaluator``) is built once per process, and the HTTP process does not even
+      look the model up while the processes have it.
+    * **a killed process** (found by its sentinel, ``loop.add_reader(process.sentinel)``, or
+      by the end of its result pipe, or a task pipe that no one reads): it is replaced by a
+      fresh one (``restarts`` counts them) and the task it ran, if any, is run once more —
+      the other processes and their tasks are untouched. A task whose processes die twice
+      is answered 503 with Retry-After (:class:`ComputeUnavailableError`). An answer already
+      written whole when its process died is used.
+    * **a time limit** (``TERMSCOPE_COMPUTE_TIME_LIMIT``, :class:`ComputeTimeLimitError`):
+      a task that runs longer has its process killed (SIGKILL, by a ``loop.call_later``
+      timer set when the task is sent: it does not get to clean up, as after a crash); the
+      process is replaced as after a crash and the request is answered 422 at its motion
+      (or workspace), as a request whose derivation ran past the job time limit is answered
+      at its arm. The time counts from when a process is given the task, not while it waits
+      in the queue.
+    * ``workers=0``: the same tasks in threads of the HTTP process (the embedded path of
+      old, at most :data:`IN_PROCESS_THREADS` at once), over the model as the processes get
+      it (its pickle, loaded): the answers are byte for byte the same. A pickle round trip
+      of the symengine expressions may reorder the terms of a sum, and so change the last
+      bit of a float64; every path evaluates the one pickle made per structure (the first
+      one), so no answer depends on the process or the number of processes that computed it.
+
+    ``run`` is called from one event loop at a time (the server's); between two
+    ``asyncio.run`` (tests, benchmarks) the processes move to the new loop. ``start`` and
+    ``stop`` are called from that loop's thread or with no loop running.
+    """
+
+    PER_PROCESS = 2
+    """Tasks sent to a process at once: the one it runs and the next, so it starts the next
+    as it writes an answer, without waiting for the event loop to read it and send one
+    (PER_PROCESS_FIGURES)."""
 
     def __init__(self, workers: int, *, model_cache: int = 64, time_limit: float = 60.0,
                  start_method: str = "forkserver") -> None:
@@ -362,89 +529,291 @@ class ComputePool:
         self.model_cache = model_cache
         self.time_limit = time_limit  # seconds a task may run (TERMSCOPE_COMPUTE_TIME_LIMIT)
         self._context = multiprocessing.get_context(start_method)
-        self._executor: ProcessPoolExecutor | None = None
-        self._board: Any = None  # the executor's slot board (_setup)
-        self._tokens: Iterator[int] = count(1)
-        self._timed_out: set[float] = set()  # tokens whose process the watcher killed
-        self._watcher: threading.Thread | None = None
-        self._stopping = threading.Event()
-        self._lock = threading.Lock()
+        self._processes: list[_Process] = []
+        self._queue: deque[_Task] = deque()  # tasks waiting for an idle process, in order
+        self._loop: asyncio.AbstractEventLoop | None = None  # the loop the pipes are watched by
+        self.per_process = self.PER_PROCESS
+        self._stopping = False
+        self._lock = threading.Lock()  # the pickles (made in the route's coroutine or a thread)
         self._pickles: dict[Hashable, bytes] = {}
         self._limiter: Any = None
         self._local: _Models | None = None  # workers=0: the models as the processes get them
-        self.restarts = 0  # pools replaced after a process died
+        self.restarts = 0  # processes replaced after they died
 
     # -- life cycle -------------------------------------------------------------------------
-    def _pool(self) -> ProcessPoolExecutor:
-        with self._lock:
-            if self._executor is None:
-                self._board = self._context.RawArray("d", SLOT_FIELDS * self.workers)
-                self._executor = ProcessPoolExecutor(
-                    self.workers, mp_context=self._context, initializer=_setup,
-                    initargs=(self.model_cache, self._board, self._context.Value("i", 0)))
-            if self._watcher is None:
-                self._stopping.clear()
-                self._watcher = threading.Thread(target=self._watch, daemon=True,
-                                                 name="compute-time-limit")
-                self._watcher.start()
-            return self._executor
+    def _spawn(self) -> _Process:
+        """One more compute process, forked from the forkserver (a few ms once it runs),
+        idle, watched by the loop if there is one."""
+        task_read, task_write = self._context.Pipe(duplex=False)
+        result_read, result_write = self._context.Pipe(duplex=False)
+        _widen(result_write.fileno())
+        board = self._context.RawArray("d", 2)
+        process = self._context.Process(
+            target=_serve, args=(task_read, result_write, board, self.model_cache), daemon=True,
+            name=f"termscope-compute-{len(self._processes) + 1}")
+        try:
+            process.start()
+        finally:
+            task_read.close()  # the child's ends: theirs alone, so its death ends our pipes
+            result_write.close()
+        os.set_blocking(task_write.fileno(), False)
+        os.set_blocking(result_read.fileno(), False)
+        worker = _Process(process, task_write, result_read, board)
+        self._processes.append(worker)
+        if self._loop is not None and not self._loop.is_closed():
+            self._watch(worker)
+        return worker
 
-    def _watch(self) -> None:
-        """The time limit: every tenth of it (at most 1 s), a process whose task has run past
-        it is killed (SIGKILL: a task does not get to clean up, as after a crash); the
-        executor then breaks, and ``run`` answers that request ComputeTimeLimitError."""
-        every = min(1.0, max(0.01, self.time_limit / 10))
-        while not self._stopping.wait(every):
-            with self._lock:
-                board = self._board
-            if board is None:
-                continue
-            now = time.monotonic()
-            for base in range(0, len(board), SLOT_FIELDS):
-                token, pid, start = board[base + 1], board[base], board[base + 2]
-                if not token or board[base + 1] != token or now - start <= self.time_limit:
-                    continue
-                with self._lock:
-                    self._timed_out.add(token)
-                board[base + 1] = 0.0  # killed once: its pid is not looked at again
-                with contextlib.suppress(ProcessLookupError):  # it ended meanwhile
-                    os.kill(int(pid), signal.SIGKILL)
+    def _watch(self, worker: _Process) -> None:
+        assert self._loop is not None
+        self._loop.add_reader(worker.results.fileno(), self._readable, worker)
+        self._loop.add_reader(worker.process.sentinel, self._ended, worker)
+        if worker.unsent is not None:
+            self._loop.add_writer(worker.tasks.fileno(), self._writable, worker)
+
+    def _unwatch(self, worker: _Process) -> None:
+        loop = self._loop
+        if loop is None or loop.is_closed():
+            return
+        loop.remove_reader(worker.results.fileno())
+        loop.remove_reader(worker.process.sentinel)
+        loop.remove_writer(worker.tasks.fileno())
+
+    def _bind(self, loop: asyncio.AbstractEventLoop) -> None:
+        """Watch the processes' pipes from ``loop`` (the first ``run``, or one on a new loop:
+        the old one is closed, or idle). A process that died meanwhile is replaced."""
+        if not self._processes:
+            self.start()
+        if self._loop is loop:
+            return
+        old = self._loop
+        if old is not None and not old.is_closed():
+            if self._queue or any(worker.sent for worker in self._processes):
+                raise RuntimeError("the compute pool is busy in another event loop")
+            for worker in self._processes:
+                self._unwatch(worker)
+        self._loop = loop
+        for worker in list(self._processes):
+            if worker.process.is_alive():
+                self._watch(worker)
+            else:
+                self._ended(worker)
 
     def start(self) -> None:
         """Start the processes now (they fork from the forkserver: well under a second), so
         the first requests do not wait for them. Nothing to do with workers=0."""
-        if self.workers == 0:
-            return
-        pool = self._pool()
-        for _ in range(self.workers):  # each submit with none idle starts one more process
-            pool.submit(_pid)
+        self._stopping = False
+        while len(self._processes) < self.workers:
+            self._spawn()
 
     def stop(self) -> None:
-        """Stop the processes (what waits is cancelled); a later call starts a new pool."""
-        with self._lock:
-            executor, self._executor, self._board = self._executor, None, None
-            watcher, self._watcher = self._watcher, None
-        self._stopping.set()
-        if watcher is not None:
-            watcher.join(timeout=5)
-        if executor is not None:
-            executor.shutdown(wait=True, cancel_futures=True)
-
-    def _replace(self, broken: ProcessPoolExecutor) -> None:
-        """A process died: a new pool in place of the broken one (once, whoever sees it)."""
-        with self._lock:
-            if self._executor is not broken:
-                return
-            self._executor, self._board = None, None
-            self.restarts += 1
-        broken.shutdown(wait=False, cancel_futures=True)
+        """Stop the processes: a request waiting or running is cancelled; a later call starts
+        new ones."""
+        self._stopping = True
+        processes, self._processes = self._processes, []
+        waiting = [*self._queue, *(task for worker in processes for task in worker.sent)]
+        self._queue.clear()
+        loop = self._loop
+        for task in waiting:
+            if task.timer is not None:
+                task.timer.cancel()
+            if loop is not None and not loop.is_closed():
+                loop.call_soon_threadsafe(task.future.cancel)
+        for worker in processes:
+            worker.dead = True
+            self._unwatch(worker)
+            if worker.sent:  # its answer is no one's: not waited for
+                worker.process.kill()
+            worker.tasks.close()  # an idle process reads the end of its tasks and returns
+            worker.results.close()
+        for worker in processes:
+            worker.process.join(timeout=5)
+            if worker.process.is_alive():
+                worker.process.kill()
+                worker.process.join(timeout=5)
+        self._stopping = False
 
     def pids(self) -> list[int]:
         """The compute processes' ids (tests, docs/deployment.md's ps lines)."""
-        with self._lock:
-            executor = self._executor
-        processes = getattr(executor, "_processes", None) or {}  # the executor's own table
-        return sorted(processes)
+        return sorted(worker.process.pid for worker in self._processes)
+
+    # -- the event loop's side of the pipes -------------------------------------------------
+    def _dispatch(self) -> None:
+        """Give waiting tasks, in order, to the processes with the fewest: an idle one first,
+        then one more to each busy one (``per_process``)."""
+        while self._queue:
+            worker = min(self._processes, key=lambda process: len(process.sent), default=None)
+            if worker is None or len(worker.sent) >= self.per_process:
+                return
+            task = self._queue.popleft()
+            if not task.future.done():  # else its request was cancelled while it waited
+                self._send(worker, task)
+
+    def _started(self, worker: _Process, task: _Task) -> None:
+        """``task`` is the first of ``worker``'s: it starts now, or soon (``_overrun``)."""
+        assert self._loop is not None
+        task.timer = self._loop.call_later(self.time_limit, self._overrun, worker, task)
+
+    def _send(self, worker: _Process, task: _Task) -> None:
+        assert self._loop is not None
+        worker.count += 1
+        task.number = worker.count
+        worker.sent.append(task)
+        if len(worker.sent) == 1:
+            self._started(worker, task)
+        header = _TASK_HEADER.pack(len(task.payload))
+        if worker.unsent is not None:  # behind the rest of a task not yet written
+            worker.unsent = memoryview(b"".join((worker.unsent, header, task.payload)))
+            return
+        try:
+            written = os.writev(worker.tasks.fileno(), [header, task.payload])
+        except BlockingIOError:
+            written = 0
+        except OSError:  # EPIPE: the process died
+            self._ended(worker)
+            return
+        if written < len(header) + len(task.payload):  # a model's pickle larger than the pipe
+            worker.unsent = memoryview(header + task.payload)[written:]
+            self._loop.add_writer(worker.tasks.fileno(), self._writable, worker)
+
+    def _writable(self, worker: _Process) -> None:
+        assert worker.unsent is not None and self._loop is not None
+        try:
+            written = os.write(worker.tasks.fileno(), worker.unsent)
+        except BlockingIOError:
+            return
+        except OSError:
+            self._ended(worker)
+            return
+        worker.unsent = worker.unsent[written:] if written < len(worker.unsent) else None
+        if worker.unsent is None:
+            self._loop.remove_writer(worker.tasks.fileno())
+
+    def _readable(self, worker: _Process, idle: bool = True) -> None:
+        """Read what the result pipe holds: each whole answer (header, then its bytes: two
+        reads when it was written at once) answers the first task sent to the process, and
+        more are sent to it if ``idle`` (not when it has ended)."""
+        fd = worker.results.fileno()
+        try:
+            while True:
+                if worker.length < 0:
+                    chunk = os.read(fd, _RESULT_HEADER.size - len(worker.head))
+                    if not chunk:
+                        raise EOFError
+                    worker.head += chunk
+                    if len(worker.head) < _RESULT_HEADER.size:
+                        continue
+                    worker.kind, worker.length = _RESULT_HEADER.unpack(worker.head)
+                    worker.head, worker.parts, worker.got = b"", [], 0
+                if worker.got < worker.length:
+                    chunk = os.read(fd, worker.length - worker.got)
+                    if not chunk:
+                        raise EOFError
+                    worker.parts.append(chunk)
+                    worker.got += len(chunk)
+                    if worker.got < worker.length:
+                        continue
+                parts, worker.parts, worker.length = worker.parts, [], -1
+                self._answered(worker, worker.kind,
+                               parts[0] if len(parts) == 1 else b"".join(parts), idle)
+                if worker.dead:
+                    return
+        except BlockingIOError:
+            return
+        except (EOFError, OSError):
+            self._died(worker)
+
+    def _answered(self, worker: _Process, kind: bytes, content: bytes, idle: bool) -> None:
+        if not worker.sent:  # an answer to nothing: a process out of step, not to be trusted
+            self._kill(worker)
+            return
+        task = worker.sent.popleft()
+        if task.timer is not None:
+            task.timer.cancel()
+        if worker.sent:  # the process goes on with the next one it was sent
+            self._started(worker, worker.sent[0])
+        if not task.future.done():
+            if kind == _OK:
+                task.future.set_result(content)
+            elif kind == _MISS:
+                task.future.set_result(None)
+            else:
+                error, text = pickle.loads(content)
+                error.__cause__ = RemoteTracebackError(text)
+                task.future.set_exception(error)
+        if idle:
+            self._dispatch()
+
+    def _ended(self, worker: _Process) -> None:
+        """The process exited (its sentinel), or is killed, or its task pipe is closed: the
+        answers it wrote whole first are used, then it is replaced (``_died``)."""
+        if not worker.dead:
+            self._readable(worker, idle=False)
+        self._died(worker)
+
+    def _kill(self, worker: _Process) -> None:
+        if worker.process.exitcode is None:
+            with contextlib.suppress(ProcessLookupError):  # it ended meanwhile
+                worker.process.kill()
+        self._ended(worker)
+
+    def _overrun(self, worker: _Process, task: _Task) -> None:
+        """The time limit, once it has passed since ``task`` was sent: if the process has run
+        it that long (its board says since when it runs it), it is killed (SIGKILL); if it
+        started it later (it was starting, or loading the task), or not yet, later."""
+        if not (worker.sent and worker.sent[0] is task) or worker.dead:
+            return
+        assert self._loop is not None
+        number, start = worker.board[0], worker.board[1]  # the number first: written last
+        if number == task.number and time.monotonic() - start < self.time_limit:
+            task.timer = self._loop.call_at(start + self.time_limit, self._overrun, worker,
+                                            task)  # the loop's clock is time.monotonic
+        elif number < task.number:  # not started: its time does not count yet
+            task.timer = self._loop.call_later(min(1.0, max(0.01, self.time_limit / 10)),
+                                               self._overrun, worker, task)
+        elif number == task.number:
+            task.timed_out = True
+            self._kill(worker)
+        # else it has answered: the answer is in the pipe, read at the loop's next turn
+
+    def _died(self, worker: _Process) -> None:
+        """A process died, or ended its result pipe (then it is killed: a process out of step
+        is not trusted): its task fails (``run`` runs it once more), a new process takes its
+        place."""
+        if worker.dead:
+            return
+        worker.dead = True
+        self._unwatch(worker)
+        worker.tasks.close()
+        worker.results.close()
+        worker.process.join(timeout=0)
+        if worker.process.exitcode is None:
+            with contextlib.suppress(ProcessLookupError):
+                worker.process.kill()
+        if worker in self._processes:
+            self._processes.remove(worker)
+        sent, worker.sent = worker.sent, deque()
+        if sent:  # the first ran (it fails: run once more); the others wait again, first
+            task = sent.popleft()
+            if task.timer is not None:
+                task.timer.cancel()
+            if not task.future.done():
+                task.future.set_exception(_DiedError(task.timed_out))
+            self._queue.extendleft(reversed(sent))
+        if not self._stopping:
+            self.restarts += 1
+            try:
+                self._spawn()
+            except Exception:  # no process can start (the forkserver gone, out of memory)
+                log.exception("a compute process could not be started")
+                if not self._processes:  # none to wait for: the next request tries again
+                    while self._queue:
+                        waiting = self._queue.popleft().future
+                        if not waiting.done():
+                            waiting.set_exception(ComputeUnavailableError(
+                                "no compute process could be started"))
+                return
+            self._dispatch()
 
     # -- work -------------------------------------------------------------------------------
     def _pickled(self, key: Hashable, model: DerivedModel) -> bytes:
@@ -481,6 +850,17 @@ class ComputePool:
             assert found is not None
         return found
 
+    async def _once(self, task: str, key: Hashable, arm_json: str, pickled: bytes | None,
+                    args: dict[str, Any]) -> bytes | None:
+        """One run of ``task`` in a compute process: its bytes, or None ("miss"); _DiedError."""
+        loop = asyncio.get_running_loop()
+        self._bind(loop)
+        given = _Task(pickle.dumps((TASKS[task], key, arm_json, pickled, args),
+                                   protocol=pickle.HIGHEST_PROTOCOL), loop.create_future())
+        self._queue.append(given)
+        self._dispatch()
+        return await given.future
+
     async def run(self, task: str, key: Hashable, arm_json: str, args: dict[str, Any],
                   model: ModelSource) -> bytes:
         """The JSON bytes of ``task`` with ``args`` over the model ``key`` re-based on the arm
@@ -498,18 +878,10 @@ class ComputePool:
         pickled: bytes | None = None
         deaths = 0
         while True:  # at most: a miss, then one process death
-            executor = self._pool()
-            token = float(next(self._tokens))
             try:
-                future = executor.submit(_run, TASKS[task], token, key, arm_json, pickled,
-                                         args)
-                answer = await asyncio.wrap_future(future)
-            except BrokenProcessPool:
-                self._replace(executor)
-                with self._lock:
-                    timed_out = token in self._timed_out
-                    self._timed_out.discard(token)
-                if timed_out:
+                content = await self._once(task, key, arm_json, pickled, args)
+            except _DiedError as died:
+                if died.timed_out:
                     root = "workspace" if args.get("motion") is None else "motion"
                     raise ComputeTimeLimitError((root,), (
                         f"the {task} computation failed: stopped: the time limit of "
@@ -519,10 +891,10 @@ class ComputePool:
                 if deaths == 2:
                     raise ComputeUnavailableError(
                         "the compute processes failed twice on this request") from None
-                pickled = await self._pickle_for(key, model)  # new processes: no model
+                pickled = await self._pickle_for(key, model)  # a new process: no model
                 continue
-            if answer[0] == "ok":
-                return answer[1]
+            if content is not None:
+                return content
             pickled = await self._pickle_for(key, model)  # "miss": send the model along
 
 

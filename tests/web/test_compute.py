@@ -416,3 +416,197 @@ def test_compute_time_limit_setting(monkeypatch, capsys):
             build_app()
     assert cli_main(["serve"]) == 2  # the CLI: one line naming it, exit status 2
     assert "TERMSCOPE_COMPUTE_TIME_LIMIT" in capsys.readouterr().err
+
+
+# -- the pool's own pipes (ComputePool: a process per pipe pair, read by the event loop) ------
+def _sized(model: object, args: dict) -> bytes:
+    """A task whose answer is ``args["bytes"]`` long (test-only, pickled by name); its bytes
+    depend on its input, so an answer given to the wrong request is seen."""
+    return (args["tag"] * args["bytes"])[:args["bytes"]].encode()
+
+
+def _closes_its_pipes(model: object, args: dict) -> bytes:
+    """The first time (no ``args["marker"]`` file yet): closes every pipe the process holds,
+    then sleeps — a process alive whose result pipe has ended; after that, answers."""
+    marker = args["marker"]
+    if not os.path.exists(marker):
+        open(marker, "w").close()
+        os.closerange(3, 1024)
+        time.sleep(30)
+    return b'{"closed":false}'
+
+
+def _answers_then_dies(model: object, args: dict) -> bytes:
+    """Answers, and ends its process 0.2 s later (after the answer is written)."""
+    import threading
+
+    threading.Timer(0.2, os._exit, (9,)).start()
+    return b'{"died":"after"}'
+
+
+@pytest.fixture
+def tasks(monkeypatch: pytest.MonkeyPatch) -> None:
+    for name, task in (("sized", _sized), ("slow", _slow), ("closes", _closes_its_pipes),
+                       ("then_dies", _answers_then_dies)):
+        monkeypatch.setitem(compute_module.TASKS, name, task)
+
+
+def test_answers_of_any_size_reach_their_own_requests(tasks, stanford_model):
+    """Answers from none to 5 MB (five times the result pipe: several reads), 24 at once over
+    2 processes, each to its request; a task larger than the task pipe (the model's pickle
+    is): sent whole."""
+    pool = ComputePool(2, model_cache=4)
+    pool.start()
+    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    sizes = [0, 1, 8, 65_536, 65_537, 300_000, compute_module.RESULT_PIPE_BYTES,
+             compute_module.RESULT_PIPE_BYTES + 1, 5_000_000] * 2 + [17] * 6
+    try:
+        async def many() -> list[bytes]:
+            return await asyncio.gather(*(pool.run(
+                "sized", key, arm_json, {"bytes": size, "tag": f"{index}:", "pad": "x" * size},
+                _source(stanford_model)) for index, size in enumerate(sizes)))
+
+        answers = asyncio.run(many())
+        for index, (size, answer) in enumerate(zip(sizes, answers)):
+            assert answer == (f"{index}:" * size)[:size].encode(), (index, size)
+        assert pool.restarts == 0 and len(pool.pids()) == 2
+    finally:
+        pool.stop()
+    assert pool.pids() == []
+
+
+def test_a_process_killed_idle_is_replaced_and_the_other_keeps_its_task(tasks,
+                                                                        stanford_model):
+    pool = ComputePool(2, model_cache=4)
+    pool.start()
+    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    model = _source(stanford_model)
+    quick = {"bytes": 5, "tag": "q"}
+    try:
+        async def one_killed_idle() -> tuple[bytes, int, int]:
+            # one process runs a task for 1 s; the other, idle, is killed meanwhile
+            slow = asyncio.ensure_future(pool.run("slow", key, arm_json, {"sleep": 1}, model))
+            await asyncio.sleep(0.3)
+            [busy] = [worker.process.pid for worker in pool._processes if worker.sent]
+            [idle] = [pid for pid in pool.pids() if pid != busy]
+            os.kill(idle, signal.SIGKILL)
+            deadline = time.monotonic() + 10
+            while idle in pool.pids() and time.monotonic() < deadline:
+                await asyncio.sleep(0.01)  # the loop sees its sentinel: replaced at once
+            assert pool.restarts == 1 and len(pool.pids()) == 2 and busy in pool.pids()
+            return await slow, busy, idle
+
+        answer, busy, idle = asyncio.run(one_killed_idle())
+        assert answer == b'{"slept":true}' and pool.restarts == 1  # run once, not again
+        assert not _alive(idle) and _alive(busy)
+        assert asyncio.run(pool.run("sized", key, arm_json, quick, model)) == b"qqqqq"
+    finally:
+        pool.stop()
+    assert not _alive(busy)
+
+
+def test_a_process_whose_result_pipe_ends_is_killed_and_its_task_run_again(
+        tasks, stanford_model, tmp_path):
+    pool = ComputePool(1, model_cache=4)
+    pool.start()
+    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    [pid] = pool.pids()
+    try:
+        begin = time.monotonic()
+        answer = asyncio.run(pool.run("closes", key, arm_json,
+                                      {"marker": str(tmp_path / "closed")},
+                                      _source(stanford_model)))
+        assert answer == b'{"closed":false}'  # run once more, on a new process
+        assert time.monotonic() - begin < 20  # not after the first one's 30 s sleep
+        assert pool.restarts == 1 and pool.pids() != [pid]
+        deadline = time.monotonic() + 10
+        while _alive(pid) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert not _alive(pid)  # alive but out of step: killed
+    finally:
+        pool.stop()
+
+
+def test_an_answer_written_whole_before_its_process_died_is_used(tasks, stanford_model):
+    pool = ComputePool(1, model_cache=4)
+    pool.start()
+    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    model = _source(stanford_model)
+    try:
+        assert asyncio.run(pool.run("sized", key, arm_json, {"bytes": 2, "tag": "a"}, model)
+                           ) == b"aa"  # the process has the model now
+
+        async def died_after_answering() -> bytes:
+            running = asyncio.ensure_future(pool.run("then_dies", key, arm_json, {}, model))
+            await asyncio.sleep(0)  # sent
+            [worker] = pool._processes
+            assert len(worker.sent) == 1
+            time.sleep(1)  # the loop blocked: the answer written, then the process gone
+            assert not worker.process.is_alive()
+            task = worker.sent[0]
+            pool._ended(worker)  # its sentinel seen before its result pipe: the answer read
+            assert task.future.done() and task.future.exception() is None  # not run again
+            return await running
+
+        assert asyncio.run(died_after_answering()) == b'{"died":"after"}'
+        assert pool.restarts == 1 and len(pool.pids()) == 1
+    finally:
+        pool.stop()
+
+
+def test_a_task_past_the_time_limit_leaves_the_other_process_alone(tasks, stanford_model):
+    pool = ComputePool(2, model_cache=4)
+    pool.start()
+    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    model = _source(stanford_model)
+    try:
+        async def warm() -> list[bytes]:  # both processes get the model (it takes a while)
+            return await asyncio.gather(*(pool.run("slow", key, arm_json, {"sleep": 0.2},
+                                                   model) for _ in range(2)))
+
+        assert asyncio.run(warm()) == [b'{"slept":true}'] * 2
+        pool.time_limit = 1
+
+        async def both() -> tuple[BaseException | bytes, bytes]:
+            slow = asyncio.ensure_future(pool.run("slow", key, arm_json,
+                                                  {"sleep": 30, "motion": QUINTIC}, model))
+            other = asyncio.ensure_future(pool.run("slow", key, arm_json, {"sleep": 0.5},
+                                                   model))
+            results = await asyncio.gather(slow, other, return_exceptions=True)
+            return results[0], results[1]
+
+        pids = pool.pids()
+        begin = time.monotonic()
+        stopped, other = asyncio.run(both())
+        assert isinstance(stopped, ComputeTimeLimitError) and stopped.loc == ("motion",)
+        assert 1 <= time.monotonic() - begin < 10
+        assert other == b'{"slept":true}' and pool.restarts == 1
+        assert len(set(pids) & set(pool.pids())) == 1  # the other process kept
+    finally:
+        pool.stop()
+
+
+def test_stop_cancels_what_waits_and_ends_every_process(tasks, stanford_model):
+    pool = ComputePool(1, model_cache=4)
+    pool.start()
+    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    model = _source(stanford_model)
+
+    async def stopped() -> list[BaseException | bytes]:
+        running = [asyncio.ensure_future(pool.run("slow", key, arm_json, {"sleep": 30},
+                                                  model)) for _ in range(2)]
+        await asyncio.sleep(0.3)  # one runs, one waits
+        pool.stop()
+        return await asyncio.gather(*running, return_exceptions=True)
+
+    [pid] = pool.pids()
+    begin = time.monotonic()
+    results = asyncio.run(stopped())
+    assert all(isinstance(result, asyncio.CancelledError) for result in results)
+    assert time.monotonic() - begin < 10 and not _alive(pid) and pool.pids() == []
+    try:  # a later call starts new processes
+        assert asyncio.run(pool.run("sized", key, arm_json, {"bytes": 3, "tag": "n"},
+                                    model)) == b"nnn"
+        assert len(pool.pids()) == 1 and pool.restarts == 0
+    finally:
+        pool.stop()
