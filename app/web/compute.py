@@ -483,9 +483,10 @@ class ComputePool:
     one run): HANDOVER_FIGURES. The whole server (``python -m benchmarks.run web``):
     WEB_FIGURES (docs/deployment.md section 1 has the rounds and their load).
 
-    * **dispatch**: a task goes to an idle process (the one idle longest last: its caches
-      are warm), or waits in a FIFO queue while all are busy; each process runs one task at
-      a time. The event loop does it all (``run``, the readers): no lock on the common path.
+    * **dispatch**: a task goes to an idle process (the one given a task the longest ago:
+      every process gets the models early), else to a busy one as its next
+      (:attr:`PER_PROCESS`), else waits in a FIFO queue; each process runs one task at a
+      time. The event loop does it all (``run``, the readers): no lock on the common path.
     * **models by structure key**: each compute process keeps the models it was sent in an
       LRU (``TERMSCOPE_MODEL_CACHE``); a task names its model by key and its arm by
       canonical JSON, and carries no model: a process without it answers ``miss`` — then the
@@ -640,7 +641,9 @@ class ComputePool:
     # -- the event loop's side of the pipes -------------------------------------------------
     def _dispatch(self) -> None:
         """Give waiting tasks, in order, to the processes with the fewest: an idle one first,
-        then one more to each busy one (``per_process``)."""
+        then one more to each busy one (``per_process``); among those, the one given a task
+        the longest ago (so every process gets the models early, even at one request at a
+        time, instead of the first burst finding all but one without them)."""
         while self._queue:
             worker = min(self._processes, key=lambda process: len(process.sent), default=None)
             if worker is None or len(worker.sent) >= self.per_process:
@@ -659,6 +662,8 @@ class ComputePool:
         worker.count += 1
         task.number = worker.count
         worker.sent.append(task)
+        self._processes.remove(worker)  # the last to be given one: the order _dispatch keeps
+        self._processes.append(worker)
         if len(worker.sent) == 1:
             self._started(worker, task)
         header = _TASK_HEADER.pack(len(task.payload))
