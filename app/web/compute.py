@@ -420,7 +420,7 @@ class _Task:
 
     __slots__ = ("future", "number", "payload", "timed_out", "timer")
 
-    def __init__(self, payload: bytes, future: asyncio.Future[bytes | None]) -> None:
+    def __init__(self, payload: bytes, future: asyncio.Future[Any]) -> None:
         self.number = 0  # its number among the tasks of the process it is sent to
         self.payload = payload
         self.future = future
@@ -740,10 +740,13 @@ class ComputePool:
         if not task.future.done():
             if kind == _OK:
                 task.future.set_result(content)
-            elif kind == _MISS:
-                task.future.set_result(None)
+            elif kind == _MISS:  # the model is sent to this process, not another one
+                task.future.set_result(worker)
             else:
-                error, text = pickle.loads(content)
+                try:
+                    error, text = pickle.loads(content)
+                except Exception as unloaded:  # e.g. an error class this process lacks
+                    error, text = RuntimeError(f"a compute process failed: {unloaded!r}"), ""
                 error.__cause__ = RemoteTracebackError(text)
                 task.future.set_exception(error)
         if idle:
@@ -856,14 +859,19 @@ class ComputePool:
         return found
 
     async def _once(self, task: str, key: Hashable, arm_json: str, pickled: bytes | None,
-                    args: dict[str, Any]) -> bytes | None:
-        """One run of ``task`` in a compute process: its bytes, or None ("miss"); _DiedError."""
+                    args: dict[str, Any], to: _Process | None) -> bytes | _Process:
+        """One run of ``task`` in a compute process (``to``, if it is still there: the one that
+        answered "miss", now sent the model; else the next free one): its bytes, or the
+        process that answered "miss"; _DiedError if the process died."""
         loop = asyncio.get_running_loop()
         self._bind(loop)
         given = _Task(pickle.dumps((TASKS[task], key, arm_json, pickled, args),
                                    protocol=pickle.HIGHEST_PROTOCOL), loop.create_future())
-        self._queue.append(given)
-        self._dispatch()
+        if to is not None and not to.dead and to in self._processes:
+            self._send(to, given)  # the continuation of a task it was given: not queued
+        else:
+            self._queue.append(given)
+            self._dispatch()
         return await given.future
 
     async def run(self, task: str, key: Hashable, arm_json: str, args: dict[str, Any],
@@ -881,10 +889,11 @@ class ComputePool:
             return await anyio.to_thread.run_sync(TASKS[task], local, args,
                                                   limiter=self._limiter)
         pickled: bytes | None = None
+        to: _Process | None = None
         deaths = 0
         while True:  # at most: a miss, then one process death
             try:
-                content = await self._once(task, key, arm_json, pickled, args)
+                answer = await self._once(task, key, arm_json, pickled, args, to)
             except _DiedError as died:
                 if died.timed_out:
                     root = "workspace" if args.get("motion") is None else "motion"
@@ -896,11 +905,11 @@ class ComputePool:
                 if deaths == 2:
                     raise ComputeUnavailableError(
                         "the compute processes failed twice on this request") from None
-                pickled = await self._pickle_for(key, model)  # a new process: no model
+                pickled, to = await self._pickle_for(key, model), None  # a new process: no model
                 continue
-            if content is not None:
-                return content
-            pickled = await self._pickle_for(key, model)  # "miss": send the model along
+            if isinstance(answer, bytes):
+                return answer
+            pickled, to = await self._pickle_for(key, model), answer  # "miss": the model to it
 
 
 async def _unavailable(request: Any, error: ComputeUnavailableError) -> Any:

@@ -610,3 +610,33 @@ def test_stop_cancels_what_waits_and_ends_every_process(tasks, stanford_model):
         assert len(pool.pids()) == 1 and pool.restarts == 0
     finally:
         pool.stop()
+
+
+def test_a_model_crosses_to_each_process_once(tasks, stanford_model, monkeypatch):
+    """One request at a time over 2 processes (both get tasks in turn): each process is sent
+    the model once — to the process that answered "miss", not to whichever is free — and
+    no request after the first two finds a process without it."""
+    import pickle
+
+    pool = ComputePool(2, model_cache=4)
+    pool.start()
+    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    sends: list[tuple[int, bool]] = []
+    send = pool._send
+
+    def recording(worker, task):
+        sends.append((worker.process.pid, pickle.loads(task.payload)[3] is not None))
+        send(worker, task)
+
+    monkeypatch.setattr(pool, "_send", recording)
+    try:
+        for index in range(8):
+            assert asyncio.run(pool.run("sized", key, arm_json, {"bytes": 4, "tag": "m"},
+                                        _source(stanford_model))) == b"mmmm", index
+        pids = pool.pids()
+        assert {pid for pid, _ in sends} == set(pids)  # both worked
+        with_model = [pid for pid, model in sends if model]
+        assert sorted(with_model) == pids  # each sent the model once
+        assert len(sends) == 8 + 2  # one miss per process, then its task with the model
+    finally:
+        pool.stop()
