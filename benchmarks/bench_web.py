@@ -11,9 +11,9 @@
   item 1), each printed PASS/FAIL: p95 ≤ 50 ms with 20 clients; throughput with 20 clients
   ≥ 0.8 × cores × the one-client throughput (ratios measured in this one run).
 * CPU per answer under the 20-client load (/proc: the server process — its event loop's
-  thread and its other threads (the compute pool's executor threads, the thread pool) —,
-  its child processes, the load client): what each answer costs, nearly independent of
-  other load on the machine.
+  thread and its other threads (the thread pool; until the compute pool read its own pipes,
+  its executor's threads) —, its child processes, the load client): what each answer
+  costs, nearly independent of other load on the machine.
 * ``GET /api/health`` p95 idle, then while the 20 distinct clients run (one more client
   asking it every 20 ms). Goal: under load ≤ 10 × idle.
 * Time from ``POST /api/derivations`` of an arm structure the server has not seen to its

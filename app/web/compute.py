@@ -484,9 +484,9 @@ class ComputePool:
     WEB_FIGURES (docs/deployment.md section 1 has the rounds and their load).
 
     * **dispatch**: a task goes to an idle process (the one given a task the longest ago:
-      every process gets the models early), else to a busy one as its next
-      (:attr:`PER_PROCESS`), else waits in a FIFO queue; each process runs one task at a
-      time. The event loop does it all (``run``, the readers): no lock on the common path.
+      every process gets the models early), else waits in a FIFO queue
+      (:attr:`PER_PROCESS`); each process runs one task at a time. The event loop does it
+      all (``run``, the readers, a timer per task): no lock, no thread on the common path.
     * **models by structure key**: each compute process keeps the models it was sent in an
       LRU (``TERMSCOPE_MODEL_CACHE``); a task names its model by key and its arm by
       canonical JSON, and carries no model: a process without it answers ``miss`` — then the
@@ -519,10 +519,13 @@ class ComputePool:
     ``stop`` are called from that loop's thread or with no loop running.
     """
 
-    PER_PROCESS = 2
-    """Tasks sent to a process at once: the one it runs and the next, so it starts the next
-    as it writes an answer, without waiting for the event loop to read it and send one
-    (PER_PROCESS_FIGURES)."""
+    PER_PROCESS = 1
+    """Tasks sent to a process at once. 2 (the next one waiting in its pipe, so it starts
+    it as it writes an answer) measured no better than 1 (whole server, 20 clients, 5
+    alternating rounds at load 2.4–3.2: 6.77 against 6.99 ms of CPU per answer in all, the
+    sign changing from round to round), and a task sent behind a long one would wait for it
+    while another process idles: 1. (After a "miss" the model's task goes to the process
+    that missed even if it was given another meanwhile.)"""
 
     def __init__(self, workers: int, *, model_cache: int = 64, time_limit: float = 60.0,
                  start_method: str = "forkserver") -> None:

@@ -456,6 +456,7 @@ def test_answers_of_any_size_reach_their_own_requests(tasks, stanford_model):
     2 processes, each to its request; a task larger than the task pipe (the model's pickle
     is): sent whole."""
     pool = ComputePool(2, model_cache=4)
+    pool.per_process = 2  # a task waits in each pipe behind the one running: in order too
     pool.start()
     key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
     sizes = [0, 1, 8, 65_536, 65_537, 300_000, compute_module.RESULT_PIPE_BYTES,
