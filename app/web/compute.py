@@ -478,10 +478,24 @@ class ComputePool:
     ``SemLock``). Here each process has its own two pipes, the result pipe widened to
     :data:`RESULT_PIPE_BYTES`, so an answer is one ``writev`` in the child and one wake-up
     of the event loop, which reads it itself (``loop.add_reader``: no thread, no lock, no
-    pickle of the answer's bytes). Measured (``python -m benchmarks.run answer``, its
-    hand-over stage: both ways and the executor with widened pipes in alternating rounds,
-    one run): HANDOVER_FIGURES. The whole server (``python -m benchmarks.run web``):
-    WEB_FIGURES (docs/deployment.md section 1 has the rounds and their load).
+    pickle of the answer's bytes). Measured on the 2-core machine, 21 Dec 2026:
+
+    * the hand-over alone (``python -m benchmarks.run answer``, its last stage: a task that
+      only answers 256 kB, 20 in flight, 2 processes, 1,200 tasks per way in 6 alternating
+      rounds, load 0.5–1.1), CPU per task, HTTP process + compute processes: the executor
+      1.01 + 1.13 = 2.14 ms; the executor with its pipes widened to 1 MB (the cheapest
+      candidate) 0.46 + 0.24 = 0.70 ms; this pool 0.15 + 0.10 = 0.25 ms (0.12× the
+      executor's, 0.35× the widened one's);
+    * the whole server (``python -m benchmarks.run web``, 3 rounds alternating with main's
+      code, load 1.2–1.7), CPU per computed answer of the page's form (``series:
+      "base64"``): HTTP process 3.23–3.47 ms (its event loop 2.23–2.47 + other threads,
+      mostly the executor's, 1.00) → 2.43 ms (1.77–2.17 + 0.27–0.67: no thread is the
+      pool's), compute processes 5.83–5.90 → 5.43–6.03 ms, in all 9.1–9.3 → 7.9–8.5 ms;
+      the list form 10.4–10.7 → 8.6–9.1 ms. docs/deployment.md section 1 has the rounds.
+
+    A per-process shared memory buffer for the answers (the third candidate) was not built:
+    what is left of the hand-over, 0.25 ms per task in all, is below what these runs can
+    tell apart.
 
     * **dispatch**: a task goes to an idle process (the one given a task the longest ago:
       every process gets the models early), else waits in a FIFO queue
