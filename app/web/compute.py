@@ -6,34 +6,13 @@ sweep, an evaluation along samples — runs here, encoded to JSON bytes where it
 so the HTTP process only relays bytes. One Python process holds the GIL for all its threads:
 a second core only helps in a second process (docs/deployment.md has the figures).
 
-:class:`ComputePool` is :class:`concurrent.futures.ProcessPoolExecutor` (a well-kept pool:
-processes started from the forkserver, a queue, results as futures the event loop awaits)
-plus what the executor does not do:
-
-* **models by structure key**: each compute process keeps the models it was sent in an LRU
-  (``TERMSCOPE_MODEL_CACHE``); a task names its model by key and its arm by canonical JSON,
-  and carries no model: a process without it answers ``miss`` — then the task is sent again
-  with the model's pickle (pickled once in the HTTP process). So a model crosses to each
-  process once, not per request, the compiled evaluator (``evaluate.evaluator``) is built
-  once per process, and the HTTP process does not even look the model up while the
-  processes have it.
-* **a killed process**: the executor then breaks (every task in flight fails with
-  BrokenProcessPool); the pool is replaced by a fresh one and each failed task is run once
-  more on it (they are pure functions of their input). A second failure is answered 503
-  with Retry-After (:class:`ComputeUnavailableError`).
-* **a time limit** (``TERMSCOPE_COMPUTE_TIME_LIMIT``, :class:`ComputeTimeLimitError`): a task
-  that runs longer has its process killed (found by the slot board each process writes its
-  running task on, watched by one thread of the HTTP process); the pool is then replaced as
-  after a crash, the other requests in flight run once more, and the slow one is answered
-  422 at its motion (or workspace), as a request whose derivation ran past the job time
-  limit is answered at its arm. The time counts from when a process starts the task, not
-  while it waits for one.
-* ``workers=0``: the same tasks in threads of the HTTP process (the embedded path of old,
-  at most :data:`IN_PROCESS_THREADS` at once), over the model as the processes get it (its
-  pickle, loaded): the answers are byte for byte the same. A pickle round trip of the
-  symengine expressions may reorder the terms of a sum, and so change the last bit of a
-  float64; every path evaluates the one pickle made per structure (the first one), so no
-  answer depends on the process or the number of processes that computed it.
+:class:`ComputePool` runs the tasks in compute processes forked from the forkserver, each
+with its own pipes, which the event loop reads itself (no executor threads: its docstring
+has the reason and the figures): models sent by structure key, once per process (the
+"miss" protocol); a killed process replaced and its task run once more (503 with
+Retry-After after a second failure, :class:`ComputeUnavailableError`); a time limit
+(``TERMSCOPE_COMPUTE_TIME_LIMIT``, :class:`ComputeTimeLimitError`: 422 at the motion);
+``workers=0``: the same tasks in threads of the HTTP process, byte for byte the same answers.
 
 Answers are encoded by orjson (docs/api-contract.md, "Encoding of the web answers"): the
 force series of a significance report as float32 (:func:`plot_series`), every other number
@@ -504,23 +483,26 @@ class ComputePool:
     * **models by structure key**: each compute process keeps the models it was sent in an
       LRU (``TERMSCOPE_MODEL_CACHE``); a task names its model by key and its arm by
       canonical JSON, and carries no model: a process without it answers ``miss`` — then the
-      task is sent again with the model's pickle (pickled once in the HTTP process). So a
+      task is sent again, to that process, with the model's pickle (pickled once in the
+      HTTP process). So a
       model crosses to each process once, not per request, the compiled evaluator
       (``evaluate.evaluator``) is built once per process, and the HTTP process does not even
       look the model up while the processes have it.
     * **a killed process** (found by its sentinel, ``loop.add_reader(process.sentinel)``, or
-      by the end of its result pipe, or a task pipe that no one reads): it is replaced by a
-      fresh one (``restarts`` counts them) and the task it ran, if any, is run once more —
-      the other processes and their tasks are untouched. A task whose processes die twice
-      is answered 503 with Retry-After (:class:`ComputeUnavailableError`). An answer already
-      written whole when its process died is used.
+      by the end of its result pipe — then it is killed if alive —, or a task pipe that no
+      one reads): it is replaced by a fresh one (``restarts`` counts them) and the task it
+      ran, if any, is run once more — the other processes and their tasks are untouched
+      (the executor failed every task in flight and replaced every process). A task whose
+      processes die twice is answered 503 with Retry-After (:class:`ComputeUnavailableError`).
+      An answer already written whole when its process died is used.
     * **a time limit** (``TERMSCOPE_COMPUTE_TIME_LIMIT``, :class:`ComputeTimeLimitError`):
       a task that runs longer has its process killed (SIGKILL, by a ``loop.call_later``
-      timer set when the task is sent: it does not get to clean up, as after a crash); the
-      process is replaced as after a crash and the request is answered 422 at its motion
-      (or workspace), as a request whose derivation ran past the job time limit is answered
-      at its arm. The time counts from when a process is given the task, not while it waits
-      in the queue.
+      timer: it does not get to clean up, as after a crash); the process is replaced as
+      after a crash and the request is answered 422 at its motion (or workspace), as a
+      request whose derivation ran past the job time limit is answered at its arm. The time
+      counts from when the process starts the task (it writes the task's number and start
+      on a shared array of two doubles, which the timer reads when it fires: a process
+      still starting, or loading the task, is not counted), not while it waits in the queue.
     * ``workers=0``: the same tasks in threads of the HTTP process (the embedded path of
       old, at most :data:`IN_PROCESS_THREADS` at once), over the model as the processes get
       it (its pickle, loaded): the answers are byte for byte the same. A pickle round trip
