@@ -12,10 +12,14 @@ so it hardly depends on what else the machine runs; the load average is printed 
   default answer: the same bytes as before, checked) and *now, base64* (``series: "base64"``,
   what the page asks for: each series packed). Sampling the motion is the same code in all
   three (its columns differ by the measurement's noise alone: a scale for the others);
-* in the HTTP process: parsing and validating the body (pydantic), the route's own work
-  (arm, limits, cache keys), and the hand-over to a compute process and back (the
-  executor's threads and pipes, a task that returns an answer of either size at once, 20 in
-  flight).
+* in the HTTP process: parsing and validating the body (pydantic) and the route's own work
+  (arm, limits, cache keys);
+* the hand-over to a compute process and back, three ways in alternating rounds (the
+  machine's speed changes from minute to minute), each a task that only answers the page's
+  answer's size, 20 in flight, 2 processes: ``ProcessPoolExecutor`` as the pool was, the
+  executor with its pipes widened to 1 MB, and ``ComputePool`` (its own pipes, read by the
+  event loop); CPU of this process and of the compute processes (/proc) per task, and the
+  ratios.
 
 What is left of the HTTP process's CPU per answer (``bench_web``'s figure) is uvicorn's
 HTTP parsing and response, the middleware and FastAPI's routing.
@@ -44,6 +48,7 @@ HANDOVERS = 1200
 ROUNDS = 6  # the hand-over's ways in turn, this many times
 IN_FLIGHT = 20
 ANSWER_BYTES = 412_674  # a PUMA 560 answer of 500 samples before (and in the list form now)
+PAGE_ANSWER_BYTES = 256_200  # the same in the page's form (series: "base64"), measured
 STAGES = ("sample motion", "term_values", "summary", "encode", "pickle args + answer")
 _sizes: dict[str, int] = {}  # the answers' sizes measured by compute_stages, by way
 
@@ -221,7 +226,7 @@ def handover_stage() -> None:
 
     model = derivation({"arm": load_arm("planar_2r"), "mode": "symbolic", "describe": False},
                        lambda f, s: None)["symbolic"]
-    size = _sizes.get("now, base64", ANSWER_BYTES)
+    size = _sizes.get("now, base64", PAGE_ANSWER_BYTES)
     ways = {"executor": lambda: _Executor(False),
             "executor, pipes 1 MB": lambda: _Executor(True),
             "ComputePool": lambda: _Pool(model)}
