@@ -465,12 +465,13 @@ class ComputePool:
       1.01 + 1.13 = 2.14 ms; the executor with its pipes widened to 1 MB (the cheapest
       candidate) 0.46 + 0.24 = 0.70 ms; this pool 0.15 + 0.10 = 0.25 ms (0.12× the
       executor's, 0.35× the widened one's);
-    * the whole server (``python -m benchmarks.run web``, 3 rounds alternating with main's
-      code, load 1.2–1.7), CPU per computed answer of the page's form (``series:
-      "base64"``): HTTP process 3.23–3.47 ms (its event loop 2.23–2.47 + other threads,
-      mostly the executor's, 1.00) → 2.43 ms (1.77–2.17 + 0.27–0.67: no thread is the
-      pool's), compute processes 5.83–5.90 → 5.43–6.03 ms, in all 9.1–9.3 → 7.9–8.5 ms;
-      the list form 10.4–10.7 → 8.6–9.1 ms. docs/deployment.md section 1 has the rounds.
+    * the whole server (``python -m benchmarks.run web``, 5 rounds alternating with main's
+      code, load 0.9–1.9), CPU per computed answer of the page's form (``series:
+      "base64"``): HTTP process 3.23–3.63 ms (its event loop 2.23–2.47 + other threads,
+      mostly the executor's, 1.00–1.20) → 2.03–2.43 ms (1.77–2.17 + 0.10–0.67: no thread
+      is the pool's), compute processes 5.83–6.93 → 5.43–6.03 ms, in all 9.1–10.6 →
+      7.9–8.5 ms (−15 % on average); the list form 10.4–12.6 → 8.6–9.6 ms (−18 %).
+      docs/deployment.md section 1 has the rounds, req/s and p95.
 
     A per-process shared memory buffer for the answers (the third candidate) was not built:
     what is left of the hand-over, 0.25 ms per task in all, is below what these runs can
