@@ -30,8 +30,11 @@ import signal
 import socket
 import sys
 import threading
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+from app.web.settings import cores
 
 PROCESSES_FILE = "processes.json"
 """In the data folder while the server runs: {node: {"port": its loopback port, "pid"}}, for
@@ -51,35 +54,18 @@ def listen(host: str, port: int) -> socket.socket:
 
 
 def share(total: int | None, processes: int) -> int:
-    """Each process's part of ``total`` workers (at least one)."""
-    from app.web.settings import cores
-
+    """Each process's part of ``total`` workers (at least one; None: one per core)."""
     return max(1, (cores() if total is None else total) // processes)
 
 
-def _process_main(public: socket.socket, private: socket.socket, overrides: dict[str, Any]
-                  ) -> None:
-    """One app process: the app with its node name and peers, uvicorn on both sockets."""
-    import uvicorn
-
-    from app.web.serve import StartupError, build_app, limit_malloc_arenas
-
-    limit_malloc_arenas()
-    try:
-        app, _ = build_app(**overrides)
-    except StartupError as error:
-        print(f"termscope serve: {error}", file=sys.stderr)
-        sys.exit(2)
-    config = uvicorn.Config(app, proxy_headers=True, limit_concurrency=None,
-                            timeout_keep_alive=5)
-    uvicorn.Server(config).run(sockets=[public, private])
-
-
 def serve_processes(public: socket.socket, count: int, overrides: dict[str, Any],
+                    target: Callable[[socket.socket, socket.socket, dict[str, Any]], None],
                     *, data_dir: Path, compute_workers: int | None, derivation_workers: int,
                     warm_library: bool) -> None:
     """Start ``count`` app processes on the socket ``public``, keep them running until
-    SIGTERM or SIGINT. ``overrides`` are the command line's settings; the compute and
+    SIGTERM or SIGINT. Each runs ``target(public, its loopback socket, its settings)`` (a
+    module-level function: it is pickled by name into a spawned process; app.web.serve's
+    ``serve_one``). ``overrides`` are the command line's settings; the compute and
     derivation workers are shared out between the processes; only ``p0`` warms the library
     (the others find its models in the shared store)."""
     privates = [listen("127.0.0.1", 0) for _ in range(count)]
@@ -98,7 +84,7 @@ def serve_processes(public: socket.socket, count: int, overrides: dict[str, Any]
                     "compute_workers": share(compute_workers, count),
                     "derivation_workers": share(derivation_workers, count),
                     "warm_library": warm_library and index == 0}
-        process = context.Process(target=_process_main, name=f"termscope-{nodes[index]}",
+        process = context.Process(target=target, name=f"termscope-{nodes[index]}",
                                   args=(public, privates[index], settings))
         process.start()
         return process

@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import ctypes
 import os
+import socket
+import sys
 from pathlib import Path
+from typing import Any
 
 import uvicorn
 from fastapi import FastAPI
@@ -18,7 +21,12 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.exc import SQLAlchemyError
 
 from app.web.main import create_app
+from app.web.processes import listen, serve_processes
 from app.web.settings import Settings
+
+UVICORN_OPTIONS: dict[str, Any] = {"proxy_headers": True, "limit_concurrency": None,
+                                   "timeout_keep_alive": 5}
+"""How both commands run uvicorn (``run``) and each process of ``--http-processes`` does."""
 
 M_ARENA_MAX = -8  # glibc's mallopt parameter (malloc.h)
 MALLOC_ARENAS = 2
@@ -109,15 +117,13 @@ def serve(host: str | None = None, port: int | None = None,
     host = host or settings.host
     port = settings.port if port is None else port
     if settings.http_processes > 1:
-        from app.web.processes import listen, serve_processes
-
         _check_data_dir(settings)
         try:
             listening = listen(host, port)
         except OSError as error:
             raise StartupError(f"{host}:{port} (TERMSCOPE_HOST, TERMSCOPE_PORT): cannot listen: "
                                f"{error.strerror or error}") from None
-        serve_processes(listening, settings.http_processes, overrides,
+        serve_processes(listening, settings.http_processes, overrides, serve_one,
                         data_dir=settings.data_dir, compute_workers=settings.compute_workers,
                         derivation_workers=settings.derivation_workers,
                         warm_library=settings.warm_library)
@@ -127,12 +133,24 @@ def serve(host: str | None = None, port: int | None = None,
     run(app, host, port)
 
 
+def serve_one(public: socket.socket, private: socket.socket, overrides: dict[str, Any]
+              ) -> None:
+    """One app process of ``serve --http-processes N`` (app/web/processes.py): the app with
+    its node name and peers in ``overrides``, uvicorn on the shared and its own socket."""
+    limit_malloc_arenas()
+    try:
+        app, _ = build_app(**overrides)
+    except StartupError as error:
+        print(f"termscope serve: {error}", file=sys.stderr)
+        sys.exit(2)
+    uvicorn.Server(uvicorn.Config(app, **UVICORN_OPTIONS)).run(sockets=[public, private])
+
+
 def run(app: FastAPI, host: str, port: int) -> None:
     """uvicorn as both commands run it. Its proxy headers are on (its default): X-Forwarded-For
     and X-Forwarded-Proto are read from the peers in FORWARDED_ALLOW_IPS (default 127.0.0.1
     and ::1, a proxy on this machine), so the per-client limits see the real client."""
-    uvicorn.run(app, host=host, port=port, proxy_headers=True,
-                limit_concurrency=None, timeout_keep_alive=5)
+    uvicorn.run(app, host=host, port=port, **UVICORN_OPTIONS)
 
 
 def view(host: str = "127.0.0.1", port: int = 8001) -> None:
