@@ -189,7 +189,7 @@ def _cpu_seconds(root: int, http_processes: int = 1) -> dict[str, float]:
     while frontier:
         frontier = {pid for pid, (parent, _) in stats.items() if parent in frontier}
         children |= frontier
-    loop = 0.0
+    loop = 0.0  # read after the processes: it may lead them by a tick (10 ms), never more
     for pid in http:  # a process's main thread alone (its event loop: task id = process id)
         try:
             fields = (Path(f"/proc/{pid}/task/{pid}/stat").read_text().rsplit(")", 1)[1]
@@ -300,7 +300,8 @@ def _significance(port: int, server_pid: int, http_processes: int) -> None:
         what = "server process" if http_processes == 1 else "HTTP processes"
         print(f"    CPU per answer under the {CLIENTS}-client load: {what} "
               f"{per * tally['server']:5.2f} ms (event loop {per * tally['loop']:4.2f}, "
-              f"other threads {per * (tally['server'] - tally['loop']):4.2f}), their child "
+              f"other threads {per * max(0.0, tally['server'] - tally['loop']):4.2f}), their "
+              f"child "
               f"processes {per * tally['children']:5.2f} ms, load client "
               f"{per * tally['client']:5.2f} ms")
         # what the cores allow at this CPU per answer (Little's law: clients = throughput ×
