@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import ctypes
 import os
+import signal
 import socket
 import sys
+import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -133,6 +136,14 @@ def serve(host: str | None = None, port: int | None = None,
     run(app, host, port)
 
 
+def _stop_with(parent: int, every: float = 1.0) -> None:
+    """SIGTERM this process (uvicorn's graceful stop) once ``parent`` is gone: a supervisor
+    killed with SIGKILL must not leave its processes serving on the port."""
+    while os.getppid() == parent:
+        time.sleep(every)
+    os.kill(os.getpid(), signal.SIGTERM)
+
+
 def serve_one(public: socket.socket, private: socket.socket, overrides: dict[str, Any]
               ) -> None:
     """One app process of ``serve --http-processes N`` (app/web/processes.py): the app with
@@ -143,6 +154,8 @@ def serve_one(public: socket.socket, private: socket.socket, overrides: dict[str
     except StartupError as error:
         print(f"termscope serve: {error}", file=sys.stderr)
         sys.exit(2)
+    threading.Thread(target=_stop_with, args=(os.getppid(),), daemon=True,
+                     name="termscope-parent").start()
     uvicorn.Server(uvicorn.Config(app, **UVICORN_OPTIONS)).run(sockets=[public, private])
 
 

@@ -208,3 +208,29 @@ def test_http_processes_must_be_at_least_one(capsys) -> None:
         cli_main(["serve", "--http-processes", "0"])
     assert exited.value.code == 2
     assert "at least one process answers" in capsys.readouterr().err
+
+
+def test_the_processes_stop_when_their_supervisor_is_killed(tmp_path) -> None:
+    """kill -9 of `termscope serve` must not leave its app processes serving on the port."""
+    port = free_port()
+    process = start_server(tmp_path, port, TERMSCOPE_HTTP_PROCESSES="2",
+                           TERMSCOPE_COMPUTE_WORKERS="2")
+    try:
+        pids = [p["pid"] for p in _processes(tmp_path).values()]
+        os.kill(process.pid, signal.SIGKILL)  # the supervisor alone
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and any(_running(pid) for pid in pids):
+            time.sleep(0.2)
+        assert not any(_running(pid) for pid in pids)
+        with pytest.raises(httpx.ConnectError):
+            httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=2)
+    finally:
+        os.killpg(process.pid, signal.SIGKILL)
+
+
+def _running(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie, dead but not yet reaped, does not)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
