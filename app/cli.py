@@ -422,9 +422,13 @@ def _workers(text: str) -> int:
 
 def _processes(text: str) -> int:
     """``serve --http-processes``: a whole number from 1 to 64."""
-    value = _workers(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError("0: at least one process answers")
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if not 1 <= value <= 64:
+        raise argparse.ArgumentTypeError(f"{value}: must be from 1 (at least one process "
+                                         "answers) to 64")
     return value
 
 

@@ -22,7 +22,7 @@ Function names (D12, D123, D6) and their canonical form (D21 → D12) live besid
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 Mode = Literal["numeric", "symbolic"]
 TermKind = Literal["effective_inertia", "coupling_inertia", "centripetal", "coriolis", "gravity",
@@ -193,7 +193,8 @@ def count_row_label(which: str, exact_form: str | None) -> str:
     """The name of the counts ``which`` of a report's ops (``exact``, ``exact_closed_form``,
     ``simplified``), the exact F named by its form (``exact_form``: "rnea" or "lagrange")."""
     row = "exact_rnea" if which == "exact" and exact_form == "rnea" else which
-    return next((word.label for word in COUNT_ROW_WORDS.values() if word.id == row), which)
+    word = COUNT_ROW_WORDS.get(cast(CountRow, row))  # an unknown key: None
+    return word.label if word is not None else which
 
 
 def vocabulary() -> dict[str, list[dict[str, Any]]]:

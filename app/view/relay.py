@@ -149,16 +149,18 @@ async def relay_websocket(websocket: WebSocket, url: str, offered: list[str], *,
     """Connect to the websocket ``url`` (offering the browser's subprotocols), accept the
     browser's with the one chosen, and pass messages both ways until one side closes; the
     browser's socket is closed with the code and reason the other side closed with. An
-    upstream that refuses the handshake: closed 4404 before accepting when
-    ``refused_before_accept`` (the other process of this server did not know the session),
-    else 1011, as an upstream that cannot be reached."""
+    upstream that refuses the handshake: refused before accepting when
+    ``refused_before_accept`` (another process of this server refused it — an unknown
+    session —, so the browser sees what the owner would have shown it: the handshake
+    refused), else closed 1011, as an upstream that cannot be reached."""
     import websockets
     import websockets.asyncio.client
 
     try:
         upstream = await websockets.asyncio.client.connect(
             url, subprotocols=offered or None, max_size=MAX_MESSAGE_BYTES,
-            compression=None, open_timeout=10, additional_headers=headers)
+            compression=None, open_timeout=10, additional_headers=headers,
+            proxy=None)  # never a proxy from the environment: the upstream is local
     except websockets.exceptions.InvalidStatus:
         if refused_before_accept:
             await websocket.close(code=4404, reason="unknown view session")

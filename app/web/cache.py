@@ -211,6 +211,9 @@ class SqliteStore:
         with self._connection() as connection:
             connection.execute("CREATE TABLE IF NOT EXISTS entries (name TEXT PRIMARY KEY, "
                                "value BLOB NOT NULL)")
+            # another version's models are never read again: the file does not grow with them
+            connection.execute("DELETE FROM entries WHERE substr(name, 1, ?) != ?",
+                               (len(self._name("", "")) - 1, self._name("", "")[:-1]))
         self._writes: queue.Queue[tuple[str, str, bytes | Callable[[], bytes]]] = \
             queue.Queue(maxsize=256)
         threading.Thread(target=self._write_loop, daemon=True, name="sqlite-store").start()
@@ -268,6 +271,9 @@ class SqliteStore:
         self._writes.join()
 
     def close(self) -> None:
+        """The queued writes done (a model derived just before a stop is kept), then this
+        thread's connection closed."""
+        self.drain()
         connection = getattr(self._local, "connection", None)
         if connection is not None:
             with contextlib.suppress(*self._errors):

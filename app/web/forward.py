@@ -9,8 +9,10 @@ loopback port and relays its answer: status, headers and body as they come (a de
 event stream stays a stream, and stops when the browser goes away), or the websocket both
 ways with its close code. The owner does every check (limits, Origin, the body's size) as
 for a request of its own; the client's address goes along in X-Forwarded-For, which uvicorn
-takes from a loopback peer. An owner that does not answer (it is being started again) is a
-503 with Retry-After.
+takes from a loopback peer. No proxy of the environment (HTTP_PROXY) is used. A request to an
+owner being started again waits until it answers (a 404: the ids it held are gone); one that
+cannot connect, or gets no answer within HEADERS_WITHIN, is a 503 with Retry-After. The
+HTTP client lives as long as the process.
 
 Hand-written (an ASGI middleware over httpx and websockets) because what routes here is the
 app's own id scheme, inside the app: a reverse proxy in front (deploy/'s nginx) does the same
@@ -19,6 +21,7 @@ for a deployment of many machines.
 
 from __future__ import annotations
 
+import asyncio
 import re
 from typing import Any
 
@@ -31,6 +34,11 @@ from app.web.guard import same_origin
 
 ROUTED = re.compile(r"^/(?:api/derivations|api/view/sessions|viser/ws)/([a-z0-9]{1,16})\.")
 """A path naming an id, and the id's node."""
+
+HEADERS_WITHIN = 30.0
+"""Seconds a forwarded request may wait for the start of its answer (a cancelled derivation's
+DELETE waits up to 5 s); past it: 503. A process being started again holds connections in its
+socket's queue until it answers them (with 404 for the ids it lost)."""
 
 HOP_BY_HOP = {b"connection", b"keep-alive", b"transfer-encoding", b"upgrade", b"te",
               b"proxy-connection", b"x-forwarded-for", b"x-forwarded-proto", b"content-length"}
@@ -78,9 +86,10 @@ class PeerForwarding:
             if message["type"] == "http.disconnect":
                 return
             body += message.get("body", b"")
-            if len(body) > self.max_body_bytes:  # the owner would refuse it too
-                await JSONResponse({"detail": "the body is too large"}, status_code=413)(
-                    scope, receive, send)
+            if len(body) > self.max_body_bytes:  # the owner's answer (app/web/errors.py)
+                await JSONResponse({"detail": f"request body larger than "
+                                              f"{self.max_body_bytes} bytes"},
+                                   status_code=413)(scope, receive, send)
                 return
             if not message.get("more_body", False):
                 break
@@ -88,13 +97,16 @@ class PeerForwarding:
                    if name.lower() not in HOP_BY_HOP]
         headers += [(b"x-forwarded-for", self._client_host(scope).encode()),
                     (b"x-forwarded-proto", scope.get("scheme", "http").encode())]
-        if self._client is None:
-            self._client = httpx.AsyncClient(timeout=httpx.Timeout(10.0, read=None))
+        if self._client is None:  # never a proxy from the environment: the peer is local
+            self._client = httpx.AsyncClient(timeout=httpx.Timeout(10.0, read=None),
+                                             limits=httpx.Limits(max_connections=None),
+                                             trust_env=False)
         request = self._client.build_request(scope["method"], self._url(scope, port, "http"),
                                              headers=headers, content=bytes(body))
-        try:
-            response = await self._client.send(request, stream=True)
-        except httpx.TransportError:
+        try:  # the answer's start within HEADERS_WITHIN; its body (an event stream) as it comes
+            response = await asyncio.wait_for(self._client.send(request, stream=True),
+                                              HEADERS_WITHIN)
+        except (TimeoutError, httpx.TransportError):
             await JSONResponse(
                 {"detail": f"the process holding this id is not answering; retry in "
                            f"{self.retry_after} s"},
@@ -132,7 +144,3 @@ class PeerForwarding:
                               headers={"X-Forwarded-For": self._client_host(scope)},
                               refused_before_accept=True)
 
-    async def aclose(self) -> None:
-        if self._client is not None:
-            await self._client.aclose()
-            self._client = None

@@ -41,7 +41,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                 abandon_after=settings.job_abandon_seconds,
                                 node=settings.node)
     store = ReportStore(settings.resolved_database_url)
-    shared = shared_store(settings)  # Redis when TERMSCOPE_REDIS_URL is set, else None
+    shared = shared_store(settings)  # Redis, the models' SQLite file of --http-processes, or None
     compute = ComputePool(settings.compute_processes, model_cache=settings.model_cache,
                           time_limit=settings.compute_time_limit)
 

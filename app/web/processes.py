@@ -54,7 +54,10 @@ def listen(host: str, port: int) -> socket.socket:
 
 
 def share(total: int | None, processes: int) -> int:
-    """Each process's part of ``total`` workers (at least one; None: one per core)."""
+    """Each process's part of ``total`` workers: at least one, none of none (compute
+    workers 0: the analyses in each process's threads); None: one per core."""
+    if total == 0:
+        return 0
     return max(1, (cores() if total is None else total) // processes)
 
 

@@ -104,11 +104,11 @@ function opsBlock(id, me, other, pending) {
     })));
   return el("div", { class: pending ? "pending" : "" },
     el("table", { class: "data ops compare-ops", id: `${id}-ops` },
-      el("caption", {}, `operation counts (${FORMS.code.label})`),
+      el("caption", {}, `operation counts (${FORMS.code?.label ?? "code"})`),
       el("thead", {}, el("tr", {}, el("th", {}, el("span", { class: "visually-hidden" }, "model")),
         ...KINDS.map(([k, words]) => el("th", { scope: "col", class: "num", title: words }, k)))),
       el("tbody", {}, rows)),
-    el("p", { class: "hint" }, `${FORMS.code.label}: ${FORMS.code.explain}.`,
+    el("p", { class: "hint" }, `${FORMS.code?.label ?? "code"}: ${FORMS.code?.explain ?? ""}.`,
       pending ? ` Counts at ε = ${fmt(me.servedAt, 3)} until the server answers for the new ε.` : ""));
 }
 

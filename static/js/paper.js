@@ -3,7 +3,7 @@
 // quoted here (PAPER, with the place they are stated); every figure of the arm on screen comes
 // from an API answer passed in. The controller (controllers/paper.js) fetches and calls these.
 
-import { FORMS, opsExplainer, opsTable } from "./opcounts.js";
+import { opsExplainer, opsTable } from "./opcounts.js";
 import { termMaths } from "./equations.js";
 import { el, fmt, pct } from "./util.js";
 import { entry, paint } from "./vocabulary.js";

@@ -207,7 +207,7 @@ def test_http_processes_must_be_at_least_one(capsys) -> None:
     with pytest.raises(SystemExit) as exited:
         cli_main(["serve", "--http-processes", "0"])
     assert exited.value.code == 2
-    assert "at least one process answers" in capsys.readouterr().err
+    assert "0: must be from 1 (at least one process answers) to 64" in capsys.readouterr().err
 
 
 def test_the_processes_stop_when_their_supervisor_is_killed(tmp_path) -> None:
@@ -234,3 +234,31 @@ def _running(pid: int) -> bool:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
     except OSError:
         return False
+
+
+def test_workers_are_shared_out_and_none_stays_none() -> None:
+    from app.web.processes import share
+    from app.web.settings import cores
+
+    assert share(0, 2) == 0  # --workers 0: each process computes in its threads
+    assert share(4, 2) == 2 and share(3, 2) == 1 and share(1, 4) == 1
+    assert share(None, 2) == max(1, cores() // 2)
+
+
+def test_forwarding_uses_no_proxy_of_the_environment(tmp_path) -> None:
+    """With HTTP_PROXY and ALL_PROXY naming a port nothing listens on, a request forwarded to
+    the other process still reaches it (a proxy would be a 503, or a leak of the request)."""
+    port = free_port()
+    dead = f"http://127.0.0.1:{free_port()}"
+    process = start_server(tmp_path, port, TERMSCOPE_HTTP_PROCESSES="2",
+                           TERMSCOPE_COMPUTE_WORKERS="2", HTTP_PROXY=dead, HTTPS_PROXY=dead,
+                           ALL_PROXY=dead, http_proxy=dead, all_proxy=dead, NO_PROXY="")
+    try:
+        listed = _processes(tmp_path)
+        job = httpx.post(f"{_url(listed, 'p0')}/api/derivations",
+                         json={"arm": ARM, "mode": "numeric"}).json()["id"]
+        forwarded = httpx.get(f"{_url(listed, 'p1')}/api/derivations/{job}", timeout=30)
+        assert forwarded.status_code == 200 and forwarded.json()["id"] == job
+    finally:
+        os.killpg(process.pid, signal.SIGTERM)
+        process.wait(30)

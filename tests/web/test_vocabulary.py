@@ -71,10 +71,11 @@ def test_report_cli_and_vocabulary_name_the_counts_alike(client) -> None:
                                               "results": {"significance": significance}})
     html = client.get(saved.json()["url"]).text
     line = _ops_words(ops)
-    for which in ("exact", "exact_closed_form", "simplified"):
-        label = count_row_label(which, ops["exact_form"])
+    for label in ("F exact, Newton–Euler", "F exact, closed form", "F simplified (closed form)"):
         assert f"<td>{label}</td>" in html and label in line
+    assert count_row_label("exact", "rnea") == "F exact, Newton–Euler"
     assert count_row_label("exact", "lagrange") == "F exact"
+    assert count_row_label("simplified", "rnea") == "F simplified (closed form)"
 
 
 def test_report_page_uses_the_vocabulary_colours(client) -> None:
