@@ -408,28 +408,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _workers(text: str) -> int:
-    """``serve --workers``: a whole number from 0 to 64."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if not 0 <= value <= 64:
-        raise argparse.ArgumentTypeError(f"{value}: must be from 0 (analyses in the server "
-                                         "process) to 64")
-    return value
+def _whole_number(low: int, high: int, lowest: str) -> Callable[[str], int]:
+    """An argparse type: a whole number from ``low`` (which means ``lowest``) to ``high``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{value}: must be from {low} ({lowest}) to "
+                                             f"{high}")
+        return value
+
+    return parse
 
 
-def _processes(text: str) -> int:
-    """``serve --http-processes``: a whole number from 1 to 64."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if not 1 <= value <= 64:
-        raise argparse.ArgumentTypeError(f"{value}: must be from 1 (at least one process "
-                                         "answers) to 64")
-    return value
+_workers = _whole_number(0, 64, "analyses in the server process")
+"""``serve --workers``: compute processes."""
+_processes = _whole_number(1, 64, "at least one process answers")
+"""``serve --http-processes``: app processes."""
 
 
 def _worker(args: argparse.Namespace) -> int:
