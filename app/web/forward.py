@@ -11,8 +11,8 @@ ways with its close code. The owner does every check (limits, Origin, the body's
 for a request of its own; the client's address goes along in X-Forwarded-For, which uvicorn
 takes from a loopback peer. No proxy of the environment (HTTP_PROXY) is used. A request to an
 owner being started again waits until it answers (a 404: the ids it held are gone); one that
-cannot connect, or gets no answer within HEADERS_WITHIN, is a 503 with Retry-After. The
-HTTP client lives as long as the process.
+cannot connect, or gets no answer within HEADERS_WITHIN, is a 503 with Retry-After; one whose
+browser leaves first is dropped then. The HTTP client lives as long as the process.
 
 Hand-written (an ASGI middleware over httpx and websockets) because what routes here is the
 app's own id scheme, inside the app: a reverse proxy in front (deploy/'s nginx) does the same
@@ -22,6 +22,7 @@ for a deployment of many machines.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import re
 from typing import Any
 
@@ -42,6 +43,12 @@ socket's queue until it answers them (with 404 for the ids it lost)."""
 
 HOP_BY_HOP = {b"connection", b"keep-alive", b"transfer-encoding", b"upgrade", b"te",
               b"proxy-connection", b"x-forwarded-for", b"x-forwarded-proto", b"content-length"}
+
+
+async def _disconnected(receive: Any) -> None:
+    """Until the client goes (``http.disconnect``)."""
+    while (await receive())["type"] != "http.disconnect":
+        pass
 
 
 class PeerForwarding:
@@ -103,34 +110,45 @@ class PeerForwarding:
                                              trust_env=False)
         request = self._client.build_request(scope["method"], self._url(scope, port, "http"),
                                              headers=headers, content=bytes(body))
-        try:  # the answer's start within HEADERS_WITHIN; its body (an event stream) as it comes
-            response = await asyncio.wait_for(self._client.send(request, stream=True),
-                                              HEADERS_WITHIN)
-        except (TimeoutError, httpx.TransportError):
-            await JSONResponse(
-                {"detail": f"the process holding this id is not answering; retry in "
-                           f"{self.retry_after} s"},
-                status_code=503, headers={"Retry-After": str(self.retry_after)})(
-                scope, receive, send)
-            return
+        # the browser may leave at any time, before the owner's answer starts too (a
+        # derivation's DELETE waits up to 5 s): then the forwarded request is dropped
+        leaving = asyncio.ensure_future(_disconnected(receive))
+        answering = asyncio.ensure_future(self._client.send(request, stream=True))
         try:
+            await asyncio.wait({answering, leaving}, timeout=HEADERS_WITHIN,
+                               return_when=asyncio.FIRST_COMPLETED)
+            if leaving.done():
+                return
+            # no answer's start in time, or no connection: 503 (other errors are raised)
+            if not answering.done() or isinstance(answering.exception(), httpx.TransportError):
+                await JSONResponse(
+                    {"detail": f"the process holding this id is not answering; retry in "
+                               f"{self.retry_after} s"},
+                    status_code=503, headers={"Retry-After": str(self.retry_after)})(
+                    scope, receive, send)
+                return
+            response = answering.result()
             await send({"type": "http.response.start", "status": response.status_code,
                         "headers": [(name, value) for name, value in response.headers.raw
                                     if name.lower() not in HOP_BY_HOP - {b"content-length"}]})
 
             async def relay() -> None:
                 async for chunk in response.aiter_raw():
-                    await send({"type": "http.response.body", "body": chunk,
-                                "more_body": True})
+                    await send({"type": "http.response.body", "body": chunk, "more_body": True})
                 await send({"type": "http.response.body", "body": b"", "more_body": False})
 
-            async def gone() -> None:  # the browser left: stop following (an event stream)
-                while (await receive())["type"] != "http.disconnect":
-                    pass
-
-            await until_first([relay(), gone()], (httpx.HTTPError, OSError))
+            # the browser leaving stops the relay (an event stream)
+            await until_first([relay(), leaving], (httpx.HTTPError, OSError))
         finally:
-            await response.aclose()
+            leaving.cancel()
+            if answering.done() and not answering.cancelled() and answering.exception() is None:
+                await answering.result().aclose()
+            else:
+                answering.cancel()
+                with contextlib.suppress(asyncio.CancelledError, httpx.HTTPError, OSError):
+                    await answering
+            with contextlib.suppress(asyncio.CancelledError):
+                await leaving
 
     async def _websocket(self, scope: Any, receive: Any, send: Any, port: int) -> None:
         websocket = WebSocket(scope, receive, send)

@@ -79,8 +79,11 @@ def serve_processes(public: socket.socket, count: int, overrides: dict[str, Any]
     listing = Path(data_dir) / PROCESSES_FILE
 
     def list_processes() -> None:
-        listing.write_text(json.dumps({node: {"port": sock.getsockname()[1], "pid": process.pid}
+        # written aside and renamed: a reader never sees half a listing
+        written = listing.with_name(f".{PROCESSES_FILE}.{os.getpid()}")
+        written.write_text(json.dumps({node: {"port": sock.getsockname()[1], "pid": process.pid}
                                        for node, sock, process in zip(nodes, privates, running)}))
+        os.replace(written, listing)
 
     def start(index: int) -> multiprocessing.process.BaseProcess:
         settings = {**overrides, "node": nodes[index], "peers": peers, "http_processes": count,
