@@ -309,7 +309,12 @@ def main() -> None:
     http_stages()
 
 
-if __name__ == "__main__":  # ``python -m benchmarks.bench_answer handover``: that stage alone
-    import sys
+if __name__ == "__main__":
+    import argparse
 
-    handover_stage() if sys.argv[1:] == ["handover"] else main()
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.bench_answer",
+                                     description="CPU per computed significance answer, by "
+                                                 "stage (all stages when none is named).")
+    parser.add_argument("stage", nargs="?", choices=["handover"],
+                        help="the hand-over to a compute process and back, alone")
+    handover_stage() if parser.parse_args().stage == "handover" else main()

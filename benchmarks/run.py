@@ -7,6 +7,8 @@ others still run; the exit status is 1 if any module raised.
 
 from __future__ import annotations
 
+import argparse
+import ast
 import importlib
 import pkgutil
 import sys
@@ -24,8 +26,31 @@ def bench_modules() -> list[str]:
                   if info.name.startswith("bench_"))
 
 
+def _summary(area: str) -> str:
+    """The first sentence of ``bench_<area>.py``'s docstring (read, not imported: importing
+    some of them starts nothing, but costs seconds)."""
+    text = ast.get_docstring(ast.parse((PACKAGE / f"bench_{area}.py").read_text())) or ""
+    words, depth = " ".join(text.split("\n\n")[0].split()), 0
+    for at, char in enumerate(words):
+        depth += {"(": 1, ")": -1}.get(char, 0)
+        if depth == 0 and words[at: at + 2] == ". ":
+            return words[:at]
+    return words.rstrip(".")
+
+
+def _parser() -> argparse.ArgumentParser:
+    listing = "\n".join(f"  {area:10s} {_summary(area)}" for area in bench_modules())
+    parser = argparse.ArgumentParser(
+        prog="python -m benchmarks.run", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Run the benchmarks of the areas named (all of them when none is): each "
+                    "prints its figures, and PASS/FAIL against its goals.",
+        epilog=f"areas:\n{listing}")
+    parser.add_argument("areas", nargs="*", metavar="area", help="a benchmark area (below)")
+    return parser
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    areas = list(argv if argv is not None else sys.argv[1:]) or bench_modules()
+    areas = _parser().parse_args(argv).areas or bench_modules()
     unknown = [area for area in areas if area not in bench_modules()]
     if unknown:
         print(f"benchmarks: no module bench_{unknown[0]}.py (have: {', '.join(bench_modules())})",
