@@ -68,8 +68,10 @@ const COLUMNS = [
 const SYMMETRY_HELP = "declared symmetries of the link, comma-separated: com_on_z, Ixx=Iyy, " +
   "Iyy=Izz, Ixx=Izz, principal (the values must satisfy them)";
 
-// A number as typed: 8 significant digits, no exponent for ordinary magnitudes (0.0004).
+// A number as typed: 8 significant digits, no exponent for ordinary magnitudes (0.0004); text
+// the API refused ("x") stays as typed, so that its field shows it beside the error.
 function plain(value) {
+  if (typeof value !== "number") return String(value);
   return String(Number(value.toPrecision(8)));
 }
 
@@ -222,7 +224,7 @@ function placementRow(arm, edit) {
     if ([...a.base.xyz, ...a.base.rpy].every((v) => v === 0)) delete a.base;
   });
   const xyz = (base.xyz || [0, 0, 0]).map((v, k) => numberInput(v, `base.xyz.${k}`, `base ${"xyz"[k]}`, (x) => set("xyz", k, x)));
-  const rpy = (base.rpy || [0, 0, 0]).map((v, k) => numberInput(v * DEG, `base.rpy.${k}`, `base ${["roll", "pitch", "yaw"][k]}`,
+  const rpy = (base.rpy || [0, 0, 0]).map((v, k) => numberInput(typeof v === "number" ? v * DEG : v, `base.rpy.${k}`, `base ${["roll", "pitch", "yaw"][k]}`,
     (x) => set("rpy", k, x)));
   return el("div", { class: "row" }, el("label", { title: "where frame 0 sits in the world: T(xyz) Rz(yaw) Ry(pitch) Rx(roll)" },
     "base xyz (m) ", ...xyz), el("label", {}, "rpy (°) ", ...rpy));

@@ -241,6 +241,24 @@ def test_editing_a_parameter_changes_results_and_undo_restores(context, live_ser
     assert not page.errors
 
 
+def test_text_in_a_gravity_base_or_tool_field_is_named_and_the_editor_stays(context, live_server):
+    """Text typed into a field outside the joint table (gravity, base placement, tool) is kept
+    as typed and named by the error, and the editor is drawn whole (it stopped at the field:
+    "value.toPrecision is not a function", every field after it gone)."""
+    page = open_page(context, live_server, "puma560", view=False)
+    for path in ("gravity.2", "base.rpy.0", "tool.mass"):
+        edit_field(page, path, "x")
+        page.wait_for_selector("#validation .error", timeout=30_000)
+        assert page.input_value(f"[data-path='{path}']") == "x"
+        assert page.get_attribute(f"[data-path='{path}']", "aria-invalid") == "true"
+        assert path in page.inner_text("#validation")  # the field named
+        assert page.locator("[data-path='joints.5.mass']").count() == 1  # the table is there
+        page.click("#undo")
+        page.wait_for_function("() => !document.querySelector('#validation .error')",
+                               timeout=30_000)
+    assert not page.errors
+
+
 def test_reload_keeps_the_edited_arm_and_its_view_session(context, live_server):
     page = open_page(context, live_server, view=False)
     sid = page.get_attribute("#viser-frame", "data-session")
