@@ -309,8 +309,15 @@ export function renderSpeeds(root, { sweep, vocabulary, motionWords, threshold }
   const slowTop = byShare[0];
   const grows = velocity.every((v, s) => s === 0 || v >= velocity[s - 1]);
   const slowQuiet = velocity[0] < threshold;
+  const none = velocity.every((v) => v === 0); // the motion makes no centripetal or Coriolis load
   root.append(el("p", { id: "paper-speeds-summary" }, `Gravity's share goes ${fmt(gravity[0], 3)} → ${fmt(gravity[last], 3)}; centripetal + Coriolis ${fmt(velocity[0], 3)} → ${fmt(velocity[last], 3)}`,
-    ratio.length && ratio[0] !== null ? ` (velocity/gravity ${fmt(ratio[0], 3)} → ${fmt(ratio[last], 3)}, growing as the speed squared)` : "", "."));
+    !none && ratio.length && ratio[0] !== null ? ` (velocity/gravity ${fmt(ratio[0], 3)} → ${fmt(ratio[last], 3)}, growing as the speed squared)` : "", "."));
+  if (none) {
+    root.append(verdict("note", "along this motion the centripetal and Coriolis terms are zero at every speed (no D_ijk q̇_j q̇_k loads a joint on its path: "
+      + "a planar arm stretched out and turning about joint 1 alone, say), so it cannot show them growing with speed. "
+      + "Pick another motion on the Motion & significance tab, one that moves an elbow."));
+    return;
+  }
   if (!(gravity[0] > 0)) {
     root.append(verdict("note", "gravity does not load this arm's joints (its axes are parallel to gravity): at every speed inertia and velocity terms share the load, and the ratio of velocity to inertia terms does not change with time scaling."));
     return;

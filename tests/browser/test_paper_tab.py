@@ -310,3 +310,31 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     assert page.get_attribute("#paper-result-5", "data-arm") == stanford["name"]
     assert not errors, errors
     ctx.close()
+
+
+def test_step_5_on_a_motion_without_velocity_terms_says_so(browser, live_server):
+    """The planar 2R arm's default motion (stretched → up) turns joint 1 alone with the arm
+    stretched: centripetal and Coriolis are zero at every speed. Step 5 said "agrees … their
+    share grows with speed" (0 → 0, "growing as the speed squared"); it says it cannot show."""
+    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+    ctx.route("**/viser/**", lambda route: route.abort())
+    page = ctx.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    planar = httpx.get(f"{live_server}/api/arms/planar_2r").json()
+    page.goto(f"{live_server}/?arm=planar_2r")
+    page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+    wait_done(page, planar["name"])
+    arm = page.evaluate("window.termscope.state.arm")
+    motion = {k: v for k, v in page.evaluate("window.termscope.state.motion").items()
+              if v is not None}
+    sweep = post(live_server, "/api/significance/speeds",
+                 {"arm": arm, "motion": motion, "speeds": [0.1, 1, 3]})
+    assert not any(sweep["kinds"]["centripetal"]) and not any(sweep["kinds"]["coriolis"])
+    page.click("nav.tabs [data-tab='paper']")
+    step(page, 5, planar["name"])
+    assert page.get_attribute("#paper-step-5 .verdict", "data-verdict") == "note"
+    assert "cannot show them growing" in page.inner_text("#paper-step-5 .verdict")
+    assert "growing as the speed squared" not in page.inner_text("#paper-speeds-summary")
+    assert not errors, errors
+    ctx.close()
