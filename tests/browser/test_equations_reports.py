@@ -147,3 +147,22 @@ def test_axe_finds_no_serious_violation_on_a_report(browser, live_server, artifa
         assert not errors
     finally:
         ctx.close()
+
+
+def test_the_function_list_offers_d11_when_none_is_picked(browser, live_server):
+    """With no function picked the list says so, not "D11": a D11 shown as picked could not be
+    picked (no change), and the first arrow key from it went to D12."""
+    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+    ctx.route("**/viser/**", lambda route: route.abort())
+    try:
+        page = open_page(ctx, live_server, "puma560")
+        page.click("nav.tabs button[data-tab='equations']")
+        assert page.input_value("#function-select") == ""
+        assert "Pick a function" in page.inner_text("#equation")
+        page.focus("#function-select")
+        page.keyboard.press("ArrowDown")  # the keyboard's way to the first function
+        page.wait_for_selector("#equation-exact[data-function='D11']", timeout=60_000)
+        assert page.input_value("#function-select") == "D11"
+        assert not page.errors
+    finally:
+        ctx.close()

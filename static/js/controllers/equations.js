@@ -65,9 +65,11 @@ function fillFunctions() {
   const select = $("#function-select");
   clear(select);
   const names = arm ? distinctNames(arm.joints.length) : [];
+  // none picked: the list says so (showing D11 picked, it offered no change to pick D11 by)
+  select.append(el("option", { value: "", disabled: true }, "pick one…"));
   for (const fn of names) select.append(el("option", { value: fn }, zeros?.[fn]?.zero ? `${fn} (0)` : fn));
   if (selected && !names.includes(selected)) store.set({ selected: null }); // not a function of this arm
-  else if (selected) select.value = selected;
+  select.value = store.state.selected || "";
 }
 
 async function show() {
@@ -78,6 +80,7 @@ async function show() {
   const context = { arm, mode, parameters: model && checked?.arm === arm ? model.parameters : null };
   const draw = (exact, simple, error) => renderEquation(root, fn, exact, simple, error, classLabel, context);
   if (!fn || !arm) {
+    $("#function-select").value = "";
     request.abort();
     draw(null, null);
     shownFor = null;
