@@ -86,8 +86,11 @@ export function forceLayout(force, unit, title) {
     margin: { l: 55, r: 62, t: 30, b: 30 }, height: 250, showlegend: force.joint === 1,
     legend: { orientation: "h", y: -0.25, font: { size: 10 } },
     xaxis: { title: { text: "t (s)", standoff: 2 } }, yaxis: { title: { text: `F${force.joint} (${unit})` } },
+    // ticks of its own from 0 (plotly 4 puts an overlaying axis's ticks on the other's grid
+    // lines by default, tickmode "sync": 0.0038, 0.043, … with no 0, and 0.087 … 0.93 for an
+    // error that is 0 throughout)
     yaxis2: { title: { text: `|F − F̂| (${unit})` }, overlaying: "y", side: "right", showgrid: false, rangemode: "tozero",
-      tickformat: ".2~g", automargin: true }, // short ticks: clear of the axis title
+      tickmode: "auto", nticks: 5, tickformat: ".2~g", automargin: true }, // short ticks: clear of the axis title
   });
 }
 

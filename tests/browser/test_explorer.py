@@ -544,3 +544,17 @@ def test_urdf_import_convention_base_and_tool_in_the_editor(context, live_server
     assert "origin and axis" in page.inner_text("#editor-box")
     page.locator("#editor-box").screenshot(path=str(artifacts / "editor-urdf.png"))
     assert not page.errors
+
+
+def test_the_error_axis_has_its_own_ticks_from_zero(context, live_server):
+    """|F − F̂| on the right axis is read from 0: plotly 4 synced an overlaying axis's ticks to
+    the left axis's grid lines, so it read 0.0038, 0.043 … 0.16 with no 0 (and 0.087 … 0.93 for
+    an error that is 0 throughout)."""
+    page = open_page(context, live_server, "stanford", view=False)
+    run_analysis(page)
+    page.wait_for_selector("#plot-F6 .main-svg", timeout=60_000)
+    for joint in range(1, 7):
+        ticks = page.eval_on_selector_all(f"#plot-F{joint} .y2tick text",
+                                          "ts => ts.map(t => t.textContent)")
+        assert ticks and ticks[0] == "0", (joint, ticks)
+    assert not page.errors
