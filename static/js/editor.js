@@ -267,9 +267,11 @@ function placeNote(target, note) {
   }
 }
 
+// A field's number; text, and a field emptied (it read as 0: gravity g_z = 0 without a word),
+// are left as typed for the API to name the field ("expected a number").
 function parseNumber(text) {
   const t = String(text).trim();
-  if (t === "") return 0;
+  if (t === "") return t;
   const n = Number(t);
   return Number.isFinite(n) ? n : t; // left as text: the API names the bad field
 }

@@ -259,6 +259,23 @@ def test_text_in_a_gravity_base_or_tool_field_is_named_and_the_editor_stays(cont
     assert not page.errors
 
 
+def test_an_emptied_field_is_named_not_read_as_zero(context, live_server):
+    """A field emptied is an error naming it, and stays empty: it read as 0, so clearing g_z
+    derived the arm without gravity and no word, and an emptied mass showed a 0 not typed."""
+    page = open_page(context, live_server, "puma560", view=False)
+    for path, named in (("gravity.2", "gravity.2"), ("joints.1.mass", "joint 2 mass")):
+        edit_field(page, path, "")
+        page.wait_for_selector("#validation .error", timeout=30_000)
+        assert page.input_value(f"[data-path='{path}']") == ""
+        assert page.get_attribute(f"[data-path='{path}']", "aria-invalid") == "true"
+        assert f"{named}: expected a number" in page.inner_text("#validation")
+        page.click("#undo")
+        page.wait_for_function("() => !document.querySelector('#validation .error')",
+                               timeout=30_000)
+    assert page.input_value("[data-path='gravity.2']") == "-9.81"
+    assert not page.errors
+
+
 def test_reload_keeps_the_edited_arm_and_its_view_session(context, live_server):
     page = open_page(context, live_server, view=False)
     sid = page.get_attribute("#viser-frame", "data-session")
