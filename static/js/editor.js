@@ -277,14 +277,14 @@ function parseNumber(text) {
 }
 
 // The inputs an error path names: the field itself; a group ("joints.2.inertia", "joints.2.limits")
-// is all of its inputs; a whole joint with a message "limits: …" is that key; a pose's joint
+// is all of its inputs; a whole joint with a message "limits: …" is that key ("limits[0]: …" its field); a pose's joint
 // value outside the limits is that joint's limits.
 function fieldsFor(root, path, msg) {
   const exact = root.querySelector(`[data-path="${CSS.escape(path)}"]`);
   if (exact) return [exact];
   const joint = /^joints\.(\d+)$/.exec(path);
-  const key = joint && /^(\w+):/.exec(msg)?.[1];
-  if (key) return fieldsFor(root, `${path}.${key}`, "");
+  const key = joint && /^(\w+)(?:\[(\d+)\])?:/.exec(msg); // "limits: …", "limits[0]: …"
+  if (key) return fieldsFor(root, [path, key[1], key[2]].filter((k) => k !== undefined).join("."), "");
   const pose = /^poses\.[^.]+\.(\d+)$/.exec(path);
   if (pose) return fieldsFor(root, `joints.${pose[1]}.limits`, "");
   return [...root.querySelectorAll(`[data-path^="${CSS.escape(`${path}.`)}"]`)];

@@ -631,3 +631,19 @@ def test_axe_finds_no_serious_violation(browser, live_server, artifacts, scheme)
 
 # (tests/browser/test_view_panel.py: viser's panel never covers the arm; the camera frames
 # the whole arm at every pose, at 1400×900 and 800 px)
+
+
+def test_a_limit_that_is_not_an_angle_marks_that_field_not_the_joint(context, live_server):
+    """Text in a revolute limit ("limits[0]: 'abc' is not an angle") marks the limit typed into;
+    every field of the joint's row was marked, type box and inertias included."""
+    page = open_page(context, live_server, "puma560")
+    field = page.locator("[data-path='joints.1.limits.0']")
+    field.fill("abc")
+    field.press("Enter")
+    page.wait_for_selector(".field-error", timeout=30_000)
+    marked = page.eval_on_selector_all("#editor [aria-invalid='true']",
+                                       "fs => fs.map(f => f.dataset.path)")
+    assert marked == ["joints.1.limits.0"]
+    assert "not an angle" in field_error_of(page, "joints.1.limits.0")
+    assert page.input_value("[data-path='joints.1.limits.0']") == "abc"
+    assert not page.errors
