@@ -66,8 +66,9 @@ export function claim(step) {
         el("li", {}, el("b", {}, "Eq. 5"), " (§2): D", sub("ijk"), " ≡ 0 for i = j > k — the summation of Eq. 3 defines functions that do not exist for any arm."),
         el("li", {}, el("b", {}, "Eq. 6"), " (§3): for a linear (prismatic) joint j, D", sub("ijk"), " ≡ 0 for j ≤ k."),
         el("li", {}, "§3: further zeros follow from the arm's geometry and, once its parameters are known, from symmetry.")),
-      p("§4 lists 35 functions of the Stanford-Scheinman arm that are identically zero, with the wrist links symmetric "
-        + "(centre of mass on the z axis, Ixx = Iyy)."),
+      p("§4: “for the last four joints of the Stanford-Scheinman arm the following functions are identically zero” — a list of 35, "
+        + "“as shown in [8]”. The paper states no parameters for it: termscope finds all 35 with the wrist links symmetric "
+        + "(centre of mass on the z axis, Ixx = Iyy), an assumption the paper's text does not spell out."),
     ];
     case 3: return [
       p(`“The exact dynamic equations for the first three joints of this arm — assuming only that the wrist joints are fixed — can be reduced to ${PAPER.wristFixed.mul} multiplications, ${PAPER.wristFixed.add} additions and ${PAPER.wristFixed.trig} trigonometric functions” (§4, Stanford-Scheinman arm), with every inertia, centripetal, Coriolis and gravity term and no numeric simplification.`),

@@ -114,6 +114,11 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
 
     # 2. the paper's 35 zeros with their classes, and their highlight on the zero map
     step(page, 2, stanford["name"])
+    # the claim column quotes §4; the wrist symmetry is termscope's assumption, said as such
+    claim = page.inner_text("#paper-step-2 .claim")
+    assert ("“for the last four joints of the Stanford-Scheinman arm the following functions"
+            " are identically zero”") in claim
+    assert "an assumption the paper's text does not spell out" in claim
     paper = zeros["paper"]
     listed = paper["found"] + paper["missing"]
     assert page.inner_text("#paper-found").startswith(f"{len(paper['found'])} of {paper['listed']}")
