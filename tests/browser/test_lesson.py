@@ -645,5 +645,8 @@ def test_a_limit_that_is_not_an_angle_marks_that_field_not_the_joint(context, li
                                        "fs => fs.map(f => f.dataset.path)")
     assert marked == ["joints.1.limits.0"]
     assert "not an angle" in field_error_of(page, "joints.1.limits.0")
+    # the field shows degrees: the message says so (the file's "use a number (radians)" misled)
+    assert "type degrees (90)" in field_error_of(page, "joints.1.limits.0")
+    assert "radians" not in page.inner_text("#validation")
     assert page.input_value("[data-path='joints.1.limits.0']") == "abc"
     assert not page.errors

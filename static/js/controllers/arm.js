@@ -118,11 +118,16 @@ const validate = debounce(async () => {
   }
 }, 250);
 
+// The API's angle message is the arm file's (a bare number there is radians); the editor's
+// angle fields take degrees, so a bare number typed there is degrees.
+const FILE_ANGLE = "use a number (radians) or e.g. '90deg'";
+const FIELD_ANGLE = "type degrees (90) or a number with its unit (1.5708rad, 90deg)";
+
 function armField({ path, msg }) {
   const parts = path.split(".");
   const at = parts.indexOf("joints");
   const tail = at >= 0 ? parts.slice(at) : parts.filter((p) => p !== "arm" && !/^(Arm|str)$/.test(p));
-  return { path: tail.join("."), msg };
+  return { path: tail.join("."), msg: msg.replace(FILE_ANGLE, FIELD_ANGLE) };
 }
 
 function exportName(ext) {
