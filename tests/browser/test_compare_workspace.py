@@ -174,7 +174,8 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
         assert "F̂1 simplified" in plot["names"] and "|F1 − F̂1|" in plot["names"]
         assert "distribution over the 200 samples" in plot["title"]
         # the error axis is read from 0, its own ticks (not synced to the left axis's grid)
-        ticks = page.eval_on_selector_all("#plot-F1 .y2tick text", "ts => ts.map(t => t.textContent)")
+        ticks = page.eval_on_selector_all("#plot-F1 .y2tick text",
+                                          "ts => ts.map(t => t.textContent)")
         assert ticks and ticks[0] == "0", ticks
         assert page.is_disabled("#run-speeds")
         assert "motion in time" in page.text_content("#run-why")
