@@ -13,7 +13,9 @@ joints:
      com: [-0.25, 0, 0], inertia: {xx: 0.001, yy: 0.041667, zz: 0.041667}}
   - {type: R, theta: 0, d: 0, a: 0.4, alpha: 0, limits: [-150deg, 150deg], mass: 1.5,
      com: [-0.2, 0, 0], inertia: {xx: 0.0008, yy: 0.02, zz: 0.02}}
+# the first two poses are the explorer's default motion: stretched → elbow moves both joints
+# (stretched → up turns the stretched arm about joint 1 alone: no centripetal, no Coriolis)
 poses:
   stretched: [0, 0]
-  up: [90deg, 0]
   elbow: [30deg, 90deg]
+  up: [90deg, 0]

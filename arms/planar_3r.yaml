@@ -13,7 +13,9 @@ joints:
      com: [-0.2, 0, 0], inertia: {xx: 0.0008, yy: 0.02, zz: 0.02}}
   - {type: R, theta: 0, d: 0, a: 0.2, alpha: 0, limits: [-150deg, 150deg], mass: 0.6,
      com: [-0.1, 0, 0], inertia: {xx: 0.0002, yy: 0.002, zz: 0.002}}
+# the first two poses are the explorer's default motion: stretched → folded moves every joint
+# (stretched → up turns the stretched arm about joint 1 alone: no centripetal, no Coriolis)
 poses:
   stretched: [0, 0, 0]
-  up: [90deg, 0, 0]
   folded: [30deg, 90deg, -60deg]
+  up: [90deg, 0, 0]

@@ -318,9 +318,9 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
 
 
 def test_step_5_on_a_motion_without_velocity_terms_says_so(browser, live_server):
-    """The planar 2R arm's default motion (stretched → up) turns joint 1 alone with the arm
-    stretched: centripetal and Coriolis are zero at every speed. Step 5 said "agrees … their
-    share grows with speed" (0 → 0, "growing as the speed squared"); it says it cannot show."""
+    """The planar 2R arm's motion stretched → up (its default before) turns joint 1 alone with
+    the arm stretched: centripetal and Coriolis are zero at every speed. Step 5 said "agrees …
+    their share grows with speed" (0 → 0, "growing as the speed squared"); it says it cannot."""
     ctx = browser.new_context(viewport={"width": 1400, "height": 900})
     ctx.route("**/viser/**", lambda route: route.abort())
     page = ctx.new_page()
@@ -330,6 +330,9 @@ def test_step_5_on_a_motion_without_velocity_terms_says_so(browser, live_server)
     page.goto(f"{live_server}/?arm=planar_2r")
     page.wait_for_selector("body[data-ready='1']", timeout=30_000)
     wait_done(page, planar["name"])
+    page.click("nav.tabs [data-tab='analysis']")
+    page.select_option("[data-motion='to']", "up")
+    page.wait_for_function("() => window.termscope.state.motion.to === 'up'")
     arm = page.evaluate("window.termscope.state.arm")
     motion = {k: v for k, v in page.evaluate("window.termscope.state.motion").items()
               if v is not None}

@@ -416,3 +416,16 @@ def test_zeros_set_the_papers_list_against_a_stanford_shaped_arm(client):
     assert stanford["paper"]["listed"] == 35 and not stanford["paper"]["missing"]
     assert set(stanford["paper"]["found"]) <= set(stanford["zero"])
     assert client.post("/api/zeros", json={"arm": "planar_2r"}).json()["paper"] is None
+
+
+@pytest.mark.parametrize("name", library_arms())
+def test_every_library_arms_default_motion_shows_velocity_terms(client, name):
+    """The page's default motion (first pose → second, static/js/motion.js defaultMotion) loads
+    some joint with centripetal or Coriolis terms: the planar arms' stretched → up turned the
+    stretched arm about joint 1 alone, where both are zero at every speed (the §5 lesson empty)."""
+    arm = client.get(f"/api/arms/{name}").json()
+    first, second = list(arm["poses"])[:2]
+    motion = {"type": "quintic", "from": first, "to": second, "duration": 2.0, "samples": 100}
+    kinds = client.post("/api/significance/speeds", json={
+        "arm": name, "motion": motion, "speeds": [1]}).json()["kinds"]
+    assert kinds["centripetal"][0] + kinds["coriolis"][0] > 1e-6, (name, first, second)
