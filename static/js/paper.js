@@ -287,7 +287,10 @@ function mathBox(mathml, text, id) {
 // ------------------------------------------------------------------------ step 5: speeds
 
 export function renderSpeeds(root, { sweep, vocabulary, motionWords, threshold }) {
-  const kinds = (vocabulary?.term_kinds || []).map((k) => k.id).filter((k) => sweep.kinds[k]);
+  const all = (vocabulary?.term_kinds || []).map((k) => k.id).filter((k) => sweep.kinds[k]);
+  // a kind zero at every speed (a drive the arm has not) is named under the table, not ranked
+  const kinds = all.filter((k) => sweep.kinds[k].some((v) => v !== 0));
+  const absent = all.filter((k) => !kinds.includes(k));
   const speeds = sweep.speeds;
   const last = speeds.length - 1;
   const byShare = [...kinds].sort((a, b) => sweep.kinds[b][0] - sweep.kinds[a][0]);
@@ -306,6 +309,10 @@ export function renderSpeeds(root, { sweep, vocabulary, motionWords, threshold }
         el("small", { class: "rank", title: "rank at this speed" }, ` #${rank(s, k)}`))))),
       el("tr", { class: "total", "data-kind": "velocity" }, el("th", { scope: "row" }, "centripetal + Coriolis"),
         ...velocity.map((v, s) => el("td", { class: "num", "data-speed": String(speeds[s]) }, fmt(v, 3)))))));
+  if (absent.length) {
+    root.append(el("p", { id: "paper-speeds-absent", class: "hint" },
+      `zero at every speed (not in this arm, or not loaded along this motion): ${absent.map((k) => label(k).label).join(", ")}`));
+  }
   const ratio = sweep.ratios?.velocity_to_gravity || [];
   const slowTop = byShare[0];
   const grows = velocity.every((v, s) => s === 0 || v >= velocity[s - 1]);

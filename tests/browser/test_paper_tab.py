@@ -231,7 +231,11 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     cells = page.eval_on_selector_all("#paper-speeds tbody tr[data-kind] td[data-value]",
                                       "cs => cs.map(c => [c.closest('tr').dataset.kind,"
                                       " Number(c.dataset.speed), Number(c.dataset.value)])")
-    assert len(cells) == 3 * len(sweep["kinds"])
+    # kinds zero at every speed (Stanford's file gives no drive) are named apart, not ranked
+    loaded = [kind for kind, shares in sweep["kinds"].items() if any(shares)]
+    assert len(cells) == 3 * len(loaded) < 3 * len(sweep["kinds"])
+    absent = page.inner_text("#paper-speeds-absent")
+    assert "actuator inertia" in absent and "Coulomb friction" in absent
     for kind, speed, value in cells:
         assert value == pytest.approx(sweep["kinds"][kind][sweep["speeds"].index(speed)], rel=1e-12)
     first = page.eval_on_selector("#paper-speeds tbody tr", "r => r.dataset.kind")
