@@ -196,15 +196,22 @@ def camera_framing(bounds: np.ndarray, fov: float, aspect: float = 1.0,
 def label_texts(magnitudes: np.ndarray, joint_types: str,
                 kind_labels: list[str]) -> list[list[str]]:
     """Each joint's label at each sample: its number, F_i with its unit and the largest term
-    (what the bars show, in numbers): "J2 · F 38.4 N·m · gravity −30.1". No motion: "J2"."""
+    (what the bars show, in numbers): "J2 · F 38.4 N·m · gravity −30.1". No motion: "J2".
+    A joint no term loads at that sample has no largest term: "J2 · F 0 N·m" (it named the
+    first kind, "effective inertia 0", at rest in a pose gravity does not load)."""
     count, n, _ = magnitudes.shape
     if not np.any(magnitudes):
         return [[f"J{i + 1}" for i in range(n)]] * count
     total = magnitudes.sum(axis=2)
     largest = np.abs(magnitudes).argmax(axis=2)
     unit = ["N" if c == "P" else "N·m" for c in joint_types]
-    return [[f"J{i + 1} · F {_num(total[s, i])} {unit[i]} · {kind_labels[largest[s, i]]} "
-             f"{_num(magnitudes[s, i, largest[s, i]])}" for i in range(n)] for s in range(count)]
+
+    def text(s: int, i: int) -> str:
+        head = f"J{i + 1} · F {_num(total[s, i])} {unit[i]}"
+        peak = magnitudes[s, i, largest[s, i]]
+        return f"{head} · {kind_labels[largest[s, i]]} {_num(peak)}" if peak else head
+
+    return [[text(s, i) for i in range(n)] for s in range(count)]
 
 
 def _num(value: float) -> str:

@@ -196,6 +196,8 @@ def test_labels_carry_the_values_the_bars_show() -> None:
                          "gravity")
     texts = label_texts(magnitudes, "RP", labels)
     assert texts[1] == ["J1 · F −28.6 N·m · gravity −30.1", "J2 · F 2 N · effective inertia 2"]
+    # no term at a sample (at rest where gravity loads nothing): no largest kind to name
+    assert texts[0] == ["J1 · F 0 N·m", "J2 · F 0 N"]
 
 
 def test_labels_of_coincident_joints_are_stacked() -> None:
