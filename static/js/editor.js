@@ -68,8 +68,10 @@ const COLUMNS = [
 const SYMMETRY_HELP = "declared symmetries of the link, comma-separated: com_on_z, Ixx=Iyy, " +
   "Iyy=Izz, Ixx=Izz, principal (the values must satisfy them)";
 
-// A number as typed: 8 significant digits, no exponent for ordinary magnitudes (0.0004).
+// A number as typed: 8 significant digits, no exponent for ordinary magnitudes (0.0004); text
+// the API refused ("x") stays as typed, so that its field shows it beside the error.
 function plain(value) {
+  if (typeof value !== "number") return String(value);
   return String(Number(value.toPrecision(8)));
 }
 
@@ -222,7 +224,7 @@ function placementRow(arm, edit) {
     if ([...a.base.xyz, ...a.base.rpy].every((v) => v === 0)) delete a.base;
   });
   const xyz = (base.xyz || [0, 0, 0]).map((v, k) => numberInput(v, `base.xyz.${k}`, `base ${"xyz"[k]}`, (x) => set("xyz", k, x)));
-  const rpy = (base.rpy || [0, 0, 0]).map((v, k) => numberInput(v * DEG, `base.rpy.${k}`, `base ${["roll", "pitch", "yaw"][k]}`,
+  const rpy = (base.rpy || [0, 0, 0]).map((v, k) => numberInput(typeof v === "number" ? v * DEG : v, `base.rpy.${k}`, `base ${["roll", "pitch", "yaw"][k]}`,
     (x) => set("rpy", k, x)));
   return el("div", { class: "row" }, el("label", { title: "where frame 0 sits in the world: T(xyz) Rz(yaw) Ry(pitch) Rx(roll)" },
     "base xyz (m) ", ...xyz), el("label", {}, "rpy (°) ", ...rpy));
@@ -265,22 +267,24 @@ function placeNote(target, note) {
   }
 }
 
+// A field's number; text, and a field emptied (it read as 0: gravity g_z = 0 without a word),
+// are left as typed for the API to name the field ("expected a number").
 function parseNumber(text) {
   const t = String(text).trim();
-  if (t === "") return 0;
+  if (t === "") return t;
   const n = Number(t);
   return Number.isFinite(n) ? n : t; // left as text: the API names the bad field
 }
 
 // The inputs an error path names: the field itself; a group ("joints.2.inertia", "joints.2.limits")
-// is all of its inputs; a whole joint with a message "limits: …" is that key; a pose's joint
+// is all of its inputs; a whole joint with a message "limits: …" is that key ("limits[0]: …" its field); a pose's joint
 // value outside the limits is that joint's limits.
 function fieldsFor(root, path, msg) {
   const exact = root.querySelector(`[data-path="${CSS.escape(path)}"]`);
   if (exact) return [exact];
   const joint = /^joints\.(\d+)$/.exec(path);
-  const key = joint && /^(\w+):/.exec(msg)?.[1];
-  if (key) return fieldsFor(root, `${path}.${key}`, "");
+  const key = joint && /^(\w+)(?:\[(\d+)\])?:/.exec(msg); // "limits: …", "limits[0]: …"
+  if (key) return fieldsFor(root, [path, key[1], key[2]].filter((k) => k !== undefined).join("."), "");
   const pose = /^poses\.[^.]+\.(\d+)$/.exec(path);
   if (pose) return fieldsFor(root, `joints.${pose[1]}.limits`, "");
   return [...root.querySelectorAll(`[data-path^="${CSS.escape(`${path}.`)}"]`)];

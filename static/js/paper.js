@@ -66,8 +66,9 @@ export function claim(step) {
         el("li", {}, el("b", {}, "Eq. 5"), " (§2): D", sub("ijk"), " ≡ 0 for i = j > k — the summation of Eq. 3 defines functions that do not exist for any arm."),
         el("li", {}, el("b", {}, "Eq. 6"), " (§3): for a linear (prismatic) joint j, D", sub("ijk"), " ≡ 0 for j ≤ k."),
         el("li", {}, "§3: further zeros follow from the arm's geometry and, once its parameters are known, from symmetry.")),
-      p("§4 lists 35 functions of the Stanford-Scheinman arm that are identically zero, with the wrist links symmetric "
-        + "(centre of mass on the z axis, Ixx = Iyy)."),
+      p("§4: “for the last four joints of the Stanford-Scheinman arm the following functions are identically zero” — a list of 35, "
+        + "“as shown in [8]”. The paper states no parameters for it: termscope finds all 35 with the wrist links symmetric "
+        + "(centre of mass on the z axis, Ixx = Iyy), an assumption the paper's text does not spell out."),
     ];
     case 3: return [
       p(`“The exact dynamic equations for the first three joints of this arm — assuming only that the wrist joints are fixed — can be reduced to ${PAPER.wristFixed.mul} multiplications, ${PAPER.wristFixed.add} additions and ${PAPER.wristFixed.trig} trigonometric functions” (§4, Stanford-Scheinman arm), with every inertia, centripetal, Coriolis and gravity term and no numeric simplification.`),
@@ -286,7 +287,10 @@ function mathBox(mathml, text, id) {
 // ------------------------------------------------------------------------ step 5: speeds
 
 export function renderSpeeds(root, { sweep, vocabulary, motionWords, threshold }) {
-  const kinds = (vocabulary?.term_kinds || []).map((k) => k.id).filter((k) => sweep.kinds[k]);
+  const all = (vocabulary?.term_kinds || []).map((k) => k.id).filter((k) => sweep.kinds[k]);
+  // a kind zero at every speed (a drive the arm has not) is named under the table, not ranked
+  const kinds = all.filter((k) => sweep.kinds[k].some((v) => v !== 0));
+  const absent = all.filter((k) => !kinds.includes(k));
   const speeds = sweep.speeds;
   const last = speeds.length - 1;
   const byShare = [...kinds].sort((a, b) => sweep.kinds[b][0] - sweep.kinds[a][0]);
@@ -305,12 +309,23 @@ export function renderSpeeds(root, { sweep, vocabulary, motionWords, threshold }
         el("small", { class: "rank", title: "rank at this speed" }, ` #${rank(s, k)}`))))),
       el("tr", { class: "total", "data-kind": "velocity" }, el("th", { scope: "row" }, "centripetal + Coriolis"),
         ...velocity.map((v, s) => el("td", { class: "num", "data-speed": String(speeds[s]) }, fmt(v, 3)))))));
+  if (absent.length) {
+    root.append(el("p", { id: "paper-speeds-absent", class: "hint" },
+      `zero at every speed (not in this arm, or not loaded along this motion): ${absent.map((k) => label(k).label).join(", ")}`));
+  }
   const ratio = sweep.ratios?.velocity_to_gravity || [];
   const slowTop = byShare[0];
   const grows = velocity.every((v, s) => s === 0 || v >= velocity[s - 1]);
   const slowQuiet = velocity[0] < threshold;
+  const none = velocity.every((v) => v === 0); // the motion makes no centripetal or Coriolis load
   root.append(el("p", { id: "paper-speeds-summary" }, `Gravity's share goes ${fmt(gravity[0], 3)} → ${fmt(gravity[last], 3)}; centripetal + Coriolis ${fmt(velocity[0], 3)} → ${fmt(velocity[last], 3)}`,
-    ratio.length && ratio[0] !== null ? ` (velocity/gravity ${fmt(ratio[0], 3)} → ${fmt(ratio[last], 3)}, growing as the speed squared)` : "", "."));
+    !none && ratio.length && ratio[0] !== null ? ` (velocity/gravity ${fmt(ratio[0], 3)} → ${fmt(ratio[last], 3)}, growing as the speed squared)` : "", "."));
+  if (none) {
+    root.append(verdict("note", "along this motion the centripetal and Coriolis terms are zero at every speed (no D_ijk q̇_j q̇_k loads a joint on its path: "
+      + "a planar arm stretched out and turning about joint 1 alone, say), so it cannot show them growing with speed. "
+      + "Pick another motion on the Motion & significance tab, one that moves an elbow."));
+    return;
+  }
   if (!(gravity[0] > 0)) {
     root.append(verdict("note", "gravity does not load this arm's joints (its axes are parallel to gravity): at every speed inertia and velocity terms share the load, and the ratio of velocity to inertia terms does not change with time scaling."));
     return;

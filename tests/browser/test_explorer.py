@@ -241,6 +241,41 @@ def test_editing_a_parameter_changes_results_and_undo_restores(context, live_ser
     assert not page.errors
 
 
+def test_text_in_a_gravity_base_or_tool_field_is_named_and_the_editor_stays(context, live_server):
+    """Text typed into a field outside the joint table (gravity, base placement, tool) is kept
+    as typed and named by the error, and the editor is drawn whole (it stopped at the field:
+    "value.toPrecision is not a function", every field after it gone)."""
+    page = open_page(context, live_server, "puma560", view=False)
+    for path in ("gravity.2", "base.rpy.0", "tool.mass"):
+        edit_field(page, path, "x")
+        page.wait_for_selector("#validation .error", timeout=30_000)
+        assert page.input_value(f"[data-path='{path}']") == "x"
+        assert page.get_attribute(f"[data-path='{path}']", "aria-invalid") == "true"
+        assert path in page.inner_text("#validation")  # the field named
+        assert page.locator("[data-path='joints.5.mass']").count() == 1  # the table is there
+        page.click("#undo")
+        page.wait_for_function("() => !document.querySelector('#validation .error')",
+                               timeout=30_000)
+    assert not page.errors
+
+
+def test_an_emptied_field_is_named_not_read_as_zero(context, live_server):
+    """A field emptied is an error naming it, and stays empty: it read as 0, so clearing g_z
+    derived the arm without gravity and no word, and an emptied mass showed a 0 not typed."""
+    page = open_page(context, live_server, "puma560", view=False)
+    for path, named in (("gravity.2", "gravity.2"), ("joints.1.mass", "joint 2 mass")):
+        edit_field(page, path, "")
+        page.wait_for_selector("#validation .error", timeout=30_000)
+        assert page.input_value(f"[data-path='{path}']") == ""
+        assert page.get_attribute(f"[data-path='{path}']", "aria-invalid") == "true"
+        assert f"{named}: expected a number" in page.inner_text("#validation")
+        page.click("#undo")
+        page.wait_for_function("() => !document.querySelector('#validation .error')",
+                               timeout=30_000)
+    assert page.input_value("[data-path='gravity.2']") == "-9.81"
+    assert not page.errors
+
+
 def test_reload_keeps_the_edited_arm_and_its_view_session(context, live_server):
     page = open_page(context, live_server, view=False)
     sid = page.get_attribute("#viser-frame", "data-session")
@@ -525,4 +560,18 @@ def test_urdf_import_convention_base_and_tool_in_the_editor(context, live_server
                            " && window.termscope.state.arm.name === 'panda'", timeout=60_000)
     assert "origin and axis" in page.inner_text("#editor-box")
     page.locator("#editor-box").screenshot(path=str(artifacts / "editor-urdf.png"))
+    assert not page.errors
+
+
+def test_the_error_axis_has_its_own_ticks_from_zero(context, live_server):
+    """|F − F̂| on the right axis is read from 0: plotly 4 synced an overlaying axis's ticks to
+    the left axis's grid lines, so it read 0.0038, 0.043 … 0.16 with no 0 (and 0.087 … 0.93 for
+    an error that is 0 throughout)."""
+    page = open_page(context, live_server, "stanford", view=False)
+    run_analysis(page)
+    page.wait_for_selector("#plot-F6 .main-svg", timeout=60_000)
+    for joint in range(1, 7):
+        ticks = page.eval_on_selector_all(f"#plot-F{joint} .y2tick text",
+                                          "ts => ts.map(t => t.textContent)")
+        assert ticks and ticks[0] == "0", (joint, ticks)
     assert not page.errors

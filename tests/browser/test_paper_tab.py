@@ -114,6 +114,11 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
 
     # 2. the paper's 35 zeros with their classes, and their highlight on the zero map
     step(page, 2, stanford["name"])
+    # the claim column quotes §4; the wrist symmetry is termscope's assumption, said as such
+    claim = page.inner_text("#paper-step-2 .claim")
+    assert ("“for the last four joints of the Stanford-Scheinman arm the following functions"
+            " are identically zero”") in claim
+    assert "an assumption the paper's text does not spell out" in claim
     paper = zeros["paper"]
     listed = paper["found"] + paper["missing"]
     assert page.inner_text("#paper-found").startswith(f"{len(paper['found'])} of {paper['listed']}")
@@ -226,7 +231,11 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     cells = page.eval_on_selector_all("#paper-speeds tbody tr[data-kind] td[data-value]",
                                       "cs => cs.map(c => [c.closest('tr').dataset.kind,"
                                       " Number(c.dataset.speed), Number(c.dataset.value)])")
-    assert len(cells) == 3 * len(sweep["kinds"])
+    # kinds zero at every speed (Stanford's file gives no drive) are named apart, not ranked
+    loaded = [kind for kind, shares in sweep["kinds"].items() if any(shares)]
+    assert len(cells) == 3 * len(loaded) < 3 * len(sweep["kinds"])
+    absent = page.inner_text("#paper-speeds-absent")
+    assert "actuator inertia" in absent and "Coulomb friction" in absent
     for kind, speed, value in cells:
         assert value == pytest.approx(sweep["kinds"][kind][sweep["speeds"].index(speed)], rel=1e-12)
     first = page.eval_on_selector("#paper-speeds tbody tr", "r => r.dataset.kind")
@@ -308,5 +317,36 @@ def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
     wait_done(page, stanford["name"])
     step(page, 5, stanford["name"])
     assert page.get_attribute("#paper-result-5", "data-arm") == stanford["name"]
+    assert not errors, errors
+    ctx.close()
+
+
+def test_step_5_on_a_motion_without_velocity_terms_says_so(browser, live_server):
+    """The planar 2R arm's motion stretched → up (its default before) turns joint 1 alone with
+    the arm stretched: centripetal and Coriolis are zero at every speed. Step 5 said "agrees …
+    their share grows with speed" (0 → 0, "growing as the speed squared"); it says it cannot."""
+    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+    ctx.route("**/viser/**", lambda route: route.abort())
+    page = ctx.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    planar = httpx.get(f"{live_server}/api/arms/planar_2r").json()
+    page.goto(f"{live_server}/?arm=planar_2r")
+    page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+    wait_done(page, planar["name"])
+    page.click("nav.tabs [data-tab='analysis']")
+    page.select_option("[data-motion='to']", "up")
+    page.wait_for_function("() => window.termscope.state.motion.to === 'up'")
+    arm = page.evaluate("window.termscope.state.arm")
+    motion = {k: v for k, v in page.evaluate("window.termscope.state.motion").items()
+              if v is not None}
+    sweep = post(live_server, "/api/significance/speeds",
+                 {"arm": arm, "motion": motion, "speeds": [0.1, 1, 3]})
+    assert not any(sweep["kinds"]["centripetal"]) and not any(sweep["kinds"]["coriolis"])
+    page.click("nav.tabs [data-tab='paper']")
+    step(page, 5, planar["name"])
+    assert page.get_attribute("#paper-step-5 .verdict", "data-verdict") == "note"
+    assert "cannot show them growing" in page.inner_text("#paper-step-5 .verdict")
+    assert "growing as the speed squared" not in page.inner_text("#paper-speeds-summary")
     assert not errors, errors
     ctx.close()
