@@ -1,0 +1,98 @@
+"""Two or more server settings side by side: each a real ``termscope serve`` on a free port, the
+20-client load of distinct motions (``bench_web``'s, the page's form) on each in turn, for a
+number of alternating rounds, so that every setting sees the machine as it is that minute
+(the same idle machine gives a third more or less CPU per answer from one quarter hour to the
+next: docs/deployment.md, "Where p95 stands").
+
+    python -m benchmarks.compare_servers --setting two=COMPUTE_WORKERS=2 \\
+        --setting one=COMPUTE_WORKERS=1 --rounds 8
+
+A setting is ``name=VAR=value[,VAR=value…]``, each VAR a TERMSCOPE_ setting without its prefix.
+Prints, per setting, the p95 and the throughput of every round.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import itertools
+import os
+import signal
+import tempfile
+import time
+
+import httpx
+
+from benchmarks.bench_web import ARM, _load, fresh_motion
+from tests.web.helpers import free_port, start_server
+
+CLIENTS = 20
+REQUESTS = 15  # per client and round: 300 answers a round, as bench_web's load
+
+
+def _setting(text: str) -> tuple[str, dict[str, str]]:
+    name, _, assignments = text.partition("=")
+    environment = {}
+    for assignment in filter(None, assignments.split(",")):
+        variable, equals, value = assignment.partition("=")
+        if not equals or not variable:
+            raise argparse.ArgumentTypeError(f"{assignment!r}: expected VAR=value")
+        environment[f"TERMSCOPE_{variable.upper()}"] = value
+    if not name:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected name=VAR=value[,VAR=value…]")
+    return name, environment
+
+
+def _ready(port: int) -> None:
+    """The first answer (the library's PUMA 560 derived), waiting for the server to start."""
+    for _ in range(240):
+        try:
+            httpx.post(f"http://127.0.0.1:{port}/api/significance", timeout=120,
+                       json={"arm": ARM, "motion": fresh_motion(0)}).raise_for_status()
+            return
+        except httpx.TransportError:
+            time.sleep(0.5)
+    raise RuntimeError(f"the server on port {port} did not answer")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.compare_servers",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--setting", type=_setting, action="append", required=True,
+                        help="name=VAR=value[,VAR=value…] (repeat for each setting)")
+    parser.add_argument("--rounds", type=int, default=6)
+    arguments = parser.parse_args()
+    counter = itertools.count(1)
+    servers: dict[str, tuple[int, object]] = {}
+    with tempfile.TemporaryDirectory(prefix="termscope-bench-") as data:
+        try:
+            for index, (name, environment) in enumerate(arguments.setting):
+                port = free_port()
+                folder = os.path.join(data, str(index))
+                os.mkdir(folder)
+                servers[name] = (port, start_server(folder, port, **environment))
+            for port, _ in servers.values():
+                _ready(port)
+                asyncio.run(_load(port, True, counter, clients=CLIENTS, requests=2,
+                                  series="base64"))  # every compute process has the model
+            began = os.getloadavg()[0]
+            rounds: dict[str, list[dict]] = {name: [] for name in servers}
+            for _ in range(arguments.rounds):
+                for name, (port, _) in servers.items():
+                    rounds[name].append(asyncio.run(_load(
+                        port, True, counter, clients=CLIENTS, requests=REQUESTS,
+                        series="base64")))
+        finally:
+            for _, process in servers.values():
+                os.killpg(process.pid, signal.SIGTERM)
+                process.wait(30)
+    print(f"{ARM}, 500 samples, distinct motions, the page's form, {CLIENTS} clients × "
+          f"{REQUESTS} requests a round, {arguments.rounds} alternating rounds (load "
+          f"{began:.2f} → {os.getloadavg()[0]:.2f}):")
+    for name, results in rounds.items():
+        print(f"  {name:12s} p95 ms " + " ".join(f"{r['p95_ms']:6.1f}" for r in results)
+              + "   req/s " + " ".join(f"{r['throughput_per_s']:5.0f}" for r in results))
+
+
+if __name__ == "__main__":
+    main()
