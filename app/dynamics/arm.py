@@ -208,6 +208,16 @@ class Rotor(_Frozen):
             raise ValueError("rotor inertia must be >= 0")
         return value
 
+    @field_validator("gear_ratio")
+    @classmethod
+    def _geared(cls, value: float) -> float:
+        # G = 0 would reflect no inertia whatever J_m is; a negative G (a drive turning the
+        # other way, as in Corke's PUMA 560 table) reflects G² J_m like its opposite
+        if value == 0:
+            raise ValueError("gear ratio must not be 0 (motor turns per joint turn: 1 for a "
+                             "direct drive)")
+        return value
+
     @property
     def reflected(self) -> float:
         """G² J_m, kg m² (or kg for a prismatic joint's drive)."""

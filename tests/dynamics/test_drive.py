@@ -45,6 +45,8 @@ def _planar() -> dict:
     (lambda j: j.update(friction={"static": 1}), ("friction", "static"), "not permitted"),
     (lambda j: j.update(friction=[1, 2]), ("friction",), "valid dictionary"),
     (lambda j: j.update(rotor={"inertia": -1e-4}), ("rotor", "inertia"), ">= 0"),
+    (lambda j: j.update(rotor={"inertia": 1e-4, "gear_ratio": 0}), ("rotor", "gear_ratio"),
+     "must not be 0"),
 ])
 def test_bad_drive_fields_name_the_field(edit, loc, words) -> None:
     arm = _planar()
