@@ -292,6 +292,40 @@ function fieldsFor(root, path, msg) {
 
 let lastEdited = null;
 
+const AXES = "xyz";
+const RPY = ["roll", "pitch", "yaw"];
+const TOP_LABELS = { "": "arm", name: "name", convention: "DH convention", gravity: "g", base: "base",
+  "base.xyz": "base xyz", "base.rpy": "base rpy", tool: "tool", "tool.mass": "tool m", "tool.com": "tool COM",
+  "tool.inertia": "tool inertia", joints: "joints", poses: "poses" };
+const JOINT_LABELS = { type: "type", symmetry: "symmetry", limits: "limits", com: "COM", inertia: "inertia",
+  rotor: "rotor", friction: "friction", origin: "origin", axis: "axis", torque_limit: "torque limit" };
+
+// An arm file path ("gravity.2", "base.rpy.0", "joints.3.mass") as the editor labels its field
+// on screen ("g z", "base rpy roll", "joint 4 m"): the column heads of the joint table, the row
+// labels above it. Joints are numbered from 1, as in the paper (the API's loc counts from 0).
+// A path the editor has no field for keeps its own words.
+export function fieldLabel(path) {
+  const keys = path === "" ? [] : path.split(".");
+  const [head, ...rest] = keys;
+  if (head === "gravity" && rest.length === 1 && /^[012]$/.test(rest[0])) return `g ${AXES[rest[0]]}`;
+  if (head === "base" && rest.length === 2 && /^[012]$/.test(rest[1])) {
+    if (rest[0] === "xyz") return `base ${AXES[rest[1]]}`;
+    if (rest[0] === "rpy") return `base rpy ${RPY[rest[1]]}`;
+  }
+  if (head === "tool" && rest.length === 2 && rest[0] === "com" && /^[012]$/.test(rest[1])) return `tool COM ${AXES[rest[1]]}`;
+  if (head === "tool" && rest.length === 2 && rest[0] === "inertia") return `tool I${rest[1]}`;
+  if (head === "joints" && /^\d+$/.test(rest[0] ?? "")) {
+    const joint = `joint ${Number(rest[0]) + 1}`;
+    const key = rest.slice(1).join(".");
+    if (key === "") return joint;
+    const column = COLUMNS.find((c) => c.key === key);
+    if (column) return `${joint} ${column.label}`;
+    return `${joint} ${JOINT_LABELS[key] ?? key}`;
+  }
+  if (head === "poses" && rest.length === 2 && /^\d+$/.test(rest[1])) return `pose ${rest[0]} joint ${Number(rest[1]) + 1}`;
+  return TOP_LABELS[path] ?? path;
+}
+
 // The message beside the field it names (and on the right one: of a group, the one last typed
 // into), the field marked aria-invalid and described by it; the list under the table repeats
 // them, each a button that focuses its field.
@@ -308,8 +342,7 @@ export function showErrors(root, messageBox, fields) {
     const local = path.replace(/^arm\.?/, "");
     const nodes = fieldsFor(root, local, msg);
     const target = nodes.find((n) => n.dataset.path === lastEdited) || nodes[0];
-    // joints are numbered from 1 in the message, as in the paper (the API's loc counts from 0)
-    const named = local.replace(/^joints\.(\d+)\.?/, (_, k) => `joint ${Number(k) + 1} `).trim();
+    const named = fieldLabel(local);
     const id = `field-error-${index}`;
     for (const node of nodes) {
       node.classList.add("invalid");
@@ -318,9 +351,10 @@ export function showErrors(root, messageBox, fields) {
       node.setAttribute("aria-describedby", `${node.dataset.describedby} ${id}`.trim());
     }
     placeNote(target, el("div", { class: "field-error", id, role: "alert", "data-for": target?.dataset.path }, msg));
-    messageBox.append(el("div", { class: "error" }, target
-      ? el("button", { class: "link", onclick: () => target.focus() }, `${named || "arm"}: ${msg}`)
-      : `${named || "arm"}: ${msg}`));
+    // the field by its label on screen; its path in the arm file as the entry's title
+    messageBox.append(el("div", { class: "error", "data-path": local, title: `in the arm file: ${local || "the arm"}` }, target
+      ? el("button", { class: "link", onclick: () => target.focus() }, `${named}: ${msg}`)
+      : `${named}: ${msg}`));
   });
 }
 

@@ -219,7 +219,7 @@ def test_editing_a_parameter_changes_results_and_undo_restores(context, live_ser
     mass.fill("-1")
     mass.press("Enter")
     page.wait_for_selector("#validation .error", timeout=30_000)
-    assert "joint 3 mass" in page.inner_text("#validation")
+    assert "joint 3 m: " in page.inner_text("#validation")
     assert "invalid" in page.get_attribute("[data-path='joints.2.mass']", "class")
     page.locator("#editor-box").screenshot(path=str(artifacts / "editor-invalid.png"))
     page.click("#undo")
@@ -244,14 +244,18 @@ def test_editing_a_parameter_changes_results_and_undo_restores(context, live_ser
 def test_text_in_a_gravity_base_or_tool_field_is_named_and_the_editor_stays(context, live_server):
     """Text typed into a field outside the joint table (gravity, base placement, tool) is kept
     as typed and named by the error, and the editor is drawn whole (it stopped at the field:
-    "value.toPrecision is not a function", every field after it gone)."""
+    "value.toPrecision is not a function", every field after it gone). The list names the
+    field by its label on screen ("g z", not the file's "gravity.2"), the path in its title."""
     page = open_page(context, live_server, "puma560", view=False)
-    for path in ("gravity.2", "base.rpy.0", "tool.mass"):
+    for path, label in (("gravity.2", "g z"), ("base.rpy.0", "base rpy roll"), ("tool.mass", "tool m")):
         edit_field(page, path, "x")
         page.wait_for_selector("#validation .error", timeout=30_000)
         assert page.input_value(f"[data-path='{path}']") == "x"
         assert page.get_attribute(f"[data-path='{path}']", "aria-invalid") == "true"
-        assert path in page.inner_text("#validation")  # the field named
+        text = page.inner_text("#validation")
+        assert text.startswith(f"{label}: "), text  # the field named as the user sees it
+        assert path not in text
+        assert path in page.get_attribute("#validation .error", "title")  # for the arm file
         assert page.locator("[data-path='joints.5.mass']").count() == 1  # the table is there
         page.click("#undo")
         page.wait_for_function("() => !document.querySelector('#validation .error')",
@@ -263,7 +267,7 @@ def test_an_emptied_field_is_named_not_read_as_zero(context, live_server):
     """A field emptied is an error naming it, and stays empty: it read as 0, so clearing g_z
     derived the arm without gravity and no word, and an emptied mass showed a 0 not typed."""
     page = open_page(context, live_server, "puma560", view=False)
-    for path, named in (("gravity.2", "gravity.2"), ("joints.1.mass", "joint 2 mass")):
+    for path, named in (("gravity.2", "g z"), ("joints.1.mass", "joint 2 m")):
         edit_field(page, path, "")
         page.wait_for_selector("#validation .error", timeout=30_000)
         assert page.input_value(f"[data-path='{path}']") == ""
