@@ -35,15 +35,37 @@ function describe(vocabulary, id) {
   return entry(vocabulary, known ? "zero_classes" : "overlay", id);
 }
 
+// The server's reason without what the class's label already says: "nonzero" under the label
+// "nonzero" is no reason; "zero by the declared symmetries (…)" under "zero by symmetry" is
+// "the declared symmetries (…)"; "Eq. 6: joint 3 is prismatic …" under "zero by Eq. 6" is
+// "joint 3 is prismatic …".
+export function ownReason(label, zeroClass, reason) {
+  let text = String(reason || "").trim();
+  const same = (a, b) => a.toLowerCase() === b.toLowerCase();
+  if (!text || same(text, label) || same(text, zeroClass)) return "";
+  if (/^zero\b/i.test(label)) text = text.replace(/^zero\s+(?:by|because|for)\s+/i, "");
+  const equation = /\bEq\. ?\d+\b/.exec(label)?.[0];
+  if (equation && text.startsWith(equation)) {
+    text = text.slice(equation.length).replace(/^\s*\(([^)]*)\):\s*/, "$1: ").replace(/^\s*:\s*/, "");
+  }
+  return text;
+}
+
+// A cell's tooltip: the function, the class it is shown in, and each reason once.
+export function cellTitle(fn, label, zeroClass, reason, extras = []) {
+  const reasons = [ownReason(label, zeroClass, reason), ...extras].filter(Boolean);
+  return `${fn}: ${label}${reasons.length ? ` — ${reasons.join("; ")}` : ""}`;
+}
+
 function cell(fn, info, significance, onSelect, selected, vocabulary) {
   const zeroClass = info?.class ?? "nonzero";
   const shown = displayClass(zeroClass, significance);
-  const reasons = [info?.reason || (zeroClass === "nonzero" ? "not identically zero" : "")];
-  if (significance && zeroClass === "nonzero") reasons.push(`largest share of a term using it: ${pct(significance.share)}`);
-  if (info?.paper) reasons.push("listed as zero in the paper (§4)");
+  const extras = [];
+  if (significance && zeroClass === "nonzero") extras.push(`largest share of a term using it: ${pct(significance.share)}`);
+  if (info?.paper) extras.push("listed as zero in the paper (§4)");
   return el("button", {
     class: `cell${selected === fn ? " selected" : ""}${info?.paper ? " paper" : ""}`, style: paint(shown),
-    title: `${fn}: ${describe(vocabulary, shown).label}${reasons[0] ? ` — ${reasons.filter(Boolean).join("; ")}` : ""}`,
+    title: cellTitle(fn, describe(vocabulary, shown).label, zeroClass, info?.reason, extras),
     "data-name": fn, "data-class": zeroClass, "data-shown": shown, "data-paper": String(Boolean(info?.paper)),
     "data-zero": String(zeroClass !== "nonzero"),
     onclick: () => onSelect(fn),

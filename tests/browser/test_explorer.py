@@ -130,6 +130,62 @@ def test_stanford_zero_map_shows_the_papers_35_zero_functions(context, live_serv
     assert not page.errors
 
 
+def cell_titles(page) -> dict[str, tuple[str, str]]:
+    """Every zero map cell's (label of the class it is shown in, tooltip), by function."""
+    return dict(page.evaluate("""() => {
+        const words = window.termscope.state.vocabulary;
+        const label = (id) => [...words.zero_classes, ...words.overlay].find((w) => w.id === id).label;
+        return [...document.querySelectorAll('#zeromap .cell')].map((c) =>
+            [c.dataset.name, [label(c.dataset.shown), c.title]]);
+    }"""))
+
+
+def test_zero_map_tooltips_say_class_and_reason_once(context, live_server):
+    """A cell's tooltip names the function, its class and the reason once: it read
+    "D11: nonzero — nonzero", "D433: zero by Eq. 6 — Eq. 6: joint 3 …", "zero by geometry —
+    zero by the arm's kinematic geometry …"; once analysed, "significant — nonzero; …"."""
+    page = open_page(context, live_server, "stanford", view=False)
+    page.wait_for_selector("#paper-key")  # the paper's §4 list in: its cells say so
+
+    def check(titles: dict[str, tuple[str, str]]) -> None:
+        assert titles
+        for name, (label, title) in titles.items():
+            assert title.startswith(f"{name}: {label}"), title
+            rest = title[len(f"{name}: {label}"):]
+            assert label.lower() not in rest.lower(), title
+            assert "nonzero" not in rest, title
+            assert title.lower().count("zero by") <= 1, title
+            for eq in ("Eq. 5", "Eq. 6"):
+                assert title.count(eq) <= 1, title
+
+    titles = cell_titles(page)
+    check(titles)
+    assert titles["D11"][1] == "D11: nonzero"
+    assert titles["D433"][1] == ("D433: zero by Eq. 6 — joint 3 is prismatic and 3 = min(j, k), "
+                                 "so U_p33 = 0; listed as zero in the paper (§4)")
+    assert titles["D111"][1] == "D111: zero by Eq. 5 — D_iii: does not exist physically for any arm"
+    # an arm zero by geometry: PUMA's D1 (gravity along joint 1's axis)
+    page.select_option("#arm-select", "puma560")
+    page.wait_for_function("() => (window.termscope.state.done || '').startsWith('PUMA')",
+                           timeout=60_000)
+    page.wait_for_selector("#grid-di .cell[data-name='D1'][data-class='geometry']", timeout=30_000)
+    titles = cell_titles(page)
+    check(titles)
+    assert titles["D1"][1].startswith("D1: zero by geometry — the arm's kinematic geometry ")
+    # analysed: a nonzero cell shown as (in)significant gives its share, not "nonzero" again
+    run_analysis(page)
+    page.click("nav.tabs button[data-tab='zeros']")
+    page.wait_for_selector("#zeromap .cell[data-shown='significant']", timeout=30_000)
+    titles = cell_titles(page)
+    check(titles)
+    overlaid = {name: title for name, (label, title) in titles.items()
+                if label.startswith(("significant", "insignificant"))}
+    assert overlaid
+    for name, title in overlaid.items():
+        assert title.split(" — ")[1].startswith("largest share of a term using it: "), title
+    assert not page.errors
+
+
 @pytest.mark.webgl
 def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_server, artifacts):
     page = open_page(context, live_server)
@@ -514,6 +570,7 @@ def test_zero_map_legend_colours_are_the_vocabularys(context, live_server, artif
     vocabulary = httpx.get(f"{live_server}/api/vocabulary").json()
     entries = {e["id"]: e for e in vocabulary["zero_classes"] + vocabulary["overlay"]}
     page = open_page(context, live_server, "stanford", view=False)
+    page.wait_for_selector("#paper-key")  # the paper's §4 list in: its cells say so
 
     def check() -> set[str]:
         keys = page.eval_on_selector_all("#zero-legend .key", """keys => keys.map(k => [

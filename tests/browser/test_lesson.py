@@ -480,10 +480,11 @@ def test_the_zero_map_legend_explains_each_colour(context, live_server, artifact
     for entry in vocabulary["zero_classes"]:
         assert dict(listed)[entry["id"]] == entry["description"]
     assert all(text for _, text in listed)  # the overlay's too
-    # a cell's own reason (the server's words) on hover
+    # a cell's own reason (the server's words, less the "Eq. 6" its class says) on hover
     title = page.get_attribute("#grid-d4jk .cell[data-name='D433']", "title")
     reason = page.evaluate("window.termscope.state.zeros.D433.reason")
-    assert reason and reason in title
+    assert reason.startswith("Eq. 6: ") and reason.removeprefix("Eq. 6: ") in title
+    assert title.count("Eq. 6") == 1
     page.locator("#tab-zeros").screenshot(path=str(artifacts / "lesson-zero-legend.png"))
     # it stays open across a redraw (an analysis recolours the map)
     run_analysis(page)
