@@ -4,7 +4,7 @@
 import { motionOfType, poseNames } from "./motion.js";
 import { FORMS, costlierThanExact, exactSimplifiedRows, opsExplainer, opsTable } from "./opcounts.js";
 import { PLOT_CONFIG, SPEED_HINT, forcePlot, plotCsv, speedPlots } from "./plots.js";
-import { DEG, clear, el, fmt, pct } from "./util.js";
+import { DEG, clear, el, epsilon, fmt, pct } from "./util.js";
 
 // the plots' traces, titles and layouts are plots.js's, shared with the saved report
 export { forceTraces, keptAt, plotCsv } from "./plots.js";
@@ -393,7 +393,7 @@ export function renderSimplified(root, report, { box = null } = {}) {
     ? `over the box q within the joint limits, |q̇| ≤ ${bound(e.box.velocity)}, |q̈| ≤ ${bound(e.box.acceleration)} (searched, not proven)`
     : `along the motion (${e?.box?.samples ?? 0} samples)`;
   root.append(
-    el("p", { id: "simplified-summary" }, `ε = ${fmt(report.threshold, 3)}: keeps ${s.kept.length} terms, drops ${s.dropped.length}.`),
+    el("p", { id: "simplified-summary" }, `ε = ${epsilon(report.threshold)}: keeps ${s.kept.length} terms, drops ${s.dropped.length}.`),
     ...(e ? [el("p", { id: "simplified-error", class: "hint" }, `worst error ${pct(e.worst)} of max |F${e.joint}| ${where}${e.bound == null ? "" : `; proven bound ${pct(e.bound)}`}.`)] : []),
     el("table", { class: "data", id: "accuracy" },
       el("thead", {}, el("tr", {}, el("th", {}, "force"), el("th", { title: "max |F − F_simplified| / max |F|" }, "max error"),
@@ -410,7 +410,7 @@ export function renderOps(root, result, report = null) {
   clear(root);
   const simplified = report?.simplified?.ops;
   if (simplified) {
-    root.append(el("div", { id: "ops-generated-box" }, el("h4", {}, `All F_i as generated code, exact and simplified at ε = ${fmt(report.threshold, 3)}`),
+    root.append(el("div", { id: "ops-generated-box" }, el("h4", {}, `All F_i as generated code, exact and simplified at ε = ${epsilon(report.threshold)}`),
       opsTable(exactSimplifiedRows(simplified), { id: "ops-generated" }),
       ...[costlierThanExact(simplified)].filter(Boolean)),
       el("h4", {}, "Each F_i as derived"));

@@ -7,7 +7,7 @@
 
 import { plotlyReady } from "./analysis.js";
 import { FORMS, KINDS, exactLabel, rowLabel } from "./opcounts.js";
-import { DEG, clear, el, fmt, pct } from "./util.js";
+import { DEG, clear, el, epsilon, fmt, pct } from "./util.js";
 import { boxWords, keptCount } from "./workspace.js";
 
 export const TOP = 10; // ranking rows per card
@@ -48,7 +48,7 @@ export function conditions(result, vocabulary) {
   const modeLabel = vocabulary?.modes?.find((m) => m.id === mode)?.label || mode || "";
   const armLine = `${arm?.name || "arm"}${result.modified ? " (edited)" : ""}${lockWords(lock) ? `, ${lockWords(lock)}` : ""}`;
   const along = sampling === "workspace" ? `over the workspace box: ${boxWords(arm, spec)}` : `along ${motionWords(arm, motion)}`;
-  return { arm: armLine, mode: modeLabel ? `parameters: ${modeLabel}` : "", along, threshold: `threshold ε = ${fmt(threshold, 2)}` };
+  return { arm: armLine, mode: modeLabel ? `parameters: ${modeLabel}` : "", along, threshold: `threshold ε = ${epsilon(threshold)}` };
 }
 
 // The numbers a card shows, from a report at ε (kept terms at `eps` from the report in hand; the
@@ -109,7 +109,7 @@ function opsBlock(id, me, other, pending) {
         ...KINDS.map(([k, words]) => el("th", { scope: "col", class: "num", title: words }, k)))),
       el("tbody", {}, rows)),
     el("p", { class: "hint" }, `${FORMS.code?.label ?? "code"}: ${FORMS.code?.explain ?? ""}.`,
-      pending ? ` Counts at ε = ${fmt(me.servedAt, 3)} until the server answers for the new ε.` : ""));
+      pending ? ` Counts at ε = ${epsilon(me.servedAt)} until the server answers for the new ε.` : ""));
 }
 
 function rankingTable(id, me, other, kinds) {
@@ -146,7 +146,7 @@ export function renderCard(root, { role, words, me, other, eps, kinds, note, pen
   const keptDiff = other ? delta(me.kept, other.kept, "count") : null;
   root.append(sharesTable(id, me, other, kinds),
     el("p", { class: `kept${keptDiff ? " differs" : ""}`, id: `${id}-kept`, "data-value": me.kept },
-      `at ε = ${fmt(eps, 2)}: keeps ${me.kept} of ${me.total} terms`, keptDiff && sayDelta ? el("span", { class: "delta" }, ` (${keptDiff})`) : null,
+      `at ε = ${epsilon(eps)}: keeps ${me.kept} of ${me.total} terms`, keptDiff && sayDelta ? el("span", { class: "delta" }, ` (${keptDiff})`) : null,
       me.worst && !pending ? `; worst error ${pct(me.worst.value)} of max |F${me.worst.joint}|` : ""),
     opsBlock(id, me, other, pending),
     rankingTable(id, me, other, kinds));

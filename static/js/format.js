@@ -10,6 +10,12 @@ export function fmt(value, digits = 4) {
   return String(Number(value.toPrecision(digits)));
 }
 
+// The threshold ε, printed the same everywhere it is shown (the slider, the simplified model,
+// the plot titles, the comparison's cards, a report's plots): 3 significant digits.
+export function epsilon(value) {
+  return fmt(value, 3);
+}
+
 export function pct(value) {
   if (value === null || value === undefined) return "–";
   return `${(100 * value).toFixed(value < 0.01 ? 2 : 1)} %`;

@@ -5,7 +5,7 @@
 
 import { opsExplainer, opsTable } from "./opcounts.js";
 import { termMaths } from "./equations.js";
-import { el, fmt, pct } from "./util.js";
+import { el, epsilon, fmt, pct } from "./util.js";
 import { entry, paint } from "./vocabulary.js";
 import { distinctNames, functionName } from "./zeromap.js";
 
@@ -333,7 +333,7 @@ export function renderSpeeds(root, { sweep, vocabulary, motionWords, threshold }
   const agrees = slowTop === "gravity" && slowQuiet && grows;
   root.append(verdict(agrees ? "agrees" : "differs",
     slowTop === "gravity" ? "gravity dominates the slow motion" : `at the slow speed ${label(slowTop).label} leads, not gravity`,
-    slowQuiet ? `, where centripetal and Coriolis terms together stay below the threshold ε = ${fmt(threshold, 2)}` : `; centripetal + Coriolis reach ${fmt(velocity[0], 3)} even then (ε = ${fmt(threshold, 2)})`,
+    slowQuiet ? `, where centripetal and Coriolis terms together stay below the threshold ε = ${epsilon(threshold)}` : `; centripetal + Coriolis reach ${fmt(velocity[0], 3)} even then (ε = ${epsilon(threshold)})`,
     grows ? "; their share grows with speed." : "; their share does not grow with speed here.",
     " (Under time scaling velocity and inertia terms both grow as the speed squared: only gravity against the rest changes.)"));
 }

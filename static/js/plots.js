@@ -5,7 +5,7 @@
 // the light theme's values where there are none, as in the report). Imports only format.js (the
 // report's inlining joins the modules and drops their import lines).
 
-import { csvNumber, fmt, pct } from "./format.js";
+import { csvNumber, epsilon, fmt, pct } from "./format.js";
 
 // The plots follow the page's colours (dark mode included): transparent paper, the page's ink.
 export function theme() {
@@ -77,7 +77,7 @@ export function forceTitle(force, at, exact, eps, report) {
   const measured = report.threshold === eps ? report.simplified?.accuracy?.motion?.[`F${force.joint}`] : null;
   const error = measured ? `max error ${pct(measured.max)}` : `error ≤ ${pct(at.bound)}`;
   const hat = exact ? "" : " (no F̂: a kind partly kept)";
-  return `F${force.joint} vs F̂ at ε = ${fmt(eps, 2)}: ${at.kept} of ${at.total} terms kept, ${error}${hat}`;
+  return `F${force.joint} vs F̂ at ε = ${epsilon(eps)}: ${at.kept} of ${at.total} terms kept, ${error}${hat}`;
 }
 
 export function forceLayout(force, unit, title) {

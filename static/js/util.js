@@ -1,8 +1,8 @@
 // Small DOM and timing helpers. User text always goes through textContent, never innerHTML.
 
-import { fmt, pct } from "./format.js"; // numbers: shared with the report's plots (plots.js)
+import { epsilon, fmt, pct } from "./format.js"; // numbers: shared with the report's plots (plots.js)
 
-export { fmt, pct };
+export { epsilon, fmt, pct };
 
 export function el(tag, attrs = {}, ...children) {
   const node = document.createElement(tag);
@@ -145,7 +145,7 @@ export function staleReason(shownFor, now) {
   }
   if ("mode" in shownFor && shownFor.mode !== now.mode) return `computed in ${shownFor.mode} mode`;
   if ("motion" in shownFor && shownFor.motion !== now.motion) return "computed for the previous motion";
-  if ("threshold" in shownFor && shownFor.threshold !== now.threshold) return `computed at ε = ${fmt(shownFor.threshold, 2)}`;
+  if ("threshold" in shownFor && shownFor.threshold !== now.threshold) return `computed at ε = ${epsilon(shownFor.threshold)}`;
   return "";
 }
 

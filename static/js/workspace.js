@@ -7,7 +7,7 @@
 // series, and its CSV is one row per sample.
 
 import { forceTraces, forgetPlots, keptAt, plotlyReady, restSoon, showFigure, watchPlot } from "./analysis.js";
-import { DEG, clear, el, fmt, pct } from "./util.js";
+import { DEG, clear, el, epsilon, fmt, pct } from "./util.js";
 import { csvNumber } from "./format.js";
 
 export const DEFAULT_WORKSPACE = { samples: 500, seed: 0, velocity: null, acceleration: null, joints: null };
@@ -169,7 +169,7 @@ function boxTraces(force, report, kinds, eps) {
 function boxTitle(force, report, at, exact, eps) {
   const measured = report.threshold === eps ? report.simplified?.accuracy?.motion?.[`F${force.joint}`] : null;
   const error = measured ? `max error ${pct(measured.max)}` : `error ≤ ${pct(at.bound)}`;
-  return `F${force.joint} at ε = ${fmt(eps, 2)}: ${at.kept} of ${at.total} terms kept, ${error}${exact ? "" : " (no F̂: a kind partly kept)"}`
+  return `F${force.joint} at ε = ${epsilon(eps)}: ${at.kept} of ${at.total} terms kept, ${error}${exact ? "" : " (no F̂: a kind partly kept)"}`
     + `<br><span style="font-size:10px">distribution over the ${report.t.length} samples of the box</span>`;
 }
 

@@ -247,3 +247,41 @@ def test_plotted_simplified_force_follows_eps_and_is_the_servers(context, live_s
     page.locator("#plot-F6").locator("xpath=..").screenshot(
         path=str(artifacts / "significance-F6-scrolled.png"))
     assert not page.errors
+
+
+def shown_epsilons(page) -> dict[str, list[str]]:
+    """Every "ε = …" the analysis tab prints, by where: the slider's readout, the simplified
+    model's summary and heading, each plot's title."""
+    return page.evaluate("""() => {
+        const found = (text) => [...(text || '').matchAll(/ε = ([-+0-9.e]+)/g)].map((m) => m[1]);
+        const text = (selector) => document.querySelector(selector)?.textContent;
+        return {
+            slider: found(text('#threshold-value')),
+            simplified: [...found(text('#simplified-summary')), ...found(text('#ops-generated-box h4'))],
+            plots: [1, 2, 3, 4, 5, 6].flatMap(
+                (j) => found(document.querySelector('#plot-F' + j)?.layout?.title?.text)),
+        };
+    }""")
+
+
+def test_the_threshold_reads_the_same_everywhere(context, live_server):
+    """ε is printed by one formatter (format.js epsilon, 3 significant digits): the slider
+    read "ε = 0.012", the simplified model "ε = 0.0118", the plot titles "ε = 0.012"; and at
+    start the slider showed its step's nearest value, not the ε in use."""
+    page = open_page(context, live_server, view=False)
+    run_analysis(page)
+    shown = shown_epsilons(page)
+    assert all(shown.values()), shown
+    assert {v for vs in shown.values() for v in vs} == {"0.01"}, shown
+    page.evaluate("""() => {
+        const s = document.querySelector('#threshold');
+        s.value = '56'; s.dispatchEvent(new Event('input'));
+    }""")  # ε = 10^(-4 + 3.7·0.56) = 0.01180
+    page.wait_for_function("() => Math.abs(window.termscope.state.significance.threshold"
+                           " - 0.0118) < 1e-4", timeout=60_000)
+    page.wait_for_function("() => document.querySelector('#simplified-summary')"
+                           "?.textContent.includes('0.0118')", timeout=60_000)
+    shown = shown_epsilons(page)
+    assert all(shown.values()), shown
+    assert {v for vs in shown.values() for v in vs} == {"0.0118"}, shown
+    assert not page.errors

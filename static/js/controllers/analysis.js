@@ -7,7 +7,7 @@
 import { Latest, isAbort, post, unpackSeries } from "../api.js";
 import * as A from "../analysis.js";
 import { loadPlotly } from "../plotly.js";
-import { $, debounce, markStale, message, staleReason } from "../util.js";
+import { $, debounce, epsilon, markStale, message, staleReason } from "../util.js";
 import { Stopwatch, seconds } from "../stopwatch.js";
 import { say } from "./status.js";
 import * as W from "../workspace.js";
@@ -262,12 +262,12 @@ function wire() {
   }
   $("#speeds").value = state.speeds;
   const slider = $("#threshold");
-  const showEps = () => { $("#threshold-value").textContent = `ε = ${A.thresholdFromSlider(slider.value).toPrecision(2)}`; };
   slider.value = String(A.sliderFromThreshold(state.threshold));
-  showEps();
+  showEps(state.threshold); // the ε in use (0.01), not the slider step's nearest (0.00995)
   slider.addEventListener("input", () => {
-    showEps();
-    store.set({ threshold: A.thresholdFromSlider(slider.value) });
+    const eps = A.thresholdFromSlider(slider.value);
+    showEps(eps);
+    store.set({ threshold: eps });
   });
 }
 
@@ -276,7 +276,12 @@ function syncSlider() {
   const eps = store.state.threshold;
   if (A.thresholdFromSlider(slider.value) === eps) return; // moved by the slider itself
   slider.value = String(A.sliderFromThreshold(eps));
-  $("#threshold-value").textContent = `ε = ${eps.toPrecision(2)}`;
+  showEps(eps);
+}
+
+// The slider's readout: ε as every other place prints it (format.js epsilon).
+function showEps(eps) {
+  $("#threshold-value").textContent = `ε = ${epsilon(eps)}`;
 }
 
 // The choice of samples (a motion or the workspace box) and the box's editor.

@@ -8,7 +8,7 @@
 
 import * as C from "../compare.js";
 import { loadPlotly } from "../plotly.js";
-import { $, fmt, markStale, staleReason } from "../util.js";
+import { $, epsilon, markStale, staleReason } from "../util.js";
 
 export const tab = null; // drawn inside the Motion & significance tab (its controller refreshes that tab)
 
@@ -126,7 +126,7 @@ function render() {
   C.renderCard(pinnedCard, { role: "pinned", words: pinnedWords, me: mine, other: stale ? null : theirs, eps: pinned.threshold, kinds,
     note: `snapshot taken at ${pinned.taken.toLocaleTimeString()}: later edits do not change it.` });
   if (live) {
-    C.renderCard(liveCard, { role: "live", words: { ...liveWords, threshold: `threshold ε = ${fmt(threshold, 2)}` }, me: theirs, other: stale ? null : mine,
+    C.renderCard(liveCard, { role: "live", words: { ...liveWords, threshold: `threshold ε = ${epsilon(threshold)}` }, me: theirs, other: stale ? null : mine,
       eps: threshold, kinds, pending: pendingEps, note: "follows the page: arm, motion or box, and ε." });
   } else {
     C.renderCard(liveCard, { role: "live", words: { arm: store.state.arm?.name || "" }, me: null, kinds,
@@ -135,7 +135,7 @@ function render() {
   liveCard.dataset.arm = live ? live.arm.name : "";
   pinnedCard.dataset.arm = pinned.arm.name;
   markStale(liveCard, stale);
-  const labels = { pinned: shortLabel(pinnedWords), live: liveWords ? `${liveWords.arm}, ε = ${fmt(threshold, 2)}` : "" };
+  const labels = { pinned: shortLabel(pinnedWords), live: liveWords ? `${liveWords.arm}, ε = ${epsilon(threshold)}` : "" };
   const plot = () => C.renderSharesPlot($("#compare-plot"), mine, stale ? null : theirs, kinds, labels);
   loadPlotly().then(plot, plot); // plotly comes on demand (plotly.js); without it the plot says nothing
 }
