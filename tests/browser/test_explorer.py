@@ -134,7 +134,8 @@ def cell_titles(page) -> dict[str, tuple[str, str]]:
     """Every zero map cell's (label of the class it is shown in, tooltip), by function."""
     return dict(page.evaluate("""() => {
         const words = window.termscope.state.vocabulary;
-        const label = (id) => [...words.zero_classes, ...words.overlay].find((w) => w.id === id).label;
+        const all = [...words.zero_classes, ...words.overlay];
+        const label = (id) => all.find((w) => w.id === id).label;
         return [...document.querySelectorAll('#zeromap .cell')].map((c) =>
             [c.dataset.name, [label(c.dataset.shown), c.title]]);
     }"""))
@@ -181,7 +182,7 @@ def test_zero_map_tooltips_say_class_and_reason_once(context, live_server):
     overlaid = {name: title for name, (label, title) in titles.items()
                 if label.startswith(("significant", "insignificant"))}
     assert overlaid
-    for name, title in overlaid.items():
+    for title in overlaid.values():
         assert title.split(" — ")[1].startswith("largest share of a term using it: "), title
     assert not page.errors
 
@@ -303,7 +304,8 @@ def test_text_in_a_gravity_base_or_tool_field_is_named_and_the_editor_stays(cont
     "value.toPrecision is not a function", every field after it gone). The list names the
     field by its label on screen ("g z", not the file's "gravity.2"), the path in its title."""
     page = open_page(context, live_server, "puma560", view=False)
-    for path, label in (("gravity.2", "g z"), ("base.rpy.0", "base rpy roll"), ("tool.mass", "tool m")):
+    for path, label in (("gravity.2", "g z"), ("base.rpy.0", "base rpy roll"),
+                        ("tool.mass", "tool m")):
         edit_field(page, path, "x")
         page.wait_for_selector("#validation .error", timeout=30_000)
         assert page.input_value(f"[data-path='{path}']") == "x"

@@ -257,7 +257,8 @@ def shown_epsilons(page) -> dict[str, list[str]]:
         const text = (selector) => document.querySelector(selector)?.textContent;
         return {
             slider: found(text('#threshold-value')),
-            simplified: [...found(text('#simplified-summary')), ...found(text('#ops-generated-box h4'))],
+            simplified: [...found(text('#simplified-summary')),
+                         ...found(text('#ops-generated-box h4'))],
             plots: [1, 2, 3, 4, 5, 6].flatMap(
                 (j) => found(document.querySelector('#plot-F' + j)?.layout?.title?.text)),
         };
