@@ -130,6 +130,63 @@ def test_stanford_zero_map_shows_the_papers_35_zero_functions(context, live_serv
     assert not page.errors
 
 
+def cell_titles(page) -> dict[str, tuple[str, str]]:
+    """Every zero map cell's (label of the class it is shown in, tooltip), by function."""
+    return dict(page.evaluate("""() => {
+        const words = window.termscope.state.vocabulary;
+        const all = [...words.zero_classes, ...words.overlay];
+        const label = (id) => all.find((w) => w.id === id).label;
+        return [...document.querySelectorAll('#zeromap .cell')].map((c) =>
+            [c.dataset.name, [label(c.dataset.shown), c.title]]);
+    }"""))
+
+
+def test_zero_map_tooltips_say_class_and_reason_once(context, live_server):
+    """A cell's tooltip names the function, its class and the reason once: it read
+    "D11: nonzero — nonzero", "D433: zero by Eq. 6 — Eq. 6: joint 3 …", "zero by geometry —
+    zero by the arm's kinematic geometry …"; once analysed, "significant — nonzero; …"."""
+    page = open_page(context, live_server, "stanford", view=False)
+    page.wait_for_selector("#paper-key")  # the paper's §4 list in: its cells say so
+
+    def check(titles: dict[str, tuple[str, str]]) -> None:
+        assert titles
+        for name, (label, title) in titles.items():
+            assert title.startswith(f"{name}: {label}"), title
+            rest = title[len(f"{name}: {label}"):]
+            assert label.lower() not in rest.lower(), title
+            assert "nonzero" not in rest, title
+            assert title.lower().count("zero by") <= 1, title
+            for eq in ("Eq. 5", "Eq. 6"):
+                assert title.count(eq) <= 1, title
+
+    titles = cell_titles(page)
+    check(titles)
+    assert titles["D11"][1] == "D11: nonzero"
+    assert titles["D433"][1] == ("D433: zero by Eq. 6 — joint 3 is prismatic and 3 = min(j, k), "
+                                 "so U_p33 = 0; listed as zero in the paper (§4)")
+    assert titles["D111"][1] == "D111: zero by Eq. 5 — D_iii: does not exist physically for any arm"
+    # an arm zero by geometry: PUMA's D1 (gravity along joint 1's axis)
+    page.select_option("#arm-select", "puma560")
+    page.wait_for_function("() => (window.termscope.state.done || '').startsWith('PUMA')",
+                           timeout=60_000)
+    page.wait_for_selector("#grid-di .cell[data-name='D1'][data-class='geometry']", timeout=30_000)
+    titles = cell_titles(page)
+    check(titles)
+    assert titles["D1"][1].startswith("D1: zero by geometry — the arm's kinematic geometry ")
+    # analysed: a nonzero cell shown as (in)significant gives its share, not "nonzero" again
+    run_analysis(page)
+    page.click("nav.tabs button[data-tab='zeros']")
+    page.wait_for_selector("#zeromap .cell[data-shown='significant']", timeout=30_000)
+    titles = cell_titles(page)
+    check(titles)
+    overlaid = {name: title for name, (label, title) in titles.items()
+                if label.startswith(("significant", "insignificant"))}
+    assert overlaid
+    for title in overlaid.values():
+        assert title.split(" — ")[1].startswith("largest share of a term using it: "), title
+    assert not page.errors
+
+
 @pytest.mark.webgl
 def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_server, artifacts):
     page = open_page(context, live_server)
@@ -219,7 +276,7 @@ def test_editing_a_parameter_changes_results_and_undo_restores(context, live_ser
     mass.fill("-1")
     mass.press("Enter")
     page.wait_for_selector("#validation .error", timeout=30_000)
-    assert "joint 3 mass" in page.inner_text("#validation")
+    assert "joint 3 m: " in page.inner_text("#validation")
     assert "invalid" in page.get_attribute("[data-path='joints.2.mass']", "class")
     page.locator("#editor-box").screenshot(path=str(artifacts / "editor-invalid.png"))
     page.click("#undo")
@@ -244,14 +301,19 @@ def test_editing_a_parameter_changes_results_and_undo_restores(context, live_ser
 def test_text_in_a_gravity_base_or_tool_field_is_named_and_the_editor_stays(context, live_server):
     """Text typed into a field outside the joint table (gravity, base placement, tool) is kept
     as typed and named by the error, and the editor is drawn whole (it stopped at the field:
-    "value.toPrecision is not a function", every field after it gone)."""
+    "value.toPrecision is not a function", every field after it gone). The list names the
+    field by its label on screen ("g z", not the file's "gravity.2"), the path in its title."""
     page = open_page(context, live_server, "puma560", view=False)
-    for path in ("gravity.2", "base.rpy.0", "tool.mass"):
+    for path, label in (("gravity.2", "g z"), ("base.rpy.0", "base rpy roll"),
+                        ("tool.mass", "tool m")):
         edit_field(page, path, "x")
         page.wait_for_selector("#validation .error", timeout=30_000)
         assert page.input_value(f"[data-path='{path}']") == "x"
         assert page.get_attribute(f"[data-path='{path}']", "aria-invalid") == "true"
-        assert path in page.inner_text("#validation")  # the field named
+        text = page.inner_text("#validation")
+        assert text.startswith(f"{label}: "), text  # the field named as the user sees it
+        assert path not in text
+        assert path in page.get_attribute("#validation .error", "title")  # for the arm file
         assert page.locator("[data-path='joints.5.mass']").count() == 1  # the table is there
         page.click("#undo")
         page.wait_for_function("() => !document.querySelector('#validation .error')",
@@ -263,7 +325,7 @@ def test_an_emptied_field_is_named_not_read_as_zero(context, live_server):
     """A field emptied is an error naming it, and stays empty: it read as 0, so clearing g_z
     derived the arm without gravity and no word, and an emptied mass showed a 0 not typed."""
     page = open_page(context, live_server, "puma560", view=False)
-    for path, named in (("gravity.2", "gravity.2"), ("joints.1.mass", "joint 2 mass")):
+    for path, named in (("gravity.2", "g z"), ("joints.1.mass", "joint 2 m")):
         edit_field(page, path, "")
         page.wait_for_selector("#validation .error", timeout=30_000)
         assert page.input_value(f"[data-path='{path}']") == ""
@@ -510,6 +572,7 @@ def test_zero_map_legend_colours_are_the_vocabularys(context, live_server, artif
     vocabulary = httpx.get(f"{live_server}/api/vocabulary").json()
     entries = {e["id"]: e for e in vocabulary["zero_classes"] + vocabulary["overlay"]}
     page = open_page(context, live_server, "stanford", view=False)
+    page.wait_for_selector("#paper-key")  # the paper's §4 list in: its cells say so
 
     def check() -> set[str]:
         keys = page.eval_on_selector_all("#zero-legend .key", """keys => keys.map(k => [
