@@ -326,7 +326,8 @@ def _simplified_section(report: dict[str, Any], n: int) -> tuple[str, dict[str, 
         op_rows = [[_td(_ops_label(which, ops)), *(_td((counts or {}).get(k, ""), True)
                                                    for k in ("mul", "add", "trig"))]
                    for which, counts in ops.items() if isinstance(counts, dict)]
-    return "simplified.html", {"threshold": _number(report.get("threshold")),
+    # ε to 3 significant digits, as the page prints it (format.js epsilon)
+    return "simplified.html", {"threshold": _number(report.get("threshold"), 3),
                                "equations": equations, "kept": len(kept),
                                "dropped": len(simplified.get("dropped") or []),
                                "accuracy": accuracy, "ops": op_rows}

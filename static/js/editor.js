@@ -59,10 +59,11 @@ const COLUMNS = [
   { key: "inertia.xz", label: "Ixz", unit: "kg m²" },
   { key: "inertia.yz", label: "Iyz", unit: "kg m²" },
   // the joint's drive (issue 13): terms of their own, J_a q̈ with J_a = G² J_m, b q̇, f sign(q̇)
-  { key: "rotor.inertia", label: "Jm", unit: "kg m²", title: "motor rotor inertia J_m (0: none); J_a = G² J_m" },
-  { key: "rotor.gear_ratio", label: "G", unit: "", empty: 1, title: "gear ratio G, motor turns per joint turn" },
-  { key: "friction.viscous", label: "b", unit: "N·m·s", title: "viscous friction at the joint, N·m·s/rad (N·s/m for P)" },
-  { key: "friction.coulomb", label: "fc", unit: "N·m", title: "Coulomb friction at the joint, N·m (N for P); sign(0) = 0" },
+  // optional: an emptied field is the value it shows for an arm without it (none: 0, G: 1)
+  { key: "rotor.inertia", label: "Jm", unit: "kg m²", optional: true, title: "motor rotor inertia J_m (0 or empty: none); J_a = G² J_m" },
+  { key: "rotor.gear_ratio", label: "G", unit: "", empty: 1, optional: true, title: "gear ratio G, motor turns per joint turn (empty: 1)" },
+  { key: "friction.viscous", label: "b", unit: "N·m·s", optional: true, title: "viscous friction at the joint, N·m·s/rad (N·s/m for P; empty: 0)" },
+  { key: "friction.coulomb", label: "fc", unit: "N·m", optional: true, title: "Coulomb friction at the joint, N·m (N for P; empty: 0); sign(0) = 0" },
 ];
 
 const SYMMETRY_HELP = "declared symmetries of the link, comma-separated: com_on_z, Ixx=Iyy, " +
@@ -143,6 +144,7 @@ export function renderEditor(root, arm, commit) {
         onchange: (e) => edit((a) => {
           const j = a.joints[i];
           const text = e.target.value.trim();
+          if (column.optional && text === "") { setPath(j, column.key, column.empty ?? 0); return; }
           if (column.limit) {
             if (text === "") { j.limits = null; return; }
             if (!Array.isArray(j.limits)) j.limits = j.type === "P" ? [0, 0.5] : [-Math.PI, Math.PI];

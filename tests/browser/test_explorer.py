@@ -338,6 +338,23 @@ def test_an_emptied_field_is_named_not_read_as_zero(context, live_server):
     assert not page.errors
 
 
+def test_an_emptied_drive_field_is_its_default(context, live_server):
+    """The drive's fields are optional: emptied, one is what it shows for an arm without a
+    drive (J_m, b, f_c: 0; G: 1), not an error as an emptied mass is."""
+    page = open_page(context, live_server, "puma560", view=False)
+    for path, shown in (("joints.1.friction.viscous", "0"), ("joints.1.rotor.gear_ratio", "1"),
+                        ("joints.1.rotor.inertia", "0")):
+        edit_field(page, path, "")
+        page.wait_for_function(f"() => document.querySelector(\"[data-path='{path}']\").value"
+                               f" === '{shown}'", timeout=30_000)
+        assert page.get_attribute(f"[data-path='{path}']", "aria-invalid") != "true"
+        page.wait_for_function("([p, v]) => p.split('.').reduce((o, k) => o[k], JSON.parse("
+                               "sessionStorage.getItem('termscope.state.v1')).arm) === v",
+                               arg=[path, float(shown)], timeout=30_000)  # the arm edited
+    assert not page.query_selector("#validation .error")
+    assert not page.errors
+
+
 def test_reload_keeps_the_edited_arm_and_its_view_session(context, live_server):
     page = open_page(context, live_server, view=False)
     sid = page.get_attribute("#viser-frame", "data-session")

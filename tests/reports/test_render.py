@@ -318,3 +318,13 @@ def test_the_saving_time_reads_to_the_minute_in_utc() -> None:
     html = render_report({"id": "r1", "title": "t", "created": "2026-12-15 19:12:06.530819+01:00",
                           "arm": {}, "results": {}})
     assert "saved 2026-12-15 18:12 UTC" in html and "06.530819" not in html
+
+
+def test_the_threshold_reads_as_on_the_page():
+    """ε to 3 significant digits (the page's format.js epsilon): the slider's 0.011834 is
+    0.0118 in the heading, as in the page's plot titles the report draws."""
+    significance = {"threshold": 0.011834, "forces": [], "ranking": [],
+                    "simplified": {"kept": [], "dropped": []}}
+    page = render_report({"title": "t", "arm": _stanford(),
+                          "results": {"significance": significance}})
+    assert "threshold ε = 0.0118)" in page
