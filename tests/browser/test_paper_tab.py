@@ -89,16 +89,23 @@ def shot(page, artifacts, name: str) -> None:
     page.screenshot(path=str(artifacts / f"paper-{name}.png"))
 
 
-def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
+def _open_arm(browser, live_server, name: str):
+    """A 1400 × 900 page on the library arm ``name``, derived (the 3D view left out: not about
+    it): its context, page, the page's errors as they come, and the arm."""
     ctx = browser.new_context(viewport={"width": 1400, "height": 900})
-    ctx.route("**/viser/**", lambda route: route.abort())  # not about the 3D view
+    ctx.route("**/viser/**", lambda route: route.abort())
     page = ctx.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda error: errors.append(str(error)))
-    stanford = httpx.get(f"{live_server}/api/arms/stanford").json()
-    page.goto(f"{live_server}/?arm=stanford")
+    arm = httpx.get(f"{live_server}/api/arms/{name}").json()
+    page.goto(f"{live_server}/?arm={name}")
     page.wait_for_selector("body[data-ready='1']", timeout=30_000)
-    wait_done(page, stanford["name"])
+    wait_done(page, arm["name"])
+    return ctx, page, errors, arm
+
+
+def test_paper_walk_on_stanford_then_puma(browser, live_server, artifacts):
+    ctx, page, errors, stanford = _open_arm(browser, live_server, "stanford")
     page.click("nav.tabs [data-tab='paper']")
     assert page.get_attribute("#tab-button-paper", "aria-selected") == "true"
     assert page.is_visible("#tab-paper")
@@ -325,15 +332,7 @@ def test_step_5_on_a_motion_without_velocity_terms_says_so(browser, live_server)
     """The planar 2R arm's motion stretched → up (its default before) turns joint 1 alone with
     the arm stretched: centripetal and Coriolis are zero at every speed. Step 5 said "agrees …
     their share grows with speed" (0 → 0, "growing as the speed squared"); it says it cannot."""
-    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
-    ctx.route("**/viser/**", lambda route: route.abort())
-    page = ctx.new_page()
-    errors: list[str] = []
-    page.on("pageerror", lambda error: errors.append(str(error)))
-    planar = httpx.get(f"{live_server}/api/arms/planar_2r").json()
-    page.goto(f"{live_server}/?arm=planar_2r")
-    page.wait_for_selector("body[data-ready='1']", timeout=30_000)
-    wait_done(page, planar["name"])
+    ctx, page, errors, planar = _open_arm(browser, live_server, "planar_2r")
     page.click("nav.tabs [data-tab='analysis']")
     page.select_option("[data-motion='to']", "up")
     page.wait_for_function("() => window.termscope.state.motion.to === 'up'")
