@@ -18,11 +18,12 @@ import asyncio
 import itertools
 import os
 import signal
+import subprocess
 import tempfile
-import time
 
 import httpx
 
+from app.web.settings import Settings
 from benchmarks.bench_web import ARM, _load, fresh_motion
 from tests.web.helpers import free_port, start_server
 
@@ -37,6 +38,8 @@ def _setting(text: str) -> tuple[str, dict[str, str]]:
         variable, equals, value = assignment.partition("=")
         if not equals or not variable:
             raise argparse.ArgumentTypeError(f"{assignment!r}: expected VAR=value")
+        if variable.lower() not in Settings.model_fields:  # the settings ignore unknown names
+            raise argparse.ArgumentTypeError(f"{variable!r}: no such setting (app/web/settings.py)")
         environment[f"TERMSCOPE_{variable.upper()}"] = value
     if not name:
         raise argparse.ArgumentTypeError(f"{text!r}: expected name=VAR=value[,VAR=value…]")
@@ -44,15 +47,9 @@ def _setting(text: str) -> tuple[str, dict[str, str]]:
 
 
 def _ready(port: int) -> None:
-    """The first answer (the library's PUMA 560 derived), waiting for the server to start."""
-    for _ in range(240):
-        try:
-            httpx.post(f"http://127.0.0.1:{port}/api/significance", timeout=120,
-                       json={"arm": ARM, "motion": fresh_motion(0)}).raise_for_status()
-            return
-        except httpx.TransportError:
-            time.sleep(0.5)
-    raise RuntimeError(f"the server on port {port} did not answer")
+    """The first answer: the library's PUMA 560 derived (start_server waited for health)."""
+    httpx.post(f"http://127.0.0.1:{port}/api/significance", timeout=120,
+               json={"arm": ARM, "motion": fresh_motion(0)}).raise_for_status()
 
 
 def main() -> None:
@@ -62,8 +59,11 @@ def main() -> None:
                         help="name=VAR=value[,VAR=value…] (repeat for each setting)")
     parser.add_argument("--rounds", type=int, default=6)
     arguments = parser.parse_args()
+    names = [name for name, _ in arguments.setting]
+    if len(set(names)) < len(names):
+        parser.error(f"each setting needs a name of its own: {', '.join(names)}")
     counter = itertools.count(1)
-    servers: dict[str, tuple[int, object]] = {}
+    servers: dict[str, tuple[int, subprocess.Popen]] = {}
     with tempfile.TemporaryDirectory(prefix="termscope-bench-") as data:
         try:
             for index, (name, environment) in enumerate(arguments.setting):

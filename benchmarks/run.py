@@ -38,13 +38,23 @@ def _summary(area: str) -> str:
     return words.rstrip(".")
 
 
+class _Areas(argparse.RawDescriptionHelpFormatter):
+    """The help's list of areas, read only when the help is printed (a file that does not
+    parse then spoils the help, not a run of the other areas)."""
+
+    def add_text(self, text: str | None) -> None:
+        if text == "areas:":
+            text = "areas:\n" + "\n".join(f"  {area:10s} {_summary(area)}"
+                                          for area in bench_modules())
+        super().add_text(text)
+
+
 def _parser() -> argparse.ArgumentParser:
-    listing = "\n".join(f"  {area:10s} {_summary(area)}" for area in bench_modules())
     parser = argparse.ArgumentParser(
-        prog="python -m benchmarks.run", formatter_class=argparse.RawDescriptionHelpFormatter,
+        prog="python -m benchmarks.run", formatter_class=_Areas,
         description="Run the benchmarks of the areas named (all of them when none is): each "
                     "prints its figures, and PASS/FAIL against its goals.",
-        epilog=f"areas:\n{listing}")
+        epilog="areas:")
     parser.add_argument("areas", nargs="*", metavar="area", help="a benchmark area (below)")
     return parser
 

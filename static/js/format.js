@@ -12,8 +12,14 @@ export function fmt(value, digits = 4) {
 
 // The threshold ε, printed the same everywhere it is shown (the slider, the simplified model,
 // the plot titles, the comparison's cards, a report's plots): 3 significant digits.
+// ε as the saved report prints it too (app/reports/render.py _number, 3 digits): plain
+// decimals from 1e-4 (the slider's least) up, else Python's "%.3g" form (1e-05).
 export function epsilon(value) {
-  return fmt(value, 3);
+  if (typeof value !== "number" || !Number.isFinite(value) || value === 0) return fmt(value);
+  const rounded = Number(value.toPrecision(3));
+  if (Math.abs(value) >= 1e-4 && Math.abs(value) < 1e6) return String(rounded);
+  const [mantissa, exponent] = rounded.toExponential().split("e");
+  return `${mantissa}e${exponent[0] === "-" ? "-" : "+"}${exponent.replace(/^[+-]/, "").padStart(2, "0")}`;
 }
 
 export function pct(value) {

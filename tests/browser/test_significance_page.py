@@ -14,6 +14,7 @@ import httpx
 import numpy as np
 import pytest
 
+from app.reports.render import _number
 from tests.browser.test_explorer import open_page, run_analysis
 
 pytestmark = pytest.mark.browser
@@ -263,6 +264,16 @@ def shown_epsilons(page) -> dict[str, list[str]]:
                 (j) => found(document.querySelector('#plot-F' + j)?.layout?.title?.text)),
         };
     }""")
+
+
+def test_the_page_and_the_saved_report_print_a_threshold_alike(context, live_server):
+    """format.js epsilon and the report's heading (render.py _number, 3 digits) agree over the
+    slider's range and past it (they differed below 0.001: 5.00e-4 against 0.0005)."""
+    page = open_page(context, live_server, view=False)
+    values = [0.1, 0.0118, 0.00995, 0.01, 0.0005, 1e-4, 1.234e-5, 1e-5, 0.5]
+    printed = page.evaluate("(vs) => import('/js/format.js').then((m) => vs.map(m.epsilon))",
+                            values)
+    assert printed == [_number(v, 3) for v in values]
 
 
 def test_the_threshold_reads_the_same_everywhere(context, live_server):

@@ -87,4 +87,4 @@ def test_no_answer_within_the_limit_is_a_503_with_retry_after(monkeypatch) -> No
     start = next(message for message in sent if message["type"] == "http.response.start")
     assert start["status"] == 503
     assert (b"retry-after", b"2") in start["headers"]
-    assert all(gone.is_set() for gone in closed)
+    assert len(closed) == 1 and all(gone.is_set() for gone in closed)  # asked, then dropped

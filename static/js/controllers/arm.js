@@ -127,7 +127,9 @@ function armField({ path, msg }) {
   const parts = path.split(".");
   const at = parts.indexOf("joints");
   const tail = at >= 0 ? parts.slice(at) : parts.filter((p) => p !== "arm" && !/^(Arm|str)$/.test(p));
-  return { path: tail.join("."), msg: msg.replace(FILE_ANGLE, FIELD_ANGLE) };
+  // the editor's fields take degrees; a pose's value comes from a file, in radians
+  const inField = /^(joints\.|base\.rpy)/.test(tail.join("."));
+  return { path: tail.join("."), msg: inField ? msg.replace(FILE_ANGLE, FIELD_ANGLE) : msg };
 }
 
 function exportName(ext) {
