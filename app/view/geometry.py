@@ -197,8 +197,8 @@ def label_texts(magnitudes: np.ndarray, joint_types: str,
                 kind_labels: list[str]) -> list[list[str]]:
     """Each joint's label at each sample: its number, F_i with its unit and the largest term
     (what the bars show, in numbers): "J2 · F 38.4 N·m · gravity −30.1". No motion: "J2".
-    A joint no term loads at that sample has no largest term: "J2 · F 0 N·m" (it named the
-    first kind, "effective inertia 0", at rest in a pose gravity does not load)."""
+    A joint no term loads at that sample has no largest term: "J2 · F 0 N·m" (at rest in a
+    pose gravity does not load, every kind is 0)."""
     count, n, _ = magnitudes.shape
     if not np.any(magnitudes):
         return [[f"J{i + 1}" for i in range(n)]] * count

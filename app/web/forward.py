@@ -12,7 +12,9 @@ for a request of its own; the client's address goes along in X-Forwarded-For, wh
 takes from a loopback peer. No proxy of the environment (HTTP_PROXY) is used. A request to an
 owner being started again waits until it answers (a 404: the ids it held are gone); one that
 cannot connect, or gets no answer within HEADERS_WITHIN, is a 503 with Retry-After; one whose
-browser leaves first is dropped then. The HTTP client lives as long as the process.
+browser leaves first is dropped then (within milliseconds, before the owner has read it: a
+DELETE then never reaches it, as when the browser's own connection breaks). The HTTP client
+lives as long as the process.
 
 Hand-written (an ASGI middleware over httpx and websockets) because what routes here is the
 app's own id scheme, inside the app: a reverse proxy in front (deploy/'s nginx) does the same
