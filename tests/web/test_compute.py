@@ -9,6 +9,7 @@ import os
 import signal
 import time
 from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 import orjson
@@ -102,6 +103,14 @@ def _source(model):
     async def source():
         return model
     return source
+
+
+def _started_pool(processes: int, model) -> tuple[ComputePool, tuple[str, str], str, Any]:
+    """A started pool of ``processes`` compute processes (4 models each), the Stanford model's
+    key and arm JSON as the routes send them, and the source the pool takes the model from."""
+    pool = ComputePool(processes, model_cache=4)
+    pool.start()
+    return pool, ("symbolic", "stanford"), model.arm.model_dump_json(), _source(model)
 
 
 def test_a_killed_compute_process_costs_no_request(pool, stanford_model):
@@ -478,10 +487,7 @@ def test_answers_of_any_size_reach_their_own_requests(tasks, stanford_model):
 
 def test_a_process_killed_idle_is_replaced_and_the_other_keeps_its_task(tasks,
                                                                         stanford_model):
-    pool = ComputePool(2, model_cache=4)
-    pool.start()
-    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
-    model = _source(stanford_model)
+    pool, key, arm_json, model = _started_pool(2, stanford_model)
     quick = {"bytes": 5, "tag": "q"}
     try:
         async def one_killed_idle() -> tuple[bytes, int, int]:
@@ -508,9 +514,7 @@ def test_a_process_killed_idle_is_replaced_and_the_other_keeps_its_task(tasks,
 
 def test_a_process_whose_result_pipe_ends_is_killed_and_its_task_run_again(
         tasks, stanford_model, tmp_path):
-    pool = ComputePool(1, model_cache=4)
-    pool.start()
-    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    pool, key, arm_json, _ = _started_pool(1, stanford_model)
     [pid] = pool.pids()
     try:
         begin = time.monotonic()
@@ -529,10 +533,7 @@ def test_a_process_whose_result_pipe_ends_is_killed_and_its_task_run_again(
 
 
 def test_an_answer_written_whole_before_its_process_died_is_used(tasks, stanford_model):
-    pool = ComputePool(1, model_cache=4)
-    pool.start()
-    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
-    model = _source(stanford_model)
+    pool, key, arm_json, model = _started_pool(1, stanford_model)
     try:
         assert asyncio.run(pool.run("sized", key, arm_json, {"bytes": 2, "tag": "a"}, model)
                            ) == b"aa"  # the process has the model now
@@ -556,10 +557,7 @@ def test_an_answer_written_whole_before_its_process_died_is_used(tasks, stanford
 
 
 def test_a_task_past_the_time_limit_leaves_the_other_process_alone(tasks, stanford_model):
-    pool = ComputePool(2, model_cache=4)
-    pool.start()
-    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
-    model = _source(stanford_model)
+    pool, key, arm_json, model = _started_pool(2, stanford_model)
     try:
         async def warm() -> list[bytes]:  # both processes get the model (it takes a while)
             return await asyncio.gather(*(pool.run("slow", key, arm_json, {"sleep": 0.2},
@@ -588,10 +586,7 @@ def test_a_task_past_the_time_limit_leaves_the_other_process_alone(tasks, stanfo
 
 
 def test_stop_cancels_what_waits_and_ends_every_process(tasks, stanford_model):
-    pool = ComputePool(1, model_cache=4)
-    pool.start()
-    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
-    model = _source(stanford_model)
+    pool, key, arm_json, model = _started_pool(1, stanford_model)
 
     async def stopped() -> list[BaseException | bytes]:
         running = [asyncio.ensure_future(pool.run("slow", key, arm_json, {"sleep": 30},
@@ -619,9 +614,7 @@ def test_a_model_crosses_to_each_process_once(tasks, stanford_model, monkeypatch
     no request after the first two finds a process without it."""
     import pickle
 
-    pool = ComputePool(2, model_cache=4)
-    pool.start()
-    key, arm_json = ("symbolic", "stanford"), stanford_model.arm.model_dump_json()
+    pool, key, arm_json, _ = _started_pool(2, stanford_model)
     sends: list[tuple[int, bool]] = []
     send = pool._send
 
