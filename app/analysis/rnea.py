@@ -3,56 +3,76 @@
 The paper's closed form (Eq. 1) is one way to compute the joint forces; the other is the
 recursive Newton–Euler algorithm (Luh, Walker & Paul 1980), generated symbolically with the
 arm's numbers in place and every product with an exact 0 or ±1 dropped — the method behind
-SYMORO (Khalil & Kleinfinger 1987; Khalil & Creusot 1997). Each link i, in its DH frame i
-(A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i), R_i = Rz(θ_i) Rx(α_i)):
+SYMORO (Khalil & Kleinfinger 1987; Khalil & Creusot 1997).
 
-forward, from the base (ω_0 = ω̇_0 = 0, v̇_0 = −g, gravity as a base acceleration):
-    ω_i = R_iᵀ ω_{i−1} + u_i q̇_i                          (revolute; u_i = R_iᵀ z_{i−1})
+Every joint form the arm file accepts is one product A_i(q) = B_i · M(q_i + offset_i) · P_i
+(``app/dynamics/frames.py``): fixed factors B_i (translation t_B, rotation R_B), the motion M
+(Rz for R, Tz for P) and fixed factors P_i (t_P, R_P). Standard DH has B_i = I; modified DH
+P_i = Tz(d) (R) or I (P); URDF-style joints B_i = T(xyz) R(rpy) R₀, P_i = R₀ᵀ. Everything is
+written in link frame i, where the joint axis u_i = R_Pᵀ e_z and the arm from the joint's
+point o_J,i = o_{i−1} + t_B to o_i, r_i = R_Pᵀ t_P (+ u_i d_i for P), are constants, and
+R_iᵀ = R_Pᵀ Rz(q_i)ᵀ R_Bᵀ:
+
+forward, from the base (ω_0 = ω̇_0 = 0, v̇_0 = −ḡ, gravity in frame 0 as a base acceleration):
+    a_J = v̇_{i−1} + ω̇_{i−1} × t_B + ω_{i−1} × (ω_{i−1} × t_B)   (the joint point; 0 term in DH)
+    ω_i = R_iᵀ ω_{i−1} + u_i q̇_i                                  (revolute)
     ω̇_i = R_iᵀ ω̇_{i−1} + u_i q̈_i + (R_iᵀ ω_{i−1}) × u_i q̇_i
-    v̇_i = R_iᵀ v̇_{i−1} + ω̇_i × p_i + ω_i × (ω_i × p_i)     (+ 2 ω_i × u_i ḋ_i + u_i d̈_i)
+    v̇_i = R_iᵀ a_J + ω̇_i × r_i + ω_i × (ω_i × r_i)   (+ 2 ω_i × u_i ḋ_i + u_i d̈_i, prismatic)
     F_i = m_i v̇_i + ω̇_i × MS_i + ω_i × (ω_i × MS_i)
-    N_i = J_i ω̇_i + ω_i × (J_i ω_i) + MS_i × v̇_i
-backward, from the tip (f_{n+1} = n_{n+1} = 0):
-    f_i = F_i + R_{i+1} f_{i+1}
-    n_i = N_i + R_{i+1} n_{i+1} + p_i × f_i
+    N_i = J_i ω̇_i + ω_i × (J_i ω_i) + MS_i × v̇_i                  (about o_i)
+backward, from the tip (f_{n+1} = n_{n+1} = 0), with f'_{i+1} = R_{i+1} f_{i+1}:
+    f_i = F_i + f'_{i+1}
+    n_i = N_i + R_{i+1} n_{i+1} + t_B,i+1 × f'_{i+1} + r_i × f_i    (about o_J,i)
     F_i (the joint force) = u_i · n_i (revolute) or u_i · f_i (prismatic)
 then the drive's terms (``app/dynamics/actuators.py``): F_i += J_a,i q̈_i + b_i q̇_i +
-f_i sgn_i, sgn_i = sign(q̇_i), with the arm's numbers (none without a rotor or friction)
+f_i sgn_i, sgn_i = sign(q̇_i), with the arm's numbers (none without a rotor or friction).
 
-with p_i = R_iᵀ (o_i − o_{i−1}) = (a_i, d_i sin α_i, d_i cos α_i), u_i = (0, sin α_i, cos α_i),
-MS_i = m_i r̄_i the first moment and J_i the inertia about the frame origin (the inertial
-parameters in which the dynamics are linear, as the paper's pseudo-inertias J_i). Every
-nonzero, non-trivial component is named, so expressions stay small; code generation
-(``codegen.py``) then shares common subexpressions and counts with the same rules as the
-closed form (docs/operation-counts.md), and picks the cheaper program.
+MS_i = m_i r̄_i is the first moment and J_i the inertia about the frame origin (the inertial
+parameters in which the dynamics are linear, as the paper's pseudo-inertias J_i); a tool's are
+added to the last link's. ḡ is the gravity in frame 0 (``frames.gravity_in_base``: a base's
+rotation re-expresses the world's). Every nonzero, non-trivial component is named, so
+expressions stay small; code generation (``codegen.py``) then shares common subexpressions
+and counts with the same rules as the closed form (docs/operation-counts.md).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import symengine as se
 
-from app.dynamics.arm import Arm, Joint
-from app.dynamics.parameters import exact_trig
+from app.dynamics.arm import Arm, Joint, Payload
+from app.dynamics.frames import JointGeometry, arm_geometry, gravity_in_base, product
+from app.dynamics.parameters import joint_variable
 
 Vector = list[se.Basic]
+Matrix = list[list[se.Basic]]
+ZERO = se.Integer(0)
+_EXACT = 1e-15
+"""Entries of a fixed rotation within this of 0 or ±1 are exact: round-off of a product of
+exact factors (Rz(φ) Ry(ψ) Ry(−ψ) …) would otherwise cost multiplications by 1e-17."""
 
 
 def _number(value: float) -> se.Basic:
     """An exact 0 or ±1 (so products with them vanish or are free), else the float."""
-    if value == 0.0:
-        return se.Integer(0)
-    if value in (1.0, -1.0):
+    if value in (0.0, 1.0, -1.0):
         return se.Integer(int(value))
     return se.RealDouble(float(value))
 
 
-def _trig(angle: float) -> tuple[se.Basic, se.Basic]:
-    """(cos, sin) of a constant angle, exact at multiples of 90 degrees."""
-    exact = exact_trig(angle)
-    if exact is not None:
-        return se.Integer(exact[0]), se.Integer(exact[1])
-    return _number(float(np.cos(angle))), _number(float(np.sin(angle)))
+def _unit(value: float) -> se.Basic:
+    """An entry of a rotation or a unit axis: exact within :data:`_EXACT` of 0 or ±1."""
+    nearest = round(value)
+    return _number(float(nearest) if abs(value - nearest) <= _EXACT else value)
+
+
+def _vector(values, number=_number) -> Vector:
+    return [number(float(x)) for x in values]
+
+
+def _matrix(values: np.ndarray) -> Matrix:
+    return [[_unit(float(x)) for x in row] for row in values]
 
 
 def _cross(a: Vector, b: Vector) -> Vector:
@@ -71,8 +91,16 @@ def _dot(a: Vector, b: Vector) -> se.Basic:
     return se.Add(*[x * y for x, y in zip(a, b)])
 
 
-def _times(matrix: list[list[se.Basic]], v: Vector) -> Vector:
+def _times(matrix: Matrix, v: Vector) -> Vector:
     return [se.Add(*[matrix[r][k] * v[k] for k in range(3)]) for r in range(3)]
+
+
+def _transposed(matrix: Matrix) -> Matrix:
+    return [[matrix[c][r] for c in range(3)] for r in range(3)]
+
+
+def _is_zero(v: Vector) -> bool:
+    return all(x == 0 for x in v)
 
 
 class _Program:
@@ -102,66 +130,100 @@ def _worth_expanding(value: se.Basic) -> bool:
         and any(a.is_Number for a in value.args)
 
 
-def _rotation_transposed(cos: se.Basic, sin: se.Basic, cos_a: se.Basic, sin_a: se.Basic,
-                         v: Vector) -> Vector:
-    """R_iᵀ v = Rx(−α) Rz(−θ) v."""
-    x = cos * v[0] + sin * v[1]
-    y = -sin * v[0] + cos * v[1]
-    z = v[2]
-    return [x, cos_a * y + sin_a * z, -sin_a * y + cos_a * z]
+@dataclass(frozen=True)
+class _Link:
+    """Joint i's constants and variables in link frame i (the module docstring's names)."""
+
+    index: int
+    type: str
+    rotation_before: Matrix  # R_B
+    rotation_after: Matrix  # R_P
+    joint_point: Vector  # t_B, in frame i−1
+    axis: Vector  # u = R_Pᵀ e_z, in frame i
+    arm_to_origin: Vector  # r = R_Pᵀ t_P (+ u d_i for P), in frame i
+    cos: se.Basic  # C_i (R) or 1 (P)
+    sin: se.Basic  # S_i (R) or 0 (P)
+
+    def to_link(self, program: _Program, v: Vector, prefix: str) -> Vector:
+        """R_iᵀ v = R_Pᵀ Rz(q_i)ᵀ R_Bᵀ v: a vector of frame i−1 in frame i."""
+        v = self._named(program, _times(_transposed(self.rotation_before), v), prefix + "b")
+        v = [self.cos * v[0] + self.sin * v[1], -self.sin * v[0] + self.cos * v[1], v[2]]
+        return _times(_transposed(self.rotation_after), v)
+
+    def to_parent(self, program: _Program, v: Vector, prefix: str) -> Vector:
+        """R_i v = R_B Rz(q_i) R_P v: a vector of frame i in frame i−1."""
+        v = self._named(program, _times(self.rotation_after, v), prefix + "p")
+        v = [self.cos * v[0] - self.sin * v[1], self.sin * v[0] + self.cos * v[1], v[2]]
+        return _times(self.rotation_before, v)
+
+    def _named(self, program: _Program, v: Vector, prefix: str) -> Vector:
+        # a non-trivial fixed rotation's result is named, so the motion's products stay small
+        return program.vector(prefix, v) if any(x.is_Add for x in v) else v
 
 
-def _rotation(cos: se.Basic, sin: se.Basic, cos_a: se.Basic, sin_a: se.Basic, v: Vector
-              ) -> Vector:
-    """R_i v = Rz(θ) Rx(α) v."""
-    y = cos_a * v[1] - sin_a * v[2]
-    z = sin_a * v[1] + cos_a * v[2]
-    return [cos * v[0] - sin * y, sin * v[0] + cos * y, z]
+def _link(geometry: JointGeometry, joint: Joint, index: int) -> _Link:
+    before, after = product(geometry.before), product(geometry.after)
+    rotation_after = after[:3, :3]
+    axis = rotation_after.T @ np.array([0.0, 0.0, 1.0])
+    variable = joint_variable(index, joint, geometry.offset)
+    arm_to_origin = _vector(rotation_after.T @ after[:3, 3])
+    if geometry.type == "R":
+        cos, sin = variable.cos, variable.sin
+    else:
+        cos, sin = se.Integer(1), ZERO
+        arm_to_origin = _add(arm_to_origin, _scale(variable.length, _vector(axis, _unit)))
+    return _Link(index, geometry.type, _matrix(before[:3, :3]), _matrix(rotation_after),
+                 _vector(before[:3, 3]), _vector(axis, _unit), arm_to_origin, cos, sin)
+
+
+def inertial_parameters(joint: Joint, tool: Payload | None = None
+                        ) -> tuple[float, np.ndarray, np.ndarray]:
+    """(m, MS = m r̄, J about the frame origin) of link i, with the ``tool`` rigidly added."""
+    bodies = [(joint.mass, np.asarray(joint.com, float), joint.inertia.matrix())]
+    if tool is not None:
+        bodies.append((tool.mass, np.asarray(tool.com, float), tool.inertia.matrix()))
+    mass, first, inertia = 0.0, np.zeros(3), np.zeros((3, 3))
+    for m, com, about_com in bodies:
+        mass += m
+        first += m * com
+        inertia += about_com + m * (com @ com * np.eye(3) - np.outer(com, com))
+    return mass, first, inertia
 
 
 def rnea_expressions(arm: Arm) -> tuple[list[tuple[se.Symbol, se.Basic]], list[se.Basic]]:
     """(assignments, outputs F_1..F_n) of the recursive Newton–Euler inverse dynamics, in the
-    joint basis S_i, C_i (revolute), d_i (prismatic) and the rates qd_i, qdd_i."""
+    joint basis S_i, C_i (revolute), d_i (prismatic) and the rates qd_i, qdd_i, sgn_i."""
     n = arm.n
     program = _Program()
-    zero = se.Integer(0)
-    omega: Vector = [zero] * 3
-    omega_dot: Vector = [zero] * 3
-    accel: Vector = [_number(-g) for g in arm.gravity]
-    frames = []
-    forces: list[tuple[Vector, Vector]] = []
-    for i, joint in enumerate(arm.joints, start=1):
-        cos_a, sin_a = _trig(joint.alpha)
+    links = [_link(g, j, i) for i, (g, j) in enumerate(zip(arm_geometry(arm), arm.joints), 1)]
+    omega: Vector = [ZERO] * 3
+    omega_dot: Vector = [ZERO] * 3
+    accel: Vector = [_number(-g) for g in gravity_in_base(arm)]
+    wrenches: list[tuple[Vector, Vector]] = []
+    for link, joint in zip(links, arm.joints):
+        i, u, r = link.index, link.axis, link.arm_to_origin
         qd, qdd = se.Symbol(f"qd{i}"), se.Symbol(f"qdd{i}")
-        if joint.type == "R":
-            cos, sin = se.Symbol(f"C{i}"), se.Symbol(f"S{i}")
-            d = _number(joint.d)
-        else:
-            cos, sin = _trig(joint.theta)
-            d = se.Symbol(f"d{i}")
-        frames.append((cos, sin, cos_a, sin_a))
-        u = [zero, sin_a, cos_a]
-        p = [_number(joint.a), d * sin_a, d * cos_a]
-        rotated_omega = program.vector(f"wr{i}", _rotation_transposed(cos, sin, cos_a, sin_a,
-                                                                      omega))
-        rotated_omega_dot = _rotation_transposed(cos, sin, cos_a, sin_a, omega_dot)
-        rotated_accel = _rotation_transposed(cos, sin, cos_a, sin_a, accel)
-        if joint.type == "R":
+        t = link.joint_point
+        if not _is_zero(t):
+            accel = program.vector(f"aj{i}", _add(accel, _cross(omega_dot, t), _cross(
+                omega, program.vector(f"wt{i}", _cross(omega, t)))))
+        rotated_omega = program.vector(f"wr{i}", link.to_link(program, omega, f"wr{i}"))
+        rotated_omega_dot = link.to_link(program, omega_dot, f"wdr{i}")
+        rotated_accel = link.to_link(program, accel, f"ar{i}")
+        if link.type == "R":
             omega = program.vector(f"w{i}", _add(rotated_omega, _scale(qd, u)))
             omega_dot = program.vector(f"wd{i}", _add(
                 rotated_omega_dot, _scale(qdd, u), _scale(qd, _cross(rotated_omega, u))))
-            extra: Vector = [zero] * 3
+            extra: Vector = [ZERO] * 3
         else:
             omega, omega_dot = rotated_omega, program.vector(f"wd{i}", rotated_omega_dot)
             extra = _add(_scale(2 * qd, _cross(omega, u)), _scale(qdd, u))
         accel = program.vector(f"a{i}", _add(
-            rotated_accel, _cross(omega_dot, p), _cross(omega, program.vector(
-                f"wp{i}", _cross(omega, p))), extra))
-        mass = joint.mass
-        first = [_number(mass * c) for c in joint.com]
-        com = np.asarray(joint.com, float)
-        inertia = joint.inertia.matrix() + mass * (com @ com * np.eye(3) - np.outer(com, com))
-        J = [[_number(inertia[r][c]) for c in range(3)] for r in range(3)]
+            rotated_accel, _cross(omega_dot, r), _cross(omega, program.vector(
+                f"wp{i}", _cross(omega, r))), extra))
+        mass, first_moment, inertia = inertial_parameters(
+            joint, arm.tool if i == n else None)
+        first, J = _vector(first_moment), _matrix(inertia)
         omega_first = program.vector(f"wm{i}", _cross(omega, first))
         force = program.vector(f"F{i}", _add(_scale(_number(mass), accel),
                                              _cross(omega_dot, first),
@@ -169,25 +231,21 @@ def rnea_expressions(arm: Arm) -> tuple[list[tuple[se.Symbol, se.Basic]], list[s
         momentum = program.vector(f"Jw{i}", _times(J, omega))
         moment = program.vector(f"N{i}", _add(_times(J, omega_dot), _cross(omega, momentum),
                                               _cross(first, accel)))
-        forces.append((force, moment))
-        del p  # p is recomputed in the backward pass (it depends on d_i only)
-    outputs: list[se.Basic] = [zero] * n
-    f_next: Vector = [zero] * 3
-    n_next: Vector = [zero] * 3
+        wrenches.append((force, moment))
+    outputs: list[se.Basic] = [ZERO] * n
+    f_child: Vector = [ZERO] * 3  # f'_{i+1} = R_{i+1} f_{i+1}, in frame i
+    n_child: Vector = [ZERO] * 3  # R_{i+1} n_{i+1} + t_B,i+1 × f'_{i+1}
     for i in range(n, 0, -1):
-        joint = arm.joints[i - 1]
-        cos_a, sin_a = frames[i - 1][2], frames[i - 1][3]
-        d = _number(joint.d) if joint.type == "R" else se.Symbol(f"d{i}")
-        p = [_number(joint.a), d * sin_a, d * cos_a]
-        force, moment = forces[i - 1]
-        if i < n:
-            f_next = _rotation(*frames[i], f_next)
-            n_next = _rotation(*frames[i], n_next)
-        f_i = program.vector(f"f{i}", _add(force, f_next))
-        n_i = program.vector(f"n{i}", _add(moment, n_next, _cross(p, f_i)))
-        u = [zero, sin_a, cos_a]
-        outputs[i - 1] = _dot(u, n_i if joint.type == "R" else f_i) + _drive(joint, i)
-        f_next, n_next = f_i, n_i
+        link = links[i - 1]
+        force, moment = wrenches[i - 1]
+        f_i = program.vector(f"f{i}", _add(force, f_child))
+        n_i = program.vector(f"n{i}", _add(moment, n_child, _cross(link.arm_to_origin, f_i)))
+        outputs[i - 1] = (_dot(link.axis, n_i if link.type == "R" else f_i)
+                          + _drive(arm.joints[i - 1], i))
+        if i > 1:
+            f_child = program.vector(f"fc{i}", link.to_parent(program, f_i, f"fc{i}"))
+            n_child = _add(link.to_parent(program, n_i, f"nc{i}"),
+                           _cross(link.joint_point, f_child))
     return _live(program.assignments, outputs)
 
 
