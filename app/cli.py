@@ -304,7 +304,7 @@ def cmd_codegen(args: argparse.Namespace) -> dict[str, Any]:
         code = generate(model, lang=args.lang, function=args.function, description=description)
     result = {"code": code.code, "ops": code.ops, "lang": code.language,
               "outputs": code.outputs, "form": code.form, "alternatives": code.alternatives,
-              "error": code.error}
+              "error": code.error, "note": code.note}
     if choice is not None:
         result["choice"] = choice.as_dict()
     return result
@@ -463,8 +463,8 @@ def _ops_words(ops: dict[str, Any]) -> str:
     """The generated code's counts (mul/add/trig) under the vocabulary's row names, as the page
     and the report show them: the exact F in its cheaper form, the exact closed form when that
     is Newton–Euler, the simplified model."""
-    shown = ["exact", *(["exact_closed_form"] if ops.get("exact_form") == "rnea" else []),
-             "simplified"]
+    shown = ["exact", *(["exact_closed_form"] if ops.get("exact_form") == "rnea"
+                        and ops.get("exact_closed_form") else []), "simplified"]
     words = [f"{count_row_label(which, ops.get('exact_form'))} {ops[which]['mul']}/"
              f"{ops[which]['add']}/{ops[which]['trig']}" for which in shown]
     return "generated code, mul/add/trig: " + "; ".join(words)

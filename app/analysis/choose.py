@@ -16,11 +16,12 @@ then generated with the full search (a few percent fewer operations).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from app.analysis.codegen import build_program
+from app.analysis.codegen import build_program, force_program
 from app.analysis.error_bound import Box, ErrorBound, model_forces, peaks_over_box
 from app.analysis.motion import Samples
 from app.analysis.simplify import SimplifiedForces, simplified_error, simplify_at_threshold
@@ -42,13 +43,13 @@ class Candidate:
     """One threshold model tried: ε, its worst error and its (quick) operation count."""
 
     threshold: float
-    reduced: SimplifiedForces
-    error: ErrorBound
+    reduced: SimplifiedForces | None  # None: the exact model of a dense arm, not reduced
+    error: ErrorBound | None  # None: the exact model (error 0) not searched
     ops: dict[str, int]
 
     def as_dict(self) -> dict[str, Any]:
-        return {"threshold": self.threshold, "worst": self.error.worst,
-                "joint": self.error.joint, "ops": self.ops}
+        worst, joint = (self.error.worst, self.error.joint) if self.error else (0.0, None)
+        return {"threshold": self.threshold, "worst": worst, "joint": joint, "ops": self.ops}
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,8 @@ def choose_by_error(model: DerivedModel, samples: Samples, box: Box | None, targ
     ``samples`` without a box) is ≤ ``target`` (a fraction: 0.01 is 1 %)."""
     if not (isinstance(target, float | int) and math.isfinite(target) and 0 < target < 1):
         raise ChoiceError(("error",), "give a target error in (0, 1), e.g. 0.01 for 1 %")
+    if model.representation == "factored":  # no terms to drop: the exact model (a note)
+        return Choice(target, Candidate(0.0, None, None, force_program(model).ops.as_dict()))
     peaks = peaks_over_box(model_forces(model), box, samples) if box is not None else None
     names = [f"F{i}" for i in range(1, model.n + 1)]
     tried: list[Candidate] = []
@@ -83,6 +86,8 @@ def choose_by_error(model: DerivedModel, samples: Samples, box: Box | None, targ
         return tried[-1]
 
     exact = attempt(0.0)
+    # the exact model in its cheapest form (Newton–Euler on most arms), not its closed form
+    tried[0] = exact = dataclasses.replace(exact, ops=force_program(model).ops.as_dict())
     low, high = math.log(LOW), math.log(HIGH)
     if attempt(HIGH).error.worst > target and attempt(LOW).error.worst <= target:
         for _ in range(steps):

@@ -239,15 +239,36 @@ def _cost(program: Program) -> tuple[int, int]:
     return program.ops.mul + program.ops.add, program.ops.trig
 
 
+CLOSED_FORM_RATIO = 2
+"""The closed form is generated beside Newton–Euler only when F's expanded form has at most
+this many monomials per Newton–Euler operation: factoring and sharing never brought a library
+arm's closed form below 0.6 operations per monomial (docs/operation-counts.md), so past it
+the closed form cannot win, and factoring 10,000 monomials (iiwa7) costs seconds."""
+
+
+def _closed_form_may_win(model: DerivedModel, recursive: Program) -> bool:
+    """Whether the exact closed form is worth generating beside ``recursive``: the model is
+    expanded (a dense arm's factored functions are never expanded for code) and F has at most
+    :data:`CLOSED_FORM_RATIO` monomials per operation of Newton–Euler."""
+    if model.representation != "expanded":
+        return False
+    monomials = sum(len(p.args) if p.is_Add else int(p != 0) for p in force_polynomials(model))
+    return monomials <= CLOSED_FORM_RATIO * (recursive.ops.mul + recursive.ops.add)
+
+
 def _force_program(model: DerivedModel, kept_key: tuple | None, quick: bool) -> Program:
     kept = None
     if kept_key is not None:
         kept = [list(terms) for terms in kept_key]
-    polys = force_polynomials(model, kept)
-    closed = build_program(model, polys, [f"F{i}" for i in range(1, model.n + 1)], quick=quick)
     if kept is not None or not model.exact:  # only the closed form can drop terms
+        closed = build_program(model, force_polynomials(model, kept),
+                               [f"F{i}" for i in range(1, model.n + 1)], quick=quick)
         return replace(closed, alternatives={"lagrange": closed.ops.as_dict()})
     recursive = rnea_program(model)
+    if not _closed_form_may_win(model, recursive):
+        return replace(recursive, alternatives={"rnea": recursive.ops.as_dict()})
+    closed = build_program(model, force_polynomials(model),
+                           [f"F{i}" for i in range(1, model.n + 1)], quick=quick)
     alternatives = {"lagrange": closed.ops.as_dict(), "rnea": recursive.ops.as_dict()}
     best = min((closed, recursive), key=_cost)  # ties: the closed form, listed first
     return replace(best, alternatives=alternatives)
@@ -268,11 +289,11 @@ def force_program(model: DerivedModel, kept: list[list[Term]] | None = None, *,
 def exact_force_counts(model: DerivedModel, *, quick: bool = False) -> dict[str, Any]:
     """The exact F's generated-code counts as the answers carry them: ``exact`` (the cheaper
     of the closed form and Newton–Euler), ``exact_form`` (which), ``exact_closed_form`` (the
-    closed form's, Eq. 1: what a simplified model, terms dropped, is cut from)."""
+    closed form's, Eq. 1: what a simplified model, terms dropped, is cut from; None where it
+    was not generated, :func:`_closed_form_may_win`)."""
     exact = force_program(model, quick=quick)
-    counts = exact.ops.as_dict()
-    return {"exact": counts, "exact_form": exact.form,
-            "exact_closed_form": exact.alternatives.get("lagrange", counts)}
+    return {"exact": exact.ops.as_dict(), "exact_form": exact.form,
+            "exact_closed_form": exact.alternatives.get("lagrange")}
 
 
 def function_program(model: DerivedModel, name: str) -> Program:
@@ -393,6 +414,7 @@ class GeneratedCode:
     form: str = "lagrange"
     alternatives: dict[str, dict[str, int]] = field(default_factory=dict)
     error: dict | None = None  # a simplified model's worst error (error_bound.ErrorBound)
+    note: str = ""  # why the exact model was generated where a simplified one was asked for
 
 
 def generate(model: DerivedModel, *, lang: str = "c", function: str | None = None,

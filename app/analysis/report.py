@@ -33,7 +33,12 @@ from app.analysis.significance import (
     simplified_series,
     term_values,
 )
-from app.analysis.simplify import forces_accuracy, simplified_forces, simplify_forces
+from app.analysis.simplify import (
+    exact_instead,
+    forces_accuracy,
+    simplified_forces,
+    simplify_forces,
+)
 from app.dynamics.model import DerivedModel
 
 QUICK_SEARCH = {"count": 1000, "starts": 2}
@@ -72,7 +77,18 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
     elif threshold is not None:
         report["simplified"] = simplified_summary(model, tv, threshold, workspace, values, ops,
                                                   box, series)
+        counts = report["simplified"].get("ops")
+        if counts and _total(counts["simplified"]) >= _total(counts["exact"]):
+            # as `codegen --threshold` answers it (simplify.simplified_code)
+            report.setdefault("warnings", []).append(exact_instead(
+                f"the simplified model at threshold {threshold:g} costs "
+                f"{counts['simplified']['mul']} mul, {counts['simplified']['add']} add, no "
+                f"less than the exact model", counts) + " by `termscope codegen`")
     return report
+
+
+def _total(ops: dict[str, int]) -> int:
+    return ops["mul"] + ops["add"]
 
 
 def _errors(model: DerivedModel, values: dict | None, models: list[Forces],

@@ -26,6 +26,7 @@ import symengine as se
 
 from app.analysis.basis import Basis, bases
 from app.analysis.codegen import (
+    FORM_LABELS,
     GeneratedCode,
     build_program,
     exact_force_counts,
@@ -458,16 +459,45 @@ def error_text(error: ErrorBound) -> str:
             f"{where}{bound}")
 
 
+def exact_instead(why: str, exact: dict[str, Any]) -> str:
+    """The note of a simplified model that is not built or would cost no less than the exact
+    one: ``why``, then that the exact model is answered (error 0); ``exact``: the exact F's
+    counts as ``codegen.exact_force_counts`` gives them."""
+    ops = exact["exact"]
+    return (f"{why}: the exact model is generated instead ({ops['mul']} mul, {ops['add']} "
+            f"add, {FORM_LABELS[exact['exact_form']]}; error 0)")
+
+
 def simplified_code(model: DerivedModel, samples: Samples, threshold: float, *,
                     lang: str = "c", description: str = "", box: Box | None = None,
                     reduced: SimplifiedForces | None = None,
                     error: ErrorBound | None = None) -> GeneratedCode:
     """Generated code of the model at ``threshold`` (:func:`simplify_at_threshold`, or
     ``reduced`` if given), its header and ``error`` giving the worst error over ``box`` (or
-    along ``samples`` without a box)."""
+    along ``samples`` without a box).
+
+    Never costlier than the exact model: a dense arm (factored representation: its functions
+    are not expanded, so no terms can be dropped) and a simplified model whose program costs
+    at least the exact one's (mul + add; a many-joint arm, where Newton–Euler beats any closed
+    form) get the exact model, with a ``note`` saying why."""
+    if model.representation == "factored":
+        return _exact_code(model, lang, description, exact_instead(
+            f"no simplified model at threshold {threshold:g}: {model.representation_reason}",
+            exact_force_counts(model)))
     reduced = reduced or simplify_at_threshold(model, samples, threshold)
     error = error or simplified_error(model, reduced, samples, box)
     text = f"terms and sub-terms of share >= {threshold:g} kept; {error_text(error)}"
     code = generate(model, lang=lang, polynomials=reduced.polynomials, basis=reduced.basis,
                     description="; ".join(filter(None, [text, description])))
+    exact = exact_force_counts(model)
+    if code.ops["mul"] + code.ops["add"] >= exact["exact"]["mul"] + exact["exact"]["add"]:
+        return _exact_code(model, lang, description, exact_instead(
+            f"the simplified model at threshold {threshold:g} would cost {code.ops['mul']} "
+            f"mul, {code.ops['add']} add, no less than the exact model", exact))
     return dataclasses.replace(code, error=error.as_dict())
+
+
+def _exact_code(model: DerivedModel, lang: str, description: str, note: str
+                ) -> GeneratedCode:
+    code = generate(model, lang=lang, description="; ".join(filter(None, [note, description])))
+    return dataclasses.replace(code, note=note)

@@ -538,6 +538,9 @@ class Code(BaseModel):
     alternatives: dict[str, dict[str, int]] = Field(default_factory=dict, description=(
         "the operation counts of each form considered"))
     error: ModelError | None = None
+    note: str = Field(default="", description=(
+        "why the exact model was generated where a simplified one was asked for (a dense "
+        "arm, or a simplified model no cheaper than the exact one); empty otherwise"))
     choice: dict[str, Any] | None = Field(default=None, description=(
         "with a target error: the threshold chosen and every threshold model tried"))
 

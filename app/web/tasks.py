@@ -98,7 +98,7 @@ def codegen(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
         code = generate(model, lang=payload["lang"], function=payload.get("function"))
     return {"code": code.code, "ops": code.ops, "lang": code.language,
             "outputs": list(code.outputs), "form": code.form,
-            "alternatives": code.alternatives, "error": code.error,
+            "alternatives": code.alternatives, "error": code.error, "note": code.note,
             "choice": choice.as_dict() if choice is not None else None}
 
 

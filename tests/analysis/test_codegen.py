@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import shutil
-import subprocess
-import textwrap
 
 import numpy as np
 import pytest
-from generated_code import load_generated_python
+from generated_code import load_generated_python, run_generated_c
 from random_arms import random_arm
 
 from app.analysis.codegen import CodegenError, generate
@@ -28,33 +26,7 @@ def _samples(n: int, count: int, seed: int):
 
 
 def _run_c(code: str, n: int, outputs: int, q, qd, qdd, tmp_path) -> np.ndarray:
-    """Compile the generated C with gcc -O2 -Wall -Werror and run it on the samples."""
-    source = tmp_path / "forces.c"
-    main = textwrap.dedent(f"""
-        #include <stdio.h>
-        void termscope_forces(const double q[{n}], const double qd[{n}],
-                              const double qdd[{n}], double out[{outputs}]);
-        int main(void) {{
-            double q[{n}], qd[{n}], qdd[{n}], out[{outputs}];
-            while (1) {{
-                for (int i = 0; i < {n}; ++i) if (scanf("%lf", &q[i]) != 1) return 0;
-                for (int i = 0; i < {n}; ++i) if (scanf("%lf", &qd[i]) != 1) return 1;
-                for (int i = 0; i < {n}; ++i) if (scanf("%lf", &qdd[i]) != 1) return 1;
-                termscope_forces(q, qd, qdd, out);
-                for (int i = 0; i < {outputs}; ++i) printf("%.17g ", out[i]);
-                printf("\\n");
-            }}
-        }}
-    """)
-    source.write_text(code + main)
-    binary = tmp_path / "forces"
-    subprocess.run([GCC, "-std=c99", "-O2", "-Wall", "-Werror", str(source), "-o", str(binary),
-                    "-lm"], check=True, capture_output=True, text=True)
-    lines = [" ".join(f"{x:.17g}" for x in np.concatenate([a, b, c]))
-             for a, b, c in zip(q, qd, qdd)]
-    result = subprocess.run([str(binary)], input="\n".join(lines) + "\n", check=True,
-                            capture_output=True, text=True)
-    return np.array([[float(x) for x in line.split()] for line in result.stdout.splitlines()])
+    return run_generated_c(GCC, code, n, outputs, q, qd, qdd, tmp_path)
 
 
 def _relative_error(a: np.ndarray, b: np.ndarray) -> float:
