@@ -72,8 +72,9 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
         report["simplified"] = None
         report.setdefault("warnings", []).append(
             f"no simplified model at threshold {threshold:g}: {model.representation_reason}; "
-            f"the ranking is exact, but simplified code and its counts are not built for such "
-            f"arms yet (docs/dense-arms.md)")
+            f"the ranking is exact, but no terms are dropped from functions that are not "
+            f"expanded: code generation answers the exact model (Newton–Euler) for such arms "
+            f"(docs/dense-arms.md)")
     elif threshold is not None:
         report["simplified"] = simplified_summary(model, tv, threshold, workspace, values, ops,
                                                   box, series)

@@ -267,6 +267,13 @@ def simplify_report(model: DerivedModel, function: str | None, samples: Samples,
                        function_of_q(model, result.simplified), samples, box)
         return {"target_accuracy": accuracy, "samples": len(samples.q),
                 **_function_entry(model, result), "error": error}
+    if model.representation == "factored":
+        # every function would be expanded, which a dense arm's budget refuses for most: the
+        # error names the arm (the user gave no function), not an internal "function: D11"
+        raise FieldError(("arm",), f"{model.representation_reason}; its functions cannot "
+                         "all be simplified one by one: name one function (--function / "
+                         "\"function\"), or ask for the significance ranking or the exact "
+                         "code (Newton–Euler), which need no expansion")
     distinct = {}
     for indices, expr in model.functions():
         name = function_name(indices)
