@@ -156,7 +156,7 @@ def test_generated_code_of_urdf_robots_is_pinocchios(robot: str, lang: str,
 def test_the_comparison_catches_what_was_ignored(change: str, tmp_path: Path) -> None:
     """Negative controls: the generated code of the arm without its base's rotation, without
     its tool, or read in the other convention disagrees with the oracle of the arm itself."""
-    arm, rng = case_arm("modified", 4, 0)
+    arm, rng = case_arm("modified", 5, 1)
     assert arm.base is not None and arm.tool is not None and arm.convention == "modified"
     wrong = arm.model_copy(update={"base": None} if change == "base" else {"tool": None}
                            if change == "tool" else {"convention": "standard"})
