@@ -59,12 +59,21 @@ Symmetry = Literal["com_on_z", "Ixx=Iyy", "Iyy=Izz", "Ixx=Izz", "principal"]
 about the centre of mass are equal; ``principal`` the frame's axes are principal axes."""
 
 
+def _as_float(value: numbers.Real) -> float:
+    """``float(value)``, or ValueError for an integer past the float range (JSON's
+    ``1`` followed by 400 zeros is a Python int, which float() refuses with OverflowError)."""
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValueError("must be finite: the number is out of range") from None
+
+
 def parse_angle(value: Any) -> float:
     """An angle in radians from a number (radians) or text such as ``"-90deg"``."""
     if isinstance(value, bool):
         raise ValueError("expected a number or a string such as '90deg'")
     if isinstance(value, (int, float)):
-        number = float(value)
+        number = _as_float(value)
     elif isinstance(value, str):
         match = _ANGLE_TEXT.fullmatch(value)
         if not match:
@@ -83,9 +92,10 @@ def finite_number(value: Any) -> float:
     """A finite real number (numpy scalars included); booleans and numeric text are not."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise ValueError("expected a number")
-    if not math.isfinite(value):
+    number = _as_float(value)
+    if not math.isfinite(number):
         raise ValueError("must be finite")
-    return float(value)
+    return number
 
 
 def bounded(value: float) -> float:

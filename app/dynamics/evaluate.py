@@ -250,6 +250,9 @@ def check_samples(n: int, q, qd, qdd) -> tuple[np.ndarray, np.ndarray, np.ndarra
                                                  "text or booleans)")
         try:
             array = np.asarray(value, dtype=float)
+        except OverflowError:  # an integer past the float range (JSON's 1 and 400 zeros)
+            raise SampleError(("samples", name), "values must be finite: a number is out of "
+                                                 "range") from None
         except (TypeError, ValueError):
             raise SampleError(("samples", name), "expected a list of rows of numbers") from None
         if array.ndim == 1 and array.size == n:
