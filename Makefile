@@ -24,6 +24,15 @@ browser:
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq chromium >/dev/null; \
 	  else sudo apt-get update -qq && sudo apt-get install -y -qq chromium >/dev/null; fi; }
 
+# The page's pure modules (static/js) under node's built-in test runner: tests/js, no packages;
+# Debian's nodejs when node is missing.
+.PHONY: js-test
+js-test:
+	@command -v node >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq nodejs >/dev/null; \
+	  else sudo apt-get update -qq && sudo apt-get install -y -qq nodejs >/dev/null; fi; }
+	node --test tests/js/
+
 # Debian's PostgreSQL, Redis and nginx for the tests that start their own (tests/services.py;
 # nginx: tests/deploy). The tests run the programs themselves; on a machine with systemd,
 # Debian's nginx package also starts its own site on port 80 (`systemctl disable --now nginx`).

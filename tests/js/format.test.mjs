@@ -1,0 +1,142 @@
+// static/js/format.js: the numbers the page, its CSV downloads and a saved report print.
+// fmt and pct against values worked out by hand; epsilon against app/reports/render.py's
+// _number(v, 3), which its docstrings say it must agree with (fixtures/python_side.json);
+// shortestFloat32 against the decimals orjson writes in the list form of the same series.
+
+import assert from "node:assert/strict";
+import { describe, test } from "node:test";
+
+import { page, pythonSide } from "./page.mjs";
+
+const { csvNumber, epsilon, float32Digits, fmt, pct, shortestFloat32 } = await page("format.js");
+
+// every float32 series of the fixture: [values the decoder must give, the list form's numbers]
+const float32Series = pythonSide.series
+  .flatMap((c) => {
+    const packed = [].concat(c.packed);
+    const values = Array.isArray(c.packed) ? c.values : [c.values];
+    const listed = Array.isArray(c.packed) ? JSON.parse(c.list) : [JSON.parse(c.list)];
+    return packed.map((p, r) => ({ dtype: p.dtype, values: values[r], listed: listed[r], name: c.name }));
+  })
+  .filter((s) => s.dtype === "float32");
+
+describe("fmt", () => {
+  test("no value is a dash, text stays text, zero is 0", () => {
+    for (const missing of [null, undefined, NaN]) assert.equal(fmt(missing), "–");
+    assert.equal(fmt("n/a"), "n/a");
+    assert.equal(fmt(0), "0");
+    assert.equal(fmt(-0), "0"); // not "-0"
+  });
+
+  test("4 significant digits, trailing zeros dropped", () => {
+    assert.equal(fmt(1234.5678), "1235");
+    assert.equal(fmt(0.0015), "0.0015");
+    assert.equal(fmt(2.5), "2.5");
+    assert.equal(fmt(-3.14159), "-3.142");
+    assert.equal(fmt(2 / 3, 2), "0.67");
+  });
+
+  test("exponent form from 1e4 up and below 1e-3, with digits-1 decimals", () => {
+    assert.equal(fmt(12345.6), "1.235e+4");
+    assert.equal(fmt(-12345.6), "-1.235e+4");
+    assert.equal(fmt(0.000999), "9.990e-4");
+    assert.equal(fmt(1e-3), "0.001"); // the boundary itself is plain
+    // just under 1e4 rounds up to 10000 but stays plain (the test is on the unrounded value)
+    assert.equal(fmt(9999.9), "10000");
+  });
+});
+
+describe("epsilon", () => {
+  test("agrees with the report's _number(ε, 3) (app/reports/render.py)", () => {
+    const wrong = pythonSide.epsilon.filter(([v, text]) => epsilon(v) !== text)
+      .map(([v, text]) => `${v}: page ${epsilon(v)}, report ${text}`);
+    assert.deepEqual(wrong, []);
+    assert.ok(pythonSide.epsilon.length >= 20); // the fixture holds the cases, not an empty list
+  });
+
+  // Known disagreements, kept visible (todo: reported, never failing the run) until format.js
+  // or render.py changes: the fixture generator's EPSILON_DIFFERENCES says where and why.
+  test("agrees with the report at exact ties and just under 1e-4", { todo: "format.js epsilon and render._number differ" }, () => {
+    const wrong = pythonSide.epsilon_differences.filter(([v, text]) => epsilon(v) !== text)
+      .map(([v, text]) => `${v}: page ${epsilon(v)}, report ${text}`);
+    assert.deepEqual(wrong, []);
+  });
+
+  test("3 significant digits, the slider's range plain", () => {
+    assert.equal(epsilon(0.0123456), "0.0123");
+    assert.equal(epsilon(0.00999999), "0.01");
+    assert.equal(epsilon(0.0001), "0.0001");
+    assert.equal(epsilon(0.5), "0.5");
+  });
+
+  test("outside [1e-4, 1e6): Python's %.3g exponent, two digits at least; zero and no number as fmt", () => {
+    assert.equal(epsilon(1e-5), "1e-05");
+    assert.equal(epsilon(1.234e-5), "1.23e-05");
+    assert.equal(epsilon(-3.3e-7), "-3.3e-07");
+    assert.equal(epsilon(2.5e7), "2.5e+07");
+    assert.equal(epsilon(1.5e121), "1.5e+121");
+    assert.equal(epsilon(0), "0");
+    assert.equal(epsilon(null), "–");
+    assert.equal(epsilon(NaN), "–");
+    assert.equal(epsilon(Infinity), "Infinity");
+  });
+});
+
+test("pct: one decimal from 1 % up, two below; no value is a dash", () => {
+  assert.equal(pct(0.1234), "12.3 %");
+  assert.equal(pct(1), "100.0 %");
+  assert.equal(pct(0.005), "0.50 %");
+  assert.equal(pct(0.00004), "0.00 %");
+  assert.equal(pct(0), "0.00 %");
+  assert.equal(pct(null), "–");
+  assert.equal(pct(undefined), "–");
+});
+
+describe("shortestFloat32", () => {
+  test("gives the list form's decimal for every float32 the server packs", () => {
+    assert.ok(float32Series.length >= 5);
+    for (const s of float32Series) {
+      assert.deepEqual(s.values.map(shortestFloat32), s.listed, s.name);
+    }
+  });
+
+  test("a tie at the last digit goes to even, as orjson's Ryu does (not toPrecision's away from zero)", () => {
+    // 57.6015625 is a float32; 8 digits are the fewest that read back, and the 9th is a 5
+    assert.equal(shortestFloat32(57.6015625), 57.601562);
+    assert.equal(Number((57.6015625).toPrecision(8)), 57.601563); // what the tie code corrects
+    assert.equal(shortestFloat32(1425.15625), 1425.1562);
+    // an odd last digit is already what both round to
+    assert.equal(shortestFloat32(311.484375), 311.48438);
+  });
+
+  test("each result reads back to the same float32 and is no longer than 9 digits", () => {
+    for (const s of float32Series) {
+      for (const v of s.values) {
+        const short = shortestFloat32(v);
+        assert.equal(Math.fround(short), v);
+        assert.ok(String(Math.abs(short)).replace(/e.*$|\.|^0\.0*/g, "").length <= 9, `${v} → ${short}`);
+      }
+    }
+  });
+
+  test("a value that is not a float32, zero or not finite comes back as it is; csvNumber's text", () => {
+    assert.equal(shortestFloat32(0.1), 0.1); // a float64 only
+    assert.ok(Object.is(shortestFloat32(-0), -0));
+    assert.equal(shortestFloat32(Infinity), Infinity);
+    assert.ok(Number.isNaN(shortestFloat32(NaN)));
+    assert.equal(shortestFloat32("1.5"), "1.5");
+    assert.equal(csvNumber(Math.fround(0.1)), "0.1");
+    assert.equal(csvNumber(Math.fround(-2.5e-7)), "-2.5e-7");
+    assert.equal(csvNumber("F1 exact"), "F1 exact");
+  });
+});
+
+test("float32Digits: 9 significant digits of a float32, which read back to it; anything else as it is", () => {
+  assert.equal(float32Digits(Math.fround(0.1)), 0.100000001);
+  assert.equal(float32Digits(Math.fround(1 / 3)), 0.333333343);
+  for (const s of float32Series) for (const v of s.values) assert.equal(Math.fround(float32Digits(v)), v);
+  assert.equal(float32Digits(0.1), 0.1);
+  assert.equal(float32Digits(0), 0);
+  assert.equal(float32Digits(-Infinity), -Infinity);
+  assert.equal(float32Digits(null), null);
+});
