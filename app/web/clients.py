@@ -2,6 +2,9 @@
 
 A client is the request's peer host (``scope["client"]``). Not a cookie or a header id: a
 client that wants more than its share would drop or rotate one; its address it cannot choose.
+An IPv6 peer is its /64 (:func:`client_key`): one subscriber is given a whole /64 and may use
+any of its 2^64 addresses, so counting addresses would let one machine take every view session
+with 17 of them; an IPv4-mapped IPv6 address counts as its IPv4 address.
 Behind a reverse proxy the peer is the proxy: ``termscope serve`` and ``termscope view`` run
 uvicorn with its proxy headers on, which rewrites ``scope["client"]`` from X-Forwarded-For when
 the peer is in FORWARDED_ALLOW_IPS (default 127.0.0.1 and ::1; app/web/serve.py ``run``).
@@ -16,6 +19,8 @@ the request (and its threads, which copy the context).
 
 from __future__ import annotations
 
+import ipaddress
+from functools import lru_cache
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -23,12 +28,33 @@ from fastapi.responses import JSONResponse, Response
 
 from app.web.jobs import CURRENT_CLIENT, CURRENT_RECEIVE, ClientGoneError, TooManyJobsError
 
+IPV6_CLIENT_PREFIX = 64
+"""The IPv6 prefix one client holds (a subscriber's LAN: RFC 6177 gives each at least a /64)."""
+
+
+@lru_cache(maxsize=4096)
+def client_key(host: str) -> str:
+    """Who ``host`` (a peer address as the server gives it) is, for the per-client limits: an
+    IPv4 address as it is, an IPv6 address as its /64 (``2001:db8:1:2::/64``; an IPv4-mapped
+    one as its IPv4 address), anything else (a Unix socket's peer, a test client's name) as
+    it is."""
+    try:
+        address = ipaddress.ip_address(host.split("%", 1)[0])  # a zone index names no client
+    except ValueError:
+        return host
+    if isinstance(address, ipaddress.IPv6Address):
+        if address.ipv4_mapped is not None:
+            return str(address.ipv4_mapped)
+        return str(ipaddress.IPv6Network((address, IPV6_CLIENT_PREFIX), strict=False))
+    return str(address)
+
 
 def client_of(scope: Any) -> str:
-    """The client host of an ASGI scope (a Request or WebSocket works too)."""
+    """The client of an ASGI scope (a Request or WebSocket works too): :func:`client_key` of
+    its peer host."""
     scope = getattr(scope, "scope", scope)
     peer = scope.get("client")
-    return str(peer[0]) if peer else "unknown"
+    return client_key(str(peer[0])) if peer else "unknown"
 
 
 class ClientMiddleware:

@@ -355,6 +355,14 @@ class ModelService:
             self._memo_locks.pop(key, None)
         return found
 
+    def remembered(self, key: Hashable) -> Any:
+        """What :meth:`memo` or :meth:`remember` keeps under ``key``, or None."""
+        return self._memo.get(key)
+
+    def remember(self, key: Hashable, value: Any) -> None:
+        """Keep ``value`` under ``key`` (computed elsewhere: a job of the pool)."""
+        self._memo.put(key, value)
+
     def zeros(self, models: Models, mode: Mode) -> dict[str, ZeroInfo]:
         """classify_zeros of the arm's model in ``mode`` (paper, Eqs. 5, 6 and §3)."""
         model = models.model(mode)

@@ -1,6 +1,7 @@
 """Bad input as 422 with the field's ``loc``, too-large bodies as 413, a full queue as 503,
 a database that cannot answer as 503 (SQLAlchemy's DBAPIError: OperationalError,
-DatabaseError, ...), and anything else as 500 with an error id.
+DatabaseError, ...), a report past its size or a quota as 413, 429 or 507, and anything else
+as 500 with an error id.
 
 The body-size limit itself is FastAPI's (``FastAPI(max_body_size=...)``, Starlette's
 RequestBodyLimitMiddleware: Content-Length and the bytes actually streamed). When the bytes
@@ -31,16 +32,17 @@ from sqlalchemy.exc import DBAPIError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.dynamics.errors import FieldError
+from app.reports.store import ClientQuotaError, ReportRefusedError, ReportTooLargeError
 from app.web.engine import DerivationError
 from app.web.jobs import QueueFullError
-from app.web.schemas import ARM_TAGS
+from app.web.schemas import UNION_TAGS
 
 log = logging.getLogger(__name__)
 
 
 def _clean_loc(loc: tuple[Any, ...]) -> list[str | int]:
     return [item if isinstance(item, int) else str(item) for item in loc
-            if item not in ARM_TAGS]
+            if item not in UNION_TAGS]
 
 
 def _item(loc: list[str | int], msg: str, kind: str) -> dict[str, Any]:
@@ -157,6 +159,14 @@ def storage_reason(error: BaseException) -> str:
     return (str(original).splitlines() or ["unknown"])[0][:200]
 
 
+async def _report_refused(request: Request, error: ReportRefusedError) -> JSONResponse:
+    """A report past a bound of app/reports/store.py, nothing stored: 413 one report too
+    large, 429 this client's quota (delete some: no Retry-After), 507 the server's quota."""
+    status = 413 if isinstance(error, ReportTooLargeError) else \
+        429 if isinstance(error, ClientQuotaError) else 507
+    return JSONResponse({"detail": str(error)}, status_code=status)
+
+
 async def _internal(request: Request, error: Exception) -> JSONResponse:
     # Starlette's ServerErrorMiddleware calls this, then re-raises for the server to see.
     return internal_error(request, f"{type(error).__name__}: {error}", error)
@@ -170,4 +180,5 @@ def install_error_handlers(app: FastAPI) -> None:
     app.add_exception_handler(QueueFullError, _queue_full)
     app.add_exception_handler(DerivationError, _derivation)
     app.add_exception_handler(DBAPIError, _storage)
+    app.add_exception_handler(ReportRefusedError, _report_refused)
     app.add_exception_handler(Exception, _internal)

@@ -1,7 +1,11 @@
-"""The app's own ASGI middleware: security headers, the Origin check, UTF-8 bodies, and 500s
-that leave the connection usable (issue 11, rows 15 and the "Also" line; item 4's Origin).
+"""The app's own ASGI middleware: security headers, the Host allowlist, the Origin check, UTF-8
+bodies, one size cap for every JSON answer, and 500s that leave the connection usable.
 
-Hand-written because neither Starlette nor FastAPI ships these: Starlette has CORS (which
+The Host allowlist is Starlette's TrustedHostMiddleware (TERMSCOPE_ALLOWED_HOSTS,
+``Settings.hosts``), wrapped only to answer a refusal as JSON naming the setting: a page of a
+DNS-rebinding site (evil.example resolving to 127.0.0.1) sends ``Host: evil.example`` and an
+``Origin`` of evil.example, which the Origin check alone finds same-origin. The rest is
+hand-written because neither Starlette nor FastAPI ships it: Starlette has CORS (which
 *allows* cross-origin reads; it does not refuse cross-origin writes), TrustedHost and GZip.
 Each is a few lines of pure ASGI (no BaseHTTPMiddleware, which buffers streaming answers
 such as the derivation events).
@@ -10,15 +14,20 @@ such as the derivation events).
 from __future__ import annotations
 
 import codecs
+import logging
 from collections.abc import Awaitable, Callable, MutableMapping
 from typing import Any
 from urllib.parse import urlsplit
 
 from fastapi import HTTPException
+from starlette.datastructures import Headers
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.requests import Request
 from starlette.responses import JSONResponse
 
 from app.web.errors import internal_error
+
+log = logging.getLogger(__name__)
 
 Scope = MutableMapping[str, Any]
 Message = MutableMapping[str, Any]
@@ -138,6 +147,93 @@ class OriginCheck:
         await self.app(scope, receive, send)
 
 
+class AllowedHosts:
+    """Refuse (400, JSON naming TERMSCOPE_ALLOWED_HOSTS) a request or websocket whose Host is
+    not one of ``hosts``; Starlette's TrustedHostMiddleware decides, its plain-text refusal is
+    replaced by this one."""
+
+    def __init__(self, app: ASGIApp, hosts: list[str]) -> None:
+        self.app = app
+        self.allow_any = "*" in hosts
+        self.trusted = TrustedHostMiddleware(self._allowed, allowed_hosts=hosts,
+                                             www_redirect=False)
+
+    async def _allowed(self, scope: Scope, receive: Receive, send: Send) -> None:
+        scope["termscope.host_allowed"] = True
+        await self.app(scope, receive, send)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if self.allow_any or scope["type"] not in {"http", "websocket"}:
+            await self.app(scope, receive, send)
+            return
+
+        async def refusal_dropped(message: Message) -> None:
+            if scope.get("termscope.host_allowed"):
+                await send(message)
+
+        await self.trusted(scope, receive, refusal_dropped)
+        if not scope.get("termscope.host_allowed"):
+            host = Headers(scope=scope).get("host", "")
+            response = JSONResponse({"detail": f"Host {host[:100]!r} is not a name this server "
+                                               "answers to (TERMSCOPE_ALLOWED_HOSTS)"},
+                                    status_code=400)
+            await response(scope, receive, send)
+
+
+def _is_json(content_type: bytes) -> bool:
+    kind = content_type.split(b";")[0].strip().lower()
+    return kind == b"application/json" or (kind.startswith(b"application/")
+                                           and kind.endswith(b"+json"))
+
+
+class AnswerCap:
+    """Every JSON answer of known length passes here: one over ``max_bytes``
+    (TERMSCOPE_MAX_ANSWER_BYTES) is replaced, before any of it is sent, by a 422 naming the
+    limit. The routes that can tell sooner refuse sooner (app/web/limits.py, the compute
+    tasks, the expressions job), naming their field; this is the bound no route can miss.
+    Pages and files are not JSON answers: the report page is bounded by its stored report
+    (TERMSCOPE_MAX_REPORT_BYTES), the files by what is on disk."""
+
+    def __init__(self, app: ASGIApp, max_bytes: int) -> None:
+        self.app = app
+        self.max_bytes = max_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        refused = False
+
+        async def capped(message: Message) -> None:
+            nonlocal refused
+            if refused:  # the body of the answer refused: dropped
+                return
+            if message["type"] == "http.response.start":
+                length, kind = None, b""
+                for name, value in message.get("headers", []):
+                    if name.lower() == b"content-length":
+                        length = int(value)
+                    elif name.lower() == b"content-type":
+                        kind = value
+                if length is not None and length > self.max_bytes and _is_json(kind):
+                    refused = True
+                    await self._refuse(scope, receive, send, length)
+                    return
+            await send(message)
+
+        await self.app(scope, receive, capped)
+
+    async def _refuse(self, scope: Scope, receive: Receive, send: Send, length: int) -> None:
+        log.warning("answer of %d bytes to %s %s refused (TERMSCOPE_MAX_ANSWER_BYTES %d)",
+                    length, scope.get("method"), scope.get("path"), self.max_bytes)
+        loc = "body" if scope.get("method") in STATE_CHANGING else "path"
+        response = JSONResponse({"detail": [{
+            "loc": [loc], "type": "answer_too_large",
+            "msg": f"the answer is {length / 1e6:.3g} MB, over the limit of {self.max_bytes} "
+                   "bytes (TERMSCOPE_MAX_ANSWER_BYTES): ask for less"}]}, status_code=422)
+        await response(scope, receive, send)
+
+
 class Utf8Body:
     """Bodies must be UTF-8 (the contract): Python's json.loads also reads UTF-16 and
     UTF-32, which this refuses (a NUL byte or a byte that is not UTF-8), as 422 at
@@ -199,8 +295,13 @@ class InternalErrors:
 
 
 def install_middleware(app: Any) -> None:
-    """Add them in order: the headers outermost, so every answer carries them."""
+    """Add them in order: the headers outermost, so every answer carries them, then the Host
+    allowlist; the answer cap outside the 500s, so a 500 is checked too. Reads the limits from
+    ``app.state.settings``."""
+    settings = app.state.settings
     app.add_middleware(InternalErrors)
+    app.add_middleware(AnswerCap, max_bytes=settings.max_answer_bytes)
     app.add_middleware(Utf8Body)
     app.add_middleware(OriginCheck)
+    app.add_middleware(AllowedHosts, hosts=settings.hosts)
     app.add_middleware(SecurityHeaders)

@@ -26,6 +26,9 @@ QUINTIC_EXAMPLE = {"type": "quintic", "from": "home", "to": "reach", "duration":
 
 ARM_TAGS = ("arm-object", "arm-name")
 """Tags of the two arm forms; they appear in pydantic's error locations and are removed."""
+UNION_TAGS = (*ARM_TAGS, "thresholds-by-name", "thresholds-list", "thresholds-number")
+"""Every tag of a form of a field (the arm's, a report's thresholds'): removed from the
+error locations as the arm's are."""
 
 
 def _arm_form(value: Any) -> str:
@@ -372,6 +375,25 @@ class ReportResults(Loose):
     speeds: ReportSpeeds | None = None
 
 
+def _thresholds_form(value: Any) -> str:
+    if isinstance(value, dict):
+        return "thresholds-by-name"
+    return "thresholds-list" if isinstance(value, list) else "thresholds-number"
+
+
+Thresholds = Annotated[
+    Annotated[dict[Label, FiniteFloat | None], Field(max_length=100),
+              Tag("thresholds-by-name")]
+    | Annotated[list[FiniteFloat | None], Field(max_length=1000), Tag("thresholds-list")]
+    | Annotated[FiniteFloat, Tag("thresholds-number")],
+    Discriminator(_thresholds_form),
+    Field(description="the thresholds the results were computed with: a number, a list of "
+                      'numbers, or numbers by name ({"significance": 0.05}); numbers only '
+                      "(no booleans, no numeric text), null for none")]
+"""A report's thresholds, as the schema says them: strict, so ``false`` or ``"0.05"`` is
+refused (a strict number), not read as 0 or 0.05."""
+
+
 class ReportRequest(Strict):
     model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
         {"title": "Stanford arm, quintic", "arm": "stanford", "motion": QUINTIC_EXAMPLE,
@@ -381,7 +403,7 @@ class ReportRequest(Strict):
     arm: ArmRef
     mode: Mode = "numeric"
     motion: dict[str, Any] | None = None
-    thresholds: dict[str, Any] | list[Any] | float | None = None
+    thresholds: Thresholds | None = None
     results: ReportResults = Field(default_factory=ReportResults)
 
 
@@ -478,7 +500,7 @@ class CodegenRequest(Strict):
     lang: Literal["c", "python", "latex", "matlab"] = "c"
     function: FunctionName | None = None
     threshold: Share | None = None
-    error: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False, description=(
+    error: Annotated[float, Field(gt=0, lt=1, strict=True, allow_inf_nan=False, description=(
         "a target worst error (0.01: 1 %): the fewest-operation threshold model within it "
         "over the workspace box (app.analysis.choose)"))] | None = None
     motion: MotionDoc | None = None

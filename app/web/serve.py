@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import resource
 import signal
 import socket
 import sys
@@ -25,11 +26,39 @@ from sqlalchemy.exc import SQLAlchemyError
 
 from app.web.main import create_app
 from app.web.processes import listen, serve_processes
+from app.web.protocol import bounded_protocol
 from app.web.settings import Settings
 
-UVICORN_OPTIONS: dict[str, Any] = {"proxy_headers": True, "limit_concurrency": None,
-                                   "timeout_keep_alive": 5}
-"""How both commands run uvicorn (``run``) and each process of ``--http-processes`` does."""
+FD_RESERVE = 256
+"""File descriptors a process needs beside its connections: the database, the worker and
+compute processes' pipes, the 3D view's server, log files."""
+
+
+def uvicorn_options(settings: Settings) -> dict[str, Any]:
+    """How both commands run uvicorn (``run``) and each process of ``--http-processes`` does:
+    proxy headers on, and the connection bounds of docs/security.md (app/web/protocol.py:
+    idle connections closed, request heads bounded in time and bytes, connections capped)."""
+    return {"proxy_headers": True,
+            "http": bounded_protocol(head_timeout=settings.head_timeout_seconds,
+                                     max_head_bytes=settings.max_header_bytes,
+                                     retry_after=settings.retry_after),
+            "timeout_keep_alive": settings.keep_alive_seconds,
+            "limit_concurrency": settings.max_connections,
+            "h11_max_incomplete_event_size": settings.max_header_bytes}
+
+
+def ensure_descriptors(settings: Settings) -> None:
+    """Raise this process's soft limit of open files to hold TERMSCOPE_MAX_CONNECTIONS
+    connections and :data:`FD_RESERVE` more (up to the hard limit); StartupError naming the
+    setting when the hard limit is lower."""
+    needed = settings.max_connections + FD_RESERVE
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if soft != resource.RLIM_INFINITY and soft < needed:
+        if hard != resource.RLIM_INFINITY and hard < needed:
+            raise StartupError(f"setting TERMSCOPE_MAX_CONNECTIONS: {settings.max_connections} "
+                               f"connections and {FD_RESERVE} more files need {needed} open "
+                               f"files; this process may open {hard} (ulimit -Hn)")
+        resource.setrlimit(resource.RLIMIT_NOFILE, (needed, hard))
 
 M_ARENA_MAX = -8  # glibc's mallopt parameter (malloc.h)
 MALLOC_ARENAS = 2
@@ -85,7 +114,8 @@ def read_settings(**overrides: object) -> Settings:
     except ValidationError as error:
         first = error.errors()[0]
         name = "TERMSCOPE_" + "_".join(str(part) for part in first["loc"]).upper()
-        raise StartupError(f"setting {name}: {first['msg']}") from None
+        message = str(first["msg"]).removeprefix("Value error, ")
+        raise StartupError(f"setting {name}: {message}") from None
 
 
 def build_app(**overrides: object) -> tuple[FastAPI, Settings]:
@@ -116,9 +146,12 @@ def serve(host: str | None = None, port: int | None = None,
     overrides: dict[str, object] = {} if workers is None else {"compute_workers": workers}
     if http_processes is not None:
         overrides["http_processes"] = http_processes
+    if host:  # the bound host is one the Host header may name (TERMSCOPE_ALLOWED_HOSTS)
+        overrides["host"] = host
     settings = read_settings(**overrides)
     host = host or settings.host
     port = settings.port if port is None else port
+    ensure_descriptors(settings)
     if settings.http_processes > 1:
         _check_data_dir(settings)
         try:
@@ -156,14 +189,16 @@ def serve_one(public: socket.socket, private: socket.socket, overrides: dict[str
         sys.exit(2)
     threading.Thread(target=_stop_with, args=(os.getppid(),), daemon=True,
                      name="termscope-parent").start()
-    uvicorn.Server(uvicorn.Config(app, **UVICORN_OPTIONS)).run(sockets=[public, private])
+    uvicorn.Server(uvicorn.Config(app, **uvicorn_options(app.state.settings))).run(
+        sockets=[public, private])
 
 
 def run(app: FastAPI, host: str, port: int) -> None:
-    """uvicorn as both commands run it. Its proxy headers are on (its default): X-Forwarded-For
-    and X-Forwarded-Proto are read from the peers in FORWARDED_ALLOW_IPS (default 127.0.0.1
-    and ::1, a proxy on this machine), so the per-client limits see the real client."""
-    uvicorn.run(app, host=host, port=port, **UVICORN_OPTIONS)
+    """uvicorn as both commands run it (:func:`uvicorn_options`, from the app's settings). Its
+    proxy headers are on (its default): X-Forwarded-For and X-Forwarded-Proto are read from
+    the peers in FORWARDED_ALLOW_IPS (default 127.0.0.1 and ::1, a proxy on this machine), so
+    the per-client limits see the real client."""
+    uvicorn.run(app, host=host, port=port, **uvicorn_options(app.state.settings))
 
 
 def view(host: str = "127.0.0.1", port: int = 8001) -> None:
@@ -171,5 +206,6 @@ def view(host: str = "127.0.0.1", port: int = 8001) -> None:
     TERMSCOPE_VIEW_* settings and TERMSCOPE_NODE from the environment."""
     from app.view.standalone import create_view_app
 
-    settings = read_settings()
+    settings = read_settings(host=host)
+    ensure_descriptors(settings)
     run(create_view_app(settings), host, port)

@@ -19,6 +19,21 @@ from app.web.ids import NODE
 ROOT = Path(__file__).resolve().parents[2]
 
 
+MIN_ADMIN_TOKEN = 32
+"""Characters of TERMSCOPE_ADMIN_TOKEN at least (the owner tokens have 43)."""
+LOOPBACK_HOSTS = ("localhost", "127.0.0.1", "[::1]")
+"""Host names a server on this machine is reached by, allowed by default (an IPv6 literal in
+brackets, as the Host header writes it)."""
+REPORT_ANSWER_MARGIN = 4096
+"""Bytes a report's answer (GET /api/reports/<id>) may have beyond its stored document: its
+id, title and time."""
+
+
+def split_hosts(value: str) -> list[str]:
+    """``"a.example, *.b.example"`` as ``["a.example", "*.b.example"]`` (lower case)."""
+    return [item.strip().lower() for item in value.split(",") if item.strip()]
+
+
 def cores() -> int:
     """The cores this process may run on."""
     try:
@@ -57,7 +72,22 @@ class Settings(BaseSettings):
     max_samples: int = Field(default=20_000, ge=2)  # per motion, workspace or evaluate
     max_answer_bytes: int = Field(default=16_000_000, ge=10_000)  # one JSON answer
     answer_cache_bytes: int = Field(default=64_000_000, ge=0)  # the answers kept, in all
-    admin_token: str | None = Field(default=None, min_length=16)  # lists every report
+    # reports (app/reports/store.py): one report's stored JSON, and the bytes of reports one
+    # client (app/web/clients.py) and everyone may keep; 0: no quota
+    max_report_bytes: int = Field(default=12_000_000, ge=1_000)
+    report_bytes_per_client: int = Field(default=64_000_000, ge=0)
+    report_bytes_total: int = Field(default=2_000_000_000, ge=0)
+    # lists every report; 32 printable characters at least (no spaces: headers strip them)
+    admin_token: str | None = None
+    # the Host names this server answers to ("a.example,*.b.example"; "*": any): a page of a
+    # DNS-rebinding site names its own host. Empty: the loopback names and TERMSCOPE_HOST
+    allowed_hosts: str = ""
+    # uvicorn, served directly (app/web/protocol.py): seconds an idle connection is kept, a
+    # request head may take, its bytes, and the connections held at once (past it: 503)
+    keep_alive_seconds: float = Field(default=5.0, gt=0, le=300)
+    head_timeout_seconds: float = Field(default=10.0, gt=0, le=300)
+    max_header_bytes: int = Field(default=32_768, ge=1024, le=1_048_576)
+    max_connections: int = Field(default=512, ge=8, le=65_536)
     # compute processes for the numeric analyses (app.web.compute): None one per core, 0 in
     # the server process (threads); `termscope serve --workers N` sets it too
     compute_workers: int | None = Field(default=None, ge=0, le=64)
@@ -96,6 +126,37 @@ class Settings(BaseSettings):
             raise ValueError(f"{value[:40]!r}: a node name is 1 to 16 characters of a-z and 0-9")
         return value
 
+    @field_validator("admin_token", mode="before")
+    @classmethod
+    def _strong_admin_token(cls, value: Any) -> Any:
+        """None or "" (no admin); else 32 characters or more, visible ASCII only: a token of
+        spaces could never be presented (headers are stripped) and would silently disable the
+        admin, a short one can be guessed."""
+        if value is None or value == "":
+            return None
+        if not isinstance(value, str):
+            return value  # pydantic's own error (a string is expected)
+        if not value.strip():
+            raise ValueError("the admin token is only whitespace; set a random one of 32 "
+                             "characters or more (or leave it unset: no admin)")
+        if any(not 0x21 <= ord(char) <= 0x7E for char in value):
+            raise ValueError("the admin token holds spaces or characters that are not visible "
+                             "ASCII; a header cannot carry them as they are")
+        if len(value) < MIN_ADMIN_TOKEN:
+            raise ValueError(f"the admin token has {len(value)} characters; at least "
+                             f"{MIN_ADMIN_TOKEN} (e.g. python -c 'import secrets; "
+                             "print(secrets.token_urlsafe(32))')")
+        return value
+
+    @field_validator("allowed_hosts")
+    @classmethod
+    def _host_patterns(cls, value: str) -> str:
+        for pattern in split_hosts(value):
+            if pattern != "*" and ("*" in pattern[1:] or (pattern.startswith("*")
+                                                          and not pattern.startswith("*."))):
+                raise ValueError(f"{pattern[:80]!r}: a host, '*.domain' or '*'")
+        return value
+
     @model_validator(mode="after")
     def _queue_needs_redis(self) -> Settings:
         if self.job_queue == "rq" and not self.redis_url:
@@ -111,6 +172,32 @@ class Settings(BaseSettings):
                     {"termscope_derivation_workers", "termscope_workers"}}
             data["derivation_workers"] = data.pop("workers")
         return data
+
+    @property
+    def hosts(self) -> list[str]:
+        """The Host names answered (Starlette's TrustedHostMiddleware patterns):
+        ``allowed_hosts``, or by default the loopback names and ``host`` when it names one
+        address (not 0.0.0.0 or ::, which name every address)."""
+        given = split_hosts(self.allowed_hosts)
+        if given:
+            return given
+        hosts = list(LOOPBACK_HOSTS)
+        bound = self.host.strip("[]").lower()
+        if ":" in bound:  # an IPv6 literal
+            bound = f"[{bound}]"
+        if bound and bound not in {"0.0.0.0", "[::]"} and bound not in hosts:
+            hosts.append(bound)
+        return hosts
+
+    @property
+    def report_bytes_limit(self) -> tuple[int, str]:
+        """The bytes one stored report may have, and the setting that decides it: a report is
+        read back as one answer, so it stays ``REPORT_ANSWER_MARGIN`` below the answer cap."""
+        under_answer = self.max_answer_bytes - REPORT_ANSWER_MARGIN
+        if under_answer < self.max_report_bytes:
+            return under_answer, (f"TERMSCOPE_MAX_ANSWER_BYTES less {REPORT_ANSWER_MARGIN}: "
+                                  "a report is read back as one answer")
+        return self.max_report_bytes, "TERMSCOPE_MAX_REPORT_BYTES"
 
     @property
     def peer_ports(self) -> dict[str, int]:

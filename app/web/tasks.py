@@ -20,6 +20,7 @@ from app.dynamics.errors import FieldError
 from app.dynamics.model import derive, numeric_model, with_arm
 from app.dynamics.summary import describe_model
 from app.dynamics.zeros import classify_zeros, without_symmetries
+from app.web.printed import print_functions
 
 Progress = Callable[[float, str], None]
 
@@ -102,8 +103,21 @@ def codegen(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
             "choice": choice.as_dict() if choice is not None else None}
 
 
-TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {"derivation": derivation,
-                                                                "codegen": codegen}
+def expressions(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """The functions ``names`` of the model in ``payload`` printed (app/web/printed.py), at
+    most ``max_bytes`` of them with the ``used`` bytes already printed (TooLargeError at
+    ``loc`` past it, naming ``setting``). Printing a 7-joint arm's functions takes minutes of
+    symengine and SymPy work holding the GIL: it runs here, under the job time limit."""
+    printed = print_functions(payload["model"], list(payload["names"]),
+                              max_bytes=payload["max_bytes"], loc=tuple(payload["loc"]),
+                              setting=payload["setting"], used=payload.get("used", 0),
+                              progress=progress)
+    progress(1.0, "printed")
+    return printed
+
+
+TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {
+    "derivation": derivation, "codegen": codegen, "expressions": expressions}
 
 
 def worker_main(conn: Any) -> None:

@@ -1,23 +1,26 @@
-"""Plain-data views of a model that several routes and the reports share."""
+"""Plain-data views of a model that several routes and the reports share.
+
+The printed functions (POST /api/expressions, a report's equations) are printed in a job of
+the pool (app/web/printed.py: under the job time limit, bounded in bytes) and memoised here.
+"""
 
 from __future__ import annotations
 
 from typing import Any
 
-from app.dynamics.collect import collect_on_parameters
-from app.dynamics.errors import FieldError
+from starlette.concurrency import run_in_threadpool
+
+from app.dynamics.errors import FieldError, Loc
 from app.dynamics.model import (
-    DerivedModel,
     canonical_function_name,
     function_name,
     parse_function_name,
 )
 from app.dynamics.paper import paper_applies, paper_check
-from app.dynamics.printing import as_latex, as_mathml, as_text
-from app.dynamics.summary import function_ops
 from app.dynamics.vocabulary import Mode
 from app.dynamics.zeros import ZeroInfo, zero_names
-from app.web.engine import Models, ModelService, values_key
+from app.web.engine import DerivationError, Models, ModelService, values_key, wait
+from app.web.printed import printed_size
 
 
 def zero_table(info: dict[str, ZeroInfo], joint_types: str | None = None) -> dict[str, Any]:
@@ -50,58 +53,98 @@ def function_names(models: Models, names: list[str] | None, field: str = "functi
     return list(dict.fromkeys(names))
 
 
-def expression(engine: ModelService, models: Models, mode: Mode, name: str,
-               zeros: dict[str, ZeroInfo]) -> dict[str, Any]:
-    """One function as text, LaTeX and MathML, with its zero class and op counts (memoised)."""
-    model = models.model(mode)
-    # D21 is D12, D132 is D123: printed once
-    same = canonical_function_name(parse_function_name(name, models.arm.n))
-    key = ("expression", mode, engine.structure(models.arm),
-           values_key(models.arm) if mode == "numeric" else "", same)
-
-    def compute() -> dict[str, Any]:
-        expr = model.function(name)
-        return {"text": as_text(expr), "latex": as_latex(expr), "mathml": as_mathml(expr),
-                "collected": collected_form(model, expr), "ops": function_ops(model, expr)}
-
-    printed = engine.memo(key, compute)
-    info = zeros[name]
-    return {**printed, "zero": info.zero, "class": info.kind, "reason": info.reason}
+def _printed_key(engine: ModelService, models: Models, mode: Mode, name: str) -> tuple:
+    """The memo key of a printed function: D21 is D12, D132 is D123 (printed once); in
+    symbolic mode the same for every arm of the structure."""
+    return ("expression", mode, engine.structure(models.arm),
+            values_key(models.arm) if mode == "numeric" else "", name)
 
 
-def collected_form(model: DerivedModel, expr: Any) -> dict[str, Any]:
-    """The function collected on the model's parameter symbols (app.dynamics.collect)."""
-    form = collect_on_parameters(expr, model.variables, model.params.symbols)
-    return {"text": form.as_text(), "latex": form.as_latex(), "mathml": form.as_mathml(),
-            "groups": form.mathml_pieces(), "terms": form.size}
+def canonical(models: Models, name: str) -> str:
+    """The name a function is printed under (D21 as D12, D132 as D123: the same function)."""
+    return canonical_function_name(parse_function_name(name, models.arm.n))
 
 
-def expressions(engine: ModelService, models: Models, mode: Mode, names: list[str] | None
-                ) -> dict[str, dict[str, Any]]:
-    """Several functions by name (all when ``names`` is None)."""
+async def printed(engine: ModelService, models: Models, mode: Mode, names: list[str], *,
+                  max_bytes: int, loc: Loc, setting: str) -> dict[str, dict[str, Any]]:
+    """Each function of ``names`` (canonical names) printed (app/web/printed.py): those
+    printed before from the memo, the others in one job of the pool, under the job time limit
+    (TERMSCOPE_JOB_TIME_LIMIT), which stops once they pass ``max_bytes`` (TooLargeError at
+    ``loc`` naming ``setting``). A FieldError at ``loc`` when the time limit stops it."""
+    found: dict[str, dict[str, Any]] = {}
+    missing: list[str] = []
+    used = 0
+    for name in dict.fromkeys(names):
+        entry = engine.remembered(_printed_key(engine, models, mode, name))
+        if entry is None:
+            missing.append(name)
+        else:
+            found[name] = entry
+            used += printed_size(entry)
+    if not missing:
+        return found
+    structure = engine.structure(models.arm)
+    values = values_key(models.arm) if mode == "numeric" else ""
+    job = engine.pool.submit("expressions", {
+        "model": models.model(mode), "names": missing, "max_bytes": max_bytes,
+        "loc": loc, "setting": setting, "used": used},
+        key=("expressions", mode, structure, values, tuple(missing), max_bytes))
+    try:
+        await wait(job)
+    except DerivationError:
+        if job.input_error is not None:  # too large (TooLargeError), or a bad name
+            raise job.input_error from None
+        if job.error and "time limit" in job.error:
+            raise FieldError(loc, (
+                f"printing {len(missing)} functions stopped: the time limit of "
+                f"{engine.pool.time_limit:g} s (TERMSCOPE_JOB_TIME_LIMIT) was reached; ask "
+                "for fewer functions" + (", or numeric mode" if mode == "symbolic" else "")
+                )) from None
+        raise
+    for name, entry in job.result.items():
+        engine.remember(_printed_key(engine, models, mode, name), entry)
+        found[name] = entry
+    return found
+
+
+async def expressions(engine: ModelService, models: Models, mode: Mode, names: list[str] | None,
+                      *, max_bytes: int) -> dict[str, dict[str, Any]]:
+    """Several functions by name (all when ``names`` is None) as text, LaTeX and MathML with
+    their zero class and op counts; TooLargeError at ``functions`` once the printed functions
+    pass ``max_bytes`` (TERMSCOPE_MAX_ANSWER_BYTES)."""
     chosen = function_names(models, names)
-    zeros = engine.zeros(models, mode)
-    return {name: expression(engine, models, mode, name, zeros) for name in chosen}
+    zeros = await run_in_threadpool(engine.zeros, models, mode)
+    same = {name: canonical(models, name) for name in chosen}
+    done = await printed(engine, models, mode, list(same.values()), max_bytes=max_bytes,
+                         loc=("functions",), setting="TERMSCOPE_MAX_ANSWER_BYTES")
+    return {name: {**done[same[name]], "zero": zeros[name].zero, "class": zeros[name].kind,
+                   "reason": zeros[name].reason} for name in chosen}
 
 
-def report_computed(engine: ModelService, models: Models, mode: Mode) -> dict[str, Any]:
+async def report_computed(engine: ModelService, models: Models, mode: Mode, *, max_bytes: int,
+                          setting: str) -> dict[str, Any]:
     """What a report shows that the server derives itself: the zero map, the exact nonzero
-    functions (i ≤ j, j ≤ k) in MathML with their op counts. Memoised per arm and mode."""
+    functions (i ≤ j, j ≤ k) in MathML with their op counts. Memoised per arm and mode; the
+    printing (app/web/printed.py) in a job of the pool, stopping once it passes ``max_bytes``
+    (TooLargeError at ``mode`` naming ``setting``: the report would be too large to store)."""
     arm = models.arm
     key = ("report", mode, engine.structure(arm), values_key(arm) if mode == "numeric" else "")
-
-    def compute() -> dict[str, Any]:
-        zeros = engine.zeros(models, mode)
-        equations = {}
-        for indices, _ in models.model(mode).functions():
-            name = function_name(indices)
-            if zeros[name].zero or name != canonical_function_name(indices):
-                continue  # one of D12, D21 (and of D123, D132)
-            entry = expression(engine, models, mode, name, zeros)
-            equations[name] = {"mathml": entry["mathml"], "text": entry["text"],
-                               "collected": entry["collected"], "ops": entry["ops"]}
-        return {"n": arm.n, "joint_types": arm.joint_types, "mode": mode,
+    found = engine.remembered(key)
+    if found is not None:
+        return found
+    zeros = await run_in_threadpool(engine.zeros, models, mode)
+    names = []
+    for indices, _ in models.model(mode).functions():
+        name = function_name(indices)
+        if not zeros[name].zero and name == canonical_function_name(indices):
+            names.append(name)  # one of D12, D21 (and of D123, D132)
+    done = await printed(engine, models, mode, names, max_bytes=max_bytes, loc=("mode",),
+                         setting=setting)
+    equations = {name: {"mathml": done[name]["mathml"], "text": done[name]["text"],
+                        "collected": done[name]["collected"], "ops": done[name]["ops"]}
+                 for name in names}
+    computed = {"n": arm.n, "joint_types": arm.joint_types, "mode": mode,
                 "zeros": zero_table(zeros), "classes": {k: v.kind for k, v in zeros.items()},
                 "equations": equations}
-
-    return engine.memo(key, compute)
+    engine.remember(key, computed)
+    return computed

@@ -41,7 +41,7 @@ EVIL = '<script>alert("x")</script>'
 @pytest.fixture(scope="module")
 def client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
     settings = Settings(data_dir=tmp_path_factory.mktemp("data"), view=False, workers=1,
-                        database_url=None)
+                        database_url=None, allowed_hosts="testserver")
     with TestClient(create_app(settings)) as c:
         yield c
 
@@ -177,6 +177,7 @@ def test_force_values_carry_their_unit():
     assert "F3: peak 4 N, RMS 2 N</h3>" in page
 
 
+@pytest.mark.slow
 def test_distinct_zero_count_equals_the_page_for_stanford(client):
     report = _saved(client, arm="stanford", mode="symbolic")
     page = render_report(report)
@@ -249,6 +250,7 @@ def test_unreadable_section_keeps_its_title_and_the_others():
     assert "<h2>Exact equations</h2><p class=\"unreadable\">" + UNREADABLE in page
 
 
+@pytest.mark.slow
 def test_csp_hash_matches_the_inline_plot_script(client):
     report = _saved(client, arm="planar_2r", results={"significance": {
         "t": [0, 1], "forces": [{"joint": 1, "F": [0, 1]}]}})

@@ -77,7 +77,8 @@ def test_a_good_node_name_is_read(monkeypatch) -> None:
 # -- the view-only app, in process -------------------------------------------------------------
 @pytest.fixture(scope="module")
 def view_client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
-    settings = Settings(node="m1", data_dir=tmp_path_factory.mktemp("view"))
+    settings = Settings(node="m1", data_dir=tmp_path_factory.mktemp("view"),
+                        allowed_hosts="testserver,termscope.example")
     with TestClient(create_view_app(settings)) as client:
         yield client
 
@@ -262,6 +263,7 @@ async def _clients(view: httpx.AsyncClient, sid: str, count: int, timeout: float
         await asyncio.sleep(0.05)
 
 
+@pytest.mark.slow
 def test_a_view_process_keeps_its_sessions_isolated_and_past_the_api_process(processes):
     view_url, api_url, serve = processes
     view, api = httpx.Client(base_url=view_url, timeout=20), httpx.Client(base_url=api_url,

@@ -21,12 +21,19 @@ ROOT = Path(__file__).resolve().parents[2]
 QUINTIC = {"type": "quintic", "from": "home", "to": "reach", "duration": 2.0, "samples": 200}
 
 
+TEST_HOSTS = "testserver,test,localhost,127.0.0.1,[::1]"
+"""The Host names of the test clients (Starlette's TestClient sends ``testserver``, httpx's
+ASGI transport the base URL's) besides the loopback names: TERMSCOPE_ALLOWED_HOSTS of a test
+app, as a deployment names its own."""
+
+
 def make_settings(data_dir: Path, **overrides) -> Settings:
     """Settings for a test app: its own data folder, no 3D view, one worker process, the
     analyses in the app's process (``compute_workers=N`` for compute processes), no warm-up of
-    the library arms (app/web/warmup.py)."""
+    the library arms (app/web/warmup.py), the test clients' Host names allowed."""
     values = {"data_dir": data_dir, "view": False, "workers": 1, "database_url": None,
-              "compute_workers": 0, "warm_library": False, **overrides}
+              "compute_workers": 0, "warm_library": False, "allowed_hosts": TEST_HOSTS,
+              **overrides}
     return Settings(**values)
 
 

@@ -33,11 +33,16 @@ async def zeros(body: ZerosRequest, engine: EngineDep) -> Zeros:
 
 
 @router.post("/expressions", responses=BUSY, response_model_by_alias=True)
-async def expressions_(body: ExpressionsRequest, engine: EngineDep) -> dict[str, Expression]:
-    """Functions as text, LaTeX and MathML with zero class and operation counts."""
+async def expressions_(body: ExpressionsRequest, engine: EngineDep, settings: SettingsDep
+                       ) -> dict[str, Expression]:
+    """Functions as text, LaTeX and MathML with zero class and operation counts. Printed in a
+    worker process of the job pool, under TERMSCOPE_JOB_TIME_LIMIT, and refused (422 at
+    ``functions``) once they pass TERMSCOPE_MAX_ANSWER_BYTES: all of a 7-joint arm's
+    functions in symbolic mode are tens of MB."""
     arm = resolve_arm(body.arm)
     models = await engine.models(arm, body.mode)
-    return await run_in_threadpool(expressions, engine, models, body.mode, body.functions)
+    return await expressions(engine, models, body.mode, body.functions,
+                             max_bytes=settings.max_answer_bytes)
 
 
 @router.post("/evaluate", responses=BUSY)

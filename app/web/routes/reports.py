@@ -6,6 +6,12 @@ listing shows the reports of the token presented (``Authorization: Bearer <token
 ``X-Owner-Token``), every report for the admin token (``TERMSCOPE_ADMIN_TOKEN``); deleting
 needs the report's owner token (or the admin's). Reading stays open to anyone with the id,
 which is unguessable (a permalink).
+
+Stored bytes are bounded (docs/security.md): one report (413, TERMSCOPE_MAX_REPORT_BYTES; its
+equations stop printing once past it), one client's reports (429,
+TERMSCOPE_REPORT_BYTES_PER_CLIENT: delete some first) and everyone's (507,
+TERMSCOPE_REPORT_BYTES_TOTAL); each refusal names its setting. Listing is paged: ``limit``
+reports, and a ``Link: <...>; rel="next"`` header with the cursor of the next page.
 """
 
 from __future__ import annotations
@@ -14,13 +20,24 @@ import hmac
 import json
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Header, HTTPException, Response
+from fastapi import APIRouter, Header, HTTPException, Query, Request, Response
+from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 
 from app.dynamics.errors import FieldError
-from app.reports.store import ReportStore, new_owner_token, token_hash
+from app.reports.store import (
+    ReportLimits,
+    ReportStore,
+    ReportTooLargeError,
+    cursor_of,
+    new_owner_token,
+    parse_cursor,
+    token_hash,
+)
+from app.web.clients import client_of
 from app.web.deps import EngineDep, SettingsDep, StoreDep, resolve_arm
+from app.web.printed import TooLargeError
 from app.web.schemas import BUSY, Message, Report, ReportCreated, ReportRequest, ReportSummary
 from app.web.settings import Settings
 from app.web.views import report_computed
@@ -60,42 +77,92 @@ MIN_OWNER_TOKEN = 32
 """Characters of an owner token a client brings (ours have 43): no weak owners."""
 
 
+QUOTAS = {413: {"model": Message, "description": "the report is larger than "
+                                                 "TERMSCOPE_MAX_REPORT_BYTES"},
+          429: {"model": Message, "description": "this client's reports would pass "
+                                                 "TERMSCOPE_REPORT_BYTES_PER_CLIENT"},
+          507: {"model": Message, "description": "all reports would pass "
+                                                 "TERMSCOPE_REPORT_BYTES_TOTAL"}}
+MAX_PAGE = 1000
+"""Reports in one page of a listing, at most (and by default)."""
+
+
+def report_limits(settings: Settings) -> ReportLimits:
+    """The store's bounds of a save, from the settings (a quota of 0: none)."""
+    max_bytes, setting = settings.report_bytes_limit
+    return ReportLimits(max_bytes=max_bytes, max_bytes_setting=setting,
+                        per_client_bytes=settings.report_bytes_per_client or None,
+                        total_bytes=settings.report_bytes_total or None)
+
+
 @router.post("", status_code=201, responses={
-    **BUSY, **STORAGE, 403: {"model": Message, "description": "an owner token too short"}})
-async def create(body: ReportRequest, engine: EngineDep, store: StoreDep,
-                 authorization: AuthorizationHeader = None,
+    **BUSY, **STORAGE, **QUOTAS,
+    403: {"model": Message, "description": "an owner token too short"}})
+async def create(body: ReportRequest, request: Request, engine: EngineDep, store: StoreDep,
+                 settings: SettingsDep, authorization: AuthorizationHeader = None,
                  x_owner_token: OwnerHeader = None) -> ReportCreated:
     """Save a report: the arm, motion, thresholds and results, with the zero map and exact
     equations derived here. Answered only once the report is committed. Keep the answer's
     ``owner_token``: deleting the report and listing your reports need it; present it when
-    saving again and the new report has the same owner."""
+    saving again and the new report has the same owner. Refused 413, 429 or 507 (naming the
+    setting) past the size of one report, this client's quota or the server's."""
     presented = presented_token(authorization, x_owner_token)
     if presented is not None and len(presented) < MIN_OWNER_TOKEN:
         raise HTTPException(403, f"an owner token has at least {MIN_OWNER_TOKEN} characters; "
                                  "save without one to be given one")
     arm = resolve_arm(body.arm)
+    limits = report_limits(settings)
     models = await engine.models(arm, body.mode)
-    computed = await run_in_threadpool(report_computed, engine, models, body.mode)
+    try:
+        computed = await report_computed(engine, models, body.mode,
+                                         max_bytes=limits.max_bytes or settings.max_answer_bytes,
+                                         setting=limits.max_bytes_setting)
+    except TooLargeError as error:  # its equations alone are too large to store
+        hint = "save it in numeric mode" if body.mode == "symbolic" else \
+            "lock joints (POST /api/lock) to save a smaller arm"
+        raise ReportTooLargeError(
+            f"the report's equations ({body.mode} mode) would be over the limit of "
+            f"{error.limit} bytes for one report ({error.setting}); {hint}",
+            size=0, used=0, limit=error.limit, setting=error.setting) from None
     document = {"arm": arm.model_dump(mode="json"), "mode": body.mode, "motion": body.motion,
                 "thresholds": body.thresholds,
                 "results": body.results.model_dump(exclude_unset=True),
                 "computed": computed}
     _finite_json(document)
     token = presented or new_owner_token()
-    row = await run_in_threadpool(store.save, body.title, document, token)
+    row = await run_in_threadpool(lambda: store.save(  # ReportRefusedError: app.web.errors
+        body.title, document, token, client=client_of(request), limits=limits))
     return ReportCreated(id=row.id, url=f"/reports/{row.id}", owner_token=token)
 
 
 @router.get("", responses=STORAGE)
-async def list_reports(store: StoreDep, settings: SettingsDep,
-                       authorization: AuthorizationHeader = None,
-                       x_owner_token: OwnerHeader = None) -> list[ReportSummary]:
-    """The reports of the owner token presented (none without one); all for the admin."""
+async def list_reports(request: Request, store: StoreDep, settings: SettingsDep,
+                       response: Response, authorization: AuthorizationHeader = None,
+                       x_owner_token: OwnerHeader = None,
+                       limit: Annotated[int, Query(ge=1, le=MAX_PAGE,
+                                                   description="reports per page")] = MAX_PAGE,
+                       after: Annotated[str | None, Query(
+                           max_length=100, description="the cursor of the page before (its "
+                                                       "Link header's rel=next)")] = None,
+                       ) -> list[ReportSummary]:
+    """The reports of the owner token presented (none without one); all for the admin. The
+    newest first, ``limit`` at a time: when there are more, the answer's ``Link`` header
+    names the next page (``rel="next"``, with ``after``)."""
     token = presented_token(authorization, x_owner_token)
     if token is None:
         return []
+    try:
+        start = parse_cursor(after) if after is not None else None
+    except ValueError as error:
+        raise RequestValidationError([{"loc": ("query", "after"), "msg": f"after: {error}",
+                                       "type": "value_error"}]) from None
     owner = None if is_admin(token, settings) else token
-    rows = await run_in_threadpool(lambda: store.list(owner_token=owner))
+    rows = await run_in_threadpool(lambda: store.list(limit + 1, owner_token=owner,
+                                                      after=start))
+    if len(rows) > limit:
+        rows = rows[:limit]
+        following = request.url.include_query_params(limit=limit, after=cursor_of(rows[-1]))
+        response.headers["Link"] = f'<{following.path}?{following.query}>; rel="next"'
     return [ReportSummary(id=r.id, title=r.title, created=r.created) for r in rows]
 
 
