@@ -1,11 +1,13 @@
 # The two Quick-start commands: `make run` and `make test`; each sets up .venv itself.
-# `make test` also installs Debian's chromium, postgresql, redis-server and nginx when missing.
+# `make test` also installs Debian's chromium, postgresql, redis-server, nginx and nodejs when
+# missing. `make check` is the inner loop: lint, the JS unit tests and every test not marked
+# slow, browser, services or deploy (tests/conftest.py, CONTRIBUTING.md).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench setup browser services
+.PHONY: run test check lint bench setup browser services
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -42,9 +44,13 @@ services:
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql redis-server nginx >/dev/null; \
 	  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql redis-server nginx >/dev/null; fi; }
 
-test: $(STAMP) browser services
+test: $(STAMP) browser services js-test
 	$(BIN)/ruff check app tests benchmarks deploy
 	$(BIN)/pytest -n 2 --dist loadgroup -q
+
+check: $(STAMP) js-test
+	$(BIN)/ruff check app tests benchmarks deploy
+	$(BIN)/pytest -n 2 --dist loadgroup -q -m "not (slow or browser or services or deploy)"
 
 lint: $(STAMP)
 	$(BIN)/ruff check app tests benchmarks deploy

@@ -55,3 +55,41 @@ def redis_url(redis_server: RedisServer) -> str:
         redis_server.start()  # a test before this one killed it
     redis_server.flush()
     return redis_server.url
+
+
+# --- tiers ---------------------------------------------------------------------------------
+# `make check` (the inner loop) runs every test not marked slow, browser, services or deploy;
+# `make test` (CI) runs them all. Markers a folder or a module implies are set here, once, so a
+# new test in such a module lands in the right tier without a decorator (CONTRIBUTING.md).
+
+SERVICE_MODULES = {
+    "tests/web/test_schemathesis.py": "the whole API contract, thousands of requests",
+    "tests/web/test_compute.py": "compute process pools",
+    "tests/web/test_processes.py": "several server processes",
+    "tests/web/test_jobs.py": "derivation worker processes, time limits",
+    "tests/web/test_concurrency.py": "many clients against a real server",
+    "tests/web/test_hostile_load.py": "load against a real server",
+    "tests/web/test_queue_workers.py": "RQ workers on Redis",
+    "tests/web/test_derivations.py": "derivation workers",
+    "tests/web/test_pools_parity.py": "both pools, Redis",
+    "tests/web/test_shared_cache.py": "Redis",
+    "tests/web/test_server.py": "a uvicorn process",
+    "tests/web/test_forward.py": "server processes",
+    "tests/web/test_postgres_durability.py": "PostgreSQL, kill -9",
+    "tests/view/test_view_process.py": "a view process",
+    "tests/test_services.py": "PostgreSQL and Redis servers",
+    "tests/web/test_docker.py": "hadolint",
+}
+SERVICE_FIXTURES = {"postgres_server", "postgres_url", "redis_server", "redis_url"}
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    root = config.rootpath
+    for item in items:
+        path = item.path.relative_to(root).as_posix()
+        if path.startswith("tests/browser/"):
+            item.add_marker(pytest.mark.browser)
+        elif path.startswith("tests/deploy/test_deployment.py"):
+            item.add_marker(pytest.mark.deploy)
+        if path in SERVICE_MODULES or SERVICE_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.services)

@@ -195,6 +195,7 @@ def test_input_error_exits_2_naming_the_field(capsys, tmp_path: Path) -> None:
         err.count("\n") == 1, err
 
 
+@pytest.mark.slow
 def test_console_script_in_a_subprocess(tmp_path: Path) -> None:
     """The installed entry point, as a user runs it: status 2 and one stderr line."""
     path = tmp_path / "bad.yaml"
@@ -212,6 +213,7 @@ def test_console_script_in_a_subprocess(tmp_path: Path) -> None:
     assert good.returncode == 0 and "D111" in json.loads(good.stdout)["zero"]
 
 
+@pytest.mark.slow
 def test_output_into_a_closed_pipe_is_not_an_error() -> None:
     """`termscope derive puma560 --symbolic | head -1`: the reader leaves early; no traceback,
     status 0. (176 kB of output: more than a pipe holds, so the writer meets the closed pipe.)"""

@@ -278,10 +278,12 @@ def imported_alone() -> dict[str, str | None]:
 
 
 @pytest.mark.parametrize("name", list(MODULES))
+@pytest.mark.slow
 def test_module_imports_on_its_own(name: str, imported_alone: dict[str, str | None]) -> None:
     assert imported_alone[name] is None, imported_alone[name]
 
 
+@pytest.mark.slow
 def test_importing_alone_catches_a_cycle(tmp_path: Path) -> None:
     """The negative control: two modules importing each other's names at module level."""
     package = tmp_path / "cyclic"
@@ -353,6 +355,7 @@ def test_lazy_imports_are_current() -> None:
     assert not set(LAZY_IMPORTS) - hidden, sorted(set(LAZY_IMPORTS) - hidden)
 
 
+@pytest.mark.slow
 def test_the_cli_starts_without_the_urdf_and_analysis_stacks() -> None:
     """`termscope derive` pays only for what it uses: yourdfpy (with trimesh) and scipy's
     spatial module load with a URDF file, the analysis with its commands (not a timing test:

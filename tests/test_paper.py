@@ -83,12 +83,14 @@ def test_velocity_terms_grow_with_speed_and_gravity_dominates_slow_motion(stanfo
     assert {t.kind for t in kept} <= {"gravity", "effective_inertia", "coupling_inertia"}
 
 
+@pytest.mark.slow
 def test_puma_exact_inverse_dynamics_below_recursive_newton_euler():
     """Generated exact PUMA 560 code needs fewer operations than RNE's 852 mult / 738 add."""
     ops = generate(derive(load_arm("puma560"), "numeric"), lang="c").ops
     assert ops["mul"] < RNE_MUL and ops["add"] < RNE_ADD, ops
 
 
+@pytest.mark.slow
 def test_puma_one_percent_model_is_small_and_accurate():
     """At a 1 % significance threshold over the workspace (terms, then sub-terms), the PUMA
     model needs fewer than the 305 operations of Armstrong, Khatib & Burdick (1986); its worst

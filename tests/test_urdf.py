@@ -57,6 +57,7 @@ def torque_errors(arm, model: pin.Model, seed: int = 0) -> dict[str, float]:
 
 
 @pytest.mark.parametrize("robot", list(ROBOTS))
+@pytest.mark.slow
 def test_urdf_robot_matches_pinocchio(robot: str) -> None:
     path = DATA / f"{robot}.urdf"
     arm = load_arm(path, tip=ROBOTS[robot])
@@ -67,6 +68,7 @@ def test_urdf_robot_matches_pinocchio(robot: str) -> None:
     assert max(errors.values()) < TOLERANCE, errors
 
 
+@pytest.mark.slow
 def test_urdf_oracle_catches_a_wrong_merge() -> None:
     """Negative control: the Panda with the hand left off its last link (the fixed joints not
     merged) disagrees with Pinocchio's model far beyond the tolerance."""
@@ -94,6 +96,7 @@ def test_fixed_joints_and_held_branches_are_merged_exactly() -> None:
     assert "pitch" in " ".join(ur5.snapped)  # 1.57079632679 snapped to π/2
 
 
+@pytest.mark.slow
 def test_urdf_friction_is_what_pinocchio_reads(tmp_path: Path) -> None:
     """The iiwa 14's ``<dynamics damping>``, and a copy with a different damping and friction on
     each joint (so their order is checked too), give the arm's friction as Pinocchio reads it."""
@@ -229,6 +232,7 @@ def test_bad_urdf_is_refused_naming_it(text: str, tip: str | None, message: str)
     assert caught.value.loc[0] == "arm"
 
 
+@pytest.mark.slow
 def test_cli_takes_urdf_files(tmp_path: Path, capsys) -> None:
     from app.cli import main
 

@@ -111,6 +111,7 @@ def test_a_drive_kind_below_threshold_is_dropped():
 
 
 @pytest.mark.parametrize("name", ["planar_3r", "puma560"])
+@pytest.mark.slow
 def test_generated_code_with_the_drive_is_the_model(name, tmp_path):
     """Both forms (Newton–Euler and the closed form), at rest rows included (sign(0) = 0)."""
     arm = load_arm(name)
@@ -136,6 +137,7 @@ def test_generated_code_with_the_drive_is_the_model(name, tmp_path):
         assert np.abs(out - expected).max() < 1e-10 * max(1.0, np.abs(expected).max())
 
 
+@pytest.mark.slow
 def test_operations_count_the_drive():
     """Newton–Euler adds J_a,i qdd_i + b_i qd_i + f_i sgn_i to each F_i: 3 mul, 3 add a joint."""
     bare = load_arm("planar_3r")

@@ -23,6 +23,7 @@ def wrist_fixed():
     return model, samples, box, choose_by_error(model, samples, box, 0.02)
 
 
+@pytest.mark.slow
 def test_the_choice_meets_the_target_and_is_the_cheapest_tried(wrist_fixed):
     _, _, _, choice = wrist_fixed
     chosen = choice.chosen

@@ -42,6 +42,7 @@ ARMS = [
 
 @pytest.mark.skipif(GCC is None, reason="gcc is part of every machine here")
 @pytest.mark.parametrize(("name", "lock"), ARMS)
+@pytest.mark.slow
 def test_generated_c_compiles_and_matches_the_engine(name, lock, tmp_path):
     arm = load_arm(name)
     if lock:
@@ -69,6 +70,7 @@ def test_generated_c_matches_on_random_arms(seed, tmp_path):
 
 
 
+@pytest.mark.slow
 def test_generated_numpy_matches_the_engine_vectorised(tmp_path):
     arm = load_arm("puma560")
     model = derive(arm, "numeric")
@@ -87,6 +89,7 @@ def test_single_function_code_matches_the_function(tmp_path):
     assert _relative_error(module.termscope_D11(q, qd, qdd)[:, 0], expected) < 1e-12
 
 
+@pytest.mark.slow
 def test_counts_printed_with_the_code_are_the_counts_returned():
     model = derive(load_arm("stanford"), "numeric")
     for lang in ("c", "python", "matlab", "latex"):

@@ -77,7 +77,8 @@ def test_cases_cover_every_form() -> None:
     assert {f for f, _, _ in SUBSET} == set(FORMS)
 
 
-@pytest.mark.parametrize(("form", "n", "variant"), CASES)
+@pytest.mark.parametrize(("form", "n", "variant"), [
+    pytest.param(*case, marks=[pytest.mark.slow] if case[1] >= 6 else []) for case in CASES])
 def test_generated_python_is_pinocchios_inverse_dynamics(form: str, n: int, variant: int,
                                                          tmp_path: Path) -> None:
     arm, rng = case_arm(form, n, variant)
@@ -90,6 +91,7 @@ def test_generated_python_is_pinocchios_inverse_dynamics(form: str, n: int, vari
 
 @pytest.mark.skipif(GCC is None, reason="gcc is part of every machine here")
 @pytest.mark.parametrize(("form", "n", "variant"), SUBSET)
+@pytest.mark.slow
 def test_generated_c_is_pinocchios_inverse_dynamics(form: str, n: int, variant: int,
                                                     tmp_path: Path) -> None:
     arm, rng = case_arm(form, n, variant)
@@ -99,6 +101,7 @@ def test_generated_c_is_pinocchios_inverse_dynamics(form: str, n: int, variant: 
 
 
 @pytest.mark.parametrize(("form", "n", "variant"), SUBSET)
+@pytest.mark.slow
 def test_generated_matlab_is_pinocchios_inverse_dynamics(form: str, n: int,
                                                          variant: int) -> None:
     arm, rng = case_arm(form, n, variant)
@@ -108,6 +111,7 @@ def test_generated_matlab_is_pinocchios_inverse_dynamics(form: str, n: int,
 
 
 @pytest.mark.parametrize(("form", "n", "variant"), SUBSET)
+@pytest.mark.slow
 def test_header_counts_are_the_emitted_codes(form: str, n: int, variant: int) -> None:
     """The op counts printed in the header are the operations of the emitted code."""
     arm, _ = case_arm(form, n, variant)
@@ -132,6 +136,7 @@ def _urdf_reference(robot: str) -> pin.Model:
 
 @pytest.mark.parametrize("robot", list(ROBOTS))
 @pytest.mark.parametrize("lang", ["python", "c"])
+@pytest.mark.slow
 def test_generated_code_of_urdf_robots_is_pinocchios(robot: str, lang: str,
                                                      tmp_path: Path) -> None:
     """The robots in tests/data/urdf, converted as `termscope convert` does, their code run

@@ -24,6 +24,7 @@ def _smallest_scale(model) -> float:
 
 
 @pytest.mark.parametrize("name", library_arms())
+@pytest.mark.slow
 def test_exact_code_holds_no_literal_below_1e12_of_the_smallest_function_scale(name):
     model = derive(load_arm(name), "numeric")
     program = force_program(model)

@@ -109,6 +109,7 @@ def independent(puma_one_percent):
     return errors, peaks
 
 
+@pytest.mark.slow
 def test_reported_worst_is_at_least_what_an_independent_search_finds(puma_one_percent,
                                                                      independent):
     reported = puma_one_percent[-1]
@@ -190,6 +191,7 @@ def test_the_box_is_the_workspace_spec():
     assert box.low[2] == pytest.approx(0.3048) and box.high[2] == pytest.approx(1.27)
 
 
+@pytest.mark.slow
 def test_the_proven_bound_is_above_everything_found(puma_one_percent, independent):
     """codegen's models carry a proven bound (monomial by monomial): above the searched worst,
     above what the independent search finds, and above the error at 40,000 random states."""
@@ -209,6 +211,7 @@ def test_the_proven_bound_is_above_everything_found(puma_one_percent, independen
     assert bound < 1  # and it says something
 
 
+@pytest.mark.slow
 def test_the_exact_model_has_a_bound_of_round_off(puma_one_percent):
     box, samples, _, _, reported = puma_one_percent
     model = derive(load_arm("puma560"), "numeric")

@@ -34,6 +34,7 @@ def _dense(n: int):
     return random_arm(np.random.default_rng(77 + n), n, prismatic_probability=0.0)
 
 
+@pytest.mark.slow
 def test_a_threshold_keeping_every_term_answers_the_exact_program() -> None:
     """planar 3R: its closed form costs more than Newton–Euler, so a threshold that keeps
     every term gives a model no cheaper than the exact one: the exact code, with a note."""
@@ -46,6 +47,7 @@ def test_a_threshold_keeping_every_term_answers_the_exact_program() -> None:
     assert "no less than the exact model" in code.note and code.note in code.code
 
 
+@pytest.mark.slow
 def test_a_cheaper_simplified_model_is_kept() -> None:
     model = derive(load_arm("stanford"), "numeric")
     code = simplified_code(model, workspace_samples(model.arm), 0.05, lang="python")
@@ -54,6 +56,7 @@ def test_a_cheaper_simplified_model_is_kept() -> None:
     assert code.ops["mul"] + code.ops["add"] < exact["mul"] + exact["add"]
 
 
+@pytest.mark.slow
 def test_a_dense_arm_gets_the_exact_code_at_a_threshold_and_an_error() -> None:
     model = derive(_dense(6), "numeric")
     assert model.representation == "factored"
@@ -82,6 +85,7 @@ def test_simplifying_every_function_of_a_dense_arm_names_the_arm() -> None:
 
 
 @pytest.mark.parametrize("flags", [[], ["--ops"], ["--threshold", "0.01"], ["--error", "0.01"]])
+@pytest.mark.slow
 def test_cli_codegen_of_a_dense_eight_joint_arm(flags: list[str], tmp_path: Path) -> None:
     """Exact, --ops, --threshold and --error all answer (exit 0), the exact Newton–Euler
     program; none names a function the user never gave."""

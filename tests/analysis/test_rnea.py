@@ -49,6 +49,7 @@ def _arms():
 
 
 @pytest.mark.parametrize("arm", _arms(), ids=lambda arm: f"{arm.name}-{arm.joint_types}")
+@pytest.mark.slow
 def test_rnea_code_is_pinocchios_inverse_dynamics(arm, tmp_path):
     model = derive(arm, "numeric")
     module = _load(render_python(model, rnea_program(model), "rnea", "forces"), tmp_path,
@@ -70,6 +71,7 @@ def test_rnea_against_the_wrong_oracle_fails():
     assert _relative_error(namespace["forces"](q, qd, qdd), wrong) > 1e-3
 
 
+@pytest.mark.slow
 def test_puma_exact_code_beats_opensymoros_count_and_codegen_picks_it():
     """Issue 10 item 5: fewer than 378 mult and 329 add (OpenSYMORO, Stäubli RX-90)."""
     program = force_program(derive(load_arm("puma560"), "numeric"))
@@ -99,6 +101,7 @@ def test_zero_propagation_drops_exact_zeros():
     assert all(o != 0 for o in outputs)
 
 
+@pytest.mark.slow
 def test_simplified_code_stays_in_the_closed_form():
     model = derive(load_arm("puma560"), "numeric")
     kept = [terms[:3] for terms in all_force_terms(model)]
@@ -106,6 +109,7 @@ def test_simplified_code_stays_in_the_closed_form():
     assert program.form == "lagrange" and set(program.alternatives) == {"lagrange"}
 
 
+@pytest.mark.slow
 def test_a_model_with_edited_functions_is_not_replaced_by_newton_euler():
     """Negative control for the choice: a simplified model's functions are not the arm's, so
     its code must be the closed form of those functions, not the arm's exact dynamics."""

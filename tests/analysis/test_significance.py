@@ -105,6 +105,7 @@ def test_higher_threshold_keeps_fewer_terms_and_loses_accuracy(puma):
     assert max(a["max"] for a in accuracy(tv, kept_terms(tv, 0.0)).values()) < 1e-12
 
 
+@pytest.mark.slow
 def test_symbolic_model_with_values_gives_the_same_report(puma):
     arm, model, motion = puma
     symbolic = derive(arm, "symbolic")

@@ -61,6 +61,7 @@ def test_S2_representation_needs_fewer_monomials_for_D11(stanford):
     assert counts["S^2"] < counts["C^2"]
 
 
+@pytest.mark.slow
 def test_report_for_all_functions(stanford):
     _, model, samples = stanford
     report = simplify_report(model, None, samples, 0.95)

@@ -75,6 +75,7 @@ def test_every_stanford_function_is_its_collected_form(stanford):
 
 
 @pytest.mark.parametrize("case", range(6))
+@pytest.mark.slow
 def test_random_arms_are_their_collected_forms(case):
     rng = np.random.default_rng(9000 + case)
     form = ("standard", "modified", "transform")[case % 3]

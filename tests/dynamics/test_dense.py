@@ -93,6 +93,7 @@ def test_the_representation_is_chosen_by_structure() -> None:
 
 @pytest.mark.parametrize("mode", ["numeric", "symbolic"])
 @pytest.mark.parametrize("name", library_arms())
+@pytest.mark.slow
 def test_both_paths_classify_every_library_arm_alike(name: str, mode: str) -> None:
     assert_same_classes(load_arm(name), mode)
 
@@ -103,6 +104,7 @@ declared symmetry, 1 one zero for its values only (``test_the_classes_cover_ever
 
 
 @pytest.mark.parametrize("case", RIGHT_ANGLE_CASES)
+@pytest.mark.slow
 def test_both_paths_classify_random_right_angle_arms_alike(case: int) -> None:
     arm = sparse_arm(100 + case, 2 + case % 4, nice=True)
     for mode in ("numeric", "symbolic"):
@@ -115,6 +117,7 @@ def test_both_paths_classify_small_generic_arms_alike(case: int) -> None:
     assert_same_classes(arm, "numeric" if case < 3 else "symbolic")
 
 
+@pytest.mark.slow
 def test_the_classes_cover_every_kind() -> None:
     """The random arms above are not trivial: together they have every zero class."""
     kinds = set()
@@ -129,6 +132,7 @@ def test_the_classes_cover_every_kind() -> None:
 
 @pytest.mark.parametrize("mode", ["numeric", "symbolic"])
 @pytest.mark.parametrize("name", ["stanford", "puma560", "scara"])
+@pytest.mark.slow
 def test_the_graph_evaluates_to_the_expanded_functions(name: str, mode: str) -> None:
     arm = load_arm(name)
     q, qd, qdd = random_samples(np.random.default_rng(3), arm.n, 6)

@@ -134,6 +134,7 @@ LIBRARY = library_arms()
 
 @pytest.mark.parametrize("name", LIBRARY)
 @pytest.mark.parametrize("mode", ["numeric", "symbolic"])
+@pytest.mark.slow
 def test_library_arm_matches_pinocchio(name: str, mode: str) -> None:
     """Every shipped arm, at its named poses and random states, in both modes."""
     arm = load_arm(name)
@@ -232,7 +233,8 @@ def test_form_cases_cover_the_issue() -> None:
                 and choose_representation(arm)[0] == "factored"} == {6, 7, 8}
 
 
-@pytest.mark.parametrize(("form", "n", "c"), FORM_CASES)
+@pytest.mark.parametrize(("form", "n", "c"), [
+    pytest.param(*case, marks=[pytest.mark.slow] if case[1] >= 7 else []) for case in FORM_CASES])
 def test_every_form_matches_pinocchio(form: str, n: int, c: int) -> None:
     arm, rng = form_case_arm(form, n, c)
     q, qd, qdd = random_samples(rng, arm.n, SAMPLES)

@@ -375,6 +375,7 @@ def test_one_compilation_under_concurrent_first_use(monkeypatch) -> None:
     assert all(routine is routines[0] for routine in routines)
 
 
+@pytest.mark.slow
 def test_eq6_functions_are_exactly_zero_in_numeric_mode() -> None:
     """Regression: in numeric mode the Christoffel sum of an Eq. 6 function cancels only to
     round-off (e.g. D315 = -6.9e-18 S3 S5 C6 on a PPRPRR arm); it must come out exactly 0."""

@@ -57,6 +57,7 @@ def assert_same_model(decoded: DerivedModel, original: DerivedModel, rng: np.ran
 
 @pytest.mark.parametrize("name", LIBRARY)
 @pytest.mark.parametrize("mode", ["symbolic", "numeric"])
+@pytest.mark.slow
 def test_every_library_arm_round_trips(name: str, mode: str) -> None:
     original = derive(load_arm(name), mode)
     blob = dumps(original)
@@ -70,6 +71,7 @@ def test_every_library_arm_round_trips(name: str, mode: str) -> None:
 
 
 @pytest.mark.parametrize("name", ["stanford", "puma560", "scara"])
+@pytest.mark.slow
 def test_a_decoded_model_evaluates_as_the_original(name: str) -> None:
     """The compiled evaluator (app.dynamics.evaluate) of the decoded model gives the same
     D_ij, D_ijk, D_i and F (Eqs. 1–4) as the original's (to rounding: the order of a sum's
@@ -88,6 +90,7 @@ def test_a_decoded_model_evaluates_as_the_original(name: str) -> None:
 
 
 @pytest.mark.parametrize("case", range(12))
+@pytest.mark.slow
 def test_random_arms_round_trip(case: int) -> None:
     """Symbolic models of arms with right-angle twists (as real arms have: a generic twist
     makes the symbolic derivation take minutes), numeric models of arms with any angles."""

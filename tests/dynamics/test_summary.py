@@ -30,6 +30,7 @@ def _arms():
 
 
 @pytest.mark.parametrize("mode", ["numeric", "symbolic"])
+@pytest.mark.slow
 def test_expanded_force_counts_composed_from_the_functions_equal_counting_f(mode):
     for arm in _arms():
         model = derive(arm, mode)

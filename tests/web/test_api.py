@@ -235,6 +235,7 @@ def test_speeds_show_velocity_terms_growing(client):
     assert answer["kinds"]["gravity"][0] > answer["kinds"]["gravity"][-1]
 
 
+@pytest.mark.slow
 def test_lock_and_codegen(client):
     locked = client.post("/api/lock", json={"arm": "stanford", "lock": {"4": 0, "5": 0, "6": 0}})
     assert locked.status_code == 200
@@ -419,6 +420,7 @@ def test_zeros_set_the_papers_list_against_a_stanford_shaped_arm(client):
 
 
 @pytest.mark.parametrize("name", library_arms())
+@pytest.mark.slow
 def test_every_library_arms_default_motion_shows_velocity_terms(client, name):
     """The page's default motion (first pose → second, static/js/motion.js defaultMotion) loads
     some joint with centripetal or Coriolis terms: the planar arms' stretched → up turned the
