@@ -1,20 +1,23 @@
-"""The test suite's time against issue 12's goal (the whole suite within 15 minutes on 2 cores).
+"""The test suite's two tiers against their goals: `make check` ≤ 2 min, `make test` ≤ 8 min.
 
-    .venv/bin/python -m benchmarks.suite_time [pytest arguments]
+    .venv/bin/python -m benchmarks.suite_time [check|test] [pytest arguments]
 
-Runs the suite as `make test` does (``pytest -n 2 --dist loadgroup -q``, plus any arguments
-given, e.g. a folder), with a JUnit XML file in a temporary folder, and prints the wall time
-(PASS/FAIL against 15 minutes), the load average at the start and the end, the time the
-workers spent by test folder and module, and the slowest tests. Worker time is each test's
-setup + call + teardown as pytest reports it: it adds up the two workers' time, so with both
-busy the wall time is about half of it. Not a ``bench_*`` module: `make bench` does not run it
-(it takes as long as the suite).
+Runs the pytest part of each tier as the Makefile does (``pytest -n 2 --dist loadgroup -q``;
+the check tier with ``-m "not (slow or browser or services or deploy)"``), the check tier
+first, with a JUnit XML file in a temporary folder, plus the JS unit tests (``node --test
+tests/js/``) timed on their own, and prints each tier's wall time (PASS/FAIL against its
+goal), the load average at the start and the end, the time the workers spent by test folder
+and module, and the slowest tests. Naming a tier runs only that one. Worker time is each
+test's setup + call + teardown as pytest reports it: it adds up the two workers' time, so with
+both busy the wall time is about half of it. Not a ``bench_*`` module: `make bench` does not
+run it (it takes as long as the suite). Lint and the venv's set-up are not timed.
 """
 
 from __future__ import annotations
 
 import collections
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -23,21 +26,36 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-GOAL_SECONDS = 15 * 60
+TIERS = {"check": (2 * 60, ["-m", "not (slow or browser or services or deploy)"]),
+         "test": (8 * 60, [])}
+"""Each tier: its goal in seconds and the pytest arguments that select it."""
 
 
 def _load() -> str:
     return ", ".join(f"{value:.1f}" for value in os.getloadavg())
 
 
-def main(argv: list[str]) -> int:
+def _js_seconds() -> float | None:
+    node = shutil.which("node")
+    if node is None:
+        return None
+    began = time.monotonic()
+    subprocess.run([node, "--test", "tests/js/"], cwd=ROOT, check=False,
+                   stdout=subprocess.DEVNULL)
+    return time.monotonic() - began
+
+
+def run_tier(name: str, argv: list[str]) -> int:
+    goal, selection = TIERS[name]
     with tempfile.TemporaryDirectory() as folder:
         junit = Path(folder) / "junit.xml"
         command = [sys.executable, "-m", "pytest", "-n", "2", "--dist", "loadgroup", "-q",
-                   "-p", "no:cacheprovider", f"--junitxml={junit}", *argv]
-        began_load, began = _load(), time.monotonic()
+                   "-p", "no:cacheprovider", f"--junitxml={junit}", *selection, *argv]
+        began_load = _load()
+        js = _js_seconds()
+        began = time.monotonic()
         result = subprocess.run(command, cwd=ROOT, check=False)
-        wall = time.monotonic() - began
+        wall = time.monotonic() - began + (js or 0.0)
         cases = list(ET.parse(junit).getroot().iter("testcase")) if junit.exists() else []
     by_folder: collections.Counter[str] = collections.Counter()
     by_module: collections.Counter[str] = collections.Counter()
@@ -49,22 +67,28 @@ def main(argv: list[str]) -> int:
         by_module[module] += seconds
         slowest.append((seconds, f"{module}::{case.get('name')}"))
     total = sum(by_folder.values())
-    print(f"\nthe suite: {len(cases)} tests, pytest exit status {result.returncode}, "
+    print(f"\nmake {name}: {len(cases)} tests, pytest exit status {result.returncode}, "
           f"load average {began_load} at the start, {_load()} at the end (1, 5, 15 min; "
           f"{os.cpu_count()} cores)")
-    verdict = "PASS" if wall <= GOAL_SECONDS else "FAIL"
-    print(f"  wall time {wall / 60:.1f} min (goal <= {GOAL_SECONDS / 60:.0f} min) {verdict}; "
-          f"worker time {total / 60:.1f} min")
+    verdict = "PASS" if wall <= goal else "FAIL"
+    js_text = f"{js:.1f} s" if js is not None else "not run (no node)"
+    print(f"  wall time {wall / 60:.1f} min (goal <= {goal / 60:.0f} min) {verdict}; JS tests "
+          f"{js_text}; worker time {total / 60:.1f} min")
     print("  worker time by folder:")
-    for name, seconds in by_folder.most_common():
-        print(f"    {seconds:7.1f} s  {100 * seconds / max(total, 1e-9):4.1f} %  {name}")
+    for folder_name, seconds in by_folder.most_common():
+        print(f"    {seconds:7.1f} s  {100 * seconds / max(total, 1e-9):4.1f} %  {folder_name}")
     print("  the 12 modules that took longest:")
-    for name, seconds in by_module.most_common(12):
-        print(f"    {seconds:7.1f} s  {name}")
+    for module_name, seconds in by_module.most_common(12):
+        print(f"    {seconds:7.1f} s  {module_name}")
     print("  the 12 slowest tests:")
-    for seconds, name in sorted(slowest, reverse=True)[:12]:
-        print(f"    {seconds:7.1f} s  {name}")
+    for seconds, test_name in sorted(slowest, reverse=True)[:12]:
+        print(f"    {seconds:7.1f} s  {test_name}")
     return result.returncode
+
+
+def main(argv: list[str]) -> int:
+    tiers = [argv.pop(0)] if argv and argv[0] in TIERS else list(TIERS)
+    return max(run_tier(name, argv) for name in tiers)
 
 
 if __name__ == "__main__":
