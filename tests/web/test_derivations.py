@@ -13,7 +13,7 @@ from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
 from app.web.main import create_app
 
-from .helpers import assert_a_full_queue_answers_503, make_settings, wait_for_job
+from .helpers import make_settings, wait_for_job
 
 
 def test_derivation_progress_and_result(client):
@@ -64,44 +64,19 @@ def test_repeat_and_numeric_edit_cost_no_derivation(client, stanford):
     assert wait_for_job(client, changed["id"])["status"] == "done"
 
 
-def test_worker_stops_at_the_time_limit_and_on_cancel(tmp_path):
-    app = create_app(make_settings(tmp_path, job_time_limit=0.4))
-    with TestClient(app) as client:
-        pool = client.app.state.pool
-        deadline = time.monotonic() + 60
-        # the one slot's process, started with the pool, before the job: at a 0.4 s limit the
-        # job may be killed (and the slot given a new process) before a look after it started
-        while (not pool._workers or pool._workers[0] is None) and time.monotonic() < deadline:
-            time.sleep(0.005)
-        process = pool._workers[0].process
-        job = client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"}).json()
-        status = wait_for_job(client, job["id"])
-        assert status["status"] == "failed" and "time limit" in status["error"]
-        process.join(5)
-        assert not process.is_alive()  # really stopped, not left running
-        pool.time_limit = 60
-        job = client.post("/api/derivations", json={"arm": "puma560", "mode": "symbolic"}).json()
-        while pool.get(job["id"]).stage in {"queued", "starting"} and \
-                time.monotonic() < deadline:  # until the worker reports progress
-            time.sleep(0.01)
-        process = pool._workers[0].process
-        # a slow derivation does not block other requests: they are answered while it runs
-        assert client.get("/api/health").status_code == 200
-        assert client.get("/api/arms").status_code == 200
-        assert pool.get(job["id"]).status == "running"
-        cancelled = client.delete(f"/api/derivations/{job['id']}").json()
-        assert cancelled["status"] == "cancelled"
-        process.join(5)
-        assert not process.is_alive()
-        # the slot has a fresh process: the next job runs
-        job = client.post("/api/derivations", json={"arm": "stanford", "mode": "numeric"}).json()
-        assert wait_for_job(client, job["id"])["status"] == "done"
+def test_other_requests_are_answered_while_a_derivation_runs(client):
+    """A slow derivation runs in a worker process: health and the arm list answer meanwhile.
+    (Cancel, the time limit and a full queue: test_pools_parity.py, both pools.)"""
+    job = client.post("/api/derivations", json={"arm": "iiwa7", "mode": "symbolic"}).json()
+    deadline = time.monotonic() + 60
+    while client.get(f"/api/derivations/{job['id']}").json()["stage"] in {"queued", "starting"}:
+        assert time.monotonic() < deadline, "the job never reported progress"
+        time.sleep(0.02)
+    assert client.get("/api/health").status_code == 200
+    assert client.get("/api/arms").status_code == 200
+    assert client.get(f"/api/derivations/{job['id']}").json()["status"] == "running"
+    assert client.delete(f"/api/derivations/{job['id']}").json()["status"] == "cancelled"
 
-
-def test_full_queue_answers_503_with_retry_after(tmp_path):
-    app = create_app(make_settings(tmp_path, queue_size=1, retry_after=7))
-    with TestClient(app) as client:
-        assert_a_full_queue_answers_503(client, retry_after="7")
 
 
 @pytest.mark.parametrize("path", ["/api/derivations/x", "/api/derivations/x/events"])

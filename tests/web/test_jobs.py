@@ -19,7 +19,7 @@ import pytest
 from fastapi import FastAPI
 
 from app.web import jobs
-from app.web.jobs import Job, JobFailedError, JobPool, QueueFullError
+from app.web.jobs import Job, JobFailedError, JobPool
 from app.web.routes import derivations
 
 
@@ -159,36 +159,6 @@ def test_a_late_follower_replays_every_event(make_pool):
     assert [event["stage"] for event in job.events] == ["queued", "starting", "half", "done"]
 
 
-def test_the_time_limit_kills_a_worker_stuck_in_a_loop(make_pool):
-    pool = make_pool(time_limit=60)
-    assert pool.submit("echo", 1).future.result(timeout=60).result == 1  # the worker is up
-    pool.time_limit = 0.5  # from the next job on
-    job = pool.submit("spin", None)
-    _running(job, "spinning")
-    process = pool._workers[0].process
-    failure = _failure(job, timeout=30)
-    assert job.status == "failed" and "time limit of 0.5 s" in str(failure)
-    assert job.finished - job.started >= 0.5
-    process.join(5)
-    assert not process.is_alive()
-    pool.time_limit = 60  # the fresh process may take longer than 0.5 s to start
-    echo = pool.submit("echo", "next")  # a fresh process took the slot
-    assert echo.future.result(timeout=60).result == "next"
-
-
-def test_cancel_kills_the_running_worker_at_once(make_pool):
-    pool = make_pool(time_limit=600)  # far away: only the wake-up can stop the wait sooner
-    job = pool.submit("spin", None)
-    _running(job, "spinning")
-    process = pool._workers[0].process
-    begin = time.monotonic()
-    pool.cancel(job.id)
-    failure = _failure(job, timeout=10)
-    assert job.status == "cancelled" and str(failure) == "cancelled"
-    assert time.monotonic() - begin < 10
-    process.join(5)
-    assert not process.is_alive()
-    assert pool.submit("echo", 2).future.result(timeout=60).result == 2
 
 
 def test_job_ids_carry_the_node_name_when_there_is_one(make_pool):
@@ -202,19 +172,6 @@ def test_job_ids_carry_the_node_name_when_there_is_one(make_pool):
         cached = pool.finished_job(3)
         assert re.fullmatch(pattern, cached.id) and pool.get(cached.id) is cached
 
-
-def test_a_full_queue_answers_busy(make_pool):
-    pool = make_pool(time_limit=600, queue_size=1)
-    running = pool.submit("spin", None)
-    _running(running, "spinning")  # out of the queue, in the worker
-    queued = pool.submit("echo", 1)
-    with pytest.raises(QueueFullError):
-        pool.submit("echo", 2)
-    assert pool.queued == 1 and queued.status == "queued"
-    pool.cancel(queued.id)
-    assert queued.status == "cancelled"
-    pool.cancel(running.id)
-    assert _failure(running, timeout=10).job.status == "cancelled"
 
 
 def test_a_worker_killed_from_outside_fails_its_job_and_the_pool_recovers(make_pool):

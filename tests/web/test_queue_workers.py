@@ -29,7 +29,6 @@ from app.web.queue import DEAD_AFTER, QueuePool, rq_job_id
 
 from .helpers import (
     ROOT,
-    assert_a_full_queue_answers_503,
     kill_rq_worker,
     make_settings,
     start_rq_worker,
@@ -121,35 +120,7 @@ def test_a_derivation_runs_on_the_worker_with_its_progress(tmp_path, redis_url, 
         assert client.app.state.engine.derivations == 1  # nothing derived again
 
 
-def test_cancelling_kills_the_work_horse(tmp_path, redis_url, worker):
-    with _app(tmp_path, redis_url) as client:
-        job_id = client.post("/api/derivations", json={"arm": "iiwa7",
-                                                        "mode": "symbolic"}).json()["id"]
-        _running(client, job_id)
-        cancelled = client.delete(f"/api/derivations/{job_id}").json()
-        assert cancelled["status"] == "cancelled"
-        assert _horse_gone(redis_url, worker)
-        assert _remote(redis_url, job_id).get_status() == JobStatus.STOPPED
-        assert worker.poll() is None  # the worker itself lives on, and takes the next job
-        job_id = client.post("/api/derivations", json={"arm": "planar_2r"}).json()["id"]
-        assert wait_for_job(client, job_id)["status"] == "done"
 
-
-def test_the_time_limit_stops_the_work_horse(tmp_path, redis_url, worker):
-    with _app(tmp_path, redis_url, job_time_limit=1.0) as client:
-        begin = time.monotonic()
-        job_id = client.post("/api/derivations", json={"arm": "iiwa7",
-                                                        "mode": "symbolic"}).json()["id"]
-        status = wait_for_job(client, job_id)
-        assert status["status"] == "failed" and "time limit of 1 s" in status["error"]
-        assert time.monotonic() - begin < 10  # not the whole derivation (15 s here)
-        assert _horse_gone(redis_url, worker)
-        assert _remote(redis_url, job_id).get_status() == JobStatus.STOPPED
-
-
-def test_a_full_queue_answers_503_with_retry_after(tmp_path, redis_url, worker):
-    with _app(tmp_path, redis_url, queue_size=1, retry_after=7, workers=1) as client:
-        assert_a_full_queue_answers_503(client, retry_after="7")
 
 
 def test_no_worker_fails_the_job_with_the_reason(tmp_path, redis_url):
