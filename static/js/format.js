@@ -16,10 +16,23 @@ export function fmt(value, digits = 4) {
 // decimals from 1e-4 (the slider's least) up, else Python's "%.3g" form (1e-05).
 export function epsilon(value) {
   if (typeof value !== "number" || !Number.isFinite(value) || value === 0) return fmt(value);
-  const rounded = Number(value.toPrecision(3));
-  if (Math.abs(value) >= 1e-4 && Math.abs(value) < 1e6) return String(rounded);
+  const rounded = roundHalfEven(value, 3);
+  // Python's %.3g writes a value rounded up to 1e-4 (from [9.995e-5, 1e-4)) plainly too
+  if (Math.abs(rounded) >= 1e-4 && Math.abs(value) < 1e6) return String(rounded);
   const [mantissa, exponent] = rounded.toExponential().split("e");
   return `${mantissa}e${exponent[0] === "-" ? "-" : "+"}${exponent.replace(/^[+-]/, "").padStart(2, "0")}`;
+}
+
+// ``value`` to ``digits`` significant digits as Python rounds it: the exact binary value
+// correctly rounded, an exact tie to even (0.3125 → 0.312; toPrecision gives 0.313).
+function roundHalfEven(value, digits) {
+  const rounded = Number(value.toPrecision(digits));
+  const exact = Math.abs(value).toPrecision(100); // every digit of the double, exactly
+  const figures = exact.replace(/e.*$/, "").replace(".", "").replace(/^0+/, "");
+  if (!/^5(0*)$/.test(figures.slice(digits))) return rounded;
+  if (Number(figures[digits - 1]) % 2 === 1) return rounded; // odd: up, as toPrecision
+  const power = Math.floor(Math.log10(Math.abs(value))) - digits + 1; // even: cut
+  return Number((Math.trunc(value / 10 ** power) * 10 ** power).toPrecision(digits));
 }
 
 export function pct(value) {

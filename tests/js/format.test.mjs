@@ -54,9 +54,9 @@ describe("epsilon", () => {
     assert.ok(pythonSide.epsilon.length >= 20); // the fixture holds the cases, not an empty list
   });
 
-  // Known disagreements, kept visible (todo: reported, never failing the run) until format.js
-  // or render.py changes: the fixture generator's EPSILON_DIFFERENCES says where and why.
-  test("agrees with the report at exact ties and just under 1e-4", { todo: "format.js epsilon and render._number differ" }, () => {
+  // Where toPrecision and Python's rounding part (the fixture generator's EPSILON_DIFFERENCES):
+  // exact binary ties (to even in Python) and values rounding up to 1e-4 (plain in %.3g).
+  test("agrees with the report at exact ties and just under 1e-4", () => {
     const wrong = pythonSide.epsilon_differences.filter(([v, text]) => epsilon(v) !== text)
       .map(([v, text]) => `${v}: page ${epsilon(v)}, report ${text}`);
     assert.deepEqual(wrong, []);
