@@ -1,6 +1,7 @@
 """The report store (app/reports/store.py) on a SQLite file and on a real PostgreSQL server
 (tests/services.py, started by the suite): round trip, unknown ids, listing, deletion,
-unguessable ids, durability across reopening, a second store and a killed process."""
+unguessable ids, durability across reopening, a second store and a killed process; the bytes
+stored bounded (one report, per client, in all, also for saves at once), listing by pages."""
 
 from __future__ import annotations
 
@@ -18,7 +19,16 @@ import pytest
 from sqlalchemy import text
 
 import app
-from app.reports.store import ReportStore
+from app.reports.store import (
+    ClientQuotaError,
+    ReportLimits,
+    ReportStore,
+    ReportTooLargeError,
+    StorageQuotaError,
+    client_hash,
+    cursor_of,
+    parse_cursor,
+)
 
 ROOT = Path(app.__file__).resolve().parents[1]
 DOCUMENT = {
@@ -224,3 +234,118 @@ def test_stores_opened_at_once_on_a_new_database_all_open(url: str) -> None:
     assert not failures and len(opened) == 4
     for store in opened:
         store.close()
+
+
+# -- bytes stored: one report, one client's, everyone's ----------------------------------------
+LIMITS = ReportLimits(max_bytes=5_000, per_client_bytes=10_000, total_bytes=14_000)
+
+
+def _note(size: int) -> dict:
+    return {"note": "x" * size}
+
+
+def test_one_report_over_its_limit_is_refused_and_nothing_stored(store: ReportStore) -> None:
+    with pytest.raises(ReportTooLargeError, match="TERMSCOPE_MAX_REPORT_BYTES") as raised:
+        store.save("big", _note(6_000), client="203.0.113.9", limits=LIMITS)
+    assert raised.value.limit == 5_000 and raised.value.size > 6_000
+    assert store.list() == [] and store.usage() == 0
+    row = store.save("fits", _note(4_000), client="203.0.113.9", limits=LIMITS)
+    assert row.size == store.usage() == store.usage("203.0.113.9") > 4_000
+
+
+def test_quotas_per_client_and_in_all(store: ReportStore) -> None:
+    for _ in range(2):  # ~4.5 kB each
+        store.save("r", _note(4_500), client="203.0.113.9", limits=LIMITS)
+    with pytest.raises(ClientQuotaError, match="TERMSCOPE_REPORT_BYTES_PER_CLIENT") as raised:
+        store.save("r", _note(4_500), client="203.0.113.9", limits=LIMITS)
+    assert raised.value.used == store.usage("203.0.113.9") > 9_000
+    store.save("r", _note(4_500), client="198.51.100.2", limits=LIMITS)  # another client
+    with pytest.raises(StorageQuotaError, match="TERMSCOPE_REPORT_BYTES_TOTAL") as raised:
+        store.save("r", _note(4_500), client="198.51.100.2", limits=LIMITS)
+    assert raised.value.used == store.usage() <= 14_000 and len(store.list()) == 3
+    oldest = store.list()[-1]
+    assert store.delete(oldest.id)
+    store.save("r", _note(4_500), client="198.51.100.2", limits=LIMITS)  # room again
+    store.save("unbounded", _note(30_000))  # without limits (tests, tools): as before
+
+
+def test_the_quota_holds_for_saves_at_once(url: str) -> None:
+    """Eight threads on two stores (as two processes) save at once: the sum is read and the
+    row written under the database's write lock, so exactly as many as fit are stored."""
+    stores = [ReportStore(url), ReportStore(url)]
+    limits = ReportLimits(per_client_bytes=3 * 4_100)
+    start = threading.Barrier(8)
+    outcomes: list[str] = []
+
+    def save(index: int) -> None:
+        start.wait()
+        try:
+            stores[index % 2].save("r", _note(4_000), client="203.0.113.9", limits=limits)
+            outcomes.append("saved")
+        except ClientQuotaError:
+            outcomes.append("refused")
+
+    threads = [threading.Thread(target=save, args=(index,)) for index in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(60)
+    try:
+        assert sorted(outcomes) == ["refused"] * 5 + ["saved"] * 3
+        assert stores[0].usage("203.0.113.9") <= 3 * 4_100
+    finally:
+        for opened in stores:
+            opened.close()
+
+
+def test_the_client_is_kept_as_a_hash(store: ReportStore) -> None:
+    row = store.save("r", {}, client="203.0.113.9", limits=LIMITS)
+    with store.engine.connect() as connection:
+        client = connection.execute(text("SELECT client FROM reports WHERE id = :id"),
+                                    {"id": row.id}).scalar_one()
+    assert client == client_hash("203.0.113.9") and "203.0.113" not in client
+
+
+def test_a_database_without_sizes_is_migrated(url: str) -> None:
+    """Rows of a database made before the quotas get their size when it is opened (and no
+    client: they count in the total only)."""
+    first = ReportStore(url)
+    with first.engine.begin() as connection:
+        connection.execute(text("DROP TABLE reports"))
+        connection.execute(text("CREATE TABLE reports (id VARCHAR(64) PRIMARY KEY, title "
+                                "VARCHAR(200), created TIMESTAMP, document TEXT)"))
+        connection.execute(text("INSERT INTO reports VALUES ('old', 'old one', "
+                                "'2025-01-01 00:00:00', :document)"),
+                           {"document": '{"x":"' + "y" * 1000 + '"}'})
+    first.close()
+    reopened = ReportStore(url)
+    try:
+        assert reopened.usage() == len('{"x":"' + "y" * 1000 + '"}') + len("old one")
+        with pytest.raises(StorageQuotaError):
+            reopened.save("new", {}, client="203.0.113.9",
+                          limits=ReportLimits(total_bytes=1_000))
+        assert [r.id for r in reopened.list()] == ["old"]
+    finally:
+        reopened.close()
+
+
+# -- listing, paged ---------------------------------------------------------------------------
+def test_listing_pages_by_cursor_each_report_once(store: ReportStore) -> None:
+    ids = [store.save(f"r{k}", {"k": k}).id for k in range(7)]
+    with store.engine.begin() as connection:  # three saved at the same microsecond
+        connection.execute(text("UPDATE reports SET created = (SELECT created FROM reports "
+                                "WHERE id = :id) WHERE id IN (:a, :b)"),
+                           {"id": ids[3], "a": ids[2], "b": ids[4]})
+    everything = [row.id for row in store.list()]
+    assert set(everything) == set(ids) and everything[0] == ids[6]
+    seen, after = [], None
+    while True:
+        page = store.list(2, after=after)
+        if not page:
+            break
+        seen += [row.id for row in page]
+        after = parse_cursor(cursor_of(page[-1]))
+    assert seen == everything  # in order, none twice, none left out
+    for cursor in ("", "x", "12", "12.", ".abc", "1e5.abc", "-1.abc", "1" * 21 + ".a"):
+        with pytest.raises(ValueError):
+            parse_cursor(cursor)

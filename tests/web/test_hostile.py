@@ -4,6 +4,7 @@ are another engineer's: their section at the end is left empty."""
 
 from __future__ import annotations
 
+import asyncio
 import copy
 import json
 import sqlite3
@@ -18,18 +19,27 @@ import httpx
 import numpy as np
 import pytest
 import uvicorn
+from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from pydantic import ValidationError
 from sqlalchemy import event
+from starlette.testclient import WebSocketDenialResponse
 
 from app.arm_files import load_arm
 from app.dynamics.evaluate import SampleError, check_samples
 from app.dynamics.vocabulary import vocabulary
 from app.reports.store import ReportStore
+from app.view import install
+from app.web.clients import client_key, client_of, install_clients
 from app.web.engine import BytesLRU
+from app.web.errors import install_error_handlers
 from app.web.guard import same_origin
+from app.web.jobs import CURRENT_CLIENT
 from app.web.main import create_app
+from app.web.serve import StartupError, read_settings
+from app.web.settings import Settings
 
 from .helpers import ROOT, free_port, make_settings
 
@@ -401,6 +411,7 @@ def test_row14_a_corrupted_database_shows_in_health(tmp_path):
     ({"TERMSCOPE_DATA_DIR": "{file}/data"}, "data folder"),
     ({"DATABASE_URL": "nosuchdb://x"}, "database nosuchdb://x"),
     ({"TERMSCOPE_PORT": "not a port"}, "TERMSCOPE_PORT"),
+    ({"TERMSCOPE_ADMIN_TOKEN": " " * 16}, "TERMSCOPE_ADMIN_TOKEN"),
 ])
 def test_row14_serve_with_a_bad_setting_exits_2_with_one_line(tmp_path, environment, named):
     garbage = tmp_path / "garbage"
@@ -553,3 +564,314 @@ def test_also_a_500_answers_json_and_keeps_the_connection(tmp_path):
 
 
 # --- rows 7-10 (the queue, view sessions and viewers under load) are in test_hostile_load.py ---
+
+
+# === the second round: answers, stored reports, connections, clients, hosts, tokens ===========
+def _small_answers(tmp_path: Path, **overrides: object) -> TestClient:
+    return TestClient(create_app(make_settings(tmp_path, **overrides)))
+
+
+def test_round2_all_expressions_stop_at_the_answer_cap(tmp_path):
+    """The issue's 55-byte request answered 46 MB (iiwa7, symbolic); here the Stanford arm's
+    153 numeric functions (0.4 MB) against a 10 kB cap: refused at ``functions`` as soon as
+    the printed functions pass it, not printed in full first."""
+    with _small_answers(tmp_path, max_answer_bytes=10_000) as small:
+        started = time.monotonic()
+        response = small.post("/api/expressions", json={"arm": "stanford", "mode": "numeric"})
+        assert locs(response) == [["body", "functions"]]
+        message = response.json()["detail"][0]["msg"]
+        assert "TERMSCOPE_MAX_ANSWER_BYTES" in message and "of 153" in message
+        assert "numeric mode" not in message  # it is numeric already
+        assert time.monotonic() - started < 30
+        assert small.post("/api/expressions", json={"arm": "stanford", "mode": "numeric",
+                                                     "functions": ["D111"]}).status_code == 200
+
+
+def test_round2_every_json_answer_passes_one_cap(tmp_path):
+    """Routes with no check of their own (the schema, the zero table) pass the one check
+    where answers are sent; pages and files are not JSON answers."""
+    with _small_answers(tmp_path, max_answer_bytes=10_000) as small:
+        schema = small.get("/openapi.json")
+        assert schema.status_code == 422
+        item = schema.json()["detail"][0]
+        assert item["type"] == "answer_too_large" and item["loc"] == ["path"]
+        assert "TERMSCOPE_MAX_ANSWER_BYTES" in item["msg"]
+        assert schema.headers["x-content-type-options"] == "nosniff"
+        zeros = small.post("/api/zeros", json={"arm": "stanford", "mode": "symbolic"})  # 19 kB
+        assert locs(zeros) == [["body"]]
+        assert small.get("/api/arms").status_code == 200  # small answers pass
+        assert small.get("/vendor/plotly.min.js").status_code == 200  # a file, 4 MB
+
+
+def test_round2_expressions_run_under_the_job_time_limit(tmp_path):
+    """Printing runs in a worker of the job pool: past TERMSCOPE_JOB_TIME_LIMIT the worker
+    is stopped and the request answered 422 naming the limit (it ran unbounded: 63 s)."""
+    with _small_answers(tmp_path) as api:
+        assert api.post("/api/zeros", json={"arm": "puma560"}).status_code == 200  # derived
+        api.app.state.pool.time_limit = 0.5  # printing all 36+216 functions takes seconds
+        try:
+            started = time.monotonic()
+            response = api.post("/api/expressions", json={"arm": "puma560"})
+            elapsed = time.monotonic() - started
+        finally:
+            api.app.state.pool.time_limit = 60
+        assert locs(response) == [["body", "functions"]]
+        assert "TERMSCOPE_JOB_TIME_LIMIT" in response.json()["detail"][0]["msg"]
+        assert elapsed < 20
+        printed = [job for job in api.app.state.pool._jobs.values() if job.task == "expressions"]
+        assert printed and printed[-1].status == "failed"
+
+
+def _report_bytes(client: TestClient) -> int:
+    return client.app.state.store.usage()
+
+
+def test_round2_one_report_is_bounded_in_bytes(tmp_path):
+    """A 36-byte save stored 25.8 MB (iiwa7, symbolic): its equations now stop printing past
+    TERMSCOPE_MAX_REPORT_BYTES (413), and saved results count too."""
+    with _small_answers(tmp_path, max_report_bytes=20_000) as api:
+        equations = api.post("/api/reports", json={"arm": "stanford", "mode": "numeric"})
+        assert equations.status_code == 413
+        assert "TERMSCOPE_MAX_REPORT_BYTES" in equations.json()["detail"]
+        assert "lock joints" in equations.json()["detail"]
+        results = api.post("/api/reports", json={"arm": "planar_2r",
+                                                 "results": {"note": "x" * 30_000}})
+        assert results.status_code == 413 and "20000 bytes" in results.json()["detail"]
+        assert _report_bytes(api) == 0  # nothing stored
+        assert saved_report(api)["id"]
+
+
+def test_round2_a_stored_report_reads_back_within_the_answer_cap(tmp_path):
+    """The report cap stays below the answer cap: a report saved at its limit is read back
+    (GET /api/reports/<id>, one JSON answer) without passing TERMSCOPE_MAX_ANSWER_BYTES."""
+    with _small_answers(tmp_path, max_answer_bytes=40_000) as api:
+        limit, setting = api.app.state.settings.report_bytes_limit
+        assert limit < 40_000 and "TERMSCOPE_MAX_ANSWER_BYTES" in setting
+        base = saved_report(api, title="t")
+        size = api.app.state.store.usage()
+        note = "x" * (limit - size - 40)  # its results make it just under the limit
+        kept = api.post("/api/reports", json={"arm": "planar_2r", "title": "t",
+                                              "results": {"note": note}})
+        assert kept.status_code == 201, kept.text
+        assert api.get(f"/api/reports/{kept.json()['id']}").status_code == 200
+        over = api.post("/api/reports", json={"arm": "planar_2r", "title": "t",
+                                              "results": {"note": note + "x" * 100}})
+        assert over.status_code == 413 and setting in over.json()["detail"]
+        assert base["id"]
+
+
+def test_round2_reports_have_a_quota_per_client_and_in_all(tmp_path):
+    """One client saved ~45 MB/s: now at most TERMSCOPE_REPORT_BYTES_PER_CLIENT (429, until
+    it deletes some), everyone at most TERMSCOPE_REPORT_BYTES_TOTAL (507)."""
+    app = create_app(make_settings(tmp_path, report_bytes_per_client=60_000,
+                                   report_bytes_total=70_000))
+    body = {"arm": "planar_2r", "results": {"note": "x" * 10_000}}
+    with TestClient(app, client=("203.0.113.9", 4000)) as hostile, \
+            TestClient(app, client=("198.51.100.2", 4000)) as other:
+        saved = []
+        for _ in range(20):
+            answer = hostile.post("/api/reports", json=body)
+            if answer.status_code != 201:
+                break
+            saved.append(answer.json())
+        assert answer.status_code == 429, answer.text
+        assert "TERMSCOPE_REPORT_BYTES_PER_CLIENT" in answer.json()["detail"]
+        assert 2 <= len(saved) <= 3  # ~20 kB each
+        assert app.state.store.usage("203.0.113.9") <= 60_000
+        while (answer := other.post("/api/reports", json=body)).status_code == 201:
+            pass
+        assert answer.status_code == 507, answer.text
+        assert "TERMSCOPE_REPORT_BYTES_TOTAL" in answer.json()["detail"]
+        assert app.state.store.usage() <= 70_000
+        first = saved[0]
+        assert hostile.delete(f"/api/reports/{first['id']}",
+                              headers={"X-Owner-Token": first["owner_token"]}).status_code == 204
+        assert hostile.post("/api/reports", json=body).status_code == 201  # room again
+
+
+def test_round2_quotas_hold_for_saves_at_once(tmp_path):
+    """Twelve saves of one client at once: the sum is read and the row written under one
+    lock, so they do not pass the quota together."""
+    app = create_app(make_settings(tmp_path, report_bytes_per_client=70_000))
+    body = {"arm": "planar_2r", "results": {"note": "x" * 10_000}}
+
+    async def burst() -> list[int]:
+        transport = httpx.ASGITransport(app=app, client=("203.0.113.9", 4000))
+        async with httpx.AsyncClient(transport=transport, base_url="http://test",
+                                     timeout=60) as client:
+            await client.post("/api/reports", json={"arm": "planar_2r"})  # models derived
+            answers = await asyncio.gather(*(client.post("/api/reports", json=body)
+                                             for _ in range(12)))
+        return [answer.status_code for answer in answers]
+
+    with TestClient(app):  # the lifespan: the pool
+        codes = asyncio.run(burst())
+    assert set(codes) == {201, 429} and codes.count(201) >= 2, codes
+    assert app.state.store.usage("203.0.113.9") <= 70_000
+
+
+# --- IPv6 clients by /64 -----------------------------------------------------------------------
+def test_round2_an_ipv6_64_is_one_client_for_the_view_sessions():
+    """17 addresses took all 100 view sessions; the addresses of one /64 are one client."""
+    app = FastAPI()
+    install_error_handlers(app)
+    install(app, Settings(view_sessions=100, view_sessions_per_client=6,
+                          view_release_seconds=0.0))
+    created = []
+    for host in range(17):
+        with TestClient(app, client=(f"2001:db8:1:2::{host + 1:x}", 4000)) as one:
+            answer = one.post("/api/view/sessions", json={})
+            created.append(answer.status_code)
+    assert created.count(201) == 6 and created[6:] == [429] * 11
+    with TestClient(app, client=("2001:db8:1:3::1", 4000)) as next_64:
+        assert next_64.post("/api/view/sessions", json={}).status_code == 201
+    with TestClient(app, client=("::ffff:203.0.113.9", 4000)) as mapped, \
+            TestClient(app, client=("203.0.113.9", 4000)) as plain:
+        for _ in range(6):
+            assert mapped.post("/api/view/sessions", json={}).status_code == 201
+        assert plain.post("/api/view/sessions", json={}).status_code == 429  # the same one
+
+
+@pytest.mark.parametrize("host, key", [
+    ("203.0.113.9", "203.0.113.9"), ("2001:db8:1:2:aaaa::1", "2001:db8:1:2::/64"),
+    ("2001:DB8:1:2::ffff", "2001:db8:1:2::/64"), ("::ffff:198.51.100.2", "198.51.100.2"),
+    ("fe80::1%eth0", "fe80::/64"), ("testclient", "testclient")])
+def test_round2_client_keys(host, key):
+    assert client_key(host) == key
+    assert client_of({"client": (host, 1)}) == key
+
+
+def test_round2_the_job_limits_see_the_64():
+    """The per-client job limit counts CURRENT_CLIENT, which the client middleware sets."""
+    app = FastAPI()
+    install_clients(app)
+
+    @app.get("/who")
+    async def who() -> str | None:
+        return CURRENT_CLIENT.get()
+
+    for host in ("2001:db8:9:9::1", "2001:db8:9:9:ffff::2"):
+        with TestClient(app, client=(host, 4000)) as one:
+            assert one.get("/who").json() == "2001:db8:9:9::/64"
+
+
+# --- the Host allowlist (DNS rebinding) --------------------------------------------------------
+@pytest.fixture(scope="module")
+def default_hosts(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
+    """An app with TERMSCOPE_ALLOWED_HOSTS unset: the loopback names and the bound host."""
+    app = create_app(make_settings(tmp_path_factory.mktemp("hosts"), allowed_hosts="",
+                                   host="10.0.0.5"))
+    with TestClient(app, base_url="http://127.0.0.1:8000") as test_client:
+        yield test_client
+
+
+def test_round2_a_dns_rebinding_request_is_refused(default_hosts):
+    """evil.example resolving to 127.0.0.1: its page's request names its own host in Host and
+    Origin, which the Origin check finds same-origin; the Host allowlist refuses it."""
+    body = {"arm": "planar_2r"}
+    rebound = {"Host": "evil.example:8000", "Origin": "http://evil.example:8000"}
+    assert same_origin(rebound["Origin"], rebound["Host"])  # what let it through
+    refused = default_hosts.post("/api/zeros", json=body, headers=rebound)
+    assert refused.status_code == 400
+    assert "TERMSCOPE_ALLOWED_HOSTS" in refused.json()["detail"]
+    assert refused.headers["x-content-type-options"] == "nosniff"
+    assert default_hosts.get("/api/health", headers={"Host": "evil.example"}).status_code == 400
+    for host in ("127.0.0.1:8000", "localhost:8000", "localhost", "[::1]:8000", "10.0.0.5"):
+        assert default_hosts.get("/api/health", headers={"Host": host}).status_code == 200, host
+    assert default_hosts.post("/api/zeros", json=body).status_code == 200  # 127.0.0.1:8000
+
+
+def test_round2_allowed_hosts_setting(tmp_path):
+    assert Settings(allowed_hosts="", host="0.0.0.0").hosts == ["localhost", "127.0.0.1",
+                                                                 "[::1]"]
+    assert Settings(allowed_hosts="", host="::1").hosts == ["localhost", "127.0.0.1", "[::1]"]
+    assert Settings(allowed_hosts="Termscope.example, *.lab.example").hosts == [
+        "termscope.example", "*.lab.example"]
+    for bad in ("evil.*", "a*b.example", "*example"):
+        with pytest.raises(ValidationError, match="allowed_hosts"):
+            Settings(allowed_hosts=bad)
+    with _small_answers(tmp_path, allowed_hosts="*") as anyone:
+        assert anyone.get("/api/health", headers={"Host": "evil.example"}).status_code == 200
+    with _small_answers(tmp_path / "b", allowed_hosts="*.lab.example") as named:
+        assert named.get("/api/health", headers={"Host": "a.lab.example"}).status_code == 200
+        assert named.get("/api/health", headers={"Host": "localhost"}).status_code == 400
+
+
+def test_round2_a_websocket_with_another_host_is_refused(tmp_path):
+    app = create_app(make_settings(tmp_path, allowed_hosts="", view=True))
+    with TestClient(app, base_url="http://127.0.0.1:8000") as test_client:
+        sid = test_client.post("/api/view/sessions", json={}).json()["id"]
+        with pytest.raises(WebSocketDenialResponse) as denied, test_client.websocket_connect(
+                f"/viser/ws/{sid}", headers={"Host": "evil.example",
+                                             "Origin": "http://evil.example"}):
+            pass
+        assert denied.value.status_code == 400
+
+
+# --- admin tokens ------------------------------------------------------------------------------
+@pytest.mark.parametrize("token, why", [
+    (" " * 16, "only whitespace"), ("\t" * 40, "only whitespace"), ("x" * 31, "31 characters"),
+    ("admin token with spaces in it, 40 chars", "visible ASCII"),
+    ("é" * 40, "visible ASCII")])
+def test_round2_a_weak_admin_token_is_a_settings_error(token, why):
+    """A token of 16 spaces could never be presented (headers are stripped): it silently
+    disabled the admin. Now the server does not start, naming the setting."""
+    with pytest.raises(ValidationError, match=why):
+        Settings(admin_token=token)
+    with pytest.raises(StartupError, match=f"TERMSCOPE_ADMIN_TOKEN: .*{why}") as raised:
+        read_settings(admin_token=token)
+    assert token.strip() == "" or token not in str(raised.value)  # not echoed
+
+
+def test_round2_admin_tokens_that_are_fine():
+    assert Settings(admin_token=ADMIN).admin_token == ADMIN
+    assert Settings(admin_token="").admin_token is None  # TERMSCOPE_ADMIN_TOKEN= : no admin
+    assert Settings().admin_token is None
+
+
+# --- paging the report listing -----------------------------------------------------------------
+def test_round2_the_admin_listing_is_paged(tmp_path):
+    """It stopped at 1,000 reports with no way to the rest: now ``limit`` a page and a Link
+    to the next one, every report once, newest first."""
+    with _small_answers(tmp_path, admin_token=ADMIN) as api:
+        store: ReportStore = api.app.state.store
+        ids = [store.save(f"r{k}", {"k": k}, "owner-token-" + "x" * 40).id for k in range(7)]
+        admin = {"Authorization": f"Bearer {ADMIN}"}
+        seen, url, pages = [], "/api/reports?limit=3", 0
+        while url:
+            page = api.get(url, headers=admin)
+            assert page.status_code == 200
+            seen += [entry["id"] for entry in page.json()]
+            link = page.headers.get("link")
+            url = link.split(";")[0].strip("<>") if link else None
+            assert not link or link.endswith('rel="next"')
+            pages += 1
+        assert seen == ids[::-1] and pages == 3
+        assert "link" not in api.get("/api/reports", headers=admin).headers  # under 1,000
+        for query, loc in (("limit=0", "limit"), ("limit=1001", "limit"),
+                           ("after=nonsense", "after"), ("after=12.", "after")):
+            response = api.get(f"/api/reports?{query}", headers=admin)
+            assert locs(response) == [["query", loc]], query
+
+
+# --- strict numbers in reports and codegen -----------------------------------------------------
+@pytest.mark.parametrize("thresholds", [False, True, "0.05", [True], {"significance": False},
+                                        {"significance": "0.05"}, [[0.05]]])
+def test_round2_report_thresholds_are_numbers(client, thresholds):
+    """Schemathesis found ``thresholds: false`` accepted (as 0) though the schema says a
+    number: the field is strict now, its error at the field."""
+    response = client.post("/api/reports", json={"arm": "planar_2r", "thresholds": thresholds})
+    assert all(loc[:2] == ["body", "thresholds"] for loc in locs(response)), locs(response)
+
+
+@pytest.mark.parametrize("thresholds", [0.05, 1, [0.01, None], {"significance": 0.05},
+                                        {"significance": None}, None])
+def test_round2_report_thresholds_that_are_fine(client, thresholds):
+    saved = saved_report(client, thresholds=thresholds)
+    assert client.get(f"/api/reports/{saved['id']}").json()["thresholds"] == thresholds
+
+
+@pytest.mark.parametrize("error", [True, "0.01"])
+def test_round2_codegen_error_is_a_number(client, error):
+    response = client.post("/api/codegen", json={"arm": "planar_2r", "error": error})
+    assert locs(response)[0][:2] == ["body", "error"]
