@@ -1,4 +1,4 @@
-"""Render the nginx configuration of a termscope deployment (docs/deployment.md section 4).
+"""Render the nginx configuration of a termscope deployment (docs/deployment.md, "Run it").
 
 Two Jinja2 templates in deploy/nginx/: ``termscope.conf.j2``, the site (upstreams, the maps
 routing a job or view session id to its node, the server), and ``nginx.conf.j2``, a whole
