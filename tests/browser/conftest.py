@@ -6,14 +6,28 @@ import shutil
 import socket
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts" / "browser"
+HERE = Path(__file__).resolve().parent
+ARTIFACTS = HERE.parents[1] / "artifacts" / "browser"
 CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Every module of this folder is one xdist group. Under ``--dist loadgroup`` a group is one
+    work unit, sent whole to one worker and queued there in collection order: the module's
+    tests run one after another, nothing of another module between them, and its Chromium
+    (module scope) is closed before that worker runs anything else. That matters because
+    Playwright's sync API keeps an asyncio loop running in the main thread while it is open,
+    which breaks other modules' tests (asyncio.run, anyio portals) on the same worker."""
+    for item in items:  # (this hook gets the whole session's items, not only this folder's)
+        if item.path.is_relative_to(HERE):
+            item.add_marker(pytest.mark.xdist_group(name=f"browser-{item.path.stem}"))
 
 
 def free_port() -> int:
@@ -23,8 +37,9 @@ def free_port() -> int:
 
 
 @pytest.fixture(scope="session")
-def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    """The app (app.web.main.create_app) served by uvicorn; yields its base URL."""
+def live_app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, Any]]:
+    """The app (app.web.main.create_app) served by uvicorn in a thread of this process; yields
+    its base URL and the app object."""
     import uvicorn
 
     from app.web.main import create_app
@@ -37,8 +52,9 @@ def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
                         # every test's browser is one client (127.0.0.1): the per-client caps
                         # are a class's, not one user's (their own tests: tests/web)
                         view_sessions_per_client=100, jobs_per_client=32)
+    app = create_app(settings)
     port = free_port()
-    server = uvicorn.Server(uvicorn.Config(create_app(settings), host="127.0.0.1", port=port,
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port,
                                            log_level="warning", ws="websockets-sansio"))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
@@ -47,32 +63,64 @@ def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
         if time.monotonic() > deadline or not thread.is_alive():
             raise RuntimeError("the app did not start")
         time.sleep(0.05)
-    yield f"http://127.0.0.1:{port}"
+    yield f"http://127.0.0.1:{port}", app
     server.should_exit = True
     thread.join(timeout=15)
 
 
-@pytest.fixture
-def browser(request: pytest.FixtureRequest) -> Iterator[object]:
-    """Chromium for one test. Not shared across tests: Playwright's sync API keeps an asyncio
-    loop running in the main thread while it is open, which breaks other modules' tests
-    (asyncio.run, anyio portals) that pytest-xdist schedules on the same worker.
+@pytest.fixture(scope="session")
+def live_server(live_app: tuple[str, Any]) -> str:
+    """The live app's base URL."""
+    return live_app[0]
 
-    WebGL (SwiftShader) only for tests marked ``webgl`` (they draw the 3D view); the others
-    run with ``--disable-gpu``: chromium's software compositor instead of SwiftShader's GL
-    emulation, a third less of chromium's CPU in the suite, where every test shares 2 cores."""
+
+@pytest.fixture
+def view_service(live_app: tuple[str, Any]) -> Any:
+    """The live app's view service (app.view.service.ViewService), in this process: a test
+    can read its sessions without a request (a GET of a session cancels its release) or
+    shorten one of its timeouts (with monkeypatch)."""
+    return live_app[1].state.view
+
+
+@pytest.fixture(scope="module")
+def chromiums() -> Iterator[Callable[[bool], Any]]:
+    """Playwright and the module's Chromiums, each launched on first use: ``launch(webgl)``.
+
+    One per module, not per test: a launch costs a second or more of the 2 cores. Safe to
+    keep open across a module's tests because the module is an xdist group (see
+    pytest_collection_modifyitems above). A module mixing ``webgl`` tests and others gets
+    both kinds, at most two launches: the others keep ``--disable-gpu``, chromium's software
+    compositor instead of SwiftShader's GL emulation, a third less of chromium's CPU."""
     import playwright.sync_api as playwright_api
 
     executable = shutil.which("chromium")
     if executable is None:  # `make test` installs it; a missing browser is a failure, not a skip
         pytest.fail("Debian's chromium is not installed (make browser installs it)")
-    webgl = request.node.get_closest_marker("webgl") is not None
+    launched: dict[bool, Any] = {}
     with playwright_api.sync_playwright() as playwright:
-        instance = playwright.chromium.launch(
-            executable_path=executable, headless=True,
-            args=CHROMIUM_ARGS if webgl else [*CHROMIUM_ARGS, "--disable-gpu"])
-        yield instance
-        instance.close()
+
+        def launch(webgl: bool) -> Any:
+            if webgl not in launched or not launched[webgl].is_connected():  # (or it crashed)
+                launched[webgl] = playwright.chromium.launch(
+                    executable_path=executable, headless=True,
+                    args=CHROMIUM_ARGS if webgl else [*CHROMIUM_ARGS, "--disable-gpu"])
+            return launched[webgl]
+
+        yield launch
+        for instance in launched.values():
+            if instance.is_connected():
+                instance.close()
+
+
+@pytest.fixture
+def browser(request: pytest.FixtureRequest, chromiums: Callable[[bool], Any]) -> Iterator[Any]:
+    """The module's Chromium for one test: with WebGL (SwiftShader) if the test is marked
+    ``webgl`` (it draws the 3D view). Tests open their own contexts; every context still open
+    when the test ends is closed then, so no cookie, storage or page outlives its test."""
+    instance = chromiums(request.node.get_closest_marker("webgl") is not None)
+    yield instance
+    for context in list(instance.contexts):
+        context.close()
 
 
 @pytest.fixture(scope="session")

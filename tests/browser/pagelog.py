@@ -2,6 +2,8 @@
 
 import time
 
+from playwright.sync_api import expect
+
 LOG_REQUESTS = """() => {
     window.requests = [];  // "fetch <path>" and "abort <path>", in order
     const fetch0 = window.fetch;
@@ -40,3 +42,4 @@ def close_webgl_notice(page, wait: float = 0.0) -> None:
         page.wait_for_timeout(250)  # (not time.sleep: Playwright delivers events meanwhile)
     if notice.count():
         frame.locator(".mantine-Notification-closeButton, button[class*=close]").first.click()
+        expect(notice).to_have_count(0, timeout=10_000)  # gone: its exit transition is over

@@ -5,7 +5,6 @@ Screenshots go to artifacts/browser/ (git-ignored).
 
 from __future__ import annotations
 
-import io
 import time
 from pathlib import Path
 
@@ -13,7 +12,7 @@ import httpx
 import numpy as np
 import pytest
 from pagelog import LOG_REQUESTS, close_webgl_notice, hold_first_request
-from PIL import Image
+from viewshot import changed, settled_view
 
 pytestmark = pytest.mark.browser
 
@@ -73,11 +72,6 @@ def wait_drawn(base: str, page, samples: int | None = None, timeout: float = 30)
             return state
         time.sleep(0.2)
     raise AssertionError(f"the 3D view was not drawn: {state}")
-
-
-def view_image(page, path: Path) -> np.ndarray:
-    data = page.locator("#viser-frame").screenshot(path=str(path))
-    return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"), dtype=np.int16)
 
 
 def edit_field(page, path: str, text: str, *, changes: str | None = None) -> None:
@@ -201,13 +195,15 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
     assert page.get_attribute("#view-legend-absent", "data-kinds") == drives
     legend = page.eval_on_selector_all("#view-legend .key", "keys => keys.map(k => k.dataset.kind)")
     assert legend == ["effective_inertia", "coupling_inertia", "centripetal", "coriolis", "gravity"]
-    time.sleep(2.0)  # swiftshader renders slowly
-    close_webgl_notice(page)
-    time.sleep(0.5)
-    first = view_image(page, artifacts / "view-start.png")
-    background = np.median(first.reshape(-1, 3), axis=0)
-    drawn = np.abs(first - background).sum(axis=2) > 40
-    assert drawn.mean() > 0.01, "the 3D view looks blank"
+    close_webgl_notice(page, wait=5)
+
+    def drawn(image: np.ndarray) -> float:  # the fraction of pixels off the background
+        background = np.median(image.reshape(-1, 3), axis=0)
+        return float((np.abs(image - background).sum(axis=2) > 40).mean())
+
+    # swiftshader renders slowly: until the view is drawn and still
+    first = settled_view(page, artifacts / "view-start.png", ok=lambda image: drawn(image) > 0.01)
+    assert drawn(first) > 0.01, "the 3D view looks blank"
     page.locator("#tab-analysis").screenshot(path=str(artifacts / "analysis.png"))
 
     # scrub to 80 % of the motion: the arm moves, the page's cursor follows
@@ -217,10 +213,10 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
     deadline = time.monotonic() + 10
     while view_state(live_server, page)["index"] < 200 and time.monotonic() < deadline:
         time.sleep(0.1)
-    time.sleep(1.5)
-    moved = view_image(page, artifacts / "view-scrubbed.png")
-    changed = (np.abs(moved - first).sum(axis=2) > 40).mean()
-    assert changed > 0.003, f"the 3D view did not change when scrubbed ({changed:.4f})"
+    moved = settled_view(page, artifacts / "view-scrubbed.png",
+                         ok=lambda image: changed(image, first) > 0.003)
+    change = changed(moved, first)
+    assert change > 0.003, f"the 3D view did not change when scrubbed ({change:.4f})"
     cursor = "#plots .plotbox:first-child .cursor"
     page.wait_for_function(f"() => Math.abs(document.querySelector({cursor!r}).dataset.t - 1.6)"
                            " < 0.01")
@@ -228,12 +224,18 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
     # play: the scene streams to the browser. The rate itself is a speed goal, measured by
     # tests/browser/measure_view.py, not here: the suite's load (two chromiums on two cores)
     # decides it; this checks that the view animates, steadily, while playing.
+    # 10 per second over 2 s is 20 updates sent and 20 messages received within 2 s: counted
+    # until both are there (sooner when the view keeps up), 2 s at most
     before = httpx.get(f"{live_server}/api/view/stats").json()["frames"]
     page.click("#play")
     began = time.monotonic()
-    page.wait_for_timeout(2000)  # (not time.sleep: Playwright delivers events meanwhile)
-    ended = time.monotonic()
-    after = httpx.get(f"{live_server}/api/view/stats").json()
+    while True:
+        page.wait_for_timeout(100)  # (not time.sleep: Playwright delivers events meanwhile)
+        ended = time.monotonic()
+        after = httpx.get(f"{live_server}/api/view/stats").json()
+        received = sum(1 for stamp in page.ws_times if began <= stamp <= ended)
+        if (after["frames"] - before >= 20 and received >= 20) or ended - began >= 2.0:
+            break
     page.click("#play")
     fps = (after["frames"] - before) / (ended - began)
     assert fps >= 10, f"only {fps:.1f} scene updates per second"
@@ -249,7 +251,7 @@ def test_analysis_plots_and_the_3d_view_moves_with_the_cursor(context, live_serv
                            f" - {shown}) < 0.02")
     page.click("#editor-box > summary")  # fold the editor: plots and 3D view side by side
     page.evaluate("window.scrollTo(0, 0)")
-    time.sleep(1.0)
+    settled_view(page)  # the view redrawn at its new size
     page.screenshot(path=str(artifacts / "explorer.png"))
     assert not page.errors
 
@@ -380,11 +382,16 @@ def test_reload_keeps_the_edited_arm_and_its_view_session(context, live_server):
     assert page.input_value("[data-path='joints.2.type']") == "P"
 
 
-def test_leaving_the_page_releases_its_view_session(context, live_server):
+def test_leaving_the_page_releases_its_view_session(context, live_server, view_service,
+                                                    monkeypatch):
     page = open_page(context, live_server, view=False)
     sid = page.get_attribute("#viser-frame", "data-session")
+    monkeypatch.setattr(view_service, "release_seconds", 1.0)  # the grace period, for this test
     page.goto("about:blank")  # pagehide: the page's beacon (viser is kept out: no websocket)
-    time.sleep(12)  # the release grace period (10 s here); nothing asks for the session
+    # watched in the service, not asked for: a GET of the session would cancel its release
+    deadline = time.monotonic() + 15
+    while sid in view_service.sessions and time.monotonic() < deadline:
+        time.sleep(0.1)
     # without the beacon it would stay for the idle expiry (10 minutes)
     assert httpx.get(f"{live_server}/api/view/sessions/{sid}").status_code == 404
 
@@ -478,14 +485,14 @@ def test_two_browser_contexts_have_their_own_arm_and_view(browser, live_server, 
             assert page.input_value("[data-path='name']") == title
         # playing one does not move the other
         pages[0].click("#play")
-        time.sleep(0.5)
+        deadline = time.monotonic() + 10
+        while not view_state(live_server, pages[0])["playing"] and time.monotonic() < deadline:
+            time.sleep(0.1)
         assert view_state(live_server, pages[1])["playing"] is False
         pages[0].click("#play")
-        time.sleep(1.5)
         for index, page in enumerate(pages):
-            close_webgl_notice(page)
-            shot = artifacts / f"view-context-{index}.png"
-            page.locator("#viser-frame").screenshot(path=str(shot))
+            close_webgl_notice(page, wait=5)
+            settled_view(page, artifacts / f"view-context-{index}.png")
     finally:
         for ctx in contexts:
             ctx.close()

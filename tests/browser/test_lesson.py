@@ -242,7 +242,8 @@ def test_progress_shows_stages_and_the_total_the_user_waited(context, live_serve
     page.wait_for_selector("#stage-list li.current")
     page.screenshot(path=str(artifacts / "lesson-progress-running.png"))
     page.wait_for_function("window.heldResult.calledAt !== null")  # job done, its result held
-    time.sleep(max(0.0, began + 4.0 - time.monotonic()))  # at least 4 s waited in all
+    # held half a second: a slow step the page must name, ten times the tolerance below
+    page.wait_for_timeout(500)
     page.evaluate("window.releaseResult()")
     wait_derived(page, live_server, "planar_3r")
     held = page.evaluate("(window.heldResult.releasedAt - window.heldResult.calledAt) / 1000")

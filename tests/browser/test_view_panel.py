@@ -12,14 +12,13 @@ Screenshots: artifacts/browser/view-panel-<width>-<pose>.png.
 
 from __future__ import annotations
 
-import io
 import time
 
 import httpx
 import numpy as np
 import pytest
 from pagelog import close_webgl_notice
-from PIL import Image
+from viewshot import changed, settled_view
 
 pytestmark = pytest.mark.browser
 
@@ -70,13 +69,15 @@ def wait_version(base: str, sid: str, version: int, samples: int | None = None) 
     raise AssertionError(f"the 3D view never drew version {version + 1}: {state}")
 
 
-def check_view(page, artifacts, name: str) -> None:
-    """The arm inside the view with a margin, and no panel of viser's over it."""
-    page.wait_for_timeout(2500)  # swiftshader renders slowly
-    close_webgl_notice(page)
-    page.wait_for_timeout(600)
-    data = page.locator("#viser-frame").screenshot(path=str(artifacts / f"{name}.png"))
-    image = np.asarray(Image.open(io.BytesIO(data)).convert("RGB"), dtype=np.int16)[2:-2, 2:-2]
+def check_view(page, artifacts, name: str, before: np.ndarray | None = None) -> np.ndarray:
+    """The arm inside the view with a margin, and no panel of viser's over it; the view's
+    shot, which is the ``before`` of the next check: that check's shot waits until the view
+    differs from it (the new pose drawn), as well as until the view is still."""
+    close_webgl_notice(page, wait=0 if before is not None else 5)  # shown once, at the start
+    # swiftshader renders slowly
+    shot = settled_view(page, artifacts / f"{name}.png",
+                        ok=None if before is None else lambda image: changed(image, before) > 0)
+    image = shot[2:-2, 2:-2]
     height, width = image.shape[:2]
     left, top, right, bottom = box = arm_box(image)
     assert left > 3 and top > 3 and right < width - 4 and bottom < height - 4, (
@@ -91,6 +92,7 @@ def check_view(page, artifacts, name: str) -> None:
         assert not overlaps(shifted, box), f"{name}: viser's panel {panel} covers the arm {box}"
     # and none of it is on screen at all: the page has the view's controls and legend
     assert panels == [], f"{name}: viser's panel is shown: {panels}"
+    return shot
 
 
 @pytest.mark.parametrize("width", [1400, 800])
@@ -119,13 +121,14 @@ def test_viser_panel_never_covers_the_arm(browser, live_server, artifacts, width
         page.wait_for_function("() => document.querySelector('#view-title').textContent"
                                ".startsWith('Stanford arm')")
         arm = httpx.get(f"{live_server}/api/arms/stanford").json()
+        shot = None
         for pose in arm["poses"]:  # every named pose, one after another in the same view
             version = session_state(live_server, sid)["version"]
             answer = httpx.put(f"{live_server}/api/view/sessions/{sid}",
                                json={"arm": "stanford", "pose": pose})
             assert answer.status_code == 200, answer.text
             wait_version(live_server, sid, version)
-            check_view(page, artifacts, f"view-panel-{width}-{pose}")
+            shot = check_view(page, artifacts, f"view-panel-{width}-{pose}", shot)
         # the analysed motion, half-way: its labels carry the term values
         version = session_state(live_server, sid)["version"]
         page.click("nav.tabs [data-tab='analysis']")
@@ -135,7 +138,7 @@ def test_viser_panel_never_covers_the_arm(browser, live_server, artifacts, width
         page.locator("#scrub").fill("500")
         page.wait_for_function("() => document.querySelector('#view-title').textContent"
                                " === 'Stanford arm: the motion, 300 samples'")
-        check_view(page, artifacts, f"view-panel-{width}-motion")
+        check_view(page, artifacts, f"view-panel-{width}-motion", shot)
         assert not errors
     finally:
         ctx.close()
