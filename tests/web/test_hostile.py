@@ -79,13 +79,13 @@ def saved_report(client: TestClient, **body: object) -> dict:
                                           ("/api/simplify", {}),
                                           ("/api/codegen", {"threshold": 0.05})])
 @pytest.mark.parametrize("field", ["duration", "speed"])
-def test_row1_huge_duration_or_speed_names_the_field(client, route, extra, field):
+def test_huge_duration_or_speed_names_the_field(client, route, extra, field):
     motion = {**MOTION, field: 1e155}
     response = client.post(route, json={"arm": "planar_2r", "motion": motion, **extra})
     assert locs(response) == [["body", "motion", field]]
 
 
-def test_row1_tiny_spline_times_are_an_input_error(client):
+def test_tiny_spline_times_are_an_input_error(client):
     motion = {"type": "spline", "via": [[0, 0], [1, 1]], "times": [0, 1e-300]}
     response = client.post("/api/significance", json={"arm": "planar_2r", "motion": motion})
     assert locs(response)[0][:2] == ["body", "motion"]
@@ -95,7 +95,7 @@ def test_row1_tiny_spline_times_are_an_input_error(client):
 @pytest.mark.parametrize("route, extra", [("/api/significance", {"motion": MOTION}),
                                           ("/api/simplify", {}), ("/api/codegen", {})])
 @pytest.mark.parametrize("field", ["velocity", "acceleration"])
-def test_row2_huge_workspace_bounds_name_the_field(client, route, extra, field):
+def test_huge_workspace_bounds_name_the_field(client, route, extra, field):
     body = {"arm": "planar_2r", "threshold": 0.05, "workspace": {field: 1e308}, **extra}
     if route == "/api/simplify":
         body.pop("threshold")
@@ -109,14 +109,14 @@ BAD_SIGNIFICANCE = [({"forces": 5}, ["forces"]), ({"totals": "abc"}, ["totals"])
 
 
 @pytest.mark.parametrize("significance, field", BAD_SIGNIFICANCE)
-def test_row3_bad_results_are_refused_at_save(client, significance, field):
+def test_bad_results_are_refused_at_save(client, significance, field):
     response = client.post("/api/reports", json={"arm": "planar_2r",
                                                  "results": {"significance": significance}})
     assert ["body", "results", "significance", *field] in locs(response)
 
 
 @pytest.mark.parametrize("significance, field", BAD_SIGNIFICANCE)
-def test_row3_reports_stored_before_the_check_still_open(client, significance, field):
+def test_reports_stored_before_the_check_still_open(client, significance, field):
     significance = {"simplified": {"kept": ["a"]}, **significance}  # the ranking is read there
     store: ReportStore = client.app.state.store
     row = store.save("old", {"arm": planar(), "mode": "numeric", "motion": None,
@@ -140,7 +140,7 @@ JUNK = st.recursive(
 
 @settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
 @given(junk=JUNK)
-def test_row3_any_stored_body_opens(client, junk):
+def test_any_stored_body_opens(client, junk):
     store: ReportStore = client.app.state.store
     for document in ({"results": junk}, {"results": {"significance": junk, "speeds": junk}},
                      {"arm": junk, "computed": junk, "motion": junk, "results": junk}):
@@ -150,7 +150,7 @@ def test_row3_any_stored_body_opens(client, junk):
 
 @settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
 @given(junk=JUNK)
-def test_row3_any_body_saved_through_the_api_opens(client, junk):
+def test_any_body_saved_through_the_api_opens(client, junk):
     for results in ({"significance": junk}, {"speeds": junk}, {"other": junk}):
         saved = client.post("/api/reports", json={"arm": "planar_2r", "results": results})
         assert saved.status_code in (201, 422), saved.text
@@ -160,7 +160,7 @@ def test_row3_any_body_saved_through_the_api_opens(client, junk):
             assert "This section could not be shown" not in page.text  # checked at save
 
 
-def test_row3_a_damaged_row_opens_and_the_api_says_503(client):
+def test_a_damaged_row_opens_and_the_api_says_503(client):
     store: ReportStore = client.app.state.store
     row = store.save("damaged", {})
     with store.engine.begin() as connection:
@@ -181,7 +181,7 @@ def test_row3_a_damaged_row_opens_and_the_api_says_503(client):
     ([{"joint": 3}], ["forces", 0, "joint"]),
     ([{"joint": 1, "by_kind": {"gravity": [1, 2, 3]}}], ["forces", 0, "by_kind", "gravity"]),
 ])
-def test_row4_bad_view_forces_name_the_field(client, forces, loc):
+def test_bad_view_forces_name_the_field(client, forces, loc):
     session = client.post("/api/view/sessions", json={})
     assert session.status_code == 201
     response = client.put(f"/api/view/sessions/{session.json()['id']}",
@@ -191,7 +191,7 @@ def test_row4_bad_view_forces_name_the_field(client, forces, loc):
     client.delete(f"/api/view/sessions/{session.json()['id']}")
 
 
-def test_row4_non_finite_joint_is_422(client):
+def test_non_finite_joint_is_422(client):
     session = client.post("/api/view/sessions", json={}).json()
     body = ('{"arm": "planar_2r", "t": [0, 1], "q": [[0, 0], [1, 1]], '
             '"forces": [{"joint": Infinity}]}')
@@ -202,7 +202,7 @@ def test_row4_non_finite_joint_is_422(client):
 
 
 # --- row 5: unicode digits ---------------------------------------------------------------------
-def test_row5_unicode_digits_in_function_names(client):
+def test_unicode_digits_in_function_names(client):
     response = client.post("/api/expressions", json={"arm": "planar_2r", "functions": ["D١١"]})
     assert locs(response) == [["body", "functions", 0]]
     for route, extra in (("/api/codegen", {}), ("/api/simplify", {"motion": MOTION})):
@@ -211,12 +211,12 @@ def test_row5_unicode_digits_in_function_names(client):
 
 
 @pytest.mark.parametrize("key", [" 1", "01", "１", "1 ", "+1"])
-def test_row5_lock_keys_are_ascii_joint_numbers(client, key):
+def test_lock_keys_are_ascii_joint_numbers(client, key):
     response = client.post("/api/lock", json={"arm": "planar_2r", "lock": {key: 0}})
     assert locs(response) == [["body", "lock", key]]
 
 
-def test_row5_unicode_digits_in_angles(client):
+def test_unicode_digits_in_angles(client):
     motion = {**MOTION, "to": ["٣deg", 0]}
     response = client.post("/api/significance", json={"arm": "planar_2r", "motion": motion})
     assert locs(response) == [["body", "motion", "to", 0]]
@@ -226,7 +226,7 @@ def test_row5_unicode_digits_in_angles(client):
 
 
 # --- row 6: reports have owners ----------------------------------------------------------------
-def test_row6_listing_and_deleting_need_the_owner_token(client):
+def test_listing_and_deleting_need_the_owner_token(client):
     mine, theirs = saved_report(client, title="mine"), saved_report(client, title="theirs")
     assert len(mine["owner_token"]) >= 40 and len(mine["id"]) >= 20
     assert client.get("/api/reports").json() == []
@@ -244,7 +244,7 @@ def test_row6_listing_and_deleting_need_the_owner_token(client):
     assert client.delete(url, headers={"X-Owner-Token": mine["owner_token"]}).status_code == 404
 
 
-def test_row6_saving_with_a_token_keeps_one_owner(client):
+def test_saving_with_a_token_keeps_one_owner(client):
     first = saved_report(client, title="first")
     again = client.post("/api/reports", json={"arm": "planar_2r", "title": "again"},
                         headers={"X-Owner-Token": first["owner_token"]}).json()
@@ -256,7 +256,7 @@ def test_row6_saving_with_a_token_keeps_one_owner(client):
     assert weak.status_code == 403
 
 
-def test_row6_only_the_token_hash_is_stored(client):
+def test_only_the_token_hash_is_stored(client):
     created = saved_report(client, title="hashed")
     with sqlite3.connect(Path(client.app.state.settings.data_dir) / "termscope.sqlite") as db:
         owner, document = db.execute("SELECT owner, document FROM reports WHERE id = ?",
@@ -264,7 +264,7 @@ def test_row6_only_the_token_hash_is_stored(client):
     assert len(owner) == 64 and created["owner_token"] not in owner + document
 
 
-def test_row6_a_database_without_the_owner_column_is_migrated(tmp_path):
+def test_a_database_without_the_owner_column_is_migrated(tmp_path):
     with sqlite3.connect(tmp_path / "termscope.sqlite") as db:
         db.execute("CREATE TABLE reports (id VARCHAR(64) PRIMARY KEY, title VARCHAR(200), "
                    "created DATETIME, document TEXT)")
@@ -279,7 +279,7 @@ def test_row6_a_database_without_the_owner_column_is_migrated(tmp_path):
 
 
 # --- row 11: small requests, huge answers ------------------------------------------------------
-def test_row11_evaluate_rows_are_refused_before_computing(client):
+def test_evaluate_rows_are_refused_before_computing(client):
     rows = [[0.1] * 7] * 20_000
     started = time.monotonic()
     response = client.post("/api/evaluate", json={"arm": "iiwa7", "samples": {
@@ -289,21 +289,21 @@ def test_row11_evaluate_rows_are_refused_before_computing(client):
     assert time.monotonic() - started < 30  # refused, not computed (the issue: 9.5 s + 57 MB)
 
 
-def test_row11_significance_samples_within_the_setting(client):
+def test_significance_samples_within_the_setting(client):
     response = client.post("/api/significance", json={"arm": "planar_2r",
                                                       "motion": {**MOTION, "samples": 100_000}})
     assert locs(response) == [["body", "motion", "samples"]]
     assert "TERMSCOPE_MAX_SAMPLES" in response.json()["detail"][0]["msg"]
 
 
-def test_row11_answers_over_the_byte_limit_are_refused(tmp_path):
+def test_answers_over_the_byte_limit_are_refused(tmp_path):
     app = create_app(make_settings(tmp_path, max_answer_bytes=10_000))
     with TestClient(app) as small:
         response = small.post("/api/significance", json={"arm": "planar_2r", "motion": MOTION})
     assert locs(response) == [["body", "motion", "samples"]]
 
 
-def test_row11_answers_larger_than_predicted_are_refused_after(tmp_path):
+def test_answers_larger_than_predicted_are_refused_after(tmp_path):
     # 2 samples predict ~2 kB; the term tables of the Stanford arm make it ~25 kB
     app = create_app(make_settings(tmp_path, max_answer_bytes=20_000))
     motion = {"type": "quintic", "from": "home", "to": "reach", "duration": 2, "samples": 2}
@@ -314,7 +314,7 @@ def test_row11_answers_larger_than_predicted_are_refused_after(tmp_path):
 
 
 # --- row 12: the answer cache bounded in bytes -------------------------------------------------
-def test_row12_answer_cache_is_bounded_in_bytes():
+def test_answer_cache_is_bounded_in_bytes():
     cache = BytesLRU(32, max_bytes=1000)
     for k in range(10):
         cache.put(k, bytes(300))
@@ -328,14 +328,14 @@ def test_row12_answer_cache_is_bounded_in_bytes():
 @pytest.mark.parametrize("route, extra", [("/api/zeros", {}), ("/api/expressions", {}),
                                           ("/api/significance/speeds", {"motion": MOTION}),
                                           ("/api/arms/validate", {})])
-def test_row13_overflowing_arm_values_are_input_errors(client, route, extra):
+def test_overflowing_arm_values_are_input_errors(client, route, extra):
     response = client.post(route, json={"arm": planar(a=1e200), **extra})
     assert locs(response) == [["body", "arm", "joints", 1, "a"]]
     assert "1e+06" in response.json()["detail"][0]["msg"]
 
 
 # --- row 14: storage faults --------------------------------------------------------------------
-def test_row14_a_full_disk_answers_json_503_and_delete_frees_space(tmp_path):
+def test_a_full_disk_answers_json_503_and_delete_frees_space(tmp_path):
     app = create_app(make_settings(tmp_path))
     big = {"note": "x" * 20_000}
     with TestClient(app) as client:
@@ -373,7 +373,7 @@ def tiny_disk(tmp_path: Path) -> Iterator[Path]:
         subprocess.run(["umount", "-l", str(mount)], check=False)
 
 
-def test_row14_on_a_really_full_disk_delete_frees_space(tiny_disk):
+def test_on_a_really_full_disk_delete_frees_space(tiny_disk):
     app = create_app(make_settings(tiny_disk / "data"))
     with TestClient(app) as client:
         saved, answer = [], None
@@ -392,7 +392,7 @@ def test_row14_on_a_really_full_disk_delete_frees_space(tiny_disk):
         assert client.post("/api/reports", json={"arm": "planar_2r"}).status_code == 201
 
 
-def test_row14_a_corrupted_database_shows_in_health(tmp_path):
+def test_a_corrupted_database_shows_in_health(tmp_path):
     app = create_app(make_settings(tmp_path))
     with TestClient(app) as client:
         saved_report(client)
@@ -413,7 +413,7 @@ def test_row14_a_corrupted_database_shows_in_health(tmp_path):
     ({"TERMSCOPE_PORT": "not a port"}, "TERMSCOPE_PORT"),
     ({"TERMSCOPE_ADMIN_TOKEN": " " * 16}, "TERMSCOPE_ADMIN_TOKEN"),
 ])
-def test_row14_serve_with_a_bad_setting_exits_2_with_one_line(tmp_path, environment, named):
+def test_serve_with_a_bad_setting_exits_2_with_one_line(tmp_path, environment, named):
     garbage = tmp_path / "garbage"
     garbage.write_text("not a folder")
     env = {"PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT), "TERMSCOPE_VIEW": "0",
@@ -427,7 +427,7 @@ def test_row14_serve_with_a_bad_setting_exits_2_with_one_line(tmp_path, environm
 
 
 # --- row 15: security headers ------------------------------------------------------------------
-def test_row15_security_headers_on_every_page(client):
+def test_security_headers_on_every_page(client):
     report = saved_report(client)
     for path in ("/", "/api/health", f"/reports/{report['id']}", "/viser/", "/no-such-page"):
         headers = client.get(path).headers
@@ -440,7 +440,7 @@ def test_row15_security_headers_on_every_page(client):
         assert "'unsafe-inline'" not in script and "'unsafe-eval'" not in script
 
 
-def test_row15_the_page_has_no_inline_script():
+def test_the_page_has_no_inline_script():
     page = (ROOT / "static" / "index.html").read_text()
     assert "<script>" not in page and " on" + "click=" not in page
     for tag in page.split("<script")[1:]:
@@ -448,7 +448,7 @@ def test_row15_the_page_has_no_inline_script():
 
 
 # --- row 16: links planted in report plots -----------------------------------------------------
-def test_row16_stored_labels_are_escaped_in_plots(client):
+def test_stored_labels_are_escaped_in_plots(client):
     link = '<a href="https://evil.example">click</a>'
     store: ReportStore = client.app.state.store
     row = store.save("planted", {"results": {
@@ -469,7 +469,7 @@ def test_row16_stored_labels_are_escaped_in_plots(client):
 
 
 # --- Also: UTF-8 only, numbers as numbers, 500s that keep the connection -----------------------
-def test_also_a_utf16_body_is_refused(client):
+def test_a_utf16_body_is_refused(client):
     body = json.dumps({"arm": "planar_2r"}).encode("utf-16")
     for encoded in (body, body[2:]):  # with and without its byte-order mark
         response = client.post("/api/zeros", content=encoded,
@@ -488,13 +488,13 @@ def test_also_a_utf16_body_is_refused(client):
     ("/api/significance", {"motion": {**MOTION, "samples": "50"}}, ["motion", "samples"]),
     ("/api/significance", {"motion": {**MOTION, "duration": True}}, ["motion", "duration"]),
 ])
-def test_also_no_numeric_text_or_booleans_for_numbers(client, route, body, loc):
+def test_no_numeric_text_or_booleans_for_numbers(client, route, body, loc):
     found = locs(client.post(route, json={"arm": "planar_2r", **body}))
     assert any(item[:len(loc) + 1] == ["body", *loc] for item in found), found
 
 
 @pytest.mark.parametrize("q", [[["0.1", 0.0]], [[True, 0.0]], np.array([["0.1", "0"]])])
-def test_also_the_core_reads_no_numeric_text_as_samples(q):
+def test_the_core_reads_no_numeric_text_as_samples(q):
     # the CLI's samples files reach the core without the API's schema
     with pytest.raises(SampleError) as raised:
         check_samples(2, q, [[0.0, 0.0]], [[0.0, 0.0]])
@@ -502,7 +502,7 @@ def test_also_the_core_reads_no_numeric_text_as_samples(q):
     assert check_samples(2, [[1, 0.5]], [[0, 0]], np.zeros((1, 2)))[0].dtype == float
 
 
-def test_also_cross_origin_writes_are_refused(client):
+def test_cross_origin_writes_are_refused(client):
     response = client.post("/api/view/sessions", content="{}",
                            headers={"Origin": "https://evil.example",
                                     "content-type": "text/plain"})
@@ -526,12 +526,12 @@ def test_also_cross_origin_writes_are_refused(client):
     ("not a url", "termscope.example", False),
     ("http://termscope.example:99999", "termscope.example", False),
 ])
-def test_also_same_origin(origin, host, same):
+def test_same_origin(origin, host, same):
     assert same_origin(origin, host) is same
 
 
 @pytest.mark.slow
-def test_also_a_500_answers_json_and_keeps_the_connection(tmp_path):
+def test_a_500_answers_json_and_keeps_the_connection(tmp_path):
     app = create_app(make_settings(tmp_path))
 
     @app.get("/api/test-bug")
@@ -571,7 +571,7 @@ def _small_answers(tmp_path: Path, **overrides: object) -> TestClient:
     return TestClient(create_app(make_settings(tmp_path, **overrides)))
 
 
-def test_round2_all_expressions_stop_at_the_answer_cap(tmp_path):
+def test_all_expressions_stop_at_the_answer_cap(tmp_path):
     """The issue's 55-byte request answered 46 MB (iiwa7, symbolic); here the Stanford arm's
     153 numeric functions (0.4 MB) against a 10 kB cap: refused at ``functions`` as soon as
     the printed functions pass it, not printed in full first."""
@@ -587,7 +587,7 @@ def test_round2_all_expressions_stop_at_the_answer_cap(tmp_path):
                                                      "functions": ["D111"]}).status_code == 200
 
 
-def test_round2_every_json_answer_passes_one_cap(tmp_path):
+def test_every_json_answer_passes_one_cap(tmp_path):
     """Routes with no check of their own (the schema, the zero table) pass the one check
     where answers are sent; pages and files are not JSON answers."""
     with _small_answers(tmp_path, max_answer_bytes=10_000) as small:
@@ -603,7 +603,7 @@ def test_round2_every_json_answer_passes_one_cap(tmp_path):
         assert small.get("/vendor/plotly.min.js").status_code == 200  # a file, 4 MB
 
 
-def test_round2_expressions_run_under_the_job_time_limit(tmp_path):
+def test_expressions_run_under_the_job_time_limit(tmp_path):
     """Printing runs in a worker of the job pool: past TERMSCOPE_JOB_TIME_LIMIT the worker
     is stopped and the request answered 422 naming the limit (it ran unbounded: 63 s)."""
     with _small_answers(tmp_path) as api:
@@ -626,7 +626,7 @@ def _report_bytes(client: TestClient) -> int:
     return client.app.state.store.usage()
 
 
-def test_round2_one_report_is_bounded_in_bytes(tmp_path):
+def test_one_report_is_bounded_in_bytes(tmp_path):
     """A 36-byte save stored 25.8 MB (iiwa7, symbolic): its equations now stop printing past
     TERMSCOPE_MAX_REPORT_BYTES (413), and saved results count too."""
     with _small_answers(tmp_path, max_report_bytes=20_000) as api:
@@ -641,7 +641,7 @@ def test_round2_one_report_is_bounded_in_bytes(tmp_path):
         assert saved_report(api)["id"]
 
 
-def test_round2_a_stored_report_reads_back_within_the_answer_cap(tmp_path):
+def test_a_stored_report_reads_back_within_the_answer_cap(tmp_path):
     """The report cap stays below the answer cap: a report saved at its limit is read back
     (GET /api/reports/<id>, one JSON answer) without passing TERMSCOPE_MAX_ANSWER_BYTES."""
     with _small_answers(tmp_path, max_answer_bytes=40_000) as api:
@@ -660,7 +660,7 @@ def test_round2_a_stored_report_reads_back_within_the_answer_cap(tmp_path):
         assert base["id"]
 
 
-def test_round2_reports_have_a_quota_per_client_and_in_all(tmp_path):
+def test_reports_have_a_quota_per_client_and_in_all(tmp_path):
     """One client saved ~45 MB/s: now at most TERMSCOPE_REPORT_BYTES_PER_CLIENT (429, until
     it deletes some), everyone at most TERMSCOPE_REPORT_BYTES_TOTAL (507)."""
     app = create_app(make_settings(tmp_path, report_bytes_per_client=60_000,
@@ -689,7 +689,7 @@ def test_round2_reports_have_a_quota_per_client_and_in_all(tmp_path):
         assert hostile.post("/api/reports", json=body).status_code == 201  # room again
 
 
-def test_round2_quotas_hold_for_saves_at_once(tmp_path):
+def test_quotas_hold_for_saves_at_once(tmp_path):
     """Twelve saves of one client at once: the sum is read and the row written under one
     lock, so they do not pass the quota together."""
     app = create_app(make_settings(tmp_path, report_bytes_per_client=70_000))
@@ -711,7 +711,7 @@ def test_round2_quotas_hold_for_saves_at_once(tmp_path):
 
 
 # --- IPv6 clients by /64 -----------------------------------------------------------------------
-def test_round2_an_ipv6_64_is_one_client_for_the_view_sessions():
+def test_an_ipv6_64_is_one_client_for_the_view_sessions():
     """17 addresses took all 100 view sessions; the addresses of one /64 are one client."""
     app = FastAPI()
     install_error_handlers(app)
@@ -736,12 +736,12 @@ def test_round2_an_ipv6_64_is_one_client_for_the_view_sessions():
     ("203.0.113.9", "203.0.113.9"), ("2001:db8:1:2:aaaa::1", "2001:db8:1:2::/64"),
     ("2001:DB8:1:2::ffff", "2001:db8:1:2::/64"), ("::ffff:198.51.100.2", "198.51.100.2"),
     ("fe80::1%eth0", "fe80::/64"), ("testclient", "testclient")])
-def test_round2_client_keys(host, key):
+def test_client_keys(host, key):
     assert client_key(host) == key
     assert client_of({"client": (host, 1)}) == key
 
 
-def test_round2_the_job_limits_see_the_64():
+def test_the_job_limits_see_the_64():
     """The per-client job limit counts CURRENT_CLIENT, which the client middleware sets."""
     app = FastAPI()
     install_clients(app)
@@ -765,7 +765,7 @@ def default_hosts(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClie
         yield test_client
 
 
-def test_round2_a_dns_rebinding_request_is_refused(default_hosts):
+def test_a_dns_rebinding_request_is_refused(default_hosts):
     """evil.example resolving to 127.0.0.1: its page's request names its own host in Host and
     Origin, which the Origin check finds same-origin; the Host allowlist refuses it."""
     body = {"arm": "planar_2r"}
@@ -781,7 +781,7 @@ def test_round2_a_dns_rebinding_request_is_refused(default_hosts):
     assert default_hosts.post("/api/zeros", json=body).status_code == 200  # 127.0.0.1:8000
 
 
-def test_round2_allowed_hosts_setting(tmp_path):
+def test_allowed_hosts_setting(tmp_path):
     assert Settings(allowed_hosts="", host="0.0.0.0").hosts == ["localhost", "127.0.0.1",
                                                                  "[::1]"]
     assert Settings(allowed_hosts="", host="::1").hosts == ["localhost", "127.0.0.1", "[::1]"]
@@ -797,7 +797,7 @@ def test_round2_allowed_hosts_setting(tmp_path):
         assert named.get("/api/health", headers={"Host": "localhost"}).status_code == 400
 
 
-def test_round2_a_websocket_with_another_host_is_refused(tmp_path):
+def test_a_websocket_with_another_host_is_refused(tmp_path):
     app = create_app(make_settings(tmp_path, allowed_hosts="", view=True))
     with TestClient(app, base_url="http://127.0.0.1:8000") as test_client:
         sid = test_client.post("/api/view/sessions", json={}).json()["id"]
@@ -813,7 +813,7 @@ def test_round2_a_websocket_with_another_host_is_refused(tmp_path):
     (" " * 16, "only whitespace"), ("\t" * 40, "only whitespace"), ("x" * 31, "31 characters"),
     ("admin token with spaces in it, 40 chars", "visible ASCII"),
     ("é" * 40, "visible ASCII")])
-def test_round2_a_weak_admin_token_is_a_settings_error(token, why):
+def test_a_weak_admin_token_is_a_settings_error(token, why):
     """A token of 16 spaces could never be presented (headers are stripped): it silently
     disabled the admin. Now the server does not start, naming the setting."""
     with pytest.raises(ValidationError, match=why):
@@ -823,14 +823,14 @@ def test_round2_a_weak_admin_token_is_a_settings_error(token, why):
     assert token.strip() == "" or token not in str(raised.value)  # not echoed
 
 
-def test_round2_admin_tokens_that_are_fine():
+def test_admin_tokens_that_are_fine():
     assert Settings(admin_token=ADMIN).admin_token == ADMIN
     assert Settings(admin_token="").admin_token is None  # TERMSCOPE_ADMIN_TOKEN= : no admin
     assert Settings().admin_token is None
 
 
 # --- paging the report listing -----------------------------------------------------------------
-def test_round2_the_admin_listing_is_paged(tmp_path):
+def test_the_admin_listing_is_paged(tmp_path):
     """It stopped at 1,000 reports with no way to the rest: now ``limit`` a page and a Link
     to the next one, every report once, newest first."""
     with _small_answers(tmp_path, admin_token=ADMIN) as api:
@@ -857,7 +857,7 @@ def test_round2_the_admin_listing_is_paged(tmp_path):
 # --- strict numbers in reports and codegen -----------------------------------------------------
 @pytest.mark.parametrize("thresholds", [False, True, "0.05", [True], {"significance": False},
                                         {"significance": "0.05"}, [[0.05]]])
-def test_round2_report_thresholds_are_numbers(client, thresholds):
+def test_report_thresholds_are_numbers(client, thresholds):
     """Schemathesis found ``thresholds: false`` accepted (as 0) though the schema says a
     number: the field is strict now, its error at the field."""
     response = client.post("/api/reports", json={"arm": "planar_2r", "thresholds": thresholds})
@@ -866,12 +866,12 @@ def test_round2_report_thresholds_are_numbers(client, thresholds):
 
 @pytest.mark.parametrize("thresholds", [0.05, 1, [0.01, None], {"significance": 0.05},
                                         {"significance": None}, None])
-def test_round2_report_thresholds_that_are_fine(client, thresholds):
+def test_report_thresholds_that_are_fine(client, thresholds):
     saved = saved_report(client, thresholds=thresholds)
     assert client.get(f"/api/reports/{saved['id']}").json()["thresholds"] == thresholds
 
 
 @pytest.mark.parametrize("error", [True, "0.01"])
-def test_round2_codegen_error_is_a_number(client, error):
+def test_codegen_error_is_a_number(client, error):
     response = client.post("/api/codegen", json={"arm": "planar_2r", "error": error})
     assert locs(response)[0][:2] == ["body", "error"]

@@ -74,7 +74,7 @@ def view_app() -> FastAPI:
     return app
 
 
-def test_row7_one_client_cannot_lock_the_3d_view_for_everyone(view_app: FastAPI) -> None:
+def test_one_client_cannot_lock_the_3d_view_for_everyone(view_app: FastAPI) -> None:
     with TestClient(view_app, client=("203.0.113.9", 4000)) as hostile, \
             TestClient(view_app, client=("198.51.100.2", 4000)) as other:
         # the issue's cross-origin POST: Origin another site, text/plain body
@@ -117,7 +117,7 @@ def _until_gone(service: ViewService, sid: str) -> None:
     assert sid not in service.sessions
 
 
-def test_row7_sessions_expire_in_minutes_and_when_their_last_viewer_left() -> None:
+def test_sessions_expire_in_minutes_and_when_their_last_viewer_left() -> None:
     assert Settings().view_idle_minutes == 10
     service = ViewService(idle_seconds=600, release_seconds=30)
     idle, watched, left = (service.create_session("a") for _ in range(3))
@@ -136,7 +136,7 @@ def test_row7_sessions_expire_in_minutes_and_when_their_last_viewer_left() -> No
 
 
 # -- row 8: no cap on viewers per session -----------------------------------------------------
-def test_row8_viewers_per_session_are_capped(view_app: FastAPI) -> None:
+def test_viewers_per_session_are_capped(view_app: FastAPI) -> None:
     with TestClient(view_app) as client:
         sid = client.post("/api/view/sessions", json={}).json()["id"]
         service: ViewService = view_app.state.view
@@ -159,7 +159,7 @@ def api(tmp_path: Path) -> Iterator[FastAPI]:
     yield create_app(make_settings(tmp_path, jobs_per_client=3, queue_size=32, workers=2))
 
 
-def test_row9_forty_names_of_one_arm_are_one_job_and_others_still_derive(api: FastAPI) -> None:
+def test_forty_names_of_one_arm_are_one_job_and_others_still_derive(api: FastAPI) -> None:
     arm = _puma8()
     with TestClient(api, client=("203.0.113.9", 4000)) as hostile, \
             TestClient(api, client=("198.51.100.2", 4000)) as other:
@@ -205,14 +205,14 @@ def _follow(client: TestClient, job_id: str) -> dict:
 
 
 # -- row 10: hopeless derivations hold a worker for the full time limit -----------------------
-def test_row10_the_default_time_limit_fits_a_page() -> None:
+def test_the_default_time_limit_fits_a_page() -> None:
     settings = Settings()
     assert 10 <= settings.job_time_limit <= 60
     assert settings.jobs_per_client == 3 and settings.job_abandon_seconds <= 30
 
 
 @pytest.mark.parametrize("path", ["/api/derivations", "/api/zeros"])
-def test_row10_a_hopeless_derivation_is_refused_at_once_with_an_estimate(tmp_path: Path,
+def test_a_hopeless_derivation_is_refused_at_once_with_an_estimate(tmp_path: Path,
                                                                         path: str) -> None:
     """Past the time limit by the estimate: refused before a worker is spent. Since issue 13
     (the factored representation) no arm is near the default 60 s, so the limit here is 10 s
@@ -229,7 +229,7 @@ def test_row10_a_hopeless_derivation_is_refused_at_once_with_an_estimate(tmp_pat
         assert client.post(path, json={"arm": "puma560"}).status_code in {200, 202}
 
 
-def test_row10_a_generic_six_joint_arm_is_derived_now(tmp_path: Path) -> None:
+def test_a_generic_six_joint_arm_is_derived_now(tmp_path: Path) -> None:
     """Issue 13: the arm the old estimate refused (6 generic twists) is derived, factored."""
     with TestClient(create_app(make_settings(tmp_path))) as client:
         answer = client.post("/api/derivations", json={"arm": _generic(6), "mode": "numeric"})
@@ -241,7 +241,7 @@ def test_row10_a_generic_six_joint_arm_is_derived_now(tmp_path: Path) -> None:
         assert zeros.status_code == 200 and "D111" in zeros.json()["zero"]
 
 
-def test_row10_a_client_that_gives_up_leaves_no_job_running(tmp_path: Path) -> None:
+def test_a_client_that_gives_up_leaves_no_job_running(tmp_path: Path) -> None:
     app = create_app(make_settings(tmp_path, job_abandon_seconds=0.5))
     arm = _puma8()  # about 10 s, far longer than the grace period
     with TestClient(app) as client:
@@ -266,7 +266,7 @@ def test_serve_caps_malloc_arenas_unless_the_environment_does(monkeypatch) -> No
     assert limit_malloc_arenas() is True  # glibc (Debian): mallopt accepted
 
 
-def test_row10_a_request_whose_client_left_stops_following_its_job(tmp_path: Path) -> None:
+def test_a_request_whose_client_left_stops_following_its_job(tmp_path: Path) -> None:
     """A client that gives up on ``POST /api/zeros`` (the connection closes while the
     derivation runs): the request stops following the job, which is then cancelled."""
     app = create_app(make_settings(tmp_path, job_abandon_seconds=0.5))
@@ -313,7 +313,7 @@ def _derivations_of(app: FastAPI) -> list:
     return [job for job in app.state.pool._jobs.values() if job.task == "derivation"]
 
 
-def test_row10_the_estimate_passes_every_library_arm_and_grows_with_generic_twists() -> None:
+def test_the_estimate_passes_every_library_arm_and_grows_with_generic_twists() -> None:
     limit = Settings().job_time_limit
     assert not any(estimate(load_arm(name)).hopeless(limit) for name in library_arms())
     arm = load_arm("puma560").model_dump(mode="json")
