@@ -1,7 +1,7 @@
 """The drive's terms of F_i beside Eq. 1's: actuator inertia, viscous and Coulomb friction.
 
 The paper's F_i (Eq. 1) is the links' rigid-body force; a joint's drive adds, each a kind of
-term of its own (``vocabulary.ACTUATOR_KINDS``, issue 13):
+term of its own (``vocabulary.ACTUATOR_KINDS``):
 
 * actuator inertia J_a,i q̈_i, J_a,i = G_i² J_m,i: the rotor of inertia J_m behind a gear of
   ratio G (``Joint.rotor``). It is kept out of the paper's D_ii, so the significance ranking

@@ -47,7 +47,7 @@ Far beyond any arm (a 1000 km link, a 1000 t link), and small enough that no pro
 derivation forms overflows: a pseudo-inertia entry is at most m r² ≤ 1e18, D_ij and D_ijk
 sum a few hundred such products, F multiplies them by rates (≤ 1e6 per motion and workspace
 bound, squared): all ≪ 1.8e308. Past it, products overflow to inf/nan, which the canonical
-form reads as zero and reports wrong zeros (issue 11, row 13: joint 2 ``a: 1e200``)."""
+form reads as zero and reports wrong zeros (e.g. joint 2 ``a: 1e200``)."""
 
 _NUMBER = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
 # ASCII only: float() also reads "٣" (an Arabic-Indic three) and \s matches any Unicode space.

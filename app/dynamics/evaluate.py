@@ -229,7 +229,7 @@ def generalized_forces(D_ij: np.ndarray, D_ijk: np.ndarray, D_i: np.ndarray,
 
 def _has_text_or_bool(value: Any) -> bool:
     """Whether nested lists hold text or booleans, which np.asarray(dtype=float) would read
-    as numbers ("0.1" → 0.1, True → 1.0): numbers must be numbers (issue 11)."""
+    as numbers ("0.1" → 0.1, True → 1.0): numbers must be numbers."""
     stack = [value]
     while stack:
         item = stack.pop()

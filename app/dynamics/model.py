@@ -276,7 +276,7 @@ class PerModel(Generic[T]):
 
 
 _FUNCTION_NAME = re.compile(r"D[0-9]{1,3}", re.ASCII)
-"""ASCII digits only: str.isdigit() and int() also take "D١١" or "D１１" (issue 11, row 5)."""
+"""ASCII digits only: str.isdigit() and int() also take "D١١" or "D１１"."""
 
 
 def _name_indices(name: str) -> tuple[int, ...]:

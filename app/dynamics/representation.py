@@ -1,11 +1,11 @@
 """Which representation a derivation uses, and the factored one's model data.
 
-* ``expanded`` — today's canonical expanded form (``lagrange.py``, ``canonical.py``): sparse
+* ``expanded`` — the canonical expanded form (``lagrange.py``, ``canonical.py``): sparse
   and fast when every fixed angle is a multiple of 90° (the paper's arms, most real ones),
   where cos and sin are exactly 0 or ±1.
 * ``factored`` — the shared expression graph of ``factored.py``: chosen when a fixed angle
   (a twist, an origin's rpy, an axis's inclination) is generic, since the expanded form then
-  loses its sparsity (issue 13: zeros of a 5-joint arm with generic twists took 65 s, a
+  loses its sparsity (expanded, the zeros of a 5-joint arm with generic twists took 65 s, a
   6-joint one did not finish in 120 s). The functions are expanded only on demand
   (:class:`LazyFunctions`: one function, to display or simplify it, within
   ``EXPANSION_BUDGET`` terms); evaluation compiles the graph (``evaluate.py``) and zeros
@@ -194,7 +194,7 @@ class Factored:
     # ------------------------------------------------------------ expansion on demand
     def expand(self, key: tuple[int, ...], mode: Mode, values: Mapping[se.Symbol, float],
                budget: int | None = None) -> se.Basic:
-        """One function expanded to today's canonical form: numeric mode with ``values``;
+        """One function expanded to the canonical form: numeric mode with ``values``;
         ExpansionTooLargeError past ``budget`` terms (default :data:`EXPANSION_BUDGET`)."""
         budget = EXPANSION_BUDGET if budget is None else budget
         inputs = self.functions.graph.inputs

@@ -7,7 +7,7 @@ so a kind or a class is named and coloured the same everywhere.
 * Term kinds (paper, §2): the force on joint i (Eq. 1) is a sum of effective inertia
   D_ii q̈_i, coupling inertia D_ij q̈_j (j ≠ i), centripetal D_ijj q̇_j², Coriolis
   D_ijk q̇_j q̇_k (j ≠ k) and gravity loading D_i terms; a joint's drive adds three kinds of
-  its own (issue 13): actuator inertia J_a,i q̈_i (J_a,i = G_i² J_m,i), viscous friction
+  its own: actuator inertia J_a,i q̈_i (J_a,i = G_i² J_m,i), viscous friction
   b_i q̇_i and Coulomb friction f_i sign(q̇_i) (:mod:`app.dynamics.actuators`).
 * Zero classes (paper, Eqs. 5, 6 and §3): why a function D_ij, D_ijk or D_i vanishes
   identically, the first reason that applies (see :mod:`app.dynamics.zeros`).

@@ -69,7 +69,7 @@ class ZeroInfo:
     geometry: those hold whatever the inertial values)."""
     evidence: str = "expansion"
     """How the verdict was reached: ``expansion`` (the canonical expanded form is exactly 0
-    or not: today's path), or for a factored model the sentence of ``identity.ZeroTest``
+    or not: the expanded path), or for a factored model the sentence of ``identity.ZeroTest``
     (exact random points, with the Schwartz–Zippel bound of a false zero)."""
     bound: float = 0.0
     """Probability that a nonzero function was reported zero (0: certain)."""
@@ -186,7 +186,7 @@ def zero_causes(arm: Arm, names: list[str], factored: Factored | None = None
     direction alone (the arm's kinematics and gravity, no rotor): tested in exact arithmetic
     at random points of the factored graph (``identity.py``), for either representation.
     (An expanded probe in floating point kept round-off residues such as 2.2e-16 S5 C5 Jxy5
-    as a dependence, issue 13.)"""
+    as a dependence.)"""
     if not names:
         return {}
     factored = factored or Factored(arm)

@@ -158,7 +158,7 @@ def _arm_section(arm: dict[str, Any]) -> tuple[str, dict[str, Any]]:
             "inertia (kg m²)", "symmetry", "limits (° revolute, m prismatic)"]
     joints = arm.get("joints", [])
     if any(isinstance(j, dict) and (j.get("rotor") or j.get("friction")) for j in joints):
-        head.append("drive (J_a = G² J_m; friction b, f at the joint)")  # issue 13
+        head.append("drive (J_a = G² J_m; friction b, f at the joint)")  # a joint's drive
         for row, joint in zip(rows, joints):
             row.append(Cell(_drive_text(joint)))
     return "arm.html", {"name": str(arm.get("name", "")), "source": arm.get("source"),
@@ -577,7 +577,7 @@ def _render(template: str, /, **variables: Any) -> Markup:
 def _safe(title: str, build: Callable[..., Section], *args: Any) -> Markup:
     """A section, or a note that it could not be shown: a stored body may be anything
     (reports saved before their results were checked), and one bad field must not keep the
-    page from opening (issue 11, row 3). Building its variables and rendering both count."""
+    page from opening. Building its variables and rendering both count."""
     try:
         section = build(*args)
         return Markup("") if section is None else _render(section[0], **section[1])

@@ -37,7 +37,7 @@ EMBED_STYLE = (
     # than 576 px (viser's mobile breakpoint; the page's 3D view is ~500 px wide), and the
     # floating window or its minimised bar of a wider one. The page carries the view's
     # controls (play, time, speed), its title and the bar legend, so the panel is not shown
-    # and covers nothing of the arm (issue 9, item 10). viser 1.1 has no option for this: its
+    # and covers nothing of the arm. viser 1.1 has no option for this: its
     # server-side minimize() does not reach the bottom sheet.
     b"[data-floating-window],[data-dock-bar],"
     b"#root .mantine-Paper-root[style*=\"position: fixed\"]{display:none!important}"

@@ -6,7 +6,7 @@ it (/viser/ws/<session>). Each viser client of that session gets its own scene i
 ``client.scene``; the loop thread moves every scene to the sample its session's playback
 clock is at, at up to ``fps`` frames per second, sleeping between frames.
 
-Limits (issue 11): at most ``max_sessions`` sessions in all and ``per_client`` per client
+Limits: at most ``max_sessions`` sessions in all and ``per_client`` per client
 (app.web.clients: the peer host), ``viewers`` relayed websockets per session; a session is
 released ``release_seconds`` after its tab closed (the page's pagehide beacon, or its last
 websocket closing), unless the page comes back (a reload asks for it again) and expires after
@@ -53,9 +53,9 @@ def configure_lighting(scene: Any) -> None:
     Both cost seconds on software WebGL (SwiftShader, a machine without a GPU): the map's
     prefiltering (PMREM, 256 GGX samples per texel) and the cascaded shadow maps run in the
     GPU process, which draws the page too, so the page's own frames wait for them: a CDP
-    trace showed the page's frame swap waiting 24–27 s (load average 7–9) on the GPU's
+    trace on a busy 2-core machine showed the page's frame swap waiting 24–27 s on the GPU's
     finish while viser prefiltered its map, the threshold slider's first step after an
-    analysis with it (issue 9). A glyph diagram needs neither: the default lights without
+    analysis with it. A glyph diagram needs neither: the default lights without
     shadows and a hemisphere fill.
     ``scene`` is the server's (broadcast to every client, first on connect)."""
     scene.configure_environment_map(hdri=None)

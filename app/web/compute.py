@@ -1,4 +1,4 @@
-"""Numeric analysis over a cached model, on every core: a pool of compute processes (issue 12).
+"""Numeric analysis over a cached model, on every core: a pool of compute processes.
 
 The HTTP process keeps what is stateful (the job registry, the 3D view sessions, the answer
 and model caches, reports); what is CPU-heavy and stateless — a significance report, a speed
@@ -453,32 +453,31 @@ class _Process:
 class ComputePool:
     """The compute processes of one server (``workers`` of them; 0: threads in this one).
 
-    Hand-written, not :class:`concurrent.futures.ProcessPoolExecutor` (which it was until
-    issue 12's item 1 asked for ≈ 4 ms of CPU per computed answer on the 2 cores, where the
-    executor's hand-over alone took 1.9–2.6 ms in the HTTP process and ~1.5–2 ms in the
-    compute processes). The executor sends every answer through ONE result pipe shared by
-    all its processes, under a lock (``SemLock``), read by a manager thread that hands it to
-    the event loop, tasks through a feeder thread: a 256 kB answer through a 64 kB pipe is
-    several wake-ups of that thread while the child blocks on the lock and the pipe (a
+    Hand-written, not :class:`concurrent.futures.ProcessPoolExecutor`: the goal is ≈ 4 ms of CPU per
+    computed answer on 2 cores, and the executor's hand-over alone took 1.9–2.6 ms in the HTTP
+    process and ~1.5–2 ms in the compute processes. The executor sends every answer through ONE
+    result pipe shared by all its processes, under a lock (``SemLock``), read by a manager thread
+    that hands it to the event loop, tasks through a feeder thread: a 256 kB answer through a 64 kB
+    pipe is several wake-ups of that thread while the child blocks on the lock and the pipe (a
     py-spy profile of a compute process: 14 % of its samples in ``Connection._send``, 8 % in
     ``SemLock``). Here each process has its own two pipes, the result pipe widened to
-    :data:`RESULT_PIPE_BYTES`, so an answer is one ``writev`` in the child and one wake-up
-    of the event loop, which reads it itself (``loop.add_reader``: no thread, no lock, no
-    pickle of the answer's bytes). Measured on the 2-core machine, 21 Dec 2026:
+    :data:`RESULT_PIPE_BYTES`, so an answer is one ``writev`` in the child and one wake-up of the
+    event loop, which reads it itself (``loop.add_reader``: no thread, no lock, no pickle of the
+    answer's bytes). Measured on a 2-core machine (docs/benchmarks.md has the runs):
 
     * the hand-over alone (``python -m benchmarks.run answer``, its last stage: a task that
       only answers 256 kB, 20 in flight, 2 processes, 1,200 tasks per way in 6 alternating
-      rounds, load 0.5–1.1), CPU per task, HTTP process + compute processes: the executor
+      rounds), CPU per task, HTTP process + compute processes: the executor
       1.01 + 1.13 = 2.14 ms; the executor with its pipes widened to 1 MB (the cheapest
       candidate) 0.46 + 0.24 = 0.70 ms; this pool 0.15 + 0.10 = 0.25 ms (0.12× the
       executor's, 0.35× the widened one's);
-    * the whole server (``python -m benchmarks.run web``, 5 rounds alternating with main's
-      code, load 0.9–1.9), CPU per computed answer of the page's form (``series:
+    * the whole server (``python -m benchmarks.run web``, 5 rounds alternating with the
+      executor), CPU per computed answer of the page's form (``series:
       "base64"``): HTTP process 3.23–3.63 ms (its event loop 2.23–2.47 + other threads,
       mostly the executor's, 1.00–1.20) → 2.03–2.43 ms (1.77–2.17 + 0.10–0.67: no thread
       is the pool's), compute processes 5.83–6.93 → 5.43–6.03 ms, in all 9.1–10.6 →
       7.9–8.5 ms (−15 % on average); the list form 10.4–12.6 → 8.6–9.6 ms (−18 %).
-      docs/deployment.md section 1 has the rounds, req/s and p95.
+      docs/benchmarks.md has the rounds, req/s and p95.
 
     A per-process shared memory buffer for the answers (the third candidate) was not built:
     what is left of the hand-over, 0.25 ms per task in all, is below what these runs can
@@ -526,7 +525,7 @@ class ComputePool:
     PER_PROCESS = 1
     """Tasks sent to a process at once. 2 (the next one waiting in its pipe, so it starts
     it as it writes an answer) measured no better than 1 (whole server, 20 clients, 5
-    alternating rounds at load 2.4–3.2: 6.77 against 6.99 ms of CPU per answer in all, the
+    alternating rounds: 6.77 against 6.99 ms of CPU per answer in all, the
     sign changing from round to round), and a task sent behind a long one would wait for it
     while another process idles: 1. (After a "miss" the model's task goes to the process
     that missed even if it was given another meanwhile.)"""

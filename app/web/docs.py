@@ -1,4 +1,4 @@
-"""``/docs``: Swagger UI served from the app, for an intranet without internet (issue 12).
+"""``/docs``: Swagger UI served from the app, for an intranet without internet.
 
 FastAPI's own /docs loads Swagger UI from a CDN and its favicon from fastapi.tiangolo.com;
 this one is FastAPI's page (``get_swagger_ui_html``) with the npm package swagger-ui-dist's

@@ -11,7 +11,7 @@ model owning the expressions). Numeric-mode models, needed where the numbers the
 Models are only held here: dropped from these caches, they are freed with all that was
 computed from them.
 
-Jobs are shared by what they compute, never by the arm's name (issue 11): a description by
+Jobs are shared by what they compute, never by the arm's name: a description by
 (structure, mode, values) — its ``"arm"`` is the name of the arm that asked — and the
 symbolic derivation by structure: a job for another arm of a structure being derived waits
 for that job (``JobPool.submit(after=...)``) and then only re-bases its model. A structure
@@ -76,7 +76,7 @@ _ARM_KEYS = LRU(256)
 
 class BytesLRU(LRU):
     """An LRU of byte strings bounded in count and in total bytes (the answer cache: four
-    100k-sample answers took 240 MB in an LRU bounded by count only, issue 11 row 12).
+    100k-sample answers took 240 MB in an LRU bounded by count only).
     A value larger than the whole budget is not kept."""
 
     def __init__(self, size: int, max_bytes: int) -> None:

@@ -1,13 +1,13 @@
 """How long deriving an arm's structure will take, estimated before a worker is spent on it.
 
 Two cost models, one per representation the core chooses
-(``app.dynamics.representation.choose_representation``, issue 13):
+(``app.dynamics.representation.choose_representation``):
 
 * ``factored`` (a generic fixed angle, or transforms too large expanded): the shared graph
   grows polynomially, ~n² times the number of generic angles; the worker's task measured
-  0.05–6 s for 3–8 joints in every form with every angle generic (``FACTORED_SECONDS``,
-  ``python -m benchmarks.run dense``, the shared 2-core machine at load average ~14): never
-  near the time limit, so such arms are not refused.
+  0.05–6 s for 3–8 joints in every form with every angle generic on a shared 2-core machine
+  (``FACTORED_SECONDS``; ``python -m benchmarks.run dense`` prints the times): never near
+  the time limit, so such arms are not refused.
 * ``expanded``: as below.
 
 The expanded symbolic derivation (Eqs. 2–4) works on products of the link transforms A_j⋯A_n, whose
@@ -19,8 +19,8 @@ Generic twists (not multiples of 90°), nonzero offsets and lengths all show in 
 
 The fit (``LOG_SECONDS``, ``EXPONENT``) was measured on random arms of tests/random_arms.py,
 standard DH, full inertias, with 0–n generic twists, numeric mode (derive + zeros +
-describe_model, the worker's task) on the shared 2-core machine of issue 11 (3–8 other
-processes running). It is rough: an arm is refused when the estimate passes the time limit
+describe_model, the worker's task) on a shared 2-core machine (3–8 other processes
+running). It is rough: an arm is refused when the estimate passes the time limit
 and ``MIN_REFUSED``.
 """
 
@@ -47,7 +47,7 @@ FACTORED_SECONDS = 0.006
 model, zeros, describe_model): 0.006 × 64 × 42 ≈ 16 s for the densest 8-joint URDF-style arm
 (measured 5.5 s), 1.7 s for a 6-joint modified-DH arm (measured 1.7 s): within a factor 3
 of the 15 arms measured (``benchmarks/bench_dense.py``'s arms of seed 0, 3–8 joints, three
-forms; in-process task times at load average ~14)."""
+forms; in-process task times, which ``python -m benchmarks.run dense`` prints)."""
 MIN_REFUSED = 10.0
 """Seconds below which no arm is refused, whatever the time limit: the fit is for slow arms
 (it overestimates the quick ones) and the time limit catches a wrong guess."""

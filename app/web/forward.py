@@ -1,4 +1,4 @@
-"""A request for an id another process of this server holds, forwarded to it (issue 12).
+"""A request for an id another process of this server holds, forwarded to it.
 
 With ``termscope serve --http-processes N`` (app/web/processes.py) every process accepts on
 the same port, and a job or view session lives in the process that created it; its id says

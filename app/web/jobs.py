@@ -9,7 +9,7 @@ limit, or is cancelled while running, is stopped by killing its process; a fresh
 the slot. The server's event loop never blocks on a job: callers wait on its ``future`` or
 follow its events (:meth:`Job.follow`), woken by the thread that records each change.
 
-Under load (issue 11): a job may wait for another (``after``: the derivation of the same
+Under load: a job may wait for another (``after``: the derivation of the same
 structure, whose model it then reuses) instead of repeating its work; one client holds at
 most ``per_client`` live jobs (:class:`TooManyJobsError`); and a job nobody follows any more
 (no event stream, no waiting request, no poll, no job waiting for it) for ``abandon_after``

@@ -1,9 +1,9 @@
 """Bounded work per request: sample counts within ``max_samples`` and answers within
-``max_answer_bytes`` (issue 11, rows 11-12), refused as 422 naming the field and the limit.
+``max_answer_bytes``, refused as 422 naming the field and the limit.
 
 An answer's size is predicted before any work where it follows from the request (rows ×
 numbers per row, at :data:`BYTES_PER_NUMBER`), and measured after otherwise, so a 133-byte
-request can no longer ask for a 62 MB answer.
+request cannot ask for a 62 MB answer.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""`termscope serve --http-processes N`: N whole app processes on one port (issue 12, item 1).
+"""`termscope serve --http-processes N`: N whole app processes on one port.
 
 One Python process answers HTTP on one core at a time (the GIL): the answers served from the
 answer cache, the parsing and routing of every request, were bounded by one core however many

@@ -3,7 +3,7 @@ payloads and answers cross Redis as (RQ's JSONSerializer; never pickles).
 
 Each task is the in-process pool's own (:mod:`app.web.tasks`: ``derivation``, ``codegen``)
 run on decoded JSON: arms as their file's JSON; models as node tables
-(app/dynamics/serialize.py), but a factored model (issue 13) as its arm, its graph rebuilt
+(app/dynamics/serialize.py), but a factored model as its arm, its graph rebuilt
 from it as the model's pickle does (a node table would expand every function, the work the
 factored representation exists to avoid); sample and box arrays as lists of floats (``repr``
 round-trips a float exactly, so the worker computes on the same numbers as the server). Every

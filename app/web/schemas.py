@@ -17,7 +17,7 @@ from app.urdf import MAX_URDF_CHARS
 
 LibraryName = Annotated[str, StringConstraints(min_length=1, max_length=64)]
 FiniteFloat = Annotated[float, Field(strict=True, allow_inf_nan=False)]
-"""A JSON number: no numeric text ("1.5"), no booleans, no NaN or Infinity (issue 11)."""
+"""A JSON number: no numeric text ("1.5"), no booleans, no NaN or Infinity."""
 StrictInt = Annotated[int, Field(strict=True)]
 FunctionName = Annotated[str, StringConstraints(min_length=2, max_length=8)]
 
@@ -369,7 +369,7 @@ class ReportSpeeds(Loose):
 
 class ReportResults(Loose):
     """A report's ``results``: each field the report renderer reads is checked at save, so a
-    saved report always opens (issue 11, row 3); other fields are stored as they are."""
+    saved report always opens; other fields are stored as they are."""
 
     significance: ReportSignificance | None = None
     speeds: ReportSpeeds | None = None

@@ -94,8 +94,8 @@ class Settings(BaseSettings):
     # seconds a significance / speeds / simplify task may run in a compute process: past it
     # the process is killed and replaced, the request answered 422 (app.web.compute)
     compute_time_limit: float = Field(default=60.0, gt=0)
-    # derivation worker processes (the job pool); TERMSCOPE_WORKERS, its name before the
-    # compute processes came (issue 12), is still read
+    # derivation worker processes (the job pool); TERMSCOPE_WORKERS, its older name (from
+    # before there were compute processes), is still read
     derivation_workers: int = Field(default=2, ge=1, le=32, validation_alias=AliasChoices(
         "TERMSCOPE_DERIVATION_WORKERS", "TERMSCOPE_WORKERS"))
     queue_size: int = Field(default=32, ge=1)  # derivations waiting for a worker

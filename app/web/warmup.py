@@ -1,4 +1,5 @@
-"""The library arms derived at server start, in the background (issue 9's page goals).
+"""The library arms derived at server start, in the background, so a page's first pick of one
+need not wait for its derivation.
 
 A page asks for an arm's derivation (``POST /api/derivations``: the models and
 ``describe_model``) and its zeros (``POST /api/zeros``) in the default parameter mode,

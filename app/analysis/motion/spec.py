@@ -42,11 +42,11 @@ DEFAULT_SAMPLES = 500
 MAX_TIME = 1e6
 """Largest duration (s), and largest and smallest speed factor: 11 days, a millionfold.
 With MAX_RATE they keep every product of the sampling finite (q̈ ~ Δq / T² · s², A ω²):
-past them Python's float power raised OverflowError (issue 11, row 1)."""
+past them Python's float power raises OverflowError."""
 MIN_TIME = 1e-6
 MAX_RATE = 1e6
 """Largest frequency (Hz) and workspace velocity and acceleration bound (rad/s, rad/s²;
-m/s, m/s²): numpy's uniform() overflows on a range near 1e308 (issue 11, row 2)."""
+m/s, m/s²): numpy's uniform() overflows on a range near 1e308."""
 
 PathSamples = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 """(t (N,), q, q̇, q̈ (N, n)) along a motion's path."""

@@ -1,6 +1,6 @@
 """Saved reports: create (committed before the answer), list, read, delete.
 
-Reports have owners (issue 11, row 6): saving answers an ``owner_token`` that the saver keeps
+Reports have owners: saving answers an ``owner_token`` that the saver keeps
 (a new one, or the one the request presents: the page saves all its reports under one);
 listing shows the reports of the token presented (``Authorization: Bearer <token>`` or
 ``X-Owner-Token``), every report for the admin token (``TERMSCOPE_ADMIN_TOKEN``); deleting
