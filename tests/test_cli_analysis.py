@@ -1,4 +1,4 @@
-"""The analysis commands: significance, simplify, codegen (issue 3)."""
+"""The analysis commands: significance, simplify, codegen."""
 
 from __future__ import annotations
 

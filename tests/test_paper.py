@@ -1,7 +1,7 @@
 """The paper's claims (§4, §5) as acceptance tests on arms/stanford.yaml and arms/puma560.yaml.
 
-Each figure the paper (or the issue) names is checked here; docs/paper-reproduction.md gives
-the command that prints it and what termscope gets.
+Each figure the paper names, and each target set beside them, is checked here;
+docs/paper-reproduction.md gives the command that prints it and what termscope gets.
 """
 
 from __future__ import annotations

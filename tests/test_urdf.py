@@ -1,4 +1,4 @@
-"""URDF robots (issue 13, item 4): converted arms against Pinocchio's own URDF parser.
+"""URDF robots: converted arms against Pinocchio's own URDF parser.
 
 ``pinocchio.buildModelFromUrdf`` reads the same files independently (it merges fixed joints
 itself); our conversion (yourdfpy, app/urdf.py) → arm file → derivation must give its mass

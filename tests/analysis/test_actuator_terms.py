@@ -1,4 +1,4 @@
-"""The drive's terms as kinds of their own (issue 13, item 6) in the analysis: significance
+"""The drive's terms as kinds of their own in the analysis: significance
 ranks them beside the paper's kinds, a kind below threshold is dropped like any other, and
 generated code includes them when kept, evaluating to the model's F, with their operations
 counted."""

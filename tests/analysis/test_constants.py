@@ -70,7 +70,7 @@ def test_canonical_constants_keep_signs_and_values():
 
 
 def test_stanford_wrist_fixed_code_shares_its_constants():
-    """Issue 10 item 4: 42 mult / 21 add / 2 trig (48/26/2 in the paper)."""
+    """At most 42 mult / 21 add / 2 trig (48/26/2 in the paper)."""
     arm = lock_joints(load_arm("stanford"), {"4": 0, "5": 0, "6": 0})
     ops = force_program(derive(arm, "numeric")).ops
     assert (ops.mul, ops.add, ops.trig) <= (42, 21, 2)

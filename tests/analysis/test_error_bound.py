@@ -60,7 +60,7 @@ def independent_maxima(g, box: Box, *, count: int, seed: int, starts: int = 2
 
 def puma_links() -> Arm:
     """The PUMA 560 without its drives (rotors, friction): the landscape these tests were
-    written for (issue 13 added the drives to arms/puma560.yaml; with them the module's search
+    written for (arms/puma560.yaml has drives; with them the module's search
     falls 2.7 % short of this independent one on joint 4, not the worst joint — reported)."""
     arm = load_arm("puma560")
     return arm.model_copy(update={"joints": tuple(
@@ -153,7 +153,7 @@ def test_reported_points_give_the_reported_values(puma_one_percent):
 
 def test_the_search_finds_more_than_the_samples_the_model_was_chosen_on(puma_one_percent):
     """Negative control: the worst over the samples alone understates the error over the box
-    (the issue's 3.1 % against 5.35 %)."""
+    (3.1 % against 5.35 %)."""
     _, samples, exact, approximate, reported = puma_one_percent
     along = error_along(exact, approximate, samples)
     assert reported.worst > 1.3 * along.worst

@@ -73,7 +73,7 @@ def test_rnea_against_the_wrong_oracle_fails():
 
 @pytest.mark.slow
 def test_puma_exact_code_beats_opensymoros_count_and_codegen_picks_it():
-    """Issue 10 item 5: fewer than 378 mult and 329 add (OpenSYMORO, Stäubli RX-90)."""
+    """Fewer than 378 mult and 329 add: OpenSYMORO's figure for the Stäubli RX-90."""
     program = force_program(derive(load_arm("puma560"), "numeric"))
     assert program.form == "rnea"
     assert program.ops.mul < 378 and program.ops.add < 329

@@ -55,7 +55,7 @@ def test_kinds_follow_the_paper(puma):
     _, model, _ = puma
     drive = {"Ja2": "actuator_inertia", "Bv2": "viscous_friction", "Fc2": "coulomb_friction"}
     for term in force_terms(model, 2, include_zero=True):
-        if term.name in drive:  # the drive's terms, kinds of their own (issue 13)
+        if term.name in drive:  # the drive's terms, kinds of their own
             expected = drive[term.name]
         elif len(term.function) == 2:
             expected = "effective_inertia" if term.function[1] == 2 else "coupling_inertia"

@@ -49,7 +49,7 @@ def test_dropping_keeps_cancelling_groups_together():
 
 
 def test_S2_representation_needs_fewer_monomials_for_D11(stanford):
-    """The issue's measurement: written with S2² the Stanford D11 needs fewer monomials."""
+    """Written with S2² the Stanford D11 needs fewer monomials."""
     from app.analysis.simplify import _alternative, greedy_selection
 
     _, model, samples = stanford

@@ -1,5 +1,5 @@
-"""Issue 9 items 6 and 7 in the browser: significance over the workspace box (no motion) and
-Compare (a pinned snapshot beside the live result).
+"""Significance over the workspace box (no motion) and Compare (a pinned snapshot beside the
+live result), in the browser.
 
 Every number the page shows here is checked against what POST /api/significance answers for
 the same request, fetched by the test itself. Screenshots go to artifacts/browser/compare-*.png
@@ -108,7 +108,7 @@ def assert_card_is(shown: dict, api: dict) -> None:
     assert [s for _, s in shown["ranking"]] == pytest.approx([s for _, s in expected], rel=1e-12)
 
 
-# --------------------------------------------------------------------------- item 6: the box
+# ----------------------------------------------------------------------------------- the box
 
 
 def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server, artifacts):
@@ -227,7 +227,7 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
         ctx.close()
 
 
-# --------------------------------------------------------------------------- item 7: compare
+# ----------------------------------------------------------------------------------- compare
 
 
 def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, artifacts):

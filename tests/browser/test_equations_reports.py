@@ -1,9 +1,8 @@
-"""Equations collected as the paper writes them, and reports that are the page (issue 9, items
-3 and 11): Stanford's D11 collected on the parameters reads without sideways scrolling at
-1400 and 800 px, with its left-hand side, a toggle to one term per monomial and the symbol key;
-a report saved from the page draws its plots with the page's own plot code (the same traces,
-names, colours and dashes, the same titles); axe-core finds no serious or critical violation
-on a saved report.
+"""Equations collected as the paper writes them, and reports that are the page: Stanford's D11
+collected on the parameters reads without sideways scrolling at 1400 and 800 px, with its
+left-hand side, a toggle to one term per monomial and the symbol key; a report saved from the
+page draws its plots with the page's own plot code (the same traces, names, colours and dashes,
+the same titles); axe-core finds no serious or critical violation on a saved report.
 
 Screenshots go to artifacts/browser/equations-*.png and report-*.png (git-ignored).
 """

@@ -444,7 +444,7 @@ def test_save_report_gives_a_permalink_that_opens(context, live_server, artifact
     assert response.status == 200
     assert "script-src 'self' 'sha256-" in response.headers["content-security-policy"]
     assert "Stanford arm" in report.content()
-    # the report says what the page says (issue 9, item 11): mode, distinct zero count
+    # the report says what the page says: mode, distinct zero count
     zero_count = page.inner_text("#zero-count").split(" are identically zero")[0]
     assert zero_count.endswith("of 153 distinct functions")
     body = report.inner_text("body")
@@ -624,7 +624,7 @@ def test_zero_map_legend_colours_are_the_vocabularys(context, live_server, artif
 
 
 def test_urdf_import_convention_base_and_tool_in_the_editor(context, live_server, artifacts):
-    """Issue 13: a .urdf file imported on the page (the tip asked for where the Panda's
+    """A .urdf file imported on the page (the tip asked for where the Panda's
     fingers branch) becomes a 7-joint arm and is derived; the convention select, the base and
     the tool fields edit the arm (a tool on the planar arm changes joint 1's gravity load)."""
     page = open_page(context, live_server, "planar_2r", view=False)

@@ -1,4 +1,4 @@
-"""The page as a lecturer uses it (issue 9): every library arm out of the box, results that
+"""The page as a lecturer uses it: every library arm out of the box, results that
 belong to the arm on screen, truthful progress, editing without dead ends, readable equations,
 the zero map's legend, accessibility.
 
@@ -65,7 +65,7 @@ def run_analysis(page) -> None:
     page.wait_for_selector("#ranking tbody tr")
 
 
-# ------------------------------------------------------------------------ item 1: every arm works
+# -------------------------------------------------------------------------------- every arm works
 
 
 def test_every_library_arm_runs_every_tabs_default_action(context, live_server, artifacts):
@@ -111,7 +111,7 @@ def test_every_library_arm_runs_every_tabs_default_action(context, live_server, 
     assert not page.errors
 
 
-# -------------------------------------------------------------- item 2: results belong to the arm
+# ---------------------------------------------------------------------- results belong to the arm
 
 class Holder:
     """Routes that keep matching requests in flight while ``on`` (never answered: the page's
@@ -210,7 +210,7 @@ def test_results_always_belong_to_the_arm_on_screen(context, live_server, artifa
     assert not page.errors
 
 
-# ---------------------------------------------------------- item 9: progress that tells the truth
+# ------------------------------------------------------------------ progress that tells the truth
 
 SLOW_RESULT = """() => {  // the finished derivation's result is held until the test releases it
     // (a fixed delay raced the clicks below under the suite's load); the page records how long
@@ -271,7 +271,7 @@ def test_progress_shows_stages_and_the_total_the_user_waited(context, live_serve
     assert not page.errors
 
 
-# -------------------------------------------------------------- item 8: editing without dead ends
+# ---------------------------------------------------------------------- editing without dead ends
 
 
 ZERO_COUNT = "Object.values(window.termscope.state.zeros).filter(z => z.zero).length"
@@ -392,7 +392,7 @@ def test_an_angle_close_to_90_degrees_says_it_is_not_exact(context, live_server,
     assert not page.errors
 
 
-# ----------------------------------------------------------- item 3: equations a student can read
+# ------------------------------------------------------------------- equations a student can read
 
 NO_SIDEWAYS = """id => { const box = document.getElementById(id);
     return [box.scrollWidth, box.clientWidth, box.getBoundingClientRect().height,
@@ -460,7 +460,7 @@ def test_equations_read_as_the_paper_writes_them(context, live_server, artifacts
     assert not page.errors
 
 
-# ------------------------------------------------------------------ item 5: the zero map's legend
+# -------------------------------------------------------------------------- the zero map's legend
 
 
 def test_the_zero_map_legend_explains_each_colour(context, live_server, artifacts):
@@ -495,7 +495,7 @@ def test_the_zero_map_legend_explains_each_colour(context, live_server, artifact
     assert not page.errors
 
 
-# ------------------------------------------------------------- item 12: accessibility and comfort
+# ---------------------------------------------------------------------- accessibility and comfort
 
 
 def test_tabs_keyboard_skip_link_and_glossary(context, live_server, artifacts):
@@ -628,7 +628,7 @@ def test_axe_finds_no_serious_violation(browser, live_server, artifacts, scheme)
         ctx.close()
 
 
-# --------------------------------------------------------------------------- item 10: the 3D view
+# ------------------------------------------------------------------------------------ the 3D view
 
 
 # (tests/browser/test_view_panel.py: viser's panel never covers the arm; the camera frames

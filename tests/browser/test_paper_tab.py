@@ -1,4 +1,4 @@
-"""The Paper tab (issue 9 item 4): a walk through Bejczy & Paul's §2–§5 on the arm on screen.
+"""The Paper tab: a walk through Bejczy & Paul's §2–§5 on the arm on screen.
 
 Every number the page shows is checked against the API's own answer for the same request,
 fetched here (never a literal): the function counts of /api/zeros, the paper's 35 zeros with

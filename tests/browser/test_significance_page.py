@@ -1,4 +1,4 @@
-"""Issue 9 item 6 in the browser: the threshold moves the plots (from the report in hand, no
+"""The significance tab in the browser: the threshold moves the plots (from the report in hand, no
 request), exact vs simplified F_i with the error and units, CSV of every plotted series.
 
 Screenshots go to artifacts/browser/significance-*.png (git-ignored).
@@ -61,7 +61,7 @@ def test_threshold_restyles_the_plots_without_a_request(context, live_server, ar
         return [titles, performance.now() - began];
     }""")
     (artifacts / "significance-restyle.txt").write_text(f"slider to restyled plots: {ms:.0f} ms\n")
-    # recorded, not asserted: issue 9's goal is 200 ms; 6 Plotly.react calls take ~300 ms here
+    # recorded, not asserted: the page's goal is 200 ms; 6 Plotly.react calls take ~300 ms here
     assert seen == [], "the plots should not wait for a request"
     after = {j: traces(page, j) for j in range(1, 7)}
     assert any(after[j] != before[j] for j in range(1, 7)), "no plot changed with ε"
@@ -146,7 +146,7 @@ def test_csv_download_has_every_series_with_units(context, live_server, artifact
 
 
 def test_the_page_asks_for_packed_series_and_holds_the_list_forms_numbers(context, live_server):
-    """The page asks for ``series: "base64"`` (issue 12: far less for the server to write)
+    """The page asks for ``series: "base64"`` (far less for the server to write)
     and, unpacked, holds the numbers of the list form: t and q exactly, each force series
     the same float32; its CSV prints them as the list form writes them."""
     page = open_page(context, live_server, view=False)

@@ -1,4 +1,4 @@
-"""Issue 9, item 10: viser's own panel covers nothing of the arm, and the camera frames the
+"""Viser's own panel covers nothing of the arm, and the camera frames the
 whole arm, at every pose and along the motion, in the page at 1400×900 and at 800 px.
 
 The arm's box on screen is measured on a screenshot of the 3D view: the pixels of the arm's

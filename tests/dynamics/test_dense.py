@@ -1,12 +1,12 @@
-"""Dense arms (issue 13, item 1): the factored representation against today's expanded path.
+"""Dense arms: the factored representation against the expanded path.
 
 * Both paths give every function the same zero class, reason and what it rests on, on every
-  library arm and on random arms with right-angle twists (where today's path answers), and on
+  library arm and on random arms with right-angle twists (where the expanded path answers), and on
   small arms with generic twists (where it still answers quickly); the random arms have
   zero centres of mass, diagonal inertias, declared symmetries and undeclared equal values,
   so that every class occurs.
 * The factored graph evaluates to the expanded functions; expanded on demand, one function
-  is today's canonical form (symbolic mode: the same polynomial); past the budget it says so.
+  is the canonical expanded form (symbolic mode: the same polynomial); past the budget it says so.
 * The random-point zero test: a function it calls zero is zero (float evaluation at other
   points), its probability bound is stated, and a nonzero one is proved nonzero.
 """
@@ -77,7 +77,7 @@ def assert_same_classes(arm: Arm, mode: str) -> None:
 
 
 def test_the_representation_is_chosen_by_structure() -> None:
-    for name in library_arms():  # right angles only: today's sparse path
+    for name in library_arms():  # right angles only: the sparse expanded path
         model = derive(load_arm(name), "numeric")
         assert model.representation == "expanded"
         assert "multiple of 90°" in model.representation_reason

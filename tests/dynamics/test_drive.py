@@ -1,4 +1,4 @@
-"""A joint's drive (issue 13, item 6): ``rotor`` and ``friction`` fields, and their terms in F.
+"""A joint's drive: ``rotor`` and ``friction`` fields, and their terms in F.
 
 * The fields are validated with errors naming the field (docs/arm-files.md, "Validation").
 * Actuator inertia J_a,i = G² J_m is checked against Pinocchio's ``model.armature``: the

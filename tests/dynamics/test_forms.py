@@ -1,4 +1,4 @@
-"""The schema and structure of the joint forms, base and tool (issue 13, items 2, 3, 5)."""
+"""The schema and structure of the joint forms, base and tool."""
 
 from __future__ import annotations
 

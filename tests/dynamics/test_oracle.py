@@ -1,4 +1,4 @@
-"""The derived model against Pinocchio, an independent rigid-body library (issue 2, "Must show").
+"""The derived model against Pinocchio, an independent rigid-body library .
 
 For each arm, at a few random states (q, q̇, q̈):
 
@@ -15,14 +15,12 @@ The 200 random arms (seeded, deterministic: case c uses ``default_rng(SEED + c)`
 joints, random R/P mixes (every fourth arm has a prismatic first joint), random theta and d
 offsets, full inertia tensors and gravity in a random direction. Twists alpha are arbitrary
 angles for every joint count, except on every third arm of 6 or more joints, whose twists are
-multiples of 90° (as on real arms): issue 13 lifted the old restriction to right angles from
-six joints on. Arms with a generic angle are derived in the factored representation
-(``representation.py``: a shared expression graph, milliseconds to derive and compile even
-for 8 joints), arms with right angles only in today's expanded one, whose 7- and 8-joint
-evaluators take seconds to compile (common-subexpression elimination over up to ~10^5
-terms); both are checked here. The whole file: 382 tests in 16 s (15 s of CPU time;
-``time pytest tests/dynamics/test_oracle.py`` on the shared 2-core machine at load average
-5.5, 2026-12-15).
+multiples of 90° (as on real arms). Arms with a generic angle are derived in the factored
+representation (``representation.py``: a shared expression graph, milliseconds to derive and
+compile even for 8 joints), arms with right angles only in the expanded one, whose 7- and
+8-joint evaluators take seconds to compile (common-subexpression elimination over up to ~10^5
+terms); both are checked here. ``time pytest tests/dynamics/test_oracle.py`` times the whole
+file.
 
 Symbolic mode is checked on a subset (every parameter a symbol, evaluated with the parameter
 values as inputs), and a negative control shows the comparison fails for a wrong model.
@@ -86,7 +84,7 @@ def test_cases_cover_the_issue() -> None:
     assert sum(arm.joints[0].type == "P" for arm in arms) >= 50
     mixed = [arm for arm in arms if "R" in arm.joint_types and "P" in arm.joint_types]
     assert len(mixed) >= 80
-    for n in range(1, 9):  # arbitrary angles at every joint count (issue 13)
+    for n in range(1, 9):  # arbitrary angles at every joint count
         twists = [joint.alpha for arm in arms if arm.n == n for joint in arm.joints]
         assert sum(abs(np.sin(2 * t)) > 0.1 for t in twists) >= n
     factored = {arm.n for arm in arms if choose_representation(arm)[0] == "factored"}
@@ -193,11 +191,11 @@ def test_oracle_catches_a_perturbed_parameter(field: str) -> None:
     assert error > 1e3 * TOLERANCE, error
 
 
-# ------------------------------------------------------------ every joint form (issue 13)
+# ------------------------------------------------------------------------ every joint form
 # Held-out random arms of each form, seeded apart from the cases above: modified DH (Craig)
 # and origin + axis (URDF-style) joints, and standard DH again with a base and a tool. Twists
-# (or origins' rpy and axes) are arbitrary at every joint count (issue 13, item 1 lifted the
-# restriction of n ≥ 6 to right angles), except on every third case, which has right angles
+# (or origins' rpy and axes) are arbitrary at every joint count, 6–8 included, except on
+# every third case, which has right angles
 # and principal axes. Every other arm has a random base placement (gravity in world axes) and
 # a random tool on its last link.
 
@@ -228,7 +226,7 @@ def test_form_cases_cover_the_issue() -> None:
     assert all(joint.form == "transform" for joint in transform)
     assert any(max(abs(x) for x in joint.axis) < 0.99 for joint in transform)  # oblique axes
     assert all(arm.convention == "modified" for f, arm in arms if f == "modified")
-    for form in FORMS:  # arbitrary angles at 6–8 joints too (issue 13)
+    for form in FORMS:  # arbitrary angles at 6–8 joints too
         assert {arm.n for f, arm in arms if f == form and arm.n >= 6
                 and choose_representation(arm)[0] == "factored"} == {6, 7, 8}
 
@@ -288,7 +286,7 @@ def test_oracle_catches_a_wrong_form(change: str) -> None:
 @pytest.mark.parametrize("form", FORMS)
 @pytest.mark.parametrize("mode", ["numeric", "symbolic"])
 def test_rotor_inertia_matches_pinocchio_armature(form: str, mode: str) -> None:
-    """Rotors (issue 13, item 6): the actuator inertia J_a,i = G² J_m is a function of its
+    """Rotors: the actuator inertia J_a,i = G² J_m is a function of its
     own, outside the paper's D_ii: D_ij equals Pinocchio's mass matrix of the bare links,
     D_ij + diag(J_a) the one with ``model.armature`` = J_a, and F (with J_a,i q̈_i) its
     inverse dynamics (Pinocchio's rnea adds armature · q̈); the oracle without the armature

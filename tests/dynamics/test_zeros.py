@@ -125,7 +125,7 @@ def test_classes_and_reasons(stanford_symbolic) -> None:
     for name in ("D344", "D345", "D346", "D34"):
         assert info[name].kind == "geometry", name
         assert info[name].rests_on == ()
-    # ... and link 6's centre of mass written on z (issue 10: zero parameter values)
+    # ... and link 6's centre of mass written on z (zero parameter values)
     for name in SEVEN_ON_LINK6_COM:
         assert info[name].kind == "inertial_zeros", name
         assert info[name].rests_on and all(r.startswith("link 6:") for r in info[name].rests_on)

@@ -3,7 +3,7 @@ browser page says: escaped user text, angles in degrees, the motion in words, nu
 significant digits, the distinct-function zero count (71 of 153 for Stanford), equations as
 MathML collected on the parameters as the page shows them (term by term for reports saved
 before that form), plots drawn by the page's own plot code; and any stored body still opens,
-section by section (issue 9, item 11; issue 11, row 3)."""
+section by section."""
 
 from __future__ import annotations
 
@@ -83,7 +83,7 @@ def test_revolute_alpha_in_degrees():
 
 
 def test_the_arm_table_shows_a_joints_drive_when_there_is_one():
-    """The PUMA's rotors and friction (issue 13) get a column; the Stanford arm, without
+    """The PUMA's rotors and friction get a column; the Stanford arm, without
     drives, keeps its table as it was."""
     puma = load_arm("puma560").model_dump(mode="json")
     page = render_report({"title": "t", "arm": puma})

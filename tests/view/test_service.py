@@ -261,7 +261,7 @@ def test_scene_show_sends_sample_k_in_one_atomic_batch() -> None:
 def test_scenes_are_lit_without_environment_map_or_shadows() -> None:
     """Every client gets the server scene's lighting: viser's environment map off (its PMREM
     prefiltering) and the default lights without shadows (their cascades), a hemisphere fill
-    instead (issue 9: both held the page's frames on software WebGL)."""
+    instead (both held the page's frames on software WebGL)."""
     from app.view.service import FILL_LIGHT, configure_lighting
 
     scene = mock.MagicMock()

@@ -1,4 +1,4 @@
-"""The 3D view across processes (issue 12 item 4; docs/deployment.md, section 3).
+"""The 3D view across processes (docs/deployment.md, "The full deployment").
 
 Node-prefixed ids (TERMSCOPE_NODE), the view-only app of ``termscope view``, and a real
 ``termscope view`` beside a real ``termscope serve`` with TERMSCOPE_VIEW=0: the view's

@@ -131,7 +131,7 @@ def test_evaluate_matches_the_engine(client, stanford):
 
 
 def test_evaluate_and_significance_carry_the_drive(client, stanford):
-    """A rotor and friction sent with the arm (issue 13): F has their terms, the report
+    """A rotor and friction sent with the arm: F has their terms, the report
     their kinds, numeric edits of them reuse the structure."""
     stanford["joints"][0]["rotor"] = {"inertia": 3.0e-4, "gear_ratio": 80.0}
     stanford["joints"][1]["friction"] = {"viscous": 2.0, "coulomb": 1.5}

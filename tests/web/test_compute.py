@@ -1,4 +1,4 @@
-"""The compute processes (app.web.compute, issue 12): the same answers as the in-process
+"""The compute processes (app.web.compute): the same answers as the in-process
 path, byte for byte; a killed process costs no request; ``serve --workers`` checked."""
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """/docs works without internet: Swagger UI's page names no other host and its assets answer
-from the app (issue 12, item 6)."""
+from the app."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """The forwarder (app/web/forward.py) against a peer that takes a connection and never answers:
 a browser that leaves drops the forwarded request at once; one that stays gets 503 with
-Retry-After once HEADERS_WITHIN has passed (issue 12)."""
+Retry-After once HEADERS_WITHIN has passed."""
 
 from __future__ import annotations
 

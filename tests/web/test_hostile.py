@@ -1,6 +1,13 @@
-"""The hostile catalogue of issue 11: each row's request as the issue gives it, and what now
-holds (a 4xx naming the field, never a 500 nor a wrong answer). Rows 7-10 (the load half)
-are another engineer's: their section at the end is left empty."""
+"""Hostile requests answered as a 4xx naming the field or the setting, never a 500 nor a
+wrong answer: numbers out of range or not numbers at all (durations, speeds, workspace
+bounds, view forces, arm values that would overflow, unicode digits, numeric text and
+booleans), stored reports that always open and escape what they plot, owner tokens for the
+report listing, answers capped in bytes (before and after computing, the answer cache),
+report sizes and quotas, storage faults (a full disk, a corrupted database), bad settings,
+security headers, cross-origin writes, non-UTF-8 bodies, 500s that keep the connection,
+IPv6 clients counted by /64, the Host allowlist, admin tokens, the paged listing. The same
+kind of requests under load (the queue, view sessions, viewers) are in
+test_hostile_load.py."""
 
 from __future__ import annotations
 
@@ -49,7 +56,7 @@ ADMIN = "admin-token-for-the-tests-0123456789"
 
 @pytest.fixture(scope="module")
 def client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
-    """The app with its 3D view (rows 4 and 15 need it) and an admin token."""
+    """The app with its 3D view (the view-force and header tests need it) and an admin token."""
     data = tmp_path_factory.mktemp("hostile")
     app = create_app(make_settings(data, view=True, admin_token=ADMIN))
     with TestClient(app) as test_client:
@@ -73,7 +80,7 @@ def saved_report(client: TestClient, **body: object) -> dict:
     return response.json()
 
 
-# --- row 1: huge durations and speeds ----------------------------------------------------------
+# --- huge durations and speeds -----------------------------------------------------------------
 @pytest.mark.parametrize("route, extra", [("/api/significance", {}),
                                           ("/api/significance", {"threshold": 0.05}),
                                           ("/api/simplify", {}),
@@ -91,7 +98,7 @@ def test_tiny_spline_times_are_an_input_error(client):
     assert locs(response)[0][:2] == ["body", "motion"]
 
 
-# --- row 2: huge workspace bounds --------------------------------------------------------------
+# --- huge workspace bounds ---------------------------------------------------------------------
 @pytest.mark.parametrize("route, extra", [("/api/significance", {"motion": MOTION}),
                                           ("/api/simplify", {}), ("/api/codegen", {})])
 @pytest.mark.parametrize("field", ["velocity", "acceleration"])
@@ -102,7 +109,7 @@ def test_huge_workspace_bounds_name_the_field(client, route, extra, field):
     assert locs(client.post(route, json=body)) == [["body", "workspace", field]]
 
 
-# --- row 3: a saved report that could never open -----------------------------------------------
+# --- a saved report that could never open ------------------------------------------------------
 BAD_SIGNIFICANCE = [({"forces": 5}, ["forces"]), ({"totals": "abc"}, ["totals"]),
                     ({"simplified": {"accuracy": [1]}}, ["simplified", "accuracy"]),
                     ({"ranking": [{"label": "a", "joint": [1]}]}, ["ranking", 0, "joint"])]
@@ -170,7 +177,7 @@ def test_a_damaged_row_opens_and_the_api_says_503(client):
     assert client.get(f"/api/reports/{row.id}").status_code == 503
 
 
-# --- row 4: bad view forces --------------------------------------------------------------------
+# --- bad view forces ---------------------------------------------------------------------------
 @pytest.mark.parametrize("forces, loc", [
     ([{"joint": 1, "by_kind": [1]}], ["forces", 0, "by_kind"]),
     ("x", ["forces"]),
@@ -201,7 +208,7 @@ def test_non_finite_joint_is_422(client):
     client.delete(f"/api/view/sessions/{session['id']}")
 
 
-# --- row 5: unicode digits ---------------------------------------------------------------------
+# --- unicode digits ----------------------------------------------------------------------------
 def test_unicode_digits_in_function_names(client):
     response = client.post("/api/expressions", json={"arm": "planar_2r", "functions": ["D١١"]})
     assert locs(response) == [["body", "functions", 0]]
@@ -225,7 +232,7 @@ def test_unicode_digits_in_angles(client):
         ["body", "arm", "joints", 1, "alpha"]]
 
 
-# --- row 6: reports have owners ----------------------------------------------------------------
+# --- reports have owners -----------------------------------------------------------------------
 def test_listing_and_deleting_need_the_owner_token(client):
     mine, theirs = saved_report(client, title="mine"), saved_report(client, title="theirs")
     assert len(mine["owner_token"]) >= 40 and len(mine["id"]) >= 20
@@ -278,7 +285,7 @@ def test_a_database_without_the_owner_column_is_migrated(tmp_path):
         assert saved_report(client)["owner_token"]
 
 
-# --- row 11: small requests, huge answers ------------------------------------------------------
+# --- small requests, huge answers --------------------------------------------------------------
 def test_evaluate_rows_are_refused_before_computing(client):
     rows = [[0.1] * 7] * 20_000
     started = time.monotonic()
@@ -286,7 +293,7 @@ def test_evaluate_rows_are_refused_before_computing(client):
         "q": rows, "qd": rows, "qdd": rows}})
     assert locs(response) == [["body", "samples", "q"]]
     assert "TERMSCOPE_MAX_ANSWER_BYTES" in response.json()["detail"][0]["msg"]
-    assert time.monotonic() - started < 30  # refused, not computed (the issue: 9.5 s + 57 MB)
+    assert time.monotonic() - started < 30  # refused, not computed (computed: 9.5 s + 57 MB)
 
 
 def test_significance_samples_within_the_setting(client):
@@ -313,7 +320,7 @@ def test_answers_larger_than_predicted_are_refused_after(tmp_path):
     assert "20000 bytes" in response.json()["detail"][0]["msg"]
 
 
-# --- row 12: the answer cache bounded in bytes -------------------------------------------------
+# --- the answer cache bounded in bytes ---------------------------------------------------------
 def test_answer_cache_is_bounded_in_bytes():
     cache = BytesLRU(32, max_bytes=1000)
     for k in range(10):
@@ -324,7 +331,7 @@ def test_answer_cache_is_bounded_in_bytes():
     assert cache.get("huge") is None and len(cache) == 3
 
 
-# --- row 13: overflow gave wrong answers -------------------------------------------------------
+# --- overflow would give wrong answers ---------------------------------------------------------
 @pytest.mark.parametrize("route, extra", [("/api/zeros", {}), ("/api/expressions", {}),
                                           ("/api/significance/speeds", {"motion": MOTION}),
                                           ("/api/arms/validate", {})])
@@ -334,7 +341,7 @@ def test_overflowing_arm_values_are_input_errors(client, route, extra):
     assert "1e+06" in response.json()["detail"][0]["msg"]
 
 
-# --- row 14: storage faults --------------------------------------------------------------------
+# --- storage faults ----------------------------------------------------------------------------
 def test_a_full_disk_answers_json_503_and_delete_frees_space(tmp_path):
     app = create_app(make_settings(tmp_path))
     big = {"note": "x" * 20_000}
@@ -426,7 +433,7 @@ def test_serve_with_a_bad_setting_exits_2_with_one_line(tmp_path, environment, n
     assert len(lines) == 1 and named in lines[0], done.stderr
 
 
-# --- row 15: security headers ------------------------------------------------------------------
+# --- security headers --------------------------------------------------------------------------
 def test_security_headers_on_every_page(client):
     report = saved_report(client)
     for path in ("/", "/api/health", f"/reports/{report['id']}", "/viser/", "/no-such-page"):
@@ -447,7 +454,7 @@ def test_the_page_has_no_inline_script():
         assert "src=" in tag.split(">")[0]
 
 
-# --- row 16: links planted in report plots -----------------------------------------------------
+# --- links planted in report plots -------------------------------------------------------------
 def test_stored_labels_are_escaped_in_plots(client):
     link = '<a href="https://evil.example">click</a>'
     store: ReportStore = client.app.state.store
@@ -563,16 +570,16 @@ def test_a_500_answers_json_and_keeps_the_connection(tmp_path):
         thread.join(timeout=30)
 
 
-# --- rows 7-10 (the queue, view sessions and viewers under load) are in test_hostile_load.py ---
+# --- the queue, view sessions and viewers under load are in test_hostile_load.py ---------------
 
 
-# === the second round: answers, stored reports, connections, clients, hosts, tokens ===========
+# === answer caps, stored reports, connections, clients, hosts, tokens =========================
 def _small_answers(tmp_path: Path, **overrides: object) -> TestClient:
     return TestClient(create_app(make_settings(tmp_path, **overrides)))
 
 
 def test_all_expressions_stop_at_the_answer_cap(tmp_path):
-    """The issue's 55-byte request answered 46 MB (iiwa7, symbolic); here the Stanford arm's
+    """A 55-byte request can ask for 46 MB (iiwa7, symbolic); here the Stanford arm's
     153 numeric functions (0.4 MB) against a 10 kB cap: refused at ``functions`` as soon as
     the printed functions pass it, not printed in full first."""
     with _small_answers(tmp_path, max_answer_bytes=10_000) as small:

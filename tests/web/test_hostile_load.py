@@ -1,5 +1,10 @@
-"""Issue 11's hostile catalogue, rows 7–10 (the load half): each test sends the issue's
-request and asserts what holds now. Rows 1–6 and 11–16 are in test_hostile.py."""
+"""Hostile requests under load, and what stays bounded: one client cannot lock the 3D view
+for everyone (forged cross-origin posts refused, sessions capped per client and expiring),
+viewers per session are capped, one client cannot fill the derivation queue (many names of
+one arm are one job), a hopeless derivation is refused at once by its estimate instead of
+holding a worker for the whole time limit, a client that gives up leaves no job running,
+and ``termscope serve`` caps glibc's malloc arenas. Single hostile requests are in
+test_hostile.py."""
 
 from __future__ import annotations
 
@@ -42,7 +47,7 @@ def _puma8() -> dict:
 
 
 def _generic(n: int, seed: int = 7) -> dict:
-    """A random arm whose every twist is generic (not a multiple of 90°), as in issue 13."""
+    """A random arm whose every twist is generic (not a multiple of 90°)."""
     rng = np.random.default_rng(seed)
     arm = random_arm(rng, n, prismatic_probability=0.0).model_dump(mode="json")
     for joint in arm["joints"]:
@@ -52,8 +57,8 @@ def _generic(n: int, seed: int = 7) -> dict:
 
 
 def _dense_urdf(n: int = 8, seed: int = 7) -> dict:
-    """A random URDF-style arm with every origin's rpy and axis generic: the densest arms
-    (issue 13), estimated at about 16 s in the factored representation."""
+    """A random URDF-style arm with every origin's rpy and axis generic: the densest arms,
+    estimated at about 16 s in the factored representation."""
     arm = random_arm(np.random.default_rng(seed), n, prismatic_probability=0.0,
                      form="transform").model_dump(mode="json")
     arm["name"] = f"dense urdf {n}"
@@ -64,7 +69,7 @@ def _derivations(client: TestClient) -> list:
     return [job for job in client.app.state.pool._jobs.values() if job.task == "derivation"]
 
 
-# -- row 7: the 3D view locked for everyone ---------------------------------------------------
+# -- the 3D view locked for everyone ----------------------------------------------------------
 @pytest.fixture
 def view_app() -> FastAPI:
     app = FastAPI()
@@ -77,7 +82,7 @@ def view_app() -> FastAPI:
 def test_one_client_cannot_lock_the_3d_view_for_everyone(view_app: FastAPI) -> None:
     with TestClient(view_app, client=("203.0.113.9", 4000)) as hostile, \
             TestClient(view_app, client=("198.51.100.2", 4000)) as other:
-        # the issue's cross-origin POST: Origin another site, text/plain body
+        # a forged cross-origin POST: Origin another site, text/plain body
         forged = hostile.post("/api/view/sessions", content="{}",
                               headers={"Origin": "https://evil.example",
                                        "Content-Type": "text/plain"})
@@ -135,7 +140,7 @@ def test_sessions_expire_in_minutes_and_when_their_last_viewer_left() -> None:
     assert service.expire(time.monotonic() + 31) == 0 and released.id in service.sessions
 
 
-# -- row 8: no cap on viewers per session -----------------------------------------------------
+# -- no cap on viewers per session ------------------------------------------------------------
 def test_viewers_per_session_are_capped(view_app: FastAPI) -> None:
     with TestClient(view_app) as client:
         sid = client.post("/api/view/sessions", json={}).json()["id"]
@@ -153,7 +158,7 @@ def test_viewers_per_session_are_capped(view_app: FastAPI) -> None:
         _until_gone(service, sid)  # the last viewer left: released (release_seconds = 0)
 
 
-# -- row 9: one client fills the derivation queue ---------------------------------------------
+# -- one client fills the derivation queue ----------------------------------------------------
 @pytest.fixture
 def api(tmp_path: Path) -> Iterator[FastAPI]:
     yield create_app(make_settings(tmp_path, jobs_per_client=3, queue_size=32, workers=2))
@@ -204,7 +209,7 @@ def _follow(client: TestClient, job_id: str) -> dict:
     return client.get(f"/api/derivations/{job_id}").json()
 
 
-# -- row 10: hopeless derivations hold a worker for the full time limit -----------------------
+# -- hopeless derivations hold a worker for the full time limit -------------------------------
 def test_the_default_time_limit_fits_a_page() -> None:
     settings = Settings()
     assert 10 <= settings.job_time_limit <= 60
@@ -214,8 +219,8 @@ def test_the_default_time_limit_fits_a_page() -> None:
 @pytest.mark.parametrize("path", ["/api/derivations", "/api/zeros"])
 def test_a_hopeless_derivation_is_refused_at_once_with_an_estimate(tmp_path: Path,
                                                                         path: str) -> None:
-    """Past the time limit by the estimate: refused before a worker is spent. Since issue 13
-    (the factored representation) no arm is near the default 60 s, so the limit here is 10 s
+    """Past the time limit by the estimate: refused before a worker is spent. In the factored
+    representation no arm is near the default 60 s, so the limit here is 10 s
     and the arm the densest kind, URDF-style with every angle generic (estimated ~16 s)."""
     with TestClient(create_app(make_settings(tmp_path, job_time_limit=10.0))) as client:
         arm = _dense_urdf()
@@ -230,7 +235,8 @@ def test_a_hopeless_derivation_is_refused_at_once_with_an_estimate(tmp_path: Pat
 
 
 def test_a_generic_six_joint_arm_is_derived_now(tmp_path: Path) -> None:
-    """Issue 13: the arm the old estimate refused (6 generic twists) is derived, factored."""
+    """An arm with 6 generic twists, which the expanded estimate would refuse, is derived,
+    factored."""
     with TestClient(create_app(make_settings(tmp_path))) as client:
         answer = client.post("/api/derivations", json={"arm": _generic(6), "mode": "numeric"})
         assert answer.status_code == 202, answer.text
@@ -323,6 +329,6 @@ def test_the_estimate_passes_every_library_arm_and_grows_with_generic_twists() -
         arm["joints"][joint]["alpha"] = 0.7
         seconds.append(estimate(Arm.model_validate(arm)).seconds)
     assert seconds == sorted(seconds) and seconds[-1] > seconds[0]
-    generic = estimate(Arm.model_validate(_generic(6)))  # factored since issue 13: seconds
+    generic = estimate(Arm.model_validate(_generic(6)))  # factored: seconds
     assert generic.representation == "factored" and not generic.hopeless(limit)
     assert estimate(Arm.model_validate(_dense_urdf())).hopeless(10.0)

@@ -233,7 +233,7 @@ def test_an_event_stream_ends_when_its_client_goes_away(make_pool):
     _failure(job, timeout=10)
 
 
-# -- under load (issue 11): per-client limit, waiting for another job, abandoned jobs ----------
+# -- under load: per-client limit, waiting for another job, abandoned jobs ---------------------
 def test_one_client_has_at_most_per_client_live_jobs(make_pool):
     pool = make_pool(time_limit=600, per_client=2)
     first = pool.submit("spin", None, client="a")

@@ -1,4 +1,4 @@
-"""The same scenarios through both job pools (issue 12 item 3): the in-process
+"""The same scenarios through both job pools: the in-process
 :class:`~app.web.jobs.JobPool` and the RQ queue (:class:`~app.web.queue.QueuePool`, a real
 redis-server and a real ``termscope worker``). Progress events arrive in the same order with
 the same stages, cancellation and the time limit kill the process doing the work and end the
@@ -205,7 +205,7 @@ def _events(client: TestClient, body: dict) -> tuple[list[tuple], dict]:
 
 
 def test_a_factored_derivation_is_the_same(local_client, rq_client):
-    """A 4-joint arm with generic twists is derived as a factored graph (issue 13): it crosses
+    """A 4-joint arm with generic twists is derived as a factored graph: it crosses
     Redis as its arm and the graph is rebuilt, as the local pool's pickle does (a node table
     would expand every function: minutes, past the time limit)."""
     rng = np.random.default_rng(7)

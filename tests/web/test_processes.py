@@ -1,7 +1,7 @@
 """``termscope serve --http-processes N`` (app/web/processes.py, app/web/forward.py): every
 process answers on the port; a job or view session lives in the process that made it, and a
 request for it through any other process is forwarded there; a derived model is shared through
-the data folder; a killed process is started again while the others serve (issue 12)."""
+the data folder; a killed process is started again while the others serve."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""POST /api/significance over the workspace box instead of a motion (issue 9, item 6).
+"""POST /api/significance over the workspace box instead of a motion.
 
 The terms are weighed over the workspace samples (docs/motions.md, "Workspace sampling": q
 uniform within the joint limits, |q̇_i| ≤ velocity_i, |q̈_i| ≤ acceleration_i), as

@@ -1,4 +1,4 @@
-"""POST /api/arms/import: a URDF text answers the arm object (issue 13, item 4)."""
+"""POST /api/arms/import: a URDF text answers the arm object."""
 
 from __future__ import annotations
 
