@@ -1,4 +1,4 @@
-"""The significance answer's hot path as it was before issue 12's CPU work (commit 145feb0),
+"""The significance answer's hot path in its earlier, slower form (the code of commit 145feb0),
 kept only so that ``bench_answer`` measures before and now in one run, on one machine, and
 checks that now gives the same bytes: ``term_values`` built the full, symmetric D_ij and D_ijk
 arrays (``Evaluator.functions``) and gathered every term from them; the summary built each

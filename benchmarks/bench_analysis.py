@@ -1,4 +1,4 @@
-"""Analysis benchmarks (issue 3): significance over 500 samples of a 6-joint arm after its
+"""Analysis benchmarks: significance over 500 samples of a 6-joint arm after its
 derivation (goal ≤ 20 ms), simplification of one function (goal ≤ 1 s), and the operation
 counts of generated code next to the published figures, all measured in this run.
 
@@ -41,7 +41,7 @@ def _pinocchio_rnea(arm, trajectory) -> float:
 
 
 def main() -> None:
-    print("== analysis (issue 3) ==")
+    print("== analysis ==")
     for name, motion in (("puma560", {"type": "quintic", "from": "qr", "to": "qn"}),
                          ("stanford", {"type": "quintic", "from": "home", "to": "reach"})):
         arm = load_arm(name)

@@ -1,4 +1,4 @@
-"""CPU per computed significance answer, by stage (issue 12 item 1: where the 7–8 ms go).
+"""CPU per computed significance answer, by stage: where its milliseconds go.
 
 PUMA 560, 500 samples, distinct motions (``bench_web.fresh_motion``), derivation done first.
 Every figure is CPU time (``time.process_time``: all threads of this process), not wall time,
@@ -8,7 +8,7 @@ so it hardly depends on what else the machine runs; the load average is printed 
   compiled evaluation), ``significance_summary`` (ranking, shares, series), ``encode``
   (orjson + the finiteness check), and pickling the task's arguments and its answer. Three
   ways, each motion through all three in turn (so they share the machine's conditions):
-  *before* (``answer_before``: the code before this work, the list form), *now, lists* (the
+  *before* (``answer_before``: the earlier code, the list form), *now, lists* (the
   default answer: the same bytes as before, checked) and *now, base64* (``series: "base64"``,
   what the page asks for: each series packed), both as ``significance_task`` runs them
   without a threshold (the summary's numbers checked where they are made, the answer not

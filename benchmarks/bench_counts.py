@@ -1,8 +1,8 @@
-"""Counting benchmarks (issue 10 item 6): ``termscope derive ARM --symbolic`` as a whole process.
+"""Counting benchmarks: ``termscope derive ARM --symbolic`` as a whole process.
 
 ``derive`` prints every function with its operation counts (expanded and after CSE) and F's
-counts; counting used to dominate it (PUMA 560 2.3–2.8 s, iiwa7 22.7 s, of which the
-derivation is ~0.5 s and ~1 s). Each command runs as a fresh process, ``RUNS`` times; the best
+counts; counting can cost far more than the derivation itself (the reference below is the
+derivation without it). Each command runs as a fresh process, ``RUNS`` times; the best
 wall time is compared with the goal (PUMA 560 ≤ 1.2 s, iiwa7 ≤ 3 s), and set beside a
 reference measured in the same run: ``termscope zeros ARM --symbolic``, the same derivation
 and zero classification without the counts, so the ratio says what the counting adds on this

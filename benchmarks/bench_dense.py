@@ -1,13 +1,13 @@
-"""Dense arms (issue 13, item 1): generic twists, the factored path against today's.
+"""Dense arms: generic twists, the factored path against the expanded one.
 
-Arms with every twist generic (uniform in 0.2–1.3 rad, as in the issue) and random offsets,
+Arms with every twist generic (uniform in 0.2–1.3 rad) and random offsets,
 lengths and full inertias (tests/random_arms.py), 3–8 joints, in the three joint forms
 (standard DH, modified DH, URDF-style origin + axis with generic rpy and axes). Each run is a
 fresh process doing what ``termscope zeros ARM --json`` does — ``derive`` then
 ``classify_zeros`` — and reporting its wall time and peak RSS (the worker's memory):
 
 * the chosen representation (``factored`` for these arms, ``representation.py``);
-* today's path (``representation="expanded"``) on the same arms in the same run, with a time
+* the expanded path (``representation="expanded"``) on the same arms in the same run, with a time
   limit (``TODAY_TIMEOUT``) so that the benchmark ends; once it times out at n joints it is
   not run for more (it only grows).
 
@@ -105,10 +105,10 @@ def run(arm: dict, mode: str, representation: str | None, *, timeout: float = 60
 
 def main() -> bool:
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
-    print(f"== dense arms (issue 13 item 1): derive + classify_zeros, fresh process each "
+    print(f"== dense arms: derive + classify_zeros, fresh process each "
           f"(python {sys.version.split()[0]}, {os.cpu_count()} cores, load average {load}) ==")
     print(f"{'arm':28s} {'mode':8s} {'path':9s} {'derive':>7s} {'zeros':>7s} {'total':>7s} "
-          f"{'RSS MB':>7s}  today (expanded)          ratio")
+          f"{'RSS MB':>7s}  expanded                  ratio")
     ok = True
     worst: dict[tuple[int, str], float] = {}
     worst_rss = 0.0

@@ -1,4 +1,4 @@
-"""Engine benchmarks (issue 2): derivation and evaluation next to Pinocchio, on this machine.
+"""Engine benchmarks: derivation and evaluation next to Pinocchio, on this machine.
 
 * Derivation of the Stanford arm and the PUMA 560 in both parameter modes, *cold*: each run in
   a fresh interpreter, so neither imports nor any in-process cache help. The import of the
@@ -142,7 +142,7 @@ def bench_evaluation() -> list[bool]:
 
 
 def main() -> None:
-    print("== engine (issue 2) ==")
+    print("== engine ==")
     bench_derivation()
     bench_evaluation()
 

@@ -1,4 +1,4 @@
-"""Error-over-the-box benchmarks (issue 10): the time of the box search per model, and the
+"""Error-over-the-box benchmarks: the time of the box search per model, and the
 figures README and docs/paper-reproduction.md quote, each with its box.
 
     .venv/bin/python -m benchmarks.bench_error
@@ -34,7 +34,7 @@ def _box_text(box) -> str:
 
 
 def main() -> None:
-    print("== error over the box (issue 10) ==")
+    print("== error over the box ==")
     arm = load_arm("puma560")
     model = derive(arm, "numeric")
     samples = workspace_samples(arm)  # what `termscope codegen --threshold` uses: 500 samples

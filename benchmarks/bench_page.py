@@ -1,4 +1,4 @@
-"""The page's goals (issue 9), timed in the browser: a real `termscope serve` (3D view on) and
+"""The page's goals, timed in the browser: a real `termscope serve` (3D view on) and
 Debian's headless chromium through Playwright, on this machine.
 
 * first load: from the navigation's start to an interactive Stanford zero map (the page ready,

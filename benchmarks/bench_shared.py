@@ -1,4 +1,4 @@
-"""Shared-state benchmarks (issue 12 item 2): what a model costs in Redis against deriving it.
+"""Shared-state benchmarks: what a model costs in Redis against deriving it.
 
 For each library arm's symbolic model: the derivation's time, the size of its Redis entry
 (app/dynamics/serialize.py: a node table, JSON, zlib) and the time to encode it and to decode

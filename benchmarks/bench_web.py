@@ -1,4 +1,4 @@
-"""Web benchmarks (issues 4 and 12): a real `termscope serve` on a free port.
+"""Web benchmarks: a real `termscope serve` on a free port.
 
 * ``POST /api/significance`` for the PUMA 560 (6 joints), 500 samples, derivation cached:
   throughput of one client, then p50, p95 and throughput of 20 concurrent clients. Three
@@ -7,8 +7,8 @@
   default answer (series as lists), then *distinct* again asking what the page asks for
   (``"series": "base64"``: each series packed, docs/api-contract.md); the two distinct
   loads' 20 clients run in turns (``ROUNDS``), so neither gets the machine's later minutes
-  alone, and each form's figures sum its rounds (300 requests). Goals (issue 12,
-  item 1), each printed PASS/FAIL: p95 ≤ 50 ms with 20 clients; throughput with 20 clients
+  alone, and each form's figures sum its rounds (300 requests). Goals, each
+  printed PASS/FAIL: p95 ≤ 50 ms with 20 clients; throughput with 20 clients
   ≥ 0.8 × cores × the one-client throughput (ratios measured in this one run).
 * CPU per answer under the 20-client load (/proc: the server process — its event loop's
   thread and its other threads (the thread pool; until the compute pool read its own pipes,
@@ -323,7 +323,7 @@ def _significance(port: int, server_pid: int, http_processes: int) -> None:
 
 def _work_per_request() -> None:
     """The work of one significance answer in this process (no HTTP): the report with its
-    series as lists of float64 encoded by pydantic (the server before issue 12), with
+    series as lists of float64 encoded by pydantic (the older server's way), with
     float32 series encoded by orjson (app.web.compute: the API's default), and with the
     series packed (``series: "base64"``: what the page asks for), median of 30 distinct
     motions."""

@@ -1,4 +1,4 @@
-"""The threshold slider's first steps after an analysis, alone, optionally traced (issue 9).
+"""The threshold slider's first steps after an analysis, alone, optionally traced.
 
 The slider part of ``bench_page`` without the arm picks before it: a `termscope serve` (3D
 view on), the Stanford page opened in a fresh profile, the 3D view given ``--pre`` ms to

@@ -142,7 +142,7 @@ export function renderForcePlots(root, report, kinds, jointTypes, onPick, eps = 
 // figure at once too — their data and layout, which the CSV and the tests read — but are drawn
 // only when they come near the view (an IntersectionObserver), once the slider has rested
 // (REST_MS, one plot per idle moment), or before a resize or print (flushForcePlots): a slider
-// step draws the plots in view and nothing else, and no step waits behind an unseen one (issue 9).
+// step draws the plots in view and nothing else, and no step waits behind an unseen one.
 // Which plots are in view comes from the observers, so a step reads no layout.
 const pendingPlots = new Set(); // plot divs whose figure (div.data, div.layout) is not drawn yet
 const shown = new Map();        // plot div → in the viewport (the observers' last word)

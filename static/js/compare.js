@@ -1,4 +1,4 @@
-// Two significance results side by side (issue 9, item 7): a pinned snapshot, frozen and
+// Two significance results side by side: a pinned snapshot, frozen and
 // labelled with its conditions in words, and the live result the page follows. Each card shows
 // the kind shares (joints weighted by load), the simplified model at its ε (terms kept, worst
 // error, operation counts as generated code) and the top of the ranking; a number that differs

@@ -58,7 +58,7 @@ const COLUMNS = [
   { key: "inertia.xy", label: "Ixy", unit: "kg m²" },
   { key: "inertia.xz", label: "Ixz", unit: "kg m²" },
   { key: "inertia.yz", label: "Iyz", unit: "kg m²" },
-  // the joint's drive (issue 13): terms of their own, J_a q̈ with J_a = G² J_m, b q̇, f sign(q̇)
+  // the joint's drive: terms of their own, J_a q̈ with J_a = G² J_m, b q̇, f sign(q̇)
   // optional: an emptied field is the value it shows for an arm without it (none: 0, G: 1)
   { key: "rotor.inertia", label: "Jm", unit: "kg m²", optional: true, title: "motor rotor inertia J_m (0 or empty: none); J_a = G² J_m" },
   { key: "rotor.gear_ratio", label: "G", unit: "", empty: 1, optional: true, title: "gear ratio G, motor turns per joint turn (empty: 1)" },

@@ -172,7 +172,7 @@ export function createPageStore() {
   }
 
   // saved once the changes of a moment are in (a slider dragged is saved once, not per step,
-  // and off the step's path: issue 9), and at once when the page is left
+  // and off the step's path), and at once when the page is left
   let saveTimer = null;
   const saveNow = () => {
     if (saveTimer === null) return;

@@ -1,4 +1,4 @@
-// Compare (issue 9, item 7): "pin" the significance result on screen — its arm, motion or
+// Compare: "pin" the significance result on screen — its arm, motion or
 // workspace box, threshold, parameter mode and lock — and see the next result beside it (two
 // arms, or two thresholds). The pinned one is a frozen snapshot in state.pinned: later edits
 // never mark it stale (it says it is a snapshot); the live card follows the page's usual stale

@@ -48,7 +48,7 @@ export function refresh() {
     return;
   }
   // A new motion rebuilds the view's scene: the server's work and the frame's redraw come
-  // after the plots of the analysis are painted, not in the frames that paint them (issue 9).
+  // after the plots of the analysis are painted, not in the frames that paint them.
   const report = s.report;
   requestAnimationFrame(() => setTimeout(() => {
     if (shown === wanted) view.show(arm, { t: report.t, q: report.q, forces: viewForces(report.forces) });
