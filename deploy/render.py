@@ -76,12 +76,22 @@ def default_max_body_bytes() -> int:
     return Settings().max_body_bytes
 
 
+def default_connections_per_client() -> int:
+    """TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT as the apps read it: behind nginx the apps see one
+    peer, so nginx bounds each client's connections (``limit_conn``) with the same number."""
+    from app.web.settings import Settings
+
+    return Settings().max_connections_per_client
+
+
 def render_site(apps: Sequence[Node], views: Sequence[Node], *, listen: str = "80",
                 server_name: str = "_", max_body_bytes: int | None = None,
-                retry_after: int = 5, connect_timeout: str = "2s", read_timeout: str = "120s",
+                connections_per_client: int | None = None, retry_after: int = 5,
+                connect_timeout: str = "2s", read_timeout: str = "120s",
                 stream_timeout: str = "1h", fail_timeout: str = "5s") -> str:
     """The site file (http context): upstreams per node and for all, the id maps, the
-    server on ``listen``. ``max_body_bytes`` default: TERMSCOPE_MAX_BODY_BYTES."""
+    server on ``listen``. ``max_body_bytes`` default: TERMSCOPE_MAX_BODY_BYTES;
+    ``connections_per_client`` default: TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT (0: no bound)."""
     if not apps:
         raise ValueError("at least one app process")
     if not views:
@@ -93,13 +103,18 @@ def render_site(apps: Sequence[Node], views: Sequence[Node], *, listen: str = "8
     body = default_max_body_bytes() if max_body_bytes is None else int(max_body_bytes)
     if body < 1:
         raise ValueError("max_body_bytes must be positive")
+    per_client = (default_connections_per_client() if connections_per_client is None
+                  else int(connections_per_client))
+    if per_client < 0:
+        raise ValueError("connections_per_client must be 0 or more")
     for value in (connect_timeout, read_timeout, stream_timeout, fail_timeout):
         _checked(value, DURATION, "duration")
     return _environment().get_template("termscope.conf.j2").render(
         apps=list(apps), views=list(views), listen=_checked(listen, LISTEN, "listen"),
         server_name=_checked(server_name, SERVER_NAME, "server_name"),
-        max_body_bytes=body, retry_after=int(retry_after), connect_timeout=connect_timeout,
-        read_timeout=read_timeout, stream_timeout=stream_timeout, fail_timeout=fail_timeout)
+        max_body_bytes=body, connections_per_client=per_client, retry_after=int(retry_after),
+        connect_timeout=connect_timeout, read_timeout=read_timeout, stream_timeout=stream_timeout,
+        fail_timeout=fail_timeout)
 
 
 def render_standalone(prefix: Path | str, site: str, *, worker_processes: int = 1,
@@ -139,6 +154,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--server-name", default="_")
     parser.add_argument("--max-body-bytes", type=int, default=None,
                         help="default: TERMSCOPE_MAX_BODY_BYTES (the apps' limit)")
+    parser.add_argument("--connections-per-client", type=int, default=None,
+                        help="nginx's limit_conn per client address; default: "
+                             "TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT (0: none)")
     parser.add_argument("--prefix", default=None,
                         help="write a whole nginx.conf there (nginx without root) instead "
                              "of printing the site file")
@@ -147,7 +165,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         apps = [Node.parse(text) for text in args.app]
         views = [Node.parse(text) for text in args.view]
         options = {"listen": args.listen, "server_name": args.server_name,
-                   "max_body_bytes": args.max_body_bytes}
+                   "max_body_bytes": args.max_body_bytes,
+                   "connections_per_client": args.connections_per_client}
         if args.prefix:
             print(write_standalone(args.prefix, apps, views, access_log=True, **options))
         else:

@@ -5,12 +5,13 @@ section 4): nginx (deploy/render.py's configuration, run without root) → two a
 PostgreSQL (reports). PostgreSQL is the session's (tests/services.py); Redis is this module's
 own, because it kills workers and another test's ``redis_url`` would flush its queue.
 
-What is checked: the API end to end (a derivation's id routes its status and event stream
-back to the app node that holds the job); every answered report save survives kill -9 of an
-app process; under a steady stream of requests a killed app process costs at most the
-requests in flight on it; a queue worker killed mid-job (with its work horse) ends the job
-cleanly; two browsers keep their own view session, which an app process's restart does not
-end.
+What is checked: one path end to end — the API through nginx (a derivation's id routes its
+status and event stream back to the app node that holds the job, the queue's workers derive,
+a report is saved to PostgreSQL) and the page (two browsers keep their own view session).
+The failure variants are tested at their own layer: a worker killed mid-job in
+tests/web/test_queue_workers.py, saves surviving kill -9 of the server and of PostgreSQL in
+tests/web/test_postgres_durability.py, nginx's retry on the other node in the rendered
+configuration (tests/deploy/test_nginx_render.py).
 """
 
 from __future__ import annotations
@@ -22,7 +23,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -33,23 +33,19 @@ import pytest
 import redis
 from browser.pagelog import close_webgl_notice
 from rq import Worker
-from rq.job import Job as RQJob
-from rq.job import JobStatus
-from rq.serializers import JSONSerializer
 from services import NginxServer, PostgresServer, RedisServer, free_port
-from web.helpers import children, kill_rq_worker
 
-from app.web.queue import rq_job_id
 from deploy.render import Node, write_standalone
 
 ROOT = Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "artifacts" / "deploy"
 ADMIN = "admin-token-of-the-deployment-test"
 TIME_LIMIT = 15
-"""TERMSCOPE_JOB_TIME_LIMIT of the deployment (seconds): a job whose worker died ends by it."""
+"""TERMSCOPE_JOB_TIME_LIMIT of the deployment (seconds): short, so that no test waits long."""
 START_TIMEOUT = 240.0
-"""Seconds for the processes to answer: five import at once (31–48 s at load 7–12), and at
-the suite's start beside the other xdist worker's first tests, on a cold cache, more."""
+"""Seconds for the processes to answer: five import at once (tens of seconds on a busy 2-core
+machine), and at the suite's start beside the other xdist worker's first tests, on a cold
+cache, more."""
 QUINTIC = {"type": "quintic", "from": "stretched", "to": "up", "duration": 2.0, "samples": 100}
 CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
@@ -225,11 +221,6 @@ def _save(client: httpx.Client, title: str, owner: str) -> httpx.Response:
                        headers={"X-Owner-Token": owner})
 
 
-def _listed(client: httpx.Client) -> dict[str, str]:
-    answer = client.get("/api/reports", headers={"Authorization": f"Bearer {ADMIN}"})
-    assert answer.status_code == 200, answer.text
-    return {row["id"]: row["title"] for row in answer.json()}
-
 
 def _events(client: httpx.Client, job_id: str) -> list[dict]:
     import json
@@ -293,143 +284,9 @@ def test_the_api_through_nginx(deployment: Deployment) -> None:
         assert too_big.status_code == 413  # client_max_body_size = TERMSCOPE_MAX_BODY_BYTES
 
 
-def _fresh_arm() -> dict:
-    """The PUMA 560 with a structure no other test derives (every link's centre of mass off
-    its axes): a derivation of a few seconds that no cache answers."""
-    from app.arm_files import load_arm
-
-    arm = load_arm("puma560").model_dump(mode="json")
-    for k, joint in enumerate(arm["joints"]):
-        joint["com"] = [0.01 * (k + 1), 0.02, 0.03]
-    arm["name"] = "PUMA 560, centres of mass moved"
-    return arm
 
 
-def test_a_queue_worker_killed_mid_job(deployment: Deployment) -> None:
-    """kill -9 of the worker running a derivation and of its work horse: the job ends — done
-    on the other worker, or failed with the reason — well within its time limit, and the
-    other worker takes the next job."""
-    with deployment.client() as client:
-        job = client.post("/api/derivations", json={"arm": _fresh_arm(), "mode": "symbolic"})
-        assert job.status_code == 202 and not job.json()["cached"], job.text
-        job_id = job.json()["id"]
-        started = time.monotonic()
-        while client.get(f"/api/derivations/{job_id}").json()["stage"] in {"queued",
-                                                                            "starting"}:
-            assert time.monotonic() - started < 60, "no worker reported progress"
-            time.sleep(0.02)
-        ours = {p.process.pid: p for p in deployment.workers}
-        busy = [w for w in _workers(deployment.redis_url)
-                if w.pid in ours and w.get_current_job_id() == rq_job_id(job_id)]
-        assert len(busy) == 1, [(w.pid, w.get_state()) for w in busy]
-        taken = ours[busy[0].pid]
-        assert children(taken.process.pid), "the busy worker has no work horse"
-        killed = time.monotonic()
-        kill_rq_worker(taken.process)  # the worker first, then its horse (its own group)
-        stages = []
-        while (status := client.get(f"/api/derivations/{job_id}").json())["status"] not in {
-                "done", "failed", "cancelled"}:
-            stages.append(status["stage"])
-            assert time.monotonic() - killed < 2 * TIME_LIMIT + 10, \
-                f"the job hangs past its time limit: {status}"
-            time.sleep(0.1)
-        print(f"job {status['status']} {time.monotonic() - killed:.1f} s after the kill "
-              f"({status.get('error') or 'no error'}); stages after it: "
-              f"{sorted(set(stages))}")
-        assert status["status"] in {"done", "failed"}
-        if status["status"] == "failed":
-            assert status["error"], status
-        else:  # run again on the other worker (app/web/queue.py: a dead worker's job)
-            with redis.Redis.from_url(deployment.redis_url) as connection:
-                retry = RQJob.fetch(rq_job_id(job_id, 1), connection=connection,
-                                    serializer=JSONSerializer)
-                assert retry.get_status() == JobStatus.FINISHED
-                assert retry.worker_name != busy[0].name
-        other = next(p for p in deployment.workers if p is not taken)
-        assert other.process.poll() is None
-        job = client.post("/api/derivations", json={"arm": "scara", "mode": "symbolic"}).json()
-        assert not job["cached"]
-        assert _events(client, job["id"])[-1]["status"] == "done"  # by the other worker
-    taken.start()  # the last test needs one worker only: not waited for
 
-
-def test_answered_saves_survive_kill_9_of_an_app_process(deployment: Deployment) -> None:
-    owner = secrets.token_urlsafe(32)
-    saved: dict[str, str] = {}
-
-    def save(title: str) -> None:
-        answer = _save(client, title, owner)
-        assert answer.status_code == 201, answer.text  # one at a time: none in flight at a kill
-        saved[answer.json()["id"]] = title
-
-    with deployment.client() as client:
-        for k in range(4):
-            save(f"before the kill {k}")
-        deployment.apps["a1"].kill()
-        for k in range(6):  # nginx finds a1 refusing and sends each save to a2
-            save(f"a1 down {k}")
-        deployment.apps["a1"].restart()
-        for k in range(4):
-            save(f"a1 back {k}")
-        listed = _listed(client)
-        assert {key: listed.get(key) for key in saved} == saved
-        for report_id, title in saved.items():
-            assert client.get(f"/api/reports/{report_id}").json()["title"] == title
-
-
-@dataclass
-class Answer:
-    start: float
-    end: float
-    status: int
-    what: str
-
-
-def test_a_killed_app_process_loses_only_requests_in_flight(deployment: Deployment) -> None:
-    """Four clients ask steadily (GET an arm, POST a significance answer, POST a validation)
-    while a2 is killed: every request that was not in flight at the kill is answered 200, and
-    no more failed than were in flight (nginx re-sends a GET, never a POST once sent)."""
-    answers: list[Answer] = []
-    stop = threading.Event()
-    requests = [("GET", "/api/arms/puma560", None),
-                ("POST", "/api/significance", {"arm": "planar_2r", "motion": QUINTIC}),
-                ("POST", "/api/arms/validate", {"arm": "stanford"})]
-
-    def client_loop(offset: int) -> None:
-        with deployment.client(timeout=60) as client:
-            k = offset
-            while not stop.is_set():
-                method, path, body = requests[k % len(requests)]
-                begin = time.monotonic()
-                try:
-                    status = client.request(method, path, json=body).status_code
-                except httpx.HTTPError:
-                    status = 0
-                answers.append(Answer(begin, time.monotonic(), status, f"{method} {path}"))
-                k += 1
-
-    threads = [threading.Thread(target=client_loop, args=(k,)) for k in range(4)]
-    for thread in threads:
-        thread.start()
-    try:
-        time.sleep(2.0)
-        kill_begin = time.monotonic()
-        deployment.apps["a2"].kill()
-        kill_end = time.monotonic()
-        time.sleep(3.0)
-    finally:
-        stop.set()
-        for thread in threads:
-            thread.join(timeout=60)
-    in_flight = [a for a in answers if a.start <= kill_end and a.end >= kill_begin]
-    after = [a for a in answers if a.start > kill_end]
-    failed = [a for a in answers if a.status != 200]
-    print(f"{len(answers)} requests, {len(in_flight)} in flight at the kill, "
-          f"{len(failed)} failed: {[(a.what, a.status) for a in failed]}")
-    assert len(after) >= 10  # the stream went on after the kill
-    assert all(a.status == 200 for a in answers if a not in in_flight), failed
-    assert len(failed) <= len(in_flight)
-    deployment.apps["a2"].start()  # back for the next tests, which wait for it if they need it
 
 
 def _view_session(client: httpx.Client, page, title: str, timeout: float = 90) -> dict:

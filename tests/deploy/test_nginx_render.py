@@ -44,6 +44,24 @@ def test_each_id_routes_to_its_node_and_the_rest_round_robin() -> None:
     assert "proxy_buffering off;" in events.split("}")[0]
     socket = site[site.index("location /viser/ws/"):]
     assert "proxy_set_header Upgrade $http_upgrade;" in socket.split("}")[0]
+    assert f"limit_conn termscope_clients {Settings().max_connections_per_client};" in site
+
+
+def test_every_location_that_sets_headers_keeps_the_servers() -> None:
+    """A proxy_set_header in a location drops all of the server's: each such location sets
+    Host (the apps' and the view's Host and Origin checks) and X-Forwarded-For (per-client
+    limits) again. Without it the view's websocket reached the view process with the
+    upstream's name as Host and was refused."""
+    site = render_site(APPS, VIEWS, listen="8080")
+    for block in re.findall(r"location [^{]*\{([^}]*)\}", site):
+        if "proxy_set_header" in block:
+            assert "proxy_set_header Host $http_host;" in block, block
+            assert "proxy_set_header X-Forwarded-For $proxy_add_x_forwarded_for;" in block, block
+
+
+def test_no_connection_bound_when_the_setting_is_0() -> None:
+    site = render_site(APPS, VIEWS, listen="8080", connections_per_client=0)
+    assert "limit_conn" not in site
 
 
 @pytest.mark.parametrize(("apps", "options", "words"), [
