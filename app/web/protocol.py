@@ -17,7 +17,12 @@ subclasses the protocol uvicorn would pick with four bounds (docs/security.md):
   (TERMSCOPE_MAX_HEADER_BYTES); h11's own limit is set to the same;
 * past ``limit_concurrency`` connections a new one is answered 503 and closed at once, so it
   holds no descriptor (TERMSCOPE_MAX_CONNECTIONS; uvicorn itself only answers the requests
-  on connections past it 503, keeping the connections).
+  on connections past it 503, keeping the connections);
+* past ``max_per_client`` connections of one client (its address, an IPv6 client's /64:
+  app/web/clients.py) a new one of that client is answered 429 and closed, so one address
+  cannot hold all of them with cheap requests (TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT). A
+  peer in FORWARDED_ALLOW_IPS is a proxy carrying many clients: it is not counted, and the
+  proxy bounds its clients' connections (nginx's ``limit_conn``, deploy/nginx).
 
 A head is complete when the protocol starts a request cycle for it (``self.cycle`` changes),
 which both of uvicorn's protocols do, so the subclass reads no parser state of its own. A
@@ -28,18 +33,22 @@ first (a viewer's websocket is not a slow request head).
 from __future__ import annotations
 
 import asyncio
+import ipaddress
 import json
+from functools import lru_cache
 from typing import Any
 
 from uvicorn.protocols.http.h11_impl import H11Protocol
+
+from app.web.clients import client_key
 
 try:
     from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 except ImportError:  # no httptools: uvicorn's h11 protocol, bounded the same way
     HttpToolsProtocol = None
 
-REASONS = {408: "Request Timeout", 431: "Request Header Fields Too Large",
-           503: "Service Unavailable"}
+REASONS = {408: "Request Timeout", 429: "Too Many Requests",
+           431: "Request Header Fields Too Large", 503: "Service Unavailable"}
 
 
 class _Bounds:
@@ -47,6 +56,7 @@ class _Bounds:
 
     head_timeout: float = 10.0
     max_head_bytes: int = 32_768
+    max_per_client: int = 0  # 0: no per-client bound
     retry_after: int = 5
 
     # set by uvicorn's protocol
@@ -54,6 +64,7 @@ class _Bounds:
     loop: asyncio.AbstractEventLoop
     cycle: Any
     connections: set[Any]
+    config: Any
     limit_concurrency: int | None
     timeout_keep_alive: float
     timeout_keep_alive_task: asyncio.TimerHandle | None
@@ -63,14 +74,33 @@ class _Bounds:
         self._head_bytes = 0
         self._head_timer: asyncio.TimerHandle | None = None
         self._cycle_seen: Any = None
+        self._client = self._counted_client(transport)
+        retry = [(b"retry-after", str(self.retry_after).encode())]
         if self.limit_concurrency is not None and len(self.connections) > self.limit_concurrency:
             self._refuse(503, "too many connections at once (TERMSCOPE_MAX_CONNECTIONS); "
-                              f"retry in {self.retry_after} s",
-                         [(b"retry-after", str(self.retry_after).encode())])
+                              f"retry in {self.retry_after} s", retry)
+            return
+        if self._client is not None and sum(
+                getattr(other, "_client", None) == self._client
+                for other in self.connections) > self.max_per_client:
+            self._refuse(429, f"at most {self.max_per_client} connections at once per client "
+                              f"(TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT); retry in "
+                              f"{self.retry_after} s", retry)
             return
         # idle from the start: closed as a connection idle after an answer is
         self.timeout_keep_alive_task = self.loop.call_later(
             self.timeout_keep_alive, self.timeout_keep_alive_handler)  # type: ignore[attr-defined]
+
+    def _counted_client(self, transport: asyncio.Transport) -> str | None:
+        """The client this connection counts against, or None: no per-client bound, a peer
+        that is a trusted proxy, or no address (a Unix socket)."""
+        peer = transport.get_extra_info("peername")
+        if not self.max_per_client or not isinstance(peer, tuple):
+            return None
+        host = str(peer[0])
+        if _is_proxy(host, str(self.config.forwarded_allow_ips)):
+            return None
+        return client_key(host)
 
     def _awaiting_head(self) -> bool:
         return self.cycle is None or self.cycle.response_complete
@@ -127,8 +157,34 @@ class _Bounds:
         self.transport.close()
 
 
-def bounded_protocol(*, head_timeout: float, max_head_bytes: int, retry_after: int = 5
-                     ) -> type[asyncio.Protocol]:
+@lru_cache(maxsize=1024)
+def _proxies(allowed: str) -> tuple[bool, tuple[Any, ...], frozenset[str]]:
+    """FORWARDED_ALLOW_IPS as uvicorn reads it ("127.0.0.1,::1", networks, "*" for any, a
+    list's repr): whether any peer is a proxy, the networks, the other literal names."""
+    names = [name.strip(" '\"[]") for name in allowed.split(",")]
+    networks, literals = [], set()
+    for name in filter(None, names):
+        try:
+            networks.append(ipaddress.ip_network(name, strict=False))
+        except ValueError:
+            literals.add(name)
+    return "*" in literals, tuple(networks), frozenset(literals)
+
+
+def _is_proxy(host: str, allowed: str) -> bool:
+    """Whether the peer ``host`` is one of the proxies of FORWARDED_ALLOW_IPS."""
+    any_peer, networks, literals = _proxies(allowed)
+    if any_peer or host in literals:
+        return True
+    try:
+        address = ipaddress.ip_address(host.split("%", 1)[0])
+    except ValueError:
+        return False
+    return any(address.version == network.version and address in network for network in networks)
+
+
+def bounded_protocol(*, head_timeout: float, max_head_bytes: int, max_per_client: int = 0,
+                     retry_after: int = 5) -> type[asyncio.Protocol]:
     """The HTTP protocol class for ``uvicorn.Config(http=...)``: uvicorn's httptools protocol
     (its h11 one without httptools) with the bounds of this module. The idle time and the
     connection cap are uvicorn's own settings (``timeout_keep_alive``,
@@ -136,5 +192,5 @@ def bounded_protocol(*, head_timeout: float, max_head_bytes: int, retry_after: i
     base = HttpToolsProtocol if HttpToolsProtocol is not None else H11Protocol
     return type(f"Bounded{base.__name__}", (_Bounds, base),
                 {"head_timeout": head_timeout, "max_head_bytes": max_head_bytes,
-                 "retry_after": retry_after,
+                 "max_per_client": max_per_client, "retry_after": retry_after,
                  "__doc__": f"{base.__name__} with termscope's bounds (app/web/protocol.py)."})

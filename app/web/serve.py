@@ -41,6 +41,7 @@ def uvicorn_options(settings: Settings) -> dict[str, Any]:
     return {"proxy_headers": True,
             "http": bounded_protocol(head_timeout=settings.head_timeout_seconds,
                                      max_head_bytes=settings.max_header_bytes,
+                                     max_per_client=settings.max_connections_per_client,
                                      retry_after=settings.retry_after),
             "timeout_keep_alive": settings.keep_alive_seconds,
             "limit_concurrency": settings.max_connections,

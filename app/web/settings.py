@@ -88,6 +88,9 @@ class Settings(BaseSettings):
     head_timeout_seconds: float = Field(default=10.0, gt=0, le=300)
     max_header_bytes: int = Field(default=32_768, ge=1024, le=1_048_576)
     max_connections: int = Field(default=512, ge=8, le=65_536)
+    # of them one client's (an address, an IPv6 /64; a proxy in FORWARDED_ALLOW_IPS is not
+    # counted: nginx's limit_conn bounds its clients); 0: no per-client bound
+    max_connections_per_client: int = Field(default=64, ge=0, le=65_536)
     # compute processes for the numeric analyses (app.web.compute): None one per core, 0 in
     # the server process (threads); `termscope serve --workers N` sets it too
     compute_workers: int | None = Field(default=None, ge=0, le=64)

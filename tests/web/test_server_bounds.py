@@ -179,6 +179,70 @@ def test_connections_past_the_cap_are_refused_at_once(server):
         time.sleep(0.2)
 
 
+def test_one_client_holds_at_most_its_share_of_connections(tmp_path: Path):
+    """Past TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT connections of one address a new one of it is
+    answered 429 and closed, while the total cap is far: one address cannot hold them all with
+    cheap requests. Here 127.0.0.1 is a client, not a proxy (FORWARDED_ALLOW_IPS empty); a
+    proxy's connections are not counted (the next test)."""
+    port = free_port()
+    process = start_server(tmp_path, port, TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT="4",
+                           TERMSCOPE_MAX_CONNECTIONS="64", FORWARDED_ALLOW_IPS="",
+                           TERMSCOPE_COMPUTE_WORKERS="0", TERMSCOPE_WORKERS="1")
+    try:
+        held = [_connect(port) for _ in range(4)]
+        for sock in held:  # each answers requests: the share is connections, not requests
+            sock.sendall(_request())
+            assert _answer(sock) == 200
+        extra = _connect(port)
+        answer, _ = _until_closed(extra, within=5)
+        assert _status(answer) == 429 and b"TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT" in answer
+        held.pop().close()
+        deadline = time.monotonic() + 10
+        while True:  # a share given back is another connection's
+            sock = _connect(port)
+            sock.sendall(_request())
+            try:
+                if _answer(sock) == 200:
+                    break
+            except (AssertionError, OSError, ValueError):
+                pass
+            finally:
+                sock.close()
+            assert time.monotonic() < deadline, "a freed connection was never given again"
+            time.sleep(0.1)
+    finally:
+        for sock in held:
+            sock.close()
+        _stop(process)
+
+
+def test_a_proxy_is_not_one_client(tmp_path: Path):
+    """From a peer in FORWARDED_ALLOW_IPS (127.0.0.1 by default) the connections carry many
+    clients (nginx's): twice the per-client share pass."""
+    port = free_port()
+    process = start_server(tmp_path, port, TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT="4",
+                           TERMSCOPE_MAX_CONNECTIONS="64",
+                           TERMSCOPE_COMPUTE_WORKERS="0", TERMSCOPE_WORKERS="1")
+    held = [_connect(port) for _ in range(8)]
+    try:
+        for sock in held:
+            sock.sendall(_request())
+            assert _answer(sock) == 200
+    finally:
+        for sock in held:
+            sock.close()
+        _stop(process)
+
+
+def test_proxies_are_read_as_uvicorn_reads_them():
+    from app.web.protocol import _is_proxy
+
+    assert _is_proxy("127.0.0.1", "127.0.0.1,::1") and _is_proxy("::1", "127.0.0.1,::1")
+    assert _is_proxy("10.1.2.3", "10.0.0.0/8") and not _is_proxy("11.1.2.3", "10.0.0.0/8")
+    assert _is_proxy("192.0.2.7", "*") and not _is_proxy("127.0.0.1", "")
+    assert _is_proxy("127.0.0.1", "['127.0.0.1', '::1']")  # a list, as str() writes it
+
+
 def test_the_view_websocket_is_not_a_slow_head(tmp_path: Path):
     """The protocol hands an upgraded connection to the websocket protocol with its timers
     cancelled: a viewer's websocket stays open past the head timeout and keep-alive."""
@@ -210,6 +274,7 @@ def test_the_settings_reach_uvicorn():
     defaults = uvicorn_options(Settings())
     assert defaults["timeout_keep_alive"] == 5 and defaults["limit_concurrency"] == 512
     assert defaults["http"].head_timeout == 10 and defaults["http"].max_head_bytes == 32_768
+    assert defaults["http"].max_per_client == 64
     assert bounded_protocol(head_timeout=1, max_head_bytes=1024).__name__.startswith("Bounded")
 
 
