@@ -67,3 +67,13 @@ def test_cli_exits_2_naming_the_field(name: str, text: str, arguments: list[str]
     error = capsys.readouterr().err
     assert error.startswith(f"termscope: {named}: ") and "must be finite" in error, error
     assert "internal error" not in error
+
+
+def test_a_lock_value_from_a_python_caller() -> None:
+    """lock_joints called from Python (not through the API's schema) with such an integer:
+    the LockError names the joint, as for any bad lock value."""
+    from app.analysis.lock import LockError, lock_joints
+
+    with pytest.raises(LockError, match="must be finite") as caught:
+        lock_joints(load_arm("planar_2r"), {1: 10**400})
+    assert caught.value.loc == ("lock", "1")

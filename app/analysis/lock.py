@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
-from app.dynamics.arm import Arm, ArmError, Joint, parse_angle, symmetry_holds
+from app.dynamics.arm import Arm, ArmError, Joint, finite_number, parse_angle, symmetry_holds
 from app.dynamics.errors import FieldError
 from app.dynamics.frames import (
     arm_geometry,
@@ -204,7 +204,7 @@ def parse_lock(arm: Arm, locked: Any) -> dict[int, float]:
             if isinstance(value, bool) or not isinstance(value, (numbers.Real, str)):
                 raise ValueError("expected a number" + (" or e.g. '90deg'"
                                                         if joint.type == "R" else ""))
-            number_value = parse_angle(value if isinstance(value, str) else float(value))
+            number_value = parse_angle(value if isinstance(value, str) else finite_number(value))
         except ValueError as error:
             raise LockError(("lock", str(key)), str(error)) from None
         if joint.limits and not joint.limits[0] - 1e-9 <= number_value <= joint.limits[1] + 1e-9:
