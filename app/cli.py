@@ -21,6 +21,7 @@ from typing import Any
 
 import yaml
 
+from app import control_commands
 from app.arm_files import arm_document, load_arm
 from app.dynamics.errors import FieldError
 from app.dynamics.evaluate import evaluate
@@ -317,6 +318,8 @@ def _print_codegen(result: dict[str, Any]) -> None:
 PRINTERS = {"convert": _print_convert, "derive": _print_derive, "zeros": _print_zeros,
             "significance": _print_significance, "simplify": _print_simplify,
             "codegen": _print_codegen}
+COMMANDS.update(control_commands.COMMANDS)  # forward, simulate
+PRINTERS.update(control_commands.PRINTERS)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -387,6 +390,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help='print only {"mul", "add", "trig"} of the generated code')
     p.add_argument("--json", action="store_true",
                    help='print {"code", "lang", "ops", "outputs", "error"} (and "choice")')
+    control_commands.add_parsers(sub, add_arm)
     p = sub.add_parser("serve", help="start the web app")
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)
@@ -513,7 +517,8 @@ def _print_result(args: argparse.Namespace, result: Any) -> None:
         json.dump(result["ops"], sys.stdout)
         sys.stdout.write("\n")
     elif getattr(args, "json", False) or args.command not in PRINTERS:
-        json.dump(result, sys.stdout, indent=None if args.command == "evaluate" else 1)
+        json.dump(result, sys.stdout, indent=None if args.command == "evaluate"
+                  or args.command in control_commands.COMPACT else 1)
         sys.stdout.write("\n")
     else:
         PRINTERS[args.command](result)

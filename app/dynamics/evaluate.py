@@ -240,10 +240,12 @@ def _has_text_or_bool(value: Any) -> bool:
     return False
 
 
-def check_samples(n: int, q, qd, qdd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Samples as float arrays (N, n); SampleError names the bad field."""
+def check_samples(n: int, q, qd, qdd, *, names: tuple[str, str, str] = ("q", "qd", "qdd")
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Samples as float arrays (N, n); SampleError names the bad field (``names``: the
+    fields' names, e.g. ("q", "qd", "tau") for forward dynamics)."""
     arrays = []
-    for name, value in (("q", q), ("qd", qd), ("qdd", qdd)):
+    for name, value in zip(names, (q, qd, qdd)):
         if (isinstance(value, np.ndarray) and value.dtype.kind not in "iuf") or (
                 not isinstance(value, np.ndarray) and _has_text_or_bool(value)):
             raise SampleError(("samples", name), "expected a list of rows of numbers (not "
@@ -264,7 +266,8 @@ def check_samples(n: int, q, qd, qdd) -> tuple[np.ndarray, np.ndarray, np.ndarra
             raise SampleError(("samples", name), "values must be finite")
         arrays.append(array)
     if not arrays[0].shape == arrays[1].shape == arrays[2].shape:
-        raise SampleError(("samples",), "q, qd and qdd must have the same number of rows")
+        raise SampleError(("samples",), f"{names[0]}, {names[1]} and {names[2]} must have the "
+                                        "same number of rows")
     return arrays[0], arrays[1], arrays[2]
 
 

@@ -1,0 +1,586 @@
+"""Closed-loop simulation: what a simplified model costs in tracking (the paper's "for control").
+
+The plant is the exact model (``app/dynamics/forward.py``: M(q) q̈ = τ − h(q, q̇), the drive's
+J_a on M's diagonal, its friction in h). The controller uses a *controller model* F̂(q, q̇, q̈)
+— the exact one, one simplified at a threshold ε (``simplify.simplify_at_threshold``), the
+fewest-operation one within an error (``choose.choose_by_error``), or the exact one of an arm
+whose inertial and drive parameters are perturbed by up to P % (seeded) — in one of three laws,
+with e = q_d − q:
+
+* ``computed-torque``: τ = F̂(q, q̇, q̈_d + K_d ė + K_p e), K_p = ω_n², K_d = 2 ζ ω_n: with the
+  exact model the error obeys ë + K_d ė + K_p e = 0 on every joint, decoupled;
+* ``pd-gravity``: τ = K_p' e + K_d' ė + ĝ(q), ĝ(q) = F̂(q, 0, 0) (sign(0) = 0: no friction);
+* ``pd``: τ = K_p' e + K_d' ė,
+
+where the independent-joint gains are K_p,i' = ω_n² m̂_i, K_d,i' = 2 ζ ω_n m̂_i with m̂_i the
+controller model's M_ii (J_a included) at the start pose: each joint, taken alone with its
+inertia at the start, is then a second-order loop of natural frequency ω_n and damping ζ.
+
+Defaults (:data:`OMEGA`, :data:`ZETA`, :data:`STEP`): ω_n = 20 rad/s and ζ = 1. Critical damping
+is the fastest error decay without overshoot (no joint overshoots towards a limit, and the
+tracking error of a model is not hidden in an oscillation); 20 rad/s (3.2 Hz) is above the
+content of a motion of a second or two (a 2 s quintic's is below 1 Hz) and below the first
+structural resonances of arms of the PUMA's class (the rule of thumb keeps ω_n under half of
+them, ~8 Hz and more for the PUMA), and it is 1/50 of the 1 kHz rate, so the loop is far from
+the integrator's limit (RK4 is stable for |λ| h ≤ 2.78; here |λ| h = 0.02).
+
+The integrator is the classical fixed-step fourth-order Runge–Kutta (RK4) at 1 kHz by default,
+with the controller evaluated at every stage (a continuous-time controller: the desired motion
+is sampled at the half steps, ``sample_motion`` at 2 × steps + 1 points). The closed loop is
+smooth apart from torque clipping and Coulomb friction, so a fourth-order method is accurate
+at that step (its error is far below any simplified model's: the exact model in computed
+torque tracks the PUMA's 2 s quintic to ~1e-9 rad), and a fixed step keeps runs comparable
+across models: every controller is evaluated at the same instants, the same number of times,
+and an adaptive step would shrink on each friction sign change by an amount that depends on
+the model. Torques beyond the limits (the arm's ``torque_limit``, or given) are clipped and
+counted.
+
+Speed: one RK4 step is four evaluations of the plant's M and h (one call to the compiled D
+functions, ``StateDynamics``) and of the controller model (the simplified polynomials compiled
+once by LLVM, or, for the exact model, the plant's own M and h at the same state, computed once
+per stage), about 30 µs a stage on the PUMA (benchmarks/bench_simulate.py).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import symengine as se
+
+from app.analysis.choose import choose_by_error
+from app.analysis.codegen import build_program, exact_force_counts
+from app.analysis.error_bound import Box, workspace_box
+from app.analysis.motion import (
+    Samples,
+    Trajectory,
+    parse_motion,
+    sample_motion,
+    workspace_samples,
+)
+from app.analysis.simplify import SimplifiedForces, simplify_at_threshold
+from app.dynamics.actuators import sign_symbols
+from app.dynamics.arm import Arm
+from app.dynamics.errors import FieldError
+from app.dynamics.forward import StateDynamics
+from app.dynamics.model import DerivedModel, derive, rate_symbols
+
+Law = Literal["computed-torque", "pd-gravity", "pd"]
+LAWS: tuple[Law, ...] = ("computed-torque", "pd-gravity", "pd")
+OMEGA = 20.0
+"""Default natural frequency ω_n of the error dynamics, rad/s (module docstring)."""
+ZETA = 1.0
+"""Default damping ratio ζ: critical damping."""
+STEP = 1e-3
+"""Default integrator step, s (1 kHz)."""
+MAX_STEPS = 1_000_000
+"""Steps a simulation may take (1000 s at 1 kHz)."""
+MAX_PERTURB = 90.0
+"""The largest perturbation, percent: a factor 1 − P/100 must stay positive."""
+
+
+class SimulationError(FieldError):
+    """Bad simulation input at its field: ``("controller",)``, ``("step",)``, ..."""
+
+
+# --------------------------------------------------------------------------- controller models
+
+
+@dataclass
+class ControllerModel:
+    """The model the controller computes with, and what it costs.
+
+    ``forces`` is F̂(q, q̇, q̈) at one state (1-D arrays); None means the plant's own exact
+    model, whose M and h the simulation computes once per stage for both."""
+
+    kind: Literal["exact", "threshold", "error", "perturbed"]
+    forces: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray] | None
+    ops: dict[str, int]
+    details: dict[str, Any] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind, **self.ops, **self.details}
+
+
+def _compile(inputs: list[se.Symbol], outputs: list[se.Basic]):
+    try:
+        return se.Lambdify(inputs, outputs, cse=True, backend="llvm")
+    except (RuntimeError, ValueError, TypeError):  # a symengine build without LLVM
+        return se.Lambdify(inputs, outputs, cse=True)
+
+
+class PolynomialForces:
+    """Simplified F̂_1..F̂_n (polynomials in a basis, q̇, q̈, sign(q̇)) at one state, compiled
+    once; the basis variables (sin/cos of sums of joint angles, lengths) from q by one
+    matrix product."""
+
+    def __init__(self, model: DerivedModel, simplified: SimplifiedForces) -> None:
+        n = self.n = model.n
+        basis = simplified.basis
+        qd, qdd = rate_symbols(n)
+        self._function = _compile(basis.symbols + qd + qdd + sign_symbols(n),
+                                  list(simplified.polynomials))
+        variables = basis.variables
+        self._sums = np.zeros((len(variables), n))
+        for row, variable in enumerate(variables):
+            self._sums[row, [j - 1 for j in variable.joints]] = 1.0
+        self._offsets = np.array([v.offset for v in variables], dtype=float)
+        kinds = np.array([v.kind for v in variables])
+        self._sin = np.flatnonzero(kinds == "sin")
+        self._cos = np.flatnonzero(kinds == "cos")
+        self._length = np.flatnonzero(kinds == "length")
+        self._m = len(variables)
+        self._inputs = np.empty((1, self._m + 3 * n))
+
+    def __call__(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        m, n, row = self._m, self.n, self._inputs[0]
+        arguments = self._sums @ q + self._offsets
+        row[self._sin] = np.sin(arguments[self._sin])
+        row[self._cos] = np.cos(arguments[self._cos])
+        row[self._length] = arguments[self._length]
+        row[m: m + n] = qd
+        row[m + n: m + 2 * n] = qdd
+        row[m + 2 * n:] = np.sign(qd)
+        return np.asarray(self._function(self._inputs)).reshape(-1)
+
+
+def _ops(program) -> dict[str, int]:
+    return program.ops.as_dict()
+
+
+def _names(n: int) -> list[str]:
+    return [f"F{i}" for i in range(1, n + 1)]
+
+
+def exact_controller(model: DerivedModel, *, counts: bool = True) -> ControllerModel:
+    """The plant's own model (its M and h shared with the plant at each stage)."""
+    details: dict[str, Any] = {}
+    ops: dict[str, int] = {}
+    if counts:
+        exact = exact_force_counts(model)
+        ops, details["form"] = exact["exact"], exact["exact_form"]
+    return ControllerModel("exact", None, ops, details)
+
+
+def _reduced_controller(model: DerivedModel, reduced: SimplifiedForces, kind: str,
+                        details: dict[str, Any], counts: bool) -> ControllerModel:
+    ops = {}
+    if counts:
+        program = build_program(model, reduced.polynomials, _names(model.n),
+                                basis=reduced.basis)
+        ops = _ops(program)
+    details = {**details, "form": "lagrange", "monomials": {
+        "kept": reduced.monomials_kept, "of": reduced.monomials_exact}}
+    return ControllerModel(kind, PolynomialForces(model, reduced), ops, details)
+
+
+def _dense(model: DerivedModel, kind: str, details: dict[str, Any], counts: bool
+           ) -> ControllerModel:
+    """A dense arm (factored representation) has no terms to drop: the exact model."""
+    exact = exact_controller(model, counts=counts)
+    note = (f"no simplified model: {model.representation_reason}; the exact model is used "
+            "(error 0)")
+    return ControllerModel(kind, None, exact.ops, {**exact.details, **details, "note": note})
+
+
+def threshold_controller(model: DerivedModel, samples: Samples, threshold: float, *,
+                         counts: bool = True) -> ControllerModel:
+    """The model simplified at ε = ``threshold`` on ``samples`` (terms, then sub-terms, of
+    share ≥ ε: what `termscope codegen --threshold` generates)."""
+    if not (math.isfinite(threshold) and 0 <= threshold < 1):
+        raise SimulationError(("threshold",), "give a threshold in [0, 1), e.g. 0.01")
+    details = {"threshold": threshold}
+    if model.representation == "factored":
+        return _dense(model, "threshold", details, counts)
+    reduced = simplify_at_threshold(model, samples, threshold)
+    return _reduced_controller(model, reduced, "threshold", details, counts)
+
+
+def error_controller(model: DerivedModel, samples: Samples, target: float,
+                     box: Box | None = None, *, counts: bool = True) -> ControllerModel:
+    """The fewest-operation threshold model whose worst error (over ``box``, or along
+    ``samples`` without one) is ≤ ``target`` (``choose.choose_by_error``)."""
+    choice = choose_by_error(model, samples, box, target)
+    chosen = choice.chosen
+    details: dict[str, Any] = {"target": target, "threshold": chosen.threshold,
+                               "worst": chosen.error.worst if chosen.error else 0.0}
+    if chosen.reduced is None:
+        if model.representation == "factored":
+            return _dense(model, "error", details, counts)
+        return ControllerModel("error", None, exact_controller(model, counts=counts).ops,
+                               details)
+    return _reduced_controller(model, chosen.reduced, "error", details, counts)
+
+
+def perturbed_arm(arm: Arm, percent: float, seed: int = 0) -> Arm:
+    """``arm`` with every link's mass, centre-of-mass vector, inertia tensor, rotor inertia
+    and friction coefficients each scaled by its own factor 1 + δ, δ uniform in
+    [−percent, +percent] % (seeded). A vector or tensor is scaled as a whole, so it stays
+    physical and keeps its declared symmetries; the kinematics (DH or origins) and gravity
+    are not perturbed: the model's error is in the inertial parameters, as identified ones'."""
+    if not (math.isfinite(percent) and 0 <= percent <= MAX_PERTURB):
+        raise SimulationError(("perturb",), f"give a percentage from 0 to {MAX_PERTURB:g}")
+    rng = np.random.default_rng(seed)
+
+    def factor() -> float:
+        return float(1.0 + rng.uniform(-percent, percent) / 100.0)
+
+    def body(item, update: dict[str, Any] | None = None):
+        inertia = item.inertia
+        s = factor()
+        scaled = inertia.model_copy(update={k: getattr(inertia, k) * s
+                                            for k in ("xx", "yy", "zz", "xy", "xz", "yz")})
+        c = factor()
+        return item.model_copy(update={"mass": item.mass * factor(),
+                                       "com": tuple(x * c for x in item.com),
+                                       "inertia": scaled, **(update or {})})
+
+    joints = []
+    for joint in arm.joints:
+        update: dict[str, Any] = {}
+        if joint.rotor is not None:
+            update["rotor"] = joint.rotor.model_copy(
+                update={"inertia": joint.rotor.inertia * factor()})
+        if joint.friction is not None:
+            update["friction"] = joint.friction.model_copy(
+                update={"viscous": joint.friction.viscous * factor(),
+                        "coulomb": joint.friction.coulomb * factor()})
+        joints.append(body(joint, update))
+    tool = body(arm.tool) if arm.tool is not None else None
+    return arm.model_copy(update={"joints": tuple(joints) if isinstance(arm.joints, tuple)
+                                  else joints, "tool": tool})
+
+
+class _ExactForces:
+    """The exact model of another arm (a perturbed one) at one state: M q̈ + h."""
+
+    def __init__(self, model: DerivedModel) -> None:
+        self._dynamics = StateDynamics(model)
+
+    def __call__(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        return self._dynamics.forces(q, qd, qdd)
+
+
+def perturbed_controller(arm: Arm, percent: float, seed: int = 0, *, counts: bool = True
+                         ) -> ControllerModel:
+    """The exact model of :func:`perturbed_arm` (the structure is the arm's)."""
+    model = derive(perturbed_arm(arm, percent, seed), "numeric")
+    exact = exact_controller(model, counts=counts)
+    return ControllerModel("perturbed", _ExactForces(model), exact.ops,
+                           {**exact.details, "perturb": percent, "seed": seed})
+
+
+# --------------------------------------------------------------------------- the integrator
+
+
+Torque = Callable[[int, np.ndarray, np.ndarray, tuple], np.ndarray]
+"""τ(half-step index, q, q̇, the plant's (M, h, gravity) at that state) → (n,)."""
+
+
+@dataclass(frozen=True)
+class Run:
+    """An integration: states and applied torques at every step (steps + 1 rows), and the
+    clipping counts (per joint, over every controller evaluation: 4 per step)."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    clipped: np.ndarray
+    peak_demand: np.ndarray
+    evaluations: int
+
+
+def integrate(plant: StateDynamics, torque: Torque, q0: np.ndarray, qd0: np.ndarray,
+              step: float, steps: int, limits: np.ndarray | None = None) -> Run:
+    """RK4 of q̈ = M⁻¹ (τ − h) from (q0, q̇0) over ``steps`` steps of ``step`` s, the torque
+    evaluated at every stage (half-step indices 2k, 2k+1, 2k+1, 2k+2) and clipped to ±limits
+    (inf: none)."""
+    n = plant.n
+    q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
+    out_q, out_qd, out_tau = (np.empty((steps + 1, n)) for _ in range(3))
+    clipped = np.zeros(n, dtype=int)
+    peak = np.zeros(n)
+    bound = np.full(n, np.inf) if limits is None else np.asarray(limits, float)
+    clipping = bool(np.isfinite(bound).any())
+    solve = np.linalg.solve
+    half = step / 2
+
+    def stage(index: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        nonlocal peak
+        terms = plant.terms(q, qd)
+        tau = torque(index, q, qd, terms)
+        if clipping:
+            over = np.abs(tau) > bound
+            if over.any():
+                clipped[over] += 1
+                peak = np.maximum(peak, np.abs(tau))
+                tau = np.clip(tau, -bound, bound)
+        return solve(terms[0], tau - terms[1]), tau
+
+    for k in range(steps):
+        out_q[k], out_qd[k] = q, qd
+        a1, out_tau[k] = stage(2 * k, q, qd)
+        v2 = qd + half * a1
+        a2, _ = stage(2 * k + 1, q + half * qd, v2)
+        v3 = qd + half * a2
+        a3, _ = stage(2 * k + 1, q + half * v2, v3)
+        v4 = qd + step * a3
+        a4, _ = stage(2 * k + 2, q + step * v3, v4)
+        q = q + (step / 6) * (qd + 2 * v2 + 2 * v3 + v4)
+        qd = qd + (step / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
+    out_q[steps], out_qd[steps] = q, qd
+    _, out_tau[steps] = stage(2 * steps, q, qd)
+    if not np.isfinite(out_q).all():
+        raise SimulationError(("step",), "the simulation diverged (states not finite): a "
+                                         "smaller --step, or lower gains")
+    return Run(out_q, out_qd, out_tau, clipped, peak, 4 * steps + 1)
+
+
+# --------------------------------------------------------------------------- control laws
+
+
+def _diagonal_inertia(plant: StateDynamics, controller: ControllerModel, q0: np.ndarray
+                      ) -> np.ndarray:
+    """m̂_i: the controller model's M_ii at q0 (J_a included)."""
+    zero = np.zeros(plant.n)
+    if controller.forces is None:
+        return np.diag(plant.terms(q0, zero)[0]).copy()
+    rest = controller.forces(q0, zero, zero)
+    return np.array([controller.forces(q0, zero, unit)[i] - rest[i]
+                     for i, unit in enumerate(np.eye(plant.n))])
+
+
+def control_law(law: Law, controller: ControllerModel, desired: Trajectory, omega: float,
+                zeta: float, inertia: np.ndarray) -> tuple[Torque, dict[str, Any]]:
+    """The torque function of ``law`` with the desired motion at the half steps, and its
+    gains as data."""
+    qd_, vd_, ad_ = desired.q, desired.qd, desired.qdd
+    forces = controller.forces
+    if law == "computed-torque":
+        kp, kd = omega**2, 2 * zeta * omega
+
+        def torque(i: int, q, qd, terms) -> np.ndarray:
+            v = ad_[i] + kd * (vd_[i] - qd) + kp * (qd_[i] - q)
+            if forces is None:
+                return terms[0] @ v + terms[1]
+            return forces(q, qd, v)
+
+        return torque, {"kp": kp, "kd": kd, "units": "per unit inertia (1/s², 1/s)"}
+    kp_i, kd_i = omega**2 * inertia, 2 * zeta * omega * inertia
+    gains = {"kp": kp_i.tolist(), "kd": kd_i.tolist(),
+             "units": "N·m/rad, N·m·s/rad (N/m, N·s/m for prismatic joints)",
+             "inertia": inertia.tolist()}
+    if law == "pd":
+        def torque(i: int, q, qd, terms) -> np.ndarray:
+            return kp_i * (qd_[i] - q) + kd_i * (vd_[i] - qd)
+
+        return torque, gains
+    zero = np.zeros(len(inertia))
+
+    def torque(i: int, q, qd, terms) -> np.ndarray:
+        gravity = terms[2] if forces is None else forces(q, zero, zero)
+        return kp_i * (qd_[i] - q) + kd_i * (vd_[i] - qd) + gravity
+
+    return torque, gains
+
+
+# --------------------------------------------------------------------------- the simulation
+
+
+def desired_motion(arm: Arm, motion: Any, step: float) -> tuple[Trajectory, float, int]:
+    """The motion sampled at the integrator's half steps (2 × steps + 1 points over its
+    duration), the step actually taken (duration / steps) and the number of steps."""
+    if not (isinstance(step, float | int) and math.isfinite(step) and step > 0):
+        raise SimulationError(("step",), "give a step > 0 in seconds, e.g. 0.001")
+    spec = parse_motion(motion)
+    first = sample_motion(arm, spec)
+    duration = float(first.t[-1] - first.t[0])
+    steps = max(1, math.ceil(duration / step - 1e-9))
+    if steps > MAX_STEPS:
+        raise SimulationError(("step",), f"{steps} steps: at most {MAX_STEPS} (a larger step "
+                                         "or a shorter motion)")
+    fine = sample_motion(arm, spec.model_copy(update={"samples": 2 * steps + 1}))
+    return fine, duration / steps, steps
+
+
+def check_limits(n: int, limits: Sequence[float] | None) -> np.ndarray:
+    """Torque limits (n,) > 0 (inf: none), or a SimulationError at ``torque_limit``."""
+    if limits is None:
+        return np.full(n, np.inf)
+    values = np.asarray(limits, dtype=float).reshape(-1)
+    if len(values) != n:
+        raise SimulationError(("torque_limit",), f"give {n} limits, one per joint, got "
+                                                 f"{len(values)}")
+    if np.isnan(values).any() or (values <= 0).any():
+        raise SimulationError(("torque_limit",), "limits must be > 0 (inf: no limit)")
+    return values
+
+
+def arm_torque_limits(arm: Arm) -> np.ndarray:
+    """The arm's ``torque_limit`` per joint (inf where a joint has none)."""
+    return np.array([j.torque_limit if j.torque_limit is not None else np.inf
+                     for j in arm.joints], dtype=float)
+
+
+def _errors(e: np.ndarray) -> dict[str, list[float]]:
+    return {"max": np.abs(e).max(axis=0).tolist(),
+            "rms": np.sqrt(np.mean(e**2, axis=0)).tolist()}
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """A closed-loop run and what it was run with."""
+
+    t: np.ndarray
+    q: np.ndarray
+    q_desired: np.ndarray
+    tau: np.ndarray
+    law: Law
+    controller: ControllerModel
+    gains: dict[str, Any]
+    step: float
+    steps: int
+    limits: np.ndarray
+    run: Run
+
+    @property
+    def error(self) -> np.ndarray:
+        return self.q_desired - self.q
+
+    def tracking_error(self) -> dict[str, list[float]]:
+        """Per joint, max and RMS of |q_d − q| over the step points (rad, or m)."""
+        return _errors(self.error)
+
+    def as_dict(self, *, series: bool = True) -> dict[str, Any]:
+        limited = np.isfinite(self.limits)
+        result: dict[str, Any] = {
+            "tracking_error": self.tracking_error(),
+            "model": self.controller.as_dict(),
+            "controller": {"law": self.law, **self.gains},
+            "integrator": {"method": "rk4", "step": self.step, "steps": self.steps,
+                           "evaluations": self.run.evaluations},
+            "torque_limit": {
+                "limits": [float(x) if ok else None for x, ok in zip(self.limits, limited)],
+                "clipped": self.run.clipped.tolist(),
+                "peak_demand": [float(x) if c else None
+                                for x, c in zip(self.run.peak_demand, self.run.clipped)],
+                "of": self.run.evaluations},
+        }
+        if series:
+            result = {"t": self.t.tolist(), "q": self.q.tolist(),
+                      "q_desired": self.q_desired.tolist(), "tau": self.tau.tolist(),
+                      **result}
+        return result
+
+
+def check_gains(omega: float, zeta: float) -> None:
+    """ω_n and ζ are numbers > 0, or a SimulationError at ``omega`` / ``zeta``."""
+    for name, value in (("omega", omega), ("zeta", zeta)):
+        if not (isinstance(value, float | int) and math.isfinite(value) and value > 0):
+            raise SimulationError((name,), "must be a number > 0")
+
+
+def simulate(model: DerivedModel, desired: Trajectory, step: float, steps: int, *,
+             law: Law = "computed-torque", controller: ControllerModel | None = None,
+             omega: float = OMEGA, zeta: float = ZETA, limits: np.ndarray | None = None,
+             plant: StateDynamics | None = None) -> Simulation:
+    """Track ``desired`` (sampled at the half steps: :func:`desired_motion`) with ``law`` and
+    ``controller`` (default: the exact model) on the exact plant of ``model``, from the
+    desired start (on the motion: q_d(0), q̇_d(0))."""
+    if law not in LAWS:
+        raise SimulationError(("controller",), f"one of {', '.join(LAWS)}")
+    check_gains(omega, zeta)
+    controller = controller or exact_controller(model, counts=False)
+    plant = plant or StateDynamics(model)
+    limits = check_limits(model.n, None if limits is None else limits)
+    q0, v0 = desired.q[0], desired.qd[0]
+    inertia = _diagonal_inertia(plant, controller, q0)
+    torque, gains = control_law(law, controller, desired, omega, zeta, inertia)
+    run = integrate(plant, torque, q0, v0, step, steps, limits)
+    points = slice(0, 2 * steps + 1, 2)
+    return Simulation(desired.t[points], run.q, desired.q[points], run.tau, law, controller,
+                      {"omega": omega, "zeta": zeta, **gains}, step, steps, limits, run)
+
+
+# --------------------------------------------------------------------------- orchestration
+
+
+def controller_for(arm: Arm, model: DerivedModel, samples: Samples, *,
+                   threshold: float | None = None, error: float | None = None,
+                   perturb: float | None = None, seed: int = 0, box: Box | None = None,
+                   counts: bool = True) -> ControllerModel:
+    """The controller model asked for: at most one of ``threshold`` (ε), ``error`` (a
+    target, over ``box`` or along ``samples``) and ``perturb`` (percent, ``seed``); none:
+    the exact model. Simplified models are chosen on ``samples``."""
+    given = [name for name, value in (("threshold", threshold), ("error", error),
+                                      ("perturb", perturb)) if value is not None]
+    if len(given) > 1:
+        raise SimulationError((given[1],), f"give one of --threshold, --error and --perturb "
+                                           f"(got {given[0]} and {given[1]})")
+    if threshold is not None:
+        return threshold_controller(model, samples, threshold, counts=counts)
+    if error is not None:
+        return error_controller(model, samples, error, box, counts=counts)
+    if perturb is not None:
+        return perturbed_controller(arm, perturb, seed, counts=counts)
+    return exact_controller(model, counts=counts)
+
+
+def run_simulation(arm: Arm, motion: Any, *, law: Law = "computed-torque",
+                   threshold: float | None = None, error: float | None = None,
+                   perturb: float | None = None, seed: int = 0, workspace: Any = None,
+                   step: float = STEP, omega: float = OMEGA, zeta: float = ZETA,
+                   limits: Sequence[float] | None = None, series: bool = True
+                   ) -> dict[str, Any]:
+    """`termscope simulate`: ``motion`` (a motion document) tracked on ``arm``'s exact plant;
+    simplified models chosen along the motion's own samples, or on the workspace's samples
+    (and their box for ``error``) when ``workspace`` is given ({} for the defaults);
+    ``limits`` replace the arm's ``torque_limit``."""
+    if law not in LAWS:
+        raise SimulationError(("controller",), f"one of {', '.join(LAWS)}")
+    check_gains(omega, zeta)
+    desired, taken, steps = desired_motion(arm, motion, step)
+    model = derive(arm, "numeric")
+    if workspace is not None:
+        samples, box = workspace_samples(arm, workspace), workspace_box(arm, workspace)
+    else:
+        samples, box = sample_motion(arm, motion), None
+    controller = controller_for(arm, model, samples, threshold=threshold, error=error,
+                                perturb=perturb, seed=seed, box=box)
+    bound = check_limits(arm.n, limits) if limits is not None else arm_torque_limits(arm)
+    result = simulate(model, desired, taken, steps, law=law, controller=controller,
+                      omega=omega, zeta=zeta, limits=bound).as_dict(series=series)
+    result["model"]["chosen_on"] = ("workspace" if workspace is not None
+                                    else f"the motion ({len(samples.t)} samples)")
+    if desired.warnings:
+        result["warnings"] = list(desired.warnings)
+    return result
+
+
+def tradeoff(arm: Arm, motion: Any, thresholds: Sequence[float], *,
+             law: Law = "computed-torque", step: float = STEP, omega: float = OMEGA,
+             zeta: float = ZETA) -> list[dict[str, Any]]:
+    """Tracking error against the controller model's operations: the exact model (its
+    cheaper generated form), then the model simplified at each ε of ``thresholds`` along
+    the motion, each tracking ``motion`` on the exact plant with the arm's torque limits.
+    One row per model: ε (None: exact), mul, add, trig, max and RMS tracking error (the
+    largest over the joints), clipped stages."""
+    desired, taken, steps = desired_motion(arm, motion, step)
+    model = derive(arm, "numeric")
+    samples = sample_motion(arm, motion)
+    plant = StateDynamics(model)
+    limits = arm_torque_limits(arm)
+    rows = []
+    models = [exact_controller(model)] + [threshold_controller(model, samples, eps)
+                                          for eps in thresholds]
+    for controller in models:
+        sim = simulate(model, desired, taken, steps, law=law, controller=controller,
+                       omega=omega, zeta=zeta, limits=limits, plant=plant)
+        errors = sim.tracking_error()
+        rows.append({"threshold": controller.details.get("threshold"), **controller.ops,
+                     "form": controller.details.get("form"), "max": max(errors["max"]),
+                     "rms": max(errors["rms"]), "clipped": int(sim.run.clipped.sum())})
+    return rows

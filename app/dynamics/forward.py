@@ -1,0 +1,157 @@
+"""Forward dynamics of the exact model: q̈ from (q, q̇, τ), for every arm form.
+
+Eq. 1 with the drive's terms (``actuators.py``) is
+
+    τ_i = Σ_j (D_ij + δ_ij J_a,i) q̈_j + Σ_j Σ_k D_ijk q̇_j q̇_k + D_i + b_i q̇_i + f_i sign(q̇_i),
+
+so M(q) q̈ = τ − h(q, q̇) with the mass matrix M = D + diag(J_a) (the actuator inertia on the
+diagonal, as Pinocchio's ``armature``) and the bias h = Σ D_ijk q̇_j q̇_k + D_i + b q̇ + f sign(q̇)
+(friction on the right-hand side: sign(0) = 0, so an arm at rest feels no Coulomb force).
+M is symmetric positive definite for a physical arm; it is solved by LU (``numpy.linalg``),
+which for n ≤ 8 costs less than the Python around it.
+
+Two ways in, both over the model's compiled D_ij, D_ijk, D_i (``evaluate.py``: LLVM code of
+the expanded functions, or the factored model's graph), so every joint form, base, tool and
+drive the model describes is covered:
+
+* :func:`forward_dynamics`: N samples at once, vectorised (the CLI's ``termscope forward``);
+* :class:`StateDynamics`: one state at a time, for an integrator's thousands of sequential
+  calls: the inputs written into a buffer kept between calls, the outputs scattered into M
+  and h by precomputed indices (a few microseconds of numpy around the compiled routine).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.dynamics.actuators import coefficients
+from app.dynamics.errors import FieldError
+from app.dynamics.evaluate import check_samples, evaluator, output_keys
+from app.dynamics.model import DerivedModel
+
+FIELDS = ("q", "qd", "tau")
+"""The fields of forward-dynamics samples (the CLI's S.json: lists of rows)."""
+
+
+class SingularMassError(FieldError):
+    """M(q) cannot be solved (a joint that moves no mass and no rotor): at ``("arm",)``."""
+
+
+def _drive(model: DerivedModel) -> np.ndarray:
+    """(3, n): J_a, b, f per joint (numbers, the parameter table's values)."""
+    return coefficients(model.params)
+
+
+def mass_and_bias(model: DerivedModel, q: np.ndarray, qd: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(M (N,n,n) with J_a on the diagonal, h (N,n) = Σ D_ijk q̇_j q̇_k + D_i + b q̇ + f sign(q̇),
+    gravity D_i (N,n)) along N samples."""
+    D_ij, D_ijk, D_i = evaluator(model).functions(q)
+    inertia, viscous, coulomb = _drive(model)
+    M = D_ij.copy()
+    index = np.arange(model.n)
+    M[:, index, index] += inertia
+    h = (np.einsum("nijk,nj,nk->ni", D_ijk, qd, qd) + D_i + viscous * qd
+         + coulomb * np.sign(qd))
+    return M, h, D_i
+
+
+def _solve(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    try:
+        return np.linalg.solve(M, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        raise SingularMassError(("arm",), "the mass matrix is singular: some joint moves no "
+                                           "mass or inertia (give its link, or a rotor, "
+                                           "some)") from None
+
+
+def forward_dynamics(model: DerivedModel, q, qd, tau) -> np.ndarray:
+    """q̈ (N, n) = M(q)⁻¹ (τ − h(q, q̇)) along N samples (q, q̇, τ each (N, n) or one row of
+    n); bad samples are a SampleError naming the field (``samples.tau``, ...)."""
+    q, qd, tau = check_samples(model.n, q, qd, tau, names=FIELDS)
+    M, h, _ = mass_and_bias(model, q, qd)
+    qdd = _solve(M, tau - h)
+    if not np.isfinite(qdd).all():  # M nearly singular: a solution of no meaning
+        raise SingularMassError(("arm",), "the mass matrix is (nearly) singular along the "
+                                           "samples: q̈ is not finite")
+    return qdd
+
+
+class StateDynamics:
+    """M(q), h(q, q̇) and gravity of one model at one state at a time (1-D arrays of n).
+
+    Built once per model (compiles the model's functions on first use, ``evaluate.py``);
+    each call writes the joint variables into a kept input buffer, calls the compiled
+    routine once and scatters its outputs. Not thread-safe (the buffer is shared)."""
+
+    def __init__(self, model: DerivedModel) -> None:
+        self.model = model
+        n = self.n = model.n
+        ev = evaluator(model)
+        routine = ev.routine
+        self._function = routine.function
+        width = ev.joint_variables(np.zeros((1, n))).shape[1]
+        table = model.input_values
+        parameters = np.array([table[s] for s in routine.parameter_symbols], dtype=float)
+        self._inputs = np.empty((1, width + len(parameters)))
+        self._inputs[0, width:] = parameters
+        variables = model.params.variables
+        self._offsets = np.array([v.offset for v in variables], dtype=float)
+        columns = np.cumsum([0] + [2 if v.type == "R" else 1 for v in variables])[:-1]
+        revolute = np.array([v.type == "R" for v in variables], dtype=bool)
+        self._revolute = np.flatnonzero(revolute)
+        self._prismatic = np.flatnonzero(~revolute)
+        self._sin_columns = columns[revolute]
+        self._cos_columns = columns[revolute] + 1
+        self._length_columns = columns[~revolute]
+        keys_ij, keys_ijk = output_keys(n)
+        ij = np.array(keys_ij, dtype=int) - 1
+        self._upper = ij[:, 0] * n + ij[:, 1]  # flat indices of M for each D_ij, i ≤ j
+        self._lower = ij[:, 1] * n + ij[:, 0]
+        self._count_ij = len(keys_ij)
+        self._count_ijk = len(keys_ijk)
+        pairs = [(j, k) for j in range(n) for k in range(j, n)]  # the order within each i
+        self._pair_j = np.array([j for j, _ in pairs], dtype=int)
+        self._pair_k = np.array([k for _, k in pairs], dtype=int)
+        self._pair_weight = np.array([1.0 if j == k else 2.0 for j, k in pairs])
+        self._pairs = len(pairs)
+        inertia, self._viscous, self._coulomb = _drive(model)
+        self._armature = np.zeros(n * n)
+        self._armature[np.arange(n) * (n + 1)] = inertia
+
+    def _outputs(self, q: np.ndarray) -> np.ndarray:
+        inputs = self._inputs
+        angles = q + self._offsets
+        if len(self._revolute):
+            revolute = angles[self._revolute]
+            inputs[0, self._sin_columns] = np.sin(revolute)
+            inputs[0, self._cos_columns] = np.cos(revolute)
+        if len(self._prismatic):
+            inputs[0, self._length_columns] = angles[self._prismatic]
+        return np.asarray(self._function(inputs)).reshape(-1)
+
+    def terms(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M (n, n) with J_a, h (n,) with friction, gravity D_i (n,)) at one state."""
+        n = self.n
+        flat = self._outputs(q)
+        values_ij = flat[: self._count_ij]
+        M = self._armature.copy()
+        M[self._upper] += values_ij
+        M[self._lower] = M[self._upper]
+        end = self._count_ij + self._count_ijk
+        gravity = flat[end:]
+        rates = qd[self._pair_j] * qd[self._pair_k] * self._pair_weight
+        h = (flat[self._count_ij: end].reshape(n, self._pairs) @ rates + gravity
+             + self._viscous * qd + self._coulomb * np.sign(qd))
+        return M.reshape(n, n), h, gravity
+
+    def acceleration(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """q̈ (n,) at one state under joint forces τ (n,)."""
+        M, h, _ = self.terms(q, qd)
+        return np.linalg.solve(M, tau - h)
+
+    def forces(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """The inverse dynamics F (n,) = M q̈ + h at one state (Eq. 1 with the drive)."""
+        M, h, _ = self.terms(q, qd)
+        return M @ qdd + h
+
