@@ -542,6 +542,7 @@ def run_simulation(arm: Arm, motion: Any, *, law: Law = "computed-torque",
     if law not in LAWS:
         raise SimulationError(("controller",), f"one of {', '.join(LAWS)}")
     check_gains(omega, zeta)
+    bound = check_limits(arm.n, limits) if limits is not None else arm_torque_limits(arm)
     desired, taken, steps = desired_motion(arm, motion, step)
     model = derive(arm, "numeric")
     if workspace is not None:
@@ -550,7 +551,6 @@ def run_simulation(arm: Arm, motion: Any, *, law: Law = "computed-torque",
         samples, box = sample_motion(arm, motion), None
     controller = controller_for(arm, model, samples, threshold=threshold, error=error,
                                 perturb=perturb, seed=seed, box=box)
-    bound = check_limits(arm.n, limits) if limits is not None else arm_torque_limits(arm)
     result = simulate(model, desired, taken, steps, law=law, controller=controller,
                       omega=omega, zeta=zeta, limits=bound).as_dict(series=series)
     result["model"]["chosen_on"] = ("workspace" if workspace is not None

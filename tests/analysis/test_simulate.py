@@ -1,0 +1,279 @@
+"""Closed-loop simulation (app/analysis/simulate.py): the plant, the integrator, the laws and
+the controller models.
+
+* With the exact model in computed torque the error obeys ë + K_d ė + K_p e = 0 from e = 0:
+  the arm tracks to the integrator's error (≤ 1e-5 rad on the PUMA's 2 s quintic; ~1e-11 is
+  found).
+* With zero torque and no friction the plant conserves kinetic + potential energy, both
+  computed by Pinocchio from its own model of the arm (tests/oracle.py), not by termscope:
+  ≤ 1e-6 of the largest kinetic energy over 2 s, at the default step.
+* A model simplified at a large threshold tracks worse than the exact one, a perturbed one
+  too; PD + gravity holds a pose that PD lets sag by g/K_p; clipped torques stay within the
+  limits and are counted.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from oracle import pinocchio_model
+
+from app.analysis.motion import sample_motion
+from app.analysis.simulate import (
+    STEP,
+    SimulationError,
+    arm_torque_limits,
+    desired_motion,
+    integrate,
+    perturbed_arm,
+    perturbed_controller,
+    simulate,
+    threshold_controller,
+    tradeoff,
+)
+from app.arm_files import load_arm
+from app.cli import main
+from app.dynamics.arm import Arm
+from app.dynamics.evaluate import evaluate
+from app.dynamics.forward import StateDynamics
+from app.dynamics.model import derive
+
+PUMA_MOTION = {"type": "quintic", "from": "zero",
+               "to": ["60deg", "90deg", "-90deg", "45deg", "45deg", "90deg"], "duration": 2}
+"""Every joint of the PUMA moves, rest to rest in 2 s (within the joint limits)."""
+
+
+@pytest.fixture(scope="module")
+def puma():
+    arm = load_arm("puma560")
+    model = derive(arm, "numeric")
+    desired, step, steps = desired_motion(arm, PUMA_MOTION, STEP)
+    return arm, model, desired, step, steps
+
+
+def test_desired_motion_is_sampled_at_the_half_steps(puma) -> None:
+    arm, _, desired, step, steps = puma
+    assert step == pytest.approx(1e-3) and steps == 2000
+    assert len(desired.t) == 2 * steps + 1
+    assert np.allclose(np.diff(desired.t), step / 2)
+    coarse = sample_motion(arm, PUMA_MOTION)
+    assert np.allclose(desired.q[0], coarse.q[0]) and np.allclose(desired.q[-1], coarse.q[-1])
+
+
+def test_exact_computed_torque_tracks_to_the_integrators_error(puma) -> None:
+    arm, model, desired, step, steps = puma
+    sim = simulate(model, desired, step, steps, law="computed-torque",
+                   limits=arm_torque_limits(arm))
+    assert max(sim.tracking_error()["max"]) <= 1e-5
+    assert sim.q.shape == sim.q_desired.shape == sim.tau.shape == (steps + 1, 6)
+    assert sim.run.evaluations == 4 * steps + 1 and not sim.run.clipped.any()
+    # the torque applied is the inverse dynamics of the desired motion (e ≈ 0), inside the
+    # motion: at the ends q̇_d = 0 while q̇ is ~1e-12, whose sign(q̇) the exact model
+    # compensates with the full Coulomb force, as the plant then feels it
+    points = slice(0, 2 * steps + 1, 2)
+    F = evaluate(model, desired.q[points], desired.qd[points], desired.qdd[points]).F
+    assert np.abs(sim.tau[1:-1] - F[1:-1]).max() < 1e-6 * np.abs(F).max()
+
+
+def _energies(arm: Arm, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Kinetic (rotors' armature included) and potential energy, by Pinocchio."""
+    model = pinocchio_model(arm)
+    data = model.createData()
+    kinetic = np.array([pin.computeKineticEnergy(model, data, qi, vi) for qi, vi in zip(q, qd)])
+    potential = np.array([pin.computePotentialEnergy(model, data, qi) for qi in q])
+    return kinetic, potential
+
+
+@pytest.mark.parametrize(("name", "start"), [
+    ("puma560", [0.3, 0.9, -0.5, 0.4, 0.7, 0.2]),
+    ("stanford", [0.3, 0.9, 0.6, 0.4, 0.7, 0.2]),
+])
+def test_free_motion_conserves_energy(name: str, start: list[float]) -> None:
+    """Zero torque, friction removed (rotors kept: their ½ J_a q̇² is kinetic energy, which
+    Pinocchio's computeKineticEnergy includes through the armature): 2 s from rest."""
+    arm = _frictionless(load_arm(name))
+    plant = StateDynamics(derive(arm, "numeric"))
+    zero = np.zeros(arm.n)
+    run = integrate(plant, lambda i, q, qd, terms: zero, np.array(start), zero, STEP, 2000)
+    kinetic, potential = _energies(arm, run.q, run.qd)
+    total = kinetic + potential
+    assert kinetic.max() > 10.0  # the arm falls: energy is exchanged
+    assert np.abs(total - total[0]).max() <= 1e-6 * kinetic.max()
+
+
+def test_simplified_model_at_a_large_threshold_tracks_worse(puma) -> None:
+    arm, model, desired, step, steps = puma
+    samples = sample_motion(arm, PUMA_MOTION)
+    limits = arm_torque_limits(arm)
+    exact = simulate(model, desired, step, steps, limits=limits)
+    errors = {}
+    for eps in (0.01, 0.2):
+        controller = threshold_controller(model, samples, eps)
+        sim = simulate(model, desired, step, steps, controller=controller, limits=limits)
+        errors[eps] = max(sim.tracking_error()["max"])
+        assert controller.ops["mul"] > 0 and controller.details["threshold"] == eps
+    assert max(exact.tracking_error()["max"]) < 1e-3 * errors[0.01]
+    assert errors[0.01] < errors[0.2]
+
+
+def test_perturbed_arm() -> None:
+    arm = load_arm("puma560")
+    same = perturbed_arm(arm, 0.0)
+    assert same.joints[1].mass == arm.joints[1].mass
+    assert same.joints[2].inertia.matrix().tolist() == arm.joints[2].inertia.matrix().tolist()
+    a, b = perturbed_arm(arm, 10.0, seed=1), perturbed_arm(arm, 10.0, seed=1)
+    assert a == b and a != perturbed_arm(arm, 10.0, seed=2)
+    for old, new in zip(arm.joints, a.joints):
+        assert 0.9 <= new.mass / old.mass <= 1.1
+        assert 0.9 <= new.rotor.inertia / old.rotor.inertia <= 1.1
+        assert 0.9 <= new.friction.coulomb / old.friction.coulomb <= 1.1
+        assert (new.theta, new.d, new.a, new.alpha) == (old.theta, old.d, old.a, old.alpha)
+        ratio = new.inertia.matrix() / np.where(old.inertia.matrix() == 0, 1,
+                                                old.inertia.matrix())
+        assert np.allclose(ratio[old.inertia.matrix() != 0], ratio[0, 0])  # scaled whole
+        Arm.model_validate({"name": "x", "joints": [new.model_dump()]})  # still physical
+    with pytest.raises(SimulationError) as caught:
+        perturbed_arm(arm, 150.0)
+    assert caught.value.loc == ("perturb",)
+
+
+def test_perturbed_model_tracks_worse_than_exact(puma) -> None:
+    arm, model, desired, step, steps = puma
+    limits = arm_torque_limits(arm)
+    controller = perturbed_controller(arm, 20.0, seed=0, counts=False)
+    sim = simulate(model, desired, step, steps, controller=controller, limits=limits)
+    worst = max(sim.tracking_error()["max"])
+    assert 1e-5 < worst < 0.05
+
+
+def _frictionless(arm: Arm) -> Arm:
+    return arm.model_copy(update={"joints": tuple(j.model_copy(update={"friction": None})
+                                                 for j in arm.joints)})
+
+
+def test_pd_gravity_holds_a_pose_pd_sags() -> None:
+    """At a held pose the exact gravity term balances the load: no error; plain PD settles
+    where K_p' e = g(q), e ≈ g_i / (ω_n² m̂_i) (friction removed: Coulomb friction would let
+    it stick anywhere within f_i / K_p,i' of that)."""
+    arm = _frictionless(load_arm("puma560"))
+    model = derive(arm, "numeric")
+    pose = [0.0, 0.8, -0.6, 0.0, 0.4, 0.0]
+    hold = {"type": "quintic", "from": pose, "to": pose, "duration": 3}
+    desired, step, steps = desired_motion(arm, hold, STEP)
+    held = simulate(model, desired, step, steps, law="pd-gravity")
+    assert max(held.tracking_error()["max"]) < 1e-9
+    sag = simulate(model, desired, step, steps, law="pd")
+    gravity = StateDynamics(model).terms(np.array(pose), np.zeros(6))[2]
+    kp = np.array(sag.gains["kp"])
+    assert sag.error[-1] == pytest.approx(gravity / kp, rel=0.05, abs=1e-6)  # K_p' e = g
+    assert max(sag.tracking_error()["max"]) > 1e-3
+
+
+def test_gains_from_the_natural_frequency(puma) -> None:
+    _, model, desired, step, _ = puma
+    sim = simulate(model, desired, step, 10, law="pd", omega=10.0, zeta=0.7)
+    M = StateDynamics(model).terms(desired.q[0], np.zeros(6))[0]
+    assert np.allclose(sim.gains["kp"], 100.0 * np.diag(M))
+    assert np.allclose(sim.gains["kd"], 14.0 * np.diag(M))
+    ct = simulate(model, desired, step, 10, omega=10.0, zeta=0.7)
+    assert ct.gains["kp"] == 100.0 and ct.gains["kd"] == pytest.approx(14.0)
+    with pytest.raises(SimulationError) as caught:
+        simulate(model, desired, step, 10, zeta=0.0)
+    assert caught.value.loc == ("zeta",)
+
+
+def test_torques_are_clipped_and_counted(puma) -> None:
+    _, model, desired, step, steps = puma
+    limits = np.array([5.0, 5.0, 5.0, np.inf, np.inf, np.inf])
+    sim = simulate(model, desired, step, steps, limits=limits)
+    assert (np.abs(sim.tau) <= limits + 1e-12).all()
+    assert sim.run.clipped[:3].all() and not sim.run.clipped[3:].any()
+    assert (sim.run.peak_demand[:3] > 5.0).all()
+    report = sim.as_dict(series=False)["torque_limit"]
+    assert report["limits"][3] is None and report["clipped"][1] > 0
+    assert max(sim.tracking_error()["max"]) > 1e-2  # clipped gravity: the arm cannot follow
+
+
+@pytest.mark.slow
+def test_tradeoff_rows_on_the_stanford_arm() -> None:
+    motion = {"type": "quintic", "from": "home", "to": "reach", "duration": 2}
+    rows = tradeoff(load_arm("stanford"), motion, [0.01, 0.1])
+    assert [row["threshold"] for row in rows] == [None, 0.01, 0.1]
+    assert rows[0]["max"] < 1e-6 < rows[1]["max"] <= rows[2]["max"]
+    assert rows[1]["mul"] + rows[1]["add"] >= rows[2]["mul"] + rows[2]["add"]
+
+
+# --------------------------------------------------------------------------- the CLI
+
+
+def _run(capsys, *argv: str) -> tuple[int, str, str]:
+    status = main(list(argv))
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+@pytest.fixture
+def motion_file(tmp_path: Path) -> Path:
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps(PUMA_MOTION))
+    return path
+
+
+def test_cli_simulate_json(capsys, motion_file: Path) -> None:
+    status, out, _ = _run(capsys, "simulate", "puma560", "--motion", str(motion_file),
+                          "--threshold", "0.05", "--json")
+    assert status == 0
+    result = json.loads(out)
+    assert {"t", "q", "q_desired", "tau", "tracking_error", "model", "integrator"} <= set(result)
+    assert len(result["t"]) == len(result["q"]) == len(result["tau"]) == 2001
+    assert result["integrator"] == {"method": "rk4", "step": 0.001, "steps": 2000,
+                                    "evaluations": 8001}
+    assert len(result["tracking_error"]["max"]) == len(result["tracking_error"]["rms"]) == 6
+    model = result["model"]
+    assert model["kind"] == "threshold" and model["threshold"] == 0.05
+    assert {"mul", "add", "trig"} <= set(model)
+    assert result["torque_limit"]["limits"] == [97.6, 186.4, 89.4, 24.2, 20.1, 21.3]
+
+
+@pytest.mark.slow  # the perturbed model's exact code is generated for its counts
+def test_cli_simulate_text(capsys, motion_file: Path) -> None:
+    status, out, _ = _run(capsys, "simulate", "puma560", "--motion", str(motion_file),
+                          "--controller", "pd", "--perturb", "10", "--torque-limit",
+                          "inf,inf,inf,1,inf,inf")
+    assert status == 0
+    lines = out.splitlines()
+    assert lines[0].startswith("pd with the exact model of the arm perturbed by up to 10 %")
+    assert "joint 4:" in lines[-1] and "torque clipped" in lines[-1]
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--perturb", "150"], "termscope: perturb:"),
+    (["--threshold", "2"], "termscope: threshold:"),
+    (["--step", "0"], "termscope: step:"),
+    (["--omega", "-1"], "termscope: omega:"),
+    (["--torque-limit", "1,2"], "termscope: torque_limit: give 6 limits"),
+    (["--torque-limit", "1,2,3,4,5,-6"], "termscope: torque_limit[5]:"),
+])
+def test_cli_simulate_bad_input_exits_2(capsys, motion_file: Path, argv, message) -> None:
+    status, out, err = _run(capsys, "simulate", "puma560", "--motion", str(motion_file), *argv)
+    assert status == 2 and out == ""
+    assert err.startswith(message) and len(err.strip().splitlines()) == 1
+
+
+def test_cli_simulate_bad_motion_exits_2(capsys, tmp_path: Path) -> None:
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps({**PUMA_MOTION, "to": "nowhere"}))
+    status, _, err = _run(capsys, "simulate", "puma560", "--motion", str(path))
+    assert status == 2 and err.startswith("termscope: motion.to:")
+
+
+def test_cli_simulate_one_model_option(capsys, motion_file: Path) -> None:
+    with pytest.raises(SystemExit) as caught:
+        main(["simulate", "puma560", "--motion", str(motion_file), "--threshold", "0.1",
+              "--perturb", "5"])
+    assert caught.value.code == 2
+    assert "not allowed with" in capsys.readouterr().err
