@@ -21,7 +21,7 @@ from typing import Any
 
 import yaml
 
-from app import control_commands
+from app import cli_regressor, control_commands
 from app.arm_files import arm_document, load_arm
 from app.dynamics.errors import FieldError
 from app.dynamics.evaluate import evaluate
@@ -285,6 +285,8 @@ def cmd_codegen(args: argparse.Namespace) -> dict[str, Any]:
     from app.analysis.simplify import simplified_code
 
     arm = _locked_arm(args)
+    if getattr(args, "regressor", False):  # the base regressor Y_B instead of F
+        return cli_regressor.regressor_code_answer(arm, args)
     model = derive(arm, "numeric")
     description = f"locked {args.lock}" if getattr(args, "lock", None) else ""
     choice = None
@@ -319,6 +321,8 @@ PRINTERS = {"convert": _print_convert, "derive": _print_derive, "zeros": _print_
             "significance": _print_significance, "simplify": _print_simplify,
             "codegen": _print_codegen}
 COMMANDS.update(control_commands.COMMANDS)  # forward, simulate
+COMMANDS.update(cli_regressor.COMMANDS)  # regressor
+PRINTERS.update(cli_regressor.PRINTERS)
 PRINTERS.update(control_commands.PRINTERS)
 
 
@@ -390,7 +394,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help='print only {"mul", "add", "trig"} of the generated code')
     p.add_argument("--json", action="store_true",
                    help='print {"code", "lang", "ops", "outputs", "error"} (and "choice")')
+    cli_regressor.add_codegen_options(p)
     control_commands.add_parsers(sub, add_arm)
+    cli_regressor.add_parsers(sub, add_arm)
     p = sub.add_parser("serve", help="start the web app")
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)

@@ -54,6 +54,7 @@ LAZY_IMPORTS: dict[Edge, str] = {
     ("app.cli", "app.web.serve"): "cli start-up (uvicorn, FastAPI only for `serve`)",
     ("app.cli", "app.web.worker"): "cli start-up (RQ and Redis only for `worker`)",
     ("app.control_commands", "app.analysis.simulate"): "cli start-up",
+    ("app.cli_regressor", "app.analysis.regressor_code"): "cli start-up",
     # viser is loaded only when the 3D view is switched on (TERMSCOPE_VIEW)
     ("app.web.main", "app.view"): "viser only with the view enabled",
     ("app.web.main", "app.view.api"): "with the view off, only its 404 router is loaded",

@@ -26,7 +26,7 @@ wide; the float test separates the two by eleven orders of magnitude.
 K is the least-squares solution of W_B K = W_D (exact on the stacked states to round-off);
 its entries are chopped (|k| ≤ 1e-9 on scaled columns → 0) and snapped to a rational of
 denominator ≤ 64 when within 1e-10 of one (1, −1, 2, ½ …), the other entries are the arm's
-geometry (e.g. a_2², 2 d_3) as floats.
+geometry (e.g. a_2², 2 d_3) as floats rounded to 12 significant digits.
 
 Each standard parameter is *identifiable alone* when e_p lies in W's row space (the rows of
 the null space's basis have a zero at p), *unidentifiable* when its column is zero (it has
@@ -52,6 +52,7 @@ ZERO_COLUMN = 1e-10
 """A column whose norm is below this times the largest is zero (the parameter has no effect)."""
 CHOP = 1e-9
 DENOMINATOR = 64
+DIGITS = 12
 
 
 @dataclass(frozen=True)
@@ -166,11 +167,13 @@ def ordered_independent(scaled: np.ndarray) -> tuple[list[int], tuple[float, flo
 
 
 def snap(value: float) -> float:
-    """``value`` as a rational of denominator ≤ 64 when within 1e-10 (relative) of one."""
+    """``value`` as a rational of denominator ≤ 64 when within 1e-10 (relative) of one, else
+    rounded to ``DIGITS`` significant digits (K is exact to ~1e-15 relative; the arm's
+    geometry, 0.3001 = 2 d_3, prints as written, not as 0.3000999999999997)."""
     fraction = Fraction(value).limit_denominator(DENOMINATOR)
     if abs(float(fraction) - value) <= 1e-10 * max(1.0, abs(value)):
         return float(fraction)
-    return value
+    return float(f"{value:.{DIGITS}g}")
 
 
 def _term(coefficient: float, name: str, first: bool) -> str:

@@ -1,0 +1,93 @@
+"""The CLI's regressor commands: ``termscope regressor ARM`` and ``codegen ARM --regressor``.
+
+``regressor`` prints the base parameters (``app/dynamics/base_parameters.py``): their
+expressions in the standard parameters and values for the arm, the count, and which standard
+parameters are identifiable alone, only in combinations, or not at all; ``--json`` answers
+``{"standard": [names], "base": [{"name", "expression", "value", …}], "count": N, …}``.
+``codegen --regressor`` prints the base regressor Y_B(q, q̇, q̈), F = Y_B β
+(``app/analysis/regressor_code.py``). ``app/cli.py`` registers both; bad input is a
+FieldError naming its field, as everywhere in the CLI.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from app.arm_files import load_arm
+from app.dynamics.arm import Arm
+from app.dynamics.base_parameters import base_parameters
+from app.dynamics.errors import FieldError
+from app.dynamics.regressor import DRIVES, check_drives
+
+
+class RegressorInputError(FieldError):
+    """Bad regressor option at its field (``("regressor",)``, ``("drives",)``)."""
+
+
+DRIVES_HELP = ("the drive's columns: arm (a joint's rotor J_a and friction b, f where the arm "
+               "has them, the default), all (every joint), none (the links' parameters only)")
+
+
+def add_drives(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--drives", default="arm", choices=list(DRIVES), help=DRIVES_HELP)
+
+
+def add_parsers(sub: Any, add_arm: Any) -> None:
+    """The ``regressor`` subcommand's arguments."""
+    p = sub.add_parser("regressor", help="base parameters: what joint torques identify, "
+                                         "F = Y(q, qd, qdd) pi (docs/identification.md)")
+    add_arm(p)
+    add_drives(p)
+    p.add_argument("--json", action="store_true",
+                   help='print {"standard", "base": [{"name", "expression", "value"}], "count"}')
+
+
+def add_codegen_options(parser: argparse.ArgumentParser) -> None:
+    """``codegen``'s ``--regressor`` (and its ``--drives``)."""
+    parser.add_argument("--regressor", action="store_true",
+                        help="the base regressor Y_B(q, qd, qdd), n x N with F = Y_B beta, "
+                             "instead of F")
+    add_drives(parser)
+
+
+def regressor_answer(arm: Arm, drives: str = "arm") -> dict[str, Any]:
+    """``termscope regressor``'s answer for ``arm``."""
+    return {"arm": arm.name, **base_parameters(arm, check_drives(drives)).as_dict()}  # type: ignore[arg-type]
+
+
+def cmd_regressor(args: argparse.Namespace) -> dict[str, Any]:
+    arm = load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
+    return regressor_answer(arm, args.drives)
+
+
+def regressor_code_answer(arm: Arm, args: argparse.Namespace) -> dict[str, Any]:
+    """``termscope codegen --regressor``'s answer (refusing the options of F's code)."""
+    from app.analysis.regressor_code import generate_regressor  # sympy: at use (cli start-up)
+
+    for option in ("function", "threshold", "error"):
+        if getattr(args, option, None) is not None:
+            raise RegressorInputError(("regressor",), f"--regressor generates the whole base "
+                                                      f"regressor: give it without --{option}")
+    code = generate_regressor(arm, lang=args.lang, drives=check_drives(args.drives))
+    return code.as_dict()
+
+
+def print_regressor(result: dict[str, Any]) -> None:
+    ident = result["identifiable"]
+    test = result["rank_test"]
+    print(f"{result['arm']}: {result['count']} base parameters of {len(result['standard'])} "
+          f"standard (drives: {result['drives']}; rank test over {test['states']} random "
+          f"states, kept >= {test['smallest_kept']:.2g} vs dropped <= "
+          f"{test['largest_dropped']:.2g})")
+    for label, key in (("identifiable alone", "alone"),
+                       ("only in combinations", "only_in_combinations"),
+                       ("unidentifiable (no effect)", "unidentifiable")):
+        print(f"{label} ({len(ident[key])}): {', '.join(ident[key]) or '-'}")
+    print("base parameters (= expression; value for this arm):")
+    for entry in result["base"]:
+        print(f"  {entry['name']} = {entry['expression']}   [{entry['value']:.6g}]")
+
+
+COMMANDS = {"regressor": cmd_regressor}
+PRINTERS = {"regressor": print_regressor}

@@ -1,0 +1,103 @@
+"""The generated base regressor against Pinocchio, in every language it is printed in.
+
+`termscope codegen ARM --regressor` prints a function of (q, q̇, q̈) returning Y_B, n × N, with
+F = Y_B β (β the base parameters' values it lists). The code is run as the user runs it
+(Python imported, C compiled with gcc, MATLAB read statement by statement:
+``tests/generated_code.py``) on random arms of every form, with bases, tools, rotors and
+friction, and Y_B β compared with Pinocchio's inverse dynamics plus the arm's friction
+(``tests/oracle.py``) within 1e-9 of max |τ|. The header's counts are recounted from the code.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from generated_code import (
+    count_python_ops,
+    load_generated_python,
+    run_generated_c,
+    run_generated_matlab,
+)
+from oracle import oracle_terms
+from random_arms import FORMS, random_arm, random_samples
+
+from app.analysis.regressor_code import generate_regressor
+from app.arm_files import load_arm
+from app.dynamics.arm import Arm
+from app.dynamics.errors import FieldError
+
+TOLERANCE = 1e-9
+SEED = 20_261_225
+GCC = shutil.which("gcc")
+CASES = [(form, n) for form in FORMS for n in (1, 2, 3, 4, 6, 8)]
+
+
+def case_arm(form: str, n: int) -> tuple[Arm, np.random.Generator]:
+    rng = np.random.default_rng([SEED, FORMS.index(form), n])
+    arm = random_arm(rng, n, form=form, nice_angles=n % 3 == 0, prismatic_first=n % 4 == 1,
+                     base=n % 2 == 0, tool=n % 3 != 1, rotors=n % 2 == 1, friction=n % 4 < 2)
+    return arm, rng
+
+
+def _error(ours: np.ndarray, reference: np.ndarray) -> float:
+    return float(np.abs(ours - reference).max() / max(1.0, float(np.abs(reference).max())))
+
+
+@pytest.mark.parametrize(("form", "n"), [
+    pytest.param(*case, marks=[pytest.mark.slow] if case[1] >= 4 else []) for case in CASES])
+def test_generated_python_regressor_gives_pinocchios_torques(form: str, n: int,
+                                                              tmp_path: Path) -> None:
+    arm, rng = case_arm(form, n)
+    q, qd, qdd = random_samples(rng, arm.n, 20)
+    code = generate_regressor(arm, lang="python")
+    Y = load_generated_python(code.code, tmp_path).termscope_regressor(q, qd, qdd)
+    assert Y.shape == (20, arm.n, len(code.columns)) == (20, *code.shape)
+    tau = oracle_terms(arm, q, qd, qdd)["tau"]
+    assert _error(Y @ np.array(code.values), tau) < TOLERANCE
+    assert count_python_ops(code.code) == code.ops
+
+
+@pytest.mark.skipif(GCC is None, reason="gcc is part of every machine here")
+@pytest.mark.parametrize(("form", "n"), [
+    pytest.param(*case, marks=[pytest.mark.slow] if case[1] >= 3 else [])
+    for case in CASES[::2]])
+def test_generated_c_regressor_gives_pinocchios_torques(form: str, n: int,
+                                                         tmp_path: Path) -> None:
+    arm, rng = case_arm(form, n)
+    q, qd, qdd = random_samples(rng, arm.n, 10)
+    code = generate_regressor(arm, lang="c")
+    width = len(code.columns)
+    out = run_generated_c(GCC, code.code, arm.n, arm.n * width, q, qd, qdd, tmp_path,
+                          function="termscope_regressor")
+    Y = out.reshape(-1, arm.n, width)  # row-major
+    assert _error(Y @ np.array(code.values), oracle_terms(arm, q, qd, qdd)["tau"]) < TOLERANCE
+
+
+@pytest.mark.parametrize(("form", "n"), [
+    pytest.param(*case, marks=[pytest.mark.slow] if case[1] >= 3 else [])
+    for case in CASES[1::2]])
+def test_generated_matlab_regressor_gives_pinocchios_torques(form: str, n: int) -> None:
+    arm, rng = case_arm(form, n)
+    q, qd, qdd = random_samples(rng, arm.n, 5)
+    code = generate_regressor(arm, lang="matlab")
+    assert f"out = zeros({arm.n}, {len(code.columns)});" in code.code
+    out = run_generated_matlab(code.code, q, qd, qdd)
+    Y = out.reshape(-1, len(code.columns), arm.n).transpose(0, 2, 1)  # column-major
+    assert _error(Y @ np.array(code.values), oracle_terms(arm, q, qd, qdd)["tau"]) < TOLERANCE
+
+
+def test_header_names_the_columns_and_their_values(tmp_path: Path) -> None:
+    arm = load_arm("planar_2r")
+    code = generate_regressor(arm, lang="python")
+    assert f"columns (base parameters): {', '.join(code.columns)}" in code.code
+    assert f"operations: {code.ops['mul']} mul, {code.ops['add']} add" in code.code
+    assert code.shape == (2, len(code.values))
+
+
+def test_latex_is_refused_at_lang() -> None:
+    with pytest.raises(FieldError) as error:
+        generate_regressor(load_arm("planar_2r"), lang="latex")
+    assert error.value.loc == ("lang",)
