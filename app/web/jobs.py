@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import logging
 import multiprocessing
 import queue
 import socket
@@ -35,6 +36,8 @@ from typing import Any, Literal
 
 from app.web.ids import new_id
 from app.web.tasks import worker_main
+
+LOG = logging.getLogger("termscope.jobs")
 
 Status = Literal["queued", "running", "done", "failed", "cancelled"]
 FINAL: frozenset[str] = frozenset({"done", "failed", "cancelled"})
@@ -333,6 +336,17 @@ class JobPool:
             self._threads, self._workers, self._wakeups = [], [], []
             self._started = self._stopping = False
 
+    def health(self) -> str:
+        """"ok", or what keeps jobs from running (for /api/health): a dispatcher thread that
+        stopped."""
+        with self._lock:
+            if not self._started or self._stopping:
+                return "ok"
+            stopped = sum(not thread.is_alive() for thread in self._threads)
+        if stopped:
+            return f"{stopped} of {len(self._threads)} job dispatchers stopped"
+        return "ok"
+
     # -- the API ----------------------------------------------------------------------------
     def submit(self, task: str, payload: Any, *, key: Hashable | None = None,
                cached: bool = False, on_done: Callable[[Job], None] | None = None,
@@ -537,7 +551,14 @@ class JobPool:
                     self._waiting.discard(job.id)
                     job.status, job.stage, job.started = "running", "starting", time.time()
                     job.record()
-                self._run(slot, job)
+                try:
+                    self._run(slot, job)
+                except Exception as failure:  # a bug or a malformed answer: the job fails,
+                    LOG.exception("job %s: its dispatch failed", job.id)  # not the dispatcher
+                    if not job.final:
+                        job.error_kind = "internal"
+                        self._finish(job, "failed", error=f"the job's dispatch failed: "
+                                                          f"{type(failure).__name__}: {failure}")
         finally:
             worker = self._workers[slot] if slot < len(self._workers) else None
             if worker is not None:

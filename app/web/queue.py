@@ -29,11 +29,20 @@ from __future__ import annotations
 import functools
 import re
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from app.dynamics.errors import FieldError
 from app.web.jobs import Job, JobPool
+
+try:
+    from redis.exceptions import ConnectionError as _RedisConnectionError
+    from redis.exceptions import TimeoutError as _RedisTimeoutError
+
+    _REDIS_DOWN: tuple[type[BaseException], ...] = (_RedisConnectionError, _RedisTimeoutError,
+                                                    OSError)
+except ImportError:  # without redis the queue is never used
+    _REDIS_DOWN = (OSError,)
 from app.web.queue_tasks import REMOTE, RemoteTask
 
 QUEUE = "termscope-derivations"
@@ -48,6 +57,14 @@ DEAD_AFTER = 5.0
 """Seconds without a heartbeat after which the worker running a job counts as dead."""
 LOOK_AT_WORKER = 0.5
 """Seconds between looks at the running job's worker (its heartbeat)."""
+NO_WORKER_AFTER = 5.0
+"""Seconds a job waits with no worker registered on the queue before it fails as unavailable
+(instead of waiting out the whole time limit for a worker that is not there)."""
+HEALTH_EVERY = 1.0
+"""Seconds /api/health reuses its last look at Redis and the workers (it is polled often)."""
+RECONNECT = (0.5, 5.0)
+"""A worker's first and longest wait (s) before it starts again after losing its Redis."""
+
 UNAVAILABLE = "unavailable"
 """``Job.error_kind`` of a job the queue could not run (Redis away, no worker, its workers
 died): the API answers 503 with Retry-After, as for a full queue; neither the arm's fault nor
@@ -116,6 +133,9 @@ class QueuePool(JobPool):
         super().__init__(**options)
         self.redis_url = redis_url
         self._rq: Any = None
+        self._worker_seen = time.monotonic()  # when a worker was last seen registered
+        self._worker_looked = 0.0
+        self._health: tuple[float, str] = (0.0, "ok")
 
     def _rq_queue(self) -> Any:
         if self._rq is None:
@@ -161,11 +181,16 @@ class QueuePool(JobPool):
     def _relay(self, job: Job, meta: dict[str, Any], relayed: int) -> int:
         """Record the stages of the RQ job's ``meta`` after the first ``relayed`` as the job's
         events, in order; how many are relayed now."""
+        if not isinstance(meta, dict):
+            raise ValueError(f"its meta is not a mapping: {str(meta)[:80]}")
         events = meta.get("events") or []
+        if not isinstance(events, list):
+            raise ValueError(f"its meta's events are not a list: {str(events)[:80]}")
         if len(events) > relayed:
+            stages = [_stage(event) for event in events[relayed:]]
             with self._lock:
-                for fraction, stage in events[relayed:]:
-                    job.progress, job.stage = max(job.progress, float(fraction)), str(stage)
+                for fraction, stage in stages:
+                    job.progress, job.stage = max(job.progress, fraction), stage
                     job.record()
         return max(relayed, len(events))
 
@@ -173,6 +198,7 @@ class QueuePool(JobPool):
         """Relay the RQ job's progress, and its end, to ``job``; stop it (kill its work
         horse) when ``job`` is cancelled or reaches its time limit. None once ``job`` is
         final; the name of the worker if the one running it died (``job`` still running)."""
+        from rq.exceptions import InvalidJobOperation
         from rq.job import JobStatus
 
         waiting_since = time.monotonic()
@@ -188,10 +214,21 @@ class QueuePool(JobPool):
                         if status in (JobStatus.STARTED, JobStatus.FINISHED) else {})
                 now = time.monotonic()
                 dead = heartbeat.dead(remote, now) if status == JobStatus.STARTED else None
-            except Exception as failure:
+            except _REDIS_DOWN as failure:
                 self._stop(remote)
                 job.error_kind = UNAVAILABLE
                 self._finish(job, "failed", error=f"the job queue went away: {failure}")
+                return None
+            except InvalidJobOperation:  # its record is gone: Redis restarted, or flushed
+                job.error_kind = UNAVAILABLE
+                self._finish(job, "failed", error="the job queue lost the job (its Redis "
+                                                  "restarted?)")
+                return None
+            except Exception as failure:  # a job record that does not decode: a fault, said
+                self._stop(remote)
+                job.error_kind = "internal"
+                self._finish(job, "failed", error=f"the RQ job does not decode: "
+                                                  f"{type(failure).__name__}: {failure}")
                 return None
             if job.cancel_requested:
                 self._stop(remote)
@@ -204,14 +241,27 @@ class QueuePool(JobPool):
                 self._finish(job, "failed",
                              error=f"stopped: the time limit of {self.time_limit:g} s was reached")
                 return None
+            if deadline is None and not self._workers_seen(remote, now):
+                self._stop(remote)
+                job.error_kind = UNAVAILABLE
+                self._finish(job, "failed", error=f"no `termscope worker` is registered on the "
+                             f"queue {QUEUE!r} (for {NO_WORKER_AFTER:g} s)")
+                return None
             if deadline is None and now - waiting_since > self.time_limit:
                 self._stop(remote)
                 job.error_kind = UNAVAILABLE
                 self._finish(job, "failed", error=f"no worker took the job in "
                              f"{self.time_limit:g} s: is `termscope worker` running?")
                 return None
+            try:
+                relayed = self._relay(job, meta, relayed)
+            except (ValueError, TypeError) as failure:  # a malformed meta fails its job only
+                self._stop(remote)
+                job.error_kind = "internal"
+                self._finish(job, "failed", error=f"the worker's progress does not decode: "
+                                                  f"{failure}")
+                return None
             if status == JobStatus.FINISHED:
-                self._relay(job, meta, relayed)
                 self._finished(job, task, remote.return_value(refresh=True))
                 return None
             if status in (JobStatus.FAILED, JobStatus.STOPPED, JobStatus.CANCELED):
@@ -219,7 +269,6 @@ class QueuePool(JobPool):
                 return None
             if dead is not None:
                 return dead
-            relayed = self._relay(job, meta, relayed)
             if wakeup.reader in _ready(wakeup.reader, POLL):  # a cancellation wakes us now
                 wakeup.clear()
 
@@ -273,6 +322,43 @@ class QueuePool(JobPool):
         except Exception:  # Redis away: the retry (or the failure) says so next
             pass
 
+    def _workers_seen(self, remote: Any, now: float) -> bool:
+        """False once no worker has been registered on the queue for NO_WORKER_AFTER s (looks
+        at most every second; a failed look counts as a worker, the next call tells)."""
+        from rq import Worker
+
+        if now - self._worker_looked >= 1.0:
+            self._worker_looked = now
+            try:
+                if Worker.count(connection=remote.connection, queue=self._rq_queue()):
+                    self._worker_seen = now
+            except Exception:
+                self._worker_seen = now
+        return now - self._worker_seen < NO_WORKER_AFTER
+
+    def health(self) -> str:
+        """"ok", or what keeps derivations from running: a stopped dispatcher, Redis not
+        answering, no worker registered (looked at most every HEALTH_EVERY s)."""
+        local = super().health()
+        if local != "ok":
+            return local
+        looked, answer = self._health
+        now = time.monotonic()
+        if now - looked < HEALTH_EVERY:
+            return answer
+        from rq import Worker
+
+        try:
+            queue = self._rq_queue()
+            queue.connection.ping()
+            workers = Worker.count(connection=queue.connection, queue=queue)
+            answer = "ok" if workers else (f"no `termscope worker` is registered on the queue "
+                                           f"{QUEUE!r}")
+        except Exception as failure:
+            answer = f"the job queue's Redis does not answer: {type(failure).__name__}"
+        self._health = (now, answer)
+        return answer
+
     def _other_workers(self, remote: Any, dead: str) -> bool:
         """Whether a worker other than ``dead`` is registered on the queue (one that may take
         the retry; a dead one still registered makes the retry wait its time limit)."""
@@ -283,6 +369,16 @@ class QueuePool(JobPool):
                        Worker.all(connection=remote.connection, queue=self._rq_queue()))
         except Exception:
             return False
+
+
+def _stage(event: Any) -> tuple[float, str]:
+    """One progress event of a worker's meta, ``[fraction, stage]``; ValueError otherwise."""
+    if not isinstance(event, list | tuple) or len(event) != 2:
+        raise ValueError(f"a progress event is not [fraction, stage]: {str(event)[:80]}")
+    fraction, stage = event
+    if isinstance(fraction, bool) or not isinstance(fraction, int | float):
+        raise ValueError(f"a progress fraction is not a number: {str(fraction)[:80]}")
+    return float(fraction), str(stage)[:200]
 
 
 def _failure(remote: Any) -> str:
@@ -308,12 +404,87 @@ def pool_class(settings: Any) -> Callable[..., JobPool]:
     return JobPool
 
 
-def run_worker(redis_url: str, *, burst: bool = False) -> None:
+def registered_job_class(functions: Iterable[str] | None = None) -> type:
+    """RQ's Job, restricted to ``functions`` (default: the tasks of ``REMOTE``): a job naming
+    any other function, an instance or a callback fails before anything of it is imported.
+    RQ imports and runs whatever function a job names, so without this anyone who can write
+    to the Redis runs code on the workers."""
+    from rq.job import Job
+
+    allowed = frozenset(functions if functions is not None
+                        else (task.function for task in REMOTE.values()))
+
+    class RegisteredJob(Job):
+        @property
+        def func(self) -> Any:
+            if self.func_name not in allowed or self.instance is not None:
+                raise PermissionError(f"{str(self.func_name)[:100]!r} is not a termscope task "
+                                      f"(one of {sorted(allowed)})")
+            return super().func
+
+        # a job's callbacks are functions it names, imported as its function is: none allowed
+        success_callback = failure_callback = stopped_callback = property(lambda self: None)
+
+    return RegisteredJob
+
+
+def registered_worker_class() -> type:
+    """RQ's Worker, registering itself again when Redis has lost its registration: RQ 3 waits
+    for a Redis that went away and connects again, but registers a worker only at its start,
+    so after a restart of a Redis without persistence a live worker was in no registry — the
+    servers took it for absent (``Worker.count`` 0) and /api/health said so. Each heartbeat
+    (every HEARTBEAT s while working; before each wait for a job when idle) checks the one
+    set membership that says so, and registers again if it is missing."""
+    from rq import Worker, worker_registration
+
+    class RegisteredWorker(Worker):
+        def heartbeat(self, timeout: int | None = None, pipeline: Any = None) -> Any:
+            result = super().heartbeat(timeout, pipeline=pipeline)
+            if pipeline is None and not self.connection.sismember(self.redis_workers_keys,
+                                                                    self.key):
+                with self.connection.pipeline() as again:
+                    again.hset(self.key, mapping=self.serialize())
+                    worker_registration.register(self, again)
+                    again.expire(self.key, self.worker_ttl + 60)
+                    again.execute()
+                self.log.warning("Worker %s: registered again (Redis had lost it)", self.name)
+            return result
+
+    return RegisteredWorker
+
+
+def run_worker(redis_url: str, *, burst: bool = False, functions: Iterable[str] | None = None,
+               sleep: Callable[[float], None] = time.sleep) -> None:
     """``termscope worker``: an RQ worker on the derivation queue (a work horse per job; a
-    heartbeat every ``HEARTBEAT`` s while it works, which the servers watch)."""
-    from rq import Worker
+    heartbeat every ``HEARTBEAT`` s while it works, which the servers watch) that runs only
+    the registered tasks (:func:`registered_job_class`; ``functions`` names others, for a
+    test's own worker) and outlives a restart of its Redis.
+    RQ waits for a lost Redis while it waits for a job, but a loss while a work horse runs
+    ends ``work`` with ConnectionError: then the worker waits RECONNECT[0] s, doubling up to
+    RECONNECT[1] s, and starts again (any horse left is killed first: its job was failed by
+    the server, which no longer hears from it); :func:`registered_worker_class` registers
+    again where Redis lost the registration."""
+    import logging
+
+    import redis
     from rq.serializers import JSONSerializer
 
+    log = logging.getLogger("termscope.worker")
     connection = _connection(redis_url)
-    Worker([_queue(connection)], connection=connection, serializer=JSONSerializer,
-           job_monitoring_interval=HEARTBEAT).work(burst=burst, with_scheduler=False)
+    worker_class, job_class = registered_worker_class(), registered_job_class(functions)
+    wait = RECONNECT[0]
+    while True:
+        worker = worker_class([_queue(connection)], connection=connection,
+                              serializer=JSONSerializer, job_class=job_class,
+                              job_monitoring_interval=HEARTBEAT)
+        try:
+            worker.work(burst=burst, with_scheduler=False)
+            return
+        except (redis.ConnectionError, redis.TimeoutError) as error:
+            if burst:
+                raise
+            if worker.horse_pid:
+                worker.kill_horse()
+            log.warning("the queue's Redis went away (%s): starting again in %g s", error, wait)
+            sleep(wait)
+            wait = min(2 * wait, RECONNECT[1])

@@ -75,10 +75,15 @@ class InternalError(BaseModel):
 
 # -- arms ---------------------------------------------------------------------------------------
 class Health(BaseModel):
-    """The service and its report database (``SELECT 1`` and a read of the reports table)."""
+    """The service, its report database (``SELECT 1`` and a read of the reports table) and
+    its derivation jobs (the dispatchers; with the RQ queue, its Redis and workers)."""
 
-    status: Literal["ok", "unavailable"]
+    status: Literal["ok", "degraded", "unavailable"] = Field(description=(
+        '"unavailable" (503) when the report database cannot answer; "degraded" (200) when '
+        'only derivations cannot run (the rest serves: the page, cached models, reports)'))
     database: str = Field(examples=["ok"], description='"ok", or why it cannot answer')
+    jobs: str = Field(default="ok", examples=["ok"],
+                      description='"ok", or what keeps derivations from running')
 
 
 class ArmSummary(BaseModel):

@@ -239,7 +239,7 @@ def test_the_api_through_nginx(deployment: Deployment) -> None:
     print(f"deployment up in {deployment.started_seconds:.1f} s "
           f"(load average {os.getloadavg()[0]:.1f})")
     with deployment.client() as client:
-        assert client.get("/api/health").json() == {"status": "ok", "database": "ok"}
+        assert client.get("/api/health").json() == {"status": "ok", "database": "ok", "jobs": "ok"}
         names = [arm["name"] for arm in client.get("/api/arms").json()]
         assert {"stanford", "puma560", "iiwa7"} <= set(names)
         page = client.get("/")

@@ -67,23 +67,32 @@ def start_server(data_dir: Path | str, port: int, **environment: str) -> subproc
     raise RuntimeError("the server did not start")
 
 
-def start_rq_worker(redis_url: str) -> subprocess.Popen:
+def start_rq_worker(redis_url: str, log: Path | None = None,
+                    functions: list[str] | None = None) -> subprocess.Popen:
     """One ``termscope worker`` on ``redis_url`` in its own process group, returned once it is
-    registered with RQ (RuntimeError with its stderr if it exits or does not register)."""
+    registered with RQ (RuntimeError with its stderr if it exits or does not register). With
+    ``log`` its output goes there (a pipe nobody reads fills up and blocks a chatty worker);
+    with ``functions`` it is ``app.web.queue.run_worker`` running those functions instead of
+    the registered tasks (a test's slow job)."""
     import redis
     from rq import Worker
 
     env = {**os.environ, "TERMSCOPE_REDIS_URL": redis_url,
            "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
-    process = subprocess.Popen([sys.executable, "-m", "app.cli", "worker"], cwd=ROOT, env=env,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                               start_new_session=True)
+    output = open(log, "wb") if log is not None else None  # noqa: SIM115 (the process's)
+    command = [sys.executable, "-m", "app.cli", "worker"] if functions is None else [
+        sys.executable, "-c", "import sys; from app.web.queue import run_worker; "
+        f"run_worker(sys.argv[1], functions={functions!r})", redis_url]
+    process = subprocess.Popen(command, cwd=ROOT, env=env,
+                               stdout=output or subprocess.DEVNULL,
+                               stderr=output or subprocess.PIPE, start_new_session=True)
     deadline = time.monotonic() + 60
     with redis.Redis.from_url(redis_url) as connection:
         while not any(worker.pid == process.pid for worker in
                       Worker.all(connection=connection)):
             if process.poll() is not None:
-                raise RuntimeError(f"termscope worker exited: {process.stderr.read().decode()}")
+                said = log.read_text() if log is not None else process.stderr.read().decode()
+                raise RuntimeError(f"termscope worker exited: {said}")
             if time.monotonic() > deadline:
                 os.killpg(process.pid, signal.SIGKILL)
                 raise RuntimeError("termscope worker did not register with RQ in 60 s")

@@ -22,7 +22,7 @@ from .helpers import QUINTIC
 
 
 def test_health_and_arm_library(client):
-    assert client.get("/api/health").json() == {"status": "ok", "database": "ok"}
+    assert client.get("/api/health").json() == {"status": "ok", "database": "ok", "jobs": "ok"}
     arms = client.get("/api/arms").json()
     assert [a["name"] for a in arms] == library_arms()
     stanford = next(a for a in arms if a["name"] == "stanford")

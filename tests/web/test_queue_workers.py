@@ -182,7 +182,10 @@ def test_a_queue_that_cannot_run_the_job_answers_503(tmp_path, redis_server, red
         redis_server.kill()
         answer = client.post("/api/zeros", json={"arm": "planar_3r"})
         assert answer.status_code == 503 and "job queue" in answer.json()["detail"]
-        assert client.get("/api/health").status_code == 200  # the server serves on
+        health = client.get("/api/health")  # the server serves on, and says what is wrong
+        assert health.status_code == 200 and health.json()["status"] == "degraded"
+        assert "Redis does not answer" in health.json()["jobs"]
+        assert client.get("/api/arms").status_code == 200
 
 
 # -- code generation on the workers; a worker killed mid-job -----------------------------------
@@ -293,13 +296,15 @@ def test_what_the_worker_runs_answers_failures_as_data():
     assert set(failed) == {"error"} and failed["error"].startswith("ValueError: not a ")
 
 
-def test_a_live_worker_busy_longer_than_dead_after_is_not_taken_for_dead(redis_url, worker,
+def test_a_live_worker_busy_longer_than_dead_after_is_not_taken_for_dead(redis_url,
                                                                          monkeypatch):
     """Its heartbeat goes on while the work horse works: a job of DEAD_AFTER + 3 s (the
-    worker runs ``time.sleep``: the same length on any machine) runs to its end on its
-    worker, neither retried nor failed as unavailable."""
+    worker runs ``time.sleep``, allowed on this test's own worker: the same length on any
+    machine) runs to its end on its worker, neither retried nor failed as unavailable."""
     from app.web import queue_tasks
     from app.web.queue_tasks import RemoteTask
+
+    worker = start_rq_worker(redis_url, functions=["time.sleep"])
 
     monkeypatch.setitem(queue_tasks.REMOTE, "sleep", RemoteTask(
         "time.sleep", lambda seconds: seconds, lambda payload, answer: answer))
@@ -314,3 +319,4 @@ def test_a_live_worker_busy_longer_than_dead_after_is_not_taken_for_dead(redis_u
         assert _remote(redis_url, job.id).get_status() == JobStatus.FINISHED
     finally:
         pool.stop()
+        kill_rq_worker(worker)

@@ -12,7 +12,7 @@ from app.dynamics.arm import Arm, ArmError
 from app.dynamics.errors import FieldError
 from app.dynamics.parameters import structure_key
 from app.urdf import urdf_arm
-from app.web.deps import StoreDep, library_arm, resolve_arm
+from app.web.deps import PoolDep, StoreDep, library_arm, resolve_arm
 from app.web.errors import storage_reason
 from app.web.schemas import ArmRequest, ArmSummary, Health, Message, UrdfImport, Validity
 
@@ -21,15 +21,19 @@ router = APIRouter(tags=["arms"])
 
 @router.get("/api/health", response_model=Health, responses={503: {"model": Health,
                                              "description": "the database cannot answer"}})
-async def health(store: StoreDep) -> Response:
-    """ok, or 503 naming what fails (the report database: a full disk, a damaged file)."""
+async def health(store: StoreDep, pool: PoolDep) -> Response:
+    """ok; 503 naming what fails in the report database (a full disk, a damaged file); 200
+    "degraded" naming what keeps derivations from running (a stopped dispatcher; the queue's
+    Redis away, no worker registered) while everything else serves."""
     try:
         await run_in_threadpool(store.ping)
+        database = "ok"
     except DBAPIError as error:
-        return JSONResponse(Health(status="unavailable",
-                                   database=storage_reason(error)).model_dump(),
-                            status_code=503)
-    return JSONResponse(Health(status="ok", database="ok").model_dump())
+        database = storage_reason(error)
+    jobs = await run_in_threadpool(pool.health)
+    status = "unavailable" if database != "ok" else "degraded" if jobs != "ok" else "ok"
+    return JSONResponse(Health(status=status, database=database, jobs=jobs).model_dump(),
+                        status_code=503 if status == "unavailable" else 200)
 
 
 @router.get("/api/arms")
