@@ -134,6 +134,8 @@ class PolynomialForces:
         self._length = np.flatnonzero(kinds == "length")
         self._m = len(variables)
         self._inputs = np.empty((1, self._m + 3 * n))
+        self.symbols = basis.symbols + qd + qdd + sign_symbols(n)
+        self.polynomials = list(simplified.polynomials)
 
     def __call__(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         m, n, row = self._m, self.n, self._inputs[0]
@@ -145,6 +147,58 @@ class PolynomialForces:
         row[m + n: m + 2 * n] = qdd
         row[m + 2 * n:] = np.sign(qd)
         return np.asarray(self._function(self._inputs)).reshape(-1)
+
+
+class StackedForces:
+    """Several :class:`PolynomialForces`, each at its own state, in one compiled routine (the
+    symbols of model k renamed ``<name>_m<k>``): a sweep of models simulated in lockstep
+    evaluates all its simplified controllers in one call a stage."""
+
+    def __init__(self, parts: Sequence[PolynomialForces]) -> None:
+        n = self.n = parts[0].n
+        self.count = len(parts)
+        inputs: list[se.Symbol] = []
+        outputs: list[se.Basic] = []
+        for k, part in enumerate(parts):
+            renamed = {symbol: se.Symbol(f"{symbol}_m{k}") for symbol in part.symbols}
+            inputs += [renamed[symbol] for symbol in part.symbols]
+            outputs += [se.sympify(p).xreplace(renamed) for p in part.polynomials]
+        self._function = _compile(inputs, outputs)
+        arguments = sum(part._m for part in parts)
+        self._sums = np.zeros((arguments, self.count * n))
+        self._offsets = np.concatenate([part._offsets for part in parts])
+        where = {"sin": ([], []), "cos": ([], []), "length": ([], [])}  # (row, argument)
+        rates = np.empty((3, self.count, n), dtype=int)  # row positions of q̇, q̈, sign(q̇)
+        row = argument = 0
+        for k, part in enumerate(parts):
+            self._sums[argument: argument + part._m, k * n: (k + 1) * n] = part._sums
+            for kind, indices in (("sin", part._sin), ("cos", part._cos),
+                                  ("length", part._length)):
+                where[kind][0].extend(row + indices)
+                where[kind][1].extend(argument + indices)
+            for r in range(3):
+                rates[r, k] = row + part._m + r * n + np.arange(n)
+            row += part._m + 3 * n
+            argument += part._m
+        self._where = {kind: (np.array(rows, dtype=int), np.array(args, dtype=int))
+                       for kind, (rows, args) in where.items()}
+        self._rates = rates
+        self._inputs = np.empty((1, row))
+
+    def __call__(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """F̂ of model k at (q[k], q̇[k], q̈[k]), each (K, n) → (K, n)."""
+        row = self._inputs[0]
+        arguments = self._sums @ q.reshape(-1) + self._offsets
+        rows, args = self._where["sin"]
+        row[rows] = np.sin(arguments[args])
+        rows, args = self._where["cos"]
+        row[rows] = np.cos(arguments[args])
+        rows, args = self._where["length"]
+        row[rows] = arguments[args]
+        row[self._rates[0]] = qd
+        row[self._rates[1]] = qdd
+        row[self._rates[2]] = np.sign(qd)
+        return np.asarray(self._function(self._inputs)).reshape(self.count, self.n)
 
 
 def _ops(program) -> dict[str, int]:
@@ -445,6 +499,7 @@ class Simulation:
     steps: int
     limits: np.ndarray
     run: Run
+    warnings: tuple[str, ...] = ()
 
     @property
     def error(self) -> np.ndarray:
@@ -469,11 +524,27 @@ class Simulation:
                                 for x, c in zip(self.run.peak_demand, self.run.clipped)],
                 "of": self.run.evaluations},
         }
+        if self.warnings:
+            result["warnings"] = list(self.warnings)
         if series:
             result = {"t": self.t.tolist(), "q": self.q.tolist(),
                       "q_desired": self.q_desired.tolist(), "tau": self.tau.tolist(),
                       **result}
         return result
+
+
+def feedback_warnings(law: Law, inertia: np.ndarray) -> tuple[str, ...]:
+    """A joint whose controller model has no inertia m̂_i at the start pose gets no feedback
+    there: computed torque multiplies K_p e + K_d ė by M̂, the PD laws' gains are ω_n² m̂_i.
+    A simplified model drops a q̈_i term that is small beside F_i's peak (a wrist's inertia
+    beside its gravity load), or that the samples never excite (a joint the motion holds
+    still)."""
+    scale = float(np.abs(inertia).max()) if len(inertia) else 0.0
+    return tuple(
+        f"joint {i + 1}: the controller's model has no inertia at the start pose (M_ii = "
+        f"{value:.3g}: its qdd_{i + 1} terms there were dropped as insignificant in "
+        f"F_{i + 1}), so {law} gives the joint no feedback there"
+        for i, value in enumerate(inertia) if value <= 1e-9 * scale)
 
 
 def check_gains(omega: float, zeta: float) -> None:
@@ -502,7 +573,132 @@ def simulate(model: DerivedModel, desired: Trajectory, step: float, steps: int, 
     run = integrate(plant, torque, q0, v0, step, steps, limits)
     points = slice(0, 2 * steps + 1, 2)
     return Simulation(desired.t[points], run.q, desired.q[points], run.tau, law, controller,
-                      {"omega": omega, "zeta": zeta, **gains}, step, steps, limits, run)
+                      {"omega": omega, "zeta": zeta, **gains}, step, steps, limits, run,
+                      feedback_warnings(law, inertia))
+
+
+# --------------------------------------------------------------------------- models in lockstep
+
+
+ManyTorque = Callable[[int, np.ndarray, np.ndarray, tuple], np.ndarray]
+"""τ of K runs (half-step index, q (K, n), q̇ (K, n), the plant's batched terms) → (K, n)."""
+
+
+def integrate_many(plant: StateDynamics, torque: ManyTorque, q0: np.ndarray, qd0: np.ndarray,
+                   step: float, steps: int, limits: np.ndarray) -> list[Run]:
+    """:func:`integrate` of K runs in lockstep (q0, q̇0 (K, n)): the plant's M and h of all K
+    states in one call a stage (``StateDynamics.terms_many``), one batched solve."""
+    count, n = q0.shape
+    q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
+    out_q, out_qd, out_tau = (np.empty((steps + 1, count, n)) for _ in range(3))
+    clipped = np.zeros((count, n), dtype=int)
+    peak = np.zeros((count, n))
+    bound = np.asarray(limits, float)
+    clipping = bool(np.isfinite(bound).any())
+    half = step / 2
+
+    def stage(index: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        nonlocal peak
+        terms = plant.terms_many(q, qd)
+        tau = torque(index, q, qd, terms)
+        if clipping:
+            over = np.abs(tau) > bound
+            if over.any():
+                clipped[over] += 1
+                peak = np.maximum(peak, np.where(over, np.abs(tau), 0.0))
+                tau = np.clip(tau, -bound, bound)
+        return np.linalg.solve(terms[0], (tau - terms[1])[..., None])[..., 0], tau
+
+    for k in range(steps):
+        out_q[k], out_qd[k] = q, qd
+        a1, out_tau[k] = stage(2 * k, q, qd)
+        v2 = qd + half * a1
+        a2, _ = stage(2 * k + 1, q + half * qd, v2)
+        v3 = qd + half * a2
+        a3, _ = stage(2 * k + 1, q + half * v2, v3)
+        v4 = qd + step * a3
+        a4, _ = stage(2 * k + 2, q + step * v3, v4)
+        q = q + (step / 6) * (qd + 2 * v2 + 2 * v3 + v4)
+        qd = qd + (step / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
+    out_q[steps], out_qd[steps] = q, qd
+    _, out_tau[steps] = stage(2 * steps, q, qd)
+    return [Run(out_q[:, r], out_qd[:, r], out_tau[:, r], clipped[r], peak[r], 4 * steps + 1)
+            for r in range(count)]
+
+
+class _ManyForces:
+    """F̂ of K controller models at K states: the plant's own (shared rows), the simplified
+    ones stacked in one routine, any other one by one."""
+
+    def __init__(self, controllers: Sequence[ControllerModel]) -> None:
+        self.count = len(controllers)
+        self.shared = [k for k, c in enumerate(controllers) if c.forces is None]
+        self.stacked_rows = [k for k, c in enumerate(controllers)
+                             if isinstance(c.forces, PolynomialForces)]
+        self.stacked = (StackedForces([controllers[k].forces for k in self.stacked_rows])
+                        if self.stacked_rows else None)
+        self.others = [(k, c.forces) for k, c in enumerate(controllers)
+                       if c.forces is not None and k not in self.stacked_rows]
+
+    def __call__(self, q, qd, qdd, terms, *, gravity: bool = False) -> np.ndarray:
+        """F̂_k(q_k, q̇_k, q̈_k), or F̂_k(q_k, 0, 0) with ``gravity``."""
+        out = np.empty_like(q)
+        if gravity:
+            qd = qdd = np.zeros_like(q)
+        if self.shared:
+            rows = self.shared
+            M, h, g = terms
+            out[rows] = g[rows] if gravity else (
+                np.einsum("kij,kj->ki", M[rows], qdd[rows]) + h[rows])
+        if self.stacked is not None:
+            rows = self.stacked_rows
+            out[rows] = self.stacked(q[rows], qd[rows], qdd[rows])
+        for k, forces in self.others:
+            out[k] = forces(q[k], qd[k], qdd[k])
+        return out
+
+
+def simulate_many(model: DerivedModel, desired: Trajectory, step: float, steps: int,
+                  controllers: Sequence[ControllerModel], *, law: Law = "computed-torque",
+                  omega: float = OMEGA, zeta: float = ZETA, limits: np.ndarray | None = None,
+                  plant: StateDynamics | None = None) -> list[Simulation]:
+    """:func:`simulate` of several controller models on the same plant and motion, run in
+    lockstep (the same result as one by one, in a fraction of the time)."""
+    if law not in LAWS:
+        raise SimulationError(("controller",), f"one of {', '.join(LAWS)}")
+    check_gains(omega, zeta)
+    plant = plant or StateDynamics(model)
+    limits = check_limits(model.n, None if limits is None else limits)
+    count = len(controllers)
+    q0, v0 = desired.q[0], desired.qd[0]
+    inertia = np.array([_diagonal_inertia(plant, c, q0) for c in controllers])
+    forces = _ManyForces(controllers)
+    qd_, vd_, ad_ = desired.q, desired.qd, desired.qdd
+    kp, kd = omega**2, 2 * zeta * omega
+    kp_i, kd_i = kp * inertia, kd * inertia
+    if law == "computed-torque":
+        def torque(i: int, q, qd, terms) -> np.ndarray:
+            return forces(q, qd, ad_[i] + kd * (vd_[i] - qd) + kp * (qd_[i] - q), terms)
+    elif law == "pd":
+        def torque(i: int, q, qd, terms) -> np.ndarray:
+            return kp_i * (qd_[i] - q) + kd_i * (vd_[i] - qd)
+    else:
+        def torque(i: int, q, qd, terms) -> np.ndarray:
+            return (kp_i * (qd_[i] - q) + kd_i * (vd_[i] - qd)
+                    + forces(q, qd, qd, terms, gravity=True))
+    runs = integrate_many(plant, torque, np.repeat(q0[None], count, axis=0),
+                          np.repeat(v0[None], count, axis=0), step, steps, limits)
+    points = slice(0, 2 * steps + 1, 2)
+    simulations = []
+    for k, (controller, run) in enumerate(zip(controllers, runs)):
+        # a run that diverged keeps its non-finite states (its errors are inf or nan); the
+        # others are not stopped for it
+        _, gains = control_law(law, controller, desired, omega, zeta, inertia[k])
+        simulations.append(Simulation(desired.t[points], run.q, desired.q[points], run.tau,
+                                      law, controller, {"omega": omega, "zeta": zeta, **gains},
+                                      step, steps, limits, run,
+                                      feedback_warnings(law, inertia[k])))
+    return simulations
 
 
 # --------------------------------------------------------------------------- orchestration
@@ -555,8 +751,9 @@ def run_simulation(arm: Arm, motion: Any, *, law: Law = "computed-torque",
                       omega=omega, zeta=zeta, limits=bound).as_dict(series=series)
     result["model"]["chosen_on"] = ("workspace" if workspace is not None
                                     else f"the motion ({len(samples.t)} samples)")
-    if desired.warnings:
-        result["warnings"] = list(desired.warnings)
+    warnings = list(desired.warnings) + result.get("warnings", [])
+    if warnings:
+        result["warnings"] = warnings
     return result
 
 
@@ -567,7 +764,8 @@ def tradeoff(arm: Arm, motion: Any, thresholds: Sequence[float], *,
     cheaper generated form), then the model simplified at each ε of ``thresholds`` along
     the motion, each tracking ``motion`` on the exact plant with the arm's torque limits.
     One row per model: ε (None: exact), mul, add, trig, max and RMS tracking error (the
-    largest over the joints), clipped stages."""
+    largest over the joints; inf: diverged), clipped stages, joints without feedback at the
+    start (:func:`feedback_warnings`)."""
     desired, taken, steps = desired_motion(arm, motion, step)
     model = derive(arm, "numeric")
     samples = sample_motion(arm, motion)
@@ -576,11 +774,15 @@ def tradeoff(arm: Arm, motion: Any, thresholds: Sequence[float], *,
     rows = []
     models = [exact_controller(model)] + [threshold_controller(model, samples, eps)
                                           for eps in thresholds]
-    for controller in models:
-        sim = simulate(model, desired, taken, steps, law=law, controller=controller,
-                       omega=omega, zeta=zeta, limits=limits, plant=plant)
+    for controller, sim in zip(models, simulate_many(
+            model, desired, taken, steps, models, law=law, omega=omega, zeta=zeta,
+            limits=limits, plant=plant)):
         errors = sim.tracking_error()
+        finite = np.isfinite(sim.q).all()
         rows.append({"threshold": controller.details.get("threshold"), **controller.ops,
-                     "form": controller.details.get("form"), "max": max(errors["max"]),
-                     "rms": max(errors["rms"]), "clipped": int(sim.run.clipped.sum())})
+                     "form": controller.details.get("form"),
+                     "max": max(errors["max"]) if finite else math.inf,
+                     "rms": max(errors["rms"]) if finite else math.inf,
+                     "clipped": int(sim.run.clipped.sum()),
+                     "no_feedback": len(sim.warnings)})
     return rows

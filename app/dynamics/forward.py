@@ -97,53 +97,64 @@ class StateDynamics:
         self._inputs[0, width:] = parameters
         variables = model.params.variables
         self._offsets = np.array([v.offset for v in variables], dtype=float)
-        columns = np.cumsum([0] + [2 if v.type == "R" else 1 for v in variables])[:-1]
-        revolute = np.array([v.type == "R" for v in variables], dtype=bool)
-        self._revolute = np.flatnonzero(revolute)
-        self._prismatic = np.flatnonzero(~revolute)
-        self._sin_columns = columns[revolute]
-        self._cos_columns = columns[revolute] + 1
-        self._length_columns = columns[~revolute]
+        # each input column from [sin(θ) | cos(θ) | θ] of the n joint values θ = q + offset:
+        # S_i, C_i for a revolute joint, d_i for a prismatic one (evaluate.joint_variables)
+        source = []
+        for index, v in enumerate(variables):
+            source += [index, n + index] if v.type == "R" else [2 * n + index]
+        self._source = np.array(source, dtype=int)
+        self._width = width
         keys_ij, keys_ijk = output_keys(n)
-        ij = np.array(keys_ij, dtype=int) - 1
-        self._upper = ij[:, 0] * n + ij[:, 1]  # flat indices of M for each D_ij, i ≤ j
-        self._lower = ij[:, 1] * n + ij[:, 0]
         self._count_ij = len(keys_ij)
         self._count_ijk = len(keys_ijk)
-        pairs = [(j, k) for j in range(n) for k in range(j, n)]  # the order within each i
-        self._pair_j = np.array([j for j, _ in pairs], dtype=int)
-        self._pair_k = np.array([k for _, k in pairs], dtype=int)
-        self._pair_weight = np.array([1.0 if j == k else 2.0 for j, k in pairs])
-        self._pairs = len(pairs)
+        # M (flat, n²) = D_ij (i ≤ j) @ scatter + diag(J_a): each D_ij to (i, j) and (j, i)
+        self._scatter = np.zeros((len(keys_ij), n * n))
+        for row, (i, j) in enumerate(keys_ij):
+            self._scatter[row, (i - 1) * n + (j - 1)] = 1.0
+            self._scatter[row, (j - 1) * n + (i - 1)] = 1.0
         inertia, self._viscous, self._coulomb = _drive(model)
         self._armature = np.zeros(n * n)
         self._armature[np.arange(n) * (n + 1)] = inertia
+        # the rates of each i's D_ijk (j ≤ k, in output_keys' order): q̇_j q̇_k, twice j < k
+        pairs = [(j, k) for j in range(n) for k in range(j, n)]
+        self._pairs = len(pairs)
+        self._pair_matrix = np.zeros((n * n, len(pairs)))
+        for column, (j, k) in enumerate(pairs):
+            self._pair_matrix[j * n + k, column] = 1.0 if j == k else 2.0
+        self._many: dict[int, np.ndarray] = {}  # input buffers of terms_many, by K
 
-    def _outputs(self, q: np.ndarray) -> np.ndarray:
-        inputs = self._inputs
+    def _terms(self, inputs: np.ndarray, q: np.ndarray, qd: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """M (..., n, n), h (..., n), gravity (..., n) at q, q̇ (..., n): one state (1-D) or
+        K states ((K, n), ``inputs`` (K, columns))."""
+        n = self.n
         angles = q + self._offsets
-        if len(self._revolute):
-            revolute = angles[self._revolute]
-            inputs[0, self._sin_columns] = np.sin(revolute)
-            inputs[0, self._cos_columns] = np.cos(revolute)
-        if len(self._prismatic):
-            inputs[0, self._length_columns] = angles[self._prismatic]
-        return np.asarray(self._function(inputs)).reshape(-1)
+        values = np.concatenate((np.sin(angles), np.cos(angles), angles), axis=-1)
+        inputs[:, : self._width] = values[..., self._source]
+        flat = np.asarray(self._function(inputs)).reshape(*q.shape[:-1], -1)
+        M = flat[..., : self._count_ij] @ self._scatter + self._armature
+        end = self._count_ij + self._count_ijk
+        gravity = flat[..., end:]
+        outer = (qd[..., :, None] * qd[..., None, :]).reshape(*q.shape[:-1], n * n)
+        rates = outer @ self._pair_matrix
+        coriolis = np.matmul(flat[..., self._count_ij: end].reshape(
+            *q.shape[:-1], n, self._pairs), rates[..., None])[..., 0]
+        h = coriolis + gravity + self._viscous * qd + self._coulomb * np.sign(qd)
+        return M.reshape(*q.shape[:-1], n, n), h, gravity
 
     def terms(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(M (n, n) with J_a, h (n,) with friction, gravity D_i (n,)) at one state."""
-        n = self.n
-        flat = self._outputs(q)
-        values_ij = flat[: self._count_ij]
-        M = self._armature.copy()
-        M[self._upper] += values_ij
-        M[self._lower] = M[self._upper]
-        end = self._count_ij + self._count_ijk
-        gravity = flat[end:]
-        rates = qd[self._pair_j] * qd[self._pair_k] * self._pair_weight
-        h = (flat[self._count_ij: end].reshape(n, self._pairs) @ rates + gravity
-             + self._viscous * qd + self._coulomb * np.sign(qd))
-        return M.reshape(n, n), h, gravity
+        return self._terms(self._inputs, q, qd)
+
+    def terms_many(self, q: np.ndarray, qd: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`terms` at K states at once (q, q̇ (K, n)): M (K, n, n), h (K, n), gravity
+        (K, n); one call of the compiled routine for all K (a sweep of models in lockstep)."""
+        count = len(q)
+        inputs = self._many.get(count)
+        if inputs is None:
+            inputs = self._many[count] = np.repeat(self._inputs, count, axis=0)
+        return self._terms(inputs, q, qd)
 
     def acceleration(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """q̈ (n,) at one state under joint forces τ (n,)."""

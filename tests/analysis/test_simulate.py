@@ -28,10 +28,12 @@ from app.analysis.simulate import (
     SimulationError,
     arm_torque_limits,
     desired_motion,
+    exact_controller,
     integrate,
     perturbed_arm,
     perturbed_controller,
     simulate,
+    simulate_many,
     threshold_controller,
     tradeoff,
 )
@@ -277,3 +279,39 @@ def test_cli_simulate_one_model_option(capsys, motion_file: Path) -> None:
               "--perturb", "5"])
     assert caught.value.code == 2
     assert "not allowed with" in capsys.readouterr().err
+
+
+def test_models_in_lockstep_equal_one_by_one(puma) -> None:
+    """simulate_many (one plant call and one stacked controller call a stage for all models)
+    gives each model's run as simulate does alone, for every law."""
+    arm, model, desired, step, _ = puma
+    samples = sample_motion(arm, PUMA_MOTION)
+    controllers = [exact_controller(model, counts=False),
+                   threshold_controller(model, samples, 0.01, counts=False),
+                   threshold_controller(model, samples, 0.1, counts=False),
+                   perturbed_controller(arm, 10.0, counts=False)]
+    limits = np.array([30.0, 80.0, 30.0, 5.0, 5.0, 5.0])  # some clipping
+    for law in ("computed-torque", "pd-gravity", "pd"):
+        together = simulate_many(model, desired, step, 300, controllers, law=law,
+                                 limits=limits)
+        for controller, run in zip(controllers, together):
+            alone = simulate(model, desired, step, 300, law=law, controller=controller,
+                             limits=limits)
+            assert np.abs(run.q - alone.q).max() < 1e-12
+            assert np.abs(run.tau - alone.tau).max() < 1e-9
+            assert (run.run.clipped == alone.run.clipped).all()
+
+
+def test_a_joint_without_model_inertia_is_warned_of() -> None:
+    """The paper's Stanford motion home → reach holds joints 4 and 6 still: the model
+    simplified along it drops their q̈ terms, so computed torque (M̂ times the PD terms)
+    gives them no feedback, and the result says so; the exact model has none to say."""
+    arm = load_arm("stanford")
+    model = derive(arm, "numeric")
+    motion = {"type": "quintic", "from": "home", "to": "reach", "duration": 1}
+    desired, step, steps = desired_motion(arm, motion, STEP)
+    controller = threshold_controller(model, sample_motion(arm, motion), 0.01, counts=False)
+    sim = simulate(model, desired, step, steps, controller=controller)
+    assert [w.split(":")[0] for w in sim.warnings] == ["joint 4", "joint 6"]
+    assert "warnings" in sim.as_dict(series=False)
+    assert not simulate(model, desired, step, steps).warnings
