@@ -225,6 +225,16 @@ def motion_file(tmp_path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow  # ~10 threshold models tried (choose.py)
+def test_cli_simulate_error_along_the_motion(capsys, motion_file: Path) -> None:
+    status, out, _ = _run(capsys, "simulate", "puma560", "--motion", str(motion_file),
+                          "--error", "0.01", "--json", "--summary")
+    assert status == 0
+    model = json.loads(out)["model"]
+    assert model["kind"] == "error" and model["target"] == 0.01 and model["worst"] <= 0.01
+    assert model["chosen_on"] == "the motion (500 samples)" and 0 < model["threshold"] < 1
+
+
 def test_cli_simulate_json(capsys, motion_file: Path) -> None:
     status, out, _ = _run(capsys, "simulate", "puma560", "--motion", str(motion_file),
                           "--threshold", "0.05", "--json")
@@ -315,3 +325,17 @@ def test_a_joint_without_model_inertia_is_warned_of() -> None:
     assert [w.split(":")[0] for w in sim.warnings] == ["joint 4", "joint 6"]
     assert "warnings" in sim.as_dict(series=False)
     assert not simulate(model, desired, step, steps).warnings
+
+
+def test_cli_simulate_model_chosen_on_the_workspace(capsys, tmp_path: Path) -> None:
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps({"type": "quintic", "from": "home", "to": "reach",
+                                "duration": 0.5}))
+    status, out, _ = _run(capsys, "simulate", "stanford", "--motion", str(path),
+                          "--threshold", "0.05", "--workspace", "--json", "--summary")
+    assert status == 0
+    result = json.loads(out)
+    assert "t" not in result  # --summary: no series
+    model = result["model"]
+    assert model["kind"] == "threshold" and model["chosen_on"] == "workspace"
+    assert result["torque_limit"]["limits"] == [None] * 6  # the Stanford file has none
