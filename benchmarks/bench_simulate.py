@@ -15,7 +15,9 @@ then simulated) ≤ 10 s. The reference measured in the same run is the same pla
 controller as a Python loop over Pinocchio's ``aba`` (the plant, friction taken off τ) and
 ``rnea`` (the computed torque, friction added), RK4 alike: Pinocchio's C++ per call, Python
 around it, so the ratio says what our evaluation costs beside a compiled library's whatever
-the machine's load. The two runs' trajectories are compared too (same plant, same law).
+the machine's load. The two runs' trajectories are compared too (same plant, same law). The
+sweep's CPU time (this process's) is printed beside its wall time: on a shared machine under
+load the wall time is the CPU time plus the wait for a core.
 """
 
 from __future__ import annotations
@@ -128,13 +130,14 @@ def main() -> bool:
     print(f"  the same closed loop both ways: max |q - q_pinocchio| = "
           f"{np.abs(sim.q - pin_q).max():.2g} rad; exact tracking error "
           f"{max(sim.tracking_error()['max']):.2g} rad")
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     rows = tradeoff(arm, PUMA_MOTION, THRESHOLDS)
-    sweep = time.perf_counter() - start
+    sweep, sweep_cpu = time.perf_counter() - start, time.process_time() - cpu
     ok_sweep = sweep <= GOAL_SWEEP
     print(f"  sweep of {len(rows)} models (exact + {len(THRESHOLDS)} thresholds, each "
-          f"simplified along the motion, its code generated, simulated): {sweep:.1f} s | goal "
-          f"<= {GOAL_SWEEP:g} s: {verdict(ok_sweep)}")
+          f"simplified along the motion, its code generated for the counts, all simulated in "
+          f"lockstep): {sweep:.1f} s wall, {sweep_cpu:.1f} s cpu | goal <= {GOAL_SWEEP:g} s: "
+          f"wall {verdict(ok_sweep)}, cpu {verdict(sweep_cpu <= GOAL_SWEEP)}")
     print("trade-off: tracking error against the controller model's operations (computed "
           "torque, the model simplified along the motion's 500 samples, exact plant):")
     _table("PUMA 560 (quintic above, torque limits of the arm file)", rows)
