@@ -19,6 +19,7 @@ from app.dynamics.arm import Arm
 from app.dynamics.base_parameters import base_parameters
 from app.dynamics.errors import FieldError
 from app.dynamics.regressor import DRIVES, check_drives
+from app.dynamics.regrouping import regrouping_relations, relations_rank
 
 
 class RegressorInputError(FieldError):
@@ -53,7 +54,11 @@ def add_codegen_options(parser: argparse.ArgumentParser) -> None:
 
 def regressor_answer(arm: Arm, drives: str = "arm") -> dict[str, Any]:
     """``termscope regressor``'s answer for ``arm``."""
-    return {"arm": arm.name, **base_parameters(arm, check_drives(drives)).as_dict()}  # type: ignore[arg-type]
+    result = base_parameters(arm, check_drives(drives))  # type: ignore[arg-type]
+    explained = relations_rank(regrouping_relations(arm, result.drives))  # type: ignore[arg-type]
+    return {"arm": arm.name, **result.as_dict(),
+            "regrouping_rules": {"explained": explained,
+                                 "null_space": len(result.standard) - result.count}}
 
 
 def cmd_regressor(args: argparse.Namespace) -> dict[str, Any]:
@@ -84,6 +89,12 @@ def print_regressor(result: dict[str, Any]) -> None:
                        ("only in combinations", "only_in_combinations"),
                        ("unidentifiable (no effect)", "unidentifiable")):
         print(f"{label} ({len(ident[key])}): {', '.join(ident[key]) or '-'}")
+    rules = result["regrouping_rules"]
+    print(f"Khalil's closed-form rules account for {rules['explained']} of the "
+          f"{rules['null_space']} combinations without effect (the rest: special geometry, "
+          "found by the QR)" if rules["explained"] < rules["null_space"] else
+          f"Khalil's closed-form rules account for all {rules['null_space']} combinations "
+          "without effect")
     print("base parameters (= expression; value for this arm):")
     for entry in result["base"]:
         print(f"  {entry['name']} = {entry['expression']}   [{entry['value']:.6g}]")

@@ -36,6 +36,8 @@ def test_regressor_json(capsys, arm: str, drives: str, count: int) -> None:
         assert entry["value"] == pytest.approx(sum(
             k * answer["standard_values"][name] for name, k in entry["coefficients"].items()),
             abs=1e-12)
+    assert answer["regrouping_rules"] == {"explained": len(answer["standard"]) - count,
+                                          "null_space": len(answer["standard"]) - count}
     ident = answer["identifiable"]
     assert sorted(ident["alone"] + ident["only_in_combinations"] + ident["unidentifiable"]) \
         == sorted(answer["standard"])
