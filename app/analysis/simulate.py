@@ -374,19 +374,20 @@ def integrate(plant: StateDynamics, torque: Torque, q0: np.ndarray, qd0: np.ndar
                 tau = np.clip(tau, -bound, bound)
         return solve(terms[0], tau - terms[1]), tau
 
-    for k in range(steps):
-        out_q[k], out_qd[k] = q, qd
-        a1, out_tau[k] = stage(2 * k, q, qd)
-        v2 = qd + half * a1
-        a2, _ = stage(2 * k + 1, q + half * qd, v2)
-        v3 = qd + half * a2
-        a3, _ = stage(2 * k + 1, q + half * v2, v3)
-        v4 = qd + step * a3
-        a4, _ = stage(2 * k + 2, q + step * v3, v4)
-        q = q + (step / 6) * (qd + 2 * v2 + 2 * v3 + v4)
-        qd = qd + (step / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
-    out_q[steps], out_qd[steps] = q, qd
-    _, out_tau[steps] = stage(2 * steps, q, qd)
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverging run: checked after
+        for k in range(steps):
+            out_q[k], out_qd[k] = q, qd
+            a1, out_tau[k] = stage(2 * k, q, qd)
+            v2 = qd + half * a1
+            a2, _ = stage(2 * k + 1, q + half * qd, v2)
+            v3 = qd + half * a2
+            a3, _ = stage(2 * k + 1, q + half * v2, v3)
+            v4 = qd + step * a3
+            a4, _ = stage(2 * k + 2, q + step * v3, v4)
+            q = q + (step / 6) * (qd + 2 * v2 + 2 * v3 + v4)
+            qd = qd + (step / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
+        out_q[steps], out_qd[steps] = q, qd
+        _, out_tau[steps] = stage(2 * steps, q, qd)
     if not np.isfinite(out_q).all():
         raise SimulationError(("step",), "the simulation diverged (states not finite): a "
                                          "smaller --step, or lower gains")
@@ -547,6 +548,20 @@ def feedback_warnings(law: Law, inertia: np.ndarray) -> tuple[str, ...]:
         for i, value in enumerate(inertia) if value <= 1e-9 * scale)
 
 
+RK4_LIMIT = 2.78
+"""RK4's stability limit on the negative real axis, |λ| h (2.83 on the imaginary axis)."""
+
+
+def step_warnings(omega: float, zeta: float, step: float) -> tuple[str, ...]:
+    """The error dynamics' fastest pole, ω_n (ζ + √(ζ² − 1)) (ω_n for ζ < 1), times the step
+    beyond RK4's stability: the run says more about the integrator than about the model."""
+    fastest = omega * (zeta + math.sqrt(max(zeta * zeta - 1.0, 0.0)))
+    if fastest * step <= RK4_LIMIT:
+        return ()
+    return (f"the error dynamics' fastest pole times the step, {fastest * step:.3g}, exceeds "
+            f"RK4's stability limit {RK4_LIMIT}: a smaller --step or a lower --omega",)
+
+
 def check_gains(omega: float, zeta: float) -> None:
     """ω_n and ζ are numbers > 0, or a SimulationError at ``omega`` / ``zeta``."""
     for name, value in (("omega", omega), ("zeta", zeta)):
@@ -574,7 +589,7 @@ def simulate(model: DerivedModel, desired: Trajectory, step: float, steps: int, 
     points = slice(0, 2 * steps + 1, 2)
     return Simulation(desired.t[points], run.q, desired.q[points], run.tau, law, controller,
                       {"omega": omega, "zeta": zeta, **gains}, step, steps, limits, run,
-                      feedback_warnings(law, inertia))
+                      feedback_warnings(law, inertia) + step_warnings(omega, zeta, step))
 
 
 # --------------------------------------------------------------------------- models in lockstep
@@ -609,19 +624,20 @@ def integrate_many(plant: StateDynamics, torque: ManyTorque, q0: np.ndarray, qd0
                 tau = np.clip(tau, -bound, bound)
         return np.linalg.solve(terms[0], (tau - terms[1])[..., None])[..., 0], tau
 
-    for k in range(steps):
-        out_q[k], out_qd[k] = q, qd
-        a1, out_tau[k] = stage(2 * k, q, qd)
-        v2 = qd + half * a1
-        a2, _ = stage(2 * k + 1, q + half * qd, v2)
-        v3 = qd + half * a2
-        a3, _ = stage(2 * k + 1, q + half * v2, v3)
-        v4 = qd + step * a3
-        a4, _ = stage(2 * k + 2, q + step * v3, v4)
-        q = q + (step / 6) * (qd + 2 * v2 + 2 * v3 + v4)
-        qd = qd + (step / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
-    out_q[steps], out_qd[steps] = q, qd
-    _, out_tau[steps] = stage(2 * steps, q, qd)
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverging run: checked after
+        for k in range(steps):
+            out_q[k], out_qd[k] = q, qd
+            a1, out_tau[k] = stage(2 * k, q, qd)
+            v2 = qd + half * a1
+            a2, _ = stage(2 * k + 1, q + half * qd, v2)
+            v3 = qd + half * a2
+            a3, _ = stage(2 * k + 1, q + half * v2, v3)
+            v4 = qd + step * a3
+            a4, _ = stage(2 * k + 2, q + step * v3, v4)
+            q = q + (step / 6) * (qd + 2 * v2 + 2 * v3 + v4)
+            qd = qd + (step / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
+        out_q[steps], out_qd[steps] = q, qd
+        _, out_tau[steps] = stage(2 * steps, q, qd)
     return [Run(out_q[:, r], out_qd[:, r], out_tau[:, r], clipped[r], peak[r], 4 * steps + 1)
             for r in range(count)]
 
@@ -697,7 +713,8 @@ def simulate_many(model: DerivedModel, desired: Trajectory, step: float, steps: 
         simulations.append(Simulation(desired.t[points], run.q, desired.q[points], run.tau,
                                       law, controller, {"omega": omega, "zeta": zeta, **gains},
                                       step, steps, limits, run,
-                                      feedback_warnings(law, inertia[k])))
+                                      feedback_warnings(law, inertia[k])
+                                      + step_warnings(omega, zeta, step)))
     return simulations
 
 

@@ -339,3 +339,11 @@ def test_cli_simulate_model_chosen_on_the_workspace(capsys, tmp_path: Path) -> N
     model = result["model"]
     assert model["kind"] == "threshold" and model["chosen_on"] == "workspace"
     assert result["torque_limit"]["limits"] == [None] * 6  # the Stanford file has none
+
+
+def test_a_step_beyond_rk4s_stability_is_warned_of(puma) -> None:
+    _, model, desired, _, _ = puma
+    coarse, step, _ = desired_motion(load_arm("puma560"), PUMA_MOTION, 0.01)
+    sim = simulate(model, coarse, step, 20, omega=500.0, limits=np.full(6, 50.0))
+    assert any("stability limit" in w for w in sim.warnings)
+    assert not simulate(model, desired, STEP, 20).warnings  # ω_n h = 0.02
