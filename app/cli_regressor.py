@@ -4,7 +4,8 @@
 expressions in the standard parameters and values for the arm, the count, and which standard
 parameters are identifiable alone, only in combinations, or not at all; ``--json`` answers
 ``{"standard": [names], "base": [{"name", "expression", "value", …}], "count": N, …}``.
-``codegen --regressor`` prints the base regressor Y_B(q, q̇, q̈), F = Y_B β
+``codegen --regressor`` prints the base regressor Y_B(q, q̇, q̈), F = Y_B β, and
+``codegen --regrouped`` F with the base parameters as constants
 (``app/analysis/regressor_code.py``). ``app/cli.py`` registers both; bad input is a
 FieldError naming its field, as everywhere in the CLI.
 """
@@ -46,9 +47,14 @@ def add_parsers(sub: Any, add_arm: Any) -> None:
 
 def add_codegen_options(parser: argparse.ArgumentParser) -> None:
     """``codegen``'s ``--regressor`` (and its ``--drives``)."""
-    parser.add_argument("--regressor", action="store_true",
+    parser.add_argument("--regressor", dest="regressor", action="store_const",
+                        const="regressor", default=None,
                         help="the base regressor Y_B(q, qd, qdd), n x N with F = Y_B beta, "
                              "instead of F")
+    parser.add_argument("--regrouped", dest="regressor", action="store_const",
+                        const="regrouped",
+                        help="F with the base parameters as constants (Khalil's regrouping: "
+                             "the fewest operations of the exact F)")
     add_drives(parser)
 
 
@@ -68,14 +74,19 @@ def cmd_regressor(args: argparse.Namespace) -> dict[str, Any]:
 
 def regressor_code_answer(arm: Arm, args: argparse.Namespace) -> dict[str, Any]:
     """``termscope codegen --regressor``'s answer (refusing the options of F's code)."""
-    from app.analysis.regressor_code import generate_regressor  # sympy: at use (cli start-up)
+    from app.analysis.regressor_code import (  # sympy: at use (cli start-up)
+        generate_regressor,
+        generate_regrouped,
+    )
 
+    which = args.regressor  # "regressor" or "regrouped"
     for option in ("function", "threshold", "error"):
         if getattr(args, option, None) is not None:
-            raise RegressorInputError(("regressor",), f"--regressor generates the whole base "
-                                                      f"regressor: give it without --{option}")
-    code = generate_regressor(arm, lang=args.lang, drives=check_drives(args.drives))
-    return code.as_dict()
+            what = "base regressor" if which == "regressor" else "F"
+            raise RegressorInputError((which,), f"--{which} generates the exact {what}: give "
+                                                f"it without --{option}")
+    generate = generate_regressor if which == "regressor" else generate_regrouped
+    return generate(arm, lang=args.lang, drives=check_drives(args.drives)).as_dict()
 
 
 def print_regressor(result: dict[str, Any]) -> None:

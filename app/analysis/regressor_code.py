@@ -8,9 +8,16 @@ recursive Newton–Euler of F (``codegen.rnea_program``): canonical constants, c
 subexpressions shared over all n × N outputs, powers as products, sympy's printers, counted
 with docs/operation-counts.md's rules.
 
-The function takes (q, q̇, q̈) and returns the n × N matrix: NumPy ``(..., n, N)`` (vectorised
-over leading axes), C ``out[n * N]`` row-major (out[i N + b] = Y_B[i][b]), MATLAB an n × N
-matrix. The header lists the base parameters of the columns and the arm's values of them.
+The same pipeline prints F itself with the base parameters as constants (``--regrouped``):
+F = Y π* with π* = β on the parameters B are kept as and 0 on the others, so the recursive
+Newton–Euler run with π* as the links' and drives' parameters computes F, and every
+regrouped-away parameter is an exact zero that costs nothing (Khalil & Kleinfinger 1987:
+the fewest operations of the inverse dynamics).
+
+The regressor function takes (q, q̇, q̈) and returns the n × N matrix: NumPy ``(..., n, N)``
+(vectorised over leading axes), C ``out[n * N]`` row-major (out[i N + b] = Y_B[i][b]),
+MATLAB an n × N matrix. The header lists the base parameters of the columns and the arm's
+values of them.
 """
 
 from __future__ import annotations
@@ -18,11 +25,13 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from types import SimpleNamespace
 
+import numpy as np
 import symengine as se
 
 from app.analysis.basis import joint_basis
 from app.analysis.codegen import RENDERERS, CodegenError, Program, _finish, _topological
 from app.analysis.constants import canonical_constants
+from app.analysis.rnea import LinkConstants, rnea_expressions
 from app.dynamics.arm import Arm
 from app.dynamics.base_parameters import BaseParameters, base_parameters
 from app.dynamics.parameters import arm_parameters
@@ -102,3 +111,74 @@ def generate_regressor(arm: Arm, *, lang: str = "c", drives: Drives = "arm",
         code = code.replace(f"out = zeros({n * width}, 1);", f"out = zeros({n}, {width});")
     return RegressorCode(code, ops.as_dict(), lang, columns, [b.value for b in base.base],
                          (n, width))
+
+
+CHOP = 1e-13
+"""Base-parameter values below this times the largest are round-off of an exact zero (a
+product of inertia of the PUMA's link 3 regrouped to 4e-18): 0 in the constants."""
+
+
+def regrouped_constants(arm: Arm, base: BaseParameters) -> list[LinkConstants]:
+    """π* per joint as Newton–Euler takes it: m, MS, J about the origin (I_o = tr(Σ) 1 − Σ
+    of the second moments Σ), the drive's (J_a, b, f)."""
+    star = np.zeros(len(base.standard))
+    values = base.values
+    largest = float(np.abs(values).max()) if values.size else 0.0
+    star[base.independent] = np.where(np.abs(values) <= CHOP * largest, 0.0, values)
+    by_joint: list[dict[str, float]] = [{} for _ in range(arm.n)]
+    for parameter, value in zip(base.standard, star):
+        by_joint[parameter.joint - 1][parameter.kind] = float(value)
+    out: list[LinkConstants] = []
+    for entries in by_joint:
+
+        def get(name: str, entries: dict[str, float] = entries) -> float:
+            return entries.get(name, 0.0)
+
+        if "XX" in entries:  # Khalil's basis: the inertia tensor's entries
+            inertia = np.array([[get("XX"), get("XY"), get("XZ")],
+                                [get("XY"), get("YY"), get("YZ")],
+                                [get("XZ"), get("YZ"), get("ZZ")]])
+            first, mass = np.array([get("MX"), get("MY"), get("MZ")]), get("M")
+        else:
+            sigma = np.array([[get("Jxx"), get("Jxy"), get("Jxz")],
+                              [get("Jxy"), get("Jyy"), get("Jyz")],
+                              [get("Jxz"), get("Jyz"), get("Jzz")]])
+            inertia = np.trace(sigma) * np.eye(3) - sigma
+            first, mass = np.array([get("mx"), get("my"), get("mz")]), get("m")
+        out.append((mass, first, inertia, (get("Ja"), get("Bv"), get("Fc"))))
+    return out
+
+
+def regrouped_program(arm: Arm, base: BaseParameters) -> Program:
+    """F_1..F_n by Newton–Euler with the base parameters as the constants (π*)."""
+    assignments, outputs = rnea_expressions(arm, regrouped_constants(arm, base))
+    values = canonical_constants([v for _, v in assignments] + outputs)
+    replacements, reduced = se.cse(values)
+    count = len(assignments)
+    named = list(replacements) + [(s, v) for (s, _), v in zip(assignments, reduced[:count])]
+    used: set = set()
+    for _, value in named:
+        used |= value.free_symbols
+    for out in reduced[count:]:
+        used |= out.free_symbols
+    model = _stand_in(arm)
+    return _finish(model, joint_basis(model), _topological(named), list(reduced[count:]),
+                   [f"F{i}" for i in range(1, arm.n + 1)], used, "rnea")
+
+
+def generate_regrouped(arm: Arm, *, lang: str = "c", drives: Drives = "arm",
+                       base: BaseParameters | None = None) -> RegressorCode:
+    """Code in ``lang`` of F_1..F_n with the base parameters of ``arm`` as constants."""
+    if lang not in REGRESSOR_LANGUAGES:
+        raise CodegenError(("lang",), f"{lang!r}: the regrouped F is generated in "
+                                      f"{', '.join(REGRESSOR_LANGUAGES)}")
+    base = base or base_parameters(arm, drives, basis="inertia")
+    program = regrouped_program(arm, base)
+    ops = program.ops
+    header = (f"termscope: {arm.name}, F, exact, the {base.count} base parameters as "
+              f"constants (regrouped)\n"
+              f"operations: {ops.mul} mul, {ops.add} add, {ops.trig} trig "
+              f"(recursive Newton-Euler)")
+    code = RENDERERS[lang](_stand_in(arm), program, header, "termscope_forces")
+    return RegressorCode(code, ops.as_dict(), lang, [b.name for b in base.base],
+                         [b.value for b in base.base], (arm.n, 1))

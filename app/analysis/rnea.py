@@ -48,6 +48,8 @@ from app.dynamics.parameters import joint_variable
 
 Vector = list[se.Basic]
 Matrix = list[list[se.Basic]]
+LinkConstants = tuple[float, np.ndarray, np.ndarray, tuple[float, float, float]]
+"""A link's m, MS = m r̄ (3), J about the frame origin (3 × 3) and its drive's (J_a, b, f)."""
 ZERO = se.Integer(0)
 _EXACT = 1e-15
 """Entries of a fixed rotation within this of 0 or ±1 are exact: round-off of a product of
@@ -190,9 +192,14 @@ def inertial_parameters(joint: Joint, tool: Payload | None = None
     return mass, first, inertia
 
 
-def rnea_expressions(arm: Arm) -> tuple[list[tuple[se.Symbol, se.Basic]], list[se.Basic]]:
+def rnea_expressions(arm: Arm, parameters: list[LinkConstants] | None = None
+                     ) -> tuple[list[tuple[se.Symbol, se.Basic]], list[se.Basic]]:
     """(assignments, outputs F_1..F_n) of the recursive Newton–Euler inverse dynamics, in the
-    joint basis S_i, C_i (revolute), d_i (prismatic) and the rates qd_i, qdd_i, sgn_i."""
+    joint basis S_i, C_i (revolute), d_i (prismatic) and the rates qd_i, qdd_i, sgn_i.
+
+    ``parameters`` (per joint: m, MS, J about the origin, (J_a, b, f)) replace the arm's own,
+    e.g. the base parameters placed on the standard ones they are kept as (their zeros then
+    cost nothing: ``app/analysis/regressor_code.py``)."""
     n = arm.n
     program = _Program()
     links = [_link(g, j, i) for i, (g, j) in enumerate(zip(arm_geometry(arm), arm.joints), 1)]
@@ -221,8 +228,8 @@ def rnea_expressions(arm: Arm) -> tuple[list[tuple[se.Symbol, se.Basic]], list[s
         accel = program.vector(f"a{i}", _add(
             rotated_accel, _cross(omega_dot, r), _cross(omega, program.vector(
                 f"wp{i}", _cross(omega, r))), extra))
-        mass, first_moment, inertia = inertial_parameters(
-            joint, arm.tool if i == n else None)
+        mass, first_moment, inertia = (parameters[i - 1][:3] if parameters is not None else
+                                       inertial_parameters(joint, arm.tool if i == n else None))
         first, J = _vector(first_moment), _matrix(inertia)
         omega_first = program.vector(f"wm{i}", _cross(omega, first))
         force = program.vector(f"F{i}", _add(_scale(_number(mass), accel),
@@ -241,7 +248,8 @@ def rnea_expressions(arm: Arm) -> tuple[list[tuple[se.Symbol, se.Basic]], list[s
         f_i = program.vector(f"f{i}", _add(force, f_child))
         n_i = program.vector(f"n{i}", _add(moment, n_child, _cross(link.arm_to_origin, f_i)))
         outputs[i - 1] = (_dot(link.axis, n_i if link.type == "R" else f_i)
-                          + _drive(arm.joints[i - 1], i))
+                          + (_drive_terms(i, *parameters[i - 1][3]) if parameters is not None
+                             else _drive(arm.joints[i - 1], i)))
         if i > 1:
             f_child = program.vector(f"fc{i}", link.to_parent(program, f_i, f"fc{i}"))
             n_child = _add(link.to_parent(program, n_i, f"nc{i}"),
@@ -254,6 +262,10 @@ def _drive(joint: Joint, i: int) -> se.Basic:
     inertia = joint.rotor.reflected if joint.rotor else 0.0
     viscous, coulomb = ((joint.friction.viscous, joint.friction.coulomb) if joint.friction
                         else (0.0, 0.0))
+    return _drive_terms(i, inertia, viscous, coulomb)
+
+
+def _drive_terms(i: int, inertia: float, viscous: float, coulomb: float) -> se.Basic:
     return (_number(inertia) * se.Symbol(f"qdd{i}") + _number(viscous) * se.Symbol(f"qd{i}")
             + _number(coulomb) * se.Symbol(f"sgn{i}"))
 

@@ -42,7 +42,14 @@ from typing import Any
 import numpy as np
 
 from app.dynamics.arm import Arm
-from app.dynamics.regressor import Drives, StandardParameter, regressor, standard_parameters
+from app.dynamics.regressor import (
+    Drives,
+    RegressorError,
+    StandardParameter,
+    inertia_basis,
+    regressor,
+    standard_parameters,
+)
 
 STATES = 400
 SEED = 20_261_224
@@ -192,11 +199,22 @@ def expression_text(coefficients: dict[str, float]) -> str:
 
 
 def base_parameters(arm: Arm, drives: Drives = "arm", states: int = STATES,
-                    seed: int = SEED) -> BaseParameters:
+                    seed: int = SEED, basis: str = "pseudo-inertia") -> BaseParameters:
     """The rank test (module docstring) on ``arm``: base parameters, their expressions in the
-    standard ones and values, and which standard parameters are identifiable how."""
-    standard = standard_parameters(arm, drives)
+    standard ones and values, and which standard parameters are identifiable how.
+
+    ``basis``: the standard parameters are the paper's pseudo-inertia entries (Jxx1 … m1,
+    the default) or Khalil's ``inertia`` tensor entries (XX1 … M1, ``regressor.inertia_basis``),
+    in which the regrouping zeroes whole inertia-tensor entries (YY_j), the cheaper constants
+    of the regrouped Newton–Euler."""
     W = stacked_regressor(arm, random_states(arm, states, seed), drives)
+    if basis == "inertia":
+        standard, T = inertia_basis(arm, drives)
+        W = W @ T
+    elif basis == "pseudo-inertia":
+        standard = standard_parameters(arm, drives)
+    else:
+        raise RegressorError(("basis",), f"{basis!r} is not pseudo-inertia or inertia")
     norms = np.linalg.norm(W, axis=0)
     largest_norm = float(norms.max()) if norms.size else 0.0
     effective = [k for k in range(len(standard)) if norms[k] > ZERO_COLUMN * largest_norm]

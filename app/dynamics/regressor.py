@@ -113,6 +113,44 @@ def standard_parameters(arm: Arm, drives: Drives = "arm") -> list[StandardParame
     return out
 
 
+INERTIA_PARAMETERS: tuple[str, ...] = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ",
+                                       "M")
+"""Khalil's ten standard parameters of a link: the inertia tensor about the frame origin
+(XX = ∫(y² + z²) dm, XY = −∫xy dm, …), the first moments and the mass — the same ten as
+:data:`LINK_PARAMETERS` in another basis (XX = Jyy + Jzz, XY = −Jxy, MX = mx, …)."""
+_FROM_INERTIA = {"Jxx": {"XX": -0.5, "YY": 0.5, "ZZ": 0.5}, "Jyy": {"XX": 0.5, "YY": -0.5,
+                                                                    "ZZ": 0.5},
+                 "Jzz": {"XX": 0.5, "YY": 0.5, "ZZ": -0.5}, "Jxy": {"XY": -1.0},
+                 "Jxz": {"XZ": -1.0}, "Jyz": {"YZ": -1.0}, "mx": {"MX": 1.0},
+                 "my": {"MY": 1.0}, "mz": {"MZ": 1.0}, "m": {"M": 1.0}}
+
+
+def inertia_basis(arm: Arm, drives: Drives = "arm"
+                  ) -> tuple[list[StandardParameter], np.ndarray]:
+    """Khalil's standard parameters (:data:`INERTIA_PARAMETERS` per link, the drive's as they
+    are) and the matrix T with π = T π_Khalil, so that Y_Khalil = Y T."""
+    ours = standard_parameters(arm, drives)
+    where = {p.name: k for k, p in enumerate(ours)}
+    theirs: list[StandardParameter] = []
+    T = np.zeros((len(ours), len(ours)))
+    for k, p in enumerate(ours):
+        if p.kind not in LINK_PARAMETERS:
+            theirs.append(p)
+            T[k, k] = 1.0
+            continue
+        kind = INERTIA_PARAMETERS[LINK_PARAMETERS.index(p.kind)]
+        J = {q.kind: q.value for q in ours if q.joint == p.joint and q.kind in LINK_PARAMETERS}
+        value = {"XX": J["Jyy"] + J["Jzz"], "YY": J["Jxx"] + J["Jzz"], "ZZ": J["Jxx"] + J["Jyy"],
+                 "XY": -J["Jxy"], "XZ": -J["Jxz"], "YZ": -J["Jyz"], "MX": J["mx"],
+                 "MY": J["my"], "MZ": J["mz"], "M": J["m"]}[kind]
+        theirs.append(StandardParameter(f"{kind}{p.joint}", p.joint, kind, float(value)))
+    for k, p in enumerate(ours):
+        if p.kind in LINK_PARAMETERS:
+            for kind, weight in _FROM_INERTIA[p.kind].items():
+                T[k, where[f"{LINK_PARAMETERS[INERTIA_PARAMETERS.index(kind)]}{p.joint}"]] = weight
+    return theirs, T
+
+
 def parameter_values(arm: Arm, drives: Drives = "arm") -> np.ndarray:
     """π: the arm's standard parameters, in the order of Y's columns."""
     return np.array([p.value for p in standard_parameters(arm, drives)])

@@ -6,6 +6,8 @@ F = Y_B β (β the base parameters' values it lists). The code is run as the use
 ``tests/generated_code.py``) on random arms of every form, with bases, tools, rotors and
 friction, and Y_B β compared with Pinocchio's inverse dynamics plus the arm's friction
 (``tests/oracle.py``) within 1e-9 of max |τ|. The header's counts are recounted from the code.
+So is ``codegen --regrouped``: F by Newton–Euler with the base parameters as constants, and
+its operation count on the PUMA 560 with drives (≤ 275 mul / 190 add).
 """
 
 from __future__ import annotations
@@ -24,10 +26,12 @@ from generated_code import (
 from oracle import oracle_terms
 from random_arms import FORMS, random_arm, random_samples
 
-from app.analysis.regressor_code import generate_regressor
+from app.analysis.codegen import force_program
+from app.analysis.regressor_code import generate_regressor, generate_regrouped
 from app.arm_files import load_arm
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
+from app.dynamics.model import derive
 
 TOLERANCE = 1e-9
 SEED = 20_261_225
@@ -101,3 +105,41 @@ def test_latex_is_refused_at_lang() -> None:
     with pytest.raises(FieldError) as error:
         generate_regressor(load_arm("planar_2r"), lang="latex")
     assert error.value.loc == ("lang",)
+
+
+# ------------------------------------------------ F with the base parameters as constants
+
+
+@pytest.mark.parametrize(("form", "n"), [
+    pytest.param(*case, marks=[pytest.mark.slow] if case[1] >= 4 else []) for case in CASES])
+def test_regrouped_forces_are_pinocchios(form: str, n: int, tmp_path: Path) -> None:
+    """F by Newton–Euler with π* (β on the kept parameters, 0 elsewhere) is the exact F."""
+    arm, rng = case_arm(form, n)
+    q, qd, qdd = random_samples(rng, arm.n, 20)
+    code = generate_regrouped(arm, lang="python")
+    F = load_generated_python(code.code, tmp_path).termscope_forces(q, qd, qdd)
+    assert _error(F, oracle_terms(arm, q, qd, qdd)["tau"]) < TOLERANCE
+    assert count_python_ops(code.code) == code.ops
+
+
+@pytest.mark.skipif(GCC is None, reason="gcc is part of every machine here")
+@pytest.mark.slow
+def test_regrouped_puma_is_cheaper_than_the_exact_newton_euler(tmp_path: Path) -> None:
+    """PUMA 560 with its drives: ≤ 275 mul / 190 add with the base parameters as constants
+    (the exact F's Newton–Euler with the standard parameters costs more), in C as well."""
+    arm = load_arm("puma560")
+    code = generate_regrouped(arm, lang="c")
+    assert code.ops["mul"] <= 275 and code.ops["add"] <= 190
+    exact = force_program(derive(arm, "numeric")).ops
+    assert code.ops["mul"] + code.ops["add"] < exact.mul + exact.add
+    q, qd, qdd = random_samples(np.random.default_rng(8), arm.n, 10)
+    out = run_generated_c(GCC, code.code, arm.n, arm.n, q, qd, qdd, tmp_path)
+    assert _error(out, oracle_terms(arm, q, qd, qdd)["tau"]) < TOLERANCE
+
+
+def test_regrouped_matlab(tmp_path: Path) -> None:
+    arm, rng = case_arm("modified", 3)
+    q, qd, qdd = random_samples(rng, arm.n, 5)
+    code = generate_regrouped(arm, lang="matlab")
+    out = run_generated_matlab(code.code, q, qd, qdd)
+    assert _error(out, oracle_terms(arm, q, qd, qdd)["tau"]) < TOLERANCE

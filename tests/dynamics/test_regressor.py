@@ -286,3 +286,28 @@ def test_bad_input_names_the_field() -> None:
     with pytest.raises(FieldError) as error:
         regressor(arm, [[0.0, 0.0]], [["a", 0.0]], [[0.0, 0.0]])
     assert error.value.loc == ("samples", "qd")
+
+
+def test_khalils_basis_gives_the_same_count_and_F() -> None:
+    """Base parameters over Khalil's XX … M: the same count, names XX1 … M1, and β of that
+    basis reproduces F too; the regrouping zeroes whole tensor entries (YY_j regrouped)."""
+    arm = load_arm("puma560")
+    ours, khalil = base_parameters(arm), base_parameters(arm, basis="inertia")
+    assert khalil.count == ours.count == 52
+    assert [p.name for p in khalil.standard][:10] == ["XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1",
+                                                      "MX1", "MY1", "MZ1", "M1"]
+    W = stacked_regressor(arm, random_states(arm, 20, seed=5))
+    from app.dynamics.regressor import inertia_basis
+
+    _, T = inertia_basis(arm)
+    assert _error((W @ T)[:, khalil.independent] @ khalil.values, W @ parameter_values(arm)) \
+        < TOLERANCE
+    kept = {b.standard for b in khalil.base}
+    # of link 1 (joint 1 about y_1 in standard DH) only the inertia about the axis; of every
+    # other link one diagonal entry of the tensor is regrouped away
+    assert {name for name in kept if name.endswith("1")} == {"YY1", "Bv1", "Fc1"}
+    for j in range(2, 7):
+        assert len({"XX", "YY", "ZZ"} & {name[:-1] for name in kept if name.endswith(str(j))}) == 2
+    with pytest.raises(FieldError) as error:
+        base_parameters(arm, basis="other")
+    assert error.value.loc == ("basis",)
