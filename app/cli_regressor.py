@@ -41,6 +41,9 @@ def add_parsers(sub: Any, add_arm: Any) -> None:
                                          "F = Y(q, qd, qdd) pi (docs/identification.md)")
     add_arm(p)
     add_drives(p)
+    p.add_argument("--basis", default="pseudo-inertia", choices=["pseudo-inertia", "inertia"],
+                   help="the standard parameters: the paper's pseudo-inertia entries Jxx1 ... "
+                        "m1 (default) or Khalil's inertia tensor XX1 ... M1")
     p.add_argument("--json", action="store_true",
                    help='print {"standard", "base": [{"name", "expression", "value"}], "count"}')
 
@@ -58,9 +61,10 @@ def add_codegen_options(parser: argparse.ArgumentParser) -> None:
     add_drives(parser)
 
 
-def regressor_answer(arm: Arm, drives: str = "arm") -> dict[str, Any]:
+def regressor_answer(arm: Arm, drives: str = "arm", basis: str = "pseudo-inertia"
+                     ) -> dict[str, Any]:
     """``termscope regressor``'s answer for ``arm``."""
-    result = base_parameters(arm, check_drives(drives))  # type: ignore[arg-type]
+    result = base_parameters(arm, check_drives(drives), basis=basis)  # type: ignore[arg-type]
     explained = relations_rank(regrouping_relations(arm, result.drives))  # type: ignore[arg-type]
     return {"arm": arm.name, **result.as_dict(),
             "regrouping_rules": {"explained": explained,
@@ -69,7 +73,7 @@ def regressor_answer(arm: Arm, drives: str = "arm") -> dict[str, Any]:
 
 def cmd_regressor(args: argparse.Namespace) -> dict[str, Any]:
     arm = load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
-    return regressor_answer(arm, args.drives)
+    return regressor_answer(arm, args.drives, args.basis)
 
 
 def regressor_code_answer(arm: Arm, args: argparse.Namespace) -> dict[str, Any]:

@@ -69,7 +69,31 @@ def test_codegen_regressor_python_gives_the_torques(capsys, tmp_path: Path) -> N
     assert status == 0 and json.loads(out) == answer["ops"]
 
 
+def test_regressor_in_khalils_basis(capsys) -> None:
+    status, out, _ = run(capsys, "regressor", "puma560", "--basis", "inertia", "--json")
+    assert status == 0
+    answer = json.loads(out)
+    assert answer["count"] == 52 and answer["standard"][:2] == ["XX1", "XY1"]
+    assert answer["base"][0]["name"] == "YY1R"  # the inertia about axis 1 (y_1), with J_a,1
+
+
+@pytest.mark.slow
+def test_codegen_regrouped_gives_the_torques(capsys, tmp_path: Path) -> None:
+    status, out, _ = run(capsys, "codegen", "puma560", "--regrouped", "--lang", "python",
+                         "--json")
+    assert status == 0
+    answer = json.loads(out)
+    assert answer["ops"]["mul"] <= 275 and answer["ops"]["add"] <= 190
+    module = load_generated_python(answer["code"], tmp_path)
+    arm = load_arm("puma560")
+    rng = np.random.default_rng(5)
+    q, qd, qdd = (rng.normal(size=(10, 6)) for _ in range(3))
+    tau = oracle_terms(arm, q, qd, qdd)["tau"]
+    assert np.abs(module.termscope_forces(q, qd, qdd) - tau).max() < 1e-9 * np.abs(tau).max()
+
+
 @pytest.mark.parametrize(("argv", "field"), [
+    (("codegen", "planar_2r", "--regrouped", "--function", "D11"), "regrouped"),
     (("codegen", "planar_2r", "--regressor", "--lang", "latex"), "lang"),
     (("codegen", "planar_2r", "--regressor", "--function", "D11"), "regressor"),
     (("codegen", "planar_2r", "--regressor", "--threshold", "0.1"), "regressor"),
