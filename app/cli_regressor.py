@@ -1,24 +1,29 @@
-"""The CLI's regressor commands: ``termscope regressor ARM`` and ``codegen ARM --regressor``.
+"""The CLI's regressor commands: ``termscope regressor ARM``, ``identify ARM --samples S.json``
+and ``codegen ARM --regressor`` / ``--regrouped``.
 
 ``regressor`` prints the base parameters (``app/dynamics/base_parameters.py``): their
 expressions in the standard parameters and values for the arm, the count, and which standard
 parameters are identifiable alone, only in combinations, or not at all; ``--json`` answers
 ``{"standard": [names], "base": [{"name", "expression", "value", …}], "count": N, …}``.
-``codegen --regressor`` prints the base regressor Y_B(q, q̇, q̈), F = Y_B β, and
-``codegen --regrouped`` F with the base parameters as constants
-(``app/analysis/regressor_code.py``). ``app/cli.py`` registers both; bad input is a
+``identify`` estimates the base parameters from measured (q, q̇, q̈, τ) by least squares
+(``app/dynamics/identification.py``). ``codegen --regressor`` prints the base regressor
+Y_B(q, q̇, q̈), F = Y_B β, and ``codegen --regrouped`` F with the base parameters as
+constants (``app/analysis/regressor_code.py``). ``app/cli.py`` registers them; bad input is a
 FieldError naming its field, as everywhere in the CLI.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 from typing import Any
 
 from app.arm_files import load_arm
 from app.dynamics.arm import Arm
 from app.dynamics.base_parameters import base_parameters
 from app.dynamics.errors import FieldError
+from app.dynamics.identification import identify, measurements
 from app.dynamics.regressor import DRIVES, check_drives
 from app.dynamics.regrouping import regrouping_relations, relations_rank
 
@@ -46,6 +51,21 @@ def add_parsers(sub: Any, add_arm: Any) -> None:
                         "m1 (default) or Khalil's inertia tensor XX1 ... M1")
     p.add_argument("--json", action="store_true",
                    help='print {"standard", "base": [{"name", "expression", "value"}], "count"}')
+    _add_identify_parser(sub, add_arm)
+
+
+def _add_identify_parser(sub: Any, add_arm: Any) -> None:
+    p = sub.add_parser("identify", help="the base parameters identified from measured torques "
+                                        "by least squares (docs/identification.md)")
+    add_arm(p)
+    p.add_argument("--samples", required=True,
+                   help='JSON file {"q": [[...]], "qd": .., "qdd": .., "tau": ..} (N rows of '
+                        'n values)')
+    add_drives(p)
+    p.add_argument("--weighted", action="store_true",
+                   help="weight each joint's rows by its residual standard deviation")
+    p.add_argument("--json", action="store_true",
+                   help='print {"base": [{"name", "estimate", "std", ...}], "count", ...}')
 
 
 def add_codegen_options(parser: argparse.ArgumentParser) -> None:
@@ -93,6 +113,38 @@ def regressor_code_answer(arm: Arm, args: argparse.Namespace) -> dict[str, Any]:
     return generate(arm, lang=args.lang, drives=check_drives(args.drives)).as_dict()
 
 
+def read_json(path: str, what: str) -> Any:
+    """A JSON document from a file, or RegressorInputError naming ``what``."""
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise RegressorInputError((what,), f"no file {path!r}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise RegressorInputError((what,), f"{path} is not JSON: {error}") from None
+    except OSError as error:
+        raise RegressorInputError((what,), f"cannot read {path}: {error}") from None
+
+
+def cmd_identify(args: argparse.Namespace) -> dict[str, Any]:
+    arm = load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
+    q, qd, qdd, tau = measurements(arm, read_json(args.samples, "samples"))
+    result = identify(arm, q, qd, qdd, tau, check_drives(args.drives),  # type: ignore[arg-type]
+                      weighted=args.weighted)
+    return {"arm": arm.name, **result.as_dict()}
+
+
+def print_identify(result: dict[str, Any]) -> None:
+    print(f"{result['arm']}: {result['count']} base parameters from {result['states']} states"
+          f"{' (weighted)' if result['weighted'] else ''}; cond(W_B) = "
+          f"{result['condition_number']:.3g}; residual RMS per joint: "
+          + ", ".join(f"{x:.3g}" for x in result["residual_rms"]))
+    for entry in result["base"]:
+        relative = entry["relative_std_percent"]
+        spread = f"{relative:.2g} %" if relative is not None else "-"
+        print(f"  {entry['name']:10s} {entry['estimate']:12.6g}  std {entry['std']:.2g} "
+              f"({spread})   arm file {entry['arm_value']:.6g}")
+
+
 def print_regressor(result: dict[str, Any]) -> None:
     ident = result["identifiable"]
     test = result["rank_test"]
@@ -115,5 +167,5 @@ def print_regressor(result: dict[str, Any]) -> None:
         print(f"  {entry['name']} = {entry['expression']}   [{entry['value']:.6g}]")
 
 
-COMMANDS = {"regressor": cmd_regressor}
-PRINTERS = {"regressor": print_regressor}
+COMMANDS = {"regressor": cmd_regressor, "identify": cmd_identify}
+PRINTERS = {"regressor": print_regressor, "identify": print_identify}
