@@ -17,17 +17,23 @@ drive the model describes is covered:
 * :func:`forward_dynamics`: N samples at once, vectorised (the CLI's ``termscope forward``);
 * :class:`StateDynamics`: one state at a time, for an integrator's thousands of sequential
   calls: the inputs written into a buffer kept between calls, the outputs scattered into M
-  and h by precomputed indices (a few microseconds of numpy around the compiled routine).
+  and h by matrix products (a few microseconds of numpy around the compiled routine). A
+  factored model's graph, evaluated by numpy group by group (~0.5–0.9 ms a state for 3–8
+  joints: numpy's per-call cost times the graph's depth), is compiled here once into LLVM
+  code like an expanded model's (:func:`compiled_graph`: ~5–20 µs a state, 0.4–2 s to
+  compile for 6–8 joints).
 """
 
 from __future__ import annotations
 
 import numpy as np
+import symengine as se
 
 from app.dynamics.actuators import coefficients
+from app.dynamics.dag import ADD, MUL, SUB, Schedule
 from app.dynamics.errors import FieldError
-from app.dynamics.evaluate import check_samples, evaluator, output_keys
-from app.dynamics.model import DerivedModel
+from app.dynamics.evaluate import GraphRoutine, check_samples, evaluator, output_keys
+from app.dynamics.model import DerivedModel, PerModel
 
 FIELDS = ("q", "qd", "tau")
 """The fields of forward-dynamics samples (the CLI's S.json: lists of rows)."""
@@ -77,6 +83,55 @@ def forward_dynamics(model: DerivedModel, q, qd, tau) -> np.ndarray:
     return qdd
 
 
+GRAPH_COMPILE_LIMIT = 60_000
+"""Graph nodes up to which a factored model is compiled for one-state evaluation (8 dense
+joints: ~13,000); past it the graph is evaluated by numpy, as ``evaluate.py`` does."""
+
+
+def compiled_graph(schedule: Schedule, width: int):
+    """A factored model's schedule (binary +, −, × over its inputs) as one LLVM routine of
+    the same inputs and outputs: every node an expression built on its operands' (shared,
+    not copied), symengine's common-subexpression elimination recovering the sharing. The
+    inputs are named ``graph_input_<i>``: no clash with the ``x0, x1, ...`` the elimination
+    names its subexpressions (which would give wrong values). ``width``: the graph's inputs
+    (some may be unused by these outputs)."""
+    symbols = [se.Symbol(f"graph_input_{i}") for i in range(width)]
+    values: list[se.Basic | None] = [None] * schedule.size
+    for node, value in zip(schedule.constant_ids.tolist(), schedule.constant_values):
+        values[node] = se.Rational(value.numerator, value.denominator)
+    for node, index in zip(schedule.input_ids.tolist(), schedule.input_index.tolist()):
+        values[node] = symbols[index]
+    for kind, nodes, a, b in schedule.steps:
+        for node, x, y in zip(nodes.tolist(), a.tolist(), b.tolist()):
+            if kind == MUL:
+                values[node] = se.Mul(values[x], values[y])
+            elif kind == ADD:
+                values[node] = se.Add(values[x], values[y])
+            else:
+                assert kind == SUB
+                values[node] = se.Add(values[x], -values[y])
+    outputs = [values[node] for node in schedule.outputs.tolist()]
+    try:
+        return se.Lambdify(symbols, outputs, cse=True, backend="llvm", opt_level=0)
+    except (RuntimeError, ValueError, TypeError):  # a symengine build without LLVM
+        return se.Lambdify(symbols, outputs, cse=True)
+
+
+def _one_state_routine(model: DerivedModel):
+    """The owner's routine for one state at a time: an expanded model's compiled one, a
+    factored model's graph compiled by :func:`compiled_graph` (within the limit)."""
+    ev = evaluator(model)
+    function = ev.routine.function
+    if isinstance(function, GraphRoutine) and function.schedule.nodes <= GRAPH_COMPILE_LIMIT:
+        width = ev.joint_variables(np.zeros((1, model.n))).shape[1]
+        return compiled_graph(function.schedule, width + len(ev.routine.parameter_symbols))
+    return function
+
+
+_one_state: PerModel = PerModel(_one_state_routine)
+"""Per structure (keyed by ``DerivedModel.owner``, as ``evaluate``'s routines)."""
+
+
 class StateDynamics:
     """M(q), h(q, q̇) and gravity of one model at one state at a time (1-D arrays of n).
 
@@ -89,7 +144,7 @@ class StateDynamics:
         n = self.n = model.n
         ev = evaluator(model)
         routine = ev.routine
-        self._function = routine.function
+        self._function = _one_state(model.owner)
         width = ev.joint_variables(np.zeros((1, n))).shape[1]
         table = model.input_values
         parameters = np.array([table[s] for s in routine.parameter_symbols], dtype=float)

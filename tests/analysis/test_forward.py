@@ -5,7 +5,8 @@ G² J_m as its armature (Pinocchio's aba solves (M + diag(armature)) q̈ = τ �
 knows no friction, so the friction torques (written from the arm file's fields) are taken off
 τ first. Random arms of every joint form, with and without a base, a tool and drives, 1–8
 joints, generic and right-angle twists; the vectorised path (N samples) and the one-state
-path the integrator calls must both agree to 1e-9.
+path the integrator calls (a dense arm's graph compiled to LLVM code, forward.compiled_graph)
+must both agree to 1e-9.
 """
 
 from __future__ import annotations
@@ -70,7 +71,13 @@ def _check_against_aba(arm: Arm, rng: np.random.Generator) -> None:
         assert np.abs(one.acceleration(qi, vi, ti) - ei).max() <= TOLERANCE * scale
 
 
-@pytest.mark.parametrize(("seed", "case"), list(enumerate(CASES)))
+def _case(seed: int, case: tuple) -> object:
+    """A case as a parameter; 8 dense joints compile a one-state routine of ~2 s: slow."""
+    dense_eight = case[4] == 8 and not case[5]
+    return pytest.param(seed, case, marks=[pytest.mark.slow] if dense_eight else [])
+
+
+@pytest.mark.parametrize(("seed", "case"), [_case(s, c) for s, c in enumerate(CASES)])
 def test_forward_dynamics_matches_pinocchio_aba(seed, case) -> None:
     form, base, tool, drives, n, nice = case
     assert form in FORMS
@@ -79,6 +86,7 @@ def test_forward_dynamics_matches_pinocchio_aba(seed, case) -> None:
                                   friction=drives, nice_angles=nice), rng)
 
 
+@pytest.mark.slow  # ~30 one-state routines compiled (LLVM), ~3 s
 def test_forward_dynamics_on_many_random_arms() -> None:
     """30 more arms, every option drawn: form, base, tool, drives, twists, 1–8 joints."""
     rng = np.random.default_rng(2024)

@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from oracle import pinocchio_model
+from random_arms import random_arm
 
 from app.analysis.motion import sample_motion
 from app.analysis.simulate import (
@@ -347,3 +348,26 @@ def test_a_step_beyond_rk4s_stability_is_warned_of(puma) -> None:
     sim = simulate(model, coarse, step, 20, omega=500.0, limits=np.full(6, 50.0))
     assert any("stability limit" in w for w in sim.warnings)
     assert not simulate(model, desired, STEP, 20).warnings  # ω_n h = 0.02
+
+
+@pytest.mark.parametrize("form", ["standard", "modified", "transform"])
+def test_dense_arms_of_every_form(form: str) -> None:
+    """A 4-joint arm with generic twists (factored representation: its graph compiled for
+    one state at a time), a base, a tool and drives: exact computed torque tracks, and
+    without friction and torque its free motion conserves Pinocchio's energy."""
+    rng = np.random.default_rng({"standard": 1, "modified": 2, "transform": 3}[form])
+    arm = random_arm(rng, 4, form=form, base=True, tool=True, rotors=True, friction=True)
+    model = derive(arm, "numeric")
+    assert model.representation == "factored"
+    motion = {"type": "quintic", "from": [0.0] * 4, "to": [0.4, -0.3, 0.2, 0.5],
+              "duration": 1}
+    desired, step, steps = desired_motion(arm, motion, STEP)
+    assert max(simulate(model, desired, step, steps).tracking_error()["max"]) <= 1e-6
+    free = _frictionless(arm)
+    plant = StateDynamics(derive(free, "numeric"))
+    zero = np.zeros(4)
+    run = integrate(plant, lambda i, q, qd, terms: zero, np.full(4, 0.3), zero, STEP, 1000)
+    kinetic, potential = _energies(free, run.q, run.qd)
+    total = kinetic + potential
+    assert kinetic.max() > 0.1
+    assert np.abs(total - total[0]).max() <= 1e-6 * kinetic.max()
