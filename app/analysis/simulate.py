@@ -162,7 +162,7 @@ class StackedForces:
         for k, part in enumerate(parts):
             renamed = {symbol: se.Symbol(f"{symbol}_m{k}") for symbol in part.symbols}
             inputs += [renamed[symbol] for symbol in part.symbols]
-            outputs += [se.sympify(p).xreplace(renamed) for p in part.polynomials]
+            outputs += [p.xreplace(renamed) for p in part.polynomials]
         self._function = _compile(inputs, outputs)
         arguments = sum(part._m for part in parts)
         self._sums = np.zeros((arguments, self.count * n))
