@@ -1,10 +1,11 @@
-"""The CLI's regressor commands: ``termscope regressor ARM``, ``identify ARM --samples S.json``
-and ``codegen ARM --regressor`` / ``--regrouped``.
+"""The CLI's regressor commands: ``termscope regressor ARM``, ``excite ARM``, ``identify ARM
+--samples S.json`` and ``codegen ARM --regressor`` / ``--regrouped``.
 
 ``regressor`` prints the base parameters (``app/dynamics/base_parameters.py``): their
 expressions in the standard parameters and values for the arm, the count, and which standard
 parameters are identifiable alone, only in combinations, or not at all; ``--json`` answers
 ``{"standard": [names], "base": [{"name", "expression", "value", …}], "count": N, …}``.
+``excite`` optimises a periodic exciting trajectory (``app/dynamics/excitation.py``),
 ``identify`` estimates the base parameters from measured (q, q̇, q̈, τ) by least squares
 (``app/dynamics/identification.py``). ``codegen --regressor`` prints the base regressor
 Y_B(q, q̇, q̈), F = Y_B β, and ``codegen --regrouped`` F with the base parameters as
@@ -23,6 +24,7 @@ from app.arm_files import load_arm
 from app.dynamics.arm import Arm
 from app.dynamics.base_parameters import base_parameters
 from app.dynamics.errors import FieldError
+from app.dynamics.excitation import excite
 from app.dynamics.identification import identify, measurements
 from app.dynamics.regressor import DRIVES, check_drives
 from app.dynamics.regrouping import regrouping_relations, relations_rank
@@ -52,6 +54,7 @@ def add_parsers(sub: Any, add_arm: Any) -> None:
     p.add_argument("--json", action="store_true",
                    help='print {"standard", "base": [{"name", "expression", "value"}], "count"}')
     _add_identify_parser(sub, add_arm)
+    _add_excite_parser(sub, add_arm)
 
 
 def _add_identify_parser(sub: Any, add_arm: Any) -> None:
@@ -66,6 +69,56 @@ def _add_identify_parser(sub: Any, add_arm: Any) -> None:
                    help="weight each joint's rows by its residual standard deviation")
     p.add_argument("--json", action="store_true",
                    help='print {"base": [{"name", "estimate", "std", ...}], "count", ...}')
+
+
+def _add_excite_parser(sub: Any, add_arm: Any) -> None:
+    p = sub.add_parser("excite", help="an exciting trajectory for identification: periodic "
+                                      "Fourier series of least cond(W_B) within the bounds")
+    add_arm(p)
+    p.add_argument("--duration", type=float, default=10.0, help="the period T, s (default 10)")
+    p.add_argument("--harmonics", type=int, default=5, help="harmonics per joint (default 5)")
+    p.add_argument("--velocity", type=float, default=1.0,
+                   help="bound on |qd_i|, rad/s or m/s (default 1)")
+    p.add_argument("--acceleration", type=float, default=1.0,
+                   help="bound on |qdd_i|, rad/s^2 or m/s^2 (default 1)")
+    p.add_argument("--samples", type=int, default=500,
+                   help="samples over the period in the answer (default 500)")
+    p.add_argument("--seed", type=int, default=0, help="the random candidates' seed")
+    p.add_argument("--write", help='write the samples {"q", "qd", "qdd"} to this JSON file '
+                                   "(the samples file of termscope evaluate)")
+    add_drives(p)
+    p.add_argument("--json", action="store_true",
+                   help='print {"condition_number", "coefficients", "t", "q", "qd", "qdd", ...}')
+
+
+def cmd_excite(args: argparse.Namespace) -> dict[str, Any]:
+    arm = load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
+    if not 2 <= args.samples <= 100_000:
+        raise RegressorInputError(("samples",), "from 2 to 100000 samples")
+    result = excite(arm, period=args.duration, harmonics=args.harmonics,
+                    velocity=args.velocity, acceleration=args.acceleration,
+                    drives=check_drives(args.drives), seed=args.seed)  # type: ignore[arg-type]
+    answer = {"arm": arm.name, **result.as_dict(args.samples)}
+    if args.write:
+        try:
+            Path(args.write).write_text(json.dumps({key: answer[key]
+                                                    for key in ("q", "qd", "qdd")}))
+        except OSError as error:
+            raise RegressorInputError(("write",), f"cannot write {args.write}: {error}") from None
+    return answer
+
+
+def print_excite(result: dict[str, Any]) -> None:
+    print(f"{result['arm']}: exciting trajectory, period {result['period']:g} s, "
+          f"{result['harmonics']} harmonics per joint; cond(W_B) of the "
+          f"{result['base_count']} base parameters {result['condition_number']:.4g} "
+          f"(best random start {result['initial_condition_number']:.4g})")
+    print("q_i(t) = q0_i + sum_l [a_il sin(l w t) - b_il cos(l w t)] / (l w), w = 2 pi / T")
+    coefficients = result["coefficients"]
+    for i, (q0, a, b) in enumerate(zip(coefficients["q0"], coefficients["a"],
+                                       coefficients["b"]), 1):
+        print(f"  joint {i}: q0 {q0:.4g}; a " + ", ".join(f"{x:.4g}" for x in a)
+              + "; b " + ", ".join(f"{x:.4g}" for x in b))
 
 
 def add_codegen_options(parser: argparse.ArgumentParser) -> None:
@@ -167,5 +220,5 @@ def print_regressor(result: dict[str, Any]) -> None:
         print(f"  {entry['name']} = {entry['expression']}   [{entry['value']:.6g}]")
 
 
-COMMANDS = {"regressor": cmd_regressor, "identify": cmd_identify}
-PRINTERS = {"regressor": print_regressor, "identify": print_identify}
+COMMANDS = {"regressor": cmd_regressor, "identify": cmd_identify, "excite": cmd_excite}
+PRINTERS = {"regressor": print_regressor, "identify": print_identify, "excite": print_excite}
