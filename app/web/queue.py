@@ -459,11 +459,12 @@ def run_worker(redis_url: str, *, burst: bool = False, functions: Iterable[str] 
     heartbeat every ``HEARTBEAT`` s while it works, which the servers watch) that runs only
     the registered tasks (:func:`registered_job_class`; ``functions`` names others, for a
     test's own worker) and outlives a restart of its Redis.
+
     RQ waits for a lost Redis while it waits for a job, but a loss while a work horse runs
-    ends ``work`` with ConnectionError: then the worker waits RECONNECT[0] s, doubling up to
-    RECONNECT[1] s, and starts again (any horse left is killed first: its job was failed by
-    the server, which no longer hears from it); :func:`registered_worker_class` registers
-    again where Redis lost the registration."""
+    ends ``work`` (quietly, or with ConnectionError from its teardown): unless it was told to
+    stop, the worker then waits RECONNECT[0] s, doubling up to RECONNECT[1] s, and starts
+    again (any horse left is killed first: the server failed its job when it lost Redis);
+    :func:`registered_worker_class` registers again where Redis lost the registration."""
     import logging
 
     import redis
@@ -479,12 +480,17 @@ def run_worker(redis_url: str, *, burst: bool = False, functions: Iterable[str] 
                               job_monitoring_interval=HEARTBEAT)
         try:
             worker.work(burst=burst, with_scheduler=False)
-            return
+            if burst or getattr(worker, "_stop_requested", False):
+                return  # done, or told to stop (SIGTERM, SIGINT)
+            # RQ's work() ends quietly on an exception it does not handle, such as Redis
+            # lost while it watched a horse
+            reason = "its work loop ended on an error (logged above)"
         except (redis.ConnectionError, redis.TimeoutError) as error:
             if burst:
                 raise
-            if worker.horse_pid:
-                worker.kill_horse()
-            log.warning("the queue's Redis went away (%s): starting again in %g s", error, wait)
-            sleep(wait)
-            wait = min(2 * wait, RECONNECT[1])
+            reason = f"the queue's Redis went away ({error})"
+        if worker.horse_pid:
+            worker.kill_horse()
+        log.warning("%s: starting again in %g s", reason, wait)
+        sleep(wait)
+        wait = min(2 * wait, RECONNECT[1])

@@ -181,9 +181,10 @@ def test_no_worker_fails_within_seconds_not_the_time_limit(tmp_path, redis_url):
 
 
 def test_a_worker_starts_again_when_redis_goes_away_under_its_horse(monkeypatch):
-    """RQ's ``work`` ends with ConnectionError when Redis goes away while a horse runs: the
-    worker kills the horse left, waits and starts again (the waits double), instead of
-    exiting; a burst worker (nothing to wait for) raises."""
+    """RQ's ``work`` ends when Redis goes away while a horse runs, quietly (it logs the error
+    and returns) or with ConnectionError from its teardown: the worker kills the horse left,
+    waits and starts again (the waits double), instead of exiting; it stops when told to (a
+    signal sets ``_stop_requested``); a burst worker (nothing to wait for) raises."""
     from app.web import queue as queue_module
 
     runs: list[bool] = []
@@ -198,8 +199,9 @@ def test_a_worker_starts_again_when_redis_goes_away_under_its_horse(monkeypatch)
 
         def work(self, burst: bool, with_scheduler: bool) -> None:
             runs.append(burst)
-            if len(runs) <= 2:
+            if len(runs) == 2:
                 raise redis.ConnectionError("Error 111 connecting: Connection refused")
+            self._stop_requested = len(runs) == 3  # the first ends quietly, as RQ's does
 
     monkeypatch.setattr(queue_module, "registered_worker_class", lambda: LosesRedisTwice)
     waits: list[float] = []
@@ -207,5 +209,6 @@ def test_a_worker_starts_again_when_redis_goes_away_under_its_horse(monkeypatch)
     assert len(runs) == 3 and killed == [4321]
     assert waits == [queue_module.RECONNECT[0], 2 * queue_module.RECONNECT[0]]
     runs.clear()
+    runs.append(False)  # the next run is the second: it raises
     with pytest.raises(redis.ConnectionError):
         queue_module.run_worker("redis://127.0.0.1:1/0", burst=True, sleep=waits.append)
