@@ -22,12 +22,11 @@ from typing import Any
 
 from app.arm_files import load_arm
 from app.dynamics.arm import Arm
-from app.dynamics.base_parameters import base_parameters
 from app.dynamics.errors import FieldError
 from app.dynamics.excitation import excite
 from app.dynamics.identification import identify, measurements
 from app.dynamics.regressor import DRIVES, check_drives
-from app.dynamics.regrouping import regrouping_relations, relations_rank
+from app.dynamics.regrouping import regressor_summary
 
 
 class RegressorInputError(FieldError):
@@ -137,11 +136,7 @@ def add_codegen_options(parser: argparse.ArgumentParser) -> None:
 def regressor_answer(arm: Arm, drives: str = "arm", basis: str = "pseudo-inertia"
                      ) -> dict[str, Any]:
     """``termscope regressor``'s answer for ``arm``."""
-    result = base_parameters(arm, check_drives(drives), basis=basis)  # type: ignore[arg-type]
-    explained = relations_rank(regrouping_relations(arm, result.drives))  # type: ignore[arg-type]
-    return {"arm": arm.name, **result.as_dict(),
-            "regrouping_rules": {"explained": explained,
-                                 "null_space": len(result.standard) - result.count}}
+    return regressor_summary(arm, check_drives(drives), basis)  # type: ignore[arg-type]
 
 
 def cmd_regressor(args: argparse.Namespace) -> dict[str, Any]:

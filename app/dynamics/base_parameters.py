@@ -222,9 +222,11 @@ def base_parameters(arm: Arm, drives: Drives = "arm", states: int = STATES,
     scaled = np.linalg.qr(np.asfortranarray(W[:, effective] / norms[effective]), mode="r")
     rank = pivoted_rank(scaled)
     kept_local, gap = ordered_independent(scaled)
-    if len(kept_local) != rank:
-        raise ArithmeticError(f"the rank test is ambiguous on {arm.name!r}: pivoted QR "
-                              f"{rank}, ordered {len(kept_local)} (gap {gap})")
+    if len(kept_local) != rank:  # a geometry within round-off of a special one
+        raise RegressorError(("arm",), f"the rank test is ambiguous: pivoted QR finds "
+                             f"{rank} base parameters, QR in column order {len(kept_local)} "
+                             f"(kept ≥ {gap[0]:.2g}, dropped ≤ {gap[1]:.2g}); an angle or "
+                             "length within round-off of a special value?")
     independent = [effective[k] for k in kept_local]
     dependent_local = [k for k in range(len(effective)) if k not in set(kept_local)]
     dependent = [effective[k] for k in dependent_local]

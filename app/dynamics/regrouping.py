@@ -40,10 +40,12 @@ and that, on arms without special geometry, the rules account for all of it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from app.dynamics.arm import Arm
+from app.dynamics.base_parameters import base_parameters
 from app.dynamics.frames import arm_geometry, gravity_in_base, product
 from app.dynamics.regressor import LINK_PARAMETERS, Drives, standard_parameters
 
@@ -155,3 +157,15 @@ def relations_rank(relations: list[Relation]) -> int:
     M = np.array([r.vector / np.linalg.norm(r.vector) for r in relations])
     singular = np.linalg.svd(M, compute_uv=False)
     return int((singular > 1e-9 * singular[0]).sum())
+
+
+def regressor_summary(arm: Arm, drives: Drives = "arm", basis: str = "pseudo-inertia"
+                      ) -> dict[str, Any]:
+    """The base parameters of ``arm`` as plain data (``BaseParameters.as_dict``), with the
+    arm's name and how many of the combinations without effect the rules above explain:
+    the answer of ``termscope regressor`` and of ``POST /api/regressor``."""
+    result = base_parameters(arm, drives, basis=basis)
+    explained = relations_rank(regrouping_relations(arm, drives))
+    return {"arm": arm.name, **result.as_dict(),
+            "regrouping_rules": {"explained": explained,
+                                 "null_space": len(result.standard) - result.count}}

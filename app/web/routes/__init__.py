@@ -7,6 +7,7 @@ from app.web.routes import (
     arms,
     derivations,
     functions,
+    identification,
     notes,
     pages,
     reports,
@@ -14,4 +15,4 @@ from app.web.routes import (
 )
 
 ROUTERS = [analysis.router, arms.router, vocabulary.router, derivations.router, functions.router,
-           reports.router, notes.router, pages.router]
+           reports.router, notes.router, pages.router, identification.router]
