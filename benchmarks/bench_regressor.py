@@ -9,7 +9,9 @@ command runs as a fresh process, best of ``RUNS``, beside a reference measured i
 ``termscope convert ARM`` (start-up and reading the arm, nothing computed), so the difference
 is what the regressor costs whatever the machine's load. The base-parameter count of each
 arm is printed with its time; the counts of the PUMA 560 (36 links only, 40 with rotors, 52
-with rotors and friction) and of the Stanford arm (33) are checked in the same run.
+with rotors and friction) and of the Stanford arm (33) are checked in the same run, and the
+operations of the PUMA 560's F with the base parameters as constants (``codegen
+--regrouped``, drives included) against ≤ 275 mul / 190 add.
 
     .venv/bin/python -m benchmarks.run regressor
 """
@@ -30,6 +32,7 @@ from benchmarks.timing import verdict
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = 2
 GOAL = 5.0  # seconds, each arm
+OPS_GOAL = (275, 190)  # PUMA 560 with drives, F with the base parameters as constants
 COUNTS = {("puma560", "none"): 36, ("puma560", "arm"): 52, ("stanford", "arm"): 33}
 
 
@@ -94,6 +97,13 @@ def main() -> bool:
         label = "puma560 rotors only" if arm.endswith(".yaml") else arm
         print(f"  {label:20s} --drives {drives:4s}: {count} base parameters (expected "
               f"{expected}) | {verdict(passed)}")
+    wall, _, out = _best(["codegen", "puma560", "--regrouped", "--ops"])
+    ops = json.loads(out)
+    passed = ops["mul"] <= OPS_GOAL[0] and ops["add"] <= OPS_GOAL[1]
+    ok &= passed
+    print(f"termscope codegen puma560 --regrouped (F with the base parameters as constants, "
+          f"drives included): {ops['mul']} mul, {ops['add']} add, {ops['trig']} trig in "
+          f"{wall:.2f} s | goal ≤ {OPS_GOAL[0]} mul / {OPS_GOAL[1]} add: {verdict(passed)}")
     return ok
 
 
