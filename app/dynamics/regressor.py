@@ -31,8 +31,8 @@ operations for every form, vectorised over all samples at once (numpy arrays as 
 few ms for 400 states of a 7-joint arm). The same recursion run on symengine scalars gives the
 symbolic regressor (:func:`regressor_expressions`), which generated code prints; the tests check
 Y π against Pinocchio's inverse dynamics and the rank of Y against Pinocchio's
-``computeJointTorqueRegressor``, and the symbolic Y against the paper's Eq. 1 (∂F/∂π of the
-symbolic derivation).
+``computeJointTorqueRegressor``, Y's columns against the paper's Eq. 1 (∂F/∂π of the
+symbolic derivation), and the symbolic Y against the numeric one.
 """
 
 from __future__ import annotations

@@ -311,3 +311,37 @@ def test_khalils_basis_gives_the_same_count_and_F() -> None:
     with pytest.raises(FieldError) as error:
         base_parameters(arm, basis="other")
     assert error.value.loc == ("basis",)
+
+
+@pytest.mark.parametrize(("form", "n"), [("standard", 3), ("modified", 2), ("transform", 2)])
+def test_columns_are_the_derivatives_of_the_papers_F(form: str, n: int) -> None:
+    """Y's column of a parameter is ∂F/∂π of the symbolic Eq. 1 (F = Σ D_ij q̈_j + Σ D_ijk
+    q̇_j q̇_k + D_i, the derivation's parameter symbols Jxx1 … m_n) at the arm's values."""
+    from app.dynamics.summary import force_expressions
+
+    rng = np.random.default_rng([SEED, 9, FORMS.index(form), n])
+    arm = random_arm(rng, n, form=form, nice_angles=True, prismatic_probability=0.0)
+    model = derive(arm, "symbolic")
+    forces = force_expressions(model)
+    values = dict(model.params.values)
+    q, qd, qdd = random_samples(rng, arm.n, 2)
+    Y = regressor(arm, q, qd, qdd)
+    names = [p.name for p in standard_parameters(arm)]
+    compared = 0
+    for symbol in values:
+        if symbol.name not in names:
+            continue  # a geometric or gravity symbol
+        column = names.index(symbol.name)
+        derivative = [se.diff(f, symbol) for f in forces]
+        for state in range(2):
+            scope = dict(values)
+            for k, variable in enumerate(model.params.variables):
+                angle = q[state, k] + variable.offset
+                scope[variable.sin], scope[variable.cos] = np.sin(angle), np.cos(angle)
+                scope[se.Symbol(f"qd{k + 1}")] = qd[state, k]
+                scope[se.Symbol(f"qdd{k + 1}")] = qdd[state, k]
+            ours = Y[state, :, column]
+            paper = np.array([float(d.subs(scope)) for d in derivative])
+            assert np.abs(ours - paper).max() <= 1e-9 * max(1.0, np.abs(paper).max())
+        compared += 1
+    assert compared >= 8 * n  # most of the ten per link are nonzero symbols
