@@ -345,3 +345,31 @@ def test_columns_are_the_derivatives_of_the_papers_F(form: str, n: int) -> None:
             assert np.abs(ours - paper).max() <= 1e-9 * max(1.0, np.abs(paper).max())
         compared += 1
     assert compared >= 8 * n  # most of the ten per link are nonzero symbols
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("robot", "tip"), [("ur5", None), ("iiwa14", None),
+                                            ("panda", "panda_hand")])
+def test_counts_of_urdf_robots_are_pinocchios_reading_of_the_urdf(robot: str,
+                                                                  tip: str | None) -> None:
+    """The robots of tests/data/urdf, converted as `termscope convert` does, against the rank
+    of Pinocchio's regressor of its own reading of the URDF (fingers locked for the Panda)."""
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parents[1] / "data" / "urdf"
+    arm = load_arm(data / f"{robot}.urdf", tip=tip)
+    model = pin.buildModelFromUrdf(str(data / f"{robot}.urdf"))
+    if robot == "panda":
+        locked = [model.getJointId(j) for j in ("panda_finger_joint1", "panda_finger_joint2")]
+        model = pin.buildReducedModel(model, locked, pin.neutral(model))
+    model.gravity = pin.Motion(np.array([0.0, 0.0, -9.81]), np.zeros(3))
+    data_ = model.createData()
+    rng = np.random.default_rng(7)
+    rows = [pin.computeJointTorqueRegressor(model, data_, rng.uniform(-np.pi, np.pi, arm.n),
+                                            rng.normal(size=arm.n), rng.normal(size=arm.n)
+                                            ).reshape(arm.n, -1) for _ in range(400)]
+    W = np.vstack(rows)
+    norms = np.linalg.norm(W, axis=0)
+    W = W[:, norms > 1e-10 * norms.max()] / norms[norms > 1e-10 * norms.max()]
+    singular = np.linalg.svd(W, compute_uv=False)
+    assert base_parameters(arm, "none").count == int((singular > 1e-8 * singular[0]).sum())
