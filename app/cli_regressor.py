@@ -66,6 +66,9 @@ def _add_identify_parser(sub: Any, add_arm: Any) -> None:
     add_drives(p)
     p.add_argument("--weighted", action="store_true",
                    help="weight each joint's rows by its residual standard deviation")
+    p.add_argument("--basis", default="pseudo-inertia", choices=["pseudo-inertia", "inertia"],
+                   help="base parameters over Jxx1 ... m1 (default) or Khalil's XX1 ... M1 "
+                        "(the beta of codegen --regrouped --beta-inputs)")
     p.add_argument("--json", action="store_true",
                    help='print {"base": [{"name", "estimate", "std", ...}], "count", ...}')
 
@@ -120,6 +123,16 @@ def print_excite(result: dict[str, Any]) -> None:
               + "; b " + ", ".join(f"{x:.4g}" for x in b))
 
 
+class _BetaInputs(argparse.Action):
+    """``--beta-inputs``: sets ``beta_inputs`` and implies ``--regrouped``."""
+
+    def __call__(self, parser: Any, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        namespace.beta_inputs = True
+        if namespace.regressor is None:
+            namespace.regressor = "regrouped"
+
+
 def add_codegen_options(parser: argparse.ArgumentParser) -> None:
     """``codegen``'s ``--regressor`` (and its ``--drives``)."""
     parser.add_argument("--regressor", dest="regressor", action="store_const",
@@ -130,6 +143,11 @@ def add_codegen_options(parser: argparse.ArgumentParser) -> None:
                         const="regrouped",
                         help="F with the base parameters as constants (Khalil's regrouping: "
                              "the fewest operations of the exact F)")
+    parser.add_argument("--beta-inputs", dest="beta_inputs", action=_BetaInputs, nargs=0,
+                        default=False,
+                        help="with --regrouped (implied): the base parameters as a fourth "
+                             "argument beta[N], e.g. identified (termscope identify --basis "
+                             "inertia), instead of the arm file's values")
     add_drives(parser)
 
 
@@ -157,8 +175,14 @@ def regressor_code_answer(arm: Arm, args: argparse.Namespace) -> dict[str, Any]:
             what = "base regressor" if which == "regressor" else "F"
             raise RegressorInputError((which,), f"--{which} generates the exact {what}: give "
                                                 f"it without --{option}")
-    generate = generate_regressor if which == "regressor" else generate_regrouped
-    return generate(arm, lang=args.lang, drives=check_drives(args.drives)).as_dict()
+    drives = check_drives(args.drives)
+    if which == "regressor":
+        if getattr(args, "beta_inputs", False):
+            raise RegressorInputError(("beta_inputs",), "--beta-inputs is for --regrouped: "
+                                                        "the regressor has no parameters")
+        return generate_regressor(arm, lang=args.lang, drives=drives).as_dict()  # type: ignore[arg-type]
+    return generate_regrouped(arm, lang=args.lang, drives=drives,  # type: ignore[arg-type]
+                              inputs=getattr(args, "beta_inputs", False)).as_dict()
 
 
 def read_json(path: str, what: str) -> Any:
@@ -177,7 +201,7 @@ def cmd_identify(args: argparse.Namespace) -> dict[str, Any]:
     arm = load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
     q, qd, qdd, tau = measurements(arm, read_json(args.samples, "samples"))
     result = identify(arm, q, qd, qdd, tau, check_drives(args.drives),  # type: ignore[arg-type]
-                      weighted=args.weighted)
+                      weighted=args.weighted, basis=args.basis)
     return {"arm": arm.name, **result.as_dict()}
 
 

@@ -92,7 +92,15 @@ def test_codegen_regrouped_gives_the_torques(capsys, tmp_path: Path) -> None:
     assert np.abs(module.termscope_forces(q, qd, qdd) - tau).max() < 1e-9 * np.abs(tau).max()
 
 
+def test_codegen_beta_inputs(capsys) -> None:
+    status, out, _ = run(capsys, "codegen", "planar_2r", "--beta-inputs", "--lang", "python")
+    assert status == 0
+    assert "def termscope_forces(q, qd, qdd, beta):" in out
+    assert "# beta: ZZ1R, MX1R, MY1, ZZ2R, MX2R, MY2" in out
+
+
 @pytest.mark.parametrize(("argv", "field"), [
+    (("codegen", "planar_2r", "--regressor", "--beta-inputs"), "beta_inputs"),
     (("codegen", "planar_2r", "--regrouped", "--function", "D11"), "regrouped"),
     (("codegen", "planar_2r", "--regressor", "--lang", "latex"), "lang"),
     (("codegen", "planar_2r", "--regressor", "--function", "D11"), "regressor"),

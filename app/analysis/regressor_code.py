@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import symengine as se
@@ -118,40 +119,50 @@ CHOP = 1e-13
 product of inertia of the PUMA's link 3 regrouped to 4e-18): 0 in the constants."""
 
 
-def regrouped_constants(arm: Arm, base: BaseParameters) -> list[LinkConstants]:
+def beta_symbols(count: int) -> list[se.Symbol]:
+    """beta1 … betaN: the base parameters as inputs of the generated code."""
+    return [se.Symbol(f"beta{k}") for k in range(1, count + 1)]
+
+
+def regrouped_constants(arm: Arm, base: BaseParameters, inputs: bool = False
+                        ) -> list[LinkConstants]:
     """π* per joint as Newton–Euler takes it: m, MS, J about the origin (I_o = tr(Σ) 1 − Σ
-    of the second moments Σ), the drive's (J_a, b, f)."""
-    star = np.zeros(len(base.standard))
+    of the second moments Σ), the drive's (J_a, b, f); with ``inputs`` the kept parameters
+    are the symbols beta1 … betaN (the regrouped ones stay exact zeros)."""
+    star: list = [0.0] * len(base.standard)
     values = base.values
     largest = float(np.abs(values).max()) if values.size else 0.0
-    star[base.independent] = np.where(np.abs(values) <= CHOP * largest, 0.0, values)
-    by_joint: list[dict[str, float]] = [{} for _ in range(arm.n)]
+    for k, (column, value) in enumerate(zip(base.independent, values)):
+        star[column] = (beta_symbols(base.count)[k] if inputs
+                        else (0.0 if abs(value) <= CHOP * largest else float(value)))
+    by_joint: list[dict] = [{} for _ in range(arm.n)]
     for parameter, value in zip(base.standard, star):
-        by_joint[parameter.joint - 1][parameter.kind] = float(value)
+        by_joint[parameter.joint - 1][parameter.kind] = value
     out: list[LinkConstants] = []
     for entries in by_joint:
 
-        def get(name: str, entries: dict[str, float] = entries) -> float:
+        def get(name: str, entries: dict = entries) -> Any:
             return entries.get(name, 0.0)
 
         if "XX" in entries:  # Khalil's basis: the inertia tensor's entries
             inertia = np.array([[get("XX"), get("XY"), get("XZ")],
                                 [get("XY"), get("YY"), get("YZ")],
-                                [get("XZ"), get("YZ"), get("ZZ")]])
-            first, mass = np.array([get("MX"), get("MY"), get("MZ")]), get("M")
+                                [get("XZ"), get("YZ"), get("ZZ")]], dtype=object)
+            first, mass = np.array([get("MX"), get("MY"), get("MZ")], dtype=object), get("M")
         else:
             sigma = np.array([[get("Jxx"), get("Jxy"), get("Jxz")],
                               [get("Jxy"), get("Jyy"), get("Jyz")],
-                              [get("Jxz"), get("Jyz"), get("Jzz")]])
-            inertia = np.trace(sigma) * np.eye(3) - sigma
-            first, mass = np.array([get("mx"), get("my"), get("mz")]), get("m")
+                              [get("Jxz"), get("Jyz"), get("Jzz")]], dtype=object)
+            inertia = np.trace(sigma) * np.eye(3, dtype=object) - sigma
+            first, mass = np.array([get("mx"), get("my"), get("mz")], dtype=object), get("m")
         out.append((mass, first, inertia, (get("Ja"), get("Bv"), get("Fc"))))
     return out
 
 
-def regrouped_program(arm: Arm, base: BaseParameters) -> Program:
-    """F_1..F_n by Newton–Euler with the base parameters as the constants (π*)."""
-    assignments, outputs = rnea_expressions(arm, regrouped_constants(arm, base))
+def regrouped_program(arm: Arm, base: BaseParameters, inputs: bool = False) -> Program:
+    """F_1..F_n by Newton–Euler with the base parameters as the constants (π*), or as the
+    inputs beta1 … betaN."""
+    assignments, outputs = rnea_expressions(arm, regrouped_constants(arm, base, inputs))
     values = canonical_constants([v for _, v in assignments] + outputs)
     replacements, reduced = se.cse(values)
     count = len(assignments)
@@ -167,18 +178,51 @@ def regrouped_program(arm: Arm, base: BaseParameters) -> Program:
 
 
 def generate_regrouped(arm: Arm, *, lang: str = "c", drives: Drives = "arm",
-                       base: BaseParameters | None = None) -> RegressorCode:
-    """Code in ``lang`` of F_1..F_n with the base parameters of ``arm`` as constants."""
+                       base: BaseParameters | None = None, inputs: bool = False
+                       ) -> RegressorCode:
+    """Code in ``lang`` of F_1..F_n with the base parameters of ``arm`` as constants, or
+    (``inputs``) as a fourth argument beta[N] (identified values: ``termscope identify``),
+    in the order of the header's list."""
     if lang not in REGRESSOR_LANGUAGES:
         raise CodegenError(("lang",), f"{lang!r}: the regrouped F is generated in "
                                       f"{', '.join(REGRESSOR_LANGUAGES)}")
     base = base or base_parameters(arm, drives, basis="inertia")
-    program = regrouped_program(arm, base)
+    program = regrouped_program(arm, base, inputs)
     ops = program.ops
+    how = "inputs beta[k]" if inputs else "constants"
     header = (f"termscope: {arm.name}, F, exact, the {base.count} base parameters as "
-              f"constants (regrouped)\n"
+              f"{how} (regrouped)\n"
               f"operations: {ops.mul} mul, {ops.add} add, {ops.trig} trig "
               f"(recursive Newton-Euler)")
+    if inputs:
+        header += "\nbeta: " + ", ".join(b.name for b in base.base)
     code = RENDERERS[lang](_stand_in(arm), program, header, "termscope_forces")
+    if inputs:
+        code = _beta_argument(code, lang, arm.n, base.count)
     return RegressorCode(code, ops.as_dict(), lang, [b.name for b in base.base],
                          [b.value for b in base.base], (arm.n, 1))
+
+
+def _beta_argument(code: str, lang: str, n: int, count: int) -> str:
+    """The generated function with a fourth argument beta (count values) and beta1 …
+    betaN read from it, after the rates."""
+    if lang == "python":
+        code = code.replace("def termscope_forces(q, qd, qdd):",
+                            "def termscope_forces(q, qd, qdd, beta):")
+        read = "\n".join(f"    beta{k} = beta[..., {k - 1}]" for k in range(1, count + 1))
+        anchor = "    qd, qdd = np.asarray(qd, float), np.asarray(qdd, float)\n"
+        return code.replace(anchor, anchor + "    beta = np.asarray(beta, float)\n"
+                            + read + "\n", 1)
+    if lang == "c":
+        code = code.replace(f"const double qdd[{n}], double out[",
+                            f"const double qdd[{n}], const double beta[{count}], double out[")
+        read = "\n".join(f"    const double beta{k} = beta[{k - 1}];"
+                          for k in range(1, count + 1))
+        anchor = "    (void)q; (void)qd; (void)qdd;\n"
+        return code.replace(anchor, anchor + "    (void)beta;\n" + read + "\n", 1)
+    code = code.replace("function out = termscope_forces(q, qd, qdd)",
+                        "function out = termscope_forces(q, qd, qdd, beta)")
+    lines = code.split("\n")
+    at = next(k for k, line in enumerate(lines[1:], 1) if not line.startswith("  %"))
+    read = [f"  beta{k} = beta({k});" for k in range(1, count + 1)]
+    return "\n".join(lines[:at] + read + lines[at:])

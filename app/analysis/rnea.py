@@ -77,6 +77,12 @@ def _matrix(values: np.ndarray) -> Matrix:
     return [[_unit(float(x)) for x in row] for row in values]
 
 
+def _entry(value, number=_number) -> se.Basic:
+    """A constant as ``number`` makes it, or an expression (a parameter left as an input of
+    the generated code, ``regressor_code.py``) as it is."""
+    return value if isinstance(value, se.Basic) else number(float(value))
+
+
 def _cross(a: Vector, b: Vector) -> Vector:
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
@@ -199,7 +205,8 @@ def rnea_expressions(arm: Arm, parameters: list[LinkConstants] | None = None
 
     ``parameters`` (per joint: m, MS, J about the origin, (J_a, b, f)) replace the arm's own,
     e.g. the base parameters placed on the standard ones they are kept as (their zeros then
-    cost nothing: ``app/analysis/regressor_code.py``)."""
+    cost nothing: ``app/analysis/regressor_code.py``); an entry may be a symbol, an input of
+    the generated code."""
     n = arm.n
     program = _Program()
     links = [_link(g, j, i) for i, (g, j) in enumerate(zip(arm_geometry(arm), arm.joints), 1)]
@@ -230,9 +237,10 @@ def rnea_expressions(arm: Arm, parameters: list[LinkConstants] | None = None
                 f"wp{i}", _cross(omega, r))), extra))
         mass, first_moment, inertia = (parameters[i - 1][:3] if parameters is not None else
                                        inertial_parameters(joint, arm.tool if i == n else None))
-        first, J = _vector(first_moment), _matrix(inertia)
+        first = [_entry(x) for x in first_moment]
+        J = [[_entry(x, _unit) for x in row] for row in inertia]
         omega_first = program.vector(f"wm{i}", _cross(omega, first))
-        force = program.vector(f"F{i}", _add(_scale(_number(mass), accel),
+        force = program.vector(f"F{i}", _add(_scale(_entry(mass), accel),
                                              _cross(omega_dot, first),
                                              _cross(omega, omega_first)))
         momentum = program.vector(f"Jw{i}", _times(J, omega))
@@ -266,8 +274,8 @@ def _drive(joint: Joint, i: int) -> se.Basic:
 
 
 def _drive_terms(i: int, inertia: float, viscous: float, coulomb: float) -> se.Basic:
-    return (_number(inertia) * se.Symbol(f"qdd{i}") + _number(viscous) * se.Symbol(f"qd{i}")
-            + _number(coulomb) * se.Symbol(f"sgn{i}"))
+    return (_entry(inertia) * se.Symbol(f"qdd{i}") + _entry(viscous) * se.Symbol(f"qd{i}")
+            + _entry(coulomb) * se.Symbol(f"sgn{i}"))
 
 
 def _live(assignments: list[tuple[se.Symbol, se.Basic]], outputs: list[se.Basic]

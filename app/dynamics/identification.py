@@ -25,7 +25,7 @@ import numpy as np
 from app.dynamics.arm import Arm
 from app.dynamics.base_parameters import BaseParameters, base_parameters
 from app.dynamics.errors import FieldError
-from app.dynamics.regressor import Drives, regressor
+from app.dynamics.regressor import LINK_PARAMETERS, Drives, inertia_basis, regressor
 
 MIN_ROWS_PER_PARAMETER = 2
 """At least this many equations per base parameter (fewer leave σ² meaningless)."""
@@ -98,17 +98,22 @@ def measurements(arm: Arm, data: Any) -> tuple[np.ndarray, ...]:
 
 def identify(arm: Arm, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray,
              drives: Drives = "arm", weighted: bool = False,
-             base: BaseParameters | None = None) -> Identified:
+             base: BaseParameters | None = None, basis: str = "pseudo-inertia") -> Identified:
     """β̂ from measured (q, q̇, q̈, τ) (module docstring); ``weighted``: rows scaled by each
-    joint's residual standard deviation of an ordinary first pass."""
-    base = base or base_parameters(arm, drives)
+    joint's residual standard deviation of an ordinary first pass; ``basis``: the base
+    parameters over the pseudo-inertias or Khalil's inertia tensor (``base_parameters``),
+    the latter those of ``codegen --regrouped --beta-inputs``."""
+    base = base or base_parameters(arm, drives, basis=basis)
     count = q.shape[0]
     rows = count * arm.n
     if rows < MIN_ROWS_PER_PARAMETER * base.count or rows <= base.count:
         raise IdentificationError(("samples", "q"), f"{count} states give {rows} equations "
                                   f"for {base.count} base parameters: give at least "
                                   f"{-(-MIN_ROWS_PER_PARAMETER * base.count // arm.n)} states")
-    Y = regressor(arm, q, qd, qdd, base.drives)[:, :, base.independent]  # (N, n, b)
+    Y = regressor(arm, q, qd, qdd, base.drives)
+    if base.standard[0].kind not in LINK_PARAMETERS:  # Khalil's basis: Y T
+        Y = Y @ inertia_basis(arm, base.drives)[1]  # type: ignore[arg-type]
+    Y = Y[:, :, base.independent]  # (N, n, b)
     scale = np.ones(arm.n)
     estimate, deviation, residual, condition = _solve(Y, tau, scale)
     if weighted:

@@ -143,3 +143,67 @@ def test_regrouped_matlab(tmp_path: Path) -> None:
     code = generate_regrouped(arm, lang="matlab")
     out = run_generated_matlab(code.code, q, qd, qdd)
     assert _error(out, oracle_terms(arm, q, qd, qdd)["tau"]) < TOLERANCE
+
+
+# ------------------------------------------ the regrouped F with β as inputs (identified)
+
+
+def _c_with_beta(code: str, n: int, beta: np.ndarray, q, qd, qdd, folder: Path) -> np.ndarray:
+    """Compile the generated C with a main that passes ``beta`` and run it on the samples."""
+    import subprocess
+
+    values = ", ".join(f"{x:.17g}" for x in beta)
+    main = f"""
+#include <stdio.h>
+int main(void) {{
+    const double beta[{len(beta)}] = {{{values}}};
+    double q[{n}], qd[{n}], qdd[{n}], out[{n}];
+    while (1) {{
+        for (int i = 0; i < {n}; ++i) if (scanf("%lf", &q[i]) != 1) return 0;
+        for (int i = 0; i < {n}; ++i) if (scanf("%lf", &qd[i]) != 1) return 1;
+        for (int i = 0; i < {n}; ++i) if (scanf("%lf", &qdd[i]) != 1) return 1;
+        termscope_forces(q, qd, qdd, beta, out);
+        for (int i = 0; i < {n}; ++i) printf("%.17g ", out[i]);
+        printf("\\n");
+    }}
+}}
+"""
+    source, binary = folder / "beta.c", folder / "beta"
+    source.write_text(code + main)
+    subprocess.run([GCC, "-std=c99", "-O2", "-Wall", "-Werror", str(source), "-o", str(binary),
+                    "-lm"], check=True, capture_output=True, text=True)
+    lines = [" ".join(f"{x:.17g}" for x in np.concatenate(row)) for row in zip(q, qd, qdd)]
+    run = subprocess.run([str(binary)], input="\n".join(lines) + "\n", check=True,
+                         capture_output=True, text=True)
+    return np.array([[float(x) for x in line.split()] for line in run.stdout.splitlines()])
+
+
+@pytest.mark.parametrize(("form", "n"), [
+    pytest.param("standard", 3, marks=pytest.mark.slow),
+    pytest.param("modified", 4, marks=pytest.mark.slow), ("transform", 3)])
+def test_regrouped_with_identified_beta_gives_the_torques(form: str, n: int,
+                                                          tmp_path: Path) -> None:
+    """β identified from Pinocchio's torques (Khalil's basis), passed to the generated F as
+    its fourth argument, gives Pinocchio's torques on other states: Python, C, MATLAB."""
+    from app.dynamics.identification import identify
+
+    arm, rng = case_arm(form, n)
+    q, qd, qdd = random_samples(rng, arm.n, 100)
+    found = identify(arm, q, qd, qdd, oracle_terms(arm, q, qd, qdd)["tau"], basis="inertia")
+    code = generate_regrouped(arm, lang="python", inputs=True, base=found.base)
+    assert "beta: " + ", ".join(b.name for b in found.base.base) in code.code
+    q, qd, qdd = random_samples(rng, arm.n, 10)
+    tau = oracle_terms(arm, q, qd, qdd)["tau"]
+    module = load_generated_python(code.code, tmp_path)
+    assert _error(module.termscope_forces(q, qd, qdd, found.estimate), tau) < 1e-8
+    assert count_python_ops(code.code) == code.ops
+    if GCC is not None:
+        c = generate_regrouped(arm, lang="c", inputs=True, base=found.base).code
+        assert _error(_c_with_beta(c, arm.n, found.estimate, q, qd, qdd, tmp_path), tau) < 1e-8
+    matlab = generate_regrouped(arm, lang="matlab", inputs=True, base=found.base).code
+    lines = matlab.splitlines()
+    lines[0] = lines[0].replace("(q, qd, qdd, beta)", "(q, qd, qdd)")
+    for k, value in enumerate(found.estimate, 1):  # the harness passes q, qd, qdd only
+        lines = [f"  beta{k} = {float(value)!r};" if line == f"  beta{k} = beta({k});" else line
+                 for line in lines]
+    assert _error(run_generated_matlab("\n".join(lines), q, qd, qdd), tau) < 1e-8
