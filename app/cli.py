@@ -22,7 +22,8 @@ from typing import Any
 import yaml
 
 from app import cli_regressor, control_commands
-from app.arm_files import arm_document, load_arm
+from app.arm_files import arm_document
+from app.command_input import InputError, arm_of, read_json
 from app.dynamics.errors import FieldError
 from app.dynamics.evaluate import evaluate
 from app.dynamics.model import derive
@@ -32,10 +33,6 @@ from app.dynamics.vocabulary import count_row_label
 from app.dynamics.zeros import classify_zeros, zero_names
 
 COMMANDS: dict[str, Callable[[argparse.Namespace], Any]] = {}
-
-
-class InputError(FieldError):
-    """Bad command-line input at its field (``("samples", "qd")``, ...)."""
 
 
 def command(name: str):
@@ -49,26 +46,9 @@ def _mode(args: argparse.Namespace) -> str:
     return "symbolic" if args.symbolic else "numeric"
 
 
-def read_json(path: str, what: str) -> Any:
-    """A JSON document from a file, or InputError naming ``what``."""
-    try:
-        return json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError((what,), f"no file {path!r}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise InputError((what,), f"{path} is not JSON: {error}") from None
-    except OSError as error:  # a folder, no permission
-        raise InputError((what,), f"cannot read {path}: {error}") from None
-
-
-def _load(args: argparse.Namespace):
-    """The arm of ``args.arm`` (a URDF's chain from --base to --tip when given)."""
-    return load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
-
-
 @command("convert")
 def cmd_convert(args: argparse.Namespace) -> dict[str, Any]:
-    return arm_document(_load(args))
+    return arm_document(arm_of(args))
 
 
 def _print_convert(result: dict[str, Any]) -> None:
@@ -77,7 +57,7 @@ def _print_convert(result: dict[str, Any]) -> None:
 
 @command("derive")
 def cmd_derive(args: argparse.Namespace) -> dict[str, Any]:
-    arm = _load(args)
+    arm = arm_of(args)
     start = time.perf_counter()
     model = derive(arm, _mode(args))
     # the text output does not show the expanded F_i: they are built for --json only
@@ -104,7 +84,7 @@ def _print_derive(result: dict[str, Any]) -> None:
 
 @command("zeros")
 def cmd_zeros(args: argparse.Namespace) -> dict[str, Any]:
-    model = derive(_load(args), _mode(args))
+    model = derive(arm_of(args), _mode(args))
     info = classify_zeros(model)
     names = zero_names(info)
     result: dict[str, Any] = {
@@ -134,7 +114,7 @@ def _print_zeros(result: dict[str, Any]) -> None:
 
 @command("evaluate")
 def cmd_evaluate(args: argparse.Namespace) -> dict[str, Any]:
-    arm = _load(args)
+    arm = arm_of(args)
     samples = read_json(args.samples, "samples")
     if not isinstance(samples, dict):
         raise InputError(("samples",), "expected an object with q, qd and qdd")
@@ -183,7 +163,7 @@ def _box(args: argparse.Namespace, arm):
 def _locked_arm(args: argparse.Namespace):
     from app.analysis.lock import lock_joints, parse_lock_text
 
-    arm = _load(args)
+    arm = arm_of(args)
     if getattr(args, "lock", None):
         arm = lock_joints(arm, parse_lock_text(args.lock))
     return arm

@@ -20,18 +20,12 @@ import json
 from pathlib import Path
 from typing import Any
 
-from app.arm_files import load_arm
+from app.command_input import InputError, arm_of, read_json
 from app.dynamics.arm import Arm
-from app.dynamics.errors import FieldError
 from app.dynamics.excitation import excite
 from app.dynamics.identification import identify, measurements
 from app.dynamics.regressor import DRIVES, check_drives
 from app.dynamics.regrouping import regressor_summary
-
-
-class RegressorInputError(FieldError):
-    """Bad regressor option at its field (``("regressor",)``, ``("drives",)``)."""
-
 
 DRIVES_HELP = ("the drive's columns: arm (a joint's rotor J_a and friction b, f where the arm "
                "has them, the default), all (every joint), none (the links' parameters only)")
@@ -94,9 +88,9 @@ def _add_excite_parser(sub: Any, add_arm: Any) -> None:
 
 
 def cmd_excite(args: argparse.Namespace) -> dict[str, Any]:
-    arm = load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
+    arm = arm_of(args)
     if not 2 <= args.samples <= 100_000:
-        raise RegressorInputError(("samples",), "from 2 to 100000 samples")
+        raise InputError(("samples",), "from 2 to 100000 samples")
     result = excite(arm, period=args.duration, harmonics=args.harmonics,
                     velocity=args.velocity, acceleration=args.acceleration,
                     drives=check_drives(args.drives), seed=args.seed)  # type: ignore[arg-type]
@@ -106,7 +100,7 @@ def cmd_excite(args: argparse.Namespace) -> dict[str, Any]:
             Path(args.write).write_text(json.dumps({key: answer[key]
                                                     for key in ("q", "qd", "qdd")}))
         except OSError as error:
-            raise RegressorInputError(("write",), f"cannot write {args.write}: {error}") from None
+            raise InputError(("write",), f"cannot write {args.write}: {error}") from None
     return answer
 
 
@@ -158,7 +152,7 @@ def regressor_answer(arm: Arm, drives: str = "arm", basis: str = "pseudo-inertia
 
 
 def cmd_regressor(args: argparse.Namespace) -> dict[str, Any]:
-    arm = load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
+    arm = arm_of(args)
     return regressor_answer(arm, args.drives, args.basis)
 
 
@@ -173,32 +167,20 @@ def regressor_code_answer(arm: Arm, args: argparse.Namespace) -> dict[str, Any]:
     for option in ("function", "threshold", "error"):
         if getattr(args, option, None) is not None:
             what = "base regressor" if which == "regressor" else "F"
-            raise RegressorInputError((which,), f"--{which} generates the exact {what}: give "
+            raise InputError((which,), f"--{which} generates the exact {what}: give "
                                                 f"it without --{option}")
     drives = check_drives(args.drives)
     if which == "regressor":
         if getattr(args, "beta_inputs", False):
-            raise RegressorInputError(("beta_inputs",), "--beta-inputs is for --regrouped: "
+            raise InputError(("beta_inputs",), "--beta-inputs is for --regrouped: "
                                                         "the regressor has no parameters")
         return generate_regressor(arm, lang=args.lang, drives=drives).as_dict()  # type: ignore[arg-type]
     return generate_regrouped(arm, lang=args.lang, drives=drives,  # type: ignore[arg-type]
                               inputs=getattr(args, "beta_inputs", False)).as_dict()
 
 
-def read_json(path: str, what: str) -> Any:
-    """A JSON document from a file, or RegressorInputError naming ``what``."""
-    try:
-        return json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise RegressorInputError((what,), f"no file {path!r}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise RegressorInputError((what,), f"{path} is not JSON: {error}") from None
-    except OSError as error:
-        raise RegressorInputError((what,), f"cannot read {path}: {error}") from None
-
-
 def cmd_identify(args: argparse.Namespace) -> dict[str, Any]:
-    arm = load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
+    arm = arm_of(args)
     q, qd, qdd, tau = measurements(arm, read_json(args.samples, "samples"))
     result = identify(arm, q, qd, qdd, tau, check_drives(args.drives),  # type: ignore[arg-type]
                       weighted=args.weighted, basis=args.basis)

@@ -9,54 +9,30 @@ analysis is imported on use, as the CLI's other analysis commands do (start-up t
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
-from app.arm_files import load_arm
-from app.dynamics.errors import FieldError
+from app.command_input import InputError, arm_of, read_json
 from app.dynamics.forward import FIELDS, forward_dynamics
 from app.dynamics.model import derive
-
-
-class ControlInputError(FieldError):
-    """Bad command-line input of ``forward`` or ``simulate`` at its field."""
-
 
 LAWS = ("computed-torque", "pd-gravity", "pd")
 """The control laws (``app/analysis/simulate.py``); repeated here so that ``--help`` needs
 no analysis import."""
 
 
-def _read_json(path: str, what: str) -> Any:
-    """A JSON document from a file, or ControlInputError naming ``what``."""
-    try:
-        return json.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ControlInputError((what,), f"no file {path!r}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise ControlInputError((what,), f"{path} is not JSON: {error}") from None
-    except OSError as error:  # a folder, no permission
-        raise ControlInputError((what,), f"cannot read {path}: {error}") from None
-
-
-def _load(args: argparse.Namespace):
-    return load_arm(args.arm, base=getattr(args, "base", None), tip=getattr(args, "tip", None))
-
-
 def cmd_forward(args: argparse.Namespace) -> dict[str, Any]:
-    arm = _load(args)
-    samples = _read_json(args.samples, "samples")
+    arm = arm_of(args)
+    samples = read_json(args.samples, "samples")
     if not isinstance(samples, dict):
-        raise ControlInputError(("samples",), "expected an object with q, qd and tau")
+        raise InputError(("samples",), "expected an object with q, qd and tau")
     for key in FIELDS:
         if key not in samples:
-            raise ControlInputError(("samples", key), "missing")
+            raise InputError(("samples", key), "missing")
     unknown = set(samples) - set(FIELDS)
     if unknown:
-        raise ControlInputError(("samples", sorted(unknown)[0]), "unknown field")
+        raise InputError(("samples", sorted(unknown)[0]), "unknown field")
     model = derive(arm, "numeric")
     qdd = forward_dynamics(model, samples["q"], samples["qd"], samples["tau"])
     return {"qdd": qdd.tolist()}
@@ -72,10 +48,10 @@ def _torque_limits(text: str | None) -> list[float] | None:
         try:
             value = float(item)
         except ValueError:
-            raise ControlInputError(("torque_limit", index), f"{item!r} is not a number"
+            raise InputError(("torque_limit", index), f"{item!r} is not a number"
                                     ) from None
         if math.isnan(value) or value <= 0:
-            raise ControlInputError(("torque_limit", index), "must be > 0 (inf: no limit)")
+            raise InputError(("torque_limit", index), "must be > 0 (inf: no limit)")
         values.append(value)
     return values
 
@@ -83,11 +59,11 @@ def _torque_limits(text: str | None) -> list[float] | None:
 def cmd_simulate(args: argparse.Namespace) -> dict[str, Any]:
     from app.analysis.simulate import run_simulation
 
-    arm = _load(args)
-    motion = _read_json(args.motion, "motion")
+    arm = arm_of(args)
+    motion = read_json(args.motion, "motion")
     workspace = None
     if args.workspace is not None:
-        workspace = _read_json(args.workspace, "workspace") if args.workspace else {}
+        workspace = read_json(args.workspace, "workspace") if args.workspace else {}
     return run_simulation(arm, motion, law=args.controller, threshold=args.threshold,
                           error=args.error, perturb=args.perturb, seed=args.seed,
                           workspace=workspace, step=args.step, omega=args.omega,
