@@ -82,6 +82,19 @@ SERVICE_MODULES = {
 }
 SERVICE_FIXTURES = {"postgres_server", "postgres_url", "redis_server", "redis_url"}
 
+ONE_WORKER_MODULES = {
+    "tests/test_imports.py": "one interpreter imports every module (its module fixture, ~30 s)",
+    "tests/web/test_processes.py": "a server of several processes (module fixture)",
+    "tests/web/test_compute.py": "compute process pools (module fixtures)",
+    "tests/web/test_server_bounds.py": "a real server (module fixture)",
+    "tests/web/test_pools_parity.py": "both pools and their servers (module fixtures)",
+    "tests/view/test_view_process.py": "a view process (module fixture)",
+    "tests/web/test_urdf_hostile.py": "a real server (module fixture)",
+}
+"""Modules whose tests run on one xdist worker (one group of ``--dist loadgroup``): their
+module-scoped fixture is costly, and tests of one module spread over both workers would build
+it on each."""
+
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     root = config.rootpath
@@ -93,3 +106,5 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             item.add_marker(pytest.mark.deploy)
         if path in SERVICE_MODULES or SERVICE_FIXTURES & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.services)
+        if path in ONE_WORKER_MODULES:
+            item.add_marker(pytest.mark.xdist_group(name=path))
