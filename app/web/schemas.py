@@ -585,3 +585,36 @@ BUSY = {503: {"model": Message, "description": "the derivation queue is full; se
 BUSY[429] = {"model": Message, "description": "this client has its maximum of derivations "
                                               "under way (TERMSCOPE_JOBS_PER_CLIENT); see "
                                               "Retry-After"}
+
+
+# -- identification (app/web/routes/identification.py) --------------------------------------
+class RegressorRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "puma560", "drives": "arm"}]})
+
+    arm: ArmRef
+    drives: Literal["arm", "all", "none"] = Field(
+        "arm", description="the drive's columns: those of the arm's rotors and friction, "
+                           "all joints', or none (links only)")
+    basis: Literal["pseudo-inertia", "inertia"] = Field(
+        "pseudo-inertia", description="standard parameters Jxx1 … m1 (the paper's "
+                                      "pseudo-inertias) or Khalil's XX1 … M1")
+
+
+class BaseParameterEntry(BaseModel):
+    name: str
+    expression: str
+    value: float
+    coefficients: dict[str, float]
+
+
+class RegressorAnswer(BaseModel):
+    arm: str
+    standard: list[str]
+    standard_values: dict[str, float]
+    base: list[BaseParameterEntry]
+    count: int
+    identifiable: dict[str, list[str]]
+    rank_test: dict[str, int | float | str]
+    drives: str
+    regrouping_rules: dict[str, int]
