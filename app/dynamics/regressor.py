@@ -289,6 +289,18 @@ def _symbolic_joints(arm: Arm) -> tuple[list[_Joint], list[se.Basic]]:
 # ------------------------------------------------------------------- the recursion
 
 
+def _basic(value: Any) -> se.Basic:
+    """``value`` (a symengine expression, or a number the recursion computed) as a symengine
+    expression. Written out rather than ``sympify``: nothing here ever parses text."""
+    if isinstance(value, se.Basic):
+        return value
+    if isinstance(value, int | np.integer):
+        return se.Integer(int(value))
+    if isinstance(value, float | np.floating):
+        return se.RealDouble(float(value))
+    raise TypeError(f"not a number or an expression: {type(value).__name__}")
+
+
 class _Names:
     """Where intermediate values go: kept as they are (numbers, arrays) or, for expressions,
     named as assignments of a straight-line program so expressions stay small."""
@@ -302,7 +314,7 @@ class _Names:
             return v
         out = []
         for axis, value in zip("xyz", v):
-            value = se.sympify(value)
+            value = _basic(value)
             if value.is_Number or value.is_Symbol or (
                     value.is_Mul and len(value.args) == 2 and value.args[0].is_Number
                     and abs(float(value.args[0])) == 1 and value.args[1].is_Symbol):
@@ -539,7 +551,7 @@ def regressor_expressions(arm: Arm, mode: Literal["numeric", "symbolic"] = "nume
     width = len(standard_parameters(arm, drives))
     rows = [[se.Integer(0)] * width for _ in range(arm.n)]
     for (row, column), value in entries.items():
-        rows[row][column] = se.sympify(value)
+        rows[row][column] = _basic(value)
     return live_assignments(names.assignments, [x for row in rows for x in row]), rows
 
 
