@@ -14,21 +14,25 @@ maximum: L-BFGS-B (scipy's routine, its default tolerances, at most 200 iteratio
 from Pinocchio's recursive Newton–Euler (tests/oracle.py, written from the published
 conventions, plus the drives' friction written out there), not termscope's Eq. 1. The 2,000
 runs of one maximum go in lockstep, so that each round's requests are evaluated in one batch:
-that drives scipy's private ``scipy.optimize._lbfgsb.setulb`` (its reverse-communication
-interface, whose signature changed in scipy 1.15). :func:`check_lockstep` runs, first in every
-run, the driver beside ``scipy.optimize.minimize(method="L-BFGS-B")`` (public API, the same
-objective) from the same starts; if they differ or the private call fails, the benchmark says
-so and searches with ``minimize`` start by start (the same search, several times slower).
+that drives scipy's private ``scipy.optimize._lbfgsb.setulb`` (the reverse-communication
+interface ``minimize`` calls in scipy 1.17; private, so it may change in any release).
+:func:`check_lockstep` runs first in every run: the driver beside the public
+``scipy.optimize.minimize(method="L-BFGS-B")`` on the same objective from the same starts. If
+they differ or the private call fails, the benchmark says so and searches with ``minimize``
+start by start (the same search, several times slower).
 
 Printed per arm and ε, per joint: the reported relative error max |F_i − F̂_i| / max |F_i|,
 the independent max |F_i − F̂_i| over the same reported max |F_i| (so that the excess is the
-numerators'), and the excess; per joint of each arm the same for max |F_i|. Goal (PASS/FAIL):
-every independent maximum ≤ 1.01 × the reported one (+ 1e-9 × max |F_i| for round-off,
-errors of ~1e-16 N·m where an ε keeps every term of a joint). Also per case: the seconds of
-the product's search (its peaks and errors, as the command runs it), beside the search before
-issue 20 (``git show BEFORE:app/analysis/error_bound.py``, loaded as a module) on the same
-model in the same run, and the worst that search reported. The Pinocchio forces are checked
-against termscope's at 1,000 random states of each box first (relative difference printed).
+numerators'), the excess, and what the search before issue 20 reported (its own maxima:
+``git show BEFORE:app/analysis/error_bound.py``, loaded as a module, on the same model in the
+same run); per arm the excess of the independent max |F_i|. Goal (PASS/FAIL): every
+independent maximum ≤ 1.01 × the reported one (+ 1e-9 × max |F_i| for round-off: errors of
+~1e-16 N·m where an ε keeps every term of a joint). Also the seconds of the product's search
+per case (its peaks and errors, as the command runs them) beside the search before, and the
+independent search's. The dense 6R arm is tests/random_arms.py's (seeded): every offset,
+length, centre of mass and inertia product nonzero, right-angle twists so that it is expanded
+(:func:`dense_arm`). Pinocchio's forces are checked against termscope's at 1,000 random
+states of each box first (the relative difference printed).
 """
 
 from __future__ import annotations
@@ -77,7 +81,7 @@ _MAXITER = 200
 
 class _Run:
     """The state of one L-BFGS-B minimisation driven by reverse communication (the arrays
-    ``scipy.optimize._minimize_lbfgsb`` allocates for ``_lbfgsb.setulb``, scipy ≥ 1.15)."""
+    ``scipy.optimize._minimize_lbfgsb`` allocates for ``_lbfgsb.setulb`` in scipy 1.17)."""
 
     def __init__(self, x0: np.ndarray, low: np.ndarray, high: np.ndarray) -> None:
         m = len(x0)
@@ -203,10 +207,16 @@ def check_lockstep() -> str | None:
     return None
 
 
+def _tests_importable() -> None:
+    """tests/oracle.py and tests/random_arms.py importable (tests/ is not a package)."""
+    if str(ROOT / "tests") not in sys.path:
+        sys.path.insert(0, str(ROOT / "tests"))
+
+
 def pinocchio_forces(arm: Arm) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
     """The exact F from Pinocchio's RNEA (tests/oracle.py, written from the published
     conventions), plus the drives' friction written out there: not termscope's Eq. 1."""
-    sys.path.insert(0, str(ROOT / "tests"))
+    _tests_importable()
     import pinocchio as pin
     from oracle import friction_torques, pinocchio_model
 
@@ -244,7 +254,7 @@ def dense_arm() -> Arm:
     (tests/random_arms.py, seeded), its twists right angles so that its functions are
     expanded and can be simplified (generic twists get the factored representation, which
     ``codegen --threshold`` answers with the exact model, no error to search)."""
-    sys.path.insert(0, str(ROOT / "tests"))
+    _tests_importable()
     from random_arms import random_arm
 
     arm = random_arm(np.random.default_rng([20, 6, 0]), 6, nice_angles=True,

@@ -60,8 +60,8 @@ def independent_maxima(g, box: Box, *, count: int, seed: int, starts: int = 2
 
 def puma_links() -> Arm:
     """The PUMA 560 without its drives (rotors, friction): the landscape these tests were
-    written for (arms/puma560.yaml has drives; with them the module's search
-    falls 2.7 % short of this independent one on joint 4, not the worst joint — reported)."""
+    written for (arms/puma560.yaml has drives; benchmarks/bench_box_search.py checks the
+    search on those against an independent one of its own)."""
     arm = load_arm("puma560")
     return arm.model_copy(update={"joints": tuple(
         j.model_copy(update={"rotor": None, "friction": None}) for j in arm.joints)})
