@@ -533,6 +533,8 @@ def test_spline_through_named_poses_is_analysed(context, live_server):
         "() => document.querySelector('#status-text').textContent"
         ".startsWith('analysed 240 samples in ')",
         timeout=60_000)
+    # the status is written before Plotly has drawn: wait for the plot, not a fixed time
+    page.wait_for_selector("#plot-F1 .main-svg", state="attached", timeout=30_000)
     assert page.locator("#plot-F1 .main-svg").count() >= 1
     via = page.locator("[data-motion='via']")
     via.fill("home, nowhere")

@@ -48,6 +48,31 @@ def test_noisy_torques_give_estimates_within_their_deviations() -> None:
         answer["base"][0])
 
 
+@pytest.mark.slow
+def test_the_reported_deviations_hold_over_100_seeded_trials() -> None:
+    """The standard deviations are honest, neither too small nor too large: over 100 trials
+    (the same states, each with its own seeded Gaussian noise on τ), every base parameter's
+    error |β̂ − β| is within 2 reported σ in at least 90 % of the (trial, parameter) pairs
+    (95.4 % for a Gaussian), and within 1 σ in at most 76 % (68.3 %): a σ too large would put
+    nearly all errors within 1 σ."""
+    arm = load_arm("stanford")
+    rng = np.random.default_rng(20_261_224)
+    q, qd, qdd = random_samples(rng, arm.n, 300)
+    tau = oracle_terms(arm, q, qd, qdd)["tau"]
+    base = None
+    within1, within2, pairs = 0, 0, 0
+    for trial in range(100):
+        noise = np.random.default_rng([7, trial]).normal(scale=0.05, size=tau.shape)
+        result = identify(arm, q, qd, qdd, tau + noise, base=base)
+        base = result.base  # the same base parameters each trial: computed once
+        error = np.abs(result.estimate - result.base.values)
+        within1 += int((error <= result.deviation).sum())
+        within2 += int((error <= 2 * result.deviation).sum())
+        pairs += error.size
+    assert within2 / pairs >= 0.90, within2 / pairs
+    assert within1 / pairs <= 0.76, within1 / pairs
+
+
 def test_bad_measurements_name_the_field() -> None:
     arm = load_arm("planar_2r")
     good = {"q": [[0.0, 0.0]], "qd": [[0.0, 0.0]], "qdd": [[0.0, 0.0]], "tau": [[0.0, 0.0]]}

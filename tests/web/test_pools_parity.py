@@ -23,7 +23,7 @@ from rq.job import Job as RQJob
 from rq.job import JobStatus
 from rq.serializers import JSONSerializer
 
-from app.arm_files import load_arm
+from app.arm_files import arm_document, load_arm
 from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
 from app.web.jobs import JobPool
@@ -151,8 +151,24 @@ def test_progress_events_and_result_are_the_same(client, stanford_classes):
         assert _remote(client, job_id).get_status() == JobStatus.FINISHED  # ran on RQ
 
 
+def _long_arm() -> dict:
+    """The iiwa7 with every centre of mass off its axes and every product of inertia nonzero:
+    its symbolic derivation and description take ~2.7 s in one process on this machine, idle
+    (the library's iiwa7 ~1.5 s, short enough to finish inside a 1.5 s limit on a good
+    day), and it is estimated at 4.7 s, so it is not refused before it starts."""
+    document = arm_document(load_arm("iiwa7"))
+    for joint in document["joints"]:
+        joint["com"] = [0.01, 0.02, 0.03]
+        joint["inertia"] = {**joint["inertia"], "xy": 0.001, "xz": 0.002, "yz": 0.003}
+    return {**document, "name": "iiwa7, every parameter nonzero"}
+
+
+LIMIT = 0.5
+"""The time limit of the time-limit test: a fifth of the long arm's derivation."""
+
+
 def test_cancel_kills_the_work_process(client):
-    job_id = client.post("/api/derivations", json={"arm": "iiwa7",
+    job_id = client.post("/api/derivations", json={"arm": _long_arm(),
                                                     "mode": "symbolic"}).json()["id"]
     _running(client, job_id)
     process = _work_process(client)
@@ -166,10 +182,10 @@ def test_cancel_kills_the_work_process(client):
 
 def test_the_time_limit_stops_a_long_job(client):
     pool = client.app.state.pool
-    pool.time_limit = 1.5
+    pool.time_limit = LIMIT
     try:
         begin = time.monotonic()
-        job_id = client.post("/api/derivations", json={"arm": "iiwa7",
+        job_id = client.post("/api/derivations", json={"arm": _long_arm(),
                                                         "mode": "symbolic"}).json()["id"]
         _running(client, job_id)
         process = _work_process(client)
@@ -177,8 +193,8 @@ def test_the_time_limit_stops_a_long_job(client):
     finally:
         pool.time_limit = 60.0
     assert (status["status"], status["error"]) == \
-        ("failed", "stopped: the time limit of 1.5 s was reached")
-    assert time.monotonic() - begin < 15  # not the whole derivation (15 s and more here)
+        ("failed", f"stopped: the time limit of {LIMIT:g} s was reached")
+    assert time.monotonic() - begin < 15  # the limit, not a wait for anything else
     assert process_gone(process)
     _ended_remotely(client, job_id)
     answer = client.post("/api/derivations", json={"arm": "planar_2r"}).json()  # served on
