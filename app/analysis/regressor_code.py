@@ -52,7 +52,13 @@ def regressor_program(arm: Arm, base: BaseParameters) -> Program:
     """The straight-line program of Y_B's n × N entries, row-major."""
     assignments, rows = regressor_expressions(arm, "numeric", base.drives)
     outputs = [rows[i][b] for i in range(arm.n) for b in base.independent]
-    assignments = live_assignments(assignments, outputs)
+    return _program(arm, live_assignments(assignments, outputs), outputs,
+                    [f"Y{i + 1}_{b.name}" for i in range(arm.n) for b in base.base])
+
+
+def _program(arm: Arm, assignments: list, outputs: list, names: list[str]) -> Program:
+    """The straight-line program of ``outputs`` after ``assignments``, common subexpressions
+    eliminated, in the form codegen prints (``_finish``)."""
     values = canonical_constants([v for _, v in assignments] + outputs)
     replacements, reduced = se.cse(values)
     count = len(assignments)
@@ -63,7 +69,6 @@ def regressor_program(arm: Arm, base: BaseParameters) -> Program:
     for out in reduced[count:]:
         used |= out.free_symbols
     model = _stand_in(arm)
-    names = [f"Y{i + 1}_{b.name}" for i in range(arm.n) for b in base.base]
     return _finish(model, joint_basis(model), _topological(named), list(reduced[count:]),
                    names, used, "rnea")
 
@@ -163,18 +168,7 @@ def regrouped_program(arm: Arm, base: BaseParameters, inputs: bool = False) -> P
     """F_1..F_n by Newton–Euler with the base parameters as the constants (π*), or as the
     inputs beta1 … betaN."""
     assignments, outputs = rnea_expressions(arm, regrouped_constants(arm, base, inputs))
-    values = canonical_constants([v for _, v in assignments] + outputs)
-    replacements, reduced = se.cse(values)
-    count = len(assignments)
-    named = list(replacements) + [(s, v) for (s, _), v in zip(assignments, reduced[:count])]
-    used: set = set()
-    for _, value in named:
-        used |= value.free_symbols
-    for out in reduced[count:]:
-        used |= out.free_symbols
-    model = _stand_in(arm)
-    return _finish(model, joint_basis(model), _topological(named), list(reduced[count:]),
-                   [f"F{i}" for i in range(1, arm.n + 1)], used, "rnea")
+    return _program(arm, assignments, outputs, [f"F{i}" for i in range(1, arm.n + 1)])
 
 
 def generate_regrouped(arm: Arm, *, lang: str = "c", drives: Drives = "arm",
