@@ -347,33 +347,14 @@ class Run:
     evaluations: int
 
 
-def integrate(plant: StateDynamics, torque: Torque, q0: np.ndarray, qd0: np.ndarray,
-              step: float, steps: int, limits: np.ndarray | None = None) -> Run:
-    """RK4 of q̈ = M⁻¹ (τ − h) from (q0, q̇0) over ``steps`` steps of ``step`` s, the torque
-    evaluated at every stage (half-step indices 2k, 2k+1, 2k+1, 2k+2) and clipped to ±limits
-    (inf: none)."""
-    n = plant.n
-    q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
-    out_q, out_qd, out_tau = (np.empty((steps + 1, n)) for _ in range(3))
-    clipped = np.zeros(n, dtype=int)
-    peak = np.zeros(n)
-    bound = np.full(n, np.inf) if limits is None else np.asarray(limits, float)
-    clipping = bool(np.isfinite(bound).any())
-    solve = np.linalg.solve
+def _rk4(stage: Callable[[int, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
+         q: np.ndarray, qd: np.ndarray, step: float, steps: int, out_q: np.ndarray,
+         out_qd: np.ndarray, out_tau: np.ndarray) -> None:
+    """Classical RK4 of q̈ = stage(index, q, q̇) (and the torque applied) over ``steps``
+    steps from (q, q̇), into ``out_*`` (steps + 1 rows). ``index`` counts half steps, so the
+    controller reads the desired motion at t_k, t_k + h/2, t_k + h. One run or a batch alike
+    (the arrays' leading axes)."""
     half = step / 2
-
-    def stage(index: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        nonlocal peak
-        terms = plant.terms(q, qd)
-        tau = torque(index, q, qd, terms)
-        if clipping:
-            over = np.abs(tau) > bound
-            if over.any():
-                clipped[over] += 1
-                peak = np.maximum(peak, np.abs(tau))
-                tau = np.clip(tau, -bound, bound)
-        return solve(terms[0], tau - terms[1]), tau
-
     with np.errstate(over="ignore", invalid="ignore"):  # a diverging run: checked after
         for k in range(steps):
             out_q[k], out_qd[k] = q, qd
@@ -388,6 +369,35 @@ def integrate(plant: StateDynamics, torque: Torque, q0: np.ndarray, qd0: np.ndar
             qd = qd + (step / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
         out_q[steps], out_qd[steps] = q, qd
         _, out_tau[steps] = stage(2 * steps, q, qd)
+
+
+def integrate(plant: StateDynamics, torque: Torque, q0: np.ndarray, qd0: np.ndarray,
+              step: float, steps: int, limits: np.ndarray | None = None) -> Run:
+    """RK4 of q̈ = M⁻¹ (τ − h) from (q0, q̇0) over ``steps`` steps of ``step`` s, the torque
+    evaluated at every stage (half-step indices 2k, 2k+1, 2k+1, 2k+2) and clipped to ±limits
+    (inf: none)."""
+    n = plant.n
+    q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
+    out_q, out_qd, out_tau = (np.empty((steps + 1, n)) for _ in range(3))
+    clipped = np.zeros(n, dtype=int)
+    peak = np.zeros(n)
+    bound = np.full(n, np.inf) if limits is None else np.asarray(limits, float)
+    clipping = bool(np.isfinite(bound).any())
+    solve = np.linalg.solve
+
+    def stage(index: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        nonlocal peak
+        terms = plant.terms(q, qd)
+        tau = torque(index, q, qd, terms)
+        if clipping:
+            over = np.abs(tau) > bound
+            if over.any():
+                clipped[over] += 1
+                peak = np.maximum(peak, np.abs(tau))
+                tau = np.clip(tau, -bound, bound)
+        return solve(terms[0], tau - terms[1]), tau
+
+    _rk4(stage, q, qd, step, steps, out_q, out_qd, out_tau)
     if not np.isfinite(out_q).all():
         raise SimulationError(("step",), "the simulation diverged (states not finite): a "
                                          "smaller --step, or lower gains")
@@ -610,7 +620,6 @@ def integrate_many(plant: StateDynamics, torque: ManyTorque, q0: np.ndarray, qd0
     peak = np.zeros((count, n))
     bound = np.asarray(limits, float)
     clipping = bool(np.isfinite(bound).any())
-    half = step / 2
 
     def stage(index: int, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         nonlocal peak
@@ -624,20 +633,7 @@ def integrate_many(plant: StateDynamics, torque: ManyTorque, q0: np.ndarray, qd0
                 tau = np.clip(tau, -bound, bound)
         return np.linalg.solve(terms[0], (tau - terms[1])[..., None])[..., 0], tau
 
-    with np.errstate(over="ignore", invalid="ignore"):  # a diverging run: checked after
-        for k in range(steps):
-            out_q[k], out_qd[k] = q, qd
-            a1, out_tau[k] = stage(2 * k, q, qd)
-            v2 = qd + half * a1
-            a2, _ = stage(2 * k + 1, q + half * qd, v2)
-            v3 = qd + half * a2
-            a3, _ = stage(2 * k + 1, q + half * v2, v3)
-            v4 = qd + step * a3
-            a4, _ = stage(2 * k + 2, q + step * v3, v4)
-            q = q + (step / 6) * (qd + 2 * v2 + 2 * v3 + v4)
-            qd = qd + (step / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
-        out_q[steps], out_qd[steps] = q, qd
-        _, out_tau[steps] = stage(2 * steps, q, qd)
+    _rk4(stage, q, qd, step, steps, out_q, out_qd, out_tau)
     return [Run(out_q[:, r], out_qd[:, r], out_tau[:, r], clipped[r], peak[r], 4 * steps + 1)
             for r in range(count)]
 
