@@ -119,3 +119,38 @@ def random_samples(rng: np.random.Generator, n: int, count: int = 5
     """(q, qd, qdd), each (count, n): q uniform in [−π, π] (metres for P joints), qd, qdd normal."""
     return (rng.uniform(-np.pi, np.pi, (count, n)), rng.normal(size=(count, n)),
             rng.normal(size=(count, n)))
+
+
+ORACLE_CASES = [(form, n, variant) for form in FORMS for n in range(1, 9)
+                for variant in (0, 1) if variant == 0 or n <= 6]
+"""The generated-code and regressor oracles' cases: every form at 1–8 joints, a second variant
+up to 6 joints (tests/analysis/test_codegen_oracle.py, tests/dynamics/test_regressor.py)."""
+
+
+def oracle_case_arm(seed: int, form: str, n: int, variant: int
+                    ) -> tuple[Arm, np.random.Generator]:
+    """The random arm of one case (seeded by ``seed`` and the case) and the generator its
+    samples use: generic or right-angle twists, P joints, and the variant's mix of base, tool,
+    rotors and friction."""
+    rng = np.random.default_rng([seed, FORMS.index(form), n, variant])
+    k = n + variant
+    arm = random_arm(rng, n, form=form, nice_angles=k % 3 == 0, prismatic_first=k % 4 == 1,
+                     base=k % 2 == 0, tool=k % 3 != 1, rotors=k % 2 == 1, friction=k % 4 < 2)
+    return arm, rng
+
+
+def check_cases_cover_every_form(arms: list[Arm], cases: list[tuple[str, int, int]]) -> None:
+    """Each form has arms of 1–8 joints, some and not all with a base, a tool, rotors,
+    friction, a P joint (AssertionError otherwise)."""
+    for form in FORMS:
+        mine = [arm for (f, _, _), arm in zip(cases, arms) if f == form]
+        assert {arm.n for arm in mine} == set(range(1, 9))
+        for has in (lambda a: a.base is not None, lambda a: a.tool is not None,
+                    lambda a: any(j.rotor for j in a.joints),
+                    lambda a: any(j.friction for j in a.joints), lambda a: "P" in a.joint_types):
+            assert 0 < sum(map(has, mine)) < len(mine)
+
+
+def relative_error(ours: np.ndarray, reference: np.ndarray) -> float:
+    """max |ours − reference| over max(1, max |reference|)."""
+    return float(np.abs(ours - reference).max() / max(1.0, float(np.abs(reference).max())))

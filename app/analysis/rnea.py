@@ -45,6 +45,7 @@ import symengine as se
 from app.dynamics.arm import Arm, Joint, Payload
 from app.dynamics.frames import JointGeometry, arm_geometry, gravity_in_base, product
 from app.dynamics.parameters import joint_variable
+from app.dynamics.regressor import live_assignments
 
 Vector = list[se.Basic]
 Matrix = list[list[se.Basic]]
@@ -282,12 +283,4 @@ def _live(assignments: list[tuple[se.Symbol, se.Basic]], outputs: list[se.Basic]
           ) -> tuple[list[tuple[se.Symbol, se.Basic]], list[se.Basic]]:
     """Only the assignments the outputs need (e.g. not the base's moment components that no
     joint axis projects)."""
-    needed: set[se.Basic] = set()
-    for out in outputs:
-        needed |= out.free_symbols
-    kept = []
-    for symbol, value in reversed(assignments):
-        if symbol in needed:
-            kept.append((symbol, value))
-            needed |= value.free_symbols
-    return kept[::-1], outputs
+    return live_assignments(assignments, outputs), outputs

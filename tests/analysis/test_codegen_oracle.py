@@ -29,7 +29,14 @@ from generated_code import (
     run_generated_matlab,
 )
 from oracle import model_terms, oracle_terms
-from random_arms import FORMS, random_arm, random_samples
+from random_arms import (
+    FORMS,
+    ORACLE_CASES,
+    check_cases_cover_every_form,
+    oracle_case_arm,
+    random_samples,
+    relative_error,
+)
 
 from app.analysis.codegen import generate
 from app.arm_files import load_arm
@@ -43,21 +50,16 @@ DATA = Path(__file__).resolve().parents[1] / "data" / "urdf"
 
 # (form, n, variant): every form with 1–8 joints, and a second arm of 2–6 joints; the variant
 # picks right-angle or generic twists and which of base, tool, rotors and friction it carries
-CASES = [(form, n, v) for form in FORMS for n in range(1, 9) for v in (0, 1) if v == 0 or n <= 6]
+CASES = ORACLE_CASES
 SUBSET = [case for k, case in enumerate(CASES) if k % 5 == 0]  # compiled C and MATLAB
 
 
 def case_arm(form: str, n: int, variant: int) -> tuple[Arm, np.random.Generator]:
-    """The random arm of one case (seeded by the case) and the generator its samples use."""
-    rng = np.random.default_rng([SEED, FORMS.index(form), n, variant])
-    k = n + variant
-    arm = random_arm(rng, n, form=form, nice_angles=k % 3 == 0, prismatic_first=k % 4 == 1,
-                     base=k % 2 == 0, tool=k % 3 != 1, rotors=k % 2 == 1, friction=k % 4 < 2)
-    return arm, rng
+    """The random arm of one case and the generator its samples use (tests/random_arms.py)."""
+    return oracle_case_arm(SEED, form, n, variant)
 
 
-def _error(ours: np.ndarray, reference: np.ndarray) -> float:
-    return float(np.abs(ours - reference).max() / max(1.0, float(np.abs(reference).max())))
+_error = relative_error
 
 
 def _code(arm: Arm, lang: str) -> str:
@@ -66,14 +68,7 @@ def _code(arm: Arm, lang: str) -> str:
 
 def test_cases_cover_every_form() -> None:
     """Each form with 1–8 joints, bases, tools, drives, generic and right angles, P joints."""
-    arms = [case_arm(*case)[0] for case in CASES]
-    for form in FORMS:
-        mine = [arm for (f, _, _), arm in zip(CASES, arms) if f == form]
-        assert {arm.n for arm in mine} == set(range(1, 9))
-        for has in (lambda a: a.base is not None, lambda a: a.tool is not None,
-                    lambda a: any(j.rotor for j in a.joints),
-                    lambda a: any(j.friction for j in a.joints), lambda a: "P" in a.joint_types):
-            assert 0 < sum(map(has, mine)) < len(mine)
+    check_cases_cover_every_form([case_arm(*case)[0] for case in CASES], CASES)
     assert {f for f, _, _ in SUBSET} == set(FORMS)
 
 

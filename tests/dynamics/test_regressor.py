@@ -18,7 +18,15 @@ import pinocchio as pin
 import pytest
 import symengine as se
 from oracle import oracle_terms, pinocchio_model
-from random_arms import FORMS, random_arm, random_samples
+from random_arms import (
+    FORMS,
+    ORACLE_CASES,
+    check_cases_cover_every_form,
+    oracle_case_arm,
+    random_arm,
+    random_samples,
+    relative_error,
+)
 
 from app.arm_files import load_arm
 from app.dynamics.arm import Arm
@@ -41,21 +49,15 @@ from app.dynamics.regressor import (
 
 TOLERANCE = 1e-9
 SEED = 20_261_224
-CASES = [(form, n, v) for form in FORMS for n in range(1, 9) for v in (0, 1) if v == 0 or n <= 6]
+CASES = ORACLE_CASES
 
 
 def case_arm(form: str, n: int, variant: int) -> tuple[Arm, np.random.Generator]:
-    """The random arm of one case: generic or right-angle twists, P joints, and a variant's
-    mix of base, tool, rotors and friction (as tests/analysis/test_codegen_oracle.py)."""
-    rng = np.random.default_rng([SEED, FORMS.index(form), n, variant])
-    k = n + variant
-    arm = random_arm(rng, n, form=form, nice_angles=k % 3 == 0, prismatic_first=k % 4 == 1,
-                     base=k % 2 == 0, tool=k % 3 != 1, rotors=k % 2 == 1, friction=k % 4 < 2)
-    return arm, rng
+    """The random arm of one case and the generator its samples use (tests/random_arms.py)."""
+    return oracle_case_arm(SEED, form, n, variant)
 
 
-def _error(ours: np.ndarray, reference: np.ndarray) -> float:
-    return float(np.abs(ours - reference).max() / max(1.0, float(np.abs(reference).max())))
+_error = relative_error
 
 
 def pinocchio_rank(arm: Arm, states: int = 400, seed: int = 5) -> int:
@@ -91,14 +93,7 @@ def without(arm: Arm, *fields: str) -> Arm:
 
 
 def test_cases_cover_every_form() -> None:
-    arms = [case_arm(*case)[0] for case in CASES]
-    for form in FORMS:
-        mine = [arm for (f, _, _), arm in zip(CASES, arms) if f == form]
-        assert {arm.n for arm in mine} == set(range(1, 9))
-        for has in (lambda a: a.base is not None, lambda a: a.tool is not None,
-                    lambda a: any(j.rotor for j in a.joints),
-                    lambda a: any(j.friction for j in a.joints), lambda a: "P" in a.joint_types):
-            assert 0 < sum(map(has, mine)) < len(mine)
+    check_cases_cover_every_form([case_arm(*case)[0] for case in CASES], CASES)
 
 
 @pytest.mark.parametrize(("form", "n", "variant"), CASES)
