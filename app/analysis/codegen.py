@@ -199,17 +199,26 @@ def rnea_program(model: DerivedModel) -> Program:
     """F_1..F_n by the customised recursive Newton–Euler (``rnea.py``): its named values
     with constants made canonical, shared by CSE, then finished as the closed form is."""
     assignments, outputs = rnea_expressions(model.arm)
+    return straight_line_program(model, assignments, outputs,
+                                 [f"F{i}" for i in range(1, model.n + 1)])
+
+
+def straight_line_program(model: DerivedModel, assignments: list[tuple[se.Symbol, se.Basic]],
+                          outputs: list[se.Basic], names: list[str]) -> Program:
+    """The program of ``outputs`` after the named ``assignments`` (a recursion's values: the
+    Newton–Euler's, the regressor's), constants made canonical, shared by CSE, then finished
+    as the closed form is (form "rnea")."""
     values = canonical_constants([v for _, v in assignments] + outputs)
     replacements, reduced = se.cse(values)
     count = len(assignments)
     named = list(replacements) + [(s, v) for (s, _), v in zip(assignments, reduced[:count])]
-    used = set()
+    used: set = set()
     for _, value in named:
         used |= value.free_symbols
     for out in reduced[count:]:
         used |= out.free_symbols
     return _finish(model, joint_basis(model), _topological(named), list(reduced[count:]),
-                   [f"F{i}" for i in range(1, model.n + 1)], used, "rnea")
+                   names, used, "rnea")
 
 
 def _topological(assignments: list[tuple[se.Symbol, se.Basic]]

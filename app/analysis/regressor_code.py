@@ -29,9 +29,7 @@ from typing import Any
 import numpy as np
 import symengine as se
 
-from app.analysis.basis import joint_basis
-from app.analysis.codegen import RENDERERS, CodegenError, Program, _finish, _topological
-from app.analysis.constants import canonical_constants
+from app.analysis.codegen import RENDERERS, CodegenError, Program, straight_line_program
 from app.analysis.rnea import LinkConstants, rnea_expressions
 from app.dynamics.arm import Arm
 from app.dynamics.base_parameters import BaseParameters, base_parameters
@@ -57,20 +55,8 @@ def regressor_program(arm: Arm, base: BaseParameters) -> Program:
 
 
 def _program(arm: Arm, assignments: list, outputs: list, names: list[str]) -> Program:
-    """The straight-line program of ``outputs`` after ``assignments``, common subexpressions
-    eliminated, in the form codegen prints (``_finish``)."""
-    values = canonical_constants([v for _, v in assignments] + outputs)
-    replacements, reduced = se.cse(values)
-    count = len(assignments)
-    named = list(replacements) + [(s, v) for (s, _), v in zip(assignments, reduced[:count])]
-    used: set = set()
-    for _, value in named:
-        used |= value.free_symbols
-    for out in reduced[count:]:
-        used |= out.free_symbols
-    model = _stand_in(arm)
-    return _finish(model, joint_basis(model), _topological(named), list(reduced[count:]),
-                   names, used, "rnea")
+    """:func:`straight_line_program` on the stand-in model of ``arm``."""
+    return straight_line_program(_stand_in(arm), assignments, outputs, names)
 
 
 @dataclass(frozen=True)
