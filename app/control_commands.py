@@ -68,14 +68,16 @@ def cmd_simulate(args: argparse.Namespace) -> dict[str, Any]:
                           error=args.error, perturb=args.perturb, seed=args.seed,
                           workspace=workspace, step=args.step, omega=args.omega,
                           zeta=args.zeta, limits=_torque_limits(args.torque_limit),
-                          series=not args.summary)
+                          series=not args.summary, keep_inertia=args.keep_inertia)
 
 
 def _print_simulate(result: dict[str, Any]) -> None:
     model, law = result["model"], result["controller"]
     integrator = result["integrator"]
     what = {"exact": "the exact model",
-            "threshold": f"the model simplified at threshold {model.get('threshold', 0):g}",
+            "threshold": f"the model simplified at threshold {model.get('threshold', 0):g}"
+                         + (f", its inertia ({model['keep_inertia']}) kept whole"
+                            if model.get("keep_inertia") else ""),
             "error": f"the fewest-operation model within error {model.get('target', 0):g} "
                      f"(threshold {model.get('threshold', 0):g})",
             "perturbed": f"the exact model of the arm perturbed by up to "
@@ -128,6 +130,9 @@ def add_parsers(sub, add_arm: Callable[[argparse.ArgumentParser], None]) -> None
     group.add_argument("--perturb", type=float, default=None, metavar="P",
                        help="the exact model of the arm with its inertial and drive "
                             "parameters perturbed by up to P percent (--seed)")
+    p.add_argument("--keep-inertia", choices=("diagonal", "all"), default=None,
+                   help="with --threshold: keep the model's inertia terms whole, M's diagonal "
+                        "(D_ii qdd_i, J_a qdd_i) or all of M: the joints' loop gains")
     p.add_argument("--seed", type=int, default=0, help="the perturbation's seed (default 0)")
     p.add_argument("--workspace", nargs="?", const="", default=None,
                    help="choose the simplified model on the workspace's samples (and box) "

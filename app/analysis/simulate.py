@@ -52,7 +52,7 @@ import numpy as np
 import symengine as se
 
 from app.analysis.choose import choose_by_error
-from app.analysis.codegen import build_program, exact_force_counts
+from app.analysis.codegen import build_program, exact_force_counts, force_polynomials
 from app.analysis.error_bound import Box, workspace_box
 from app.analysis.motion import (
     Samples,
@@ -61,7 +61,9 @@ from app.analysis.motion import (
     sample_motion,
     workspace_samples,
 )
-from app.analysis.simplify import SimplifiedForces, simplify_at_threshold
+from app.analysis.significance import kept_terms, term_values
+from app.analysis.simplify import SimplifiedForces, simplify_at_threshold, simplify_forces
+from app.analysis.terms import all_force_terms
 from app.dynamics.actuators import sign_symbols
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
@@ -69,6 +71,8 @@ from app.dynamics.forward import StateDynamics
 from app.dynamics.model import DerivedModel, derive, rate_symbols
 
 Law = Literal["computed-torque", "pd-gravity", "pd"]
+Progress = Callable[[float, str], None]
+"""progress(fraction done, stage): what a job of the web's pool reports."""
 LAWS: tuple[Law, ...] = ("computed-torque", "pd-gravity", "pd")
 OMEGA = 20.0
 """Default natural frequency ω_n of the error dynamics, rad/s (module docstring)."""
@@ -240,16 +244,55 @@ def _dense(model: DerivedModel, kind: str, details: dict[str, Any], counts: bool
     return ControllerModel(kind, None, exact.ops, {**exact.details, **details, "note": note})
 
 
+KeepInertia = Literal["diagonal", "all"]
+KEEP_INERTIA: tuple[KeepInertia, ...] = ("diagonal", "all")
+_KEPT_KINDS: dict[str, tuple[str, ...]] = {
+    "diagonal": ("effective_inertia", "actuator_inertia"),
+    "all": ("effective_inertia", "actuator_inertia", "coupling_inertia")}
+"""The inertia terms each ``keep_inertia`` keeps whole: M̂'s diagonal (D_ii q̈_i and the
+rotor's J_a,i q̈_i), or the whole of M̂ (the coupling D_ij q̈_j too)."""
+
+
+def keep_inertia_simplified(model: DerivedModel, samples: Samples, threshold: float,
+                            keep: KeepInertia) -> SimplifiedForces:
+    """The model simplified at ε with the inertia terms of ``keep`` kept whole, every one
+    of their sub-terms too, whatever their share.
+
+    Why: computed torque multiplies its feedback by M̂ and the PD laws' gains are ω_n² m̂_i,
+    so a q̈_i term that is insignificant in F_i (the Stanford wrist's 0.0022 q̈_4 beside its
+    gravity load) can be the whole of a joint's loop gain (docs/simulation.md). The rest of
+    F is simplified as :func:`simplify_at_threshold` does; the kept inertia is added whole,
+    in the basis the rest was written in."""
+    kinds = _KEPT_KINDS[keep]
+    kept = kept_terms(term_values(model, samples), threshold)
+    inertia = [[t for t in terms if t.kind in kinds] for terms in all_force_terms(model)]
+    rest = [[t for t in terms if t.kind not in kinds] for terms in kept]
+    reduced = simplify_forces(model, samples, threshold, force_polynomials(model, rest))
+    whole = [reduced.basis.convert(f) for f in force_polynomials(model, inertia)]
+    polynomials = [se.expand(a + b) for a, b in zip(reduced.polynomials, whole)]
+    added = sum(len(se.Add.make_args(f)) for f in whole if f != 0)
+    return SimplifiedForces(polynomials, reduced.basis, reduced.monomials_exact,
+                            reduced.monomials_kept + added, threshold)
+
+
 def threshold_controller(model: DerivedModel, samples: Samples, threshold: float, *,
-                         counts: bool = True) -> ControllerModel:
+                         counts: bool = True, keep_inertia: KeepInertia | None = None
+                         ) -> ControllerModel:
     """The model simplified at ε = ``threshold`` on ``samples`` (terms, then sub-terms, of
-    share ≥ ε: what `termscope codegen --threshold` generates)."""
-    if not (math.isfinite(threshold) and 0 <= threshold < 1):
+    share ≥ ε: what `termscope codegen --threshold` generates); with ``keep_inertia`` its
+    inertia terms kept whole (:func:`keep_inertia_simplified`)."""
+    if not (isinstance(threshold, float | int) and math.isfinite(threshold)
+            and 0 <= threshold < 1):
         raise SimulationError(("threshold",), "give a threshold in [0, 1), e.g. 0.01")
-    details = {"threshold": threshold}
+    if keep_inertia is not None and keep_inertia not in KEEP_INERTIA:
+        raise SimulationError(("keep_inertia",), f"one of {', '.join(KEEP_INERTIA)}")
+    details: dict[str, Any] = {"threshold": threshold}
+    if keep_inertia is not None:
+        details["keep_inertia"] = keep_inertia
     if model.representation == "factored":
         return _dense(model, "threshold", details, counts)
-    reduced = simplify_at_threshold(model, samples, threshold)
+    reduced = (simplify_at_threshold(model, samples, threshold) if keep_inertia is None
+               else keep_inertia_simplified(model, samples, threshold, keep_inertia))
     return _reduced_controller(model, reduced, "threshold", details, counts)
 
 
@@ -349,14 +392,18 @@ class Run:
 
 def _rk4(stage: Callable[[int, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
          q: np.ndarray, qd: np.ndarray, step: float, steps: int, out_q: np.ndarray,
-         out_qd: np.ndarray, out_tau: np.ndarray) -> None:
+         out_qd: np.ndarray, out_tau: np.ndarray,
+         progress: Callable[[float], None] | None = None) -> None:
     """Classical RK4 of q̈ = stage(index, q, q̇) (and the torque applied) over ``steps``
     steps from (q, q̇), into ``out_*`` (steps + 1 rows). ``index`` counts half steps, so the
     controller reads the desired motion at t_k, t_k + h/2, t_k + h. One run or a batch alike
-    (the arrays' leading axes)."""
+    (the arrays' leading axes); ``progress(k / steps)`` every twentieth of the steps."""
     half = step / 2
+    every = max(1, steps // 20) if progress is not None else steps + 1
     with np.errstate(over="ignore", invalid="ignore"):  # a diverging run: checked after
         for k in range(steps):
+            if k and k % every == 0:
+                progress(k / steps)
             out_q[k], out_qd[k] = q, qd
             a1, out_tau[k] = stage(2 * k, q, qd)
             v2 = qd + half * a1
@@ -610,9 +657,11 @@ ManyTorque = Callable[[int, np.ndarray, np.ndarray, tuple], np.ndarray]
 
 
 def integrate_many(plant: StateDynamics, torque: ManyTorque, q0: np.ndarray, qd0: np.ndarray,
-                   step: float, steps: int, limits: np.ndarray) -> list[Run]:
+                   step: float, steps: int, limits: np.ndarray,
+                   progress: Callable[[float], None] | None = None) -> list[Run]:
     """:func:`integrate` of K runs in lockstep (q0, q̇0 (K, n)): the plant's M and h of all K
-    states in one call a stage (``StateDynamics.terms_many``), one batched solve."""
+    states in one call a stage (``StateDynamics.terms_many``), one batched solve;
+    ``progress(fraction of the steps)`` about twenty times (a sweep's job shows it)."""
     count, n = q0.shape
     q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
     out_q, out_qd, out_tau = (np.empty((steps + 1, count, n)) for _ in range(3))
@@ -633,7 +682,7 @@ def integrate_many(plant: StateDynamics, torque: ManyTorque, q0: np.ndarray, qd0
                 tau = np.clip(tau, -bound, bound)
         return np.linalg.solve(terms[0], (tau - terms[1])[..., None])[..., 0], tau
 
-    _rk4(stage, q, qd, step, steps, out_q, out_qd, out_tau)
+    _rk4(stage, q, qd, step, steps, out_q, out_qd, out_tau, progress)
     return [Run(out_q[:, r], out_qd[:, r], out_tau[:, r], clipped[r], peak[r], 4 * steps + 1)
             for r in range(count)]
 
@@ -673,9 +722,11 @@ class _ManyForces:
 def simulate_many(model: DerivedModel, desired: Trajectory, step: float, steps: int,
                   controllers: Sequence[ControllerModel], *, law: Law = "computed-torque",
                   omega: float = OMEGA, zeta: float = ZETA, limits: np.ndarray | None = None,
-                  plant: StateDynamics | None = None) -> list[Simulation]:
+                  plant: StateDynamics | None = None,
+                  progress: Callable[[float], None] | None = None) -> list[Simulation]:
     """:func:`simulate` of several controller models on the same plant and motion, run in
-    lockstep (the same result as one by one, in a fraction of the time)."""
+    lockstep (the same result as one by one, in a fraction of the time); ``progress``
+    (the fraction of steps done) as :func:`integrate_many`."""
     if law not in LAWS:
         raise SimulationError(("controller",), f"one of {', '.join(LAWS)}")
     check_gains(omega, zeta)
@@ -699,7 +750,8 @@ def simulate_many(model: DerivedModel, desired: Trajectory, step: float, steps: 
             return (kp_i * (qd_[i] - q) + kd_i * (vd_[i] - qd)
                     + forces(q, qd, qd, terms, gravity=True))
     runs = integrate_many(plant, torque, np.repeat(q0[None], count, axis=0),
-                          np.repeat(v0[None], count, axis=0), step, steps, limits)
+                          np.repeat(v0[None], count, axis=0), step, steps, limits,
+                          progress=progress)
     points = slice(0, 2 * steps + 1, 2)
     simulations = []
     for k, (controller, run) in enumerate(zip(controllers, runs)):
@@ -720,17 +772,23 @@ def simulate_many(model: DerivedModel, desired: Trajectory, step: float, steps: 
 def controller_for(arm: Arm, model: DerivedModel, samples: Samples, *,
                    threshold: float | None = None, error: float | None = None,
                    perturb: float | None = None, seed: int = 0, box: Box | None = None,
-                   counts: bool = True) -> ControllerModel:
+                   counts: bool = True, keep_inertia: KeepInertia | None = None
+                   ) -> ControllerModel:
     """The controller model asked for: at most one of ``threshold`` (ε), ``error`` (a
     target, over ``box`` or along ``samples``) and ``perturb`` (percent, ``seed``); none:
-    the exact model. Simplified models are chosen on ``samples``."""
+    the exact model. Simplified models are chosen on ``samples``; ``keep_inertia`` keeps a
+    threshold model's inertia terms whole (with a threshold only)."""
     given = [name for name, value in (("threshold", threshold), ("error", error),
                                       ("perturb", perturb)) if value is not None]
     if len(given) > 1:
         raise SimulationError((given[1],), f"give one of --threshold, --error and --perturb "
                                            f"(got {given[0]} and {given[1]})")
+    if keep_inertia is not None and threshold is None:
+        raise SimulationError(("keep_inertia",), "keeps a threshold model's inertia terms: "
+                                                 "give it with --threshold")
     if threshold is not None:
-        return threshold_controller(model, samples, threshold, counts=counts)
+        return threshold_controller(model, samples, threshold, counts=counts,
+                                    keep_inertia=keep_inertia)
     if error is not None:
         return error_controller(model, samples, error, box, counts=counts)
     if perturb is not None:
@@ -742,24 +800,27 @@ def run_simulation(arm: Arm, motion: Any, *, law: Law = "computed-torque",
                    threshold: float | None = None, error: float | None = None,
                    perturb: float | None = None, seed: int = 0, workspace: Any = None,
                    step: float = STEP, omega: float = OMEGA, zeta: float = ZETA,
-                   limits: Sequence[float] | None = None, series: bool = True
-                   ) -> dict[str, Any]:
+                   limits: Sequence[float] | None = None, series: bool = True,
+                   keep_inertia: KeepInertia | None = None,
+                   model: DerivedModel | None = None) -> dict[str, Any]:
     """`termscope simulate`: ``motion`` (a motion document) tracked on ``arm``'s exact plant;
     simplified models chosen along the motion's own samples, or on the workspace's samples
     (and their box for ``error``) when ``workspace`` is given ({} for the defaults);
-    ``limits`` replace the arm's ``torque_limit``."""
+    ``limits`` replace the arm's ``torque_limit``; ``model``: the arm's numeric model when
+    at hand (the web's cache)."""
     if law not in LAWS:
         raise SimulationError(("controller",), f"one of {', '.join(LAWS)}")
     check_gains(omega, zeta)
     bound = check_limits(arm.n, limits) if limits is not None else arm_torque_limits(arm)
     desired, taken, steps = desired_motion(arm, motion, step)
-    model = derive(arm, "numeric")
+    model = model or derive(arm, "numeric")
     if workspace is not None:
         samples, box = workspace_samples(arm, workspace), workspace_box(arm, workspace)
     else:
         samples, box = sample_motion(arm, motion), None
     controller = controller_for(arm, model, samples, threshold=threshold, error=error,
-                                perturb=perturb, seed=seed, box=box)
+                                perturb=perturb, seed=seed, box=box,
+                                keep_inertia=keep_inertia)
     result = simulate(model, desired, taken, steps, law=law, controller=controller,
                       omega=omega, zeta=zeta, limits=bound).as_dict(series=series)
     result["model"]["chosen_on"] = ("workspace" if workspace is not None
@@ -772,24 +833,39 @@ def run_simulation(arm: Arm, motion: Any, *, law: Law = "computed-torque",
 
 def tradeoff(arm: Arm, motion: Any, thresholds: Sequence[float], *,
              law: Law = "computed-torque", step: float = STEP, omega: float = OMEGA,
-             zeta: float = ZETA) -> list[dict[str, Any]]:
+             zeta: float = ZETA, keep_inertia: KeepInertia | None = None,
+             model: DerivedModel | None = None, progress: Progress | None = None,
+             simulations: list[Simulation] | None = None) -> list[dict[str, Any]]:
     """Tracking error against the controller model's operations: the exact model (its
     cheaper generated form), then the model simplified at each ε of ``thresholds`` along
     the motion, each tracking ``motion`` on the exact plant with the arm's torque limits.
     One row per model: ε (None: exact), mul, add, trig, max and RMS tracking error (the
     largest over the joints; inf: diverged), clipped stages, joints without feedback at the
-    start (:func:`feedback_warnings`)."""
+    start (:func:`feedback_warnings`). ``keep_inertia`` keeps the simplified models' inertia
+    terms whole; ``model``: the arm's numeric model when at hand; ``progress(fraction,
+    stage)``: told after each model is built and as the lockstep run advances (the models
+    take about half the time); ``simulations``: a list that receives the runs."""
+    report = progress or (lambda fraction, stage: None)
     desired, taken, steps = desired_motion(arm, motion, step)
-    model = derive(arm, "numeric")
+    model = model or derive(arm, "numeric")
     samples = sample_motion(arm, motion)
     plant = StateDynamics(model)
     limits = arm_torque_limits(arm)
     rows = []
-    models = [exact_controller(model)] + [threshold_controller(model, samples, eps)
-                                          for eps in thresholds]
-    for controller, sim in zip(models, simulate_many(
-            model, desired, taken, steps, models, law=law, omega=omega, zeta=zeta,
-            limits=limits, plant=plant)):
+    report(0.0, "the exact model's operation counts")
+    models = [exact_controller(model)]
+    for k, eps in enumerate(thresholds):
+        report(0.5 * (k + 1) / (len(thresholds) + 1), f"the model simplified at {eps:g}")
+        models.append(threshold_controller(model, samples, eps, keep_inertia=keep_inertia))
+    report(0.5, f"simulating {len(models)} models in lockstep")
+    runs = simulate_many(model, desired, taken, steps, models, law=law, omega=omega,
+                         zeta=zeta, limits=limits, plant=plant,
+                         progress=lambda fraction: report(
+                             0.5 + 0.5 * fraction, f"simulating {len(models)} models in "
+                                                   f"lockstep: {fraction:.0%}"))
+    if simulations is not None:
+        simulations.extend(runs)
+    for controller, sim in zip(models, runs):
         errors = sim.tracking_error()
         finite = np.isfinite(sim.q).all()
         rows.append({"threshold": controller.details.get("threshold"), **controller.ops,

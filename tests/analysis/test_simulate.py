@@ -404,3 +404,56 @@ def test_pd_closed_loop_equals_a_pinocchio_aba_loop(puma) -> None:
         v = v + step / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
     assert ours.run.clipped.any()
     assert np.abs(ours.q[-1] - q).max() < 1e-9
+
+
+STANFORD_REACH = {"type": "quintic", "from": "home",
+                  "to": ["30deg", "60deg", 1.0, "45deg", "45deg", "90deg"], "duration": 2}
+"""docs/paper-reproduction.md's Stanford motion: every joint moving, joint 4's inertia
+dropped at ε = 0.01."""
+
+
+def test_keep_inertia_keeps_the_mass_matrix_that_pinocchio_computes() -> None:
+    """With ``keep_inertia="all"`` the simplified model's M̂(q) is the arm's M(q) + diag(J_a)
+    as Pinocchio's crba computes it (its armature the rotors) at random poses, every entry
+    (``"diagonal"``: the diagonal), although ε = 0.05 drops inertia terms of the plain model;
+    and the tracking error the plain model's lost feedback cost on joint 4 is gone."""
+    arm = load_arm("stanford")
+    model = derive(arm, "numeric")
+    samples = sample_motion(arm, STANFORD_REACH)
+    pm = pinocchio_model(arm)
+    data = pm.createData()
+    zero = np.zeros(arm.n)
+    rng = np.random.default_rng(5)
+    plain = threshold_controller(model, samples, 0.05, counts=False)
+    controllers = {keep: threshold_controller(model, samples, 0.05, counts=False,
+                                              keep_inertia=keep) for keep in ("diagonal", "all")}
+    dropped = 0.0
+    for _ in range(5):
+        q = rng.uniform(-1.5, 1.5, arm.n)
+        q[2] = rng.uniform(0.5, 1.2)
+        exact = pin.crba(pm, data, q).copy()
+        exact = np.triu(exact) + np.triu(exact, 1).T + np.diag(pm.armature)
+
+        def mass(c, q=q):
+            rest = c.forces(q, zero, zero)
+            return np.array([c.forces(q, zero, unit) - rest for unit in np.eye(arm.n)]).T
+
+        scale = np.abs(exact).max()
+        assert np.abs(mass(controllers["all"]) - exact).max() < 1e-9 * scale
+        assert np.abs(np.diag(mass(controllers["diagonal"])) - np.diag(exact)).max() \
+            < 1e-9 * scale
+        dropped = max(dropped, np.abs(mass(plain) - exact).max() / scale)
+    assert dropped > 1e-3  # the plain model did drop inertia: the option is what kept it
+    desired, step, steps = desired_motion(arm, STANFORD_REACH, STEP)
+    lost = simulate(model, desired, step, steps, controller=threshold_controller(
+        model, samples, 0.01, counts=False))
+    kept = simulate(model, desired, step, steps, controller=threshold_controller(
+        model, samples, 0.01, counts=False, keep_inertia="diagonal"))
+    assert lost.warnings and not kept.warnings
+    assert lost.tracking_error()["max"][3] > 0.1 > 0.01 > kept.tracking_error()["max"][3]
+
+
+def test_keep_inertia_needs_a_threshold_model(capsys, motion_file: Path) -> None:
+    status, _, err = _run(capsys, "simulate", "puma560", "--motion", str(motion_file),
+                          "--perturb", "5", "--keep-inertia", "diagonal")
+    assert status == 2 and "keep_inertia" in err
