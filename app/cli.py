@@ -380,13 +380,6 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("serve", help="start the web app")
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)
-    p.add_argument("--workers", type=_workers, default=None, metavar="N",
-                   help="compute processes for the analyses (default: TERMSCOPE_COMPUTE_WORKERS, "
-                        "else one per core; 0: in the server process); docs/deployment.md")
-    p.add_argument("--http-processes", type=_processes, default=None, metavar="N",
-                   help="app processes answering on the port, each with its share of the "
-                        "workers (default: TERMSCOPE_HTTP_PROCESSES, else 1); "
-                        "docs/deployment.md")
     p = sub.add_parser("view", help="serve only the 3D view (/api/view/, /viser/), for a "
                                     "server run with TERMSCOPE_VIEW=0 behind a proxy; "
                                     "docs/deployment.md, section 3")
@@ -398,26 +391,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _whole_number(low: int, high: int, lowest: str) -> Callable[[str], int]:
-    """An argparse type: a whole number from ``low`` (which means ``lowest``) to ``high``."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{value}: must be from {low} ({lowest}) to "
-                                             f"{high}")
-        return value
-
-    return parse
-
-
-_workers = _whole_number(0, 64, "analyses in the server process")
-"""``serve --workers``: compute processes."""
-_processes = _whole_number(1, 64, "at least one process answers")
-"""``serve --http-processes``: app processes."""
 
 
 def _worker(args: argparse.Namespace) -> int:
@@ -430,8 +403,7 @@ def _serve(args: argparse.Namespace) -> int:
     from app.web.serve import StartupError, serve
 
     try:
-        serve(host=args.host, port=args.port, workers=args.workers,
-              http_processes=args.http_processes)
+        serve(host=args.host, port=args.port)
     except StartupError as error:  # a bad data folder, database URL or setting: one line
         print(f"termscope serve: {error}", file=sys.stderr)
         return 2

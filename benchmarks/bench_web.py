@@ -1,22 +1,23 @@
-"""Web benchmarks: a real `termscope serve` on a free port.
+"""Web benchmarks: real `termscope serve` processes on free ports.
 
-* ``POST /api/significance`` for the PUMA 560 (6 joints), 500 samples, derivation cached:
-  throughput of one client, then p50, p95 and throughput of 20 concurrent clients. Three
-  loads: *repeated* (the same motion: identical requests, answered from the answer cache)
-  and *distinct* (every request a new motion: each one computed in full), with the API's
-  default answer (series as lists), then *distinct* again asking what the page asks for
-  (``"series": "base64"``: each series packed, docs/api-contract.md); the two distinct
-  loads' 20 clients run in turns (``ROUNDS``), so neither gets the machine's later minutes
-  alone, and each form's figures sum its rounds (300 requests). Goals, each
-  printed PASS/FAIL: p95 ≤ 50 ms with 20 clients; throughput with 20 clients
-  ≥ 0.8 × cores × the one-client throughput (ratios measured in this one run).
-* CPU per answer under the 20-client load (/proc: the server process — its event loop's
-  thread and its other threads (the thread pool; until the compute pool read its own pipes,
-  its executor's threads) —, its child processes, the load client): what each answer
-  costs, nearly independent of other load on the machine; and what the cores allow at that
-  cost (Little's law): the throughput of 20 clients is at most cores / CPU per answer, their
-  mean latency at least 20 × CPU per answer / cores — the bound any server on these cores
-  meets, with the load client's share in it.
+* ``POST /api/significance`` for the PUMA 560 (6 joints), 500 samples, derivation cached, on
+  one server (``make run``'s: one process) and then on one server process per core, each on
+  its own port, the load client spreading its clients over them as nginx would
+  (docs/deployment.md). Three loads: *repeated* (the same motion: answered from the answer
+  cache) and *distinct* (every request a new motion: computed in full), with the API's
+  default answer (series as lists), then *distinct* asking what the page asks for
+  (``"series": "base64"``); the two distinct loads' 20 clients run in turns (``ROUNDS``), so
+  neither gets the machine's later minutes alone. Figures per load:
+  - throughput of one client and of 20 closed-loop clients; goal (issue 21): 20 clients on
+    one process per core ≥ 0.8 × cores × one client's throughput on one process;
+  - CPU per answer under the 20-client load (/proc: the server processes — event loop thread
+    and the analysis threads — their children, the load client); goal: server CPU per
+    computed answer ≤ 1.3 × the compute-pool server's 4.40 ms (HTTP 1.33 + compute 3.07,
+    measured 2026-12-22 before the pool was removed);
+  - the closed-loop p95 beside its Little's-law floor (mean latency ≥ 20 × CPU per answer /
+    cores: what any server on these cores gives 20 clients that never pause);
+  - an open loop: requests arriving as a Poisson process at 50 % of the measured 20-client
+    throughput, for ``OPEN_LOOP_SECONDS``; goal: their p95 ≤ 3 × the idle p95 (one client).
 * ``GET /api/health`` p95 idle, then while the 20 distinct clients run (one more client
   asking it every 20 ms). Goal: under load ≤ 10 × idle.
 * Time from ``POST /api/derivations`` of an arm structure the server has not seen to its
@@ -25,10 +26,7 @@
 
 The load client is a minimal asyncio HTTP/1.1 client (one kept-alive connection per client;
 it checks each answer's status and start but does not parse its JSON), on the same cores as
-the server. ``TERMSCOPE_WORKERS`` (or ``serve --workers``) sets the server's compute
-processes; this runs the server as ``make run`` does (its defaults: one HTTP process), then
-again with one HTTP process per core (``serve --http-processes N``, app/web/processes.py: the
-compute and derivation workers shared out between them), each load measured the same way.
+the servers.
 
     .venv/bin/python -m benchmarks.run web
 """
@@ -39,6 +37,7 @@ import asyncio
 import itertools
 import json
 import os
+import random
 import signal
 import statistics
 import tempfile
@@ -49,7 +48,7 @@ from typing import Any
 
 import httpx
 
-from app.web.settings import cores  # what the server's default uses too
+from app.web.settings import cores
 from benchmarks.timing import verdict
 from tests.web.helpers import free_port, start_server
 
@@ -59,7 +58,10 @@ CLIENTS = 20
 REQUESTS_PER_CLIENT = 15
 ONE_CLIENT_REQUESTS = 60
 SAMPLES = 500
-P95_GOAL_MS = 50.0
+CPU_GOAL_MS = 1.3 * (1.33 + 3.07)  # issue 21: 1.3 × the compute-pool server's
+OPEN_LOOP_SHARE = 0.5  # of the measured capacity
+OPEN_LOOP_SECONDS = 8.0
+OPEN_LOOP_GOAL = 3.0  # × the idle p95
 SCALING_GOAL = 0.8  # × cores × the one-client throughput
 HEALTH_GOAL = 10.0  # × the idle p95
 HEALTH_EVERY = 0.02  # s between the health client's requests under load
@@ -124,35 +126,79 @@ async def _health(port: int, stop: asyncio.Event | None, count: int,
     return latencies
 
 
-async def _load(port: int, distinct: bool, counter: Iterator[int], *, clients: int,
+def _body(motion: dict, series: str) -> bytes:
+    extra = {} if series == "lists" else {"series": series}  # lists: the API's default
+    return json.dumps({"arm": ARM, "motion": motion, **extra}).encode()
+
+
+def _checked(status: int, content: bytes) -> None:
+    if status != 200 or not content.startswith(b'{"n":6'):
+        raise RuntimeError(f"significance answered {status}: {content[:200]!r}")
+
+
+async def _load(ports: list[int], distinct: bool, counter: Iterator[int], *, clients: int,
                 requests: int, health: bool = False, series: str = "lists"
                 ) -> dict[str, Any]:
+    """``clients`` closed-loop clients, client k on ``ports[k % len(ports)]`` (a balancer's
+    round robin), each sending ``requests`` in turn."""
     latencies: list[float] = []
-    extra = {} if series == "lists" else {"series": series}  # lists: the API's default
 
-    async def client_loop() -> None:
+    async def client_loop(port: int) -> None:
         reader, writer = await asyncio.open_connection("127.0.0.1", port, limit=2**22)
         try:
             for _ in range(requests):
-                motion = fresh_motion(next(counter) if distinct else 0)
-                body = json.dumps({"arm": ARM, "motion": motion, **extra}).encode()
+                body = _body(fresh_motion(next(counter) if distinct else 0), series)
                 begin = time.perf_counter()
                 status, content = await _post(reader, writer, port, "/api/significance", body)
                 latencies.append(time.perf_counter() - begin)
-                if status != 200 or not content.startswith(b'{"n":6'):
-                    raise RuntimeError(f"significance answered {status}: {content[:200]!r}")
+                _checked(status, content)
         finally:
             writer.close()
 
     stop = asyncio.Event()
-    prober = asyncio.ensure_future(_health(port, stop, 0, HEALTH_EVERY)) if health else None
+    prober = asyncio.ensure_future(_health(ports[0], stop, 0, HEALTH_EVERY)) if health \
+        else None
     started = time.perf_counter()
     try:
-        await asyncio.gather(*(client_loop() for _ in range(clients)))
+        await asyncio.gather(*(client_loop(ports[k % len(ports)]) for k in range(clients)))
     finally:
         stop.set()
     wall = time.perf_counter() - started
     return _summary(latencies, wall, await prober if prober is not None else None)
+
+
+async def _open_loop(ports: list[int], counter: Iterator[int], rate: float, seconds: float,
+                     seed: int = 0) -> list[float]:
+    """Latencies of requests arriving as a Poisson process of ``rate`` per second for
+    ``seconds`` (each on its own connection from a pool of idle ones, round robin over the
+    ports): an open loop, where a slow answer does not hold the next arrival back."""
+    rng = random.Random(seed)
+    idle: dict[int, list[tuple[asyncio.StreamReader, asyncio.StreamWriter]]] = {
+        port: [] for port in ports}
+    latencies: list[float] = []
+
+    async def one(port: int, body: bytes) -> None:
+        pool = idle[port]
+        reader, writer = pool.pop() if pool else await asyncio.open_connection(
+            "127.0.0.1", port, limit=2**22)
+        begin = time.perf_counter()
+        status, content = await _post(reader, writer, port, "/api/significance", body)
+        latencies.append(time.perf_counter() - begin)
+        _checked(status, content)
+        pool.append((reader, writer))
+
+    tasks, start, at, index = [], time.perf_counter(), 0.0, 0
+    while at < seconds:
+        await asyncio.sleep(max(0.0, start + at - time.perf_counter()))
+        body = _body(fresh_motion(next(counter)), "base64")
+        tasks.append(asyncio.ensure_future(one(ports[index % len(ports)], body)))
+        index += 1
+        at += rng.expovariate(rate)
+    await asyncio.gather(*tasks)
+    for pool in idle.values():
+        for _, writer in pool:
+            writer.close()
+    return latencies
 
 
 def _summary(latencies: list[float], wall: float, probed: list[float] | None) -> dict[str, Any]:
@@ -167,12 +213,11 @@ def _summary(latencies: list[float], wall: float, probed: list[float] | None) ->
     return result
 
 
-def _cpu_seconds(root: int, http_processes: int = 1) -> dict[str, float]:
-    """CPU seconds (user + system) used so far by the server's HTTP processes ("server": the
-    process ``root``, or with ``http_processes`` > 1 the app processes its supervisor ``root``
-    started), their main threads ("loop": each event loop's thread) and their descendants
-    ("children": the forkserver's compute and derivation processes), from /proc; CPU time,
-    unlike wall time, hardly changes with what else the machine runs."""
+def _cpu_seconds(roots: list[int]) -> dict[str, float]:
+    """CPU seconds (user + system) used so far by the server processes ``roots`` ("server"),
+    their main threads ("loop": each event loop's thread) and their descendants ("children":
+    the job pool's workers), from /proc; CPU time, unlike wall time, hardly changes with what
+    else the machine runs."""
     ticks = os.sysconf("SC_CLK_TCK")
     stats: dict[int, tuple[int, float]] = {}
     for entry in Path("/proc").iterdir():
@@ -183,21 +228,19 @@ def _cpu_seconds(root: int, http_processes: int = 1) -> dict[str, float]:
         except OSError:
             continue
         stats[int(entry.name)] = (int(fields[1]), (int(fields[11]) + int(fields[12])) / ticks)
-    http = {root} if http_processes == 1 else {pid for pid, (parent, _) in stats.items()
-                                                if parent == root}
-    children, frontier = set(), set(http)
+    children, frontier = set(), set(roots)
     while frontier:
         frontier = {pid for pid, (parent, _) in stats.items() if parent in frontier}
         children |= frontier
     loop = 0.0  # read after the processes: it may lead them by a tick (10 ms), never more
-    for pid in http:  # a process's main thread alone (its event loop: task id = process id)
+    for pid in roots:  # a process's main thread alone (its event loop: task id = process id)
         try:
             fields = (Path(f"/proc/{pid}/task/{pid}/stat").read_text().rsplit(")", 1)[1]
                       .split())
             loop += (int(fields[11]) + int(fields[12])) / ticks
         except OSError:
             pass
-    return {"server": sum(stats.get(pid, (0, 0.0))[1] for pid in http), "loop": loop,
+    return {"server": sum(stats.get(pid, (0, 0.0))[1] for pid in roots), "loop": loop,
             "children": sum(stats[pid][1] for pid in children)}
 
 
@@ -237,18 +280,20 @@ def _engine_time(arm_data: dict, mode: str) -> float:
     return time.perf_counter() - begin
 
 
-def _significance(port: int, server_pid: int, http_processes: int) -> None:
+def _significance(ports: list[int], pids: list[int],
+                  one_process: dict[str, float] | None) -> dict[str, float]:
+    """The loads on the servers ``ports`` (processes ``pids``); ``one_process``: the
+    one-client throughputs measured on one process, the scaling goal's reference. Returns
+    this run's one-client throughputs."""
     n = cores()
-    counter = itertools.count(1)
-    server = ("one HTTP process (termscope serve's default)" if http_processes == 1 else
-              f"{http_processes} HTTP processes (termscope serve --http-processes "
-              f"{http_processes})")
-    print(f"significance, {ARM}, {SAMPLES} samples, derivation cached, {n} cores, server "
-          f"({server}) and load client on them; goals: p95 <= {P95_GOAL_MS:g} ms with "
-          f"{CLIENTS} clients, throughput >= {SCALING_GOAL} x {n} x one client's:")
-    for _ in range(2):  # warm every compute process (each derives its evaluator once)
-        asyncio.run(_load(port, True, counter, clients=CLIENTS, requests=2))
-    idle = asyncio.run(_health(port, None, HEALTH_IDLE_REQUESTS, HEALTH_EVERY))
+    counter = itertools.count(1 + 100_000 * len(ports))
+    server = ("one server process (make run's)" if len(ports) == 1 else
+              f"{len(ports)} server processes, the clients spread over them")
+    print(f"significance, {ARM}, {SAMPLES} samples, derivation cached, {n} cores, {server} "
+          "and the load client on them:")
+    for _ in range(2):  # warm every process (each compiles its evaluator once)
+        asyncio.run(_load(ports, True, counter, clients=CLIENTS, requests=2))
+    idle = asyncio.run(_health(ports[0], None, HEALTH_IDLE_REQUESTS, HEALTH_EVERY))
     idle_p95 = 1000 * _percentile(idle, 0.95)
     loads = {"repeated": ("repeated motion (answer cache), series as lists (the API's "
                           "default)", False, "lists"),
@@ -256,19 +301,20 @@ def _significance(port: int, server_pid: int, http_processes: int) -> None:
                        True, "lists"),
              "base64": ('distinct motions (computed), series: "base64" (what the page asks '
                         "for)", True, "base64")}
-    ones = {name: asyncio.run(_load(port, distinct, counter, clients=1,
+    ones = {name: asyncio.run(_load(ports, distinct, counter, clients=1,
                                     requests=ONE_CLIENT_REQUESTS, series=series))
             for name, (_, distinct, series) in loads.items()}
+    reference = one_process or {name: one["throughput_per_s"] for name, one in ones.items()}
     tallies: dict[str, dict[str, Any]] = {name: {} for name in loads}
 
     def measure(name: str, requests: int) -> None:
         _, distinct, series = loads[name]
         tally = tallies[name]
         tally.setdefault("loads", []).append(os.getloadavg()[0])
-        before, client_before = _cpu_seconds(server_pid, http_processes), time.process_time()
-        run = asyncio.run(_load(port, distinct, counter, clients=CLIENTS, requests=requests,
+        before, client_before = _cpu_seconds(pids), time.process_time()
+        run = asyncio.run(_load(ports, distinct, counter, clients=CLIENTS, requests=requests,
                                 health=distinct, series=series))
-        after, client_after = _cpu_seconds(server_pid, http_processes), time.process_time()
+        after, client_after = _cpu_seconds(pids), time.process_time()
         tally.setdefault("latencies", []).extend(run["latencies"])
         tally["wall"] = tally.get("wall", 0.0) + run["wall"]
         if run["probed"] is not None:
@@ -285,52 +331,59 @@ def _significance(port: int, server_pid: int, http_processes: int) -> None:
     for name, (label, distinct, _) in loads.items():
         one, tally = ones[name], tallies[name]
         many = _summary(tally["latencies"], tally["wall"], tally.get("probed"))
-        ratio = many["throughput_per_s"] / one["throughput_per_s"]
+        ratio = many["throughput_per_s"] / reference[name]
         turns = f", in {ROUNDS} turns with the other form" if distinct else ""
         print(f"  {label} (load average {min(tally['loads']):.2f}-{max(tally['loads']):.2f}"
               f"{turns}):")
         print(f"    1 client   p50 {one['p50_ms']:7.1f} ms  p95 {one['p95_ms']:7.1f} ms  "
               f"{one['throughput_per_s']:6.1f} req/s ({one['requests']} requests)")
-        print(f"    {CLIENTS} clients p50 {many['p50_ms']:7.1f} ms  p95 {many['p95_ms']:7.1f} ms  "
-              f"{many['throughput_per_s']:6.1f} req/s ({many['requests']} requests)  "
-              f"p95 {verdict(many['p95_ms'] <= P95_GOAL_MS)}")
-        print(f"    throughput {CLIENTS} clients / 1 client {ratio:5.2f} (goal >= "
-              f"{SCALING_GOAL * n:.2f}) {verdict(ratio >= SCALING_GOAL * n)}")
         per = 1000 / many["requests"]
-        what = "server process" if http_processes == 1 else "HTTP processes"
-        print(f"    CPU per answer under the {CLIENTS}-client load: {what} "
-              f"{per * tally['server']:5.2f} ms (event loop {per * tally['loop']:4.2f}, "
-              f"other threads {per * max(0.0, tally['server'] - tally['loop']):4.2f}), their "
-              f"child "
-              f"processes {per * tally['children']:5.2f} ms, load client "
-              f"{per * tally['client']:5.2f} ms")
-        # what the cores allow at this CPU per answer (Little's law: clients = throughput ×
-        # mean latency), so a FAIL says whether the server or the 2 cores it shares with the
-        # load client set the limit
         cpu = per * (tally["server"] + tally["children"] + tally["client"]) / 1000  # s
-        ceiling = n / cpu
-        print(f"    on {n} cores at {1000 * cpu:5.2f} ms of CPU per answer in all: at most "
-              f"{ceiling:6.1f} req/s with {CLIENTS} clients (ratio at most "
-              f"{ceiling / one['throughput_per_s']:4.2f}), mean latency at least "
-              f"{1000 * CLIENTS / ceiling:6.1f} ms")
+        floor = 1000 * CLIENTS * cpu / n  # Little's law: the mean latency at least this
+        print(f"    {CLIENTS} clients p50 {many['p50_ms']:7.1f} ms  p95 {many['p95_ms']:7.1f} ms  "
+              f"{many['throughput_per_s']:6.1f} req/s ({many['requests']} requests); "
+              f"Little's-law floor of the mean latency {floor:6.1f} ms")
+        goal = f"goal >= {SCALING_GOAL * n:.2f}" if len(ports) == n else "no goal: one process"
+        ok = verdict(ratio >= SCALING_GOAL * n) if len(ports) == n else ""
+        print(f"    throughput {CLIENTS} clients / 1 client on one process {ratio:5.2f} "
+              f"({goal}) {ok}")
+        server_ms = per * (tally["server"] + tally["children"])
+        cpu_ok = f"(goal <= {CPU_GOAL_MS:.2f} ms) {verdict(server_ms <= CPU_GOAL_MS)}" \
+            if distinct else "(answer cache)"
+        print(f"    CPU per answer under the {CLIENTS}-client load: server "
+              f"{server_ms:5.2f} ms {cpu_ok} (event loops {per * tally['loop']:4.2f}, analysis "
+              f"and other threads {per * max(0.0, tally['server'] - tally['loop']):4.2f}, child "
+              f"processes {per * tally['children']:5.2f}), load client "
+              f"{per * tally['client']:5.2f} ms")
         if distinct:
             loaded = many["health_p95_ms"]
             print(f"    /api/health p95 idle {idle_p95:6.2f} ms, under this {CLIENTS}-client "
                   f"load {loaded:6.2f} ms ({many['health_requests']} requests): "
                   f"{loaded / idle_p95:5.1f} x (goal <= {HEALTH_GOAL:g} x) "
                   f"{verdict(loaded <= HEALTH_GOAL * idle_p95)}")
+    capacity = _summary(tallies["base64"]["latencies"], tallies["base64"]["wall"], None)
+    rate = OPEN_LOOP_SHARE * capacity["throughput_per_s"]
+    opened = asyncio.run(_open_loop(ports, counter, rate, OPEN_LOOP_SECONDS))
+    p95, idle_one = 1000 * _percentile(opened, 0.95), ones["base64"]["p95_ms"]
+    print(f"  open loop, series base64: Poisson arrivals at {rate:5.1f} req/s "
+          f"({OPEN_LOOP_SHARE:.0%} of the {capacity['throughput_per_s']:.1f} req/s measured), "
+          f"{len(opened)} requests in {OPEN_LOOP_SECONDS:g} s: p50 "
+          f"{1000 * statistics.median(opened):6.1f} ms, p95 {p95:6.1f} ms = "
+          f"{p95 / idle_one:4.2f} x the idle p95 {idle_one:.1f} ms (goal <= "
+          f"{OPEN_LOOP_GOAL:g} x) {verdict(p95 <= OPEN_LOOP_GOAL * idle_one)}")
+    return {name: one["throughput_per_s"] for name, one in ones.items()}
 
 
 def _work_per_request() -> None:
     """The work of one significance answer in this process (no HTTP): the report with its
     series as lists of float64 encoded by pydantic (the older server's way), with
-    float32 series encoded by orjson (app.web.compute: the API's default), and with the
+    float32 series encoded by orjson (app.web.answers: the API's default), and with the
     series packed (``series: "base64"``: what the page asks for), median of 30 distinct
     motions."""
     from app.analysis.motion import sample_motion
     from app.analysis.report import significance_report
     from app.arm_files import load_arm
-    from app.web.compute import (
+    from app.web.answers import (
         encode,
         list_positions,
         packed_positions,
@@ -363,38 +416,44 @@ def _work_per_request() -> None:
         print(f"  {label:35s} {1000 * statistics.median(times):6.2f} ms, {size / 1000:6.1f} kB")
 
 
-def _serve_and_measure(http_processes: int, derivations: bool) -> None:
-    port = free_port()
-    base = f"http://127.0.0.1:{port}"
+def _serve_and_measure(processes: int, derivations: bool,
+                       one_process: dict[str, float] | None = None) -> dict[str, float]:
+    ports = [free_port() for _ in range(processes)]
     with tempfile.TemporaryDirectory(prefix="termscope-bench-") as data_dir:
-        server = start_server(data_dir, port, TERMSCOPE_HTTP_PROCESSES=str(http_processes))
+        servers = [start_server(data_dir, port, TERMSCOPE_NODE=f"a{index}")
+                   for index, port in enumerate(ports)]
         try:
-            warm = httpx.post(f"{base}/api/significance", timeout=120,
-                              json={"arm": ARM, "motion": fresh_motion(0)})
-            warm.raise_for_status()
-            _significance(port, server.pid, http_processes)
-            if not derivations:
-                return
-            print("new arm structure: POST /api/derivations to done (event stream), next to "
-                  "the engine in-process (derive + zeros + describe_model):")
-            for index, mode in enumerate(("numeric", "symbolic")):
-                arm = _new_structure(index)
-                web = _derivation_time(base, arm, mode)
-                engine = _engine_time(arm, mode)
-                extra = "g_x" if index == 0 else "g_y"
-                print(f"  {ARM} (+{extra}), {mode:8s}: web {web:6.2f} s, engine {engine:6.2f} "
-                      f"s, overhead {web - engine:+.2f} s")
+            for port in ports:
+                httpx.post(f"http://127.0.0.1:{port}/api/significance", timeout=120,
+                           json={"arm": ARM, "motion": fresh_motion(0)}).raise_for_status()
+            ones = _significance(ports, [server.pid for server in servers], one_process)
+            if derivations:
+                _derivations(f"http://127.0.0.1:{ports[0]}")
+            return ones
         finally:
-            os.killpg(server.pid, signal.SIGTERM)
-            server.wait(timeout=30)
+            for server in servers:
+                os.killpg(server.pid, signal.SIGTERM)
+                server.wait(timeout=30)
+
+
+def _derivations(base: str) -> None:
+    print("new arm structure: POST /api/derivations to done (event stream), next to "
+          "the engine in-process (derive + zeros + describe_model):")
+    for index, mode in enumerate(("numeric", "symbolic")):
+        arm = _new_structure(index)
+        web = _derivation_time(base, arm, mode)
+        engine = _engine_time(arm, mode)
+        extra = "g_x" if index == 0 else "g_y"
+        print(f"  {ARM} (+{extra}), {mode:8s}: web {web:6.2f} s, engine {engine:6.2f} "
+              f"s, overhead {web - engine:+.2f} s")
 
 
 def main() -> None:
-    """The default server (one HTTP process), then one HTTP process per core."""
+    """The default server (one process), then one server process per core."""
     _work_per_request()
-    _serve_and_measure(1, derivations=True)
+    ones = _serve_and_measure(1, derivations=True)
     if cores() > 1:
-        _serve_and_measure(cores(), derivations=False)
+        _serve_and_measure(cores(), derivations=False, one_process=ones)
 
 
 if __name__ == "__main__":

@@ -4,8 +4,8 @@ number of alternating rounds, so that every setting sees the machine as it is th
 (the same idle machine gives a third more or less CPU per answer from one quarter hour to the
 next: docs/deployment.md, "Where p95 stands").
 
-    python -m benchmarks.compare_servers --setting two=COMPUTE_WORKERS=2 \\
-        --setting one=COMPUTE_WORKERS=1 --rounds 8
+    python -m benchmarks.compare_servers --setting two=ANSWER_CACHE_BYTES=64000000 \\
+        --setting one=ANSWER_CACHE_BYTES=0 --rounds 8
 
 A setting is ``name=VAR=value[,VAR=value…]``, each VAR a TERMSCOPE_ setting without its prefix.
 Prints, per setting, the p95 and the throughput of every round.
@@ -73,14 +73,14 @@ def main() -> None:
                 servers[name] = (port, start_server(folder, port, **environment))
             for port, _ in servers.values():
                 _ready(port)
-                asyncio.run(_load(port, True, counter, clients=CLIENTS, requests=2,
-                                  series="base64"))  # every compute process has the model
+                asyncio.run(_load([port], True, counter, clients=CLIENTS, requests=2,
+                                  series="base64"))  # every process has the model
             began = os.getloadavg()[0]
             rounds: dict[str, list[dict]] = {name: [] for name in servers}
             for _ in range(arguments.rounds):
                 for name, (port, _) in servers.items():
                     rounds[name].append(asyncio.run(_load(
-                        port, True, counter, clients=CLIENTS, requests=REQUESTS,
+                        [port], True, counter, clients=CLIENTS, requests=REQUESTS,
                         series="base64")))
         finally:
             for _, process in servers.values():

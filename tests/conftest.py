@@ -64,8 +64,6 @@ def redis_url(redis_server: RedisServer) -> str:
 
 SERVICE_MODULES = {
     "tests/web/test_schemathesis.py": "the whole API contract, thousands of requests",
-    "tests/web/test_compute.py": "compute process pools",
-    "tests/web/test_processes.py": "several server processes",
     "tests/web/test_jobs.py": "derivation worker processes, time limits",
     "tests/web/test_concurrency.py": "many clients against a real server",
     "tests/web/test_hostile_load.py": "load against a real server",
@@ -74,7 +72,6 @@ SERVICE_MODULES = {
     "tests/web/test_pools_parity.py": "both pools, Redis",
     "tests/web/test_shared_cache.py": "Redis",
     "tests/web/test_server.py": "a uvicorn process",
-    "tests/web/test_forward.py": "server processes",
     "tests/web/test_postgres_durability.py": "PostgreSQL, kill -9",
     "tests/view/test_view_process.py": "a view process",
     "tests/test_services.py": "PostgreSQL and Redis servers",
@@ -84,8 +81,6 @@ SERVICE_FIXTURES = {"postgres_server", "postgres_url", "redis_server", "redis_ur
 
 ONE_WORKER_MODULES = {
     "tests/test_imports.py": "one interpreter imports every module (its module fixture, ~30 s)",
-    "tests/web/test_processes.py": "a server of several processes (module fixture)",
-    "tests/web/test_compute.py": "compute process pools (module fixtures)",
     "tests/web/test_server_bounds.py": "a real server (module fixture)",
     "tests/web/test_pools_parity.py": "both pools and their servers (module fixtures)",
     "tests/view/test_view_process.py": "a view process (module fixture)",

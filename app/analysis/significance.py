@@ -419,7 +419,7 @@ def _round(values: np.ndarray) -> list:
 
 Series = Callable[[np.ndarray], Any]
 """How a report holds a force series (F_i, each kind's, F̂_i): by default a list of floats
-rounded to 10 decimals; the web API passes ``app.web.compute.plot_series`` (float32 arrays,
+rounded to 10 decimals; the web API passes ``app.web.answers.plot_series`` (float32 arrays,
 encoded by orjson: docs/api-contract.md, "Encoding of the web answers"). Called with one
 series (1-D) or with several as the rows of a 2-D array: then it gives a list, one item per
 row, each as that row alone would give (one call per joint, not per series).

@@ -16,7 +16,6 @@ from fastapi import Depends, Request
 from app.arm_files import ARMS_DIR, library_arms, load_arm
 from app.dynamics.arm import Arm, ArmError
 from app.reports.store import ReportStore
-from app.web.compute import ComputePool
 from app.web.engine import ModelService
 from app.web.jobs import JobPool
 from app.web.settings import Settings
@@ -38,15 +37,10 @@ async def get_store(request: Request) -> ReportStore:
     return request.app.state.store
 
 
-async def get_compute(request: Request) -> ComputePool:
-    return request.app.state.compute
-
-
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 EngineDep = Annotated[ModelService, Depends(get_engine)]
 PoolDep = Annotated[JobPool, Depends(get_pool)]
 StoreDep = Annotated[ReportStore, Depends(get_store)]
-ComputeDep = Annotated[ComputePool, Depends(get_compute)]
 
 
 @lru_cache(maxsize=64)

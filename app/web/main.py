@@ -18,11 +18,9 @@ from app.reports.store import ReportStore
 from app.web import warmup
 from app.web.cache import shared_store
 from app.web.clients import install_clients
-from app.web.compute import ComputePool, install_compute
 from app.web.docs import install_docs
 from app.web.engine import ModelService
 from app.web.errors import install_error_handlers
-from app.web.forward import PeerForwarding
 from app.web.guard import install_middleware
 from app.web.queue import pool_class
 from app.web.routes import ROUTERS
@@ -41,18 +39,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                 abandon_after=settings.job_abandon_seconds,
                                 node=settings.node)
     store = ReportStore(settings.resolved_database_url)
-    shared = shared_store(settings)  # Redis, the models' SQLite file of --http-processes, or None
-    compute = ComputePool(settings.compute_processes, model_cache=settings.model_cache,
-                          time_limit=settings.compute_time_limit)
+    shared = shared_store(settings)  # Redis, or None
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        pool.start()  # first: it starts the forkserver the compute processes fork from too
-        compute.start()
+        pool.start()
         try:
             yield
         finally:
-            compute.stop()
             pool.stop()
             store.close()
             if shared is not None:
@@ -73,16 +67,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                     answer_cache_bytes=settings.answer_cache_bytes,
                                     shared=shared)
     app.state.store = store
-    app.state.compute = compute
     install_error_handlers(app)
-    install_compute(app)
     install_docs(app)
     install_clients(app)
     install_middleware(app)
-    if settings.peers:  # one of several processes of `serve --http-processes N`
-        app.add_middleware(PeerForwarding, node=settings.node, peers=settings.peer_ports,
-                           max_body_bytes=settings.max_body_bytes,
-                           retry_after=settings.retry_after)
     for router in ROUTERS:
         app.include_router(router)
     if settings.view:

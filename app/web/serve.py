@@ -10,11 +10,6 @@ from __future__ import annotations
 import ctypes
 import os
 import resource
-import signal
-import socket
-import sys
-import threading
-import time
 from pathlib import Path
 from typing import Any
 
@@ -25,19 +20,18 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.exc import SQLAlchemyError
 
 from app.web.main import create_app
-from app.web.processes import listen, serve_processes
 from app.web.protocol import bounded_protocol
 from app.web.settings import Settings
 
 FD_RESERVE = 256
-"""File descriptors a process needs beside its connections: the database, the worker and
-compute processes' pipes, the 3D view's server, log files."""
+"""File descriptors a process needs beside its connections: the database, the worker
+processes' pipes, the 3D view's server, log files."""
 
 
 def uvicorn_options(settings: Settings) -> dict[str, Any]:
-    """How both commands run uvicorn (``run``) and each process of ``--http-processes`` does:
-    proxy headers on, and the connection bounds of docs/security.md (app/web/protocol.py:
-    idle connections closed, request heads bounded in time and bytes, connections capped)."""
+    """How both commands run uvicorn (``run``): proxy headers on, and the connection bounds
+    of docs/security.md (app/web/protocol.py: idle connections closed, request heads bounded
+    in time and bytes, connections capped)."""
     return {"proxy_headers": True,
             "http": bounded_protocol(head_timeout=settings.head_timeout_seconds,
                                      max_head_bytes=settings.max_header_bytes,
@@ -138,60 +132,19 @@ def build_app(**overrides: object) -> tuple[FastAPI, Settings]:
         raise StartupError(f"data folder {settings.data_dir}: {error}") from None
 
 
-def serve(host: str | None = None, port: int | None = None,
-          workers: int | None = None, http_processes: int | None = None) -> None:
-    """uvicorn with the app: ``http_processes`` (default TERMSCOPE_HTTP_PROCESSES, 1) app
-    processes on the port (app/web/processes.py), each starting its share of ``workers``
-    compute processes (default TERMSCOPE_COMPUTE_WORKERS, else one per core; 0: none,
-    analyses in its threads) and of the derivation workers (docs/deployment.md)."""
-    overrides: dict[str, object] = {} if workers is None else {"compute_workers": workers}
-    if http_processes is not None:
-        overrides["http_processes"] = http_processes
+def serve(host: str | None = None, port: int | None = None) -> None:
+    """uvicorn with the app, one process (its job pool's workers beside it). More cores are
+    served by more such processes behind a proxy (docs/deployment.md)."""
+    overrides: dict[str, object] = {}
     if host:  # the bound host is one the Host header may name (TERMSCOPE_ALLOWED_HOSTS)
         overrides["host"] = host
     settings = read_settings(**overrides)
     host = host or settings.host
     port = settings.port if port is None else port
     ensure_descriptors(settings)
-    if settings.http_processes > 1:
-        _check_data_dir(settings)
-        try:
-            listening = listen(host, port)
-        except OSError as error:
-            raise StartupError(f"{host}:{port} (TERMSCOPE_HOST, TERMSCOPE_PORT): cannot listen: "
-                               f"{error.strerror or error}") from None
-        serve_processes(listening, settings.http_processes, overrides, serve_one,
-                        data_dir=settings.data_dir, compute_workers=settings.compute_workers,
-                        derivation_workers=settings.derivation_workers,
-                        warm_library=settings.warm_library)
-        return
     limit_malloc_arenas()  # before uvicorn and the app start their threads
     app, settings = build_app(**overrides)
     run(app, host, port)
-
-
-def _stop_with(parent: int, every: float = 1.0) -> None:
-    """SIGTERM this process (uvicorn's graceful stop) once ``parent`` is gone: a supervisor
-    killed with SIGKILL must not leave its processes serving on the port."""
-    while os.getppid() == parent:
-        time.sleep(every)
-    os.kill(os.getpid(), signal.SIGTERM)
-
-
-def serve_one(public: socket.socket, private: socket.socket, overrides: dict[str, Any]
-              ) -> None:
-    """One app process of ``serve --http-processes N`` (app/web/processes.py): the app with
-    its node name and peers in ``overrides``, uvicorn on the shared and its own socket."""
-    limit_malloc_arenas()
-    try:
-        app, _ = build_app(**overrides)
-    except StartupError as error:
-        print(f"termscope serve: {error}", file=sys.stderr)
-        sys.exit(2)
-    threading.Thread(target=_stop_with, args=(os.getppid(),), daemon=True,
-                     name="termscope-parent").start()
-    uvicorn.Server(uvicorn.Config(app, **uvicorn_options(app.state.settings))).run(
-        sockets=[public, private])
 
 
 def run(app: FastAPI, host: str, port: int) -> None:

@@ -59,13 +59,6 @@ class Settings(BaseSettings):
     # this process's node name: view session and job ids are "<node>.<token>", so a proxy
     # can route a request by its id to the process holding it (app/web/ids.py); "": no prefix
     node: str = ""
-    # HTTP processes `termscope serve` starts on its port (app/web/processes.py), each a whole
-    # app with its own node name; `serve --http-processes N` sets it too
-    http_processes: int = Field(default=1, ge=1, le=64)
-    # the other processes of this server, "node=port,node=port" on 127.0.0.1 (set by the
-    # supervisor, app/web/processes.py): a request for an id of theirs is forwarded there
-    peers: str = Field(default="", pattern=r"^([a-z0-9]{1,16}=[0-9]{1,5}(,[a-z0-9]{1,16}="
-                                           r"[0-9]{1,5})*)?$")
     warm_library: bool = True  # derive the library arms at start, in the background (warmup.py)
 
     max_body_bytes: int = Field(default=2_000_000, ge=1024)
@@ -91,14 +84,8 @@ class Settings(BaseSettings):
     # of them one client's (an address, an IPv6 /64; a proxy in FORWARDED_ALLOW_IPS is not
     # counted: nginx's limit_conn bounds its clients); 0: no per-client bound
     max_connections_per_client: int = Field(default=64, ge=0, le=65_536)
-    # compute processes for the numeric analyses (app.web.compute): None one per core, 0 in
-    # the server process (threads); `termscope serve --workers N` sets it too
-    compute_workers: int | None = Field(default=None, ge=0, le=64)
-    # seconds a significance / speeds / simplify task may run in a compute process: past it
-    # the process is killed and replaced, the request answered 422 (app.web.compute)
-    compute_time_limit: float = Field(default=60.0, gt=0)
-    # derivation worker processes (the job pool); TERMSCOPE_WORKERS, its older name (from
-    # before there were compute processes), is still read
+    # the job pool's worker processes (derivations, code, printing: app/web/jobs.py);
+    # TERMSCOPE_WORKERS names them too
     derivation_workers: int = Field(default=2, ge=1, le=32, validation_alias=AliasChoices(
         "TERMSCOPE_DERIVATION_WORKERS", "TERMSCOPE_WORKERS"))
     queue_size: int = Field(default=32, ge=1)  # derivations waiting for a worker
@@ -201,24 +188,6 @@ class Settings(BaseSettings):
             return under_answer, (f"TERMSCOPE_MAX_ANSWER_BYTES less {REPORT_ANSWER_MARGIN}: "
                                   "a report is read back as one answer")
         return self.max_report_bytes, "TERMSCOPE_MAX_REPORT_BYTES"
-
-    @property
-    def peer_ports(self) -> dict[str, int]:
-        """``peers`` as {node: loopback port}."""
-        return {node: int(port) for node, port in
-                (item.split("=") for item in self.peers.split(",") if item)}
-
-    @property
-    def workers(self) -> int:
-        """The derivation workers (the name before the compute processes came)."""
-        return self.derivation_workers
-
-    @property
-    def compute_processes(self) -> int:
-        """Compute processes to start: ``compute_workers``, or one per core when unset."""
-        if self.compute_workers is not None:
-            return self.compute_workers
-        return cores()
 
     @property
     def resolved_database_url(self) -> str:

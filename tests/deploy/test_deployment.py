@@ -88,7 +88,7 @@ class Process:
             time.sleep(0.1)
 
     def kill(self) -> None:
-        """SIGKILL of its process group (an app's compute processes go with it): a crash."""
+        """SIGKILL of its process group (an app's worker processes go with it): a crash."""
         if self.process is not None and self.process.poll() is None:
             os.killpg(self.process.pid, signal.SIGKILL)
             self.process.wait(timeout=30)
@@ -141,7 +141,7 @@ def _environment(tmp: Path, database_url: str, redis_url: str) -> dict[str, str]
            "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
            "TERMSCOPE_DATABASE_URL": database_url, "TERMSCOPE_REDIS_URL": redis_url,
            "TERMSCOPE_REDIS_PREFIX": f"deploy{secrets.token_hex(3)}",
-           "TERMSCOPE_JOB_QUEUE": "rq", "TERMSCOPE_COMPUTE_WORKERS": "1",
+           "TERMSCOPE_JOB_QUEUE": "rq",
            "TERMSCOPE_DERIVATION_WORKERS": "1", "TERMSCOPE_JOB_TIME_LIMIT": str(TIME_LIMIT),
            "TERMSCOPE_WARM_LIBRARY": "0", "TERMSCOPE_ADMIN_TOKEN": ADMIN,
            # every request of this test comes from 127.0.0.1: one client for the limits

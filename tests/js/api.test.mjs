@@ -1,4 +1,4 @@
-// static/js/api.js without a server: unpackSeries decodes exactly what app/web/compute.py's
+// static/js/api.js without a server: unpackSeries decodes exactly what app/web/answers.py's
 // packed_series / packed_positions encode (fixtures/python_side.json: the base64 and the
 // numbers the server held), and what node's own base64 decoder gives for any bytes; api()
 // against a stub fetch (bodies, errors, 204, an abort while the body is read); ApiError's

@@ -214,7 +214,7 @@ def processes(tmp_path: Path) -> Iterator[tuple[str, str, subprocess.Popen]]:
     view_port, api_port = free_port(), free_port()
     view = _start(["view", "--host", "127.0.0.1", "--port", str(view_port)],
                   _environment(tmp_path / "view", TERMSCOPE_NODE="m1"))
-    serve = _start(["serve", "--host", "127.0.0.1", "--port", str(api_port), "--workers", "0"],
+    serve = _start(["serve", "--host", "127.0.0.1", "--port", str(api_port)],
                    _environment(tmp_path / "api", TERMSCOPE_NODE="m1", TERMSCOPE_VIEW="0",
                                 TERMSCOPE_DERIVATION_WORKERS="1"))
     try:

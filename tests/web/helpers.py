@@ -28,11 +28,10 @@ app, as a deployment names its own."""
 
 
 def make_settings(data_dir: Path, **overrides) -> Settings:
-    """Settings for a test app: its own data folder, no 3D view, one worker process, the
-    analyses in the app's process (``compute_workers=N`` for compute processes), no warm-up of
-    the library arms (app/web/warmup.py), the test clients' Host names allowed."""
+    """Settings for a test app: its own data folder, no 3D view, one worker process, no
+    warm-up of the library arms (app/web/warmup.py), the test clients' Host names allowed."""
     values = {"data_dir": data_dir, "view": False, "workers": 1, "database_url": None,
-              "compute_workers": 0, "warm_library": False, "allowed_hosts": TEST_HOSTS,
+              "warm_library": False, "allowed_hosts": TEST_HOSTS,
               **overrides}
     return Settings(**values)
 

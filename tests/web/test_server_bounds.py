@@ -38,7 +38,7 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[int]:
                            TERMSCOPE_HEAD_TIMEOUT_SECONDS=str(HEAD_TIMEOUT),
                            TERMSCOPE_MAX_HEADER_BYTES=str(MAX_HEADER),
                            TERMSCOPE_MAX_CONNECTIONS=str(MAX_CONNECTIONS),
-                           TERMSCOPE_COMPUTE_WORKERS="0", TERMSCOPE_WORKERS="1")
+                           TERMSCOPE_WORKERS="1")
     try:
         yield port
     finally:
@@ -187,7 +187,7 @@ def test_one_client_holds_at_most_its_share_of_connections(tmp_path: Path):
     port = free_port()
     process = start_server(tmp_path, port, TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT="4",
                            TERMSCOPE_MAX_CONNECTIONS="64", FORWARDED_ALLOW_IPS="",
-                           TERMSCOPE_COMPUTE_WORKERS="0", TERMSCOPE_WORKERS="1")
+                           TERMSCOPE_WORKERS="1")
     try:
         held = [_connect(port) for _ in range(4)]
         for sock in held:  # each answers requests: the share is connections, not requests
@@ -222,7 +222,7 @@ def test_a_proxy_is_not_one_client(tmp_path: Path):
     port = free_port()
     process = start_server(tmp_path, port, TERMSCOPE_MAX_CONNECTIONS_PER_CLIENT="4",
                            TERMSCOPE_MAX_CONNECTIONS="64",
-                           TERMSCOPE_COMPUTE_WORKERS="0", TERMSCOPE_WORKERS="1")
+                           TERMSCOPE_WORKERS="1")
     held = [_connect(port) for _ in range(8)]
     try:
         for sock in held:
@@ -250,7 +250,7 @@ def test_the_view_websocket_is_not_a_slow_head(tmp_path: Path):
     port = free_port()
     process = start_server(tmp_path, port, TERMSCOPE_VIEW="1",
                            TERMSCOPE_KEEP_ALIVE_SECONDS="1", TERMSCOPE_HEAD_TIMEOUT_SECONDS="1",
-                           TERMSCOPE_COMPUTE_WORKERS="0", TERMSCOPE_WORKERS="1")
+                           TERMSCOPE_WORKERS="1")
     try:
         base = f"127.0.0.1:{port}"
         sid = httpx.post(f"http://{base}/api/view/sessions", json={}, timeout=30).json()["id"]

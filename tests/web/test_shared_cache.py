@@ -93,7 +93,7 @@ def test_an_answer_cached_by_one_instance_is_served_by_the_other(
     # b must not compute it: the analysis is made to fail there
     def refuse(*args, **kwargs):
         raise AssertionError("b computed the significance itself")
-    # (make_settings runs the compute tasks in this process: the task imports it at call time)
+    # (the analyses run in this process: the task imports it at call time)
     monkeypatch.setattr(analysis_report, "significance_report", refuse)
     second = b.post("/api/significance", json=SIGNIFICANCE)
     assert second.status_code == 200 and second.content == first.content

@@ -1,4 +1,4 @@
-"""A significance answer (``compute.significance_task``, both series forms) byte for byte the
+"""A significance answer (``answers.significance_task``, both series forms) byte for byte the
 same as a straightforward reference kept here: the compiled outputs from the joint variables
 stacked as they were, each joint's terms gathered from them on their own, the summary of
 ``benchmarks/answer_before.py`` (one series hook call per series, Python loops, ``list.sort``),
@@ -24,7 +24,7 @@ from app.dynamics.actuators import coefficients, sign
 from app.dynamics.errors import FieldError
 from app.dynamics.evaluate import evaluator
 from app.dynamics.model import DerivedModel, derive
-from app.web.compute import (
+from app.web.answers import (
     FLOAT32_MAX,
     encode,
     finite_numbers,

@@ -1,9 +1,9 @@
 """Analysis over motions: term significance, speed sweeps, simplification, code, locking.
 
 Each route resolves the arm (locking joints if asked), takes the cached model and calls one
-function of app.analysis: significance and speed sweeps in a compute process
-(app.web.compute, one per core), simplification in a worker thread, code generation (seconds
-of symbolic work, with a time limit) in a worker process of the job pool. Identical
+function of app.analysis: significance, speed sweeps and simplification in a thread of this
+process (app.web.answers), code generation (seconds of symbolic work, with a time limit) in a
+worker process of the job pool. Identical
 significance and speed requests (same arm, same motion) are answered from a small cache of
 answers. Numeric work uses the arm's symbolic model with
 its values (one compiled evaluator per structure); simplification and code generation, which
@@ -21,11 +21,10 @@ from app.analysis.lock import lock_joints
 from app.analysis.motion import sample_motion, workspace_samples
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
-from app.dynamics.model import DerivedModel
 from app.dynamics.vocabulary import Mode
-from app.web.compute import ComputePool
-from app.web.deps import ComputeDep, EngineDep, SettingsDep, resolve_arm
-from app.web.engine import LRU, DerivationError, ModelService, arm_key, values_key, wait
+from app.web.answers import compute_answer
+from app.web.deps import EngineDep, SettingsDep, resolve_arm
+from app.web.engine import DerivationError, ModelService, arm_key, wait
 from app.web.limits import (
     check_motion,
     check_predicted,
@@ -62,38 +61,24 @@ def _samples(arm: Arm, motion: dict | None, workspace: dict | None, settings: Se
     return workspace_samples(arm, workspace)
 
 
-async def _computed(engine: ModelService, compute: ComputePool, route: str, arm: Arm,
-                    request: str, args: dict[str, Any], mode: Mode = "symbolic") -> Response:
-    """The JSON of the task ``route`` over the arm's model in ``mode``, computed and encoded
-    in a compute process (app.web.compute), remembered for identical requests (``route``,
-    the arm, the ``request``'s other fields): one answered before is sent again without
-    computing. The model is named by key; the engine gives it (derived if need be) only to a
-    process that lacks it. Refused (422 at motion) when larger than ``max_answer_bytes``."""
-    arm_json = arm_key(arm)
-    key = (route, arm_json, request)
+async def _computed(engine: ModelService, route: str, arm: Arm, request: str,
+                    args: dict[str, Any], mode: Mode = "symbolic") -> Response:
+    """The JSON of the task ``route`` over the arm's model in ``mode`` (derived in the job
+    pool if need be), computed and encoded in a thread (app.web.answers), remembered for
+    identical requests (``route``, the arm, the ``request``'s other fields): one answered
+    before is sent again without computing. Refused (422 at motion) when larger than
+    ``max_answer_bytes``."""
+    key = (route, arm_key(arm), request)
     content = engine.responses.get(key)
     if content is None:
-        structure = _STRUCTURES.get(arm_json)
-        if structure is None:
-            structure = engine.structure(arm)
-            _STRUCTURES.put(arm_json, structure)
-        model_key = (mode, structure) if mode == "symbolic" else \
-            (mode, structure, values_key(arm))
-
-        async def model() -> DerivedModel:
-            return (await engine.models(arm, mode)).model(mode)
-
-        content = await compute.run(route, model_key, arm_json, args, model)
+        model = (await engine.models(arm, mode)).model(mode)
+        content = await compute_answer(route, model, args)
         engine.responses.put(key, content)
     return Response(content, media_type="application/json")
 
 
-_STRUCTURES = LRU(1024)
-"""An arm's canonical JSON → its structure key (``structure_key`` takes milliseconds)."""
-
-
 @router.post("/significance", responses=BUSY, response_model=dict[str, Any])
-async def significance(body: SignificanceRequest, engine: EngineDep, compute: ComputeDep,
+async def significance(body: SignificanceRequest, engine: EngineDep,
                        settings: SettingsDep) -> Response:
     """Each term's share of each F_i along the motion, or over the workspace samples when no
     motion is given (paper §3–5: "without making any assumption on the motion"); with a
@@ -111,14 +96,14 @@ async def significance(body: SignificanceRequest, engine: EngineDep, compute: Co
     check_predicted(significance_numbers(count, arm.n), loc, settings)
     if body.threshold is not None:
         check_workspace(body.workspace, settings)
-    return await _computed(engine, compute, "significance", arm,
+    return await _computed(engine, "significance", arm,
                            body.model_dump_json(exclude={"arm", "lock"}), {
         "motion": body.motion, "threshold": body.threshold, "workspace": body.workspace,
         "series": body.series, "max_bytes": settings.max_answer_bytes})
 
 
 @router.post("/significance/speeds", responses=BUSY, response_model=dict[str, Any])
-async def speeds(body: SpeedsRequest, engine: EngineDep, compute: ComputeDep,
+async def speeds(body: SpeedsRequest, engine: EngineDep,
                  settings: SettingsDep) -> Response:
     """Kind shares for the same path at several speed factors (gravity dominates slow motion)."""
     arm = _arm(body.arm, body.lock)
@@ -126,14 +111,14 @@ async def speeds(body: SpeedsRequest, engine: EngineDep, compute: ComputeDep,
     if count * len(body.speeds) > settings.max_samples * 10:  # samples evaluated, in all
         raise FieldError(("speeds",), f"{len(body.speeds)} speeds of {count} samples: at most "
                                       f"{settings.max_samples * 10} samples in all")
-    return await _computed(engine, compute, "speeds", arm,
+    return await _computed(engine, "speeds", arm,
                            body.model_dump_json(exclude={"arm", "lock"}), {
         "motion": body.motion, "speeds": list(body.speeds),
         "max_bytes": settings.max_answer_bytes})
 
 
 @router.post("/simplify", responses=BUSY, response_model=dict[str, Any])
-async def simplify(body: SimplifyRequest, engine: EngineDep, compute: ComputeDep,
+async def simplify(body: SimplifyRequest, engine: EngineDep,
                    settings: SettingsDep) -> Response:
     """Drop insignificant monomials inside functions down to the asked accuracy."""
     arm = _arm(body.arm, body.lock)
@@ -145,7 +130,7 @@ async def simplify(body: SimplifyRequest, engine: EngineDep, compute: ComputeDep
         check_workspace(body.workspace, settings)
     if body.function is not None:
         function_names(await engine.models(arm, "numeric"), [body.function], "function")
-    return await _computed(engine, compute, "simplify", arm,
+    return await _computed(engine, "simplify", arm,
                            body.model_dump_json(exclude={"arm", "lock"}), {
         "motion": body.motion, "workspace": body.workspace, "function": body.function,
         "accuracy": body.accuracy, "max_bytes": settings.max_answer_bytes}, mode="numeric")
