@@ -73,3 +73,27 @@ def significance_numbers(count: int, n: int) -> int:
 def evaluation_numbers(rows: int, n: int) -> int:
     """Numbers in an evaluation: per row F (n), D_ij (n²), D_ijk (n³), D_i (n)."""
     return rows * (2 * n + n * n + n**3)
+
+
+MAX_SIMULATION_STEPS = 10_000
+"""Integrator steps of one closed-loop run asked over the web (10 s at 1 kHz: a 2 s PUMA run
+takes 0.2–0.4 s)."""
+MAX_SWEEP_STEPS = 60_000
+"""Steps of all the runs of a sweep together (13 models of a 4 s motion at 1 kHz; the sweep
+of 10 PUMA models of 2 s takes 5–8 s)."""
+
+
+def check_simulation(duration: float, step: float, runs: int, points: int, n: int,
+                     settings: Settings) -> None:
+    """Refuse a simulation of too many steps (at ``step``, ``runs`` models in lockstep) or
+    whose series (``points`` per run: q and the error, n numbers each) would be over
+    ``max_answer_bytes``."""
+    steps = max(1, int(duration / step + 0.5))
+    if steps > MAX_SIMULATION_STEPS:
+        raise FieldError(("step",), f"{steps} steps of a {duration:g} s motion: at most "
+                                    f"{MAX_SIMULATION_STEPS} (a larger step or a shorter motion)")
+    if steps * runs > MAX_SWEEP_STEPS:
+        raise FieldError(("thresholds",), f"{runs} models of {steps} steps: at most "
+                                          f"{MAX_SWEEP_STEPS} steps in all (fewer thresholds, "
+                                          "a larger step or a shorter motion)")
+    check_predicted((2 * runs + 2) * points * n + points, ("points",), settings)

@@ -618,3 +618,117 @@ class RegressorAnswer(BaseModel):
     rank_test: dict[str, int | float | str]
     drives: str
     regrouping_rules: dict[str, int]
+
+
+# -- control: closed-loop simulation (app/web/routes/control.py) ------------------------------
+ControlLaw = Literal["computed-torque", "pd-gravity", "pd"]
+KeepInertia = Literal["diagonal", "all"]
+SWEEP_THRESHOLDS = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2]
+"""The default sweep: docs/paper-reproduction.md's tables."""
+Positive = Annotated[float, Field(gt=0, strict=True, allow_inf_nan=False)]
+Perturb = Annotated[float, Field(ge=0, le=90, strict=True, allow_inf_nan=False)]
+
+
+class ControlOptions(Strict):
+    """What every simulation request shares: the arm, the motion, the law, its gains and the
+    integrator (app/analysis/simulate.py; defaults docs/simulation.md)."""
+
+    arm: ArmRef
+    motion: MotionDoc
+    lock: LockMap | None = None
+    controller: ControlLaw = "computed-torque"
+    omega: Annotated[Positive, Field(le=1000, description="natural frequency ω_n of the "
+                                                          "error dynamics, rad/s")] = 20.0
+    zeta: Annotated[Positive, Field(le=100, description="damping ratio ζ")] = 1.0
+    step: Annotated[Positive, Field(ge=1e-4, le=0.05, description="RK4 step, s")] = 1e-3
+    keep_inertia: KeepInertia | None = Field(
+        None, description="keep a simplified model's inertia terms whole: M's diagonal, or all "
+                          "of M (the joints' loop gains)")
+    points: Annotated[int, Field(strict=True, ge=2, le=2000, description=(
+        "states per series in the answer (every k-th step, the last always)"))] = 300
+
+
+class SimulateRequest(ControlOptions):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "puma560", "motion": {"type": "quintic", "from": "zero", "to": "qr",
+                                      "duration": 2}, "threshold": 0.01}]})
+
+    threshold: Share | None = None
+    error: Annotated[float, Field(gt=0, lt=1, strict=True, allow_inf_nan=False)] | None = None
+    perturb: Perturb | None = None
+    seed: Annotated[int, Field(strict=True, ge=0, le=2**32 - 1)] = 0
+
+
+class SweepRequest(ControlOptions):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "puma560", "motion": {"type": "quintic", "from": "zero", "to": "qr",
+                                      "duration": 2}, "thresholds": [0.01, 0.1]}]})
+
+    thresholds: list[Annotated[float, Field(ge=0, lt=1, strict=True, allow_inf_nan=False)]] = \
+        Field(default_factory=lambda: list(SWEEP_THRESHOLDS), min_length=1, max_length=12,
+              description="the ε of each simplified model (the exact model comes first)")
+
+
+class TrackingError(BaseModel):
+    max: list[float]
+    rms: list[float]
+
+
+class SimulateAnswer(Loose):
+    """`termscope simulate --json`'s answer, series at ``points`` instants; ``error`` =
+    q_desired − q."""
+
+    t: list[float]
+    q: list[list[float | None]]
+    q_desired: list[list[float | None]]
+    tau: list[list[float | None]]
+    error: list[list[float | None]]
+    tracking_error: TrackingError
+    model: dict[str, Any]
+    controller: dict[str, Any]
+    integrator: dict[str, Any]
+    torque_limit: dict[str, Any]
+    warnings: list[str] = []
+
+
+class SweepRow(Loose):
+    threshold: float | None = Field(description="ε; null: the exact model")
+    mul: int | None = None
+    add: int | None = None
+    trig: int | None = None
+    form: str | None = None
+    max: float | None = Field(description="the worst joint's max |q_d − q|; null: diverged")
+    rms: float | None
+    clipped: int
+    no_feedback: int
+
+
+class SweepRun(Loose):
+    error: list[list[float | None]]
+    q: list[list[float | None]]
+    tracking_error: TrackingError | None
+    warnings: list[str] = []
+
+
+class SweepAnswer(Loose):
+    rows: list[SweepRow]
+    t: list[float]
+    q_desired: list[list[float | None]]
+    runs: list[SweepRun]
+    controller: dict[str, Any]
+    keep_inertia: KeepInertia | None = None
+    integrator: dict[str, Any]
+
+
+class SweepCreated(BaseModel):
+    id: str
+    status: JobStatus
+
+
+class SweepStatus(BaseModel):
+    id: str
+    status: JobStatus
+    progress: float = Field(ge=0, le=1)
+    stage: str
+    error: str | None = None
+    result: SweepAnswer | None = Field(default=None, description="once done")

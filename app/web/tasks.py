@@ -14,6 +14,7 @@ from typing import Any
 
 from app.analysis.choose import choose_by_error
 from app.analysis.codegen import generate
+from app.analysis.control import run_answer, sweep_answer
 from app.analysis.simplify import simplified_code
 from app.dynamics.arm import Arm, arm_from_data
 from app.dynamics.errors import FieldError
@@ -116,8 +117,22 @@ def expressions(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     return printed
 
 
+def simulation(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """A closed-loop run of ``arm`` tracking ``motion`` on its exact plant (``options``: law,
+    gains, step, the controller's model; ``numeric``: the arm's numeric model), or with
+    ``thresholds`` the sweep of those ε beside the exact model (app.analysis.control). A
+    sweep of ten PUMA models takes 5–8 s of NumPy and symengine work: a job, with progress."""
+    arm, options = payload["arm"], dict(payload["options"])
+    if payload.get("thresholds") is not None:
+        return sweep_answer(arm, payload["motion"], payload["thresholds"],
+                            model=payload["numeric"], progress=progress, **options)
+    return run_answer(arm, payload["motion"], model=payload["numeric"], progress=progress,
+                      **options)
+
+
 TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {
-    "derivation": derivation, "codegen": codegen, "expressions": expressions}
+    "derivation": derivation, "codegen": codegen, "expressions": expressions,
+    "simulation": simulation}
 
 
 def worker_main(conn: Any) -> None:

@@ -5,6 +5,7 @@
 import * as analysis from "./controllers/analysis.js";
 import * as arm from "./controllers/arm.js";
 import * as compare from "./controllers/compare.js";
+import * as control from "./controllers/control.js";
 import * as derivation from "./controllers/derivation.js";
 import * as equations from "./controllers/equations.js";
 import * as glossary from "./controllers/glossary.js";
@@ -20,7 +21,7 @@ import { createPageStore } from "./store.js";
 import { EMPTY, applyPalette, loadVocabulary } from "./vocabulary.js";
 
 // status first, so that it shows what the others say while they start
-const CONTROLLERS = [status, arm, derivation, zeros, equations, analysis, compare, ops, glossary, paper, view3d, report];
+const CONTROLLERS = [status, arm, derivation, zeros, equations, analysis, compare, ops, control, glossary, paper, view3d, report];
 
 const store = createPageStore();
 window.termscope = store; // for the browser tests and the curious

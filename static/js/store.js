@@ -117,10 +117,11 @@ export function initialState() {
     significance: null,  // {arm, motion, threshold, report, sampling, workspace} the report shown (motion null over the box)
     pinned: null,        // the result pinned for comparison (controllers/compare.js): a frozen snapshot, or null
     sweep: null,         // shares against speed (POST /api/significance/speeds)
+    control: null,       // the Control tab's sweep of ε (controllers/control.js): {arm, motion, options, result, chosen}
     selected: null,      // the function shown in the Equations tab
     view: null,          // the 3D view (View3D) once started
     time: 0,             // the playback time the 3D view shows
-    paperStep: 1,        // the step of the Paper tab's walk shown (1–5)
+    paperStep: 1,        // the step of the Paper tab's walk shown (1–6)
     paperFocus: false,   // the Paper tab highlights the paper's §4 zeros on the zero map
   };
 }

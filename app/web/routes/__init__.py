@@ -5,6 +5,7 @@ from __future__ import annotations
 from app.web.routes import (
     analysis,
     arms,
+    control,
     derivations,
     functions,
     identification,
@@ -15,4 +16,4 @@ from app.web.routes import (
 )
 
 ROUTERS = [analysis.router, arms.router, vocabulary.router, derivations.router, functions.router,
-           reports.router, notes.router, pages.router, identification.router]
+           reports.router, notes.router, pages.router, identification.router, control.router]

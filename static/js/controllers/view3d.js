@@ -16,7 +16,7 @@ const CONNECT_LATEST_MS = 4000;
 
 export async function mount(s) {
   store = s;
-  store.subscribe(["checked", "significance"], refresh);
+  store.subscribe(["checked", "significance", "control", "tab"], refresh);
   store.subscribe(["vocabulary", "checked", "significance"], drawLegend);
   try {
     view = new View3D($("#view3d"), { onTime: (t) => store.set({ time: t }) });
@@ -39,10 +39,15 @@ export function refresh() {
   const { checked, significance: s } = store.state;
   if (!view || !checked) return;
   const arm = checked.arm;
-  const motion = s && s.arm === arm ? s.motion : null;
+  const simulated = simulatedRun(arm);
+  const motion = simulated || (s && s.arm === arm ? s.motion : null);
   if (shown && shown.arm === arm && shown.motion === motion) return;
   const wanted = { arm, motion };
   shown = wanted;
+  if (simulated) {
+    view.show(arm, { t: simulated.t, q: simulated.q });
+    return;
+  }
   if (!motion) {
     view.show(arm, { pose: arm.poses?.home ? "home" : undefined });
     return;
@@ -54,6 +59,18 @@ export function refresh() {
     if (shown === wanted) view.show(arm, { t: report.t, q: report.q, forces: viewForces(report.forces) });
   }, 0));
 }
+
+// On the Control tab, the chosen model's simulated arm (its states at the sweep's instants), when
+// the sweep shown is for this arm and motion and the run did not diverge; else null.
+function simulatedRun(arm) {
+  const { tab, control, motion } = store.state;
+  if (tab !== "control" || !control || control.arm !== arm || control.motion !== motion) return null;
+  const run = control.result.runs[control.chosen];
+  if (!run || run.q.some((row) => row.some((v) => v === null))) return null;
+  if (!played.has(run)) played.set(run, { t: control.result.t, q: run.q }); // one per run: sent once
+  return played.get(run);
+}
+const played = new WeakMap();
 
 // What the 3D view reads of the forces (app/web/schemas.py ViewForce: the joint and its kinds'
 // series), each float32 in 9 digits (format.js float32Digits): the view is sent no more than

@@ -1,0 +1,142 @@
+"""Control: what a simplified model costs a controller (docs/simulation.md).
+
+``POST /api/simulate`` tracks the motion once in closed loop on the arm's exact plant and
+answers when done (under a second for a 2 s PUMA run, plus the model's simplification);
+``POST /api/simulate/sweep`` starts the trade-off — the exact model and one simplified at each
+ε, in lockstep — as a job and answers its id at once (a sweep of ten models takes 5–10 s):
+``GET /api/simulate/jobs/{id}`` its status and, once done, its result, ``.../events`` its
+progress as server-sent events, as a derivation's. Both run in the job pool (the task
+``simulation`` of app/web/tasks.py, calling app.analysis.control): a time limit, a bounded
+queue, and none of the NumPy and symengine work in the HTTP process. Sizes are bounded before
+any work (app/web/limits.py ``check_simulation``).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Depends, HTTPException
+from fastapi.sse import EventSourceResponse, ServerSentEvent
+
+from app.analysis.lock import lock_joints
+from app.analysis.simulate import SimulationError
+from app.dynamics.arm import Arm
+from app.web.deps import EngineDep, PoolDep, SettingsDep, resolve_arm
+from app.web.engine import DerivationError, ModelService, wait
+from app.web.jobs import Job, JobPool
+from app.web.limits import check_motion, check_simulation
+from app.web.schemas import (
+    BUSY,
+    ControlOptions,
+    Message,
+    SimulateAnswer,
+    SimulateRequest,
+    SweepCreated,
+    SweepRequest,
+    SweepStatus,
+)
+from app.web.settings import Settings
+
+router = APIRouter(prefix="/api/simulate", tags=["control"])
+TASK = "simulation"
+UNKNOWN = {404: {"model": Message, "description": "no such simulation job"}}
+_OPTIONS = ("omega", "zeta", "step", "keep_inertia", "points")
+
+
+def _arm(body: ControlOptions) -> Arm:
+    arm = resolve_arm(body.arm)
+    return lock_joints(arm, body.lock) if body.lock else arm
+
+
+async def _submit(body: ControlOptions, engine: ModelService, settings: Settings,
+                  options: dict[str, Any], thresholds: list[float] | None) -> Job:
+    """Check the sizes, then queue the task with the arm's numeric model (the cache's)."""
+    from app.analysis.control import motion_duration
+
+    arm = _arm(body)
+    check_motion(body.motion, settings)
+    runs = 1 + len(thresholds) if thresholds is not None else 1
+    check_simulation(motion_duration(arm, body.motion), body.step, runs, body.points, arm.n,
+                     settings)
+    models = await engine.models(arm, "numeric")
+    options = {"law": body.controller, **{k: getattr(body, k) for k in _OPTIONS}, **options}
+    return engine.pool.submit(TASK, {"arm": arm, "numeric": models.numeric,
+                                     "motion": body.motion, "options": options,
+                                     "thresholds": thresholds})
+
+
+@router.post("", responses=BUSY)
+async def simulate(body: SimulateRequest, engine: EngineDep,
+                   settings: SettingsDep) -> SimulateAnswer:
+    """Track the motion on the exact plant with the law and the controller's model asked
+    (exact; ``threshold`` ε; ``error``, the fewest-operation model within it; ``perturb``
+    %): `termscope simulate --json`, its series at ``points`` instants."""
+    if body.keep_inertia is not None and body.threshold is None:
+        raise SimulationError(("keep_inertia",), "keeps a threshold model's inertia terms: "
+                                                 "give it with threshold")
+    job = await _submit(body, engine, settings, {
+        "threshold": body.threshold, "error": body.error, "perturb": body.perturb,
+        "seed": body.seed}, None)
+    try:
+        await wait(job)
+    except DerivationError:
+        if job.input_error is not None:  # the analysis named the field
+            raise job.input_error from None
+        raise
+    return SimulateAnswer(**job.result)
+
+
+@router.post("/sweep", status_code=202, responses=BUSY)
+async def sweep(body: SweepRequest, engine: EngineDep, settings: SettingsDep) -> SweepCreated:
+    """Start the trade-off: tracking error against the model's operations, the exact model
+    and one simplified at each ε of ``thresholds``; answers the job id at once. A job nobody
+    follows (event stream, status poll) for TERMSCOPE_JOB_ABANDON_SECONDS is cancelled."""
+    job = await _submit(body, engine, settings, {}, list(body.thresholds))
+    return SweepCreated(id=job.id, status=job.status)
+
+
+def _job(pool: JobPool, job_id: str) -> Job:
+    job = pool.get(job_id)
+    if job is None or job.task != TASK:
+        raise HTTPException(404, "no such simulation job")
+    return job
+
+
+async def _found(job_id: str, pool: PoolDep) -> Job:
+    return _job(pool, job_id)
+
+
+# a dependency, not a check in the body: an event stream's body runs after the 200 has started
+FoundJob = Annotated[Job, Depends(_found)]
+
+
+@router.get("/jobs/{job_id}", responses=UNKNOWN)
+async def status(job_id: str, pool: PoolDep) -> SweepStatus:
+    """The sweep's status, progress and stage; its result once done."""
+    job = _job(pool, job_id)
+    job.touch()
+    snapshot = job.snapshot()
+    return SweepStatus(id=job.id, status=snapshot["status"], progress=snapshot["progress"],
+                       stage=snapshot["stage"], error=job.error,
+                       result=job.result if job.status == "done" else None)
+
+
+def _json_answer(description: str, schema: str) -> dict[str, Any]:
+    return {"description": description, "content": {
+        "application/json": {"schema": {"$ref": f"#/components/schemas/{schema}"}}}}
+
+
+# Named content, as routes/derivations.py's: a `model` here would be documented as
+# text/event-stream (the route's media type), but errors answer JSON.
+STREAM_ANSWERS = {
+    200: {"description": 'events `data: {"status", "progress", "stage"}` until done'},
+    404: _json_answer("no such simulation job", "Message"),
+    422: _json_answer("bad input; loc names the field", "ValidationErrorResponse")}
+
+
+@router.get("/jobs/{job_id}/events", response_class=EventSourceResponse,
+            responses=STREAM_ANSWERS)
+async def events(job: FoundJob):
+    """Progress as server-sent events, as a derivation's (routes/derivations.py)."""
+    async for snapshot in job.follow():
+        yield ServerSentEvent(data=snapshot)
