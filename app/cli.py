@@ -400,7 +400,7 @@ def _worker(args: argparse.Namespace) -> int:
 
 
 def _serve(args: argparse.Namespace) -> int:
-    from app.web.serve import StartupError, serve
+    from app.server import StartupError, serve
 
     try:
         serve(host=args.host, port=args.port)
@@ -411,7 +411,7 @@ def _serve(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    from app.web.serve import StartupError, view
+    from app.server import StartupError, view
 
     try:
         view(host=args.host, port=args.port)

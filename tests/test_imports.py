@@ -51,14 +51,14 @@ LAZY_IMPORTS: dict[Edge, str] = {
     ("app.cli", "app.analysis.motion"): "cli start-up",
     ("app.cli", "app.analysis.report"): "cli start-up",
     ("app.cli", "app.analysis.simplify"): "cli start-up",
-    ("app.cli", "app.web.serve"): "cli start-up (uvicorn, FastAPI only for `serve`)",
+    ("app.cli", "app.server"): "cli start-up (uvicorn, FastAPI only for `serve`)",
     ("app.cli", "app.web.worker"): "cli start-up (RQ and Redis only for `worker`)",
     ("app.control_commands", "app.analysis.simulate"): "cli start-up",
     ("app.cli_regressor", "app.analysis.regressor_code"): "cli start-up",
     # viser is loaded only when the 3D view is switched on (TERMSCOPE_VIEW)
-    ("app.web.main", "app.view"): "viser only with the view enabled",
-    ("app.web.main", "app.view.api"): "with the view off, only its 404 router is loaded",
-    ("app.web.serve", "app.view.standalone"): "the view-only app for `termscope view` only",
+    ("app.server", "app.view"): "viser only with the view enabled",
+    ("app.server", "app.view.api"): "with the view off, only its 404 router is loaded",
+    ("app.server", "app.view.standalone"): "the view-only app for `termscope view` only",
 }
 """``app`` imports inside functions that are there on purpose; any other one fails."""
 
@@ -344,6 +344,22 @@ def test_the_core_imports_no_analysis_and_no_shell() -> None:
 def test_analysis_imports_only_the_core() -> None:
     wrong = _layer_violations(("app.analysis",), lambda name: _in(name, ANALYSIS_MAY_IMPORT))
     assert not wrong, "app.analysis imports:\n" + "\n".join(wrong)
+
+
+VIEW_MAY_IMPORT_FROM_WEB = ("app.web.clients", "app.web.deps", "app.web.errors", "app.web.guard",
+                            "app.web.ids", "app.web.schemas", "app.web.settings")
+"""The web's edge the 3D view shares (client identity, arm references, origin checks, error
+handlers, ids, settings, its request schemas): nothing of the jobs, the models or the routes."""
+
+
+def test_the_web_never_imports_the_view_and_the_view_only_the_webs_edge() -> None:
+    """One direction between the two halves of the shell; app.server alone puts them
+    together (issue 21: the one arrow that ran back up)."""
+    back = _layer_violations(("app.web",), lambda name: not _in(name, ("app.view",)))
+    assert not back, "app.web imports app.view:\n" + "\n".join(back)
+    deep = _layer_violations(("app.view",), lambda name: not _in(name, ("app.web",))
+                             or name in VIEW_MAY_IMPORT_FROM_WEB)
+    assert not deep, "app.view imports more of app.web than its edge:\n" + "\n".join(deep)
 
 
 def test_nothing_imports_the_cli() -> None:

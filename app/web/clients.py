@@ -7,7 +7,7 @@ any of its 2^64 addresses, so counting addresses would let one machine take ever
 with 17 of them; an IPv4-mapped IPv6 address counts as its IPv4 address.
 Behind a reverse proxy the peer is the proxy: ``termscope serve`` and ``termscope view`` run
 uvicorn with its proxy headers on, which rewrites ``scope["client"]`` from X-Forwarded-For when
-the peer is in FORWARDED_ALLOW_IPS (default 127.0.0.1 and ::1; app/web/serve.py ``run``).
+the peer is in FORWARDED_ALLOW_IPS (default 127.0.0.1 and ::1; app/server.py ``run``).
 
 :class:`ClientMiddleware` puts the client in ``app.web.jobs.CURRENT_CLIENT`` for the request,
 and its ``receive`` in ``CURRENT_RECEIVE`` (a request awaiting a job stops following it when

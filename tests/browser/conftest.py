@@ -38,11 +38,11 @@ def free_port() -> int:
 
 @pytest.fixture(scope="session")
 def live_app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, Any]]:
-    """The app (app.web.main.create_app) served by uvicorn in a thread of this process; yields
+    """The app (app.server.create_app) served by uvicorn in a thread of this process; yields
     its base URL and the app object."""
     import uvicorn
 
-    from app.web.main import create_app
+    from app.server import create_app
     from app.web.settings import Settings
 
     data = tmp_path_factory.mktemp("termscope-data")

@@ -28,7 +28,7 @@ def main(browsers: int = 1, seconds: float = 5.0) -> None:
     from conftest import CHROMIUM_ARGS, free_port
     from playwright.sync_api import sync_playwright
 
-    from app.web.main import create_app
+    from app.server import create_app
     from app.web.settings import Settings
 
     data = tempfile.mkdtemp()

@@ -29,7 +29,7 @@ def main(path: Path = ROOT / "docs" / "screenshot.png") -> None:
     from pagelog import close_webgl_notice
     from playwright.sync_api import sync_playwright
 
-    from app.web.main import create_app
+    from app.server import create_app
     from app.web.settings import Settings
 
     port = free_port()

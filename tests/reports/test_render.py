@@ -32,7 +32,7 @@ from app.reports.render import (
     report_csp,
     script_hash,
 )
-from app.web.main import create_app
+from app.server import create_app
 from app.web.settings import Settings
 
 EVIL = '<script>alert("x")</script>'

@@ -27,10 +27,10 @@ from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
 from app.cli import main
+from app.server import create_app
 from app.view.service import ViewService
 from app.view.standalone import create_view_app
 from app.web.ids import new_id
-from app.web.main import create_app
 from app.web.queue import rq_job_id
 from app.web.settings import Settings
 from tests.web.helpers import ROOT, free_port, make_settings

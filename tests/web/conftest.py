@@ -10,7 +10,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from app.arm_files import load_arm
-from app.web.main import create_app
+from app.server import create_app
 
 from .helpers import make_settings
 

@@ -268,7 +268,7 @@ def test_lock_and_codegen(client):
 def test_static_page_and_files(tmp_path):
     from fastapi.testclient import TestClient
 
-    from app.web.main import create_app
+    from app.server import create_app
 
     from .helpers import make_settings
 
@@ -342,7 +342,7 @@ def loose_client(tmp_path):
     """A client that answers a server error as the server does instead of raising it."""
     from fastapi.testclient import TestClient
 
-    from app.web.main import create_app
+    from app.server import create_app
 
     from .helpers import make_settings
 

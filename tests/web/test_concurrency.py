@@ -8,7 +8,7 @@ import asyncio
 import httpx
 import numpy as np
 
-from app.web.main import create_app
+from app.server import create_app
 
 from .helpers import QUINTIC, make_settings
 

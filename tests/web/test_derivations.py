@@ -11,7 +11,7 @@ from fastapi.testclient import TestClient
 from app.arm_files import load_arm
 from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
-from app.web.main import create_app
+from app.server import create_app
 
 from .helpers import make_settings, wait_for_job
 

@@ -38,14 +38,13 @@ from app.arm_files import load_arm
 from app.dynamics.evaluate import SampleError, check_samples
 from app.dynamics.vocabulary import vocabulary
 from app.reports.store import ReportStore
+from app.server import StartupError, create_app, read_settings
 from app.view import install
 from app.web.clients import client_key, client_of, install_clients
 from app.web.engine import BytesLRU
 from app.web.errors import install_error_handlers
 from app.web.guard import same_origin
 from app.web.jobs import CURRENT_CLIENT
-from app.web.main import create_app
-from app.web.serve import StartupError, read_settings
 from app.web.settings import Settings
 
 from .helpers import ROOT, free_port, make_settings

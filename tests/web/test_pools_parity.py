@@ -26,8 +26,8 @@ from rq.serializers import JSONSerializer
 from app.arm_files import arm_document, load_arm
 from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
+from app.server import create_app
 from app.web.jobs import JobPool
-from app.web.main import create_app
 from app.web.queue import QueuePool, rq_job_id
 from tests.random_arms import random_arm
 

@@ -19,8 +19,8 @@ from rq.job import Job as RQJob
 from rq.job import JobStatus
 from rq.serializers import JSONSerializer
 
+from app.server import create_app
 from app.web.jobs import JobPool
-from app.web.main import create_app
 from app.web.queue import NO_WORKER_AFTER, QUEUE, registered_job_class, rq_job_id
 
 from .helpers import kill_rq_worker, make_settings, start_rq_worker, wait_for_job

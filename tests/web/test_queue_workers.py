@@ -24,7 +24,7 @@ from rq.serializers import JSONSerializer
 from app.arm_files import load_arm
 from app.dynamics.model import derive
 from app.dynamics.summary import describe_model
-from app.web.main import create_app
+from app.server import create_app
 from app.web.queue import DEAD_AFTER, QueuePool, rq_job_id
 
 from .helpers import (

@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi.testclient import TestClient
 
 from app.reports.render import label_mathml, render_report
-from app.web.main import create_app
+from app.server import create_app
 
 from .helpers import QUINTIC, make_settings
 

@@ -15,7 +15,7 @@ from schemathesis.specs.openapi.checks import (
     status_code_conformance,
 )
 
-from app.web.main import create_app
+from app.server import create_app
 
 from .helpers import make_settings
 

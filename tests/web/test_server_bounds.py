@@ -17,8 +17,8 @@ from pathlib import Path
 import httpx
 import pytest
 
+from app.server import FD_RESERVE, StartupError, ensure_descriptors, uvicorn_options
 from app.web.protocol import bounded_protocol
-from app.web.serve import FD_RESERVE, StartupError, ensure_descriptors, uvicorn_options
 from app.web.settings import Settings
 
 from .helpers import free_port, start_server

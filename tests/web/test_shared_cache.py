@@ -23,8 +23,8 @@ from app.arm_files import load_arm
 from app.dynamics.model import derive
 from app.dynamics.parameters import structure_key
 from app.dynamics.serialize import loads
+from app.server import create_app
 from app.web.cache import ANSWER, MODEL, RedisStore, digest
-from app.web.main import create_app
 from app.web.settings import Settings
 
 from .helpers import QUINTIC, make_settings

@@ -29,7 +29,7 @@ import json, resource, sys, tempfile
 resource.setrlimit(resource.RLIMIT_AS, ({MEMORY}, {MEMORY}))
 from pathlib import Path
 from fastapi.testclient import TestClient
-from app.web.main import create_app
+from app.server import create_app
 from web.helpers import make_settings
 
 cases = json.loads(Path(sys.argv[1]).read_text(encoding="utf-8"))

@@ -9,8 +9,8 @@ from pathlib import Path
 from fastapi.testclient import TestClient
 
 from app.arm_files import library_arms, load_arm
+from app.server import create_app
 from app.web.engine import values_key
-from app.web.main import create_app
 from app.web.warmup import warm_library, warm_order
 
 from .helpers import make_settings
