@@ -20,6 +20,7 @@ candidates by a derivative-free local search (Powell, a bounded number of evalua
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -104,8 +105,10 @@ def _per_joint(value: Any, n: int, name: str) -> np.ndarray:
 
 def excite(arm: Arm, *, period: float = 10.0, harmonics: int = 5, velocity: Any = 1.0,
            acceleration: Any = 1.0, drives: Drives = "arm", seed: int = 0,
-           evaluations: int = EVALUATIONS) -> Excitation:
-    """The exciting trajectory of ``arm`` (module docstring)."""
+           evaluations: int = EVALUATIONS,
+           progress: Callable[[float], None] | None = None) -> Excitation:
+    """The exciting trajectory of ``arm`` (module docstring); ``progress(fraction)`` after
+    each evaluation of the criterion (a job's progress: the search takes seconds)."""
     from scipy.optimize import minimize  # scipy.optimize: 0.3 s at import, only for this
 
     if not (np.isfinite(period) and 0 < period <= 1e4):
@@ -130,7 +133,13 @@ def excite(arm: Arm, *, period: float = 10.0, harmonics: int = 5, velocity: Any 
         factor = np.where(peak > 0, 1.0 / np.where(peak > 0, peak, 1.0), 0.0)[:, None]
         return a * factor, b * factor
 
+    done = [0]
+    budget = CANDIDATES + evaluations + 1
+
     def criterion(x: np.ndarray) -> float:
+        done[0] += 1
+        if progress is not None:
+            progress(min(done[0] / budget, 1.0))
         a, b = scaled(x)
         q, qd, qdd = fourier(center, a, b, period, t)
         W = regressor(arm, q, qd, qdd, base.drives)[:, :, base.independent]
@@ -143,8 +152,10 @@ def excite(arm: Arm, *, period: float = 10.0, harmonics: int = 5, velocity: Any 
     starts = [rng.normal(size=2 * n * harmonics) for _ in range(CANDIDATES)]
     scores = [criterion(x) for x in starts]
     best = int(np.argmin(scores))
-    found = minimize(lambda x: np.log(criterion(x)), starts[best], method="Powell",
-                     options={"maxfev": evaluations, "xtol": 1e-3, "ftol": 1e-4})
-    x = found.x if np.exp(found.fun) <= scores[best] else starts[best]
+    x = starts[best]
+    if evaluations > 0:  # none: the best random start as it is
+        found = minimize(lambda x: np.log(criterion(x)), starts[best], method="Powell",
+                         options={"maxfev": evaluations, "xtol": 1e-3, "ftol": 1e-4})
+        x = found.x if np.exp(found.fun) <= scores[best] else starts[best]
     a, b = scaled(x)
     return Excitation(period, harmonics, center, a, b, criterion(x), float(scores[best]), base)

@@ -139,3 +139,12 @@ def _solve(Y: np.ndarray, tau: np.ndarray, scale: np.ndarray
     deviation = np.sqrt(np.clip(variance * np.diag(inverse), 0.0, None))
     residual = tau - Y @ estimate
     return estimate, deviation, residual, condition
+
+
+def identified_answer(arm: Arm, data: Any, drives: Drives = "arm", weighted: bool = False,
+                      basis: str = "pseudo-inertia") -> dict[str, Any]:
+    """``termscope identify --json``'s answer from ``{"q", "qd", "qdd", "tau"}`` (the API's
+    ``POST /api/identify``): the measurements checked (a bad one named), then least squares."""
+    q, qd, qdd, tau = measurements(arm, data)
+    return {"arm": arm.name, **identify(arm, q, qd, qdd, tau, drives, weighted=weighted,
+                                        basis=basis).as_dict()}

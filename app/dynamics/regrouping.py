@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from app.dynamics.arm import Arm
-from app.dynamics.base_parameters import base_parameters
+from app.dynamics.base_parameters import BaseParameters, base_parameters
 from app.dynamics.frames import arm_geometry, gravity_in_base, product
 from app.dynamics.regressor import LINK_PARAMETERS, Drives, standard_parameters
 
@@ -159,12 +159,13 @@ def relations_rank(relations: list[Relation]) -> int:
     return int((singular > 1e-9 * singular[0]).sum())
 
 
-def regressor_summary(arm: Arm, drives: Drives = "arm", basis: str = "pseudo-inertia"
-                      ) -> dict[str, Any]:
+def regressor_summary(arm: Arm, drives: Drives = "arm", basis: str = "pseudo-inertia",
+                      result: BaseParameters | None = None) -> dict[str, Any]:
     """The base parameters of ``arm`` as plain data (``BaseParameters.as_dict``), with the
     arm's name and how many of the combinations without effect the rules above explain:
-    the answer of ``termscope regressor`` and of ``POST /api/regressor``."""
-    result = base_parameters(arm, drives, basis=basis)
+    the answer of ``termscope regressor`` and of ``POST /api/regressor``; ``result``: the
+    rank test of the same arm, drives and basis when the caller has it already."""
+    result = result or base_parameters(arm, drives, basis=basis)
     explained = relations_rank(regrouping_relations(arm, drives))
     return {"arm": arm.name, **result.as_dict(),
             "regrouping_rules": {"explained": explained,

@@ -606,6 +606,8 @@ class BaseParameterEntry(BaseModel):
     expression: str
     value: float
     coefficients: dict[str, float]
+    latex: str = Field(description="the expression typeset (app/dynamics/printing.py)")
+    mathml: str = Field(description="the expression as presentation MathML")
 
 
 class RegressorAnswer(BaseModel):
@@ -615,9 +617,104 @@ class RegressorAnswer(BaseModel):
     base: list[BaseParameterEntry]
     count: int
     identifiable: dict[str, list[str]]
+    why: dict[str, str] = Field(description="why each standard parameter not identifiable "
+                                            "alone is not: the rule, or its base parameters")
     rank_test: dict[str, int | float | str]
     drives: str
     regrouping_rules: dict[str, int]
+
+
+DrivesOption = Literal["arm", "all", "none"]
+StrictBool = Annotated[bool, Field(strict=True)]
+MAX_STATES = 100_000
+"""Rows a request may carry before the settings' limit (TERMSCOPE_MAX_SAMPLES) is checked."""
+MeasuredRows = Annotated[list[Annotated[list[FiniteFloat], Field(max_length=64)]],
+                         Field(min_length=1, max_length=MAX_STATES)]
+
+
+class Measurements(Strict):
+    """N measured states: q, q̇, q̈ and τ, each N rows of one value per joint."""
+
+    q: MeasuredRows
+    qd: MeasuredRows
+    qdd: MeasuredRows
+    tau: MeasuredRows
+
+
+class IdentifyRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "planar_2r", "samples": {"q": [[0, 0]] * 8, "qd": [[1, 0.5]] * 8,
+                                         "qdd": [[0.2, 1]] * 8, "tau": [[1, 2]] * 8}}]})
+
+    arm: ArmRef
+    samples: Measurements
+    drives: DrivesOption = "arm"
+    basis: Literal["pseudo-inertia", "inertia"] = "pseudo-inertia"
+    weighted: StrictBool = Field(False, description="each joint's rows scaled by its "
+                                                    "residual standard deviation")
+
+
+class IdentifiedEntry(BaseModel):
+    name: str
+    expression: str
+    estimate: float
+    std: float
+    relative_std_percent: float | None
+    arm_value: float
+
+
+class IdentifyAnswer(BaseModel):
+    arm: str
+    base: list[IdentifiedEntry]
+    count: int
+    states: int
+    condition_number: float
+    weighted: bool
+    residual_rms: list[float]
+
+
+class SimulateIdentificationRequest(Strict):
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "noise": 0.05, "samples": 300, "seed": 0}]})
+
+    arm: ArmRef
+    noise: Annotated[float, Field(ge=0, le=1e4, strict=True, allow_inf_nan=False,
+                                  description="standard deviation of the torque noise, "
+                                              "N·m (N at a prismatic joint)")]
+    samples: Annotated[int, Field(ge=2, le=5000, strict=True)] = 300
+    seed: Annotated[int, Field(ge=0, le=2**32 - 1, strict=True)] = 0
+    drives: DrivesOption = "arm"
+    duration: Annotated[float, Field(gt=0, le=1e4, strict=True, allow_inf_nan=False)] = 10.0
+    harmonics: Annotated[int, Field(ge=1, le=20, strict=True)] = 5
+    velocity: Annotated[float, Field(gt=0, le=1e3, strict=True, allow_inf_nan=False)] = 1.0
+    acceleration: Annotated[float, Field(gt=0, le=1e4, strict=True, allow_inf_nan=False)] = 1.0
+    evaluations: Annotated[int, Field(ge=0, le=1000, strict=True, description=(
+        "the trajectory search's budget after the best of 40 random starts (0: that start)"
+    ))] = 300
+    weighted: StrictBool = False
+
+
+class SimulatedEntry(IdentifiedEntry):
+    true: float
+    error: float
+
+
+class SimulatedIdentification(BaseModel):
+    arm: str
+    base: list[SimulatedEntry]
+    count: int
+    states: int
+    condition_number: float
+    weighted: bool
+    residual_rms: list[float]
+    noise: float
+    seed: int
+    drives: str
+    excitation: dict[str, float | int]
+    tau_rms: list[float]
+    max_error_relative: float
+    within_one_std: int
+    within_two_std: int
 
 
 # -- control: closed-loop simulation (app/web/routes/control.py) ------------------------------

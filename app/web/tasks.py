@@ -19,6 +19,7 @@ from app.analysis.simplify import simplified_code
 from app.dynamics.arm import Arm, arm_from_data
 from app.dynamics.errors import FieldError
 from app.dynamics.model import derive, numeric_model, with_arm
+from app.dynamics.simulated import simulated_identification
 from app.dynamics.summary import describe_model
 from app.dynamics.zeros import classify_zeros, without_symmetries
 from app.web.printed import print_functions
@@ -117,6 +118,14 @@ def expressions(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     return printed
 
 
+def identification(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """Simulated identification on the arm of the symbolic ``model`` (app/dynamics/simulated.py):
+    the exciting trajectory's search (seconds of NumPy and SciPy work; Eq. 1 compiled for the
+    torques, ~1 s for a 6-joint arm), the torques with noise, least squares; ``options`` as
+    the request gives them."""
+    return simulated_identification(payload["model"], progress=progress, **payload["options"])
+
+
 def simulation(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     """A closed-loop run of ``arm`` tracking ``motion`` on its exact plant (``options``: law,
     gains, step, the controller's model; ``numeric``: the arm's numeric model), or with
@@ -131,6 +140,7 @@ def simulation(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
 
 
 TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {
+    "identification": identification,
     "derivation": derivation, "codegen": codegen, "expressions": expressions,
     "simulation": simulation}
 

@@ -9,6 +9,7 @@ import * as control from "./controllers/control.js";
 import * as derivation from "./controllers/derivation.js";
 import * as equations from "./controllers/equations.js";
 import * as glossary from "./controllers/glossary.js";
+import * as identification from "./controllers/identification.js";
 import * as ops from "./controllers/ops.js";
 import * as paper from "./controllers/paper.js";
 import * as report from "./controllers/report.js";
@@ -21,7 +22,7 @@ import { createPageStore } from "./store.js";
 import { EMPTY, applyPalette, loadVocabulary } from "./vocabulary.js";
 
 // status first, so that it shows what the others say while they start
-const CONTROLLERS = [status, arm, derivation, zeros, equations, analysis, compare, ops, control, glossary, paper, view3d, report];
+const CONTROLLERS = [status, arm, derivation, zeros, identification, equations, analysis, compare, ops, control, glossary, paper, view3d, report];
 
 const store = createPageStore();
 window.termscope = store; // for the browser tests and the curious

@@ -111,6 +111,8 @@ export function initialState() {
     checked: null,       // {arm, mode} once that arm passed validation (null: not yet, or invalid)
     armProblem: "",      // why the arm on screen cannot be used (the server refused it), "" otherwise
     zeros: null,         // {name: {zero, class, reason}} for the checked arm
+    base: null,          // {arm, answer}: POST /api/regressor of the checked arm (controllers/identification.js)
+    identified: null,    // {arm, body, answer}: the simulated identification shown (POST /api/identify/simulate)
     model: null,         // the finished derivation's result (describe_model)
     done: null,          // "arm name|mode|n" once a derivation is shown (for the tests)
     analysed: false,     // significance was asked for: re-run it for a new arm or motion

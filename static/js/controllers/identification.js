@@ -1,0 +1,130 @@
+// Identification, under the zero map: the base parameters of the checked arm (POST
+// /api/regressor, fetched for every arm that passes validation, so the panel follows every
+// edit) and the simulated identification (POST /api/identify/simulate, a job of seconds: run on
+// request). Each view is marked stale while the arm on screen is not the one it was computed for.
+
+import { Latest, isAbort, post } from "../api.js";
+import {
+  SIMULATION_DEFAULTS, drawSimulated, renderBaseParameters, simulationSummary, simulationTable,
+} from "../identification.js";
+import { loadPlotly } from "../plotly.js";
+import { seconds } from "../stopwatch.js";
+import { $, clear, el, markStale, message, staleReason } from "../util.js";
+import { say } from "./status.js";
+
+export const tab = null; // lives in the Zero map tab (controllers/zeros.js is that tab's)
+
+let store = null;
+const baseRequest = new Latest();
+const runRequest = new Latest();
+let inputs = null;
+
+export function mount(s) {
+  store = s;
+  buildSimulationForm();
+  store.subscribe(["checked"], fetchBase);
+  store.subscribe(["base"], refreshBase);
+  store.subscribe(["identified"], refreshIdentified);
+  store.subscribe(["arm"], mark);
+  store.subscribe(["tab"], () => {
+    const plot = $("#identified-plot");
+    if (store.state.tab === "zeros" && plot?.data) window.Plotly?.Plots.resize(plot);
+  });
+  refresh();
+}
+
+async function fetchBase() {
+  const { checked } = store.state;
+  if (!checked) {
+    baseRequest.abort();
+    return;
+  }
+  const { arm } = checked;
+  const signal = baseRequest.start();
+  try {
+    const answer = await post("/api/regressor", { arm }, { signal });
+    if (!signal.aborted) store.set({ base: { arm, answer } });
+  } catch (error) {
+    if (!isAbort(error) && !signal.aborted) message("#base-parameters", `base parameters: ${error.message}`);
+  } finally {
+    baseRequest.finish(signal);
+  }
+}
+
+function numberInput(id, label, value, attrs, title) {
+  const input = el("input", { id, type: "number", class: "num", value: String(value), ...attrs, "aria-label": label });
+  return { input, label: el("label", { title }, `${label} `, input) };
+}
+
+function buildSimulationForm() {
+  const root = $("#simulated-identification");
+  const noise = numberInput("identify-noise", "noise σ", SIMULATION_DEFAULTS.noise, { min: "0", step: "0.01" },
+    "standard deviation of the Gaussian noise added to every joint's torque (N·m; N at a prismatic joint)");
+  const samples = numberInput("identify-samples", "samples", SIMULATION_DEFAULTS.samples, { min: "2", max: "5000", step: "50" },
+    "measured states over one period of the exciting trajectory");
+  const seed = numberInput("identify-seed", "seed", SIMULATION_DEFAULTS.seed, { min: "0", step: "1" },
+    "seeds the trajectory's random starts and the noise: the same seed, the same answer");
+  const run = el("button", { id: "run-identify", class: "primary", type: "button", onclick: simulate }, "simulate identification");
+  inputs = { noise: noise.input, samples: samples.input, seed: seed.input, run };
+  root.append(
+    el("h3", {}, "Simulated identification"),
+    el("p", { class: "hint" }, "On the arm on screen: an exciting trajectory (periodic, least cond(W_B) within the joint limits, |q̇| ≤ 1, |q̈| ≤ 1), "
+      + "the model's torques along it (Eq. 1 with the drives) plus seeded Gaussian noise, then least squares — identified against true base parameters."),
+    el("div", { class: "row wrap" }, noise.label, samples.label, seed.label, run),
+    el("div", { id: "identified-messages", class: "messages" }),
+    el("div", { id: "identified-result" }));
+}
+
+async function simulate() {
+  const { arm } = store.state;
+  if (!arm) return;
+  const body = { arm, noise: Number(inputs.noise.value), samples: Number(inputs.samples.value), seed: Number(inputs.seed.value) };
+  const signal = runRequest.start();
+  message("#identified-messages", "");
+  inputs.run.disabled = true;
+  const started = performance.now();
+  const ticker = setInterval(() => say(store, `simulating identification… ${seconds((performance.now() - started) / 1000)}`, null), 250);
+  try {
+    const [answer] = await Promise.all([post("/api/identify/simulate", body, { signal }), loadPlotly()]);
+    if (signal.aborted) return;
+    store.set({ identified: { arm, body, answer } });
+    say(store, `identified ${answer.count} base parameters in ${seconds((performance.now() - started) / 1000)}`);
+  } catch (error) {
+    if (!isAbort(error) && !signal.aborted) {
+      message("#identified-messages", `simulated identification: ${error.message}`);
+      say(store, "");
+    }
+  } finally {
+    clearInterval(ticker);
+    inputs.run.disabled = false;
+    runRequest.finish(signal);
+  }
+}
+
+function mark() {
+  const { base, identified } = store.state;
+  markStale($("#base-parameters"), base ? staleReason({ arm: base.arm }, store.state) : "");
+  markStale($("#identified-result"), identified ? staleReason({ arm: identified.arm }, store.state) : "");
+}
+
+function refreshBase() {
+  renderBaseParameters($("#base-parameters"), store.state.base?.answer || null);
+  mark();
+}
+
+function refreshIdentified() {
+  const { identified } = store.state;
+  const root = clear($("#identified-result"));
+  if (identified && window.Plotly) {
+    const { answer } = identified;
+    const plot = el("div", { id: "identified-plot", class: "plot" });
+    root.append(el("ul", { class: "identified-summary" }, simulationSummary(answer).map((line) => el("li", {}, line))), plot, simulationTable(answer));
+    drawSimulated(plot, answer);
+  }
+  mark();
+}
+
+export function refresh() {
+  refreshBase();
+  refreshIdentified();
+}
