@@ -46,6 +46,7 @@ from app.dynamics.vocabulary import (
     ink,
     vocabulary,
 )
+from app.reports.control import control_boxes, control_data
 
 BASE_CSS = """
 body{font:14px/1.45 system-ui,sans-serif;margin:2em auto;max-width:70em;padding:0 1em;color:#222}
@@ -495,11 +496,15 @@ def _plots(results: dict[str, Any], arm: dict[str, Any]) -> tuple[list[dict[str,
         boxes += [{"id": "plot-speeds", "label": "shares of each kind against speed"},
                   {"id": "plot-speed-ratios",
                    "label": "velocity terms against gravity and against inertia"}]
+    control = control_data(results.get("control"))
+    if control is not None:
+        data["control"] = control
+        boxes += control_boxes(control)
     return boxes, data if boxes else {}
 
 
 STATIC_JS = Path(__file__).resolve().parents[2] / "static" / "js"
-PLOT_MODULES = ("format.js", "plots.js", "report-plots.js")
+PLOT_MODULES = ("format.js", "plots.js", "control-plots.js", "report-plots.js")
 """The page's modules the report's plot script is made of, in dependency order."""
 
 _IMPORT = re.compile(r"^import\s[^;]*;[^\n]*\n", re.M)

@@ -27,6 +27,7 @@ export const STEPS = [
   { id: 3, section: "§4", title: "Joints 1–3 with the wrist fixed", short: "wrist fixed" },
   { id: 4, section: "§4", title: "D11 simplified", short: "D11" },
   { id: 5, section: "§5", title: "Slow and fast motion", short: "slow vs fast" },
+  { id: 6, section: "§1, §5", title: "What simplification costs the controller", short: "control" },
 ];
 
 const sub = (text) => el("sub", {}, text);
@@ -85,7 +86,42 @@ export function claim(step) {
         + "the significance of the terms depends on the speed of motion, and even for fast motion simplified equations represent the dynamics with good accuracy (§5)."),
       p("The page runs the motion on screen at a slow and a fast speed factor (the same path, time scaled) and ranks the kinds of term by their share of the load."),
     ];
+    case 6: return [
+      p("The paper simplifies the equations “for control”: a controller computing fewer terms in real time, with good accuracy (§1, §5). "
+        + "It never runs a controller on them: how much tracking a dropped term costs is the question it leaves its readers."),
+      p("The page tracks the motion on screen in closed loop on the exact model (computed torque, ω_n = 20 rad/s, ζ = 1, RK4 at 1 kHz), "
+        + "with the exact model and with the models simplified at ε = 0.0005 … 0.2 as the controller's model: the tracking error against the model's operations. "
+        + "The Control tab runs it with other laws and gains (docs/simulation.md)."),
+    ];
     default: return [];
+  }
+}
+
+// ------------------------------------------------------------------------ step 6: control
+
+// The trade-off in words and a table; the plot goes in #paper-control-plot (the controller
+// draws it: control-plots.js tradeoffPlot). `words`: control.js tradeoffWords of the rows.
+export function renderControl(root, { result, words, motionWords }) {
+  const { exact, cheapest, unfed, lost } = words;
+  const ops = (r) => r.mul + r.add;
+  const name = (r) => (r.threshold === null ? "exact" : `ε = ${epsilon(r.threshold)}`);
+  root.append(el("p", { id: "paper-control-summary" }, `Along ${motionWords}: the exact model (${ops(exact)} operations) tracks within ${fmt(exact.max, 2)}`,
+    cheapest ? `; the cheapest model within 1 mrad is ${name(cheapest)}, ${ops(cheapest)} operations (${fmt(cheapest.max, 3)})` : "; no simplified model tracks within 1 mrad", "."),
+  el("div", { id: "paper-control-plot", class: "plot" }),
+  el("table", { class: "data", id: "paper-control-rows" },
+    el("caption", {}, "tracking error of the worst joint (POST /api/simulate/sweep)"),
+    el("thead", {}, el("tr", {}, ...["model", "operations", "max error", "joints without feedback"].map((h) => el("th", { scope: "col" }, h)))),
+    el("tbody", {}, result.rows.map((r) => el("tr", { "data-threshold": r.threshold === null ? "exact" : String(r.threshold) },
+      el("th", { scope: "row" }, name(r)), el("td", { class: "num" }, ops(r)),
+      el("td", { class: "num", "data-value": String(r.max) }, typeof r.max === "number" ? fmt(r.max, 3) : "diverged"),
+      el("td", { class: "num" }, r.no_feedback || ""))))));
+  if (unfed || lost) {
+    root.append(verdict("note", unfed ? `from ${name(unfed)} the simplified model leaves ${unfed.no_feedback} joint(s) without feedback at the start: `
+      + "a q̈ term insignificant in F_i (or never excited by the motion) can be the whole of a joint's loop gain — significance in the force is not significance for control. "
+      + "The Control tab's inertia menu keeps M̂'s diagonal whole. " : "",
+    lost ? `At ${name(lost)} the arm is lost (${typeof lost.max === "number" ? `error ${fmt(lost.max, 3)}` : "diverged"}).` : ""));
+  } else {
+    root.append(verdict("agrees", "every simplified model keeps every joint's feedback and tracks within 0.1: the paper's bargain holds on this arm and motion."));
   }
 }
 

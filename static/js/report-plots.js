@@ -5,6 +5,7 @@
 // module after format.js and plots.js, without their import lines (render.py, plot_script).
 
 import { PLOT_CONFIG, forcePlot, speedPlots } from "./plots.js";
+import { errorPlot, modelName, tradeoffPlot } from "./control-plots.js";
 
 function drawReportPlots() {
   const block = document.getElementById("report-data");
@@ -21,6 +22,15 @@ function drawReportPlots() {
     const plots = speedPlots(data.speeds, data.kinds);
     window.Plotly.newPlot("plot-speeds", plots.shares.traces, plots.shares.layout, PLOT_CONFIG);
     window.Plotly.newPlot("plot-speed-ratios", plots.ratios.traces, plots.ratios.layout, PLOT_CONFIG);
+  }
+  const control = data.control;
+  if (control) { // the Control tab's sweep (app/reports/control.py)
+    const tradeoff = tradeoffPlot(control.rows, control.chosen);
+    window.Plotly.newPlot("plot-control-tradeoff", tradeoff.traces, tradeoff.layout, PLOT_CONFIG);
+    if (document.getElementById("plot-control-error")) {
+      const error = errorPlot(control.t, control.error, { jointTypes: data.joint_types, name: modelName(control.rows[control.chosen]) });
+      window.Plotly.newPlot("plot-control-error", error.traces, error.layout, PLOT_CONFIG);
+    }
   }
 }
 

@@ -12,6 +12,10 @@
 
 import { Latest, isAbort, post } from "../api.js";
 import { motionSpec } from "../analysis.js";
+import { runSweep, sweepBody, tradeoffWords } from "../control.js";
+import { tradeoffPlot } from "../control-plots.js";
+import { PLOT_CONFIG, themed } from "../plots.js";
+import { loadPlotly } from "../plotly.js";
 import { normaliseArm } from "../editor.js";
 import * as P from "../paper.js";
 import { $, DEG, clear, el, fmt, markStale, staleReason } from "../util.js";
@@ -29,7 +33,7 @@ const results = new Map();     // step → the data drawn
 let zerosAnswer = null;        // {arm, mode, zeros} of the last /api/zeros answer (steps 1, 2)
 let lockDraft = {};            // the lock bar's ticks before "apply": {joint: degrees}
 
-const depends = (step) => (step === 5 ? ["arm", "mode", "motion"] : ["arm", "mode"]);
+const depends = (step) => (step >= 5 ? ["arm", "mode", "motion"] : ["arm", "mode"]);
 
 export function mount(s) {
   store = s;
@@ -38,7 +42,7 @@ export function mount(s) {
   store.subscribe(["arm"], reconcileLock);
   // requests for the arm (or mode) before are cancelled; a new motion concerns step 5 only
   store.subscribe(["arm", "mode"], () => { for (const r of requests.values()) r.abort(); });
-  store.subscribe(["motion"], () => requests.get(5).abort());
+  store.subscribe(["motion"], () => { requests.get(5).abort(); requests.get(6).abort(); });
   store.subscribe(["arm", "mode", "motion"], markAll);
   store.subscribe(["arm"], () => { if (!store.state.lock) lockDraft = {}; }); // ticks belong to one arm
   store.subscribe(["arm", "lock"], drawLockBar);
@@ -313,6 +317,14 @@ async function compute(step, arm, mode, signal) {
       const sweep = await post("/api/significance/speeds", { arm, motion: spec, speeds: SLOW_FAST }, { signal });
       return { arm, sweep, motionWords: motionWords(spec) };
     }
+    case 6: {
+      const spec = motionSpec(motion);
+      const box = $("#paper-result-6");
+      const result = await runSweep(sweepBody(arm, spec), (event) => {
+        if (!signal.aborted && !results.has(6)) box.replaceChildren(el("p", { class: "hint", id: "paper-control-progress" }, `simulating: ${event.stage || event.status} (${Math.round(100 * (event.progress || 0))} %)`));
+      }, { signal });
+      return { arm, result, words: tradeoffWords(result.rows), motionWords: motionWords(spec) };
+    }
     default:
       return null;
   }
@@ -339,6 +351,15 @@ function draw(step) {
   else if (step === 3) P.renderWrist(box, { ...data, stanford, onLock: (joints) => applyLock(joints), onUnlock: unlock });
   else if (step === 4) P.renderD11(box, { ...data, stanford });
   else if (step === 5) P.renderSpeeds(box, { ...data, vocabulary, threshold });
+  else if (step === 6) {
+    P.renderControl(box, data);
+    loadPlotly().then((Plotly) => {
+      const plot = $("#paper-control-plot");
+      if (!plot || results.get(6) !== data) return;
+      const { traces, layout } = tradeoffPlot(data.result.rows);
+      Plotly.newPlot(plot, traces, themed(layout), PLOT_CONFIG);
+    }).catch(() => {});
+  }
   box.dataset.arm = data.arm.name;
   box.dataset.done = "1";
   markStale(box, staleFor(step));

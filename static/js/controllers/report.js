@@ -24,7 +24,7 @@ async function save() {
   if (!arm) return;
   const report = significance ? listed({ ...significance.report, q: undefined }) : null;
   const overBox = significance?.sampling === "workspace";
-  const results = { significance: report, zeros, ops: model?.F_ops || null, speeds: sweep };
+  const results = { significance: report, zeros, ops: model?.F_ops || null, speeds: sweep, control: controlResult() };
   try {
     const token = ownerToken();
     const saved = await post("/api/reports", {
@@ -41,6 +41,16 @@ async function save() {
   } catch (error) {
     say(store, `save failed: ${error.message}`);
   }
+}
+
+// The Control tab's sweep, if it is for the arm and motion on screen: its rows and the chosen
+// model's tracking error (app/reports/control.py reads them), not every run's series.
+function controlResult() {
+  const { control, arm, motion } = store.state;
+  if (!control || control.arm !== arm || control.motion !== motion) return null;
+  const { result, chosen, options } = control;
+  return { rows: result.rows, chosen, t: result.t, error: result.runs[chosen].error,
+    controller: { law: options.controller, omega: options.omega, zeta: options.zeta }, keep_inertia: options.keep_inertia };
 }
 
 // The report's force series with the list form's numbers (format.js shortestFloat32): the
