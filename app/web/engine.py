@@ -22,13 +22,14 @@ is refused at once (a FieldError at ``arm``, 422) instead of holding a worker un
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import threading
-from collections import OrderedDict
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from typing import Any
 
 import anyio
+import cachetools
 
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
@@ -45,56 +46,41 @@ COMPUTE_THREADS = 2
 
 
 class LRU:
-    """A small thread-safe least-recently-used map."""
+    """A thread-safe least-recently-used map: cachetools' LRUCache under a lock (the routes
+    run on the event loop, the analyses and warm-up in threads). ``max_bytes``: bounded in
+    total bytes too (``len`` of each value: the answer cache, whose four 100k-sample answers
+    took 240 MB when bounded by count only); a value larger than the whole budget is not
+    kept."""
 
-    def __init__(self, size: int) -> None:
-        self.size = size
-        self._items: OrderedDict[Hashable, Any] = OrderedDict()
+    def __init__(self, size: int = 0, *, max_bytes: int | None = None) -> None:
+        self._cache: cachetools.LRUCache = (
+            cachetools.LRUCache(size) if max_bytes is None else
+            cachetools.LRUCache(max_bytes, getsizeof=len))
         self._lock = threading.Lock()
 
     def get(self, key: Hashable) -> Any:
         with self._lock:
-            if key not in self._items:
-                return None
-            self._items.move_to_end(key)
-            return self._items[key]
+            return self._cache.get(key)
 
     def put(self, key: Hashable, value: Any) -> None:
+        with self._lock, contextlib.suppress(ValueError):  # over the budget: not kept
+            self._cache[key] = value
+
+    def __contains__(self, key: Hashable) -> bool:
         with self._lock:
-            self._items[key] = value
-            self._items.move_to_end(key)
-            while len(self._items) > self.size:
-                self._items.popitem(last=False)
+            return key in self._cache
 
     def __len__(self) -> int:
-        return len(self._items)
+        return len(self._cache)
+
+    @property
+    def bytes(self) -> float:
+        """What the values weigh: their bytes with ``max_bytes``, else their count."""
+        return self._cache.currsize
 
 
 _ARM_KEYS = LRU(256)
 """id(arm) → (arm, its canonical JSON), for :func:`arm_key`."""
-
-
-class BytesLRU(LRU):
-    """An LRU of byte strings bounded in count and in total bytes (the answer cache: four
-    100k-sample answers took 240 MB in an LRU bounded by count only).
-    A value larger than the whole budget is not kept."""
-
-    def __init__(self, size: int, max_bytes: int) -> None:
-        super().__init__(size)
-        self.max_bytes = max_bytes
-        self.bytes = 0
-
-    def put(self, key: Hashable, value: bytes) -> None:
-        if len(value) > self.max_bytes:
-            return
-        with self._lock:
-            if key in self._items:
-                self.bytes -= len(self._items.pop(key))
-            self._items[key] = value
-            self.bytes += len(value)
-            while len(self._items) > self.size or self.bytes > self.max_bytes:
-                _, dropped = self._items.popitem(last=False)
-                self.bytes -= len(dropped)
 
 
 @dataclass(frozen=True)
@@ -156,7 +142,7 @@ class ModelService:
         self._deriving: dict[Hashable, Job] = {}  # structure -> the live job deriving it
         self._making: dict[Hashable, Job] = {}  # (structure, values) -> a live job of them
         # (route, arm, request) -> answered JSON bytes
-        self.responses = SharedAnswers(BytesLRU(32, answer_cache_bytes), shared)
+        self.responses = SharedAnswers(LRU(max_bytes=answer_cache_bytes), shared)
         self._limiter: Any = None
         self._memo_locks: dict[Hashable, threading.Lock] = {}
         self._locks_lock = threading.Lock()

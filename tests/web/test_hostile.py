@@ -41,7 +41,7 @@ from app.reports.store import ReportStore
 from app.server import StartupError, create_app, read_settings
 from app.view import install
 from app.web.clients import client_key, client_of, install_clients
-from app.web.engine import BytesLRU
+from app.web.engine import LRU
 from app.web.errors import install_error_handlers
 from app.web.guard import same_origin
 from app.web.jobs import CURRENT_CLIENT
@@ -321,7 +321,7 @@ def test_answers_larger_than_predicted_are_refused_after(tmp_path):
 
 # --- the answer cache bounded in bytes ---------------------------------------------------------
 def test_answer_cache_is_bounded_in_bytes():
-    cache = BytesLRU(32, max_bytes=1000)
+    cache = LRU(max_bytes=1000)
     for k in range(10):
         cache.put(k, bytes(300))
     assert cache.bytes <= 1000 and len(cache) == 3

@@ -38,7 +38,7 @@ def test_a_warmed_arm_is_answered_from_the_caches(tmp_path: Path) -> None:
         zeros = client.post("/api/zeros", json={"arm": page_arm, "mode": "symbolic"})
         assert zeros.status_code == 200
         assert ("zeros", "symbolic", engine.structure(load_arm("planar_2r")), "") in \
-            engine._memo._items  # classified at warm-up: the request only tabulated it
+            engine._memo  # classified at warm-up: the request only tabulated it
 
 
 def test_the_lifespan_warms_in_the_background_and_stops_with_the_app(tmp_path: Path) -> None:
