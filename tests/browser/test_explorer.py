@@ -664,3 +664,30 @@ def test_the_error_axis_has_its_own_ticks_from_zero(context, live_server):
                                           "ts => ts.map(t => t.textContent)")
         assert ticks and ticks[0] == "0", (joint, ticks)
     assert not page.errors
+
+
+def test_base_parameters_beside_the_zero_map_follow_edits_and_a_simulated_identification(
+        context, live_server, artifacts):
+    """Under the zero map: the planar 2R arm's 6 base parameters of 20, typeset (MathML), the
+    unidentifiable ones with their reason; a simulated identification plots identified
+    against true; an edit marks both stale and the base parameters come back for the new arm
+    (the identification stays marked until run again)."""
+    page = open_page(context, live_server, "planar_2r", view=False)
+    page.wait_for_function("() => window.termscope.state.base?.answer", timeout=30_000)
+    assert page.text_content("#base-count") == "6 of 20"
+    assert page.locator("#base-list tbody tr").count() == 6
+    assert page.locator("#base-list td.expr math msub").count() >= 6
+    assert "links 1 to 2 turn about parallel axes" in page.inner_text("#unidentifiable")
+    page.fill("#identify-noise", "0.05")
+    page.fill("#identify-samples", "120")
+    page.click("#run-identify")
+    page.wait_for_selector("#identified-plot .main-svg", timeout=60_000)
+    assert page.locator("#identified-plot .point").count() >= 12  # β̂ ± σ and error / σ
+    assert "within ±1σ" in page.inner_text(".identified-summary")
+    page.locator("#identification").screenshot(path=str(artifacts / "identification.png"))
+    value = page.text_content("#base-list tbody tr:first-child td.num")
+    edit_field(page, "joints.1.mass", "3", changes="#base-list tbody tr:first-child td.num")
+    assert page.text_content("#base-list tbody tr:first-child td.num") != value
+    assert "stale" not in page.get_attribute("#base-parameters", "class")
+    assert "before your edit" in page.get_attribute("#identified-result", "data-stale")
+    assert not page.errors
