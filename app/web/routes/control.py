@@ -18,6 +18,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Depends, HTTPException
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
+from app.analysis.control import motion_duration
 from app.analysis.lock import lock_joints
 from app.analysis.simulate import SimulationError
 from app.dynamics.arm import Arm
@@ -51,8 +52,6 @@ def _arm(body: ControlOptions) -> Arm:
 async def _submit(body: ControlOptions, engine: ModelService, settings: Settings,
                   options: dict[str, Any], thresholds: list[float] | None) -> Job:
     """Check the sizes, then queue the task with the arm's numeric model (the cache's)."""
-    from app.analysis.control import motion_duration
-
     arm = _arm(body)
     check_motion(body.motion, settings)
     runs = 1 + len(thresholds) if thresholds is not None else 1
@@ -71,6 +70,10 @@ async def simulate(body: SimulateRequest, engine: EngineDep,
     """Track the motion on the exact plant with the law and the controller's model asked
     (exact; ``threshold`` ε; ``error``, the fewest-operation model within it; ``perturb``
     %): `termscope simulate --json`, its series at ``points`` instants."""
+    given = [k for k in ("threshold", "error", "perturb") if getattr(body, k) is not None]
+    if len(given) > 1:  # checked here, before a job is queued for it
+        raise SimulationError((given[1],), f"give one of threshold, error and perturb (got "
+                                           f"{given[0]} and {given[1]})")
     if body.keep_inertia is not None and body.threshold is None:
         raise SimulationError(("keep_inertia",), "keeps a threshold model's inertia terms: "
                                                  "give it with threshold")
