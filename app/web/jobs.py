@@ -1,13 +1,15 @@
-"""Background jobs: a pool of worker processes with progress, a time limit and cancellation.
+"""Background jobs: worker processes with progress, a time limit and cancellation.
 
-Each worker slot is one process (``app.web.tasks.worker_main``) talking over its own pipe, and
-one dispatcher thread in the server that feeds it jobs from a bounded queue and relays its
-progress. The dispatcher sleeps in :func:`multiprocessing.connection.wait` on the worker's
-pipe, its process sentinel and a wake-up socket, so a message, a death or a cancellation is
-handled when it happens and the time limit is the wait's timeout. A job that runs past its time
-limit, or is cancelled while running, is stopped by killing its process; a fresh process takes
-the slot. The server's event loop never blocks on a job: callers wait on its ``future`` or
-follow its events (:meth:`Job.follow`), woken by the thread that records each change.
+The processes are pebble's ``ProcessPool`` (forked from a forkserver that has imported the
+tasks): it runs a task (``app.web.tasks.run_task``) with a timeout, and a task past its
+timeout or cancelled while running is stopped by killing its process, which the pool
+replaces. pebble rather than ``concurrent.futures`` (which cannot stop a running task) or
+loky (which reuses processes but cancels only queued tasks); its cost per job is well under a
+derivation's (``python -m benchmarks.run jobs``). Each worker slot is one dispatcher thread
+here that takes jobs from a bounded queue, schedules them and waits for their end; progress
+comes back on one multiprocessing queue, read by one thread. The server's event loop never
+blocks on a job: callers wait on its ``future`` or follow its events (:meth:`Job.follow`),
+woken by the thread that records each change.
 
 Under load: a job may wait for another (``after``: the derivation of the same
 structure, whose model it then reuses) instead of repeating its work; one client holds at
@@ -28,16 +30,19 @@ import threading
 import time
 from collections import OrderedDict
 from collections.abc import AsyncIterator, Callable, Hashable, Iterator
-from concurrent.futures import Future
+from concurrent.futures import CancelledError, Future
 from contextvars import ContextVar
 from dataclasses import dataclass, field
-from multiprocessing.connection import wait
 from typing import Any, Literal
 
+import pebble
+
 from app.web.ids import new_id
-from app.web.tasks import worker_main
+from app.web.tasks import run_task, worker_init
 
 LOG = logging.getLogger("termscope.jobs")
+PROGRESS_GRACE = 5.0
+"""Seconds a job's answer waits for its last progress message (sent just before it)."""
 
 Status = Literal["queued", "running", "done", "failed", "cancelled"]
 FINAL: frozenset[str] = frozenset({"done", "failed", "cancelled"})
@@ -83,6 +88,7 @@ class Job:
     error_kind: str | None = None  # "input": a FieldError (bad input); else "internal"
     input_error: Exception | None = None  # that FieldError, with its loc
     result: Any = None
+    worker_pid: int | None = None  # the process running it (local pool), once started
     cached: bool = False
     created: float = field(default_factory=time.time)
     started: float | None = None
@@ -179,38 +185,6 @@ class Job:
         return data
 
 
-def _worker_process(conn: Any, setup: Callable[[], None] | None) -> None:
-    """A worker process: ``setup`` (if any) in the process, then the task loop."""
-    if setup is not None:
-        setup()
-    worker_main(conn)
-
-
-class _Worker:
-    """One worker process and the server's end of its pipe."""
-
-    def __init__(self, context: Any, setup: Callable[[], None] | None = None) -> None:
-        self.conn, child = context.Pipe(duplex=True)
-        self.process = context.Process(target=_worker_process, args=(child, setup),
-                                       daemon=True, name="termscope-worker")
-        self.process.start()
-        child.close()
-
-    def stop(self, kill: bool = False) -> None:
-        if kill:
-            self.process.kill()
-        else:
-            try:
-                self.conn.send(None)
-            except (OSError, ValueError):
-                self.process.kill()
-        self.process.join(timeout=5)
-        if self.process.is_alive():
-            self.process.kill()
-            self.process.join(timeout=5)
-        self.conn.close()
-
-
 class _Wakeup:
     """A socket pair a dispatcher waits on beside its worker's pipe and process sentinel.
 
@@ -269,7 +243,11 @@ class JobPool:
         self._live: dict[Hashable, Job] = {}
         self._lock = threading.RLock()
         self._threads: list[threading.Thread] = []
-        self._workers: list[_Worker | None] = []
+        self._processes: pebble.ProcessPool | None = None
+        self._progress: Any = None  # the workers' progress queue
+        self._running: dict[str, Any] = {}  # job id -> its pebble future
+        self._ended: dict[str, threading.Event] = {}  # job id -> its last progress came
+        self._threads_progress: threading.Thread | None = None
         self._wakeups: list[_Wakeup] = []
         self._worker_setup = worker_setup
         self._start_method = start_method
@@ -288,8 +266,14 @@ class JobPool:
             context = multiprocessing.get_context(self._start_method)
             if self._start_method == "forkserver":
                 context.set_forkserver_preload(["app.web.tasks"])
-            self._context = context
-            self._workers = [None] * self.size
+            self._progress = context.Queue()
+            self._processes = pebble.ProcessPool(
+                max_workers=self.size, initializer=worker_init,
+                initargs=(self._progress, self._worker_setup), context=context)
+            progress = threading.Thread(target=self._relay_progress, args=(self._progress,),
+                                        daemon=True, name="termscope-jobs-progress")
+            self._threads_progress = progress
+            progress.start()
             self._wakeups = [_Wakeup() for _ in range(self.size)]
             for slot in range(self.size):
                 thread = threading.Thread(target=self._run_slot, args=(slot,), daemon=True,
@@ -329,11 +313,20 @@ class JobPool:
             self._queue.put(None)
         for thread in self._threads:
             thread.join(timeout=10)
+        if self._processes is not None:
+            self._processes.stop()
+            self._processes.join(timeout=10)
+        if self._progress is not None:
+            self._progress.put(None)  # the progress thread's end
+            if self._threads_progress is not None:
+                self._threads_progress.join(timeout=5)
+            self._progress.close()
         with self._lock:  # stopped: a later start() (a new lifespan) begins afresh
             for thread, wakeup in zip(self._threads, self._wakeups):
                 if not thread.is_alive():  # one still waiting on it keeps it open
                     wakeup.close()
-            self._threads, self._workers, self._wakeups = [], [], []
+            self._threads, self._wakeups = [], []
+            self._processes = self._progress = None
             self._started = self._stopping = False
 
     def health(self) -> str:
@@ -343,6 +336,9 @@ class JobPool:
             if not self._started or self._stopping:
                 return "ok"
             stopped = sum(not thread.is_alive() for thread in self._threads)
+            processes = self._processes
+        if processes is not None and not processes.active:
+            return "the worker processes' pool stopped"
         if stopped:
             return f"{stopped} of {len(self._threads)} job dispatchers stopped"
         return "ok"
@@ -456,7 +452,13 @@ class JobPool:
 
     # -- inside -----------------------------------------------------------------------------
     def _wake(self) -> None:
-        """Wake every dispatcher to look at its job's cancel flag (a spare wake-up is cheap)."""
+        """Stop every running job whose cancel was asked (pebble kills its process), and wake
+        every dispatcher to look at its job's cancel flag (a spare wake-up is cheap)."""
+        with self._lock:
+            asked = [future for job_id, future in self._running.items()
+                     if self._jobs.get(job_id) is None or self._jobs[job_id].cancel_requested]
+        for future in asked:
+            future.cancel()
         for wakeup in list(self._wakeups):
             wakeup.set()
 
@@ -519,28 +521,35 @@ class JobPool:
         else:
             job.future.set_exception(JobFailedError(job))
 
-    def _worker(self, slot: int) -> _Worker:
-        worker = self._workers[slot]
-        if worker is None or not worker.process.is_alive():
-            if worker is not None:
-                worker.stop(kill=True)
-            worker = self._workers[slot] = _Worker(self._context, self._worker_setup)
-        return worker
-
-    def _replace(self, slot: int) -> None:
-        worker = self._workers[slot]
-        if worker is not None:
-            worker.stop(kill=True)
-        self._workers[slot] = None if self._stopping else \
-            _Worker(self._context, self._worker_setup)
+    def _relay_progress(self, progress: Any) -> None:
+        """The progress thread: each worker message recorded on its job, until None."""
+        while True:
+            try:
+                message = progress.get()
+            except (EOFError, OSError, ValueError):  # the queue closed under us: stopping
+                return
+            if message is None:
+                return
+            job_id, fraction, stage = message
+            job = self.get(job_id)
+            if job is None:
+                continue
+            with self._lock:
+                if job.final:  # a late message after the job's answer
+                    continue
+                if fraction == "started":
+                    job.worker_pid = stage
+                    continue
+                if fraction == "ended":
+                    ended = self._ended.get(job_id)
+                    if ended is not None:
+                        ended.set()
+                    continue
+                job.progress, job.stage = max(job.progress, fraction), stage
+                job.record()
 
     def _run_slot(self, slot: int) -> None:
-        try:
-            try:
-                self._worker(slot)  # start the process now: the first job does not wait for it
-            except Exception:  # retried, and reported, when a job comes
-                self._workers[slot] = None
-            while True:
+        while True:
                 job = self._queue.get()
                 if job is None:
                     return
@@ -559,70 +568,49 @@ class JobPool:
                         job.error_kind = "internal"
                         self._finish(job, "failed", error=f"the job's dispatch failed: "
                                                           f"{type(failure).__name__}: {failure}")
-        finally:
-            worker = self._workers[slot] if slot < len(self._workers) else None
-            if worker is not None:
-                worker.stop()
-                self._workers[slot] = None
 
     def _run(self, slot: int, job: Job) -> None:
+        """Run ``job`` in a worker process, to its end, its time limit or its cancel."""
+        if self._processes is None:
+            raise RuntimeError("the pool is not started")
         try:
-            worker = self._worker(slot)
-            worker.conn.send((job.id, job.task, job.payload))
-        except Exception as failure:  # the process could not start or take the job
-            self._replace(slot)
+            future = self._processes.schedule(run_task, args=(job.id, job.task, job.payload),
+                                              timeout=self.time_limit)
+        except Exception as failure:  # the payload does not pickle, the pool stopped
             self._finish(job, "failed", error=f"worker unavailable: {failure}")
             return
-        deadline = time.monotonic() + self.time_limit
-        wakeup = self._wakeups[slot]
-        while True:
-            if job.cancel_requested:
-                self._replace(slot)
-                self._finish(job, "cancelled", error=job.cancel_reason)
-                return
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                self._replace(slot)
-                self._finish(job, "failed",
-                             error=f"stopped: the time limit of {self.time_limit:g} s was reached")
-                return
-            # asleep until a message, the worker's death, a wake-up or the deadline
-            ready = wait([worker.conn, worker.process.sentinel, wakeup.reader], timeout=remaining)
-            if wakeup.reader in ready:
-                wakeup.clear()  # then the loop looks at the cancel flag
-            if worker.conn in ready:  # before the sentinel: a last message is not lost
-                try:
-                    message = worker.conn.recv()
-                except (EOFError, OSError):
-                    self._worker_died(slot, job)
-                    return
-            elif worker.process.sentinel in ready:
-                self._worker_died(slot, job)
-                return
-            else:
-                continue
-            kind = message[0]
-            if kind == "progress":
-                with self._lock:
-                    job.progress, job.stage = max(job.progress, message[2]), message[3]
-                    job.record()
-            elif kind == "done":
-                self._finish(job, "done", result=message[2])
-                return
-            else:
-                job.error_kind = message[3] if len(message) > 3 else "internal"
-                job.input_error = message[4] if len(message) > 4 else None
-                self._finish(job, "failed", error=message[2])
-                return
+        ended = threading.Event()
+        with self._lock:
+            self._running[job.id] = future
+            self._ended[job.id] = ended
+        if job.cancel_requested:  # asked while it was being scheduled
+            future.cancel()
+        try:
+            answer = future.result()
+        except CancelledError:
+            self._finish(job, "cancelled", error=job.cancel_reason)
+            return
+        except TimeoutError:
+            self._finish(job, "failed",
+                         error=f"stopped: the time limit of {self.time_limit:g} s was reached")
+            return
+        except pebble.ProcessExpired:  # killed from outside, out of memory: 503, as a job
+            job.error_kind = "unavailable"  # whose RQ worker died (app.web.queue), not 422
+            self._finish(job, "failed", error="the worker process died (killed, or out of "
+                                              "memory)")
+            return
+        else:
+            ended.wait(timeout=PROGRESS_GRACE)  # its progress recorded before its end
+        finally:
+            with self._lock:
+                self._running.pop(job.id, None)
+                self._ended.pop(job.id, None)
+        if answer[0] == "done":
+            self._finish(job, "done", result=answer[1])
+        else:
+            job.error_kind, job.input_error = answer[2], answer[3]
+            self._finish(job, "failed", error=answer[1])
 
-
-    def _worker_died(self, slot: int, job: Job) -> None:
-        """The job's worker process died (killed from outside, out of memory): a new one takes
-        the slot and the job fails as ``unavailable`` (503 + Retry-After), as a job whose RQ
-        worker died does (app.web.queue), not as the arm's fault."""
-        self._replace(slot)
-        job.error_kind = "unavailable"
-        self._finish(job, "failed", error="the worker process died (killed, or out of memory)")
 
 class JobFailedError(RuntimeError):
     """Raised by a job's future when it failed or was cancelled."""

@@ -1,4 +1,4 @@
-"""The work a derivation worker process does, and the worker's message loop.
+"""The work a job pool's worker process does: the task table and one job's run.
 
 Models cross the process boundary as themselves: a :class:`~app.dynamics.model.DerivedModel`
 pickles its arm and its D_ij (Eq. 2), D_ijk (Eq. 3) and D_i (Eq. 4) expressions, and the
@@ -8,6 +8,7 @@ same structure is re-based with :func:`~app.dynamics.model.with_arm`.
 
 from __future__ import annotations
 
+import os
 import signal
 from collections.abc import Callable
 from typing import Any
@@ -145,26 +146,36 @@ TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {
     "simulation": simulation}
 
 
-def worker_main(conn: Any) -> None:
-    """Serve tasks from the pipe until it closes: (job id, task, payload) in; ("progress", id,
-    fraction, stage), ("done", id, result) or ("error", id, message, kind, field error) out,
-    kind "input" for a FieldError (bad input; sent whole, with its loc), else "internal"."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server stops us; Ctrl-C is its business
-    while True:
-        try:
-            message = conn.recv()
-        except (EOFError, OSError):
-            return
-        if message is None:
-            return
-        job_id, task, payload = message
+_PROGRESS: Any = None
+"""In a worker process: the queue its tasks' progress goes to (set by :func:`worker_init`)."""
 
-        def progress(fraction: float, stage: str, job_id: str = job_id) -> None:
-            conn.send(("progress", job_id, float(fraction), str(stage)))
 
-        try:
-            conn.send(("done", job_id, TASKS[task](payload, progress)))
-        except Exception as error:  # reported to the job, never lost
-            field = error if isinstance(error, FieldError) else None
-            text = str(error) if field else f"{type(error).__name__}: {error}"
-            conn.send(("error", job_id, text, "input" if field else "internal", field))
+def worker_init(progress: Any, setup: Callable[[], None] | None = None) -> None:
+    """A worker process's start (pebble's ``initializer``): Ctrl-C is the server's business,
+    the progress queue kept, then ``setup`` (a test's extra tasks)."""
+    global _PROGRESS
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _PROGRESS = progress
+    if setup is not None:
+        setup()
+
+
+def run_task(job_id: str, task: str, payload: Any) -> tuple[Any, ...]:
+    """One job in a worker process: ("started", pid), then (fraction, stage) as it goes, then
+    ("ended", None) sent on the progress queue (the server records the answer only after
+    the last progress: the answer comes back on pebble's own channel); answers ("done", result) or ("error", message, kind, field
+    error), kind "input" for a FieldError (bad input; sent whole, with its loc), else
+    "internal"."""
+    _PROGRESS.put((job_id, "started", os.getpid()))
+
+    def progress(fraction: float, stage: str) -> None:
+        _PROGRESS.put((job_id, float(fraction), str(stage)))
+
+    try:
+        return ("done", TASKS[task](payload, progress))
+    except Exception as error:  # reported to the job, never lost
+        field = error if isinstance(error, FieldError) else None
+        text = str(error) if field else f"{type(error).__name__}: {error}"
+        return ("error", text, "input" if field else "internal", field)
+    finally:
+        _PROGRESS.put((job_id, "ended", None))

@@ -96,15 +96,7 @@ def _failure(job: Job, timeout: float) -> JobFailedError:
 
 
 # -- the tests ----------------------------------------------------------------------------------
-def test_progress_arrives_in_order_when_it_is_sent(make_pool, monkeypatch, tmp_path: Path):
-    waits: list[float | None] = []
-    real_wait = jobs.wait
-
-    def spy(objects: list[Any], timeout: float | None = None) -> list[Any]:
-        waits.append(timeout)
-        return real_wait(objects, timeout)
-
-    monkeypatch.setattr(jobs, "wait", spy)  # the dispatcher threads run in this process
+def test_progress_arrives_in_order_when_it_is_sent(make_pool, tmp_path: Path):
     steps = 6
     gates = [tmp_path / f"gate{step}" for step in range(steps)]
     for gate in gates:
@@ -144,9 +136,7 @@ def test_progress_arrives_in_order_when_it_is_sent(make_pool, monkeypatch, tmp_p
     progress = [event["progress"] for event in seen]
     assert progress == sorted(progress) and progress[-1] == 1.0
     assert job.result == "opened" and job.followers == 0
-    # no tick: the dispatcher slept until the deadline once per message (6 progress + done)
-    assert len(waits) == steps + 1 and all(timeout > 30 for timeout in waits), waits
-    # and the follower had each event promptly (the old poll took up to 50 ms, 25 on average)
+    # the follower had each event promptly (the old poll took up to 50 ms, 25 on average)
     assert statistics.median(latencies) < 0.025, latencies
 
 
@@ -178,14 +168,14 @@ def test_a_worker_killed_from_outside_fails_its_job_and_the_pool_recovers(make_p
     pool = make_pool(time_limit=600)
     job = pool.submit("spin", None)
     _running(job, "spinning")
-    process = pool._workers[0].process
-    os.kill(process.pid, signal.SIGKILL)
-    failure = _failure(job, timeout=10)  # the sentinel wakes the dispatcher, not the deadline
+    pid = job.worker_pid
+    os.kill(pid, signal.SIGKILL)
+    failure = _failure(job, timeout=10)  # pebble sees the death now, not at the deadline
     assert job.status == "failed" and job.error_kind == "unavailable"  # 503, not 422
     assert str(failure) == "the worker process died (killed, or out of memory)"
     after = pool.submit("echo", "again")
     assert after.future.result(timeout=60).result == "again"
-    assert pool._workers[0].process.pid != process.pid
+    assert after.worker_pid is not None and after.worker_pid != pid
 
 
 def test_an_event_stream_ends_when_its_client_goes_away(make_pool):

@@ -110,7 +110,12 @@ def _work_process(client: TestClient) -> int:
     RQ worker's work horse."""
     pool = client.app.state.pool
     if not isinstance(pool, QueuePool):
-        return pool._workers[0].process.pid
+        running = [job for job in pool._jobs.values() if job.status == "running"]
+        deadline = time.monotonic() + 30
+        while running[0].worker_pid is None:  # its "started" message is on its way
+            assert time.monotonic() < deadline, "the running job has no worker pid"
+            time.sleep(0.02)
+        return running[0].worker_pid
     with redis.Redis.from_url(pool.redis_url) as connection:
         (worker,) = Worker.all(connection=connection)
     deadline = time.monotonic() + 30
