@@ -90,10 +90,11 @@ def _parameter_symbols(name: str) -> tuple[str, sympy.Symbol]:
 
 
 def _coefficient(value: float) -> sympy.Number:
-    """A coefficient as the engine snapped it: a small rational exactly (½, −1), else the
-    float as written (the arm's geometry: 0.3001)."""
+    """A coefficient as the engine snapped it: an integer or a binary fraction exactly (½,
+    −¼: the regrouping's own numbers), else the float as written (the arm's geometry: 0.3001,
+    and 0.65 not 13/20, 0.16 = a₂² not 4/25)."""
     fraction = Fraction(value).limit_denominator(64)
-    if float(fraction) == value:
+    if float(fraction) == value and 64 % fraction.denominator == 0:
         return sympy.Rational(fraction.numerator, fraction.denominator)
     return sympy.Float(repr(value), 15)
 

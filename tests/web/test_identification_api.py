@@ -44,7 +44,7 @@ def test_regressor_typesets_each_base_parameter_and_says_why(client) -> None:
     first = answer["base"][0]
     assert first["name"] == "Jxx1R"
     assert first["latex"].startswith("J_{1,xx} + J_{1,zz} + J_{a,1}")
-    assert r"\frac{J_{a,2}}{2}" in first["latex"]
+    assert r"\frac{J_{a,2}}{2}" in first["latex"] and r"0.3001 m\bar{y}_{3}" in first["latex"]
     assert first["mathml"].startswith("<math") and "<mfrac>" in first["mathml"]
     assert all(b["mathml"].count("<msub>") >= len(b["coefficients"]) for b in answer["base"])
     why = answer["why"]
