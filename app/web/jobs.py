@@ -31,6 +31,7 @@ import time
 from collections import OrderedDict
 from collections.abc import AsyncIterator, Callable, Hashable, Iterator
 from concurrent.futures import CancelledError, Future
+from concurrent.futures.process import BrokenProcessPool
 from contextvars import ContextVar
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -266,10 +267,9 @@ class JobPool:
             context = multiprocessing.get_context(self._start_method)
             if self._start_method == "forkserver":
                 context.set_forkserver_preload(["app.web.tasks"])
+            self._context = context
             self._progress = context.Queue()
-            self._processes = pebble.ProcessPool(
-                max_workers=self.size, initializer=worker_init,
-                initargs=(self._progress, self._worker_setup), context=context)
+            self._processes = self._new_processes()
             progress = threading.Thread(target=self._relay_progress, args=(self._progress,),
                                         daemon=True, name="termscope-jobs-progress")
             self._threads_progress = progress
@@ -521,6 +521,21 @@ class JobPool:
         else:
             job.future.set_exception(JobFailedError(job))
 
+    def _new_processes(self) -> pebble.ProcessPool:
+        return pebble.ProcessPool(max_workers=self.size, initializer=worker_init,
+                                  initargs=(self._progress, self._worker_setup),
+                                  context=self._context)
+
+    def _renew_processes(self, old: pebble.ProcessPool) -> None:
+        """``old``, whose workers all died, replaced by a new pool (pebble's stays broken);
+        once, when several dispatchers see it."""
+        with self._lock:
+            if self._processes is not old or self._stopping:
+                return
+            self._processes = self._new_processes()
+        with contextlib.suppress(Exception):
+            old.stop()
+
     def _relay_progress(self, progress: Any) -> None:
         """The progress thread: each worker message recorded on its job, until None."""
         while True:
@@ -571,12 +586,16 @@ class JobPool:
 
     def _run(self, slot: int, job: Job) -> None:
         """Run ``job`` in a worker process, to its end, its time limit or its cancel."""
-        if self._processes is None:
+        processes = self._processes
+        if processes is None:
             raise RuntimeError("the pool is not started")
         try:
-            future = self._processes.schedule(run_task, args=(job.id, job.task, job.payload),
+            future = processes.schedule(run_task, args=(job.id, job.task, job.payload),
                                               timeout=self.time_limit)
-        except Exception as failure:  # the payload does not pickle, the pool stopped
+        except Exception as failure:  # the payload does not pickle, the pool broke
+            if not processes.active:
+                job.error_kind = "unavailable"
+                self._renew_processes(processes)
             self._finish(job, "failed", error=f"worker unavailable: {failure}")
             return
         ended = threading.Event()
@@ -598,6 +617,11 @@ class JobPool:
             job.error_kind = "unavailable"  # whose RQ worker died (app.web.queue), not 422
             self._finish(job, "failed", error="the worker process died (killed, or out of "
                                               "memory)")
+            return
+        except BrokenProcessPool as broken:  # workers that die as they start: a new pool
+            job.error_kind = "unavailable"  # for the next job, this one answered 503
+            self._renew_processes(processes)
+            self._finish(job, "failed", error=f"the worker processes failed: {broken}")
             return
         else:
             ended.wait(timeout=PROGRESS_GRACE)  # its progress recorded before its end

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import functools
 import os
 import re
 import signal
@@ -176,6 +177,26 @@ def test_a_worker_killed_from_outside_fails_its_job_and_the_pool_recovers(make_p
     after = pool.submit("echo", "again")
     assert after.future.result(timeout=60).result == "again"
     assert after.worker_pid is not None and after.worker_pid != pid
+
+
+def _die_once(flag: str) -> None:
+    """Worker setup: the first worker to start exits at once (a worker that cannot start:
+    pebble's pool breaks when every worker has died); the next ones run."""
+    fake_tasks()
+    if not os.path.exists(flag):
+        open(flag, "w").close()
+        os._exit(3)
+
+
+def test_workers_that_die_as_they_start_fail_the_job_as_unavailable_and_a_new_pool_runs(
+        make_pool, tmp_path: Path):
+    pool = make_pool(worker_setup=functools.partial(_die_once, str(tmp_path / "died")))
+    first = pool.submit("echo", "lost")
+    failure = _failure(first, timeout=60)
+    assert first.status == "failed" and first.error_kind == "unavailable", str(failure)
+    again = pool.submit("echo", "again")
+    assert again.future.result(timeout=60).result == "again"
+    assert pool.health() == "ok"
 
 
 def test_an_event_stream_ends_when_its_client_goes_away(make_pool):
