@@ -163,9 +163,9 @@ def worker_init(progress: Any, setup: Callable[[], None] | None = None) -> None:
 def run_task(job_id: str, task: str, payload: Any) -> tuple[Any, ...]:
     """One job in a worker process: ("started", pid), then (fraction, stage) as it goes, then
     ("ended", None) sent on the progress queue (the server records the answer only after
-    the last progress: the answer comes back on pebble's own channel); answers ("done", result) or ("error", message, kind, field
-    error), kind "input" for a FieldError (bad input; sent whole, with its loc), else
-    "internal"."""
+    the last progress: the answer comes back on pebble's own channel). Answers ("done",
+    result) or ("error", message, kind, field error), kind "input" for a FieldError (bad
+    input; sent whole, with its loc), else "internal"."""
     _PROGRESS.put((job_id, "started", os.getpid()))
 
     def progress(fraction: float, stage: str) -> None:
