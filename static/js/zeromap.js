@@ -57,6 +57,27 @@ export function cellTitle(fn, label, zeroClass, reason, extras = []) {
   return `${fn}: ${label}${reasons.length ? ` — ${reasons.join("; ")}` : ""}`;
 }
 
+// Predict, then reveal (predict.js): while predicting the classes are hidden and a cell is a
+// toggle (marked: expected zero); once revealed each cell shows its class and its outcome.
+const OUTCOME = { hit: "✓", miss: "○", "false-alarm": "✗" };
+
+function predictCell(fn, info, predict) {
+  const zeroClass = info?.class ?? "nonzero";
+  const marked = predict.marked.has(fn);
+  if (!predict.revealed) {
+    return el("button", { class: `cell predict${marked ? " marked" : ""}`, "aria-pressed": String(marked),
+      title: `${fn}: ${marked ? "marked as identically zero (click to unmark)" : "click to mark as identically zero"}`,
+      "data-name": fn, "data-shown": "hidden", onclick: () => predict.onToggle(fn) }, fn);
+  }
+  const zero = zeroClass !== "nonzero";
+  const result = zero ? (marked ? "hit" : "miss") : marked ? "false-alarm" : "";
+  const label = describe(predict.vocabulary, zeroClass).label;
+  return el("button", { class: `cell revealed${result ? ` ${result}` : ""}`, style: paint(zeroClass),
+    title: cellTitle(fn, label, zeroClass, info?.reason, result ? [{ hit: "you marked it: a hit", miss: "not marked: a miss", "false-alarm": "marked, but not zero: a false alarm" }[result]] : []),
+    "data-name": fn, "data-class": zeroClass, "data-shown": zeroClass, "data-outcome": result, "data-zero": String(zero),
+    onclick: () => predict.onSelect(fn) }, result ? `${OUTCOME[result]}${fn}` : fn);
+}
+
 function cell(fn, info, significance, onSelect, selected, vocabulary) {
   const zeroClass = info?.class ?? "nonzero";
   const shown = displayClass(zeroClass, significance);
@@ -82,14 +103,16 @@ function grid(title, n, make, id) {
   return el("figure", { class: "gridbox" }, el("figcaption", {}, title), table);
 }
 
-// zeros: {name: {zero, class, reason}}; significance: {name: {share, significant}} or null.
-export function renderZeroMap(root, n, zeros, significance, onSelect, selected, vocabulary) {
+// zeros: {name: {zero, class, reason}}; significance: {name: {share, significant}} or null;
+// predict: {marked: Set, revealed, onToggle(fn)} while the class predicts (predict.js), else null.
+export function renderZeroMap(root, n, zeros, significance, onSelect, selected, vocabulary, predict = null) {
   clear(root);
   if (!zeros) return;
   const shownClasses = new Set();
   const make = (...indices) => {
     const fn = functionName(...indices);
-    const node = cell(fn, zeros[fn], significance?.[fn], onSelect, selected, vocabulary);
+    const node = predict ? predictCell(fn, zeros[fn], { ...predict, vocabulary, onSelect })
+      : cell(fn, zeros[fn], significance?.[fn], onSelect, selected, vocabulary);
     shownClasses.add(node.dataset.shown);
     return node;
   };
@@ -114,6 +137,11 @@ export function renderZeroMap(root, n, zeros, significance, onSelect, selected, 
   const paperKey = paper ? el("p", { class: "key paper-key", id: "paper-key", title: "the 35 functions Bejczy & Paul list as identically zero for the Stanford arm (§4)" },
     el("i", { class: "swatch zero paper" }), ` outlined: the paper's §4 list — ${paper.found.length} of ${paper.listed} found zero here`
       + (paper.missing.length ? ` (not zero here: ${paper.missing.join(", ")})` : "")) : "";
+  if (predict && !predict.revealed) {  // nothing that gives the answer away: no legend, no count
+    root.append(el("p", { class: "hint", id: "zero-count" }, `${predict.marked.size} of ${distinctNames(n).length} distinct functions marked as identically zero.`),
+      el("div", { class: "grids predicting" }, blocks));
+    return;
+  }
   root.append(legend, paperKey, legendHelp(vocabulary, shownClasses, unknown),
     el("p", { class: "hint", id: "zero-count" }, countText(n, zeros, vocabulary)),
     el("div", { class: "grids" }, blocks));
