@@ -25,11 +25,14 @@ MAX_SAMPLES = 20_000
 
 
 class MotionBody(BaseModel):
-    """What the 3D view shows: an arm, and either samples (t, q) or one pose."""
+    """What the 3D view shows: an arm, and either samples (t, q) or one pose; with samples,
+    optionally a second motion ``ghost_q`` at the same instants, drawn as a translucent arm
+    (the Control tab's desired motion beside the simulated one)."""
 
     arm: ArmRef
     t: list[FiniteFloat] | None = Field(default=None, max_length=MAX_SAMPLES)
     q: list[list[FiniteFloat]] | None = Field(default=None, max_length=MAX_SAMPLES)
+    ghost_q: list[list[FiniteFloat]] | None = Field(default=None, max_length=MAX_SAMPLES)
     pose: list[FiniteFloat] | str | None = None
     forces: list[ViewForce] | None = Field(default=None, max_length=16)
 
@@ -81,6 +84,18 @@ def samples_of(body: MotionBody, arm: Arm) -> tuple[np.ndarray, np.ndarray]:
     if len(pose) != arm.n:
         raise _error(["body", "pose"], f"give {arm.n} values")
     return np.zeros(1), np.asarray([pose], dtype=float)
+
+
+def ghost_of(body: MotionBody, arm: Arm, count: int) -> np.ndarray | None:
+    """The ghost's joint values (``count`` rows of n, as ``q``), or a 422 at ghost_q."""
+    if body.ghost_q is None:
+        return None
+    if body.q is None:
+        raise _error(["body", "ghost_q"], "give it with the samples q it is drawn beside")
+    ghost = np.asarray(body.ghost_q, dtype=float)
+    if ghost.ndim != 2 or ghost.shape != (count, arm.n):
+        raise _error(["body", "ghost_q"], f"give {count} samples of {arm.n} values, as q")
+    return ghost
 
 
 def forces_of(body: MotionBody, arm: Arm, count: int) -> list[dict[str, Any]] | None:
@@ -137,8 +152,9 @@ def view_router(get_service: Any) -> APIRouter:
         arm = resolve_arm(body.arm)  # the API's one rule: 422 at body.arm naming the library
         t, q = samples_of(body, arm)
         forces = forces_of(body, arm, t.shape[0])
+        ghost = ghost_of(body, arm, t.shape[0])
         try:
-            session = get_service().set_motion(session_id, arm, t, q, forces)
+            session = get_service().set_motion(session_id, arm, t, q, forces, ghost)
         except (ValueError, TypeError, KeyError) as error:
             raise _error(["body", "forces"], str(error)) from None
         return session.state()

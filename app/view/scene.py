@@ -13,6 +13,7 @@ import numpy as np
 
 from app.dynamics.vocabulary import KIND_WORDS, KINDS, hex_to_rgb
 from app.view.geometry import Glyphs, box_mesh, camera_framing, cylinder_mesh, label_texts
+from app.view.ghost import GhostArm
 
 JOINT_RGB = (200, 205, 215)
 PRISMATIC_RGB = (230, 190, 110)
@@ -50,7 +51,9 @@ class ArmScene:
     """The handles of one client's scene for one set of glyphs (one arm and motion)."""
 
     def __init__(self, client: Any, glyphs: Glyphs, joint_types: str, title: str, *,
-                 aim_camera: bool = False) -> None:
+                 aim_camera: bool = False, ghost: Glyphs | None = None) -> None:
+        """``ghost``: another motion's glyphs at the same samples, drawn as a translucent
+        second arm (app/view/ghost.py: the Control tab's desired motion)."""
         self.client = client
         self.glyphs = glyphs
         self.shown = -1
@@ -91,6 +94,7 @@ class ArmScene:
                 g.joint_pos[k, self.prismatic], batched_colors=PRISMATIC_RGB, side="double")
         self.links = scene.add_line_segments("/arm/links", g.links[k], LINK_RGB,
                                              thickness=0.018 * size)
+        self.ghost = None if ghost is None else GhostArm(scene, ghost, joint_types, size)
         self.frames = scene.add_batched_axes("/arm/frames", g.frame_wxyz[k], g.frame_pos[k],
                                              axes_length=0.08 * size, axes_radius=0.004 * size)
         self.coms = scene.add_point_cloud("/arm/com", g.com[k], COM_RGB,
@@ -125,6 +129,8 @@ class ArmScene:
                 self.p_joints.batched_wxyzs = g.joint_wxyz[k, self.prismatic]
                 self.p_joints.batched_positions = g.joint_pos[k, self.prismatic]
             self.links.points = g.links[k]
+            if self.ghost is not None:
+                self.ghost.show(k)
             self.frames.batched_wxyzs = g.frame_wxyz[k]
             self.frames.batched_positions = g.frame_pos[k]
             self.coms.points = g.com[k]

@@ -15,6 +15,7 @@ websocket closing), unless the page comes back (a reload asks for it again) and 
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import threading
 import time
@@ -106,6 +107,7 @@ class ViewSession:
     viewers: int = 0  # websockets relayed to it now
     orphaned: float | None = None  # when its last viewer left (monotonic), None while one is on
     glyphs: Glyphs | None = None
+    ghost: Glyphs | None = None  # a second motion at the same samples, drawn translucent
     title: str = ""
     joint_types: str = ""
     version: int = 0
@@ -130,6 +132,7 @@ class ViewSession:
                              if c.scene is not None and c.version == self.version
                              and c.scene.shown >= 0),
                 "index": None if self.glyphs is None else self.glyphs.index_at(now),
+                "ghost": self.ghost is not None,
                 "version": self.version, "frames": self.frames}
 
 
@@ -270,20 +273,35 @@ class ViewService:
             return self.sessions.pop(session_id, None) is not None
 
     def set_motion(self, session_id: str, arm: Arm, t: np.ndarray, q: np.ndarray,
-                   forces: list[dict] | None = None) -> ViewSession:
-        """Give a session an arm, its samples and (optionally) the term series per joint."""
+                   forces: list[dict] | None = None, ghost_q: np.ndarray | None = None
+                   ) -> ViewSession:
+        """Give a session an arm, its samples and (optionally) the term series per joint,
+        and a second motion ``ghost_q`` at the same instants, drawn as a translucent arm
+        (the Control tab: the simulated q solid, the desired q as the ghost)."""
         t = np.asarray(t, dtype=float).reshape(-1)
         q = np.atleast_2d(np.asarray(q, dtype=float))
         magnitudes = magnitudes_from_forces(forces, arm.n, t.shape[0])
+        if ghost_q is not None:
+            ghost_q = np.atleast_2d(np.asarray(ghost_q, dtype=float))
+            if ghost_q.shape != q.shape:
+                raise ValueError(f"ghost_q: {ghost_q.shape[0]} x {ghost_q.shape[1]} values for "
+                                 f"{q.shape[0]} samples of {q.shape[1]} joints")
         if t.shape[0] > MAX_VIEW_SAMPLES:
             keep = np.unique(np.linspace(0, t.shape[0] - 1, MAX_VIEW_SAMPLES).round().astype(int))
             t, q, magnitudes = t[keep], q[keep], magnitudes[keep]
+            ghost_q = None if ghost_q is None else ghost_q[keep]
         glyphs = build_glyphs(arm, t, q, magnitudes)
+        ghost = None if ghost_q is None else build_glyphs(arm, t, ghost_q)
+        if ghost is not None:  # the camera frames both arms at every sample
+            bounds = np.stack([np.minimum(glyphs.bounds[0], ghost.bounds[0]),
+                               np.maximum(glyphs.bounds[1], ghost.bounds[1])])
+            glyphs = dataclasses.replace(glyphs, bounds=bounds)
         with self.lock:
             session = self.sessions.get(session_id)
             if session is None:
                 raise KeyError(session_id)
             session.glyphs, session.title, session.joint_types = glyphs, arm.name, arm.joint_types
+            session.ghost = ghost
             session.version += 1
             session.playback = Playback(playing=session.playback.playing, t=float(t[0]),
                                         rate=session.playback.rate)
@@ -339,9 +357,10 @@ class ViewService:
         """Bring every client's scene to its session's current sample; return updates made."""
         updates = 0
         with self.lock:
-            work = [(s, list(s.clients.values())) for s in self.sessions.values() if s.clients]
-        for session, clients in work:
-            glyphs, version = session.glyphs, session.version
+            # a session's glyphs, ghost and version read together (set_motion sets them so)
+            work = [(s, s.glyphs, s.ghost, s.version, list(s.clients.values()))
+                    for s in self.sessions.values() if s.clients]
+        for session, glyphs, ghost, version, clients in work:
             if glyphs is None:
                 continue
             start, end = session.bounds()
@@ -354,7 +373,7 @@ class ViewService:
                         if entry.scene is not None:
                             entry.scene.remove()
                         entry.scene = ArmScene(entry.handle, glyphs, session.joint_types,
-                                               session.title, aim_camera=first)
+                                               session.title, aim_camera=first, ghost=ghost)
                         entry.version = version
                         entry.scene.shown = -1
                     if entry.scene.shown != k:

@@ -115,12 +115,14 @@ export class View3D {
     this.root.append(this.caption, this.iframe, el("div", { class: "row controls" }, this.play, this.slider, this.rate, this.readout));
   }
 
-  // Show `arm` along samples (t, q) with term series `forces`, or at one pose.
-  async show(arm, { t, q, forces, pose } = {}) {
+  // Show `arm` along samples (t, q) with term series `forces`, or at one pose; `ghost`: a
+  // second motion at the same instants, drawn as a translucent arm (app/view/ghost.py).
+  async show(arm, { t, q, forces, pose, ghost } = {}) {
     if (!this.session) return;
-    this.lastShow = [arm, { t, q, forces, pose }];
+    this.lastShow = [arm, { t, q, forces, pose, ghost }];
     const body = { arm };
     if (q) Object.assign(body, { t, q, forces });
+    if (q && ghost) body.ghost_q = ghost;
     else if (pose) body.pose = pose;
     try {
       this.sync(await put(sessionPath(this.session.id), body));
@@ -144,8 +146,10 @@ export class View3D {
     this.play.textContent = state.playing ? "❚❚ pause" : "▶ play";
     this.root.dataset.samples = state.samples;
     this.root.dataset.title = state.title;
-    this.caption.textContent = !state.title ? "" : state.samples > 1
-      ? `${state.title}: the motion, ${state.samples} samples` : `${state.title}: one pose`;
+    this.root.dataset.ghost = state.ghost ? "1" : "";
+    this.caption.textContent = !state.title ? "" : state.ghost
+      ? `${state.title}: the simulated arm (solid) and the desired motion (translucent blue), ${state.samples} samples`
+      : state.samples > 1 ? `${state.title}: the motion, ${state.samples} samples` : `${state.title}: one pose`;
   }
 
   now() {

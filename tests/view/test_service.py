@@ -278,3 +278,60 @@ def test_scenes_are_lit_without_environment_map_or_shadows() -> None:
             configured.assert_called_once_with(service.server.scene)
         finally:
             service.stop()
+
+
+def test_a_ghost_arm_follows_the_second_motion_beside_the_solid_one() -> None:
+    """The Control tab's view: the simulated q solid, the desired q as a translucent second arm
+    of the same geometry at the same samples, moved in the same atomic batch; its nodes under
+    /arm (removed with the scene) and no frames, bars or labels of its own."""
+    from app.view.ghost import GHOST_OPACITY
+
+    arm = load_arm("scara")  # R and P joints
+    t = np.linspace(0, 1, 5)
+    q = np.zeros((5, arm.n))
+    desired = q + np.outer(t, [0.3, -0.2, 0.05, 0.4])
+    service = ViewService()
+    session = service.create_session()
+    service.set_motion(session.id, arm, t, q, ghost_q=desired)
+    assert session.state()["ghost"] is True
+    solid, ghost = session.glyphs, session.ghost
+    np.testing.assert_allclose(ghost.links, build_glyphs(arm, t, desired).links)
+    assert np.all(solid.bounds[0] <= ghost.bounds[0]) and np.all(solid.bounds[1] >= ghost.bounds[1])
+    fake = mock.MagicMock()
+    fake.scene.add_batched_meshes_simple.side_effect = lambda *a, **k: mock.MagicMock()
+    fake.scene.add_line_segments.side_effect = lambda *a, **k: mock.MagicMock()
+    scene = ArmScene(fake, solid, arm.joint_types, arm.name, ghost=ghost)
+    meshes = {c.args[0]: c for c in fake.scene.add_batched_meshes_simple.call_args_list}
+    assert meshes["/arm/ghost/joints_R"].kwargs["opacity"] == GHOST_OPACITY
+    assert "opacity" not in meshes["/arm/joints_R"].kwargs  # the simulated arm stays solid
+    assert all(name.startswith("/arm/") for name in meshes)
+    fake.atomic.reset_mock()
+    scene.show(3)
+    fake.atomic.assert_called_once()
+    np.testing.assert_array_equal(scene.ghost.links.points, ghost.links[3])
+    np.testing.assert_array_equal(scene.links.points, solid.links[3])
+    assert not np.allclose(scene.ghost.links.points, scene.links.points)
+    r_joints = [i for i, c in enumerate(arm.joint_types) if c == "R"]
+    np.testing.assert_array_equal(scene.ghost.bodies[0][0].batched_positions,
+                                  ghost.joint_pos[3, r_joints])
+    # a motion sent without a ghost takes it away
+    service.set_motion(session.id, arm, t, q)
+    assert session.ghost is None and session.state()["ghost"] is False
+    with pytest.raises(ValueError, match="ghost_q"):
+        service.set_motion(session.id, arm, t, q, ghost_q=desired[:3])
+
+
+def test_api_takes_a_ghost_with_the_samples_only(client: TestClient) -> None:
+    sid = client.post("/api/view/sessions", json={}).json()["id"]
+    url = f"/api/view/sessions/{sid}"
+    t = [0.0, 1.0]
+    q = [[0, 0, 0.5, 0, 0, 0]] * 2
+    shown = client.put(url, json={"arm": "stanford", "t": t, "q": q,
+                                  "ghost_q": [[0.1, 0, 0.5, 0, 0, 0]] * 2})
+    assert shown.status_code == 200 and shown.json()["ghost"] is True
+    for body in ({"arm": "stanford", "ghost_q": q},                          # no samples
+                 {"arm": "stanford", "t": t, "q": q, "ghost_q": q[:1]},      # too few
+                 {"arm": "stanford", "t": t, "q": q, "ghost_q": [[0, 0]] * 2}):  # too short
+        answer = client.put(url, json=body)
+        assert answer.status_code == 422, body
+        assert answer.json()["detail"][0]["loc"] == ["body", "ghost_q"]

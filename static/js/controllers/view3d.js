@@ -45,7 +45,7 @@ export function refresh() {
   const wanted = { arm, motion };
   shown = wanted;
   if (simulated) {
-    view.show(arm, { t: simulated.t, q: simulated.q });
+    view.show(arm, { t: simulated.t, q: simulated.q, ghost: simulated.ghost });
     return;
   }
   if (!motion) {
@@ -60,14 +60,15 @@ export function refresh() {
   }, 0));
 }
 
-// On the Control tab, the chosen model's simulated arm (its states at the sweep's instants), when
-// the sweep shown is for this arm and motion and the run did not diverge; else null.
+// On the Control tab, the chosen model's simulated arm (its states at the sweep's instants) with
+// the desired motion at the same instants as its ghost, when the sweep shown is for this arm and
+// motion and the run did not diverge; else null (the other tabs show the analysed motion alone).
 function simulatedRun(arm) {
   const { tab, control, motion } = store.state;
   if (tab !== "control" || !control || control.arm !== arm || control.motion !== motion) return null;
   const run = control.result.runs[control.chosen];
   if (!run || run.q.some((row) => row.some((v) => v === null))) return null;
-  if (!played.has(run)) played.set(run, { t: control.result.t, q: run.q }); // one per run: sent once
+  if (!played.has(run)) played.set(run, { t: control.result.t, q: run.q, ghost: control.result.q_desired }); // one per run: sent once
   return played.get(run);
 }
 const played = new WeakMap();
