@@ -572,6 +572,149 @@ class Code(BaseModel):
         "with a target error: the threshold chosen and every threshold model tried"))
 
 
+# -- the analyses' answers (typed for the contract; encoded once by app.web.answers) ----------
+Ops = dict[str, int]  # {"mul", "add", "trig"}
+
+
+class Packed(BaseModel):
+    """A series packed (``series: "base64"``): its values little-endian, base64."""
+
+    dtype: Literal["float32", "float64"]
+    base64: str
+    shape: list[int] | None = Field(default=None, description="[rows, columns] of a 2-D array")
+
+
+PlotSeries = list[float] | Packed
+
+
+class TermShare(BaseModel):
+    """One term of Eq. 1 in F_i: its size along the samples and its share (docs/significance.md)."""
+
+    label: str
+    function: str
+    kind: str
+    peak: float
+    rms: float
+    share: float = Field(description="rms of the term / the joint's reference")
+    of_peak_F: float = Field(description="peak of the term / peak |F_i|")
+
+
+class RankedShare(TermShare):
+    joint: int
+
+
+class ForceSignificance(BaseModel):
+    joint: int
+    F: PlotSeries
+    peak: float
+    rms: float
+    unit: str
+    reference: float
+    reference_kind: str
+    kind_shares: dict[str, float]
+    kind_rms: dict[str, float]
+    kind_peak: dict[str, float]
+    by_kind: dict[str, PlotSeries]
+    terms: list[TermShare]
+
+
+class FunctionShare(BaseModel):
+    share: float
+    significant: bool
+
+
+class SubtermModel(BaseModel):
+    """The threshold model simplified further inside its functions (sub-terms, §3)."""
+
+    basis: str
+    monomials: dict[str, int]
+    ops: Ops
+    accuracy: dict[str, dict[str, ErrorSize]]
+    error: ModelError | None = None
+
+
+class ThresholdModel(BaseModel):
+    """The model keeping the terms of share ≥ threshold: what it keeps and drops, its
+    accuracy along the motion (and over the workspace samples), its operation counts."""
+
+    kept: list[str]
+    dropped: list[str]
+    accuracy: dict[str, dict[str, ErrorSize]]
+    F: list[list[float]] | None = None
+    ops_method: str | None = None
+    ops: ReportOps
+    subterms: SubtermModel | None = None
+    error: ModelError | None = None
+
+
+class SignificanceAnswer(BaseModel):
+    """POST /api/significance (paper §3–5): every term's share along the motion, ranked."""
+
+    n: int
+    t: PlotSeries
+    q: list[list[float]] | Packed
+    forces: list[ForceSignificance]
+    totals: dict[str, float]
+    absent_kinds: list[str]
+    ranking: list[RankedShare]
+    threshold: float | None
+    significance_threshold: float
+    function_significance: dict[str, FunctionShare]
+    simplified: ThresholdModel | None
+    warnings: list[str]
+
+
+class JointSpeeds(BaseModel):
+    joint: int
+    unit: str
+    rms: dict[str, list[float]]
+    velocity_to_gravity: list[float | None]
+    velocity_to_inertia: list[float | None]
+
+
+class SpeedsAnswer(BaseModel):
+    """POST /api/significance/speeds: kind shares of one path at each speed factor."""
+
+    speeds: list[float]
+    kinds: dict[str, list[float]]
+    joints: list[JointSpeeds]
+    ratios: dict[str, list[float | None]]
+
+
+class FunctionAccuracy(BaseModel):
+    relative_to_peak: float
+    max_error: float
+    worst_pointwise_relative_error: float | None = None
+
+
+class SimplifiedFunction(BaseModel):
+    """One function with its insignificant monomials dropped (§3's sub-terms)."""
+
+    function: str
+    exact: str
+    simplified: str
+    latex: dict[str, str]
+    mathml: dict[str, str]
+    representation: str
+    monomials: dict[str, int]
+    accuracy: FunctionAccuracy
+    ops: dict[str, Ops]
+
+
+class SimplifyAnswer(BaseModel):
+    """POST /api/simplify: the functions (or one) simplified down to the target accuracy."""
+
+    model_config = ConfigDict(extra="allow")  # one function: its fields at the top level
+
+    target_accuracy: float
+    samples: int
+    functions: dict[str, SimplifiedFunction] | None = None
+    forces: dict[str, dict[str, float]] | None = None
+    ops: ReportOps
+    error: ModelError | None = None
+    warnings: list[str] = []
+
+
 class LockRequest(Strict):
     model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
         {"arm": "stanford", "lock": {"4": 0, "5": 0, "6": "90deg"}}]})

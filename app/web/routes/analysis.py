@@ -36,8 +36,11 @@ from app.web.schemas import (
     Code,
     CodegenRequest,
     LockRequest,
+    SignificanceAnswer,
     SignificanceRequest,
+    SimplifyAnswer,
     SimplifyRequest,
+    SpeedsAnswer,
     SpeedsRequest,
 )
 from app.web.settings import Settings
@@ -77,7 +80,7 @@ async def _computed(engine: ModelService, route: str, arm: Arm, request: str,
     return Response(content, media_type="application/json")
 
 
-@router.post("/significance", responses=BUSY, response_model=dict[str, Any])
+@router.post("/significance", responses=BUSY, response_model=SignificanceAnswer)
 async def significance(body: SignificanceRequest, engine: EngineDep,
                        settings: SettingsDep) -> Response:
     """Each term's share of each F_i along the motion, or over the workspace samples when no
@@ -102,7 +105,7 @@ async def significance(body: SignificanceRequest, engine: EngineDep,
         "series": body.series, "max_bytes": settings.max_answer_bytes})
 
 
-@router.post("/significance/speeds", responses=BUSY, response_model=dict[str, Any])
+@router.post("/significance/speeds", responses=BUSY, response_model=SpeedsAnswer)
 async def speeds(body: SpeedsRequest, engine: EngineDep,
                  settings: SettingsDep) -> Response:
     """Kind shares for the same path at several speed factors (gravity dominates slow motion)."""
@@ -117,7 +120,7 @@ async def speeds(body: SpeedsRequest, engine: EngineDep,
         "max_bytes": settings.max_answer_bytes})
 
 
-@router.post("/simplify", responses=BUSY, response_model=dict[str, Any])
+@router.post("/simplify", responses=BUSY, response_model=SimplifyAnswer)
 async def simplify(body: SimplifyRequest, engine: EngineDep,
                    settings: SettingsDep) -> Response:
     """Drop insignificant monomials inside functions down to the asked accuracy."""

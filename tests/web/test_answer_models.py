@@ -1,0 +1,53 @@
+"""The analyses' answers conform to their response models (app/web/schemas.py): every variant
+the page and the CLI ask for — motion or workspace, with and without a threshold, lists or
+packed series, one function or all — validated, and a damaged answer refused (the check can
+fail). schemathesis checks the same models on random requests (test_schemathesis.py)."""
+
+from __future__ import annotations
+
+import pytest
+from fastapi.testclient import TestClient
+from pydantic import ValidationError
+
+from app.web.schemas import SignificanceAnswer, SimplifyAnswer, SpeedsAnswer
+
+MOTION = {"type": "quintic", "from": "zero", "to": "qr", "duration": 2, "samples": 30}
+SINE = {"type": "sinusoid", "centre": 0, "amplitude": 0.5, "frequency": 0.5, "duration": 2,
+        "samples": 30}
+WORKSPACE = {"samples": 30}
+
+VARIANTS = [
+    ("/api/significance", SignificanceAnswer, {"motion": MOTION}),
+    ("/api/significance", SignificanceAnswer, {"motion": MOTION, "threshold": 0.01}),
+    ("/api/significance", SignificanceAnswer, {"motion": MOTION, "series": "base64"}),
+    ("/api/significance", SignificanceAnswer, {"workspace": WORKSPACE, "threshold": 0.02}),
+    ("/api/significance", SignificanceAnswer,
+     {"motion": MOTION, "threshold": 0.01, "workspace": WORKSPACE}),
+    ("/api/significance/speeds", SpeedsAnswer, {"motion": MOTION, "speeds": [0.25, 1, 4]}),
+    # every function simplified: on a small arm (the PUMA's take ~10 s)
+    ("/api/simplify", SimplifyAnswer, {"arm": "planar_2r", "motion": SINE, "accuracy": 0.01}),
+    ("/api/simplify", SimplifyAnswer,
+     {"arm": "planar_2r", "workspace": WORKSPACE, "accuracy": 0.05}),
+    ("/api/simplify", SimplifyAnswer, {"motion": MOTION, "accuracy": 0.01, "function": "D11"}),
+]
+
+
+@pytest.mark.parametrize("path, model, body", VARIANTS,
+                         ids=[f"{p}-{'-'.join(b)}" for p, _, b in VARIANTS])
+def test_each_answer_conforms_to_its_model(client: TestClient, path, model, body) -> None:
+    response = client.post(path, json={"arm": "puma560", **body})
+    assert response.status_code == 200, response.text
+    answer = response.json()
+    model.model_validate(answer)
+    damaged = dict(answer)
+    required = next(name for name, field in model.model_fields.items() if field.is_required())
+    del damaged[required]
+    with pytest.raises(ValidationError):
+        model.model_validate(damaged)
+
+
+def test_the_openapi_document_names_the_answer_models(client: TestClient) -> None:
+    paths = client.get("/openapi.json").json()["paths"]
+    for path, model, _ in VARIANTS:
+        schema = paths[path]["post"]["responses"]["200"]["content"]["application/json"]["schema"]
+        assert schema == {"$ref": f"#/components/schemas/{model.__name__}"}
