@@ -304,6 +304,33 @@ class Loose(BaseModel):
     model_config = ConfigDict(extra="allow")
 
 
+class WorkedRequest(Strict):
+    """One function worked out term by term (Eq. 2, 3 or 4; app/dynamics/worked.py)."""
+
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [
+        {"arm": "stanford", "mode": "symbolic", "function": "D12"}]})
+
+    arm: ArmRef
+    mode: Mode = "symbolic"
+    function: FunctionName
+
+
+class WorkedDerivation(Loose):
+    """The paper's sum for one function on the arm: the p that enter (``first`` to ``n``) and
+    those ``excluded``, per p the term before and after C² → 1 − S² (``before``, ``after``:
+    text, LaTeX, MathML, monomials; ``typeset`` false past ``max_printed`` monomials, a
+    ``too_large`` term not expanded past ``budget``), why a zero term vanishes (``why``:
+    geometry, inertia, cancel; ``reason``), the ``total`` and whether it ``agrees`` with the
+    engine's function; ``zero``/``class``/``reason`` the function's own zero class."""
+
+    name: str
+    canonical: str
+    equation: int
+    kind: str
+    terms: list[dict[str, Any]]
+    agrees: bool | None
+
+
 Label = Annotated[str, StringConstraints(max_length=200)]
 Series = list[FiniteFloat]
 

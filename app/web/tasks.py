@@ -22,6 +22,7 @@ from app.dynamics.errors import FieldError
 from app.dynamics.model import derive, numeric_model, with_arm
 from app.dynamics.simulated import simulated_identification
 from app.dynamics.summary import describe_model
+from app.dynamics.worked import worked_derivation
 from app.dynamics.zeros import classify_zeros, without_symmetries
 from app.web.printed import print_functions
 
@@ -119,6 +120,16 @@ def expressions(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     return printed
 
 
+def worked(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """One function of the ``model`` worked out term by term (app/dynamics/worked.py): a few
+    products of 4 × 4 matrices for a library arm, seconds for a dense 7-joint one (bounded
+    by its budget), so here, under the job time limit, not in the server."""
+    progress(0.1, f"the sum of {payload['name']} term by term")
+    answer = worked_derivation(payload["model"], payload["name"])
+    progress(1.0, "done")
+    return answer
+
+
 def identification(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     """Simulated identification on the arm of the symbolic ``model`` (app/dynamics/simulated.py):
     the exciting trajectory's search (seconds of NumPy and SciPy work; Eq. 1 compiled for the
@@ -143,7 +154,7 @@ def simulation(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
 TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {
     "identification": identification,
     "derivation": derivation, "codegen": codegen, "expressions": expressions,
-    "simulation": simulation}
+    "simulation": simulation, "worked": worked}
 
 
 _PROGRESS: Any = None

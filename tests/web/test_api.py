@@ -115,6 +115,19 @@ def test_expressions_carry_the_collected_form(client):
     assert "(" not in numeric["text"]  # numbers in place of the parameters: the expanded terms
 
 
+def test_worked_derivation_is_the_cores_with_the_zero_class(client):
+    """POST /api/worked: the core's term-by-term sum (app/dynamics/worked.py) with the
+    function's zero class; a bad name is a 422 at ``function``."""
+    answer = client.post("/api/worked", json={"arm": "stanford", "function": "D21"}).json()
+    assert answer["canonical"] == "D12" and answer["agrees"] is True
+    assert answer["mode"] == "symbolic" and answer["class"] == "nonzero"
+    assert [t["p"] for t in answer["terms"]] == [2, 3, 4, 5, 6]
+    zero = client.post("/api/worked", json={"arm": "stanford", "function": "D212"}).json()
+    assert zero["class"] == "eq5" and all(t["zero"] for t in zero["terms"])
+    bad = client.post("/api/worked", json={"arm": "stanford", "function": "D71"})
+    assert bad.status_code == 422 and bad.json()["detail"][0]["loc"] == ["body", "function"]
+
+
 def test_evaluate_matches_the_engine(client, stanford):
     rng = np.random.default_rng(1)
     q, qd, qdd = (rng.uniform(-1, 1, (20, 6)) for _ in range(3))

@@ -13,7 +13,9 @@ from app.web.routes import (
     pages,
     reports,
     vocabulary,
+    worked,
 )
 
 ROUTERS = [analysis.router, arms.router, vocabulary.router, derivations.router, functions.router,
-           reports.router, notes.router, pages.router, identification.router, control.router]
+           reports.router, notes.router, pages.router, identification.router, control.router,
+           worked.router]
