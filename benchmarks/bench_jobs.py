@@ -1,0 +1,109 @@
+"""The job pool's cost (app/web/jobs.py, pebble's process pool): a job's hand-over and the
+stop of a running one.
+
+* Hand-over: ``ROUNDS`` jobs of a task that only answers its payload (a tiny dict, then a
+  PUMA 560 symbolic model, as a derivation job answers it), one at a time on a warm pool of
+  one worker: wall time per job, and the same task called in this process (the reference);
+  next to a derivation of the PUMA 560 (what a job usually is).
+* Stop: a job spinning in C-free Python cancelled while running, and one past its time
+  limit: seconds from the cancel (or the limit) to the job's end, and to the next job
+  answering on the replaced process.
+
+    .venv/bin/python -m benchmarks.run jobs
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import statistics
+import time
+from typing import Any
+
+from app.web.jobs import JobPool
+
+ROUNDS = 200
+
+
+def _echo(payload: Any, progress: Any) -> Any:
+    progress(0.5, "half")
+    return payload
+
+
+def _spin(payload: Any, progress: Any) -> None:
+    progress(0.1, "spinning")
+    while True:
+        pass
+
+
+def bench_tasks() -> None:
+    """Worker setup: the benchmark's tasks in the worker's table (pickled by name)."""
+    from app.web.tasks import TASKS
+
+    TASKS.update({"bench_echo": _echo, "bench_spin": _spin})
+
+
+def _per_job(pool: JobPool, payload: Any, rounds: int) -> float:
+    times = []
+    for _ in range(rounds):
+        begin = time.perf_counter()
+        pool.submit("bench_echo", payload).future.result(timeout=60)
+        times.append(time.perf_counter() - begin)
+    return statistics.median(times)
+
+
+def _running(job: Any, timeout: float = 60) -> None:
+    deadline = time.monotonic() + timeout
+    while job.stage != "spinning":
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"the job did not start: {job.events}")
+        time.sleep(0.001)
+
+
+def main() -> None:
+    from app.arm_files import load_arm
+    from app.web.tasks import derivation
+
+    model = derivation({"arm": load_arm("puma560"), "mode": "symbolic", "describe": False},
+                       lambda fraction, stage: None)["symbolic"]
+    pool = JobPool(workers=1, time_limit=1.0, worker_setup=bench_tasks, per_client=None)
+    try:
+        pool.submit("bench_echo", 0).future.result(timeout=120)  # the process started
+        print(f"job hand-over, one worker, warm, median of {ROUNDS} jobs (load "
+              f"{os.getloadavg()[0]:.2f}):")
+        for label, payload, rounds in (("tiny payload", {"x": 1}, ROUNDS),
+                                       ("PUMA 560 model in and out", model, ROUNDS // 10)):
+            job = _per_job(pool, payload, rounds)
+            begin = time.perf_counter()
+            for _ in range(rounds):
+                _echo(pickle.loads(pickle.dumps(payload)), lambda f, s: None)
+            here = (time.perf_counter() - begin) / rounds
+            print(f"  {label:28s} {1000 * job:7.2f} ms a job; in this process (pickled once) "
+                  f"{1000 * here:7.3f} ms")
+        begin = time.perf_counter()
+        derivation({"arm": load_arm("puma560"), "mode": "symbolic", "describe": True},
+                   lambda fraction, stage: None)
+        print(f"  a PUMA 560 derivation + zeros + description here: "
+              f"{time.perf_counter() - begin:.2f} s")
+        job = pool.submit("bench_spin", None)
+        _running(job)
+        begin = time.perf_counter()
+        pool.cancel(job.id)
+        job.future.exception(timeout=30)
+        stopped = time.perf_counter() - begin
+        pool.submit("bench_echo", 1).future.result(timeout=60)
+        print(f"  cancel of a running job: ended {1000 * stopped:.0f} ms after the cancel, the "
+              f"next job answered {1000 * (time.perf_counter() - begin):.0f} ms after it "
+              "(a new process)")
+        job = pool.submit("bench_spin", None)
+        _running(job)
+        started = time.perf_counter()
+        job.future.exception(timeout=30)
+        print(f"  time limit {pool.time_limit:g} s: the job ended "
+              f"{time.perf_counter() - started:.2f} s after it started spinning ({job.error})")
+    finally:
+        pool.stop()
+
+
+if __name__ == "__main__":
+    main()
