@@ -5,6 +5,7 @@ import { motionOfType, poseNames } from "./motion.js";
 import { FORMS, costlierThanExact, exactSimplifiedRows, opsExplainer, opsTable } from "./opcounts.js";
 import { PLOT_CONFIG, SPEED_HINT, forcePlot, plotCsv, speedPlots } from "./plots.js";
 import { DEG, clear, el, epsilon, fmt, pct } from "./util.js";
+import { plain } from "./format.js";
 
 // the plots' traces, titles and layouts are plots.js's, shared with the saved report
 export { forceTraces, keptAt, plotCsv } from "./plots.js";
@@ -30,7 +31,7 @@ function poseOptions(arm, selected) {
 }
 
 function poseText(arm, values) {
-  return (values || []).map((v, i) => fmt(arm.joints[i]?.type === "P" ? v : v * DEG, 5)).join(", ");
+  return (values || []).map((v, i) => plain(arm.joints[i]?.type === "P" ? v : v * DEG, 5)).join(", "); // an input's text
 }
 
 function parsePose(arm, text) {
@@ -335,8 +336,8 @@ export function renderSpeedPlot(root, sweep, kinds) {
   const ratios = el("div", { class: "plot", id: "plot-speed-ratios" });
   root.append(div, ratios, el("p", { class: "hint", id: "speed-hint" }, SPEED_HINT));
   const plots = speedPlots(sweep, kinds);
-  window.Plotly.newPlot(div, plots.shares.traces, plots.shares.layout, { displaylogo: false, responsive: true });
-  window.Plotly.newPlot(ratios, plots.ratios.traces, plots.ratios.layout, { displaylogo: false, responsive: true });
+  window.Plotly.newPlot(div, plots.shares.traces, plots.shares.layout, PLOT_CONFIG);
+  window.Plotly.newPlot(ratios, plots.ratios.traces, plots.ratios.layout, PLOT_CONFIG);
 }
 
 // ---------------------------------------------------------------- tables

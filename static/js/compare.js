@@ -7,6 +7,7 @@
 
 import { plotlyReady } from "./analysis.js";
 import { FORMS, KINDS, exactLabel, rowLabel } from "./opcounts.js";
+import { PLOT_CONFIG } from "./plots.js";
 import { DEG, clear, el, epsilon, fmt, pct } from "./util.js";
 import { boxWords, keptCount } from "./workspace.js";
 
@@ -19,10 +20,14 @@ function poseWords(arm, pose) {
   return `(${pose.map((v, i) => (arm.joints[i]?.type === "P" ? `${fmt(v, 3)} m` : `${fmt(v * DEG, 3)}°`)).join(", ")})`;
 }
 
-// A motion in words: "a quintic motion home → reach in 2 s at speed ×1 (300 samples)".
+// A motion in words: "a quintic motion home → reach in 2 s (300 samples)"; at speed ×3 "in 0.667 s
+// (2 s at speed ×3; 300 samples)", the time its axis spans.
 export function motionWords(arm, m) {
   if (!m) return "";
-  const timing = `in ${fmt(m.duration, 3)} s at speed ×${fmt(m.speed ?? 1, 3)} (${m.samples} samples)`;
+  // the time axis is duration / speed: say that, not "2 s at speed ×3" over a 0.67 s axis
+  const speed = m.speed ?? 1;
+  const timing = speed === 1 ? `in ${fmt(m.duration)} s (${m.samples} samples)`
+    : `in ${fmt(m.duration / speed)} s (${fmt(m.duration)} s at speed ×${fmt(speed)}; ${m.samples} samples)`;
   if (m.type === "sinusoid") {
     return `a sinusoid about ${poseWords(arm, m.centre)}, amplitude ${fmt(m.amplitude, 3)} rad, ${fmt(m.frequency, 3)} Hz, ${timing}`;
   }
@@ -180,7 +185,7 @@ export function renderSharesPlot(root, pinned, live, kinds, labels) {
       + `${live ? ` · solid, right: live — ${plain(labels.live)}` : ""}</span>`, font: { size: 12 } },
     margin: { l: 50, r: 10, t: 44, b: 30 }, showlegend: false,
     xaxis: { gridcolor: line }, yaxis: { title: { text: "share" }, tickformat: ".0%", gridcolor: line, zerolinecolor: line, rangemode: "tozero" },
-  }, { displaylogo: false, responsive: true, modeBarButtonsToRemove: ["select2d", "lasso2d"] });
+  }, PLOT_CONFIG);
 }
 
 function download(div) {

@@ -1,12 +1,50 @@
 // Numbers as the page and the report print them (no imports: the report inlines this module,
-// app/reports/render.py).
+// app/reports/render.py). One format: `digits` significant digits (3 unless the page's precision
+// control says otherwise: setPrecision), trailing zeros dropped, U+2212 for minus, powers of ten
+// written × 10ⁿ outside [10⁻³, 10⁴), shares as percentages (pct). `plain` is the same number as
+// an input field or a file wants it (ASCII minus, e-notation).
 
-export function fmt(value, digits = 4) {
+export const MINUS = "\u2212";
+const SUPERSCRIPT = { "-": "\u207b", 0: "\u2070", 1: "\u00b9", 2: "\u00b2", 3: "\u00b3", 4: "\u2074", 5: "\u2075", 6: "\u2076", 7: "\u2077", 8: "\u2078", 9: "\u2079" };
+const superscript = (n) => String(n).replace(/[-\d]/g, (c) => SUPERSCRIPT[c]);
+
+let precision = 3; // significant digits when a caller names none (the page's precision control)
+
+export function setPrecision(digits) {
+  const d = Math.round(Number(digits));
+  precision = Number.isFinite(d) ? Math.min(8, Math.max(1, d)) : 3;
+  return precision;
+}
+
+export const getPrecision = () => precision;
+
+// "-" → "−" in a number's text (a minus sign, not a hyphen)
+export const minus = (text) => String(text).replace(/^-|(?<=[e(\s])-/g, MINUS);
+
+// A number to read: `digits` significant digits, U+2212 minus, 2.85 × 10⁻⁴ outside [1e-3, 1e4).
+export function fmt(value, digits = precision) {
   if (value === null || value === undefined || Number.isNaN(value)) return "–";
   if (typeof value !== "number") return String(value);
   if (value === 0) return "0";
+  if (!Number.isFinite(value)) return value > 0 ? "∞" : `${MINUS}∞`;
   const abs = Math.abs(value);
-  if (abs >= 1e4 || abs < 1e-3) return value.toExponential(digits - 1);
+  const sign = value < 0 ? MINUS : "";
+  const rounded = Number(abs.toPrecision(digits));
+  if (abs >= 1e4 || abs < 1e-3) {
+    const [mantissa, exponent] = abs.toExponential(digits - 1).split("e");
+    const m = String(Number(mantissa));
+    return `${sign}${m === "1" ? "" : `${m} × `}10${superscript(Number(exponent))}`;
+  }
+  return `${sign}${String(rounded)}`;
+}
+
+// The same number for an input field, a CSV or a file: ASCII minus, e-notation (what Number() reads).
+export function plain(value, digits = precision) {
+  if (value === null || value === undefined || Number.isNaN(value)) return "";
+  if (typeof value !== "number") return String(value);
+  if (value === 0) return "0";
+  const abs = Math.abs(value);
+  if (abs >= 1e4 || abs < 1e-3) return String(Number(value.toExponential(digits - 1)));
   return String(Number(value.toPrecision(digits)));
 }
 
@@ -15,7 +53,8 @@ export function fmt(value, digits = 4) {
 // ε as the saved report prints it too (app/reports/render.py _number, 3 digits): plain
 // decimals from 1e-4 (the slider's least) up, else Python's "%.3g" form (1e-05).
 export function epsilon(value) {
-  if (typeof value !== "number" || !Number.isFinite(value) || value === 0) return fmt(value);
+  if (typeof value !== "number" || Number.isNaN(value)) return fmt(value);
+  if (!Number.isFinite(value) || value === 0) return String(value === 0 ? 0 : value);
   const rounded = roundHalfEven(value, 3);
   // Python's %.3g writes a value rounded up to 1e-4 (from [9.995e-5, 1e-4)) plainly too
   if (Math.abs(rounded) >= 1e-4 && Math.abs(value) < 1e6) return String(rounded);
@@ -35,9 +74,16 @@ function roundHalfEven(value, digits) {
   return Number((Math.trunc(value / 10 ** power) * 10 ** power).toPrecision(digits));
 }
 
-export function pct(value) {
-  if (value === null || value === undefined) return "–";
-  return `${(100 * value).toFixed(value < 0.01 ? 2 : 1)} %`;
+// A share as a percentage, to the same significant digits: 0.1234 → "12.3 %", 0.95 → "95 %",
+// 0.00004 → "0.004 %", below 10⁻³ % as fmt writes powers of ten; no value is a dash.
+export function pct(value, digits = precision) {
+  if (value === null || value === undefined || Number.isNaN(value)) return "–";
+  if (typeof value !== "number") return String(value);
+  const percent = 100 * value;
+  if (percent === 0) return "0 %";
+  const abs = Math.abs(percent);
+  const text = abs < 1e-3 ? fmt(percent, digits) : `${percent < 0 ? MINUS : ""}${String(Number(abs.toPrecision(digits)))}`;
+  return `${text} %`;
 }
 
 // A number that is exactly a float32 (a packed series' value, api.js unpackSeries) as the

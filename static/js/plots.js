@@ -12,8 +12,9 @@ export function theme() {
   const css = getComputedStyle(document.documentElement);
   const fg = css.getPropertyValue("--fg").trim() || "#1d232b";
   const line = css.getPropertyValue("--line").trim() || "#d7dbe0";
-  return { paper_bgcolor: "rgba(0,0,0,0)", plot_bgcolor: "rgba(0,0,0,0)", font: { color: fg },
-    xaxis: { gridcolor: line, zerolinecolor: line }, yaxis: { gridcolor: line, zerolinecolor: line } };
+  // powers of ten as fmt writes them (2 × 10⁻⁴), not plotly's SI prefixes ("200μ"); U+2212 minus
+  const axis = { gridcolor: line, zerolinecolor: line, exponentformat: "power", separatethousands: false };
+  return { paper_bgcolor: "rgba(0,0,0,0)", plot_bgcolor: "rgba(0,0,0,0)", font: { color: fg }, xaxis: { ...axis }, yaxis: { ...axis } };
 }
 
 export function themed(layout) {
@@ -27,7 +28,53 @@ export const inkColour = () => getComputedStyle(document.documentElement).getPro
 // jointTypes: "RRPRRR" (the unit of each F_i: N for prismatic joints, N·m for revolute ones).
 export const unitOf = (jointTypes, joint) => (jointTypes?.[joint - 1] === "P" ? "N" : "N·m");
 
-export const PLOT_CONFIG = { displaylogo: false, responsive: true, modeBarButtonsToRemove: ["select2d", "lasso2d"] };
+// ---------------------------------------------------------------- slide-ready images
+
+// The figure as a slide wants it, whatever the page's theme: white paper, dark ink, the grid
+// light (a dark-mode plot's light text would vanish on a white slide).
+export function slideFigure(gd) {
+  const layout = JSON.parse(JSON.stringify(gd.layout || {}));
+  const ink = "#1d232b";
+  const grid = "#d7dbe0";
+  Object.assign(layout, { paper_bgcolor: "#ffffff", plot_bgcolor: "#ffffff", font: { ...(layout.font || {}), color: ink } });
+  for (const key of Object.keys(layout).filter((k) => /^[xy]axis\d*$/.test(k))) {
+    layout[key] = { ...layout[key], gridcolor: grid, zerolinecolor: grid, linecolor: grid };
+  }
+  const full = gd._fullLayout || {};
+  layout.width = full.width || gd.clientWidth || 700;
+  layout.height = full.height || gd.clientHeight || 400;
+  return { data: gd.data || [], layout };
+}
+
+// A file name from the plot's id ("plot-F2" → "termscope-F2").
+export const imageName = (gd) => `termscope-${String(gd.id || "plot").replace(/^plot-/, "") || "plot"}`;
+
+// Download the plot as "svg" or "png" (twice the pixels on screen, for a projector).
+export async function downloadPlot(gd, format) {
+  const Plotly = window.Plotly;
+  const figure = slideFigure(gd);
+  const url = await Plotly.toImage(figure, { format, width: figure.layout.width, height: figure.layout.height, scale: format === "png" ? 2 : 1 });
+  const a = document.createElement("a");
+  a.href = url;
+  a.download = `${imageName(gd)}.${format}`;
+  document.body.append(a);
+  a.click();
+  a.remove();
+}
+
+// the modebar's two buttons (plotly's own camera button is replaced by them)
+const ICON = (letters) => ({ width: 1000, height: 1000, path: {
+  svg: "M100 150h800v700H100zM180 230v540h640V230zM260 650l140-220 110 150 80-100 150 170z",
+  png: "M100 150h800v700H100zM180 230v540h640V230zM330 330a70 70 0 1 1 0.1 0zM260 690l160-200 120 130 90-90 110 160z",
+}[letters] });
+
+export const PLOT_CONFIG = {
+  displaylogo: false, responsive: true, modeBarButtonsToRemove: ["select2d", "lasso2d", "toImage"],
+  modeBarButtonsToAdd: [
+    { name: "download-svg", title: "download the plot as SVG (for a slide)", icon: ICON("svg"), click: (gd) => downloadPlot(gd, "svg") },
+    { name: "download-png", title: "download the plot as PNG (2× the screen's pixels)", icon: ICON("png"), click: (gd) => downloadPlot(gd, "png") },
+  ],
+};
 
 // Which terms of each F_i the simplified model at ε keeps: the server's criterion (kept_terms:
 // of_peak_F ≥ ε), so a new ε restyles the plots from the report already here, with no request.
@@ -90,7 +137,7 @@ export function forceLayout(force, unit, title) {
     // lines by default, tickmode "sync": 0.0038, 0.043, … with no 0, and 0.087 … 0.93 for an
     // error that is 0 throughout)
     yaxis2: { title: { text: `|F − F̂| (${unit})` }, overlaying: "y", side: "right", showgrid: false, rangemode: "tozero",
-      tickmode: "auto", nticks: 5, tickformat: ".2~g", automargin: true }, // short ticks: clear of the axis title
+      tickmode: "auto", nticks: 5, tickformat: ".2~g", exponentformat: "power", automargin: true }, // short ticks: clear of the axis title
   });
 }
 
@@ -120,6 +167,10 @@ export const SPEED_HINT = "Share of a kind: Σ over joints of its RMS contributi
   "Per-joint RMS values: the API's joints[].rms (docs/significance.md).";
 
 // The sweep's two plots: {shares: {traces, layout}, ratios: {traces, layout}}.
+// The speed axis: log, ticked at the factors that were run (×0.25 … ×4), not plotly's 2 … 9 minor ticks.
+const speedAxis = (speeds) => ({ title: { text: "speed factor (time scaled)" }, type: "log",
+  tickmode: "array", tickvals: speeds, ticktext: speeds.map((s) => `×${s}`), minor: { showgrid: false } });
+
 export function speedPlots(sweep, kinds) {
   // a kind zero at every speed (a drive the arm has not) is not drawn
   const traces = (kinds || []).filter((kind) => sweep.kinds?.[kind.id]?.some((v) => v !== 0)).map((kind) => ({
@@ -128,7 +179,7 @@ export function speedPlots(sweep, kinds) {
   const shares = { traces, layout: themed({
     title: { text: "share of each kind against speed factor (joints weighted by load)", font: { size: 13 } },
     margin: { l: 50, r: 10, t: 30, b: 40 }, height: 280,
-    xaxis: { title: { text: "speed factor" }, type: "log" }, yaxis: { title: { text: "share" }, tickformat: ".0%" },
+    xaxis: speedAxis(sweep.speeds), yaxis: { title: { text: "share" }, tickformat: ".0%" },
   }) };
   const names = { velocity_to_gravity: "velocity / gravity", velocity_to_inertia: "velocity / inertia" };
   const ratioTraces = Object.entries(names).filter(([id]) => sweep.ratios?.[id]).map(([id, name]) => ({
@@ -137,7 +188,7 @@ export function speedPlots(sweep, kinds) {
   const ratios = { traces: ratioTraces, layout: themed({
     title: { text: "centripetal + Coriolis against gravity and against inertia (RMS, summed over joints)", font: { size: 13 } },
     margin: { l: 50, r: 10, t: 30, b: 40 }, height: 240,
-    xaxis: { title: { text: "speed factor" }, type: "log" }, yaxis: { title: { text: "ratio" }, type: "log" },
+    xaxis: speedAxis(sweep.speeds), yaxis: { title: { text: "ratio" }, type: "log" },
   }) };
   return { shares, ratios };
 }

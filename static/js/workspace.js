@@ -7,8 +7,9 @@
 // series, and its CSV is one row per sample.
 
 import { forceTraces, forgetPlots, keptAt, plotlyReady, restSoon, showFigure, watchPlot } from "./analysis.js";
+import { PLOT_CONFIG } from "./plots.js";
 import { DEG, clear, el, epsilon, fmt, pct } from "./util.js";
-import { csvNumber } from "./format.js";
+import { csvNumber, plain } from "./format.js";
 
 export const DEFAULT_WORKSPACE = { samples: 500, seed: 0, velocity: null, acceleration: null, joints: null };
 export const SAMPLE_LIMIT = 5000; // the page's cap on N (the API's is larger; the plots draw every sample)
@@ -107,7 +108,7 @@ export function renderBoxEditor(root, arm, ws, commit) {
     const check = (v) => (v < 0 ? "must be ≥ 0" : stored(joint, v) > MAX_BOUND ? `at most ${fmt(shown(joint, MAX_BOUND), 3)} ${unit}` : "");
     return el("td", {}, numberField({ "data-ws": `${key}-${i + 1}`, min: 0,
       "aria-label": `joint ${i + 1}: |${order === 1 ? "q̇" : "q̈"}| bound (${unit})` },
-    fmt(shown(joint, spec[key][i]), 4), check, (v) => {
+    plain(shown(joint, spec[key][i]), 4), check, (v) => {
       const values = [...spec[key]];
       values[i] = stored(joint, v);
       update({ [key]: values });
@@ -231,7 +232,7 @@ export function renderSamplePlots(root, report, kinds, eps) {
     const { traces, at, exact } = boxTraces(force, report, kinds, eps);
     div.dataset.drawn = JSON.stringify([at.kinds, Boolean(report.threshold === eps)]);
     window.Plotly.newPlot(div, traces, boxLayout(force, boxTitle(force, report, at, exact, eps)),
-      { displaylogo: false, responsive: true, modeBarButtonsToRemove: ["select2d", "lasso2d"] });
+      PLOT_CONFIG);
     watchPlot(div);
   }
 }

@@ -1,5 +1,5 @@
 // static/js/format.js: the numbers the page, its CSV downloads and a saved report print.
-// fmt and pct against values worked out by hand; epsilon against app/reports/render.py's
+// fmt, plain, pct and the precision control against values worked out by hand; epsilon against app/reports/render.py's
 // _number(v, 3), which its docstrings say it must agree with (fixtures/python_side.json);
 // shortestFloat32 against the decimals orjson writes in the list form of the same series.
 
@@ -8,7 +8,7 @@ import { describe, test } from "node:test";
 
 import { page, pythonSide } from "./page.mjs";
 
-const { csvNumber, epsilon, float32Digits, fmt, pct, shortestFloat32 } = await page("format.js");
+const { MINUS, csvNumber, epsilon, float32Digits, fmt, getPrecision, minus, pct, plain, setPrecision, shortestFloat32 } = await page("format.js");
 
 // every float32 series of the fixture: [values the decoder must give, the list form's numbers]
 const float32Series = pythonSide.series
@@ -21,29 +21,70 @@ const float32Series = pythonSide.series
   .filter((s) => s.dtype === "float32");
 
 describe("fmt", () => {
-  test("no value is a dash, text stays text, zero is 0", () => {
+  test("no value is a dash, text stays text, zero is 0, infinities as ∞", () => {
     for (const missing of [null, undefined, NaN]) assert.equal(fmt(missing), "–");
     assert.equal(fmt("n/a"), "n/a");
     assert.equal(fmt(0), "0");
-    assert.equal(fmt(-0), "0"); // not "-0"
+    assert.equal(fmt(-0), "0"); // not "−0"
+    assert.equal(fmt(-Infinity), "−∞");
   });
 
-  test("4 significant digits, trailing zeros dropped", () => {
-    assert.equal(fmt(1234.5678), "1235");
+  test("3 significant digits by default, trailing zeros dropped, U+2212 for minus", () => {
+    assert.equal(fmt(1234.5678), "1230");
     assert.equal(fmt(0.0015), "0.0015");
+    assert.equal(fmt(0.00134), "0.00134");
     assert.equal(fmt(2.5), "2.5");
-    assert.equal(fmt(-3.14159), "-3.142");
+    assert.equal(fmt(-3.14159), "\u22123.14");
+    assert.ok(!fmt(-3.14159).includes("-")); // no hyphen-minus
     assert.equal(fmt(2 / 3, 2), "0.67");
+    assert.equal(fmt(1234.5678, 4), "1235"); // a caller's own digits
   });
 
-  test("exponent form from 1e4 up and below 1e-3, with digits-1 decimals", () => {
-    assert.equal(fmt(12345.6), "1.235e+4");
-    assert.equal(fmt(-12345.6), "-1.235e+4");
-    assert.equal(fmt(0.000999), "9.990e-4");
+  test("powers of ten written × 10ⁿ from 1e4 up and below 1e-3 (not e-notation, not plotly's 200μ)", () => {
+    assert.equal(fmt(12345.6), "1.23 × 10⁴");
+    assert.equal(fmt(-12345.6), "−1.23 × 10⁴");
+    assert.equal(fmt(0.000285), "2.85 × 10⁻⁴");
+    assert.equal(fmt(0.0002), "2 × 10⁻⁴");
+    assert.equal(fmt(1e-5), "10⁻⁵"); // a mantissa of 1 is not written
+    assert.equal(fmt(2.5e-12), "2.5 × 10⁻¹²");
     assert.equal(fmt(1e-3), "0.001"); // the boundary itself is plain
-    // just under 1e4 rounds up to 10000 but stays plain (the test is on the unrounded value)
-    assert.equal(fmt(9999.9), "10000");
+    assert.equal(fmt(9999.9), "10000"); // the test is on the unrounded value
   });
+});
+
+describe("the precision control", () => {
+  test("setPrecision sets the digits of every fmt and pct that names none, within 1 … 8", () => {
+    try {
+      assert.equal(setPrecision(5), 5);
+      assert.equal(getPrecision(), 5);
+      assert.equal(fmt(Math.PI), "3.1416");
+      assert.equal(pct(0.123456), "12.346 %");
+      assert.equal(fmt(Math.PI, 2), "3.1"); // a caller's own digits win
+      assert.equal(setPrecision(99), 8);
+      assert.equal(setPrecision(0), 1);
+      assert.equal(setPrecision("x"), 3); // not a number: the default
+    } finally {
+      setPrecision(3);
+    }
+    assert.equal(fmt(Math.PI), "3.14");
+  });
+});
+
+test("plain: the same digits as an input field or a file reads them (ASCII minus, e-notation)", () => {
+  assert.equal(plain(-3.14159), "-3.14");
+  assert.equal(plain(0.000285), "0.000285");
+  assert.equal(plain(12345.6), "12300");
+  assert.equal(plain(-2.5e-7), "-2.5e-7");
+  assert.equal(Number(plain(-2.5e-7)), -2.5e-7);
+  assert.equal(plain(1234.5678, 5), "1234.6");
+  assert.equal(plain(null), "");
+  assert.equal(plain(0), "0");
+});
+
+test("minus: a hyphen as a sign becomes U+2212; a hyphen in a word stays", () => {
+  assert.equal(MINUS, "\u2212");
+  assert.equal(minus("-3 and 1e-4"), "−3 and 1e−4");
+  assert.equal(minus("well-known (-2)"), "well-known (−2)");
 });
 
 describe("epsilon", () => {
@@ -82,12 +123,15 @@ describe("epsilon", () => {
   });
 });
 
-test("pct: one decimal from 1 % up, two below; no value is a dash", () => {
+test("pct: a share as a percentage to 3 significant digits, U+2212 minus; no value is a dash", () => {
   assert.equal(pct(0.1234), "12.3 %");
-  assert.equal(pct(1), "100.0 %");
-  assert.equal(pct(0.005), "0.50 %");
-  assert.equal(pct(0.00004), "0.00 %");
-  assert.equal(pct(0), "0.00 %");
+  assert.equal(pct(1), "100 %");
+  assert.equal(pct(0.95), "95 %"); // the paper's "about 95 percent", not "95.0 %"
+  assert.equal(pct(0.005), "0.5 %");
+  assert.equal(pct(0.00004), "0.004 %");
+  assert.equal(pct(3.37e-9), "3.37 × 10⁻⁷ %");
+  assert.equal(pct(-0.0123), "−1.23 %");
+  assert.equal(pct(0), "0 %");
   assert.equal(pct(null), "–");
   assert.equal(pct(undefined), "–");
 });

@@ -82,10 +82,10 @@ describe("titles, units and the served F̂", () => {
   test("the title: ε, terms kept, the measured error at the report's ε, else the bound", () => {
     const report = { threshold: 0.02, simplified: { accuracy: { motion: { F2: { max: 0.0123 } } } } };
     const at = keptAt(FORCE, 0.02);
-    assert.equal(forceTitle(FORCE, at, true, 0.02, report), "F2 vs F̂ at ε = 0.02: 2 of 4 terms kept, max error 1.2 %");
+    assert.equal(forceTitle(FORCE, at, true, 0.02, report), "F2 vs F̂ at ε = 0.02: 2 of 4 terms kept, max error 1.23 %");
     const other = keptAt(FORCE, 1 / 64);
     assert.equal(forceTitle(FORCE, other, false, 1 / 64, report),
-      "F2 vs F̂ at ε = 0.0156: 3 of 4 terms kept, error ≤ 0.78 % (no F̂: a kind partly kept)");
+      "F2 vs F̂ at ε = 0.0156: 3 of 4 terms kept, error ≤ 0.781 % (no F̂: a kind partly kept)");
   });
 
   test("servedHat: the server's F̂ of the joint only at the report's own ε; the joint's unit", () => {

@@ -18,8 +18,11 @@ import { PLOT_CONFIG, themed } from "../plots.js";
 import { loadPlotly } from "../plotly.js";
 import { normaliseArm } from "../editor.js";
 import * as P from "../paper.js";
+import { mountPresentation } from "../present.js";
+import { claimsExport } from "../claims.js";
+import { whatIfBar } from "../whatif.js";
 import { $, DEG, clear, el, fmt, markStale, staleReason } from "../util.js";
-import { zerosFromApi } from "../zeromap.js";
+import { distinctNames, zerosFromApi } from "../zeromap.js";
 
 export const tab = "paper";
 
@@ -33,7 +36,7 @@ const results = new Map();     // step → the data drawn
 let zerosAnswer = null;        // {arm, mode, zeros} of the last /api/zeros answer (steps 1, 2)
 let lockDraft = {};            // the lock bar's ticks before "apply": {joint: degrees}
 
-const depends = (step) => (step >= 5 ? ["arm", "mode", "motion"] : ["arm", "mode"]);
+const depends = (step) => (step === 5 || step === 6 ? ["arm", "mode", "motion"] : ["arm", "mode"]);
 
 export function mount(s) {
   store = s;
@@ -52,6 +55,14 @@ export function mount(s) {
   store.subscribe(["paperFocus", "zeros", "tab"], drawFocus);
   store.subscribe(["vocabulary", "paperFocus"], () => redraw());
   store.subscribe(["threshold"], () => draw(5)); // the one step that shows ε (a slider step redraws no other)
+  // step 7: another function picked (its own select, or the Equations tab's button) is fetched
+  store.subscribe(["workedFunction"], () => { requests.get(7).abort(); shown.delete(7); update(); });
+  mountPresentation(store, { go });
+  $("#work-it")?.addEventListener("click", () => {
+    const fn = store.state.selected;
+    if (fn) store.set({ workedFunction: fn, tab: "paper", paperStep: 7 });
+  });
+  store.subscribe(["selected"], () => { const b = $("#work-it"); if (b) b.disabled = !store.state.selected; });
   drawIntro();
   drawLockBar();
   showStep();
@@ -77,7 +88,8 @@ function build() {
     el("ol", {}, P.STEPS.map((s) => el("li", {}, el("button", { class: "step-pill", "data-goto": String(s.id), title: `${s.section} ${s.title}`,
       onclick: () => store.set({ paperStep: s.id }) }, el("b", {}, String(s.id)), ` ${s.section} ${s.short}`)))),
     el("button", { id: "paper-next", onclick: () => go(1) }, "next →"));
-  root.replaceChildren(el("p", { id: "paper-intro", class: "paper-intro" }), el("div", { id: "paper-lock", class: "lock-bar" }), nav, ...steps);
+  root.replaceChildren(el("p", { id: "paper-intro", class: "paper-intro" }), el("div", { id: "paper-lock", class: "lock-bar" }), nav, ...steps,
+    el("div", { class: "row wrap paper-export" }, claimsExport()));
 }
 
 function go(by) {
@@ -317,6 +329,10 @@ async function compute(step, arm, mode, signal) {
       const sweep = await post("/api/significance/speeds", { arm, motion: spec, speeds: SLOW_FAST }, { signal });
       return { arm, sweep, motionWords: motionWords(spec) };
     }
+    case 7: {
+      const name = workedName(arm);
+      return { arm, mode, name, worked: await post("/api/worked", { arm, mode, function: name }, { signal }) };
+    }
     case 6: {
       const spec = motionSpec(motion);
       const box = $("#paper-result-6");
@@ -328,6 +344,15 @@ async function compute(step, arm, mode, signal) {
     default:
       return null;
   }
+}
+
+// The function step 7 works out: the one asked for (its select, the Equations tab), if this arm
+// has it, else D12 (Eq. 2 with a vanishing term on most arms), D11 for one joint.
+function workedName(arm) {
+  const names = distinctNames(arm.joints.length);
+  const asked = store.state.workedFunction;
+  if (asked && names.includes(asked)) return asked;
+  return names.includes("D12") ? "D12" : "D11";
 }
 
 function motionWords(m) {
@@ -346,7 +371,10 @@ function draw(step) {
   const { vocabulary, paperFocus, threshold } = store.state;
   const stanford = (data.base || data.arm).joints.map((j) => j.type).join("") === P.PAPER.armTypes;
   clear(box);
-  if (step === 1) P.renderCounts(box, data);
+  if (step === 7) {
+    P.renderWorked(box, { ...data, chosen: data.name, names: distinctNames(data.arm.joints.length), vocabulary,
+      onPick: (fn) => store.set({ workedFunction: fn }) });
+  } else if (step === 1) P.renderCounts(box, data);
   else if (step === 2) P.renderZeros(box, { ...data, stanford, vocabulary, focus: paperFocus, onFocus: setFocus });
   else if (step === 3) P.renderWrist(box, { ...data, stanford, onLock: (joints) => applyLock(joints), onUnlock: unlock });
   else if (step === 4) P.renderD11(box, { ...data, stanford });
@@ -360,6 +388,11 @@ function draw(step) {
       Plotly.newPlot(plot, traces, themed(layout), PLOT_CONFIG);
     }).catch(() => {});
   }
+  const whatIf = whatIfBar(step, store, { onRun: () => {  // step 5: the motion at that speed, analysed
+    store.set({ tab: "analysis" });
+    setTimeout(() => $("#run-significance")?.click(), 0);
+  } });
+  if (whatIf) box.append(whatIf);
   box.dataset.arm = data.arm.name;
   box.dataset.done = "1";
   markStale(box, staleFor(step));
