@@ -306,6 +306,10 @@ class SimplifiedForces:
     monomials_exact: int
     monomials_kept: int
     threshold: float
+    program: Any = None
+    """The program :func:`simplify_forces` chose the basis by (Horner in the fixed orders,
+    ``build_program(search=0)``), kept so that a sweep of models can count each without
+    factoring it again; None where the polynomials were changed after."""
 
 
 def _basis_inputs(model: DerivedModel, basis: Basis, samples: Samples) -> np.ndarray:
@@ -363,10 +367,12 @@ def simplify_forces(model: DerivedModel, samples: Samples, threshold: float,
     for basis in bases(model):
         candidate = _drop_subterms(model, [basis.convert(f) for f in forces], samples,
                                    threshold, basis)
-        ops = build_program(model, candidate.polynomials, names, basis=basis, search=0,
-                            quick=quick).ops
+        program = build_program(model, candidate.polynomials, names, basis=basis, search=0,
+                                quick=quick)
+        ops = program.ops
         if best is None or ops.mul + ops.add < best[0]:
-            best = (ops.mul + ops.add, candidate)
+            best = (ops.mul + ops.add, dataclasses.replace(
+                candidate, program=None if quick else program))
     return best[1]
 
 

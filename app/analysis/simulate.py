@@ -118,15 +118,15 @@ def _compile(inputs: list[se.Symbol], outputs: list[se.Basic]):
 
 class PolynomialForces:
     """Simplified F̂_1..F̂_n (polynomials in a basis, q̇, q̈, sign(q̇)) at one state, compiled
-    once; the basis variables (sin/cos of sums of joint angles, lengths) from q by one
-    matrix product."""
+    once, when first called (a sweep never calls it: :class:`StackedForces` compiles its
+    models together); the basis variables (sin/cos of sums of joint angles, lengths) from q
+    by one matrix product."""
 
     def __init__(self, model: DerivedModel, simplified: SimplifiedForces) -> None:
         n = self.n = model.n
         basis = simplified.basis
         qd, qdd = rate_symbols(n)
-        self._function = _compile(basis.symbols + qd + qdd + sign_symbols(n),
-                                  list(simplified.polynomials))
+        self._function: Any = None
         variables = basis.variables
         self._sums = np.zeros((len(variables), n))
         for row, variable in enumerate(variables):
@@ -142,6 +142,8 @@ class PolynomialForces:
         self.polynomials = list(simplified.polynomials)
 
     def __call__(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        if self._function is None:
+            self._function = _compile(self.symbols, self.polynomials)
         m, n, row = self._m, self.n, self._inputs[0]
         arguments = self._sums @ q + self._offsets
         row[self._sin] = np.sin(arguments[self._sin])
@@ -223,12 +225,24 @@ def exact_controller(model: DerivedModel, *, counts: bool = True) -> ControllerM
     return ControllerModel("exact", None, ops, details)
 
 
+SWEEP_SEARCH = 0
+"""Random Horner orders a sweep's models are counted with (``build_program``'s ``search``):
+none, only codegen's fixed orders, whose program ``simplify_forces`` has already built to
+choose the basis. `termscope codegen --threshold` also tries 8–40 random orders: 0–4 % fewer
+operations on the library arms, and ~3/5 of a 10-model sweep's time on the iiwa 7
+(docs/simulation.md, "Speed")."""
+
+
 def _reduced_controller(model: DerivedModel, reduced: SimplifiedForces, kind: str,
-                        details: dict[str, Any], counts: bool) -> ControllerModel:
+                        details: dict[str, Any], counts: bool, search: int | None = None
+                        ) -> ControllerModel:
+    """``search``: random Horner orders for the counts (None: codegen's default; 0: the
+    fixed orders only, :data:`SWEEP_SEARCH`)."""
     ops = {}
     if counts:
-        program = build_program(model, reduced.polynomials, _names(model.n),
-                                basis=reduced.basis)
+        program = reduced.program if search == 0 and reduced.program is not None else (
+            build_program(model, reduced.polynomials, _names(model.n), basis=reduced.basis,
+                          search=search))
         ops = _ops(program)
     details = {**details, "form": "lagrange", "monomials": {
         "kept": reduced.monomials_kept, "of": reduced.monomials_exact}}
@@ -276,11 +290,12 @@ def keep_inertia_simplified(model: DerivedModel, samples: Samples, threshold: fl
 
 
 def threshold_controller(model: DerivedModel, samples: Samples, threshold: float, *,
-                         counts: bool = True, keep_inertia: KeepInertia | None = None
-                         ) -> ControllerModel:
+                         counts: bool = True, keep_inertia: KeepInertia | None = None,
+                         search: int | None = None) -> ControllerModel:
     """The model simplified at ε = ``threshold`` on ``samples`` (terms, then sub-terms, of
     share ≥ ε: what `termscope codegen --threshold` generates); with ``keep_inertia`` its
-    inertia terms kept whole (:func:`keep_inertia_simplified`)."""
+    inertia terms kept whole (:func:`keep_inertia_simplified`); ``search``: the counts'
+    random Horner orders (:func:`_reduced_controller`)."""
     if not (isinstance(threshold, float | int) and math.isfinite(threshold)
             and 0 <= threshold < 1):
         raise SimulationError(("threshold",), "give a threshold in [0, 1), e.g. 0.01")
@@ -293,7 +308,7 @@ def threshold_controller(model: DerivedModel, samples: Samples, threshold: float
         return _dense(model, "threshold", details, counts)
     reduced = (simplify_at_threshold(model, samples, threshold) if keep_inertia is None
                else keep_inertia_simplified(model, samples, threshold, keep_inertia))
-    return _reduced_controller(model, reduced, "threshold", details, counts)
+    return _reduced_controller(model, reduced, "threshold", details, counts, search)
 
 
 def error_controller(model: DerivedModel, samples: Samples, target: float,
@@ -718,6 +733,24 @@ class _ManyForces:
             out[k] = forces(q[k], qd[k], qdd[k])
         return out
 
+    def diagonal_inertia(self, plant: StateDynamics, q0: np.ndarray) -> np.ndarray:
+        """m̂_i of every model at ``q0`` (K, n), as :func:`_diagonal_inertia` computes it
+        for one, by n + 1 calls of the stacked routine: the models are compiled once, together,
+        not each alone as well."""
+        n = len(q0)
+        states = np.repeat(np.asarray(q0, float)[None], self.count, axis=0)
+        zero = np.zeros_like(states)
+        terms = plant.terms_many(states, zero)
+        rest = self(states, zero, zero, terms)
+        inertia = np.empty_like(states)
+        for i in range(n):
+            unit = zero.copy()
+            unit[:, i] = 1.0
+            inertia[:, i] = self(states, zero, unit, terms)[:, i] - rest[:, i]
+        if self.shared:  # the plant's own M_ii, exactly
+            inertia[self.shared] = np.diagonal(terms[0][self.shared], axis1=1, axis2=2)
+        return inertia
+
 
 def simulate_many(model: DerivedModel, desired: Trajectory, step: float, steps: int,
                   controllers: Sequence[ControllerModel], *, law: Law = "computed-torque",
@@ -734,8 +767,8 @@ def simulate_many(model: DerivedModel, desired: Trajectory, step: float, steps: 
     limits = check_limits(model.n, None if limits is None else limits)
     count = len(controllers)
     q0, v0 = desired.q[0], desired.qd[0]
-    inertia = np.array([_diagonal_inertia(plant, c, q0) for c in controllers])
     forces = _ManyForces(controllers)
+    inertia = forces.diagonal_inertia(plant, q0)
     qd_, vd_, ad_ = desired.q, desired.qd, desired.qdd
     kp, kd = omega**2, 2 * zeta * omega
     kp_i, kd_i = kp * inertia, kd * inertia
@@ -839,7 +872,8 @@ def tradeoff(arm: Arm, motion: Any, thresholds: Sequence[float], *,
     """Tracking error against the controller model's operations: the exact model (its
     cheaper generated form), then the model simplified at each ε of ``thresholds`` along
     the motion, each tracking ``motion`` on the exact plant with the arm's torque limits.
-    One row per model: ε (None: exact), mul, add, trig, max and RMS tracking error (the
+    One row per model: ε (None: exact), mul, add, trig (a simplified model's from codegen's
+    fixed Horner orders, :data:`SWEEP_SEARCH`), max and RMS tracking error (the
     largest over the joints; inf: diverged), clipped stages, joints without feedback at the
     start (:func:`feedback_warnings`). ``keep_inertia`` keeps the simplified models' inertia
     terms whole; ``model``: the arm's numeric model when at hand; ``progress(fraction,
@@ -856,7 +890,8 @@ def tradeoff(arm: Arm, motion: Any, thresholds: Sequence[float], *,
     models = [exact_controller(model)]
     for k, eps in enumerate(thresholds):
         report(0.5 * (k + 1) / (len(thresholds) + 1), f"the model simplified at {eps:g}")
-        models.append(threshold_controller(model, samples, eps, keep_inertia=keep_inertia))
+        models.append(threshold_controller(model, samples, eps, keep_inertia=keep_inertia,
+                                           search=SWEEP_SEARCH))
     report(0.5, f"simulating {len(models)} models in lockstep")
     runs = simulate_many(model, desired, taken, steps, models, law=law, omega=omega,
                          zeta=zeta, limits=limits, plant=plant,

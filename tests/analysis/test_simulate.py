@@ -210,6 +210,28 @@ def test_tradeoff_rows_on_the_stanford_arm() -> None:
     assert rows[1]["mul"] + rows[1]["add"] >= rows[2]["mul"] + rows[2]["add"]
 
 
+def test_a_sweep_counts_with_the_fixed_orders_and_compiles_its_models_once() -> None:
+    """The sweep's rows count each model as codegen's fixed Horner orders do (the program
+    simplify_forces chose the basis by; never fewer operations than codegen's full search),
+    and its simplified models are compiled only together (StackedForces), not each alone."""
+    from app.analysis.codegen import build_program
+    from app.analysis.simplify import simplify_at_threshold
+
+    arm = load_arm("stanford")
+    motion = {"type": "quintic", "from": "home", "to": "reach", "duration": 0.2}
+    model = derive(arm, "numeric")
+    samples = sample_motion(arm, motion)
+    simulations: list = []
+    rows = tradeoff(arm, motion, [0.001], model=model, simulations=simulations)
+    names = [f"F{i}" for i in range(1, 7)]
+    reduced = simplify_at_threshold(model, samples, 0.001)
+    fixed = build_program(model, reduced.polynomials, names, basis=reduced.basis, search=0)
+    full = build_program(model, reduced.polynomials, names, basis=reduced.basis)
+    assert (rows[1]["mul"], rows[1]["add"]) == (fixed.ops.mul, fixed.ops.add)
+    assert full.ops.mul + full.ops.add < rows[1]["mul"] + rows[1]["add"]  # 219 < 224 here
+    assert all(sim.controller.forces._function is None for sim in simulations[1:])
+
+
 # --------------------------------------------------------------------------- the CLI
 
 
