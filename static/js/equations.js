@@ -15,6 +15,14 @@ const MATHML_NS = "http://www.w3.org/1998/Math/MathML";
 const SUB = "₀₁₂₃₄₅₆₇₈₉";
 const sub = (digits) => String(digits).replace(/\d/g, (d) => SUB[d]);
 
+// A function's name in LaTeX, as the screen writes it (D₁₂ → D_{12}).
+export const lhsLatex = (fn) => (/^D\d+$/.test(fn) ? `D_{${fn.slice(1)}}` : `\\mathrm{${fn}}`);
+
+// The copied equation, with its left-hand side: "D_{12} = …" ("\\approx" for a simplified one).
+export function equationLatex(fn, latex, relation = "=") {
+  return latex ? `${lhsLatex(fn)} ${relation} ${latex}` : "";
+}
+
 // latex: the source, or a function answering it when clicked (the form on screen).
 function latexButton(latex, label = "copy LaTeX") {
   const source = typeof latex === "function" ? latex : () => latex;
@@ -52,16 +60,16 @@ export function symbolMeaning(name, arm) {
   }
   if ((m = /^m(\d+)$/.exec(name))) return { shown: `m${sub(m[1])}`, unit: "kg", meaning: `mass of link ${m[1]}` };
   if ((m = /^m([xyz])(\d+)$/.exec(name))) {
-    return { shown: `m${m[1]}${sub(m[2])}`, unit: "kg·m", meaning: `first moment of link ${m[2]}: mass × centre of mass ${AXIS[m[1]]} (m ${m[1]}̄) in frame ${m[2]}` };
+    return { shown: `m${m[1]}\u0304${sub(m[2])}`, unit: "kg·m", meaning: `first moment of link ${m[2]}: mass × centre of mass ${AXIS[m[1]]} (m ${m[1]}̄) in frame ${m[2]}` };
   }
   if ((m = /^J(xx|yy|zz)(\d+)$/.exec(name))) {
     const [p] = m[1];
     const rest = { x: "(−Ixx+Iyy+Izz)/2 + m x̄²", y: "(Ixx−Iyy+Izz)/2 + m ȳ²", z: "(Ixx+Iyy−Izz)/2 + m z̄²" }[p];
-    return { shown: `J${m[1]}${sub(m[2])}`, unit: "kg·m²", meaning: `second moment ∫${p}² dm of link ${m[2]} about frame ${m[2]}'s origin = ${rest}` };
+    return { shown: `J${m[2]},${m[1]}`, base: "J", index: `${m[2]},${m[1]}`, unit: "kg·m²", meaning: `second moment ∫${p}² dm of link ${m[2]} about frame ${m[2]}'s origin = ${rest}` };
   }
   if ((m = /^J(xy|xz|yz)(\d+)$/.exec(name))) {
     const [p, q] = m[1];
-    return { shown: `J${m[1]}${sub(m[2])}`, unit: "kg·m²", meaning: `product moment ∫${p}${q} dm of link ${m[2]} = −I${p}${q} + m ${p}̄ ${q}̄` };
+    return { shown: `J${m[2]},${m[1]}`, base: "J", index: `${m[2]},${m[1]}`, unit: "kg·m²", meaning: `product moment ∫${p}${q} dm of link ${m[2]} = −I${p}${q} + m ${p}̄ ${q}̄` };
   }
   if ((m = /^g([xyz])$/.exec(name))) return { shown: `g${m[1]}`, unit: "m/s²", meaning: `gravity, ${m[1]} component (base frame)` };
   return { shown: name, unit: "", meaning: "" };
@@ -81,8 +89,8 @@ function symbolKey(names, arm, parameters) {
   const rows = names.map((name) => {
     const s = symbolMeaning(name, arm);
     const value = parameters?.[name]?.value;
-    return el("tr", { "data-symbol": name }, el("td", { class: "sym" }, s.shown), el("td", {}, s.meaning || parameters?.[name]?.definition || ""),
-      el("td", {}, s.unit), el("td", { class: "num" }, value === undefined ? "" : fmt(value, 4)));
+    return el("tr", { "data-symbol": name }, el("td", { class: "sym" }, s.base ? [s.base, el("sub", {}, s.index)] : s.shown), el("td", {}, s.meaning || parameters?.[name]?.definition || ""),
+      el("td", {}, s.unit), el("td", { class: "num" }, value === undefined ? "" : fmt(value)));
   });
   return el("details", { class: "symbol-key", id: "symbol-key", open: true },
     el("summary", {}, `Key: the ${names.length} symbols above`),
@@ -97,15 +105,46 @@ function symbolName(node) {
   return null;
 }
 
+// The symbol as the copied LaTeX writes it (printing.latex_name): sympy's MathML sets Jxx5 as
+// Jxx with subscript 5 and mx4 as mx with 4; the LaTeX, the symbol key and the identification
+// panel write J_{5,xx} and m x̄_4.
+function written(node, name, s) {
+  if (node.localName !== "msub" || node.children.length !== 2) return;
+  const [base, index] = node.children;
+  if (s.base) {
+    base.textContent = s.base;
+    const row = document.createElementNS(MATHML_NS, "mrow");
+    const [joint, axes] = s.index.split(",");
+    const mn = document.createElementNS(MATHML_NS, "mn");
+    mn.textContent = joint;
+    const comma = document.createElementNS(MATHML_NS, "mo");
+    comma.textContent = ",";
+    comma.setAttribute("separator", "true");
+    const mi = document.createElementNS(MATHML_NS, "mi");
+    mi.textContent = axes;
+    row.append(mn, comma, mi);
+    index.replaceWith(row);
+  } else if (/^m[xyz]\d+$/.test(name)) {
+    base.textContent = `m${name[1]}\u0304`;
+  }
+}
+
 // Hover and keyboard-free: every symbol in the typeset equation carries its meaning as a title
 // (and data-symbol for the tooltip below).
 function annotate(math, arm) {
+  // numbers to the page's precision (the copied LaTeX keeps every digit), minus as U+2212
+  for (const node of math.querySelectorAll("mn")) {
+    const text = node.textContent.trim();
+    if (/^\d*\.\d+(e[-+]?\d+)?$/i.test(text)) node.textContent = fmt(Number(text));
+  }
+  for (const node of math.querySelectorAll("mo")) if (node.textContent.trim() === "-") node.textContent = "\u2212";
   for (const node of math.querySelectorAll("msub, mi")) {
     if (node.localName === "mi" && node.parentElement?.localName === "msub") continue;
     const name = symbolName(node);
     if (!name || /^\d/.test(name)) continue;
     const s = symbolMeaning(name, arm);
     if (!s.meaning) continue;
+    written(node, name, s);
     node.setAttribute("data-symbol", name);
     node.setAttribute("title", `${s.shown}: ${s.meaning}${s.unit && s.unit !== "–" ? ` (${s.unit})` : ""}`);
   }
@@ -231,7 +270,7 @@ export function renderEquation(root, fn, exact, simplified, simplifyError, class
 function exactBlock(fn, exact, classLabel, arm, mode) {
   const block = el("section", { class: "equation", id: "equation-exact", "data-function": fn });
   block.append(el("h4", {}, `${fn} exact${mode ? ` (${mode === "symbolic" ? "nonzero parameters as symbols" : "this arm's numbers"})` : ""}`, " ",
-    latexButton(exact ? () => (form === "collected" && exact.collected && !exact.zero && mode !== "numeric" ? exact.collected.latex : exact.latex) : null)));
+    latexButton(exact ? () => equationLatex(fn, form === "collected" && exact.collected && !exact.zero && mode !== "numeric" ? exact.collected.latex : exact.latex) : null)));
   if (exact) {
     if (exact.zero) block.append(el("p", { class: "zero-note" }, `${fn} ≡ 0 (${classLabel(exact.class)}): ${exact.reason || ""}`));
     // numeric mode: the parameters are numbers, nothing to collect on (one term per monomial)
@@ -271,9 +310,9 @@ function simplifiedBlocks(root, fn, exact, simplified, simplifyError, arm, param
         `(target ${pct(target)}; 1 − max|exact − simplified| / max|exact| along the motion), `,
         `worst pointwise relative error ${fmt(acc.worst_pointwise_relative_error, 3)}.`),
       el("div", { class: "side-by-side" },
-        el("div", { class: "col" }, el("h5", {}, "exact ", latexButton(simplified.latex?.exact)),
+        el("div", { class: "col" }, el("h5", {}, "exact ", latexButton(equationLatex(fn, simplified.latex?.exact))),
           typeset(fn, simplified.mathml?.exact, simplified.exact, arm, { id: "math-numeric" })),
-        el("div", { class: "col" }, el("h5", {}, "simplified ", latexButton(simplified.latex?.simplified)),
+        el("div", { class: "col" }, el("h5", {}, "simplified ", latexButton(equationLatex(fn, simplified.latex?.simplified, "\\approx"))),
           typeset(fn, simplified.mathml?.simplified, simplified.simplified, arm, { id: "math-simplified" }))),
       opsTable([{ label: "exact", form: "code", ops: simplified.ops?.exact }, { label: "simplified", form: "code", ops: simplified.ops?.simplified }],
         { id: "ops-simplified-function" }));
