@@ -5,7 +5,7 @@ import { motionOfType, poseNames } from "./motion.js";
 import { FORMS, costlierThanExact, exactSimplifiedRows, opsExplainer, opsTable } from "./opcounts.js";
 import { PLOT_CONFIG, SPEED_HINT, forcePlot, plotCsv, speedPlots } from "./plots.js";
 import { DEG, clear, el, epsilon, fmt, pct } from "./util.js";
-import { plain } from "./format.js";
+import { plain, termLabel } from "./format.js";
 
 // the plots' traces, titles and layouts are plots.js's, shared with the saved report
 export { forceTraces, keptAt, plotCsv } from "./plots.js";
@@ -358,7 +358,7 @@ export function renderRanking(root, report, kinds, limit = 25, { along = "along 
       `not in this arm: ${missing.map((k) => k.label).join(", ")}`));
   }
   const rows = (report.ranking || []).slice(0, limit).map((r, index) => el("tr", {},
-    el("td", {}, String(index + 1)), el("td", {}, `F${r.joint}`), el("td", {}, r.label),
+    el("td", {}, String(index + 1)), el("td", {}, `F${r.joint}`), el("td", { "data-label": r.label }, termLabel(r.label)),
     el("td", {}, el("i", { class: "swatch", style: `background:${kindOf(kinds, r.kind).colour}` }), ` ${kindOf(kinds, r.kind).label}`),
     el("td", { class: "num" }, pct(r.share))));
   const table = el("table", { class: "data", id: "ranking" },
@@ -433,10 +433,12 @@ export function renderOps(root, result, report = null) {
   el("p", { class: "hint" }, `derived in ${fmt(result.seconds, 3)} s on the server (${result.mode} parameters).`));
 }
 
+// The slider's grid: 25 steps a decade from 10⁻⁴ (0) to 1 (100), so the round values a lecture
+// names are on it: 0.001 at 25, 0.01 at 50 (the default), 0.1 at 75.
 export function thresholdFromSlider(v) {
-  return 10 ** (-4 + (3.7 * Number(v)) / 100);
+  return Number((10 ** (-4 + Number(v) / 25)).toPrecision(12));
 }
 
 export function sliderFromThreshold(eps) {
-  return Math.round(((Math.log10(eps) + 4) * 100) / 3.7);
+  return Math.round((Math.log10(eps) + 4) * 25);
 }

@@ -7,6 +7,7 @@
 
 import { plotlyReady } from "./analysis.js";
 import { FORMS, KINDS, exactLabel, rowLabel } from "./opcounts.js";
+import { termLabel } from "./format.js";
 import { PLOT_CONFIG } from "./plots.js";
 import { DEG, clear, el, epsilon, fmt, pct } from "./util.js";
 import { boxWords, keptCount } from "./workspace.js";
@@ -64,7 +65,7 @@ export function summarise(report, eps, kinds) {
   const simplified = report.simplified || null;
   const units = Object.fromEntries((report.forces || []).map((f) => [f.joint, f.unit]));
   return {
-    shares, kept, total, servedAt: report.threshold,
+    shares, kept, total, servedAt: report.threshold, absent: report.absent_kinds || [],
     ops: simplified?.ops || null, worst: simplified?.error ? { value: simplified.error.worst, joint: simplified.error.joint } : null,
     ranking: (report.ranking || []).slice(0, TOP).map((r, i) => ({ ...r, rank: i + 1, unit: units[r.joint] || "" })),
     all: report.ranking || [],
@@ -91,10 +92,15 @@ function cell(text, diff, value, attrs = {}) {
 }
 
 function sharesTable(id, me, other, kinds) {
+  // a kind neither arm has (a drive no arm file gives) is named under the table, as the ranking does, not listed at 0 %
+  const absent = (k) => (me.absent || []).includes(k.id) && (!other || (other.absent || []).includes(k.id));
+  const missing = (kinds || []).filter(absent);
   return el("table", { class: "data compare-shares", id: `${id}-shares` },
     el("caption", { title: "Σ_i RMS of the kind at joint i / Σ_i Σ_kinds RMS" }, "kind shares (joints weighted by load)"),
     el("thead", {}, el("tr", {}, el("th", { scope: "col" }, "kind"), el("th", { scope: "col", class: "num" }, "share"))),
-    el("tbody", {}, (kinds || []).map((k) => el("tr", { "data-kind": k.id },
+    missing.length ? el("tfoot", {}, el("tr", {}, el("td", { colspan: 2, class: "hint", "data-absent": missing.map((k) => k.id).join(" ") },
+      `not in this arm: ${missing.map((k) => k.label).join(", ")}`))) : null,
+    el("tbody", {}, (kinds || []).filter((k) => !absent(k)).map((k) => el("tr", { "data-kind": k.id },
       el("th", { scope: "row", title: k.formula || "" }, el("i", { class: "swatch", style: `background:${k.colour}` }), ` ${k.label}`),
       cell(pct(me.shares[k.id]), other ? delta(me.shares[k.id], other.shares[k.id], "pp") : null, me.shares[k.id])))));
 }
@@ -125,7 +131,7 @@ function rankingTable(id, me, other, kinds) {
     const where = !other ? "" : there === undefined ? "absent" : there === r.rank ? "same" : `#${there}`;
     const kind = kindOf(kinds, r.kind);
     return el("tr", { "data-term": termKey(r) },
-      el("td", { class: "num" }, String(r.rank)), el("td", { class: "term" }, `F${r.joint}: ${r.label}`),
+      el("td", { class: "num" }, String(r.rank)), el("td", { class: "term", "data-label": r.label }, `F${r.joint}: ${termLabel(r.label)}`),
       el("td", { class: "kind" }, el("i", { class: "swatch", style: `background:${kind.colour}` }), ` ${kind.label}`),
       el("td", { class: "num", "data-value": r.share, title: `peak |term| ${fmt(r.peak, 4)} ${r.unit}` }, pct(r.share)),
       other ? el("td", { class: `where${moved ? " differs" : ""}`, title: there === undefined ? "not ranked in the other result" : "its rank in the other result" }, where) : null);

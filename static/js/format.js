@@ -122,3 +122,20 @@ export function float32Digits(value) {
   if (typeof value !== "number" || value === 0 || !Number.isFinite(value) || Math.fround(value) !== value) return value;
   return Number(value.toPrecision(9));
 }
+
+// A term's label as the analysis writes it ("D122 qd2^2", "Ja2 qdd2", "Fc2 sign(qd2)") in the
+// Glossary's symbols, for the screen: "D₁₂₂ q̇₂²", "Jₐ,₂ q̈₂", "f₂ sign(q̇₂)". The API's label
+// stays the key (CSV, comparisons).
+const SUB_DIGITS = "₀₁₂₃₄₅₆₇₈₉";
+const subscript = (digits) => digits.replace(/\d/g, (d) => SUB_DIGITS[d]);
+
+export function termLabel(label) {
+  return String(label ?? "")
+    .replace(/\bqdd(\d+)/g, (_, j) => `q\u0308${subscript(j)}`)
+    .replace(/\bqd(\d+)\^2/g, (_, j) => `q\u0307${subscript(j)}²`)
+    .replace(/\bqd(\d+)/g, (_, j) => `q\u0307${subscript(j)}`)
+    .replace(/\bD(\d+)\b/g, (_, ij) => `D${subscript(ij)}`)
+    .replace(/\bJa(\d+)\b/g, (_, j) => `Jₐ,${subscript(j)}`)
+    .replace(/\bBv(\d+)\b/g, (_, j) => `b${subscript(j)}`)
+    .replace(/\bFc(\d+)\b/g, (_, j) => `f${subscript(j)}`);
+}

@@ -12,6 +12,7 @@ import * as glossary from "./controllers/glossary.js";
 import * as identification from "./controllers/identification.js";
 import * as ops from "./controllers/ops.js";
 import * as paper from "./controllers/paper.js";
+import * as precision from "./controllers/precision.js";
 import * as report from "./controllers/report.js";
 import * as status from "./controllers/status.js";
 import { mountTabs } from "./controllers/tabs.js";
@@ -22,7 +23,7 @@ import { createPageStore } from "./store.js";
 import { EMPTY, applyPalette, loadVocabulary } from "./vocabulary.js";
 
 // status first, so that it shows what the others say while they start
-const CONTROLLERS = [status, arm, derivation, zeros, identification, equations, analysis, compare, ops, control, glossary, paper, view3d, report];
+const CONTROLLERS = [precision, status, arm, derivation, zeros, identification, equations, analysis, compare, ops, control, glossary, paper, view3d, report];
 
 const store = createPageStore();
 window.termscope = store; // for the browser tests and the curious

@@ -21,12 +21,19 @@ from tests.browser.test_lesson import axe_violations
 
 pytestmark = pytest.mark.browser
 
-SLIDER_TO_EPS = "v => 10 ** (-4 + (3.7 * v) / 100)"  # analysis.js thresholdFromSlider
+# analysis.js thresholdFromSlider
+SLIDER_TO_EPS = "v => Number((10 ** (-4 + v / 25)).toPrecision(12))"
 
 
 def pct(value: float) -> str:
-    """The page's percentage (util.js pct)."""
-    return f"{100 * value:.{2 if value < 0.01 else 1}f} %"
+    """The page's percentage (format.js pct): 3 significant digits, U+2212 minus (shares are
+    at least 10⁻³ % here, so never in its powers-of-ten form)."""
+    percent = 100 * value
+    if percent == 0:
+        return "0 %"
+    assert abs(percent) >= 1e-3, percent
+    sign = "\u2212" if percent < 0 else ""
+    return f"{sign}{abs(percent):.3g} %"
 
 
 def api_significance(base: str, body: dict) -> dict:
@@ -147,8 +154,9 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
         api = api_significance(live_server, {"arm": "stanford", "workspace": box,
                                              "threshold": 0.05})
         # the ranking shown is the API's, row by row
-        rows = page.eval_on_selector_all("#ranking tbody tr", "rows => rows.map(r => "
-                                         "[...r.cells].map(c => c.textContent.trim()))")
+        rows = page.eval_on_selector_all(  # a term by the API's label (data-label), shown as q̈₂
+            "#ranking tbody tr",
+            "rows => rows.map(r => [...r.cells].map(c => c.dataset.label || c.textContent.trim()))")
         assert len(rows) == 25
         labels = {k["id"]: k["label"] for k in
                   httpx.get(f"{live_server}/api/vocabulary").json()["term_kinds"]}

@@ -214,7 +214,8 @@ def test_plotted_simplified_force_follows_eps_and_is_the_servers(context, live_s
     peaks = page.evaluate("() => window.termscope.state.significance.report.forces"
                           ".map(f => Math.max(...f.F.map(Math.abs)))")
     value = 90
-    eps = page.evaluate("v => 10 ** (-4 + (3.7 * v) / 100)", value)  # thresholdFromSlider
+    # analysis.js thresholdFromSlider
+    eps = page.evaluate("v => Number((10 ** (-4 + v / 25)).toPrecision(12))", value)
     # the step, read in the same task: the figures drawn from the report in hand
     at_once = page.evaluate("""v => {
         const s = document.querySelector('#threshold');
@@ -288,12 +289,12 @@ def test_the_threshold_reads_the_same_everywhere(context, live_server):
     page.evaluate("""() => {
         const s = document.querySelector('#threshold');
         s.value = '56'; s.dispatchEvent(new Event('input'));
-    }""")  # ε = 10^(-4 + 3.7·0.56) = 0.01180
+    }""")  # ε = 10^(-4 + 56/25) = 0.017378
     page.wait_for_function("() => Math.abs(window.termscope.state.significance.threshold"
-                           " - 0.0118) < 1e-4", timeout=60_000)
+                           " - 0.017378) < 1e-5", timeout=60_000)
     page.wait_for_function("() => document.querySelector('#simplified-summary')"
-                           "?.textContent.includes('0.0118')", timeout=60_000)
+                           "?.textContent.includes('0.0174')", timeout=60_000)
     shown = shown_epsilons(page)
     assert all(shown.values()), shown
-    assert {v for vs in shown.values() for v in vs} == {"0.0118"}, shown
+    assert {v for vs in shown.values() for v in vs} == {"0.0174"}, shown
     assert not page.errors

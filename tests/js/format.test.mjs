@@ -8,7 +8,7 @@ import { describe, test } from "node:test";
 
 import { page, pythonSide } from "./page.mjs";
 
-const { MINUS, csvNumber, epsilon, float32Digits, fmt, getPrecision, minus, pct, plain, setPrecision, shortestFloat32 } = await page("format.js");
+const { MINUS, csvNumber, epsilon, float32Digits, fmt, getPrecision, minus, pct, plain, setPrecision, shortestFloat32, termLabel } = await page("format.js");
 
 // every float32 series of the fixture: [values the decoder must give, the list form's numbers]
 const float32Series = pythonSide.series
@@ -183,4 +183,15 @@ test("float32Digits: 9 significant digits of a float32, which read back to it; a
   assert.equal(float32Digits(0), 0);
   assert.equal(float32Digits(-Infinity), -Infinity);
   assert.equal(float32Digits(null), null);
+});
+
+test("termLabel: the analysis' term labels in the Glossary's symbols (q̈ with U+0308, not two dots)", () => {
+  assert.equal(termLabel("D12 qdd2"), "D₁₂ q\u0308₂");
+  assert.equal(termLabel("D122 qd2^2"), "D₁₂₂ q̇₂²");
+  assert.equal(termLabel("2 D123 qd2 qd3"), "2 D₁₂₃ q̇₂ q̇₃");
+  assert.equal(termLabel("D1"), "D₁");
+  assert.equal(termLabel("Ja2 qdd2"), "Jₐ,₂ q̈₂");
+  assert.equal(termLabel("Bv2 qd2"), "b₂ q̇₂");
+  assert.equal(termLabel("Fc2 sign(qd2)"), "f₂ sign(q̇₂)");
+  assert.ok(!/qdd|qd\d|\^/.test(termLabel("D111 qd1^2 + D12 qdd2")));
 });

@@ -17,8 +17,8 @@ const FUNCTIONS = [
   ["D_ijk, j ≠ k", "Coriolis: the product of two different joints' rates (counted twice in Eq. 1's double sum)"],
   ["D_i", "gravity loading (Eq. 4): the force or torque joint i holds against gravity at rest"],
   ["identically zero", "zero for every joint value, so it never needs computing (the zero map, Eqs. 5 and 6, §3–4)"],
-  ["share", "a term's peak |value| along the motion over the peak |F_i|: the paper's measure of significance (§5)"],
-  ["ε (threshold)", "terms whose share is below ε are dropped from the simplified model"],
+  ["share", "a term's peak |value| along the motion (or over the workspace box) over its joint's reference R_i — the joint's torque rating when the arm file gives one (torque_limit), else its peak load max_t Σ|terms|; shown as a percentage (docs/significance.md)"],
+  ["ε (threshold)", "a term whose peak |value| is below ε × peak |F_i| is dropped from the simplified model (the error dropping it alone leaves); the ranking's share uses the reference R_i instead"],
 ];
 
 export function mount(s) {
