@@ -109,9 +109,15 @@ class ControllerModel:
         return {"kind": self.kind, **self.ops, **self.details}
 
 
+LLVM_OPT_LEVEL = 1
+"""LLVM's optimisation level for the controller models: a sweep's stacked models (the iiwa 7's
+nine with M̂'s diagonal kept) compile in 0.46 s at 1 against 1.53 s at symengine's default 3,
+for the same ~9 µs a call (0: 0.15 s, but 16 µs a call)."""
+
+
 def _compile(inputs: list[se.Symbol], outputs: list[se.Basic]):
     try:
-        return se.Lambdify(inputs, outputs, cse=True, backend="llvm")
+        return se.Lambdify(inputs, outputs, cse=True, backend="llvm", opt_level=LLVM_OPT_LEVEL)
     except (RuntimeError, ValueError, TypeError):  # a symengine build without LLVM
         return se.Lambdify(inputs, outputs, cse=True)
 

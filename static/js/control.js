@@ -12,6 +12,12 @@ export const LAWS = [
   { id: "pd", label: "PD: τ = K_p' e + K_d' ė" },
 ];
 export const DEFAULTS = { controller: "computed-torque", omega: 20, zeta: 1, keep_inertia: null };
+// The Control tab's inertia menu starts at M̂'s diagonal kept whole (the API's and the Paper
+// tab's sweep keep none): as simplified, a joint the default motion holds still has its q̈ terms
+// dropped at every ε, so computed torque gives it no feedback and the curve says nothing about
+// ε (the iiwa 7's zero → ready: 4 joints unfed, 0.7–16 rad of error from ε = 0.0005 on; with
+// the diagonal kept 9e-5 … 0.025 rad). "as simplified" stays in the menu (docs/simulation.md).
+export const TAB_KEEP_INERTIA = "diagonal";
 // docs/paper-reproduction.md's sweep (the server's default)
 export const THRESHOLDS = [0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2];
 

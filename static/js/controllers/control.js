@@ -10,7 +10,7 @@
 
 import { Latest, isAbort } from "../api.js";
 import { motionSpec } from "../analysis.js";
-import { DEFAULTS, LAWS, defaultChoice, runSweep, sweepBody, tradeoffWords } from "../control.js";
+import { DEFAULTS, LAWS, TAB_KEEP_INERTIA, defaultChoice, runSweep, sweepBody, tradeoffWords } from "../control.js";
 import { PLOT_CONFIG, themed } from "../plots.js";
 import { errorPlot, modelName, operations, tradeoffPlot } from "../control-plots.js";
 import { loadPlotly } from "../plotly.js";
@@ -48,8 +48,8 @@ function build() {
     el("input", { id, type: "number", class: "num", value, "aria-label": label, ...attrs }));
   const keep = el("select", { id: "control-keep", "aria-label": "inertia kept whole" },
     el("option", { value: "" }, "as simplified"),
-    el("option", { value: "diagonal" }, "M̂'s diagonal kept whole"),
-    el("option", { value: "all" }, "all of M̂ kept whole"));
+    ...[["diagonal", "M̂'s diagonal kept whole"], ["all", "all of M̂ kept whole"]].map(([value, label]) =>
+      el("option", { value, selected: value === TAB_KEEP_INERTIA }, label)));
   $("#control").replaceChildren(
     el("p", { id: "control-intro", class: "hint" }),
     el("div", { class: "row wrap" },
