@@ -1,6 +1,7 @@
 """Equations collected as the paper writes them, and reports that are the page: Stanford's D11
 collected on the parameters reads without sideways scrolling at 1400 and 800 px, with its
-left-hand side, a toggle to one term per monomial and the symbol key; a report saved from the
+left-hand side, a toggle to one term per monomial and the symbol key, its copied LaTeX with the
+left-hand side and the screen's symbols; a plot downloads as SVG and PNG; a report saved from the
 page draws its plots with the page's own plot code (the same traces, names, colours and dashes,
 the same titles); axe-core finds no serious or critical violation on a saved report.
 
@@ -8,6 +9,10 @@ Screenshots go to artifacts/browser/equations-*.png and report-*.png (git-ignore
 """
 
 from __future__ import annotations
+
+import struct
+from pathlib import Path
+from xml.etree import ElementTree
 
 import httpx
 import pytest
@@ -32,6 +37,7 @@ TRACES = """id => { const div = document.getElementById(id);
 @pytest.mark.parametrize("width", [1400, 800])
 def test_collected_d11_reads_without_sideways_scrolling(browser, live_server, artifacts, width):
     ctx = browser.new_context(viewport={"width": width, "height": 900})
+    ctx.grant_permissions(["clipboard-read", "clipboard-write"], origin=live_server)
     ctx.route("**/viser/**", lambda route: route.abort())
     try:
         page = open_page(ctx, live_server, "stanford")
@@ -47,8 +53,17 @@ def test_collected_d11_reads_without_sideways_scrolling(browser, live_server, ar
         assert box["scroll"] <= box["width"] + 1 and box["widest"] <= box["right"] + 1, box
         assert page.text_content("#math-exact .lhs").replace(" ", "") == "D11="
         # a group of several terms wraps as one unit: "J_xx5 (2 − S₂² …)" starts a group
-        group = page.locator("#math-exact .group.wrapped").filter(has_text="Jxx5").first
+        group = page.locator("#math-exact .group.wrapped").filter(
+            has=page.locator("[data-symbol='Jxx5']")).first
         assert group.locator(".term").count() > 3
+        # the screen writes J_{5,xx} and m z̄_5 as the copied LaTeX does, which has its
+        # left-hand side
+        shown = page.text_content("#math-exact")
+        assert "J5,xx" in shown and "Jxx" not in shown and "mz\u03045" in shown
+        page.click("#equation-exact .copy-latex")
+        copied = page.evaluate("() => navigator.clipboard.readText()")
+        assert copied.startswith("D_{11} = ") and "J_{5,xx}" in copied
+        assert "m\\bar{z}_{5}" in copied and "Jxx" not in copied
         # the symbol key is kept, and explains a symbol of the collected form on hover
         page.hover("#math-exact [data-symbol='mz5']")
         page.wait_for_selector("#symbol-tip:not([hidden])")
@@ -73,13 +88,29 @@ def test_collected_d11_reads_without_sideways_scrolling(browser, live_server, ar
 
 
 def test_a_saved_report_plots_what_the_page_plots(browser, live_server, artifacts):
-    ctx = browser.new_context(viewport={"width": 1400, "height": 900})
+    ctx = browser.new_context(viewport={"width": 1400, "height": 900}, accept_downloads=True)
     ctx.route("**/viser/**", lambda route: route.abort())
     try:
         page = open_page(ctx, live_server, "stanford")
         run_analysis(page)
         page.wait_for_selector("#plot-F6 .main-svg")
         drawn = {j: page.evaluate(TRACES, f"plot-F{j}") for j in range(1, 7)}
+        # every plot downloads for a slide: an SVG that parses, a PNG at twice the pixels
+        for kind in ("SVG", "PNG"):
+            page.hover("#plot-F1")
+            with page.expect_download() as download:
+                page.click(f"#plot-F1 .modebar-btn[data-title^='download the plot as {kind}']")
+            assert download.value.suggested_filename == f"termscope-F1.{kind.lower()}"
+            data = Path(download.value.path()).read_bytes()
+            if kind == "SVG":
+                svg = ElementTree.fromstring(data)
+                assert svg.tag.endswith("svg") and len(data) > 5_000
+                assert "F1 vs F̂" in "".join(svg.itertext())  # the title is drawn in it
+            else:
+                assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5_000
+                width, height = struct.unpack(">II", data[16:24])  # IHDR
+                box = page.locator("#plot-F1").bounding_box()
+                assert abs(width - 2 * box["width"]) <= 4 and height > 300, (width, height)
         page.click("#save-report")
         page.wait_for_selector("#permalink:not([hidden])", timeout=60_000)
         url = page.get_attribute("#permalink", "href")

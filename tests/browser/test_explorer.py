@@ -691,3 +691,46 @@ def test_base_parameters_beside_the_zero_map_follow_edits_and_a_simulated_identi
     assert "stale" not in page.get_attribute("#base-parameters", "class")
     assert "before your edit" in page.get_attribute("#identified-result", "data-stale")
     assert not page.errors
+
+
+def test_predict_then_reveal_scores_the_marks_with_their_reasons(context, live_server):
+    """A class predicts the Stanford arm's zeros: the classes are hidden (no colours, legend or
+    count), a click marks a distinct function (both cells of D12), and "reveal" scores the marks
+    against the server's classes with each class's description and each function's reason."""
+    page = open_page(context, live_server, view=False)
+    page.wait_for_selector("#grid-dij .cell[data-name='D11']")
+    page.click("#predict-start")
+    assert page.locator("#zeromap .cell:not([data-shown='hidden'])").count() == 0
+    assert page.locator("#zero-legend, #zero-legend-help").count() == 0
+    for fn in ("D111", "D6", "D12"):  # Eq. 5, zero parameters, nonzero
+        page.click(f"#zeromap .cell[data-name='{fn}'] >> nth=0")
+    assert page.locator("#zeromap .cell.marked[data-name='D12']").count() == 2  # D12 and D21
+    page.click("#zeromap .cell[data-name='D6']")  # a second click unmarks
+    page.click("#zeromap .cell[data-name='D6']")
+    assert "3 of 153" in page.inner_text("#zero-count")
+    page.click("#predict-reveal")
+    summary = page.locator("#predict-summary")
+    answer = httpx.post(f"{live_server}/api/zeros", json={"arm": "stanford", "mode": "symbolic"})
+    classes = answer.json()["classes"]
+    # the zero ones, each distinct function once (D12 not D21, D123 not D132)
+    zero = sum(1 for n, c in classes.items() if c != "nonzero" and (len(n) == 2 or n[-2] <= n[-1]))
+    assert zero == 71
+    assert (summary.get_attribute("data-hits"), summary.get_attribute("data-false-alarms"),
+            summary.get_attribute("data-misses")) == ("2", "1", str(zero - 2))
+    vocabulary = httpx.get(f"{live_server}/api/vocabulary").json()["zero_classes"]
+    described = {c["id"]: c for c in vocabulary}
+    hits = page.locator("#predict-score [data-outcome='hit'] dt")
+    assert sorted(hits.evaluate_all("ds => ds.map(d => d.dataset.class)")) == sorted(
+        {classes["D111"], classes["D6"]})
+    for cls in {classes["D111"], classes["D6"]}:
+        text = page.inner_text(f"#predict-score [data-outcome='hit'] dt[data-class='{cls}']")
+        assert described[cls]["label"] in text and described[cls]["description"][:30] in text
+    reason = page.inner_text("#predict-score li[data-name='D6']")
+    assert reason.startswith("D6: ") and len(reason) > 12  # its own reason, not the label again
+    assert page.get_attribute("#zeromap .cell[data-name='D12'] >> nth=0",
+                              "data-outcome") == "false-alarm"
+    assert page.locator("#zeromap .cell[data-outcome='miss']").count() >= zero - 2
+    page.click("#predict-leave")
+    page.wait_for_selector("#zero-legend")
+    assert page.locator("#zeromap .cell[data-shown='hidden']").count() == 0
+    assert not page.errors
