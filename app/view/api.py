@@ -41,6 +41,8 @@ class PlaybackBody(BaseModel):
     playing: bool | None = Field(default=None, strict=True)
     t: FiniteFloat | None = None
     rate: FiniteFloat | None = Field(default=None, gt=0, le=100)
+    presenting: bool | None = Field(default=None, strict=True, description=(
+        "the page presents the Paper walk: large labels, the camera framed again"))
 
 
 def _error(loc: list[Any], msg: str) -> FieldError:
@@ -163,7 +165,7 @@ def view_router(get_service: Any) -> APIRouter:
     def playback(session_id: str, body: PlaybackBody) -> dict[str, Any]:
         session_or_404(session_id)
         return get_service().set_playback(session_id, playing=body.playing, t=body.t,
-                                          rate=body.rate).state()
+                                          rate=body.rate, presenting=body.presenting).state()
 
     @router.delete("/sessions/{session_id}", status_code=204)
     def delete_session(session_id: str) -> None:

@@ -117,7 +117,9 @@ def build_glyphs(arm: Arm, t: np.ndarray, q: np.ndarray,
     peak[peak == 0] = 1.0
     relative = magnitudes / peak[None, :, None]                       # (N, n, K) in [-1, 1]
     length = relative * 0.35 * size
-    radius, start, width = 0.05 * size, 0.07 * size, 0.018 * size
+    # rods a room can see (a 0.018 size rod was a hairline at 1920 × 1080), K of them side by
+    # side on a ring wide enough that they do not touch
+    radius, start, width = 0.075 * size, 0.07 * size, 0.04 * size
     angles = 2 * np.pi * np.arange(K) / K
     local_offset = np.stack([radius * np.cos(angles), radius * np.sin(angles), np.zeros(K)], 1)
     axis_R = joint_R                                          # (N, n, 3, 3) joint i's axis frame
@@ -133,14 +135,6 @@ def build_glyphs(arm: Arm, t: np.ndarray, q: np.ndarray,
     bar_scale[..., 2] = extent
     bar_wxyz = np.repeat(joint_wxyz[:, :, None, :], K, axis=2)
 
-    # Labels of joints at or near one point (a spherical wrist's three; a short link) are
-    # stacked downwards, one line apart, so each stays readable.
-    joint_pos = joint_origin
-    near = np.linalg.norm(joint_pos[:, :, None] - joint_pos[:, None, :], axis=-1) < 0.2 * size
-    rank = np.tril(near, k=-1).sum(axis=2)                              # (N, n) earlier ones
-    first = np.argmax(near, axis=2)                  # the first joint of each one's group
-    anchor = np.take_along_axis(joint_pos, first[..., None], axis=1)  # a list under it
-    label_pos = anchor - rank[..., None] * np.array([0.0, 0.0, 0.1 * size])
     com = centres_of_mass(arm, T)
     # Everything drawn at any sample, the base included: the camera frames this box, so the
     # whole arm stays in view at every pose of the motion.
@@ -148,6 +142,7 @@ def build_glyphs(arm: Arm, t: np.ndarray, q: np.ndarray,
                              np.zeros((1, 3))])
     margin = 0.12 * size  # joint bodies and bars stand out of the frame origins
     bounds = np.stack([points.min(axis=0) - margin, points.max(axis=0) + margin])
+    label_pos = stacked_labels(joint_origin, size, bounds)
     label_leftwards = labels_leftwards(label_pos, bounds)
     return Glyphs(
         t=t, frame_wxyz=frame_wxyz, frame_pos=origin, links=links,
@@ -162,6 +157,27 @@ VIEW_DIRECTION = np.array([1.0, -1.0, 0.75]) / np.linalg.norm([1.0, -1.0, 0.75])
 VIEW_RIGHT = np.cross(-VIEW_DIRECTION, [0.0, 0.0, 1.0]) / np.linalg.norm(
     np.cross(-VIEW_DIRECTION, [0.0, 0.0, 1.0]))
 """The image's rightward direction in the world, for a camera looking along -VIEW_DIRECTION."""
+
+
+LINE = 0.14
+"""A label line's height as a fraction of the framed box's radius: the camera fits that box to
+the view (camera_framing), so the image is ~2.7 radii high, a 19 px line (the presentation's
+labels) in a 900 px view ~0.08 of a radius and an 11 px line in the page's 460 px ~0.09, seen
+at the view's 28° elevation; 0.14 leaves a gap in both."""
+
+
+def stacked_labels(joint_pos: np.ndarray, size: float, bounds: np.ndarray) -> np.ndarray:
+    """(N, n, 3) label points: each at its joint, those of joints at or near one point (a
+    spherical wrist's three; a short link) stacked downwards one line apart, so none lies on
+    another. A line is a fraction of the framed box (:data:`LINE`), which is what sets the
+    labels' size on screen, not of the arm's own scale."""
+    near = np.linalg.norm(joint_pos[:, :, None] - joint_pos[:, None, :], axis=-1) < 0.2 * size
+    rank = np.tril(near, k=-1).sum(axis=2)                              # (N, n) earlier ones
+    first = np.argmax(near, axis=2)                  # the first joint of each one's group
+    anchor = np.take_along_axis(joint_pos, first[..., None], axis=1)  # a list under it
+    radius = float(np.linalg.norm(bounds[1] - bounds[0])) / 2
+    line = max(0.1 * size, LINE * radius)
+    return anchor - rank[..., None] * np.array([0.0, 0.0, line])
 
 
 def labels_leftwards(label_pos: np.ndarray, bounds: np.ndarray) -> np.ndarray:

@@ -21,6 +21,10 @@ LINK_RGB = (70, 80, 95)
 COM_RGB = (20, 20, 20)
 
 
+LARGE_LABELS = 1.75
+"""viser's label scale in presentation mode: its 11 px labels at ~19 px, readable from the back
+of a room (the page's ``present``, static/js/present.js)."""
+
 FREE_BAND = (-1.0, 1.0)
 """The image rows the arm is framed in: all of them. viser's own panel is not shown in the
 page (app.view.relay.EMBED_STYLE: the page carries the view's controls and legend), so
@@ -51,9 +55,11 @@ class ArmScene:
     """The handles of one client's scene for one set of glyphs (one arm and motion)."""
 
     def __init__(self, client: Any, glyphs: Glyphs, joint_types: str, title: str, *,
-                 aim_camera: bool = False, ghost: Glyphs | None = None) -> None:
+                 aim_camera: bool = False, ghost: Glyphs | None = None,
+                 large: bool = False) -> None:
         """``ghost``: another motion's glyphs at the same samples, drawn as a translucent
-        second arm (app/view/ghost.py: the Control tab's desired motion)."""
+        second arm (app/view/ghost.py: the Control tab's desired motion). ``large``: the
+        labels at :data:`LARGE_LABELS` (presentation mode)."""
         self.client = client
         self.glyphs = glyphs
         self.shown = -1
@@ -111,7 +117,8 @@ class ArmScene:
                                  [KIND_WORDS[kind].label for kind in KINDS])
         self.labels = [scene.add_label(f"/arm/label_{i + 1}", self.texts[k][i],
                                        position=tuple(g.label_pos[k, i] + 0.0),
-                                       anchor=_anchor(g.label_leftwards[k, i]))
+                                       anchor=_anchor(g.label_leftwards[k, i]),
+                                       font_screen_scale=LARGE_LABELS if large else 1.0)
                        for i in range(n)]
         # no GUI in viser's panel (not shown in the page, which has the title, the time, the
         # playback controls and the legend): nothing to send per frame but the scene

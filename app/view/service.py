@@ -88,6 +88,7 @@ class _Client:
     handle: Any
     scene: ArmScene | None = None
     version: int = -1
+    presenting: bool = False  # the session's presenting its scene was drawn for
 
 
 class SessionLimitError(OverflowError):
@@ -108,6 +109,7 @@ class ViewSession:
     orphaned: float | None = None  # when its last viewer left (monotonic), None while one is on
     glyphs: Glyphs | None = None
     ghost: Glyphs | None = None  # a second motion at the same samples, drawn translucent
+    presenting: bool = False  # the page presents (large labels, the camera framed again)
     title: str = ""
     joint_types: str = ""
     version: int = 0
@@ -132,7 +134,7 @@ class ViewSession:
                              if c.scene is not None and c.version == self.version
                              and c.scene.shown >= 0),
                 "index": None if self.glyphs is None else self.glyphs.index_at(now),
-                "ghost": self.ghost is not None,
+                "ghost": self.ghost is not None, "presenting": self.presenting,
                 "version": self.version, "frames": self.frames}
 
 
@@ -309,12 +311,18 @@ class ViewService:
             return session
 
     def set_playback(self, session_id: str, *, playing: bool | None = None,
-                     t: float | None = None, rate: float | None = None) -> ViewSession:
-        """Play, pause, seek or change speed; the clock restarts from the current time."""
+                     t: float | None = None, rate: float | None = None,
+                     presenting: bool | None = None) -> ViewSession:
+        """Play, pause, seek or change speed; the clock restarts from the current time.
+        ``presenting`` redraws the scene with large labels (or the page's) and frames it
+        again: the page's view has just grown to most of the screen, or shrunk back."""
         with self.lock:
             session = self.sessions.get(session_id)
             if session is None:
                 raise KeyError(session_id)
+            if presenting is not None and presenting != session.presenting:
+                session.presenting = presenting
+                session.version += 1
             start, end = session.bounds()
             now = time.monotonic()
             current = session.playback.time(start, end, now)
@@ -369,11 +377,14 @@ class ViewService:
                 began = time.perf_counter()
                 try:
                     if entry.scene is None or entry.version != version:
-                        first = entry.scene is None
+                        # framed again for a client's first scene and when presenting changed
+                        first = entry.scene is None or entry.presenting != session.presenting
+                        entry.presenting = session.presenting
                         if entry.scene is not None:
                             entry.scene.remove()
                         entry.scene = ArmScene(entry.handle, glyphs, session.joint_types,
-                                               session.title, aim_camera=first, ghost=ghost)
+                                               session.title, aim_camera=first, ghost=ghost,
+                                               large=session.presenting)
                         entry.version = version
                         entry.scene.shown = -1
                     if entry.scene.shown != k:

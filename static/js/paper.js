@@ -5,7 +5,7 @@
 
 import { opsExplainer, opsTable } from "./opcounts.js";
 import { termMaths } from "./equations.js";
-import { el, epsilon, fmt, pct } from "./util.js";
+import { copyText, el, epsilon, fmt, mathNode, pct } from "./util.js";
 import { entry, paint } from "./vocabulary.js";
 import { distinctNames, functionName } from "./zeromap.js";
 
@@ -28,10 +28,13 @@ export const STEPS = [
   { id: 4, section: "§4", title: "D11 simplified", short: "D11" },
   { id: 5, section: "§5", title: "Slow and fast motion", short: "slow vs fast" },
   { id: 6, section: "§1, §5", title: "What simplification costs the controller", short: "control" },
+  { id: 7, section: "§2", title: "One function derived term by term (Eqs. 2–4)", short: "derive" },
 ];
 
 const sub = (text) => el("sub", {}, text);
-const dot = (n) => `q${"\u0307".repeat(n)}`; // q̇, q̈ (combining dots)
+// q̇ (U+0307) and q̈ (U+0308, one combining diaeresis: two U+0307 draw on top of each other
+// with Debian's fonts), as the Glossary writes them
+const dot = (n) => `q${n === 2 ? "\u0308" : "\u0307"}`;
 
 function verdict(kind, ...children) {
   const word = { agrees: "Agrees with the paper", differs: "Differs from the paper", note: "Note" }[kind];
@@ -93,8 +96,74 @@ export function claim(step) {
         + "with the exact model and with the models simplified at ε = 0.0005 … 0.2 as the controller's model: the tracking error against the model's operations. "
         + "The Control tab runs it with other laws and gains (docs/simulation.md)."),
     ];
+    case 7: return [
+      p("Eqs. 2–4 are sums over the links p from the largest index on: link p moves with joint j only if j ≤ p, so U", sub("pj"), " = ∂T", sub("0"), el("sup", {}, "p"), "/∂q", sub("j"), " = 0 for j > p."),
+      el("ul", {},
+        el("li", {}, "T", sub("0"), el("sup", {}, "p"), " = A", sub("1"), " ⋯ A", sub("p"), ": the 4 × 4 transforms of the DH table; U", sub("pj"), " = T", sub("0"), el("sup", {}, "j−1"), " Q", sub("j"), " T", sub("j−1"), el("sup", {}, "p"),
+          " with Q", sub("j"), " the derivative operator of joint j"),
+        el("li", {}, "J", sub("p"), " = ∫ r r", el("sup", {}, "T"), " dm: the pseudo-inertia of link p, its entries J", sub("xx"), " … m x̄ … m the parametric symbols (zero ones exact)"),
+        el("li", {}, "each term Tr(U", sub("pj"), " J", sub("p"), " U", sub("pi"), "ᵀ) is multiplied out, then reduced by C² → 1 − S², which makes a function identically zero exactly when it reduces to 0")),
+      p("Pick a function: the page writes its sum out on the arm on screen, term by term, says which terms vanish and why (the geometry, zero entries of J", sub("p"),
+        ", or entries that cancel) and checks that the terms add up to the engine's function."),
+    ];
     default: return [];
   }
+}
+
+// ------------------------------------------------------------------------ step 7: worked out
+
+const WHY = { geometry: "geometry", inertia: "zero inertia entries", cancel: "entries cancel" };
+
+// A printed form (app/dynamics/worked.py printed): its MathML, or its size when not typeset.
+function form(printed, id) {
+  if (!printed) return el("span", { class: "hint" }, "—");
+  if (!printed.typeset) return el("span", { class: "hint", "data-untypeset": String(printed.monomials) }, `${printed.monomials} monomials (not typeset past the limit)`);
+  // focusable: a long form scrolls inside its box, and a keyboard must reach it (axe)
+  return el("div", { class: "math terms", id, role: "math", tabindex: "0", "aria-label": printed.text || "" },
+    ...termMaths(printed.mathml).map((t) => el("span", { class: "term" }, t)));
+}
+
+// `names`: the arm's distinct functions; `chosen`: the one shown; `worked`: POST /api/worked.
+export function renderWorked(root, { arm, mode, worked, names, chosen, onPick, vocabulary }) {
+  const picker = el("select", { id: "paper-worked-select", "aria-label": "function to derive term by term", onchange: (e) => onPick(e.target.value) },
+    ...names.map((fn) => el("option", { value: fn, selected: fn === chosen }, fn)));
+  root.append(el("div", { class: "row wrap" }, el("label", {}, "function ", picker),
+    el("span", { class: "hint" }, `${arm.name}, ${mode} mode (POST /api/worked)`)));
+  if (!worked) return;
+  const w = worked;
+  const eq = { 2: "Eq. 2", 3: "Eq. 3", 4: "Eq. 4" }[w.equation];
+  const label = (id) => entry(vocabulary, "zero_classes", id).label;
+  root.append(el("p", { id: "paper-worked-sum", class: "worked-sum" }, `${eq}: `, mathNode(w.sum.mathml), ` (${w.sum.bound})`,
+    w.name !== w.canonical ? ` — ${w.name} = ${w.canonical}, the same function` : "", "."));
+  if (w.excluded.length) {
+    const below = w.first === 2 ? "p = 1 does not enter" : `p = 1 … ${w.first - 1} do not enter`;
+    root.append(el("p", { class: "hint", id: "paper-worked-excluded" },
+      `${below}: for p < ${w.first} link p does not move with joint ${w.first}, so U`, sub(`p${w.first}`), " = ∂T", sub("0"), el("sup", {}, "p"), `/∂q`, sub(String(w.first)), " = 0."));
+  }
+  if (w.left_factor) root.append(el("p", { class: "hint" }, `${w.left_factor}: each term equals the paper's once C² + S² = 1.`));
+  const rows = w.terms.map((t) => el("tr", { "data-p": String(t.p), "data-zero": String(t.zero), ...(t.why ? { "data-why": t.why } : {}) },
+    el("th", { scope: "row", class: "nowrap" }, `p = ${t.p}`),
+    el("td", {}, mathNode(t.mathml)),
+    el("td", {}, t.too_large ? el("span", { class: "hint" }, t.reason) : form(t.before, `paper-worked-before-${t.p}`),
+      t.before?.monomials ? el("small", { class: "hint" }, ` ${t.before.monomials} monomials`) : ""),
+    el("td", {}, t.too_large ? "" : form(t.after, `paper-worked-after-${t.p}`),
+      t.after && t.reduced ? el("small", { class: "hint" }, ` ${t.reduced} fewer by C² → 1 − S²`) : ""),
+    el("td", { class: "worked-why" }, t.zero ? el("span", {}, el("b", {}, `vanishes ${t.vanishes}: `), `${WHY[t.why] || ""} — ${t.reason}`) : "")));
+  root.append(el("table", { class: "data worked", id: "paper-worked-terms" },
+    el("caption", {}, `the terms of ${w.canonical} (p = ${w.first} … ${w.n})`),
+    el("thead", {}, el("tr", {}, ...["link", "term", "multiplied out", "after C² → 1 − S²", "vanishes?"].map((h) => el("th", { scope: "col" }, h)))),
+    el("tbody", {}, rows)));
+  const zeroCount = w.terms.filter((t) => t.zero).length;
+  root.append(el("div", { class: "worked-total" }, el("b", {}, `${w.canonical} = `),
+    w.total ? (w.total.monomials ? form(w.total, "paper-worked-total") : el("span", { id: "paper-worked-total" }, "0")) : el("span", { class: "hint" }, "not summed: a term is too large to expand")));
+  root.append(el("div", { class: "row wrap" },
+    el("button", { class: "small", id: "paper-worked-copy", onclick: () => copyText(`${w.sum.latex} = ${w.total?.latex ?? ""}`) }, "copy LaTeX")));
+  const verdictWords = w.agrees === true
+    ? [`the ${w.terms.length} terms (${zeroCount} of them zero) add up to the engine's ${w.canonical} exactly${mode === "numeric" ? " (to round-off, numbers in place of the symbols)" : ""}`,
+      w.zero ? `: identically zero, ${label(w.class)} — ${w.reason}` : "", "."]
+    : w.agrees === false ? ["the terms do not add up to the engine's function: a bug; please report it."]
+      : [`not checked against the engine: ${w.note || "a term is too large to expand"}.`];
+  root.append(verdict(w.agrees === false ? "differs" : w.agrees ? "agrees" : "note", ...verdictWords));
 }
 
 // ------------------------------------------------------------------------ step 6: control

@@ -123,8 +123,10 @@ export function initialState() {
     selected: null,      // the function shown in the Equations tab
     view: null,          // the 3D view (View3D) once started
     time: 0,             // the playback time the 3D view shows
-    paperStep: 1,        // the step of the Paper tab's walk shown (1–6)
+    paperStep: 1,        // the step of the Paper tab's walk shown (1–7)
     paperFocus: false,   // the Paper tab highlights the paper's §4 zeros on the zero map
+    presenting: false,   // the Paper walk in presentation mode (present.js): one step a screen
+    workedFunction: null, // the function the Paper tab's step 7 works out term by term (null: D12)
   };
 }
 

@@ -86,7 +86,9 @@ export class View3D {
   frameSource() {
     const scheme = location.protocol === "https:" ? "wss:" : "ws:";
     const socket = `${scheme}//${location.host}/viser/ws/${encodeURIComponent(this.session.id)}`;
-    return `/viser/?websocket=${socket}&hideViserLogo`;
+    // viser's own dark theme when the page is dark (its canvas stayed white in dark mode)
+    const dark = matchMedia?.("(prefers-color-scheme: dark)").matches ? "&darkMode" : "";
+    return `/viser/?websocket=${socket}&hideViserLogo${dark}`;
   }
 
   // viser's client (an 0.8 MB page, React and three.js) runs on this page's main thread (a
@@ -157,6 +159,14 @@ export class View3D {
     if (!c.playing || c.end <= c.start) return Math.min(Math.max(c.t, c.start), c.end);
     const elapsed = c.t - c.start + ((performance.now() - c.at) / 1000) * c.rate;
     return c.start + (elapsed % (c.end - c.start));
+  }
+
+  // Presentation mode (present.js): large labels, the arm framed again for the grown frame,
+  // once the page's layout has settled (the camera reads the frame's new aspect).
+  present(on) {
+    if (!this.session) return;
+    clearTimeout(this.presentTimer);
+    this.presentTimer = setTimeout(() => this.send({ presenting: Boolean(on) }), 400);
   }
 
   toggle() {

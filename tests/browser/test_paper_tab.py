@@ -349,3 +349,97 @@ def test_step_5_on_a_motion_without_velocity_terms_says_so(browser, live_server)
     assert "growing as the speed squared" not in page.inner_text("#paper-speeds-summary")
     assert not errors, errors
     ctx.close()
+
+
+FONT_PX = "sel => parseFloat(getComputedStyle(document.querySelector(sel)).fontSize)"
+
+
+def test_presentation_mode_and_the_worked_derivation(browser, live_server, artifacts):
+    """Presentation mode at 1920 × 1080: the key P and the "present" button enter it, one step a
+    screen with text ≥ 24 px and nothing over it, → / ← page, Esc leaves; the view session is
+    told (large labels). Step 7 works a function out term by term as POST /api/worked does, the
+    Equations tab's button opens it on that function; axe finds nothing serious on every step
+    in presentation mode, on the Stanford arm and the PUMA 560."""
+    ctx, page, errors, stanford = _open_arm(browser, live_server, "stanford")
+    page.set_viewport_size({"width": 1920, "height": 1080})
+    # Eq. 1's q̈ is one combining diaeresis (U+0308), as the Glossary writes it
+    formula = page.inner_text("#paper-step-1 .formula")
+    assert "q\u0308" in formula and "\u0307\u0307" not in formula
+    page.keyboard.press("p")
+    page.wait_for_function("() => document.body.classList.contains('presenting')")
+    assert page.is_visible("#tab-paper") and not page.is_visible("header.top")
+    assert not page.is_visible("#editor-box") and page.is_visible("#viser-frame")
+    step(page, 1, stanford["name"])
+    for selector in ("#paper-step-1 .claim p", "#paper-counts td", "#paper-step-1 h3"):
+        assert page.evaluate(FONT_PX, selector) >= 24, selector
+    # the step's title is the top of the screen, not under anything
+    assert page.evaluate("""() => { const h = document.querySelector('#paper-step-1 h3');
+        const r = h.getBoundingClientRect();
+        return r.top >= 0 && h.contains(document.elementFromPoint(r.left + 5, r.top + 5)); }""")
+    frame = page.eval_on_selector("#viser-frame", "f => f.getBoundingClientRect().width")
+    assert frame > 700  # the 3D view large beside the step
+    session = page.get_attribute("#viser-frame", "data-session")
+    page.wait_for_function("id => fetch(`/api/view/sessions/${encodeURIComponent(id)}`)"
+                           ".then(r => r.json()).then(s => s.presenting === true)", arg=session)
+    page.keyboard.press("ArrowRight")
+    step(page, 2, stanford["name"])
+    assert page.evaluate("window.termscope.state.paperStep") == 2
+    assert page.evaluate(FONT_PX, "#paper-zero-list .chip") >= 24
+    assert not page.is_visible("#paper-step-1")
+    page.keyboard.press("ArrowLeft")
+    assert page.evaluate("window.termscope.state.paperStep") == 1
+    page.keyboard.press("Escape")
+    page.wait_for_function("() => !document.body.classList.contains('presenting')")
+    assert page.is_visible("header.top")
+    page.wait_for_function("id => fetch(`/api/view/sessions/${encodeURIComponent(id)}`)"
+                           ".then(r => r.json()).then(s => s.presenting === false)", arg=session)
+
+    # step 7: D12 worked out, as the API answers; another function picked from its select
+    page.click("#paper-present")
+    page.wait_for_function("() => document.body.classList.contains('presenting')")
+    arm = page.evaluate("window.termscope.state.arm")
+    mode = page.evaluate("window.termscope.state.mode")
+    worked = post(live_server, "/api/worked", {"arm": arm, "mode": mode, "function": "D12"})
+    step(page, 7, stanford["name"])
+    rows = page.eval_on_selector_all("#paper-worked-terms tbody tr",
+                                     "rs => rs.map(r => [Number(r.dataset.p), r.dataset.zero])")
+    assert rows == [[t["p"], str(t["zero"]).lower()] for t in worked["terms"]]
+    assert page.get_attribute("#paper-step-7 .verdict", "data-verdict") == "agrees"
+    assert page.is_visible("#paper-worked-sum math") and page.is_visible("#paper-worked-excluded")
+    zero_row = page.inner_text("#paper-worked-terms tr[data-zero='true'] .worked-why")
+    assert worked["terms"][0]["reason"] in zero_row
+    page.select_option("#paper-worked-select", "D212")
+    page.wait_for_function("() => document.querySelectorAll('#paper-worked-terms tbody tr').length"
+                           " && [...document.querySelectorAll('#paper-worked-terms tbody tr')]"
+                           ".every(r => r.dataset.zero === 'true')", timeout=60_000)
+    assert "Eq. 5" in page.inner_text("#paper-step-7 .verdict")
+    page.screenshot(path=str(artifacts / "paper-present-7.png"))
+    page.keyboard.press("Escape")
+    # the Equations tab's button: the function on screen there, worked out on the Paper tab
+    page.click("nav.tabs [data-tab='equations']")
+    page.select_option("#function-select", "D23")
+    page.click("#work-it")
+    assert page.evaluate("[window.termscope.state.tab, window.termscope.state.paperStep]") == [
+        "paper", 7]
+    page.wait_for_function("() => document.querySelector('#paper-worked-select')?.value === 'D23'"
+                           " && document.querySelector('#paper-result-7').dataset.done === '1'",
+                           timeout=60_000)
+
+    # the whole walk in presentation mode, axe clean, on the Stanford arm and the PUMA 560
+    found = {}
+    page.keyboard.press("p")
+    for name, title in (("stanford", stanford["name"]), ("puma560", None)):
+        if name != "stanford":
+            page.keyboard.press("Escape")
+            page.select_option("#arm-select", name)
+            title = httpx.get(f"{live_server}/api/arms/{name}").json()["name"]
+            wait_done(page, title)
+            page.keyboard.press("p")
+        for n in range(1, 8):
+            step(page, n, title)
+            found[f"{name} {n}"] = axe_violations(page, live_server, "#tab-paper")
+        page.screenshot(path=str(artifacts / f"paper-present-{name}-7.png"))
+    (artifacts / "paper-present-axe.txt").write_text(repr(found))
+    assert not any(found.values()), found
+    assert not errors, errors
+    ctx.close()

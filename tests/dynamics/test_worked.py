@@ -34,7 +34,8 @@ def test_terms_add_up_to_the_engine_function_exactly(models, arm):
         worked = worked_derivation(model, name)
         assert worked["agrees"] is True
         # the sum starts at p = max of the indices (Eqs. 2-4), one term per link from there
-        assert [t["p"] for t in worked["terms"]] == list(range(max(map(int, name[1:])), model.n + 1))
+        first = max(map(int, name[1:]))
+        assert [t["p"] for t in worked["terms"]] == list(range(first, model.n + 1))
 
 
 def test_numeric_mode_agrees_at_random_points(models):
