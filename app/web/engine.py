@@ -379,6 +379,19 @@ async def wait(job: Job) -> Job:
             raise DerivationError(job) from None
 
 
+async def job_result(job: Job) -> Any:
+    """The job's result once it is done (:func:`wait`); when its task refused its input (a
+    FieldError naming the field), that error is raised as the request's own (422 at the
+    field), not as a failed derivation."""
+    try:
+        await wait(job)
+    except DerivationError:
+        if job.input_error is not None:
+            raise job.input_error from None
+        raise
+    return job.result
+
+
 async def _disconnected(receive: Callable[[], Any]) -> None:
     """Returns when the client disconnects. Read only after the body was read (routes with a
     body get it before they run): the one message left is ``http.disconnect``, which the

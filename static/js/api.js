@@ -105,17 +105,10 @@ function unpacked({ dtype, base64, shape }) {
   return Array.from({ length: rows }, (_, r) => values.slice(r * columns, (r + 1) * columns));
 }
 
-// A derivation: POST, then follow its server-sent events until it ends; resolves with the
-// finished job (GET /api/derivations/{id}). onProgress({status, progress, stage}). Aborting
-// `signal` stops following (the job itself runs on: its result is cached for the same arm).
-export async function derive(arm, mode, onProgress, { signal } = {}) {
-  const job = await post("/api/derivations", { arm, mode }, { signal });
-  // a job id is "<node>.<token>" when the server has a node name (TERMSCOPE_NODE)
-  const path = `/api/derivations/${encodeURIComponent(job.id)}`;
-  if (job.status === "done") { // derived before (a cache): the result is all there is to wait for
-    onProgress?.({ status: "done" });
-    return get(path, { signal });
-  }
+// Follow a job of the pool at `path` (`GET path/events`: onProgress({status, progress,
+// stage}) on each change) until it ends, then its final status (`GET path`). Aborting `signal`
+// stops following (the server's job ends, unfollowed, by its reaper or when done).
+export async function followJob(path, onProgress, { signal } = {}) {
   await new Promise((resolve, reject) => {
     const source = new EventSource(`${path}/events`);
     const stop = () => {
@@ -143,10 +136,24 @@ export async function derive(arm, mode, onProgress, { signal } = {}) {
     };
     source.onerror = () => {
       stop();
-      resolve();
+      resolve(); // the final status says how it ended
     };
   });
-  const final = await get(path, { signal });
+  return get(path, { signal });
+}
+
+// A derivation: POST, then follow its server-sent events until it ends; resolves with the
+// finished job (GET /api/derivations/{id}). onProgress({status, progress, stage}). Aborting
+// `signal` stops following (the job itself runs on: its result is cached for the same arm).
+export async function derive(arm, mode, onProgress, { signal } = {}) {
+  const job = await post("/api/derivations", { arm, mode }, { signal });
+  // a job id is "<node>.<token>" when the server has a node name (TERMSCOPE_NODE)
+  const path = `/api/derivations/${encodeURIComponent(job.id)}`;
+  if (job.status === "done") { // derived before (a cache): the result is all there is to wait for
+    onProgress?.({ status: "done" });
+    return get(path, { signal });
+  }
+  const final = await followJob(path, onProgress, { signal });
   if (final.status !== "done") throw new ApiError(500, final.error || `derivation ${final.status}`);
   return final;
 }

@@ -24,7 +24,7 @@ from app.dynamics.errors import FieldError
 from app.dynamics.vocabulary import Mode
 from app.web.answers import compute_answer
 from app.web.deps import EngineDep, SettingsDep, resolve_arm
-from app.web.engine import DerivationError, ModelService, arm_key, wait
+from app.web.engine import ModelService, arm_key, job_result
 from app.web.limits import (
     check_motion,
     check_predicted,
@@ -157,12 +157,7 @@ async def codegen(body: CodegenRequest, engine: EngineDep, settings: SettingsDep
     job = engine.pool.submit("codegen", {
         "numeric": models.numeric, "samples": samples, "box": box, "error": body.error,
         "threshold": body.threshold, "lang": body.lang, "function": body.function})
-    try:
-        await wait(job)
-    except DerivationError:
-        if job.input_error is not None:  # the analysis named the field
-            raise job.input_error from None
-        raise
+    await job_result(job)
     return Code(**job.result)
 
 

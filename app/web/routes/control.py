@@ -23,7 +23,7 @@ from app.analysis.lock import lock_joints
 from app.analysis.simulate import SimulationError
 from app.dynamics.arm import Arm
 from app.web.deps import EngineDep, PoolDep, SettingsDep, resolve_arm
-from app.web.engine import DerivationError, ModelService, wait
+from app.web.engine import ModelService, job_result
 from app.web.jobs import Job, JobPool
 from app.web.limits import check_motion, check_simulation
 from app.web.schemas import (
@@ -80,12 +80,7 @@ async def simulate(body: SimulateRequest, engine: EngineDep,
     job = await _submit(body, engine, settings, {
         "threshold": body.threshold, "error": body.error, "perturb": body.perturb,
         "seed": body.seed}, None)
-    try:
-        await wait(job)
-    except DerivationError:
-        if job.input_error is not None:  # the analysis named the field
-            raise job.input_error from None
-        raise
+    await job_result(job)
     return SimulateAnswer(**job.result)
 
 

@@ -22,7 +22,7 @@ from starlette.concurrency import run_in_threadpool
 from app.dynamics.identifiability import typeset_summary
 from app.dynamics.identification import identified_answer
 from app.web.deps import EngineDep, SettingsDep, resolve_arm
-from app.web.engine import DerivationError, wait
+from app.web.engine import job_result
 from app.web.limits import check_count
 from app.web.schemas import (
     BUSY,
@@ -67,10 +67,5 @@ async def simulate(body: SimulateIdentificationRequest, engine: EngineDep
     options = body.model_dump(exclude={"arm"})
     options["period"] = options.pop("duration")
     job = engine.pool.submit("identification", {"model": models.symbolic, "options": options})
-    try:
-        await wait(job)
-    except DerivationError:
-        if job.input_error is not None:  # the core named the field
-            raise job.input_error from None
-        raise
+    await job_result(job)
     return SimulatedIdentification(**job.result)

@@ -14,7 +14,7 @@ from fastapi import APIRouter
 from starlette.concurrency import run_in_threadpool
 
 from app.web.deps import EngineDep, resolve_arm
-from app.web.engine import DerivationError, values_key, wait
+from app.web.engine import job_result, values_key
 from app.web.schemas import BUSY, WorkedDerivation, WorkedRequest
 from app.web.views import canonical, function_names
 
@@ -36,12 +36,7 @@ async def worked(body: WorkedRequest, engine: EngineDep) -> WorkedDerivation:
     if answer is None:
         job = engine.pool.submit("worked", {"model": models.model(body.mode), "name": name},
                                  key=key)
-        try:
-            await wait(job)
-        except DerivationError:
-            if job.input_error is not None:
-                raise job.input_error from None
-            raise
+        await job_result(job)
         answer = job.result
         engine.remember(key, answer)
     zeros = await run_in_threadpool(engine.zeros, models, body.mode)
