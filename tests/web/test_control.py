@@ -97,3 +97,71 @@ def test_only_simulation_jobs_are_found(client) -> None:
     derivation = client.post("/api/derivations", json={"arm": "planar_2r"}).json()
     assert client.get(f"/api/simulate/jobs/{derivation['id']}").status_code == 404
     assert client.get("/api/simulate/jobs/nope/events").status_code == 404
+
+
+def _sweep(client, body: dict) -> dict:
+    """A sweep's result once its job is done (its events followed to the end)."""
+    started = client.post("/api/simulate/sweep", json=body)
+    assert started.status_code == 202, started.text
+    job = started.json()["id"]
+    with client.stream("GET", f"/api/simulate/jobs/{job}/events") as stream:
+        for _ in stream.iter_lines():
+            pass
+    status = client.get(f"/api/simulate/jobs/{job}").json()
+    assert status["status"] == "done", status
+    return status["result"]
+
+
+def test_a_puma_sweep_against_pinocchio(client) -> None:
+    """The sweep's exact-model run against an independent closed loop: the PUMA 560 (rotors,
+    friction, torque limits) on a quintic of 0.5 s under PD with the sweep's gains ω_n² m̂_i,
+    2ζω_n m̂_i, m̂_i from Pinocchio's crba (armature = J_a) at the start, integrated by RK4 with
+    Pinocchio's aba (friction taken off τ, clipped alike): the same states at the answer's
+    instants (to its 6 digits), the same max tracking error. In computed torque the exact
+    model tracks the 2 s quintic to ≤ 1e-5 rad (the issue's bound; ~1e-11 is found)."""
+    import pinocchio as pin
+    from oracle import pinocchio_model
+
+    from app.analysis.simulate import arm_torque_limits, desired_motion
+
+    arm = load_arm("puma560")
+    motion = {"type": "quintic", "from": "zero",
+              "to": ["60deg", "90deg", "-90deg", "45deg", "45deg", "90deg"], "duration": 2}
+    tracked = client.post("/api/simulate", json={"arm": "puma560", "motion": motion,
+                                                 "points": 11}).json()
+    assert max(tracked["tracking_error"]["max"]) <= 1e-5
+    short = {**motion, "duration": 0.5}  # (PD lags, and clips joint 2: both loops alike)
+    result = _sweep(client, {"arm": "puma560", "motion": short, "thresholds": [0.2],
+                             "points": 51, "controller": "pd"})
+    desired, step, steps = desired_motion(arm, short, 1e-3)
+    model = pinocchio_model(arm)
+    data = model.createData()
+    limits = arm_torque_limits(arm)
+    viscous = np.array([j.friction.viscous for j in arm.joints])
+    coulomb = np.array([j.friction.coulomb for j in arm.joints])
+    inertia = np.diag(pin.crba(model, data, desired.q[0]))  # (crba adds the armature)
+    kp, kd = 20.0**2 * inertia, 2 * 20.0 * inertia
+
+    def accel(i: int, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        tau = np.clip(kp * (desired.q[i] - q) + kd * (desired.qd[i] - v), -limits, limits)
+        return pin.aba(model, data, q, v, tau - viscous * v - coulomb * np.sign(v)).copy()
+
+    q, v = desired.q[0].copy(), desired.qd[0].copy()
+    states = [q]
+    for k in range(steps):
+        a1 = accel(2 * k, q, v)
+        v2 = v + step / 2 * a1
+        a2 = accel(2 * k + 1, q + step / 2 * v, v2)
+        v3 = v + step / 2 * a2
+        a3 = accel(2 * k + 1, q + step / 2 * v2, v3)
+        v4 = v + step * a3
+        a4 = accel(2 * k + 2, q + step * v3, v4)
+        q = q + step / 6 * (v + 2 * v2 + 2 * v3 + v4)
+        v = v + step / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        states.append(q)
+    states = np.array(states)
+    index = np.round(np.array(result["t"]) / step).astype(int)
+    np.testing.assert_allclose(result["runs"][0]["q"], states[index], rtol=6e-6, atol=1e-9)
+    error = np.abs(desired.q[::2] - states).max(axis=0)
+    assert max(error) > 1e-3  # PD lags: a check with something to see
+    np.testing.assert_allclose(result["runs"][0]["tracking_error"]["max"], error, rtol=1e-6)
