@@ -734,3 +734,80 @@ def test_predict_then_reveal_scores_the_marks_with_their_reasons(context, live_s
     page.wait_for_selector("#zero-legend")
     assert page.locator("#zeromap .cell[data-shown='hidden']").count() == 0
     assert not page.errors
+
+
+STAGES = """() => {
+    window.controlStages = [];  // what the Control tab's progress showed while the sweep ran
+    const stage = document.querySelector('#control-stage');
+    const bar = document.querySelector('#control-progress');
+    new MutationObserver(() => window.controlStages.push(
+        [stage.textContent, bar.hidden ? null : bar.value])).observe(
+        stage, {childList: true, characterData: true, subtree: true});
+}"""
+
+
+def plotted(page, selector: str) -> list[dict]:
+    """The traces Plotly drew in ``selector``: name, x and y."""
+    return page.eval_on_selector(selector, "p => (p.data || []).map(t => ({name: t.name,"
+                                           " x: Array.from(t.x || []), y: Array.from(t.y || [])}))")
+
+
+def test_control_tab_sweep_plots_and_the_chosen_models_error(context, live_server, artifacts):
+    """The Control tab on the planar 2R: the default sweep runs as a job whose progress the
+    tab shows, then the trade-off (one point per simplified model, and the exact model) and the
+    chosen model's error per joint are drawn, each trace the job's own numbers; choosing
+    another model redraws the error plot with that model's run, and the 3D view is sent the
+    simulated arm with the desired motion as its ghost while the tab is shown."""
+    page = open_page(context, live_server, "planar_2r", view=False)
+    page.click("nav.tabs button[data-tab='control']")
+    assert page.input_value("#control-keep") == "diagonal"  # the tab's default
+    page.wait_for_selector("#run-control:not([disabled])")
+    page.evaluate(STAGES)
+    page.click("#run-control")
+    page.wait_for_selector("#control-results[data-done='1']", timeout=60_000)
+    stages = page.evaluate("window.controlStages")
+    assert any("lockstep" in text and value is not None and 0 < value < 1
+               for text, value in stages), stages
+    assert page.is_hidden("#control-progress")  # gone once done
+
+    control = page.evaluate("window.termscope.state.control")
+    rows, result = control["result"]["rows"], control["result"]
+    assert [row["threshold"] for row in rows][:2] == [None, 0.0005] and len(rows) == 10
+    tradeoff = {trace["name"]: trace for trace in plotted(page, "#control-tradeoff")}
+    simplified = [row for row in rows if row["threshold"] is not None]
+    assert tradeoff["exact"]["y"] == [rows[0]["max"]]
+    assert tradeoff["simplified at ε"]["x"] == [r["mul"] + r["add"] for r in simplified]
+    assert tradeoff["simplified at ε"]["y"] == [r["max"] for r in simplified]
+
+    def error_traces_are(index: int) -> None:
+        traces = plotted(page, "#control-error")
+        assert [trace["name"] for trace in traces] == ["joint 1", "joint 2"]
+        error = np.array(result["runs"][index]["error"])
+        for j, trace in enumerate(traces):
+            assert trace["x"] == result["t"]
+            np.testing.assert_array_equal(trace["y"], error[:, j])
+
+    chosen = control["chosen"]
+    assert rows[chosen]["threshold"] == 0.01  # the 1 % model by default
+    error_traces_are(chosen)
+    page.locator("#tab-control").screenshot(path=str(artifacts / "control.png"))
+    page.select_option("#control-model", "9")  # ε = 0.2
+    page.wait_for_function("() => window.termscope.state.control.chosen === 9")
+    page.wait_for_function("() => document.querySelector('#control-error .gtitle')"
+                           ".textContent.includes('0.2')")
+    error_traces_are(9)
+
+    # the 3D view: the chosen model's simulated arm, the desired motion as its ghost
+    def ghost_of_view() -> bool:
+        deadline = time.monotonic() + 10
+        while True:
+            state = view_state(live_server, page)
+            if state["samples"] == len(result["t"]) or time.monotonic() > deadline:
+                return state["ghost"]
+            time.sleep(0.2)
+
+    assert ghost_of_view() is True
+    page.click("nav.tabs button[data-tab='zeros']")  # off the tab: the arm alone
+    page.wait_for_function("() => document.querySelector('#view3d').dataset.ghost === ''")
+    assert view_state(live_server, page)["ghost"] is False
+    assert not page.errors
