@@ -11,13 +11,18 @@ in 2 s (every joint moves), computed torque with ω_n = 20 rad/s, ζ = 1, RK4 at
 
 Goals: one simulation ≤ 1 s (the exact model, and the model simplified at 1 %); a sweep of 10
 models (the exact one and 9 thresholds: each simplified, its code generated for the counts,
-then simulated) ≤ 10 s. The reference measured in the same run is the same plant and
-controller as a Python loop over Pinocchio's ``aba`` (the plant, friction taken off τ) and
-``rnea`` (the computed torque, friction added), RK4 alike: Pinocchio's C++ per call, Python
-around it, so the ratio says what our evaluation costs beside a compiled library's whatever
-the machine's load. The two runs' trajectories are compared too (same plant, same law). The
-sweep's CPU time (this process's) is printed beside its wall time: on a shared machine under
-load the wall time is the CPU time plus the wait for a core.
+then simulated) ≤ 10 s: the PUMA's above, and every library arm's as the Control tab runs it
+(the page's default motion, the arm's first two poses in 2 s, static/js/motion.js; M̂'s
+diagonal kept whole, the tab's default; ``control.sweep_answer``, what the job runs, on a model
+derived outside the timing, its caches cold as in a worker).
+
+The reference measured in the same run is the same plant and controller as a Python loop over
+Pinocchio's ``aba`` (the plant, friction taken off τ) and ``rnea`` (the computed torque,
+friction added), RK4 alike: Pinocchio's C++ per call, Python around it, so the ratio says what
+our evaluation costs beside a compiled library's whatever the machine's load. The two runs'
+trajectories are compared too (same plant, same law). The sweep's CPU time (this process's) is
+printed beside its wall time: on a shared machine under load the wall time is the CPU time
+plus the wait for a core.
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ import time
 
 import numpy as np
 
+from app.analysis.control import sweep_answer
 from app.analysis.motion import sample_motion
 from app.analysis.simulate import (
     OMEGA,
@@ -39,7 +45,7 @@ from app.analysis.simulate import (
     threshold_controller,
     tradeoff,
 )
-from app.arm_files import load_arm
+from app.arm_files import library_arms, load_arm
 from app.dynamics.model import derive
 from benchmarks.timing import timed, verdict
 
@@ -90,6 +96,41 @@ def pinocchio_run(arm, desired, step: float, steps: int, limits: np.ndarray) -> 
         v = v + (h / 6) * (a1 + 2 * a2 + 2 * a3 + a4)
     out[steps] = q
     return out
+
+
+def page_motion(arm) -> dict:
+    """The page's default motion (static/js/motion.js ``defaultMotion``): the arm's first two
+    poses, else zero to its one pose; quintic, 2 s, 300 samples."""
+    names = list(arm.poses)
+    if not names:
+        raise ValueError(f"{arm.name}: no poses (the page would pick joint values)")
+    start, end = names[:2] if len(names) >= 2 else ([0.0] * arm.n, names[0])
+    return {"type": "quintic", "from": start, "to": end, "duration": 2.0, "samples": 300}
+
+
+def library_sweeps() -> bool:
+    """Every library arm's default sweep in the Control tab, timed against the 10 s goal."""
+    print(f"the Control tab's default sweep per library arm (exact + {len(THRESHOLDS)} "
+          "thresholds, computed torque, M̂'s diagonal kept, the arm's first two poses in 2 s, "
+          f"RK4 {STEP:g} s) | goal <= {GOAL_SWEEP:g} s:")
+    ok = True
+    for name in library_arms():
+        arm = load_arm(name)
+        model = derive(arm, "numeric")
+        motion = page_motion(arm)
+        start, cpu = time.perf_counter(), time.process_time()
+        answer = sweep_answer(arm, motion, THRESHOLDS, keep_inertia="diagonal", model=model)
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+        ok &= wall <= GOAL_SWEEP
+        simplified = [row for row in answer["rows"] if row["threshold"] is not None]
+        worst = max((row["max"] for row in simplified if row["max"] is not None), default=None)
+        print(f"  {name:12s} {motion['from']!s:>10s} -> {motion['to']!s:10s} {wall:5.1f} s wall, "
+              f"{cpu:5.1f} s cpu | {verdict(wall <= GOAL_SWEEP)} | exact "
+              f"{answer['rows'][0]['mul'] + answer['rows'][0]['add']} ops; simplified "
+              f"{min(r['mul'] + r['add'] for r in simplified)}-"
+              f"{max(r['mul'] + r['add'] for r in simplified)} ops, worst max error "
+              f"{worst:.2g}")
+    return ok
 
 
 def _table(name: str, rows: list[dict]) -> None:
@@ -146,7 +187,8 @@ def main() -> bool:
     print(f"  ({time.perf_counter() - start:.1f} s)")
     _table("Stanford arm (quintic home -> (30, 60 deg, 1.0 m, 45, 45, 90 deg) in 2 s, no "
            "torque limits)", stanford)
-    return ok_run and ok_sweep
+    ok_library = library_sweeps()
+    return ok_run and ok_sweep and ok_library
 
 
 if __name__ == "__main__":
