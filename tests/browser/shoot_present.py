@@ -5,7 +5,8 @@
 Starts the app (3D view on) on a free port, opens ``arm`` (default stanford) in headless
 chromium at 1920 × 1080 (WebGL by SwiftShader), enters presentation mode with the key P and
 saves each step of the walk, paged with →, once its result is drawn, scrolled to its live
-result (step 1: its claim, the equations; step 7: the worked derivation of D12). The arm's motion is analysed first so the 3D view carries its labels.
+result (step 1: its claim, the equations; step 7: the worked derivation of D12). The arm's
+motion is analysed first so the 3D view carries its labels.
 """
 
 from __future__ import annotations
@@ -57,8 +58,9 @@ def main(arm: str = "stanford", folder: Path = ROOT / "docs" / "screenshots") ->
             for step in range(1, 8):
                 page.wait_for_selector(f"#paper-result-{step}[data-done='1']", timeout=180_000)
                 if step > 1:  # the live result at the top of the screen, the claim above it
-                    page.evaluate(f"""() => {{ const step = document.querySelector('#paper-step-{step}');
-                        step.scrollTop = step.querySelector('.computed').offsetTop - step.offsetTop; }}""")
+                    page.evaluate("""n => { const step = document.querySelector(`#paper-step-${n}`);
+                        step.scrollTop = step.querySelector('.computed').offsetTop
+                            - step.offsetTop; }""", step)
                 page.wait_for_timeout(3000 if step in (1, 6) else 1200)  # plots, the 3D frame
                 page.screenshot(path=str(folder / f"present-{arm}-{step}.png"))
                 page.keyboard.press("ArrowRight")
