@@ -234,7 +234,7 @@ def exact_controller(model: DerivedModel, *, counts: bool = True) -> ControllerM
 SWEEP_SEARCH = 0
 """Random Horner orders a sweep's models are counted with (``build_program``'s ``search``):
 none, only codegen's fixed orders, whose program ``simplify_forces`` has already built to
-choose the basis. `termscope codegen --threshold` also tries 8–40 random orders: 0–4 % fewer
+choose the basis. `termscope codegen --threshold` also tries 8–40 random orders: 0–4.3 % fewer
 operations on the library arms, and ~3/5 of a 10-model sweep's time on the iiwa 7
 (docs/simulation.md, "Speed")."""
 
