@@ -470,13 +470,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
+def _plain(value: Any) -> Any:
+    """A number array of a result (a significance report's series, t and q: numpy arrays,
+    known by their methods so that the CLI starts without numpy) as JSON lists, to 10
+    decimals."""
+    if hasattr(value, "round") and hasattr(value, "tolist"):
+        return value.round(10).tolist()
+    raise TypeError(f"{type(value).__name__} is not JSON")
+
+
 def _print_result(args: argparse.Namespace, result: Any) -> None:
     if args.command == "codegen" and args.ops:
         json.dump(result["ops"], sys.stdout)
         sys.stdout.write("\n")
     elif getattr(args, "json", False) or args.command not in PRINTERS:
         json.dump(result, sys.stdout, indent=None if args.command == "evaluate"
-                  or args.command in control_commands.COMPACT else 1)
+                  or args.command in control_commands.COMPACT else 1, default=_plain)
         sys.stdout.write("\n")
     else:
         PRINTERS[args.command](result)

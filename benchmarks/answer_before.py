@@ -8,6 +8,7 @@ made t and q Python lists. Not used by the app.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -16,11 +17,9 @@ from app.analysis.motion import Samples
 from app.analysis.significance import (
     DEFAULT_THRESHOLD,
     KINDS,
-    Series,
     TermValues,
     _peak,
     _rms,
-    _round,
     _rows_peak,
     _rows_rms,
     _shares_of,
@@ -34,6 +33,13 @@ from app.dynamics.actuators import coefficients, sign
 from app.dynamics.arm import Arm
 from app.dynamics.evaluate import evaluator
 from app.dynamics.model import DerivedModel
+
+Series = Callable[[np.ndarray], Any]
+"""How the summary held a force series (the hook the web passed down before issue 21)."""
+
+
+def _round(values: np.ndarray) -> list:
+    return np.round(values, 10).tolist()
 
 
 def term_values(model: DerivedModel, samples: Samples, values: dict | None = None

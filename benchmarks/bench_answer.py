@@ -50,14 +50,7 @@ def compute_stages() -> None:
     from app.analysis.motion import sample_motion
     from app.analysis.significance import significance_summary, term_values
     from app.arm_files import load_arm
-    from app.web.answers import (
-        encode,
-        finite_numbers,
-        list_positions,
-        packed_positions,
-        packed_series,
-        plot_series,
-    )
+    from app.web.answers import encode, plot_series, written
     from app.web.tasks import derivation
 
     arm = load_arm(ARM)
@@ -65,16 +58,17 @@ def compute_stages() -> None:
         {"arm": arm, "mode": "symbolic", "describe": False}, lambda f, s: None)["symbolic"]))
     Way = tuple[Callable[..., Any], Callable[..., dict[str, Any]], Callable[..., bytes]]
 
-    def checked(report: dict[str, Any]) -> bytes:  # as significance_task without a threshold
-        return encode(report, "motion", 10**9, checked=True)
+    def lists(report: dict[str, Any]) -> bytes:  # as significance_task writes it
+        return encode(written(report, compact=False), "motion", 10**9)
+
+    def packed(report: dict[str, Any]) -> bytes:
+        return encode(written(report, compact=True), "motion", 10**9)
 
     ways: dict[str, Way] = {
         "before": (answer_before.term_values, lambda tv: answer_before.significance_summary(
             tv, None, arm, plot_series), lambda report: encode(report, "motion", 10**9)),
-        "now, lists": (term_values, lambda tv: significance_summary(
-            tv, None, arm, plot_series, list_positions, finite_numbers), checked),
-        "now, base64": (term_values, lambda tv: significance_summary(
-            tv, None, arm, packed_series, packed_positions, finite_numbers), checked),
+        "now, lists": (term_values, lambda tv: significance_summary(tv, None, arm), lists),
+        "now, base64": (term_values, lambda tv: significance_summary(tv, None, arm), packed),
     }
     for evaluate, summarise, encoded in ways.values():  # compiled once
         encoded(summarise(evaluate(model, sample_motion(arm, fresh_motion(0)))))

@@ -383,27 +383,26 @@ def _work_per_request() -> None:
     from app.analysis.motion import sample_motion
     from app.analysis.report import significance_report
     from app.arm_files import load_arm
-    from app.web.answers import (
-        encode,
-        list_positions,
-        packed_positions,
-        packed_series,
-        plot_series,
-    )
+    from app.web.answers import encode, written
     from app.web.errors import finite_json
     from app.web.tasks import derivation
 
     arm = load_arm(ARM)
     model = derivation({"arm": arm, "mode": "symbolic", "describe": False},
                        lambda fraction, stage: None)["symbolic"]
+    def plain(value: Any) -> Any:  # the report as lists of floats, as the older server had it
+        if isinstance(value, dict):
+            return {key: plain(item) for key, item in value.items()}
+        if isinstance(value, list):
+            return [plain(item) for item in value]
+        return value.round(10).tolist() if hasattr(value, "tolist") else value
+
     ways = {"lists + pydantic JSON (before)": lambda tr: finite_json(
-                significance_report(model, tr), "motion"),
+                plain(significance_report(model, tr)), "motion"),
             "float32 series + orjson (now)": lambda tr: encode(
-                significance_report(model, tr, series=plot_series, positions=list_positions),
-                "motion", 10**9),
+                written(significance_report(model, tr), compact=False), "motion", 10**9),
             "packed series + orjson (the page's)": lambda tr: encode(
-                significance_report(model, tr, series=packed_series,
-                                    positions=packed_positions), "motion", 10**9)}
+                written(significance_report(model, tr), compact=True), "motion", 10**9)}
     print(f"one significance answer in-process ({ARM}, {SAMPLES} samples, median of 30):")
     for label, way in ways.items():
         way(sample_motion(arm, fresh_motion(0)))  # compiled once

@@ -8,10 +8,7 @@ code (``codegen.py``). None of those modules imports this one.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
-
-import numpy as np
 
 from app.analysis.codegen import build_program, exact_force_counts, force_ops, force_polynomials
 from app.analysis.error_bound import (
@@ -24,7 +21,6 @@ from app.analysis.error_bound import (
 )
 from app.analysis.significance import (
     Samples,
-    Series,
     TermValues,
     accuracy,
     kept_forces,
@@ -49,9 +45,7 @@ threshold slider asks for a report per move); docs/significance.md."""
 def significance_report(model: DerivedModel, trajectory: Samples, *,
                         threshold: float | None = None, workspace: Samples | None = None,
                         values: dict | None = None, ops: bool = True,
-                        box: Box | None = None, series: Series | None = None,
-                        positions: Series | None = None,
-                        check: Callable[[np.ndarray], Any] | None = None) -> dict[str, Any]:
+                        box: Box | None = None) -> dict[str, Any]:
     """Every term's contribution to every F_i along ``trajectory``, ranked (docs/api-contract.md).
 
     With ``threshold`` ε: the simplified model keeping terms of share ≥ ε, its accuracy along
@@ -59,13 +53,11 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
     and after (generated code, ``codegen.py``). ``values``: parameter values for a symbolic
     model (default: its arm's). ``box``: the box the simplified models' worst errors are
     searched over (``error``; error_bound.py), seeded by the workspace samples; without one
-    the error is along the motion. ``series``: how the force series are held
-    (``significance.Series``; default lists of floats); ``positions``: how t and q are held
-    (default lists); ``check``: called with the ranking's other numbers
-    (``significance_summary``; not the simplified model's).
+    the error is along the motion. Series are float64 arrays (``significance_summary``):
+    the edge writes them.
     """
     tv = term_values(model, trajectory, values)
-    report = significance_summary(tv, threshold, model.arm, series, positions, check)
+    report = significance_summary(tv, threshold, model.arm)
     if threshold is not None and model.representation == "factored":
         # the simplified model's code and counts need the expanded functions, which a dense
         # arm's factored representation does not make (docs/dense-arms.md): said, not stalled
@@ -77,7 +69,7 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
             f"(docs/dense-arms.md)")
     elif threshold is not None:
         report["simplified"] = simplified_summary(model, tv, threshold, workspace, values, ops,
-                                                  box, series)
+                                                  box)
         counts = report["simplified"].get("ops")
         if counts and _total(counts["simplified"]) >= _total(counts["exact"]):
             # as `codegen --threshold` answers it (simplify.simplified_code)
@@ -105,8 +97,7 @@ def _errors(model: DerivedModel, values: dict | None, models: list[Forces],
 
 def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
                        workspace: Samples | None, values: dict | None, ops: bool,
-                       box: Box | None = None, series: Series | None = None
-                       ) -> dict[str, Any]:
+                       box: Box | None = None) -> dict[str, Any]:
     """Kept and dropped terms at ``threshold``, accuracy, op counts exact and simplified, and
     the worst error over ``box`` (or along the motion)."""
     kept = kept_terms(tv, threshold)
@@ -114,7 +105,7 @@ def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
     dropped = [t.label for terms, keep in zip(tv.terms, kept) for t in terms if t not in keep]
     summary: dict[str, Any] = {"kept": kept_labels, "dropped": dropped,
                                "accuracy": {"motion": accuracy(tv, kept)},
-                               "F": simplified_series(tv, kept, series)}  # F̂_i along the motion
+                               "F": simplified_series(tv, kept)}  # F̂_i along the motion
     # over the box (searched, seeded by the workspace samples) or along the motion's samples
     searched = workspace if box is not None and workspace is not None else tv.samples
     models: list[Forces] = [kept_forces(model, kept, values)]

@@ -366,12 +366,12 @@ def simplified_forces_along(tv: TermValues, kept: list[list[Term]]) -> np.ndarra
     return np.stack(columns, axis=1) if columns else np.zeros_like(tv.F)
 
 
-def simplified_series(tv: TermValues, kept: list[list[Term]],
-                      series: Series | None = None) -> list[Any]:
-    """F̂_i along the samples per joint, as the report's other force series (for plots)."""
-    series = series or _round
+def simplified_series(tv: TermValues, kept: list[list[Term]]) -> list[np.ndarray]:
+    """F̂_i along the samples per joint, as the report's other force series (for plots): one
+    float64 row each (the edge decides how to write them: the CLI as lists of 10 decimals,
+    the web API as float32, app/web/answers.py)."""
     rows = np.ascontiguousarray(simplified_forces_along(tv, kept).T)  # (n, N)
-    return list(series(rows)) if len(rows) else []
+    return list(rows)
 
 
 def accuracy(tv: TermValues, kept: list[list[Term]]) -> dict[str, dict[str, float]]:
@@ -413,25 +413,6 @@ def kept_forces(model: DerivedModel, kept: list[list[Term]], values: dict | None
     return forces
 
 
-def _round(values: np.ndarray) -> list:
-    return np.round(values, 10).tolist()
-
-
-Series = Callable[[np.ndarray], Any]
-"""How a report holds a force series (F_i, each kind's, F̂_i): by default a list of floats
-rounded to 10 decimals; the web API passes ``app.web.answers.plot_series`` (float32 arrays,
-encoded by orjson: docs/api-contract.md, "Encoding of the web answers"). Called with one
-series (1-D) or with several as the rows of a 2-D array: then it gives a list, one item per
-row, each as that row alone would give (one call per joint, not per series).
-
-For ``t`` and ``q`` (``positions`` of :func:`significance_summary`): given the 10-decimal
-rounded arrays, how they are held (by default lists)."""
-
-
-def _tolist(values: np.ndarray) -> list:
-    return values.tolist()
-
-
 def _mean_square_root(x: np.ndarray) -> np.ndarray:
     """_rms over axis 0 of a non-empty x: np.mean's own sum and division (the same bits),
     without its Python-level checks (once per joint per answer)."""
@@ -439,23 +420,18 @@ def _mean_square_root(x: np.ndarray) -> np.ndarray:
 
 
 def significance_summary(tv: TermValues, threshold: float | None = None,
-                         arm: Arm | None = None, series: Series | None = None,
-                         positions: Series | None = None,
-                         check: Callable[[np.ndarray], Any] | None = None) -> dict[str, Any]:
+                         arm: Arm | None = None) -> dict[str, Any]:
     """Every term's contribution to every F_i along the samples of ``tv``, ranked by share
     (relative to the joint's reference: ``arm``'s torque_limit, else the peak load), and
     each function's significance at ``threshold`` (DEFAULT_THRESHOLD when None; the
     threshold criterion ``of_peak_F``); ``"simplified"`` is left None
-    (``report.significance_report`` fills it). ``series``: how the force series are held
-    (:data:`Series`); ``positions``: how t and q, rounded to 10 decimals, are held (by
-    default lists). ``check``: called with every number of the summary that is neither a
-    series nor t, q, in two arrays (the web API refuses one not finite before encoding).
-    Paper §3–5: a term's weight is its peak |D·rate| along the motion.
+    (``report.significance_report`` fills it). The force series (F_i, each kind's) are
+    float64 rows, t and q float64 arrays rounded to 10 decimals: how they are written is the
+    edge's (the CLI: lists; the web API: float32 or packed, app/web/answers.py). Paper §3–5:
+    a term's weight is its peak |D·rate| along the motion.
 
     Each statistic is computed once for all terms (or all series) of the arm, in numpy, and
     made Python floats once per array; the dicts are then built from those lists."""
-    series_of = series or _round
-    positions_of = positions or _tolist
     trajectory = tv.samples
     n = tv.F.shape[1]
     stats = _term_statistics(tv)
@@ -468,12 +444,8 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
     kind_rms_all, kind_peak_all = _rows_rms(rows[n:]), _rows_peak(rows[n:])
     rms_by_kind = [dict(zip(KINDS, kind_rms_all[K * i: K * (i + 1)])) for i in range(n)]
     per_joint_kinds, totals = _shares_of(rms_by_kind)
-    held = series_of(rows) if len(rows) else []  # one call: every series of the answer
+    held = list(rows)  # every series of the answer: views of one buffer
     share, of_peak = _term_shares(stats, reference, np.array(peak_F, dtype=float))
-    if check is not None:  # every other number below is one of these, or max(0, of_peak)
-        check(np.array([*peak_F, *rms_F, *kind_rms_all, *kind_peak_all, *totals.values(),
-                        *(v for joint in per_joint_kinds for v in joint.values())], dtype=float))
-        check(np.concatenate([reference, stats.peaks, stats.rms, share, of_peak]))
     ranked = _ranked_terms(stats, share, of_peak)
     forces = []
     for i in range(n):
@@ -488,8 +460,8 @@ def significance_summary(tv: TermValues, threshold: float | None = None,
         })
     cut = DEFAULT_THRESHOLD if threshold is None else threshold
     return {
-        "n": n, "t": positions_of(np.round(np.asarray(trajectory.t, float), 10)),
-        "q": positions_of(np.round(np.asarray(trajectory.q, float), 10)),
+        "n": n, "t": np.round(np.asarray(trajectory.t, float), 10),
+        "q": np.round(np.asarray(trajectory.q, float), 10),
         "forces": forces, "totals": totals, "absent_kinds": absent_kinds(tv),
         "ranking": ranked.ranking, "threshold": threshold,
         "significance_threshold": cut,

@@ -55,7 +55,7 @@ def plot_series(values: np.ndarray) -> Any:
     """A force series as the API sends it: float32 (orjson writes the shortest decimal that
     reads back to the same float32: at most 9 significant digits, relative rounding
     ≤ 6e-8), float64 where a value is beyond float32's range. FieldError (at ``motion``) when
-    a value is not finite. ``significance.Series`` for the significance report: a 2-D
+    a value is not finite. A 2-D
     ``values`` is several series, one per row (a list of them, each decided alone)."""
     array = np.asarray(values, dtype=np.float64)
     peak = _peak(array)
@@ -190,14 +190,34 @@ def significance_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
     # the (seconds-long) box search only when a workspace is asked for: the page's threshold
     # slider sends none and gets the error along the motion
     box = workspace_box(arm, workspace) if workspace is not None else None
-    compact = args.get("series", "lists") == "base64"
     report = significance_report(model, trajectory, threshold=threshold, workspace=samples,
-                                 box=box, series=packed_series if compact else plot_series,
-                                 positions=packed_positions if compact else list_positions,
-                                 check=finite_numbers)
-    # without a threshold every number went through a hook that refuses one not finite (the
-    # simplified model's, with one, did not)
-    return encode(report, "motion", args["max_bytes"], checked=threshold is None)
+                                 box=box)
+    compact = args.get("series", "lists") == "base64"
+    return encode(written(report, compact), "motion", args["max_bytes"])
+
+
+def written(report: dict[str, Any], compact: bool) -> dict[str, Any]:
+    """A significance report as the API writes it: its float64 series (F_i, each kind's,
+    F̂_i) as float32 (:func:`plot_series`) or packed (:func:`packed_series`), t and q as
+    float64 lists or packed; every series of the answer converted in one call. FieldError at
+    ``motion`` for a value not finite."""
+    series_of = packed_series if compact else plot_series
+    positions_of = packed_positions if compact else list_positions
+    forces = report["forces"]
+    kinds = [list(force["by_kind"]) for force in forces]
+    rows = [force["F"] for force in forces] + \
+        [force["by_kind"][kind] for force, names in zip(forces, kinds) for kind in names]
+    held = iter(series_of(np.stack(rows)) if rows else [])
+    written_forces = [{**force, "F": next(held)} for force in forces]
+    for force, names in zip(written_forces, kinds):
+        force["by_kind"] = {kind: next(held) for kind in names}
+    answer = {**report, "t": positions_of(report["t"]), "q": positions_of(report["q"]),
+              "forces": written_forces}
+    simplified = report.get("simplified")
+    if simplified is not None and "F" in simplified:
+        F = simplified["F"]
+        answer["simplified"] = {**simplified, "F": list(series_of(np.stack(F))) if F else []}
+    return answer
 
 
 def speeds_task(model: DerivedModel, args: dict[str, Any]) -> bytes:

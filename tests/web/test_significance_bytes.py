@@ -27,10 +27,9 @@ from app.dynamics.model import DerivedModel, derive
 from app.web.answers import (
     FLOAT32_MAX,
     encode,
-    finite_numbers,
     list_positions,
-    plot_series,
     significance_task,
+    written,
 )
 from benchmarks import answer_before
 
@@ -153,8 +152,8 @@ def _reference_answer(model: DerivedModel, args: dict[str, Any], compact: bool) 
                                 (rounded_t.tolist(), rounded_q.tolist()))
     if threshold is not None:
         box = workspace_box(arm, workspace) if workspace is not None else None
-        report["simplified"] = simplified_summary(model, tv, threshold, samples, None, True,
-                                                  box, series)
+        simplified = simplified_summary(model, tv, threshold, samples, None, True, box)
+        report["simplified"] = {**simplified, "F": [series(row) for row in simplified["F"]]}
     return orjson.dumps(report, option=orjson.OPT_SERIALIZE_NUMPY)
 
 
@@ -191,20 +190,16 @@ def test_with_a_threshold_or_a_workspace_too(name: str, threshold: float | None,
 
 def test_a_number_not_finite_is_refused_though_every_series_is_finite() -> None:
     """Terms of 1e200: F and its kinds are finite (float64 past float32's range), but each
-    term's RMS squares to infinity. The summary's ``check`` refuses it, so the answer, not
-    scanned for nulls, cannot carry one; the scan of an unchecked encoding finds it too."""
+    term's RMS squares to infinity: the answer's encoding finds the null it would write."""
     model = _model("planar_3r", "numeric")
     samples = sample_motion(model.arm, CASES[4][2])
     tv = term_values(model, samples)
     huge = TermValues(tv.terms, [v * 1e200 for v in tv.values], tv.F * 1e200, samples)
-    plot_series(np.ascontiguousarray(huge.F.T))  # the series pass their own check
+    report = significance_summary(huge, None, model.arm)
+    assert not np.isfinite(report["forces"][0]["terms"][0]["rms"])
+    answer = written(report, compact=False)  # the series pass their own check
     with pytest.raises(FieldError, match="not finite"):
-        significance_summary(huge, None, model.arm, plot_series, list_positions,
-                             finite_numbers)
-    unchecked = significance_summary(huge, None, model.arm, plot_series, list_positions)
-    assert not np.isfinite(unchecked["forces"][0]["terms"][0]["rms"])
-    with pytest.raises(FieldError, match="not finite"):
-        encode(unchecked, "motion", MAX_BYTES)
+        encode(answer, "motion", MAX_BYTES)
 
 
 def test_positions_not_finite_are_refused_in_the_list_form_too() -> None:
