@@ -1,7 +1,9 @@
 """A saved report as one HTML page: arm table, motion in words, zero map, significance tables,
 plots, exact and simplified equations (MathML), op counts; with print CSS. It says what the page
-says: the mode by its menu label, the distinct-function zero count, angles in degrees, numbers
-to 4 significant digits.
+says: the mode by its menu label, the distinct-function zero count, the zero map's cells named
+as the page names them (D12 in both triangles), angles in degrees, numbers in the page's one
+format (:mod:`app.reports.numbers`: 3 significant digits, U+2212 minus, 2.85 × 10⁻⁴, shares and
+errors as percentages; the arm's parameters as the editor shows them).
 
 The page is rendered from Jinja2 templates (``app/reports/templates``) with autoescape: every
 piece of user text (title, arm name and source, labels, motion) is escaped by the template.
@@ -47,13 +49,15 @@ from app.dynamics.vocabulary import (
     vocabulary,
 )
 from app.reports.control import control_boxes, control_data
+from app.reports.numbers import fmt, given, pct
 
 BASE_CSS = """
 body{font:14px/1.45 system-ui,sans-serif;margin:2em auto;max-width:70em;padding:0 1em;color:#222}
 h1{font-size:1.6em;margin-bottom:.2em} h2{border-bottom:1px solid #ccc;margin-top:1.6em}
 table{border-collapse:collapse;margin:.5em 0 1em} td,th{border:1px solid #ccc;padding:2px 6px}
 th{background:#f3f3f3;text-align:left} td.num{text-align:right;font-variant-numeric:tabular-nums}
-.meta{color:#666} .zmap td{width:2.6em;height:1.6em;text-align:center;font-size:11px}
+.meta{color:#666} .zmap td{min-width:3em;height:1.6em;text-align:center;font-size:11px}
+.zmap th{background:none;border:0;color:#666;font-weight:normal;font-size:11px;text-align:center}
 .legend span{display:inline-block;padding:1px 6px;margin-right:6px;border:1px solid #ccc}
 .swatch{display:inline-block;width:.8em;height:.8em;margin-right:.4em;vertical-align:-.05em}
 .plot{height:320px;margin:1em 0} .eq{margin:.4em 0;overflow-x:auto} .eq math{font-size:1.05em}
@@ -83,10 +87,11 @@ def _vocabulary_css() -> str:
 CSS = BASE_CSS + _vocabulary_css()
 
 
-def _number(value: Any, digits: int = 4) -> str:
-    """A number as the page prints it: integers whole, other numbers to ``digits``
-    significant digits (0.000300000000000002 → 0.0003, 12345.6 → 12350), in exponent form
-    only when very small or large; anything else as text (plain: the templates escape)."""
+def _number(value: Any, digits: int = 3) -> str:
+    """The threshold ε as the page prints it (format.js ``epsilon``): integers whole, other
+    numbers to ``digits`` significant digits (0.000300000000000002 → 0.0003), plain decimals
+    from 10⁻⁴ up, ``%.3g``'s 1e-05 below; anything else as text (plain: the templates escape).
+    Every other number of the report is :func:`app.reports.numbers.fmt`'s or ``pct``'s."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return str(value)
     if isinstance(value, int):
@@ -113,7 +118,12 @@ class Cell:
 
 
 def _td(value: Any, numeric: bool = False) -> Cell:
-    return Cell(_number(value), True) if numeric else Cell(str(value))
+    return Cell(fmt(value), True) if numeric else Cell(str(value))
+
+
+def _pct_td(value: Any) -> Cell:
+    """A share or a relative error, as the page prints it: a percentage (95 %)."""
+    return Cell(pct(value), True)
 
 
 def _kind_td(kind: Any) -> Cell:
@@ -122,11 +132,12 @@ def _kind_td(kind: Any) -> Cell:
     return Cell(str(kind)) if word is None else Cell(word.label, kind=word)
 
 
-def degrees(value: Any) -> str:
-    """An angle stored in radians, shown in degrees as the editor shows it (4 significant)."""
+def degrees(value: Any, show: Callable[[Any], str] = given) -> str:
+    """An angle stored in radians, shown in degrees: a given angle as the editor shows it
+    (``given``), a computed one to the results' digits (``show=fmt``)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        return _number(value)
-    return _number(math.degrees(value)) + "°"
+        return fmt(value)
+    return show(math.degrees(value)) + "°"
 
 
 def _revolute(joint: dict[str, Any]) -> bool:
@@ -137,7 +148,7 @@ def _limits(joint: dict[str, Any]) -> str:
     limits = joint.get("limits") or []
     if _revolute(joint):
         return " … ".join(degrees(v) for v in limits)
-    return " … ".join(_number(v) + " m" for v in limits)
+    return " … ".join(given(v) + " m" for v in limits)
 
 
 def _arm_section(arm: dict[str, Any]) -> tuple[str, dict[str, Any]]:
@@ -146,11 +157,11 @@ def _arm_section(arm: dict[str, Any]) -> tuple[str, dict[str, Any]]:
         inertia = joint.get("inertia", {})
         rows.append([_td(i), _td(joint.get("type", "")),
                      Cell(degrees(joint.get("theta", 0.0)), True),
-                     *(_td(joint.get(k, 0.0), True) for k in ("d", "a")),
+                     *(Cell(given(joint.get(k, 0.0)), True) for k in ("d", "a")),
                      Cell(degrees(joint.get("alpha", 0.0)), True),
-                     _td(joint.get("mass", 0.0), True),
-                     _td(", ".join(_number(c) for c in joint.get("com", []))),
-                     _td(", ".join(f"{k} {_number(inertia.get(k, 0.0))}"
+                     Cell(given(joint.get("mass", 0.0)), True),
+                     _td(", ".join(given(c) for c in joint.get("com", []))),
+                     _td(", ".join(f"{k} {given(inertia.get(k, 0.0))}"
                                    for k in ("xx", "yy", "zz", "xy", "xz", "yz")
                                    if inertia.get(k))),
                      _td(", ".join(joint.get("symmetry", []) or [])),
@@ -163,22 +174,23 @@ def _arm_section(arm: dict[str, Any]) -> tuple[str, dict[str, Any]]:
         for row, joint in zip(rows, joints):
             row.append(Cell(_drive_text(joint)))
     return "arm.html", {"name": str(arm.get("name", "")), "source": arm.get("source"),
-                        "gravity": ", ".join(_number(g) for g in arm.get("gravity", [])),
+                        "gravity": ", ".join(given(g) for g in arm.get("gravity", [])),
                         "convention": _convention_text(arm), "head": head, "rows": rows}
 
 
 def _drive_text(joint: dict[str, Any]) -> str:
-    """A joint's drive in words: "J_a 4.754 (J_m 0.000409, G 107.8); b 9.497, f 10.62"."""
+    """A joint's drive in words: "J_a 4.75 (J_m 0.000409, G 107.815); b 9.497, f 10.62" (J_a
+    computed, to the results' digits; the rest as given)."""
     parts = []
     rotor, friction = joint.get("rotor"), joint.get("friction")
     if isinstance(rotor, dict):
         inertia, ratio = rotor.get("inertia", 0.0), rotor.get("gear_ratio", 1.0)
         if isinstance(inertia, (int, float)) and isinstance(ratio, (int, float)):
-            parts.append(f"J_a {_number(ratio ** 2 * inertia)} (J_m {_number(inertia)}, "
-                         f"G {_number(ratio)})")
+            parts.append(f"J_a {fmt(ratio ** 2 * inertia)} (J_m {given(inertia)}, "
+                         f"G {given(ratio)})")
     if isinstance(friction, dict):
-        parts.append(f"b {_number(friction.get('viscous', 0.0))}, "
-                     f"f {_number(friction.get('coulomb', 0.0))}")
+        parts.append(f"b {given(friction.get('viscous', 0.0))}, "
+                     f"f {given(friction.get('coulomb', 0.0))}")
     return "; ".join(parts)
 
 
@@ -194,7 +206,7 @@ def _convention_text(arm: dict[str, Any]) -> str:
     if arm.get("base"):
         text += f"; base placement {arm['base']}, gravity in world axes"
     if arm.get("tool"):
-        text += f"; a tool of {_number(arm['tool'].get('mass', 0))} kg on the last link"
+        text += f"; a tool of {given(arm['tool'].get('mass', 0))} kg on the last link"
     return text
 
 
@@ -212,26 +224,46 @@ def distinct_zero_count(classes: dict[str, str], n: int) -> tuple[int, int]:
     return sum(1 for x in names if classes.get(x, "nonzero") != "nonzero"), len(names)
 
 
+def _function_name(i: int, j: int | None = None, k: int | None = None) -> str:
+    """The function at grid position (i, j) or (i, j, k) by the name the page's zero map gives
+    it (static/js/zeromap.js ``functionName``): each function once, D_ij with i ≤ j (D21 is
+    D12) and D_ijk with j ≤ k (D132 is D123)."""
+    if j is None:
+        return f"D{i}"
+    if k is None:
+        return f"D{min(i, j)}{max(i, j)}"
+    return f"D{i}{min(j, k)}{max(j, k)}"
+
+
 def _zero_map(computed: dict[str, Any]) -> tuple[str, dict[str, Any]] | None:
+    """The zero map as the page draws it: each cell the function's name (the page's, D12 in
+    both triangles) on its class's fill, rows and columns numbered, the page's captions, the
+    class and the server's reason as the cell's title."""
     classes: dict[str, str] = computed.get("classes", {})
     n = int(computed.get("n", 0))
     if not classes or n <= 0:
         return None
+    reasons = _dict(_dict(computed.get("zeros")).get("reasons"))
 
     def cell(name: str) -> dict[str, str]:
         kind = str(classes.get(name, "nonzero"))
         word = ZERO_CLASS_WORDS.get(kind)
-        return {"kind": kind, "text": name if kind == "nonzero" else "0",
-                "title": f"{name}: {word.label if word else kind}"}
+        label = word.label if word else kind
+        reason = str(reasons.get(name) or "").strip()
+        own = reason and reason.lower() not in (label.lower(), kind.lower())
+        return {"kind": kind, "text": name,
+                "title": f"{name}: {label}" + (f" — {reason}" if own else "")}
 
-    def grid(title: str, names: list[list[str]]) -> dict[str, Any]:
-        return {"title": title, "rows": [[cell(x) for x in row] for row in names]}
+    def grid(title: str, names: list[list[str]], heads: bool = True) -> dict[str, Any]:
+        return {"title": title, "heads": heads, "columns": list(range(1, len(names[0]) + 1)),
+                "rows": [[cell(x) for x in row] for row in names]}
 
     r = range(1, n + 1)
-    blocks = [grid("D_ij (Eq. 2)", [[f"D{i}{j}" for j in r] for i in r])]
-    blocks += [grid(f"D_{i}jk (Eq. 3), rows j, columns k", [[f"D{i}{j}{k}" for k in r] for j in r])
-               for i in r]
-    blocks.append(grid("D_i (Eq. 4)", [[f"D{i}" for i in r]]))
+    blocks = [grid("D_ij (row i, column j; D_ij = D_ji)",
+                   [[_function_name(i, j) for j in r] for i in r])]
+    blocks += [grid(f"D_{i}jk (row j, column k; D_{i}jk = D_{i}kj)",
+                    [[_function_name(i, j, k) for k in r] for j in r]) for i in r]
+    blocks.append(grid("D_i (gravity loads)", [[_function_name(i) for i in r]], heads=False))
     zero, total = distinct_zero_count(classes, n)
     names = distinct_names(n)
     by_class = [(w.label, sum(1 for x in names if classes.get(x) == w.id))
@@ -246,7 +278,7 @@ def _significance_section(report: dict[str, Any]) -> tuple[str, dict[str, Any]]:
     # a kind no F_i has a term of (an arm without drives: rotor, friction) is named apart,
     # not tabulated at 0.00 %
     absent = [str(k) for k in report.get("absent_kinds") or []]
-    totals = [[_kind_td(k), _td(v, True)] for k, v in (report.get("totals") or {}).items()
+    totals = [[_kind_td(k), _pct_td(v)] for k, v in (report.get("totals") or {}).items()
               if k not in absent]
     not_in_arm = [KIND_WORDS[k].label if k in KIND_WORDS else k for k in absent]
     forces = []
@@ -255,16 +287,16 @@ def _significance_section(report: dict[str, Any]) -> tuple[str, dict[str, Any]]:
             continue
         terms = [t for t in force.get("terms") or [] if isinstance(t, dict)][:25]
         rows = [[_td(t.get("label", "")), _kind_td(t.get("kind")),
-                 _td(t.get("peak"), True), _td(t.get("rms"), True), _td(t.get("share"), True)]
+                 _td(t.get("peak"), True), _td(t.get("rms"), True), _pct_td(t.get("share"))]
                 for t in terms]
         unit = f" {force['unit']}" if isinstance(force.get("unit"), str) else ""
         reference = ""
         if force.get("reference") is not None:
             what = "torque limit" if force.get("reference_kind") == "torque_limit" else "peak load"
-            reference = f"{what} {_number(force.get('reference'))}{unit}"
+            reference = f"{what} {fmt(force.get('reference'))}{unit}"
         forces.append({"joint": str(force.get("joint", "")),
-                       "peak": _number(force.get("peak")) + unit,
-                       "rms": _number(force.get("rms")) + unit, "reference": reference,
+                       "peak": fmt(force.get("peak")) + unit,
+                       "rms": fmt(force.get("rms")) + unit, "reference": reference,
                        "rows": rows})
     return "significance.html", {"totals": totals, "not_in_arm": not_in_arm, "forces": forces}
 
@@ -319,8 +351,8 @@ def _simplified_section(report: dict[str, Any], n: int) -> tuple[str, dict[str, 
         if isinstance(per_force, dict):
             for force, errors in per_force.items():
                 if isinstance(errors, dict):
-                    accuracy.append([_td(where), _td(force), _td(errors.get("max"), True),
-                                     _td(errors.get("rms"), True)])
+                    accuracy.append([_td(where), _td(force), _pct_td(errors.get("max")),
+                                     _pct_td(errors.get("rms"))])
     ops = simplified.get("ops")
     op_rows = None
     if isinstance(ops, dict):
@@ -603,7 +635,7 @@ def _mode_text(mode: Any) -> str:
 
 
 def _plural(count: Any, word: str) -> str:
-    return f"{_number(count)} {word}{'' if count == 1 else 's'}"
+    return f"{fmt(count)} {word}{'' if count == 1 else 's'}"
 
 
 def _pose_text(pose: Any, arm: dict[str, Any]) -> str:
@@ -615,9 +647,9 @@ def _pose_text(pose: Any, arm: dict[str, Any]) -> str:
         values = []
         for i, v in enumerate(pose):
             joint = joints[i] if i < len(joints) and isinstance(joints[i], dict) else {}
-            values.append(degrees(v) if not joints or _revolute(joint) else f"{_number(v)} m")
+            values.append(degrees(v, fmt) if not joints or _revolute(joint) else f"{fmt(v)} m")
         return "(" + ", ".join(values) + ")"
-    return _number(pose)
+    return fmt(pose)
 
 
 def motion_text(motion: dict[str, Any], arm: dict[str, Any]) -> str:
@@ -631,23 +663,27 @@ def motion_text(motion: dict[str, Any], arm: dict[str, Any]) -> str:
     elif kind == "sinusoid":
         parts.append(f"about {_pose_text(motion.get('centre'), arm)}, amplitude "
                      f"{_pose_text(motion.get('amplitude'), arm)}, frequency ("
-                     + ", ".join(_number(f) for f in motion.get("frequency") or []) + ") Hz")
+                     + ", ".join(fmt(f) for f in motion.get("frequency") or []) + ") Hz")
     elif kind == "spline":
         parts.append(f"through {_plural(len(motion.get('via') or []), 'via point')}")
     elif kind == "samples":
         parts.append(f"of {_plural(len(motion.get('t') or []), 'given sample')}")
     text = " ".join(parts)
-    if motion.get("duration") is not None:
-        text += f" in {_number(motion['duration'])} s"
+    duration, speed = _finite(motion.get("duration")), _finite(motion.get("speed", 1))
+    if duration is not None and speed not in (None, 0, 1):
+        # the time axis spans duration / speed: say that, not "2 s at speed ×3" over 0.667 s
+        text += f" in {fmt(duration / speed)} s ({fmt(duration)} s at speed ×{fmt(speed)})"
+    elif motion.get("duration") is not None:
+        text += f" in {fmt(motion['duration'])} s"
     details = []
     if motion.get("samples") is not None:
         details.append(_plural(motion["samples"], "sample"))
-    details.append(f"speed ×{_number(motion.get('speed', 1))}")
+    details.append(f"speed ×{fmt(motion.get('speed', 1))}")
     return text + ", " + ", ".join(details)
 
 
 def _motion_section(motion: Any, arm: dict[str, Any]) -> Section:
-    words = motion_text(motion, arm) if isinstance(motion, dict) else _number(motion)
+    words = motion_text(motion, arm) if isinstance(motion, dict) else fmt(motion)
     return "motion.html", {"words": words, "stored": json.dumps(motion, indent=1)[:20000]}
 
 

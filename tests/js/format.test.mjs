@@ -87,6 +87,17 @@ test("minus: a hyphen as a sign becomes U+2212; a hyphen in a word stays", () =>
   assert.equal(minus("well-known (-2)"), "well-known (−2)");
 });
 
+describe("the saved report's numbers", () => {
+  // app/reports/numbers.py prints a report's numbers; it must say what the page says
+  test("fmt and pct agree with app/reports/numbers.py at the default precision", () => {
+    assert.equal(getPrecision(), 3);
+    const wrong = pythonSide.numbers.filter(([v, shown, share]) => fmt(v) !== shown || pct(v) !== share)
+      .map(([v, shown, share]) => `${v}: page ${fmt(v)} / ${pct(v)}, report ${shown} / ${share}`);
+    assert.deepEqual(wrong, []);
+    assert.ok(pythonSide.numbers.length >= 15);
+  });
+});
+
 describe("epsilon", () => {
   test("agrees with the report's _number(ε, 3) (app/reports/render.py)", () => {
     const wrong = pythonSide.epsilon.filter(([v, text]) => epsilon(v) !== text)

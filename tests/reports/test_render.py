@@ -1,6 +1,8 @@
 """The report page (app/reports/render.py, Jinja2 templates with autoescape) says what the
-browser page says: escaped user text, angles in degrees, the motion in words, numbers to 4
-significant digits, the distinct-function zero count (71 of 153 for Stanford), equations as
+browser page says: escaped user text, angles in degrees, the motion in words, numbers in the
+page's one format (3 significant digits, U+2212 minus, × 10ⁿ, shares as percentages), the
+distinct-function zero count (71 of 153 for Stanford), the zero map's cells named as the page
+names them, equations as
 MathML collected on the parameters as the page shows them (term by term for reports saved
 before that form), plots drawn by the page's own plot code; and any stored body still opens,
 section by section."""
@@ -20,6 +22,7 @@ from app.arm_files import load_arm
 from app.dynamics.collect import collect_on_parameters
 from app.dynamics.model import derive
 from app.dynamics.vocabulary import vocabulary
+from app.reports.numbers import fmt, given, pct
 from app.reports.render import (
     CSS,
     STATIC_JS,
@@ -74,9 +77,9 @@ def test_revolute_alpha_in_degrees():
     page = render_report({"title": "t", "arm": arm})
     row = re.search(r"<tr><td>1</td><td>R</td>(.*?)</tr>", page).group(1)
     cells = re.findall(r"<td[^>]*>(.*?)</td>", row)
-    assert cells[3] == "-90°"  # α
+    assert cells[3] == "−90°"  # α, with a minus sign
     assert cells[0] == "0°"  # θ
-    assert cells[-1] == "-170° … 170°"
+    assert cells[-1] == "−170° … 170°"
     assert "α (°)" in page and "α (rad)" not in page
     prismatic = re.search(r"<tr><td>3</td><td>P</td>(.*?)</tr>", page).group(1)
     assert " m</td>" in prismatic and "°</td>" in prismatic  # limits in m, α in °
@@ -89,7 +92,8 @@ def test_the_arm_table_shows_a_joints_drive_when_there_is_one():
     page = render_report({"title": "t", "arm": puma})
     row = re.search(r"<tr><td>2</td><td>R</td>(.*?)</tr>", page).group(1)
     cells = re.findall(r"<td[^>]*>(.*?)</td>", row)
-    assert cells[-1] == "J_a 4.754 (J_m 0.000409, G 107.8); b 9.497, f 10.62"
+    # J_a computed (3 significant digits), J_m, G, b and f as given (as the editor shows them)
+    assert cells[-1] == "J_a 4.75 (J_m 0.000409, G 107.815); b 9.497, f 10.62"
     assert "drive (J_a = G² J_m" in page
     assert "drive (J_a" not in render_report({"title": "t", "arm": _stanford()})
 
@@ -163,8 +167,11 @@ def test_numbers_rounded_to_significant_digits():
         "</details>")[-1]  # all but the JSON as stored
     text = re.sub(r"<script.*?</script>", "", text, flags=re.S)  # and the plots' data
     assert "0.000300000000000002" not in text and "2.0000000000000004" not in text
-    assert "ε = 0.0003)" in page and "peak 12.35, RMS 0.0003" in page
-    assert '<td class="num">0.1235</td>' in page and '<td class="num">2</td>' in page
+    assert "ε = 0.0003)" in page and "peak 12.3, RMS 3 × 10⁻⁴" in page
+    # shares and errors relative to the peak as percentages, as on the page (format.js pct)
+    assert '<td class="num">12.3 %</td>' in page and '<td class="num">200 %</td>' in page
+    assert '<td class="num">50 %</td>' in page and '<td class="num">0.03 %</td>' in page
+    assert "0.1235" not in text and "0.5</td>" not in text
 
 
 def test_force_values_carry_their_unit():
@@ -330,3 +337,50 @@ def test_the_threshold_reads_as_on_the_page():
     page = render_report({"title": "t", "arm": _stanford(),
                           "results": {"significance": significance}})
     assert "threshold ε = 0.0118)" in page
+
+
+def test_the_zero_map_names_its_cells_as_the_page_does():
+    """Each cell the function's name on its class's fill, as the page's zero map draws it
+    (zeromap.js functionName): the lower triangle of D_ij is D12, not D21, and no cell is a
+    bare "0"; rows and columns numbered; the class and the server's reason in the title."""
+    classes = {"D11": "nonzero", "D12": "eq5", "D21": "eq5", "D22": "nonzero",
+               "D1": "nonzero", "D2": "eq6"}
+    classes |= {f"D{i}{j}{k}": "nonzero" for i in (1, 2) for j in (1, 2) for k in (1, 2)}
+    classes["D112"] = classes["D121"] = "geometry"
+    computed = {"n": 2, "classes": classes,
+                "zeros": {"reasons": {"D12": "Eq. 5: joint 2 is revolute"}}}
+    page = render_report({"title": "t", "arm": {}, "computed": computed})
+    block = page.split("<b>D_ij (row i, column j; D_ij = D_ji)</b>")[1].split("</table>")[0]
+    rows = re.findall(r"<tr>(.*?)</tr>", block)
+    assert re.findall(r"<th>(\d*)</th>", rows[0]) == ["", "1", "2"]
+    assert [re.findall(r"<td[^>]*>(.*?)</td>", row) for row in rows[1:]] == [
+        ["D11", "D12"], ["D12", "D22"]]
+    assert block.count('class="c-eq5" title="D12: zero by Eq. 5 — Eq. 5: joint 2 is revolute"') == 2
+    assert "D21" not in block and ">0<" not in page
+    sliced = page.split("<b>D_1jk (row j, column k; D_1jk = D_1kj)</b>")[1].split("</table>")[0]
+    assert [re.findall(r"<td[^>]*>(.*?)</td>", row) for row in re.findall(
+        r"<tr>(.*?)</tr>", sliced)[1:]] == [["D111", "D112"], ["D112", "D122"]]
+    assert "<b>D_i (gravity loads)</b>" in page and ">D2</td>" in page
+
+
+def test_the_motion_in_words_says_the_time_its_axis_spans():
+    """At speed ×3 a 2 s motion is run in 0.667 s: the report says so, as the page does."""
+    words = motion_text({"type": "quintic", "from": "home", "to": "reach", "duration": 2,
+                         "samples": 100, "speed": 3}, {})
+    assert words == ("quintic from pose home to pose reach in 0.667 s (2 s at speed ×3), "
+                     "100 samples, speed ×3")
+
+
+@pytest.mark.parametrize(("value", "shown", "share"), [
+    (0.123456, "0.123", "12.3 %"), (-0.000285, "−2.85 × 10⁻⁴", "−0.0285 %"),
+    (12345.6, "1.23 × 10⁴", "1230000 %"), (0.95, "0.95", "95 %"), (1e-7, "10⁻⁷", "10⁻⁵ %"),
+    (0.00099999, "10⁻³", "0.1 %"), (9999.9, "10000", "1000000 %"), (-2, "−2", "−200 %"),
+    (0.0, "0", "0 %"), (None, "–", "–"), (float("nan"), "–", "–"),
+])
+def test_numbers_in_the_pages_format(value, shown, share):
+    assert fmt(value) == shown and pct(value) == share
+
+
+def test_given_values_read_as_the_editor_shows_them():
+    assert [given(v) for v in (0.000409, 107.815, -1.5e-5, 0.4318, 1e-7, 3)] == [
+        "0.000409", "107.815", "−0.000015", "0.4318", "10⁻⁷", "3"]
