@@ -42,7 +42,7 @@ def test_report_round_trip(client, stanford):
     assert "<script>alert" not in html and "<img src=x" not in html
     assert "&lt;script&gt;alert(&#34;x&#34;)&lt;/script&gt;" in html  # markupsafe: " as &#34;
     assert "@media print" in html and '<script src="/vendor/plotly.min.js">' in html
-    assert 'id="plot-F1"' in html and "D_ij (Eq. 2)" in html
+    assert 'id="plot-F1"' in html and "D_ij (row i, column j; D_ij = D_ji)" in html
     assert html.count("<math") >= len(report["computed"]["equations"])
     assert "Simplified equations" in html
     standalone = client.get(created["url"], params={"standalone": "true"}).text
