@@ -132,7 +132,7 @@ def _packing(n: int) -> None:
 
 def http_stages() -> None:
     from app.web.engine import LRU, arm_key
-    from app.web.limits import check_motion, check_predicted, significance_numbers
+    from app.web.limits import check_predicted, checked_motion, significance_numbers
     from app.web.routes.analysis import _arm
     from app.web.schemas import SignificanceRequest
     from app.web.settings import Settings
@@ -147,7 +147,7 @@ def http_stages() -> None:
     cache = LRU(4)
     for body in parsed:
         arm = _arm(body.arm, body.lock)
-        count = check_motion(body.motion, settings)
+        _, count = checked_motion(body.motion, settings)
         check_predicted(significance_numbers(count, arm.n), ("motion", "samples"), settings)
         cache.get(("significance", arm_key(arm), body.model_dump_json(exclude={"arm", "lock"})))
     t2 = time.process_time()

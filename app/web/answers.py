@@ -223,7 +223,8 @@ def written(report: dict[str, Any], compact: bool) -> dict[str, Any]:
 def speeds_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
     """POST /api/significance/speeds: kind shares of one path at several speed factors."""
 
-    trajectories = {speed: sample_motion(model.arm, {**args["motion"], "speed": speed})
+    motion = args["motion"]  # parsed by the route
+    trajectories = {speed: sample_motion(model.arm, motion.model_copy(update={"speed": speed}))
                     for speed in args["speeds"]}
     return encode(speed_sweep(model, trajectories), "motion", args["max_bytes"])
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from app.analysis.motion import GivenSamples, parse_motion, parse_workspace
+from app.analysis.motion import GivenSamples, Motion, WorkspaceSpec, parse_motion, parse_workspace
 from app.dynamics.errors import FieldError, Loc
 from app.web.settings import Settings
 
@@ -32,17 +32,21 @@ def check_count(count: int, loc: Loc, settings: Settings) -> None:
                               "(TERMSCOPE_MAX_SAMPLES)")
 
 
-def check_motion(motion: Any, settings: Settings) -> int:
-    """The motion's sample count, FieldError if it is over the limit."""
-    count, loc = motion_count(motion)
+def checked_motion(motion: Any, settings: Settings) -> tuple[Motion, int]:
+    """The motion document parsed (once: the analysis takes the spec as it is) and its sample
+    count; FieldError naming the field when it does not parse or is over the limit."""
+    spec = parse_motion(motion)
+    count, loc = motion_count(spec)
     check_count(count, loc, settings)
-    return count
+    return spec, count
 
 
-def check_workspace(workspace: Any, settings: Settings) -> int:
-    count = parse_workspace(workspace).samples
-    check_count(count, ("workspace", "samples"), settings)
-    return count
+def checked_workspace(workspace: Any, settings: Settings) -> tuple[WorkspaceSpec | None, int]:
+    """The workspace document parsed (None stays None: no workspace asked for) and its sample
+    count (the default's when None); FieldError when it is over the limit."""
+    spec = parse_workspace(workspace)
+    check_count(spec.samples, ("workspace", "samples"), settings)
+    return (spec if workspace is not None else None), spec.samples
 
 
 def check_predicted(numbers: int, loc: Loc, settings: Settings) -> None:

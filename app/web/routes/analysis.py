@@ -26,9 +26,9 @@ from app.web.answers import compute_answer
 from app.web.deps import EngineDep, SettingsDep, resolve_arm
 from app.web.engine import ModelService, arm_key, job_result
 from app.web.limits import (
-    check_motion,
     check_predicted,
-    check_workspace,
+    checked_motion,
+    checked_workspace,
     significance_numbers,
 )
 from app.web.schemas import (
@@ -58,10 +58,8 @@ def _samples(arm: Arm, motion: dict | None, workspace: dict | None, settings: Se
     if motion is not None and workspace is not None:
         raise FieldError(("workspace",), "give motion or workspace, not both")
     if motion is not None:
-        check_motion(motion, settings)
-        return sample_motion(arm, motion)
-    check_workspace(workspace, settings)
-    return workspace_samples(arm, workspace)
+        return sample_motion(arm, checked_motion(motion, settings)[0])
+    return workspace_samples(arm, checked_workspace(workspace, settings)[0])
 
 
 async def _computed(engine: ModelService, route: str, arm: Arm, request: str,
@@ -90,18 +88,16 @@ async def significance(body: SignificanceRequest, engine: EngineDep,
     arm = _arm(body.arm, body.lock)
     if body.motion is None and body.workspace is None:
         raise FieldError(("motion",), "give a motion, or a workspace to sample instead")
-    if body.motion is None:
-        count = check_workspace(body.workspace, settings)
-        loc: tuple[str, ...] = ("workspace", "samples")
-    else:
-        count = check_motion(body.motion, settings)
+    motion = None
+    workspace, count = checked_workspace(body.workspace, settings)
+    loc: tuple[str, ...] = ("workspace", "samples")
+    if body.motion is not None:
+        motion, count = checked_motion(body.motion, settings)
         loc = ("motion", "samples")
     check_predicted(significance_numbers(count, arm.n), loc, settings)
-    if body.threshold is not None:
-        check_workspace(body.workspace, settings)
     return await _computed(engine, "significance", arm,
                            body.model_dump_json(exclude={"arm", "lock"}), {
-        "motion": body.motion, "threshold": body.threshold, "workspace": body.workspace,
+        "motion": motion, "threshold": body.threshold, "workspace": workspace,
         "series": body.series, "max_bytes": settings.max_answer_bytes})
 
 
@@ -110,13 +106,13 @@ async def speeds(body: SpeedsRequest, engine: EngineDep,
                  settings: SettingsDep) -> Response:
     """Kind shares for the same path at several speed factors (gravity dominates slow motion)."""
     arm = _arm(body.arm, body.lock)
-    count = check_motion(body.motion, settings)  # checked before speeds are applied
+    motion, count = checked_motion(body.motion, settings)  # before speeds are applied
     if count * len(body.speeds) > settings.max_samples * 10:  # samples evaluated, in all
         raise FieldError(("speeds",), f"{len(body.speeds)} speeds of {count} samples: at most "
                                       f"{settings.max_samples * 10} samples in all")
     return await _computed(engine, "speeds", arm,
                            body.model_dump_json(exclude={"arm", "lock"}), {
-        "motion": body.motion, "speeds": list(body.speeds),
+        "motion": motion, "speeds": list(body.speeds),
         "max_bytes": settings.max_answer_bytes})
 
 
@@ -127,15 +123,16 @@ async def simplify(body: SimplifyRequest, engine: EngineDep,
     arm = _arm(body.arm, body.lock)
     if body.motion is not None and body.workspace is not None:
         raise FieldError(("workspace",), "give motion or workspace, not both")
+    motion = workspace = None
     if body.motion is not None:
-        check_motion(body.motion, settings)
+        motion, _ = checked_motion(body.motion, settings)
     else:
-        check_workspace(body.workspace, settings)
+        workspace, _ = checked_workspace(body.workspace, settings)
     if body.function is not None:
         function_names(await engine.models(arm, "numeric"), [body.function], "function")
     return await _computed(engine, "simplify", arm,
                            body.model_dump_json(exclude={"arm", "lock"}), {
-        "motion": body.motion, "workspace": body.workspace, "function": body.function,
+        "motion": motion, "workspace": workspace, "function": body.function,
         "accuracy": body.accuracy, "max_bytes": settings.max_answer_bytes}, mode="numeric")
 
 

@@ -25,7 +25,7 @@ from app.dynamics.arm import Arm
 from app.web.deps import EngineDep, PoolDep, SettingsDep, resolve_arm
 from app.web.engine import ModelService, job_result
 from app.web.jobs import Job, JobPool
-from app.web.limits import check_motion, check_simulation
+from app.web.limits import check_simulation, checked_motion
 from app.web.schemas import (
     BUSY,
     ControlOptions,
@@ -53,7 +53,7 @@ async def _submit(body: ControlOptions, engine: ModelService, settings: Settings
                   options: dict[str, Any], thresholds: list[float] | None) -> Job:
     """Check the sizes, then queue the task with the arm's numeric model (the cache's)."""
     arm = _arm(body)
-    check_motion(body.motion, settings)
+    checked_motion(body.motion, settings)
     runs = 1 + len(thresholds) if thresholds is not None else 1
     check_simulation(motion_duration(arm, body.motion), body.step, runs, body.points, arm.n,
                      settings)
