@@ -59,6 +59,16 @@ Symmetry = Literal["com_on_z", "Ixx=Iyy", "Iyy=Izz", "Ixx=Izz", "principal"]
 about the centre of mass are equal; ``principal`` the frame's axes are principal axes."""
 
 
+def out_of_range(written: str) -> str:
+    """The one message for a number written as text past the float range ("1e400", which a
+    page's field sends when the number it read is infinite), in a length field and an angle
+    field alike (they said "expected a number" and "must be finite"); the field itself is
+    named by the error's ``loc``. It starts as every non-finite number's message does."""
+    shown = written if len(written) <= 24 else f"{written[:10]}…{written[-6:]}"
+    return (f"must be finite: {shown} is out of range (|value| at most {MAX_MAGNITUDE:g}, "
+            "SI units)")
+
+
 def _as_float(value: numbers.Real) -> float:
     """``float(value)``, or ValueError for an integer past the float range (JSON's
     ``1`` followed by 400 zeros is a Python int, which float() refuses with OverflowError)."""
@@ -66,6 +76,13 @@ def _as_float(value: numbers.Real) -> float:
         return float(value)
     except OverflowError:
         raise ValueError("must be finite: the number is out of range") from None
+
+
+def _overflowing(value: Any) -> bool:
+    """Whether ``value`` is a number written as text that is past the float range ("1e400"):
+    what a page's field sends when the number it read is infinite."""
+    return (isinstance(value, str) and _ANGLE_TEXT.fullmatch(value) is not None
+            and math.isinf(float(_ANGLE_TEXT.fullmatch(value).group(1))))
 
 
 def parse_angle(value: Any) -> float:
@@ -79,6 +96,8 @@ def parse_angle(value: Any) -> float:
         if not match:
             raise ValueError(f"{value!r} is not an angle: use a number (radians) or e.g. '90deg'")
         number = float(match.group(1))
+        if math.isinf(number):
+            raise ValueError(out_of_range(value.strip()))
         if match.group(2) == "deg":
             number = math.radians(number)
     else:
@@ -90,6 +109,8 @@ def parse_angle(value: Any) -> float:
 
 def finite_number(value: Any) -> float:
     """A finite real number (numpy scalars included); booleans and numeric text are not."""
+    if _overflowing(value) and not _ANGLE_TEXT.fullmatch(value).group(2):
+        raise ValueError(out_of_range(value.strip()))
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise ValueError("expected a number")
     number = _as_float(value)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 
 import numpy as np
@@ -444,3 +445,23 @@ def test_every_library_arms_default_motion_shows_velocity_terms(client, name):
     kinds = client.post("/api/significance/speeds", json={
         "arm": name, "motion": motion, "speeds": [1]}).json()["kinds"]
     assert kinds["centripetal"][0] + kinds["coriolis"][0] > 1e-6, (name, first, second)
+
+
+@pytest.mark.parametrize("typed", ["1e400", " -1e400 ", "1e400deg"])
+def test_a_number_past_the_float_range_reads_the_same_in_a_length_and_an_angle(
+        client, stanford, typed):
+    """What the page's editor sends for "1e400" (Number() is infinite, so the text): one
+    message in d and in θ (they said "expected a number" and "must be finite"), each at its
+    own field."""
+    answers = {}
+    for field in ("d", "theta"):
+        if field == "d" and typed.endswith("deg"):
+            continue
+        arm = copy.deepcopy(stanford)
+        arm["joints"][1][field] = typed
+        detail = client.post("/api/arms/validate", json={"arm": arm}).json()["detail"]
+        assert [item["loc"] for item in detail] == [["body", "arm", "joints", 1, field]]
+        answers[field] = detail[0]["msg"]
+    for msg in answers.values():
+        assert msg == (f"must be finite: {typed.strip()} is out of range (|value| at most "
+                       "1e+06, SI units)"), msg
