@@ -66,6 +66,23 @@ class UrdfError(ArmError):
     """A URDF that cannot be an arm: at ``("arm", ...)`` like every arm error."""
 
 
+class BranchError(UrdfError):
+    """Movable joints branch and no tip was given: ``tips`` are the links the chain can end
+    at (the branching body's end links, then the leaf links below each branch), so that a page
+    can offer them rather than advice for the command line."""
+
+    def __init__(self, loc: tuple[str | int, ...], message: str, tips: list[str]) -> None:
+        super().__init__(loc, message)
+        self.tips = tips
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return type(self), (self.loc, self.message, self.tips)
+
+
+MAX_TIPS = 24
+"""The most candidate tip links a branch error lists (a hand with many fingers)."""
+
+
 @dataclass
 class _Body:
     """Links rigidly joined by fixed joints (and movable joints held at 0), in the frame of
@@ -262,6 +279,18 @@ class _Tree:
             self.children[joint.parent].append(joint)
         self.parent_joint = {joint.child: joint for joint in robot.joints}
 
+    def leaves(self, link: str) -> list[str]:
+        """The links without children at or below ``link``, in the URDF's order (depth first),
+        not through a mimic joint (which the chain cannot hold)."""
+        found, stack = [], [link]
+        while stack and len(found) < MAX_TIPS:
+            name = stack.pop()
+            below = [joint.child for joint in self.children[name] if joint.mimic is None]
+            if not below:
+                found.append(name)
+            stack.extend(reversed(below))
+        return found
+
     def path_from_root(self, link: str) -> list[Any]:
         joints = []
         while link in self.parent_joint:
@@ -305,6 +334,18 @@ def _refuse(joint: Any) -> None:
                                   "continuous, prismatic and fixed joints make an arm")
     if joint.type not in (*_TYPES, "fixed"):
         raise UrdfError(("arm",), f"joint {joint.name!r} has unknown type {joint.type!r}")
+
+
+def _branch_tips(tree: _Tree, body: _Body, branches: list[Any]) -> list[str]:
+    """Where the chain can end at a branch: a link of the branching body itself that has no
+    fixed link below it (its movable joints then held at 0: the Panda's panda_hand), then the
+    leaf links below each branching joint (each finger's end), none through a mimic joint (the
+    Panda's right finger mimics the left: no chain ends there)."""
+    own = [name for name in body.poses
+           if not any(j.type == "fixed" for j in tree.children[name])]
+    tips = list(dict.fromkeys(own + [leaf for joint in branches if joint.mimic is None
+                                     for leaf in tree.leaves(joint.child)]))
+    return tips[:MAX_TIPS]
 
 
 def urdf_arm_data(text: str, *, base: str | None = None, tip: str | None = None
@@ -354,8 +395,11 @@ def urdf_arm_data(text: str, *, base: str | None = None, tip: str | None = None
         if len(onward) > 1:
             names = ", ".join(repr(j.name) for j, _ in onward[:5]) + (
                 f", and {len(onward) - 5} more" if len(onward) > 5 else "")
-            raise UrdfError(("arm",), f"movable joints branch at link {head!r} ({names}): "
-                                      "give the chain's end with --tip LINK (tip in the API)")
+            tips = _branch_tips(tree, body, [j for j, _ in onward])
+            raise BranchError(("arm",), f"movable joints branch at link {head!r} ({names}): "
+                                        "name the chain's last link (--tip LINK on the command "
+                                        "line, tip in the API), one of "
+                                        + ", ".join(repr(t) for t in tips), tips)
         held = [(j, p) for j, p in movable if not onward or j is not onward[0][0]]
         for joint, pose in held:  # off the chain: held at 0, their links merged into this body
             stack_body = _hold(tree, joint, pose, body)

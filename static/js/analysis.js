@@ -385,20 +385,29 @@ export function renderSimplified(root, report, { box = null } = {}) {
     return;
   }
   const motion = s.accuracy?.motion || {};
+  // the table's errors are measured on the samples; the searched worst error (over the whole
+  // box) is another figure, larger where the search found a state no sample hit: each says which
+  const samples = report.t?.length ?? 0;
+  const on = box ? `the ${samples} samples of the box` : `the ${samples} samples of the motion`;
   const accRows = Object.entries(motion).map(([f, a]) => el("tr", {}, el("td", {}, f),
-    el("td", { class: "num" }, fmt(a.max, 3)), el("td", { class: "num" }, fmt(a.rms, 3))));
+    el("td", { class: "num" }, pct(a.max)), el("td", { class: "num" }, pct(a.rms))));
   const e = s.error;
   const bound = (v) => (v && v.every((x) => x === v[0]) ? fmt(v[0], 3) : (v || []).map((x) => fmt(x, 3)).join(", "));
-  const where = box && e?.box?.along === "box" ? `over the box: ${box} (searched, not proven)`
-    : e?.box?.along === "box"
-    ? `over the box q within the joint limits, |q̇| ≤ ${bound(e.box.velocity)}, |q̈| ≤ ${bound(e.box.acceleration)} (searched, not proven)`
+  const overBox = e?.box?.along === "box";
+  const where = box && overBox ? `over the box: ${box}`
+    : overBox ? `over the box: q within the joint limits, |q̇| ≤ ${bound(e.box.velocity)}, |q̈| ≤ ${bound(e.box.acceleration)}`
     : `along the motion (${e?.box?.samples ?? 0} samples)`;
+  const errorText = (e) => (overBox
+    ? `Worst error anywhere in the box, found by search (not proven): ${pct(e.worst)} of max |F${e.joint}| ${where}${e.bound == null ? "" : `; proven bound ${pct(e.bound)}`}. `
+      + `The table's errors are measured on ${on} only, so they can be smaller.`
+    : `Worst error ${pct(e.worst)} of max |F${e.joint}| ${where}${e.bound == null ? "" : `; proven bound ${pct(e.bound)}`}.`);
   root.append(
     el("p", { id: "simplified-summary" }, `ε = ${epsilon(report.threshold)}: keeps ${s.kept.length} terms, drops ${s.dropped.length}.`),
-    ...(e ? [el("p", { id: "simplified-error", class: "hint" }, `worst error ${pct(e.worst)} of max |F${e.joint}| ${where}${e.bound == null ? "" : `; proven bound ${pct(e.bound)}`}.`)] : []),
+    ...(e ? [el("p", { id: "simplified-error", class: "hint" }, errorText(e))] : []),
     el("table", { class: "data", id: "accuracy" },
-      el("thead", {}, el("tr", {}, el("th", {}, "force"), el("th", { title: "max |F − F_simplified| / max |F|" }, "max error"),
-        el("th", { title: "rms error / rms F" }, "rms error"))),
+      el("caption", {}, `Measured on ${on}`),
+      el("thead", {}, el("tr", {}, el("th", {}, "force"), el("th", { title: `max |F − F_simplified| / max |F| over ${on}` }, "max error (samples)"),
+        el("th", { title: "rms error / rms F" }, "rms error (samples)"))),
       el("tbody", {}, accRows)),
   );
   if (s.ops) {

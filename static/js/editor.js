@@ -41,6 +41,25 @@ export function newJoint(type = "R") {
   };
 }
 
+// A blank arm to start from ("new arm"): one revolute joint of newJoint's values, gravity
+// along −z; joints are added with "+ R joint" / "+ P joint".
+export function blankArm() {
+  return { name: "new arm", gravity: [0, 0, -9.81], joints: [newJoint("R")] };
+}
+
+// An input as wide as its value (the editor's fields are narrow, 64 px, and cut 0.041666667):
+// at least the column's width, about one character more than the text.
+export function fitWidth(input) {
+  const chars = String(input.value ?? "").length;
+  input.style.width = chars > 7 ? `calc(${chars + 1}ch + 8px)` : "";
+}
+
+function fitting(input) {
+  fitWidth(input);
+  input.addEventListener("input", () => fitWidth(input));
+  return input;
+}
+
 const COLUMNS = [
   { key: "theta", label: "θ", unit: "°", angle: true, title: "theta: DH joint angle (offset for R)" },
   { key: "d", label: "d", unit: "m", title: "d: DH offset along z (offset for P)" },
@@ -99,8 +118,9 @@ function shown(joint, column) {
   return plain(inDegrees ? value * DEG : value);
 }
 
-// Render the editor into `root`; `commit(newArm)` is called with an edited copy.
-export function renderEditor(root, arm, commit) {
+// Render the editor into `root`; `commit(newArm)` is called with an edited copy; `onNew()`, when
+// given, starts a blank arm (the "new arm" button).
+export function renderEditor(root, arm, commit, { onNew = null } = {}) {
   clear(root);
   if (!arm) return;
   const edit = (mutate) => {
@@ -113,11 +133,11 @@ export function renderEditor(root, arm, commit) {
 
   const name = el("input", { class: "wide", value: arm.name, "data-path": "name", "aria-label": "arm name",
     onchange: (e) => edit((a) => { a.name = e.target.value; }) });
-  const gravity = (arm.gravity || [0, 0, -9.81]).map((g, k) => el("input", {
+  const gravity = (arm.gravity || [0, 0, -9.81]).map((g, k) => fitting(el("input", {
     type: "text", inputmode: "decimal", value: plain(g), "data-path": `gravity.${k}`, class: "num",
     "aria-label": `gravity ${"xyz"[k]}`,
     onchange: (e) => edit((a) => { a.gravity = a.gravity || [0, 0, -9.81]; a.gravity[k] = parseNumber(e.target.value); }),
-  }));
+  })));
   root.append(el("div", { class: "row" }, el("label", {}, "name ", name),
     el("label", { title: arm.base ? "gravity vector in world axes, m/s²" : "gravity vector in the base frame, m/s²" },
       "g ", ...gravity)));
@@ -156,7 +176,7 @@ export function renderEditor(root, arm, commit) {
           setPath(j, column.key, value);
         }),
       });
-      return el("td", {}, input);
+      return el("td", {}, fitting(input));
     });
     const remove = el("button", { class: "icon", "aria-label": `remove joint ${i + 1}`,
       title: arm.joints.length <= 1 ? "an arm needs at least one joint" : `remove joint ${i + 1}`,
@@ -199,7 +219,8 @@ export function renderEditor(root, arm, commit) {
   const urdf = arm.joints.some((j) => j.origin || j.axis)
     ? " Joints with an origin and axis (URDF) keep them as imported; their DH cells stay 0." : "";
   const snapped = (arm.snapped || []).length ? ` Snapped to multiples of 90°: ${arm.snapped.join(", ")}.` : "";
-  root.append(el("div", { class: "scroll" }, table), el("div", { class: "row" }, add("R"), add("P"), convention,
+  const fresh = onNew ? [el("button", { id: "new-arm", title: "start from a blank arm of one revolute joint (undo returns to this one)", onclick: onNew }, "new arm")] : [];
+  root.append(el("div", { class: "scroll" }, table), el("div", { class: "row editor-actions" }, add("R"), add("P"), ...fresh, convention,
     el("span", { class: "hint" }, `${formula}; inertias about the COM in frame i.${urdf}${snapped}`)));
   for (const note of angleNotices(arm)) {
     const input = table.querySelector(`[data-path="${note.path}"]`);
@@ -212,8 +233,8 @@ export function renderEditor(root, arm, commit) {
 }
 
 function numberInput(value, path, label, onchange) {
-  return el("input", { type: "text", inputmode: "decimal", class: "num", value: plain(value ?? 0),
-    "data-path": path, "aria-label": label, onchange: (e) => onchange(parseNumber(e.target.value)) });
+  return fitting(el("input", { type: "text", inputmode: "decimal", class: "num", value: plain(value ?? 0),
+    "data-path": path, "aria-label": label, onchange: (e) => onchange(parseNumber(e.target.value)) }));
 }
 
 // base: {xyz (m), rpy (° shown, rad kept)}; all zero removes it.

@@ -97,6 +97,9 @@ def run_analysis(page) -> None:
 def test_stanford_zero_map_shows_the_papers_35_zero_functions(context, live_server, artifacts):
     page = open_page(context, live_server, "stanford", pick=True, view=False)
     assert page.input_value("#mode-select") == "symbolic"
+    # the picker names each arm's joint types once: not "SCARA (R R P R) (RRPR)"
+    options = page.eval_on_selector_all("#arm-select option", "os => os.map(o => o.textContent)")
+    assert "SCARA (RRPR)" in options and "Stanford arm (RRPRRR)" in options, options
     zero = page.eval_on_selector_all(
         "#zeromap .cell[data-zero='true']", "cells => cells.map(c => c.dataset.name)")
     missing = [name for name in PAPER_ZEROS if name not in zero]
@@ -626,9 +629,10 @@ def test_zero_map_legend_colours_are_the_vocabularys(context, live_server, artif
 
 
 def test_urdf_import_convention_base_and_tool_in_the_editor(context, live_server, artifacts):
-    """A .urdf file imported on the page (the tip asked for where the Panda's
-    fingers branch) becomes a 7-joint arm and is derived; the convention select, the base and
-    the tool fields edit the arm (a tool on the planar arm changes joint 1's gravity load)."""
+    """A .urdf file imported on the page (where the Panda's fingers branch, the links the
+    chain can end at offered as buttons) becomes a 7-joint arm and is derived; the convention
+    select, the base and the tool fields edit the arm (a tool on the planar arm changes joint
+    1's gravity load)."""
     page = open_page(context, live_server, "planar_2r", view=False)
     d1 = "#grid-di .cell[data-name='D1']"
     edit_field(page, "tool.mass", "3")
@@ -642,9 +646,14 @@ def test_urdf_import_convention_base_and_tool_in_the_editor(context, live_server
     page.wait_for_function("() => Math.abs(window.termscope.state.arm.base.rpy[1] - Math.PI/2)"
                            " < 1e-12", timeout=30_000)
     page.wait_for_selector(d1)
-    page.on("dialog", lambda dialog: dialog.accept("panda_hand"))
     urdf = Path(__file__).resolve().parents[1] / "data" / "urdf" / "panda.urdf"
     page.set_input_files("#import", str(urdf))
+    # the fingers branch: the page offers the links the chain can end at, no command-line advice
+    page.wait_for_selector("#tip-choice button", timeout=30_000)
+    assert page.eval_on_selector_all("#tip-choice button", "bs => bs.map(b => b.dataset.tip)") == [
+        "panda_hand", "panda_leftfinger"]
+    assert "--tip" not in page.inner_text("#validation")
+    page.click("#tip-choice button[data-tip='panda_hand']")
     page.wait_for_function("() => (window.termscope.state.arm.joints || []).length === 7"
                            " && window.termscope.state.arm.name === 'panda'", timeout=60_000)
     assert "origin and axis" in page.inner_text("#editor-box")

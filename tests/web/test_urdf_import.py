@@ -38,3 +38,18 @@ def test_import_refuses_naming_the_field(client: TestClient) -> None:
     assert entity.status_code == 422 and "not plain XML" in entity.json()["detail"][0]["msg"]
     big = client.post("/api/arms/import", json={"urdf": "x" * (MAX_URDF_CHARS + 1)})
     assert big.status_code == 422 and big.json()["detail"][0]["loc"] == ["body", "urdf"]
+
+
+def test_a_branching_urdf_lists_the_links_the_chain_can_end_at(client: TestClient) -> None:
+    """The Panda's fingers branch below panda_link7: the 422 names the links the chain can end
+    at (ctx.tips, which the page offers as buttons), and each of them imports (not the right
+    finger: its joint mimics the left one's)."""
+    text = (DATA / "panda.urdf").read_text()
+    detail = client.post("/api/arms/import", json={"urdf": text}).json()["detail"][0]
+    tips = detail["ctx"]["tips"]
+    assert tips == ["panda_hand", "panda_leftfinger"]
+    assert all(repr(tip) in detail["msg"] for tip in tips)
+    for tip, joints in zip(tips, (7, 8), strict=True):
+        answer = client.post("/api/arms/import", json={"urdf": text, "tip": tip})
+        assert answer.status_code == 200, (tip, answer.text)
+        assert len(answer.json()["joints"]) == joints

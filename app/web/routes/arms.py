@@ -11,9 +11,9 @@ from app.arm_files import library_arms
 from app.dynamics.arm import Arm, ArmError
 from app.dynamics.errors import FieldError
 from app.dynamics.parameters import structure_key
-from app.urdf import urdf_arm
+from app.urdf import BranchError, urdf_arm
 from app.web.deps import PoolDep, StoreDep, library_arm, resolve_arm
-from app.web.errors import storage_reason
+from app.web.errors import storage_reason, unprocessable
 from app.web.schemas import ArmRequest, ArmSummary, Health, Message, UrdfImport, Validity
 
 router = APIRouter(tags=["arms"])
@@ -68,9 +68,14 @@ def import_arm(body: UrdfImport) -> Arm:
     """The arm object of a URDF robot: the chain from ``base`` (default the root link) to
     ``tip`` (default the single movable leaf), fixed joints merged (422 naming what is wrong;
     the URDF's own faults at ``["body", "urdf"]``, the converted arm's at
-    ``["body", "urdf", "joints", i, ...]``)."""
+    ``["body", "urdf", "joints", i, ...]``). Where movable joints branch and no tip is given,
+    the 422 item's ``ctx.tips`` lists the links the chain can end at, for a page to offer."""
     try:
         return urdf_arm(body.urdf, base=body.base, tip=body.tip)
+    except BranchError as error:
+        refused = FieldError(("urdf",), error.message)
+        return unprocessable([{"loc": ["body", *refused.loc], "msg": str(refused),
+                               "type": "value_error", "ctx": {"tips": error.tips}}])
     except ArmError as error:
         inner = error.loc[1:]
         if inner[:1] in (("base",), ("tip",)):

@@ -20,7 +20,8 @@ const significance = new Latest(); // POST /api/significance
 const sweep = new Latest();        // POST /api/significance/speeds
 let plotted = null;                // {arm, motion, workspace, kinds} of the plots drawn: a new ε keeps them
 const ANALYSING = "analysing significance…";
-const clock = new Stopwatch(); // from the request to the plots drawn
+const clock = new Stopwatch(); // from the click (or the change that asked) to the tables drawn
+let timing = null;                 // the significance result the clock waits to see drawn
 let sweptFor = null;               // {arm, motion} of the sweep shown
 
 export function mount(s) {
@@ -117,7 +118,7 @@ async function analyse() {
   const overBox = sampling === "workspace";
   const signal = significance.start();
   loadPlotly().catch(() => {}); // (in parallel with the request; draw() waits for it)
-  clock.begin("computing on the server");
+  clock.restart("computing on the server"); // a click's run continues: its wait began at the click
   say(store, ANALYSING, 0.5);
   buttons();
   try {
@@ -126,20 +127,41 @@ async function analyse() {
     const report = unpackSeries(await post("/api/significance", { arm, ...along, threshold, series: "base64" }, { signal }));
     if (signal.aborted) return;
     message("#analysis-messages", "");
-    clock.stage("drawing");
-    store.set({ significance: overBox
+    clock.stage(A.plotlyReady() ? "drawing" : "loading the plotting library, drawing");
+    timing = overBox
       ? { arm, motion: null, threshold, report, sampling, workspace, spec: along.workspace }
-      : { arm, motion, threshold, report, sampling } });
-    const times = clock.end();
-    say(store, `analysed ${report.t.length} samples in ${seconds(times.total)}`, null, times);
+      : { arm, motion, threshold, report, sampling };
+    say(store, "drawing the plots and tables…", 0.9, clock.read());
+    store.set({ significance: timing }); // the clock stops once its tables are drawn (drawn())
   } catch (error) {
     if (isAbort(error) || signal.aborted) return;
+    clock.cancel();
     message("#analysis-messages", `significance: ${error.message}`);
     say(store, "");
   } finally {
     significance.finish(signal);
     settle();
   }
+}
+
+// The tables of result `s` are on screen: the status line says how long the user waited, from
+// the click to here (the server's time, plotly's loading and the drawing included), once the
+// frame that shows them has been painted.
+function drawn(s) {
+  if (s !== timing || !clock.running) return;
+  timing = null;
+  requestAnimationFrame(() => setTimeout(() => {
+    if (!clock.running) return;
+    const times = clock.end();
+    say(store, `analysed ${s.report.t.length} samples in ${seconds(times.total)} (from the click to the tables)`, null, times);
+  }, 0));
+}
+
+// The button: the wait starts at the click, even while the arm is still being checked (the
+// run then starts once it is; analyse() continues this clock).
+function clickAnalyse() {
+  clock.begin("waiting for the arm to be checked", { handoff: true });
+  analyse();
 }
 
 const analyseSoon = debounce(analyse, 300); // while the slider moves
@@ -209,6 +231,7 @@ const draw = withPlotly(() => {
   A.renderRanking($("#ranking-box"), report, kinds);
   A.renderSimplified($("#simplified"), report);
   $("#along-words").textContent = s ? `along ${motionWords(s.arm, s.motion)}` : "";
+  drawn(s);
 }, () => store.state.significance);
 
 // The tables (ranking, simplified model, the samples' words) show one result: a new ε alone
@@ -234,6 +257,7 @@ function drawBox(s, kinds, threshold) {
   A.renderRanking($("#ranking-box"), s.report, kinds, 25, { along: `over the ${s.report.t.length} samples of the workspace box` });
   A.renderSimplified($("#simplified"), s.report, { box: words });
   $("#along-words").textContent = `over the workspace box: ${words}`;
+  drawn(s);
 }
 
 // A result for another arm or motion is marked on every view it fills (ε: the tables only).
@@ -255,7 +279,7 @@ const drawSweep = withPlotly(() => {
 
 function wire() {
   const { state } = store;
-  $("#run-significance").addEventListener("click", analyse);
+  $("#run-significance").addEventListener("click", clickAnalyse);
   $("#run-speeds").addEventListener("click", runSpeeds);
   for (const input of document.querySelectorAll("input[name='sampling']")) {
     input.addEventListener("change", () => { if (input.checked) store.set({ sampling: input.value }); });

@@ -3,7 +3,7 @@
 // checked = {arm, mode} once the server accepts the arm: the other controllers start from it.
 
 import { ApiError, Latest, get, isAbort, post } from "../api.js";
-import { normaliseArm, renderEditor, showErrors } from "../editor.js";
+import { blankArm, normaliseArm, renderEditor, showErrors } from "../editor.js";
 import { $, debounce, downloadText, el, message } from "../util.js";
 import yaml from "../../vendor/js-yaml.js";
 import { armClock } from "../stopwatch.js";
@@ -33,8 +33,9 @@ export async function mount(s) {
 
 export function refresh() {
   const { arm, armName, modified, undo, mode } = store.state;
-  renderEditor($("#editor"), arm, (edited) => store.setArm(edited));
+  renderEditor($("#editor"), arm, (edited) => store.setArm(edited), { onNew: () => setNewArm(blankArm(), { name: null }) });
   $("#arm-badge").textContent = arm ? `${arm.joints.map((j) => j.type).join("")}${modified ? " · edited" : ""}` : "";
+  $("header.top h1").dataset.arm = arm ? `${arm.name} (${arm.joints.map((j) => j.type).join("")})${modified ? ", edited" : ""}` : ""; // a printout's title (print.css)
   $("#arm-select").value = modified || !armName ? "" : armName;
   $("#mode-select").value = mode;
   $("#undo").disabled = undo.length === 0;
@@ -60,7 +61,7 @@ async function start() {
   }
   store.set({ arms });
   $("#arm-select").replaceChildren(el("option", { value: "" }, "(edited)"),
-    ...arms.map((a) => el("option", { value: a.name }, `${a.title || a.name} (${a.joint_types})`)));
+    ...arms.map((a) => el("option", { value: a.name }, armLabel(a.title || a.name, a.joint_types))));
   const wanted = new URL(location.href).searchParams.get("arm");
   if (!state.arm || (wanted && wanted !== state.armName)) {
     const name = wanted || (arms.find((a) => a.name === "puma560") || arms[0])?.name;
@@ -69,6 +70,14 @@ async function start() {
     refresh();
     validate(); // the restored arm: its results are this page's to compute
   }
+}
+
+// A library arm's label in the picker: its title and joint types once ("SCARA (RRPR)", not
+// "SCARA (R R P R) (RRPR)": a title that ends in its joint types loses them there).
+export function armLabel(title, types) {
+  const letters = (text) => text.replace(/[\s,]/g, "").toUpperCase();
+  const bare = String(title).replace(/\s*\(([^()]*)\)\s*$/, (whole, inside) => (letters(inside) === letters(types) ? "" : whole));
+  return `${bare} (${types})`;
 }
 
 async function loadLibraryArm(name, { record = true } = {}) {
@@ -137,23 +146,34 @@ function exportName(ext) {
 }
 
 // A URDF is converted by the server (POST /api/arms/import); where movable joints branch
-// (a gripper's fingers) the chain's last link is asked for.
-async function importUrdf(file, text) {
-  let tip = null;
-  for (;;) {
-    try {
-      const arm = await post("/api/arms/import", tip ? { urdf: text, tip } : { urdf: text });
-      setNewArm(normaliseArm(arm), { name: null });
-      return;
-    } catch (error) {
-      if (!tip && error instanceof ApiError && /branch/.test(error.message)) {
-        tip = window.prompt(`${error.message}\n\nThe chain's last link (tip):`);
-        if (tip) continue;
-      }
-      message("#validation", `import ${file.name}: ${error.message}`);
+// (a gripper's fingers) the server lists the links the chain can end at (ctx.tips), and the
+// page offers them as buttons, each importing the chain to that link.
+async function importUrdf(file, text, tip = null) {
+  try {
+    const arm = await post("/api/arms/import", tip ? { urdf: text, tip } : { urdf: text });
+    setNewArm(normaliseArm(arm), { name: null });
+    message("#validation", "");
+  } catch (error) {
+    const tips = error instanceof ApiError && Array.isArray(error.detail) ? error.detail.find((d) => d.ctx?.tips)?.ctx.tips : null;
+    if (!tip && tips?.length) {
+      chooseTip(file, text, error.detail.find((d) => d.ctx?.tips).msg, tips);
       return;
     }
+    message("#validation", `import ${file.name}: ${error.message}`);
   }
+}
+
+// "Where does the chain end?": the branch in the server's words up to its command-line advice,
+// then one button per candidate link.
+function chooseTip(file, text, msg, tips) {
+  const where = String(msg).replace(/^urdf:\s*/, "").replace(/:\s*name the chain's last link.*$/s, "");
+  const box = $("#validation");
+  box.replaceChildren(el("div", { class: "tip-choice", id: "tip-choice", role: "group", "aria-labelledby": "tip-choice-text" },
+    el("p", { id: "tip-choice-text" }, `${file.name}: ${where}. Where should the arm end? Import the chain up to the link:`),
+    el("div", { class: "row" }, ...tips.map((link) => el("button", { "data-tip": link,
+      title: `the chain from the root to ${link}; the joints off it held at 0, their links merged`,
+      onclick: () => importUrdf(file, text, link) }, link)))));
+  box.querySelector("button")?.focus();
 }
 
 async function importFile(file) {

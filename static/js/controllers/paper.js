@@ -53,6 +53,12 @@ export function mount(s) {
   store.subscribe(["checked", "armProblem", "motion", "tab", "paperStep"], update);
   store.subscribe(["paperStep"], showStep);
   store.subscribe(["paperFocus", "zeros", "tab"], drawFocus);
+  // the highlight is the §4 list's: an arm without it (joints locked, another arm) ends it,
+  // rather than leaving a note on the zero map that there is nothing to highlight
+  store.subscribe(["arm"], () => {
+    const types = (store.state.arm?.joints || []).map((j) => j.type).join("");
+    if (store.state.paperFocus && types !== P.PAPER.armTypes) store.set({ paperFocus: false });
+  });
   store.subscribe(["vocabulary", "paperFocus"], () => redraw());
   store.subscribe(["threshold"], () => draw(5)); // the one step that shows ε (a slider step redraws no other)
   // step 7: another function picked (its own select, or the Equations tab's button) is fetched
