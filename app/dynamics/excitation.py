@@ -15,7 +15,13 @@ parameter is excited and the less noise its estimate takes. Bounds are kept exac
 scaling: q − q0, q̇ and q̈ of joint i are linear in its coefficients, so every candidate is
 scaled joint by joint to the largest motion within 90 % of the half-range, the velocity bound
 and the acceleration bound; the scaled criterion is minimised from the best of random
-candidates by a derivative-free local search (Powell, a bounded number of evaluations).
+candidates by a derivative-free local search: coordinate line searches, each a batch of
+trial steps evaluated in one call of the vectorised regressor (:class:`_Search`), within a
+bounded number of candidates. Why not Powell's method (the first version): its line searches
+evaluate one candidate at a time, and a call of the regressor costs nearly the same for one
+candidate as for ten, so 300 of Powell's evaluations took 3–9 s on a 6- or 7-joint arm and
+left half the coordinates untried; 1000 batched candidates take about a second and end at a
+lower cond on six of the seven library arms (docs/identification.md, "Time").
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from app.dynamics.arm import Arm
 from app.dynamics.base_parameters import BaseParameters, base_parameters
@@ -32,9 +39,16 @@ from app.dynamics.errors import FieldError
 from app.dynamics.regressor import Drives, regressor
 
 CANDIDATES = 40
-EVALUATIONS = 300
+EVALUATIONS = 1000
+"""Candidates the line searches evaluate (100 batches of STEPS): measured against Powell's
+300 single evaluations, a lower cond on six of the seven library arms in a fifth of the time
+(docs/identification.md, "Time")."""
 GRID = 100
 """Samples per period where the criterion is evaluated."""
+CHUNK = 4000
+"""States per call of the regressor (a batch of 40 candidates: ~20 MB of Y)."""
+STEPS = np.array([-3.0, -1.5, -0.7, -0.3, -0.1, 0.1, 0.3, 0.7, 1.5, 3.0])
+"""One coordinate's trial steps, in units of its joint's coefficients' RMS: one batch."""
 BOUND_GRID = 400
 """Samples per period and harmonic where the bounds are kept."""
 
@@ -106,56 +120,135 @@ def _per_joint(value: Any, n: int, name: str) -> np.ndarray:
 def excite(arm: Arm, *, period: float = 10.0, harmonics: int = 5, velocity: Any = 1.0,
            acceleration: Any = 1.0, drives: Drives = "arm", seed: int = 0,
            evaluations: int = EVALUATIONS,
-           progress: Callable[[float], None] | None = None) -> Excitation:
-    """The exciting trajectory of ``arm`` (module docstring); ``progress(fraction)`` after
-    each evaluation of the criterion (a job's progress: the search takes seconds)."""
-    from scipy.optimize import minimize  # scipy.optimize: 0.3 s at import, only for this
-
+           progress: Callable[[float, str], None] | None = None) -> Excitation:
+    """The exciting trajectory of ``arm`` (module docstring); ``progress(fraction, note)``
+    after each batch of candidates (a job's progress; the note says the stage and the best
+    cond so far)."""
     if not (np.isfinite(period) and 0 < period <= 1e4):
         raise ExcitationError(("duration",), "a period in seconds, > 0 and at most 10000")
     if not 1 <= harmonics <= 20:
         raise ExcitationError(("harmonics",), "from 1 to 20 harmonics")
     n = arm.n
-    v_max, a_max = _per_joint(velocity, n, "velocity"), _per_joint(acceleration, n, "acceleration")
-    center, half = _bounds(arm)
-    base = base_parameters(arm, drives)
-    t = np.linspace(0.0, period, GRID, endpoint=False)
-    # the bounds on a grid fine enough that no peak falls between its points by more than
-    # (π / BOUND_GRID)² / 2 ≈ 3e-5 of it
-    fine = np.linspace(0.0, period, BOUND_GRID * harmonics, endpoint=False)
-    zero = np.zeros(n)
+    limits = (_bounds(arm)[1], _per_joint(velocity, n, "velocity"),
+              _per_joint(acceleration, n, "acceleration"))
+    center = _bounds(arm)[0]
+    # BLAS threads on matrices this small cost more than they give (tens of ms a Gram matrix
+    # on two busy cores against 0.1 ms on one): one thread, as error_bound.py's box search
+    with threadpool_limits(limits=1):
+        base = base_parameters(arm, drives)
+        search = _Search(arm, base, center, limits, period, harmonics,
+                         CANDIDATES + evaluations + 1, progress)
+        rng = np.random.default_rng(seed)
+        starts = rng.normal(size=(CANDIDATES, 2 * n * harmonics))
+        scores = search.conditions(starts, f"{CANDIDATES} random starts")
+        best = int(np.argmin(scores))
+        x, _ = _refine(search, starts[best], float(scores[best]), evaluations, rng)
+        a, b = search.scaled(x[None])
+        condition = float(search.conditions(x[None], "done")[0])
+    return Excitation(period, harmonics, center, a[0], b[0], condition, float(scores[best]),
+                      base)
 
-    def scaled(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        a, b = x[: n * harmonics].reshape(n, harmonics), x[n * harmonics:].reshape(n, harmonics)
-        q, qd, qdd = fourier(zero, a, b, period, fine)
-        peak = np.maximum.reduce([np.abs(q).max(axis=0) / half, np.abs(qd).max(axis=0) / v_max,
-                                  np.abs(qdd).max(axis=0) / a_max])
-        factor = np.where(peak > 0, 1.0 / np.where(peak > 0, peak, 1.0), 0.0)[:, None]
+
+class _Search:
+    """The criterion over a batch of candidates: K coefficient vectors scaled to the bounds,
+    their K × GRID states through one call of the vectorised regressor, K Gram matrices and
+    their eigenvalues at once. The regressor's cost is mostly per call (its recursion is a few
+    thousand numpy operations whatever the number of states), so a batch of candidates costs
+    little more than one (docs/identification.md, "Time")."""
+
+    def __init__(self, arm: Arm, base: BaseParameters, center: np.ndarray,
+                 limits: tuple[np.ndarray, np.ndarray, np.ndarray], period: float,
+                 harmonics: int, budget: int,
+                 progress: Callable[[float, str], None] | None) -> None:
+        self.arm, self.base, self.center, self.limits = arm, base, center, limits
+        self.period, self.harmonics = period, harmonics
+        self.budget, self.progress, self.done = budget, progress, 0
+        self.t = np.linspace(0.0, period, GRID, endpoint=False)
+        # the bounds on a grid fine enough that no peak falls between its points by more
+        # than (π / BOUND_GRID)² / 2 ≈ 3e-5 of it
+        self.fine = np.linspace(0.0, period, BOUND_GRID * harmonics, endpoint=False)
+
+    def scaled(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(a, b), each (K, n, L): every candidate scaled joint by joint to the largest motion
+        within the bounds (q − q0, q̇ and q̈ are linear in the joint's coefficients)."""
+        n, harmonics = self.arm.n, self.harmonics
+        a = x[:, : n * harmonics].reshape(-1, n, harmonics)
+        b = x[:, n * harmonics:].reshape(-1, n, harmonics)
+        half, v_max, a_max = self.limits
+        q, qd, qdd = fourier_batch(np.zeros(n), a, b, self.period, self.fine)
+        peak = np.maximum.reduce([np.abs(q).max(axis=1) / half,
+                                  np.abs(qd).max(axis=1) / v_max,
+                                  np.abs(qdd).max(axis=1) / a_max])  # (K, n)
+        factor = np.where(peak > 0, 1.0 / np.where(peak > 0, peak, 1.0), 0.0)[:, :, None]
         return a * factor, b * factor
 
-    done = [0]
-    budget = CANDIDATES + evaluations + 1
+    def conditions(self, x: np.ndarray, note: str) -> np.ndarray:
+        """cond(W_B) of each candidate (rows of ``x``), in chunks of at most CHUNK states;
+        ``note`` is the progress's."""
+        per = max(1, CHUNK // GRID)
+        out = np.concatenate([self._conditions(x[k: k + per]) for k in range(0, len(x), per)])
+        self.done += len(x)
+        if self.progress is not None:
+            self.progress(min(self.done / self.budget, 1.0), note)
+        return out
 
-    def criterion(x: np.ndarray) -> float:
-        done[0] += 1
-        if progress is not None:
-            progress(min(done[0] / budget, 1.0))
-        a, b = scaled(x)
-        q, qd, qdd = fourier(center, a, b, period, t)
-        W = regressor(arm, q, qd, qdd, base.drives)[:, :, base.independent]
-        W = W.reshape(-1, W.shape[-1])
+    def _conditions(self, x: np.ndarray) -> np.ndarray:
+        a, b = self.scaled(x)
+        q, qd, qdd = fourier_batch(self.center, a, b, self.period, self.t)  # (K, GRID, n)
+        K, n = len(x), self.arm.n
+        flat = [v.reshape(K * GRID, n) for v in (q, qd, qdd)]
+        W = regressor(self.arm, *flat, self.base.drives)[:, :, self.base.independent]
+        W = W.reshape(K, GRID * n, -1)
         # cond(W) = √cond(WᵀW): the eigenvalues of a b × b matrix, not an SVD of N n × b
-        eigen = np.linalg.eigvalsh(W.T @ W)
-        return float(np.sqrt(eigen[-1] / eigen[0])) if eigen[0] > 1e-300 * eigen[-1] else 1e150
+        eigen = np.linalg.eigvalsh(np.matmul(W.transpose(0, 2, 1), W))
+        low, high = eigen[:, 0], eigen[:, -1]
+        ok = low > 1e-300 * high
+        return np.where(ok, np.sqrt(high / np.where(ok, low, 1.0)), 1e150)
 
-    rng = np.random.default_rng(seed)
-    starts = [rng.normal(size=2 * n * harmonics) for _ in range(CANDIDATES)]
-    scores = [criterion(x) for x in starts]
-    best = int(np.argmin(scores))
-    x = starts[best]
-    if evaluations > 0:  # none: the best random start as it is
-        found = minimize(lambda x: np.log(criterion(x)), starts[best], method="Powell",
-                         options={"maxfev": evaluations, "xtol": 1e-3, "ftol": 1e-4})
-        x = found.x if np.exp(found.fun) <= scores[best] else starts[best]
-    a, b = scaled(x)
-    return Excitation(period, harmonics, center, a, b, criterion(x), float(scores[best]), base)
+
+def _refine(search: _Search, x: np.ndarray, score: float, evaluations: int,
+            rng: np.random.Generator) -> tuple[np.ndarray, float]:
+    """A coordinate search with batched line searches, from ``x``: each step tries STEPS
+    multiples of one coordinate's scale (the RMS of its joint's coefficients: a joint's
+    coefficients matter only relatively, every candidate being scaled joint by joint) as one
+    batch, and keeps the best that lowers cond; the coordinates in a seeded random order,
+    the steps halved after a pass that kept none. ``evaluations`` candidates in all."""
+    size = len(x)
+    joint = (np.arange(size) % (size // 2)) // search.harmonics
+    scale = 1.0
+    left = evaluations
+    while left >= len(STEPS):
+        kept = 0
+        for i in rng.permutation(size):
+            if left < len(STEPS):
+                break
+            rms = np.sqrt(np.mean(x[joint == joint[i]] ** 2)) or 1.0
+            trial = np.repeat(x[None], len(STEPS), axis=0)
+            trial[:, i] += scale * rms * STEPS
+            scores = search.conditions(trial, f"line searches, cond {score:.4g}")
+            left -= len(STEPS)
+            best = int(np.argmin(scores))
+            if scores[best] < score:
+                x, score, kept = trial[best], float(scores[best]), kept + 1
+        if not kept:
+            scale *= 0.5
+    return x, score
+
+
+def fourier_batch(center: np.ndarray, a: np.ndarray, b: np.ndarray, period: float,
+                  t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`fourier` of K series at once: a, b (K, n, L) → (q, q̇, q̈), each (K, len(t), n)."""
+    omega = 2 * np.pi / period
+    harmonic = np.arange(1, a.shape[2] + 1)
+    phase = omega * np.outer(t, harmonic)  # (N, L)
+    sin, cos = np.sin(phase), np.cos(phase)
+    K, n, L = a.shape
+
+    def times(basis: np.ndarray, c: np.ndarray) -> np.ndarray:
+        # (N, L) @ (L, K n): one matrix product (einsum's loops were 10 x slower)
+        return (basis @ c.reshape(K * n, L).T).reshape(len(t), K, n).transpose(1, 0, 2)
+
+    q = center + times(sin, a / (omega * harmonic)) - times(cos, b / (omega * harmonic))
+    qd = times(cos, a) + times(sin, b)
+    qdd = times(-sin * omega * harmonic, a) + times(cos * omega * harmonic, b)
+    return q, qd, qdd

@@ -17,11 +17,13 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
+from app.dynamics.arm import Arm
 from app.dynamics.base_parameters import base_parameters
 from app.dynamics.errors import FieldError
 from app.dynamics.evaluate import evaluate
-from app.dynamics.excitation import excite
+from app.dynamics.excitation import EVALUATIONS, excite
 from app.dynamics.identification import MIN_ROWS_PER_PARAMETER, identify
 from app.dynamics.model import DerivedModel
 from app.dynamics.regressor import Drives
@@ -33,35 +35,48 @@ def _quiet(fraction: float, stage: str) -> None:
     """No progress wanted."""
 
 
-def simulated_identification(model: DerivedModel, *, noise: float, samples: int = 300,
-                             seed: int = 0, drives: Drives = "arm", period: float = 10.0,
-                             harmonics: int = 5, velocity: float = 1.0,
-                             acceleration: float = 1.0, evaluations: int = 300,
-                             weighted: bool = False, progress: Progress = _quiet
-                             ) -> dict[str, Any]:
-    """Excite, measure (Eq. 1 + noise of standard deviation ``noise``, N·m or N, seeded by
-    ``seed`` as the trajectory's search is), identify; β̂ ± σ beside the true β."""
+def check_simulated(arm: Arm, *, noise: float, samples: int, drives: Drives = "arm") -> int:
+    """The request's own errors, before any search (the API answers them as 422 before it
+    queues the job): a bad noise level, too few samples for the base parameters (their count,
+    ~20 ms, answered)."""
     if not (np.isfinite(noise) and noise >= 0):
         raise FieldError(("noise",), "a standard deviation >= 0 (N·m, N for a prismatic joint)")
-    arm = model.arm
-    count = base_parameters(arm, drives).count  # ~20 ms: refuse too few samples before the search
+    with threadpool_limits(limits=1):  # a QR of 400 n × P: BLAS threads only slow it down
+        count = base_parameters(arm, drives).count
     if samples * arm.n < MIN_ROWS_PER_PARAMETER * count:
         raise FieldError(("samples",), f"{samples} states give {samples * arm.n} equations "
                                        f"for {count} base parameters: at least "
                                        f"{-(-MIN_ROWS_PER_PARAMETER * count // arm.n)}")
-    progress(0.0, "exciting trajectory")
+    return count
+
+
+def simulated_identification(model: DerivedModel, *, noise: float, samples: int = 300,
+                             seed: int = 0, drives: Drives = "arm", period: float = 10.0,
+                             harmonics: int = 5, velocity: float = 1.0,
+                             acceleration: float = 1.0, evaluations: int = EVALUATIONS,
+                             weighted: bool = False, progress: Progress = _quiet
+                             ) -> dict[str, Any]:
+    """Excite, measure (Eq. 1 + noise of standard deviation ``noise``, N·m or N, seeded by
+    ``seed`` as the trajectory's search is), identify; β̂ ± σ beside the true β.
+    ``progress(fraction, stage)``: the search's share is its candidates evaluated."""
+    arm = model.arm
+    check_simulated(arm, noise=noise, samples=samples, drives=drives)
+    progress(0.0, "exciting trajectory: random starts")
     excitation = excite(arm, period=period, harmonics=harmonics, velocity=velocity,
                         acceleration=acceleration, drives=drives, seed=seed,
                         evaluations=evaluations,
-                        progress=lambda f: progress(0.85 * f, "exciting trajectory"))
-    progress(0.85, "torques of the model (Eq. 1) along it")
+                        progress=lambda f, note: progress(0.8 * f, f"exciting trajectory: {note}"))
+    progress(0.8, f"torques of the model (Eq. 1) along it, cond(W_B) "
+                  f"{excitation.condition:.4g}")
     _, q, qd, qdd = excitation.samples(samples)
     exact = evaluate(model, q, qd, qdd).F
     rng = np.random.default_rng(seed)
     measured = exact + noise * rng.standard_normal(exact.shape)
-    progress(0.95, "least squares")
-    result = identify(arm, q, qd, qdd, measured, drives, weighted=weighted,
-                      base=excitation.base)
+    progress(0.95, f"least squares: {excitation.base.count} base parameters from "
+                   f"{samples * arm.n} equations")
+    with threadpool_limits(limits=1):
+        result = identify(arm, q, qd, qdd, measured, drives, weighted=weighted,
+                          base=excitation.base)
     true = excitation.base.values
     error = result.estimate - true
     with np.errstate(divide="ignore", invalid="ignore"):

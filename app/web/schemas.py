@@ -858,9 +858,9 @@ class SimulateIdentificationRequest(Strict):
     harmonics: Annotated[int, Field(ge=1, le=20, strict=True)] = 5
     velocity: Annotated[float, Field(gt=0, le=1e3, strict=True, allow_inf_nan=False)] = 1.0
     acceleration: Annotated[float, Field(gt=0, le=1e4, strict=True, allow_inf_nan=False)] = 1.0
-    evaluations: Annotated[int, Field(ge=0, le=1000, strict=True, description=(
-        "the trajectory search's budget after the best of 40 random starts (0: that start)"
-    ))] = 300
+    evaluations: Annotated[int, Field(ge=0, le=5000, strict=True, description=(
+        "the trajectory search's budget after the best of 40 random starts: candidates its "
+        "line searches evaluate, 10 a batch (0: that start)"))] = 1000
     weighted: StrictBool = False
 
 
@@ -885,6 +885,20 @@ class SimulatedIdentification(BaseModel):
     max_error_relative: float
     within_one_std: int
     within_two_std: int
+
+
+class IdentificationCreated(BaseModel):
+    id: str
+    status: JobStatus
+
+
+class IdentificationStatus(BaseModel):
+    id: str
+    status: JobStatus
+    progress: float = Field(ge=0, le=1)
+    stage: str
+    error: str | None = None
+    result: SimulatedIdentification | None = Field(default=None, description="once done")
 
 
 # -- control: closed-loop simulation (app/web/routes/control.py) ------------------------------

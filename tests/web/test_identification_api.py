@@ -1,7 +1,10 @@
 """``POST /api/regressor``: the base parameters as ``termscope regressor --json`` answers them,
-the library arms' counts, an arm object, and bad input at its field (422)."""
+the library arms' counts, an arm object, and bad input at its field (422); ``POST
+/api/identify``; ``POST /api/identify/simulate``: a job (202, its status and its events)."""
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 import pytest
@@ -54,10 +57,53 @@ def test_regressor_typesets_each_base_parameter_and_says_why(client) -> None:
     assert not set(answer["identifiable"]["alone"]) & set(why)
 
 
+def _events(client, job: str) -> list[dict]:
+    """Every event of the job's stream, to its end."""
+    with client.stream("GET", f"/api/identify/simulate/jobs/{job}/events") as stream:
+        assert stream.status_code == 200
+        return [json.loads(line[5:]) for line in stream.iter_lines() if line.startswith("data:")]
+
+
 def _simulate(client, **body):
+    """The simulated identification's result: 202 and a job id, its events to the end, then
+    its status with the result."""
     response = client.post("/api/identify/simulate", json={"arm": "planar_2r", **body})
-    assert response.status_code == 200, response.text
-    return response.json()
+    assert response.status_code == 202, response.text
+    job = response.json()["id"]
+    assert _events(client, job)[-1]["status"] == "done"
+    status = client.get(f"/api/identify/simulate/jobs/{job}").json()
+    assert status["status"] == "done" and status["progress"] == 1.0, status
+    return status["result"]
+
+
+def test_a_simulated_identification_is_a_job_with_progress(client) -> None:
+    """202 with the id at once; the events rise from 0 to 1 through the search's stages (its
+    random starts, its line searches with the best cond so far), the torques and the least
+    squares, and end done; the status then carries the result."""
+    response = client.post("/api/identify/simulate", json={
+        "arm": "planar_2r", "noise": 0.05, "samples": 100, "evaluations": 40})
+    assert response.status_code == 202, response.text
+    created = response.json()
+    assert created["status"] in {"queued", "running"} and set(created) == {"id", "status"}
+    events = _events(client, created["id"])
+    assert events[-1]["status"] == "done"
+    progress = [e["progress"] for e in events if e["status"] == "running"]
+    assert progress == sorted(progress) and len(set(progress)) >= 5
+    stages = [e["stage"] for e in events]
+    for part in ("random starts", "line searches, cond", "torques of the model",
+                 "least squares", "identified"):
+        assert any(part in stage for stage in stages), (part, stages)
+    status = client.get(f"/api/identify/simulate/jobs/{created['id']}").json()
+    assert status["result"]["count"] == 6 and status["error"] is None
+    assert status["result"]["excitation"]["condition_number"] <= \
+        status["result"]["excitation"]["initial_condition_number"]
+
+
+def test_only_identification_jobs_are_found(client) -> None:
+    derivation = client.post("/api/derivations", json={"arm": "planar_2r"}).json()
+    assert client.get(f"/api/identify/simulate/jobs/{derivation['id']}").status_code == 404
+    assert client.get("/api/identify/simulate/jobs/nope").status_code == 404
+    assert client.get("/api/identify/simulate/jobs/nope/events").status_code == 404
 
 
 def _with_drives(name: str) -> dict:

@@ -11,30 +11,41 @@ a second (400 states, ≤ 104 columns): a thread off the event loop.
 ``POST /api/identify`` is ``termscope identify``: least squares on measured samples, a few
 milliseconds for thousands of states, in a thread. ``POST /api/identify/simulate`` designs an
 exciting trajectory, measures the model's torques along it with seeded noise and identifies
-them: seconds of search, so a job of the pool (progress, time limit, cancellation).
+them: seconds of search, so a job of the pool (the task ``identification``: progress, time
+limit, cancellation) answered 202 with its id at once and followed as the Control tab's sweep
+is (routes/control.py): ``GET .../jobs/{id}`` and its server-sent ``.../events``.
 """
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from collections.abc import AsyncIterator
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Depends, HTTPException
+from fastapi.sse import EventSourceResponse, ServerSentEvent
 from starlette.concurrency import run_in_threadpool
 
 from app.dynamics.identifiability import typeset_summary
 from app.dynamics.identification import identified_answer
-from app.web.deps import EngineDep, SettingsDep, resolve_arm
-from app.web.engine import job_result
+from app.dynamics.simulated import check_simulated
+from app.web.deps import EngineDep, PoolDep, SettingsDep, resolve_arm
+from app.web.jobs import Job, JobPool
 from app.web.limits import check_count
 from app.web.schemas import (
     BUSY,
+    IdentificationCreated,
+    IdentificationStatus,
     IdentifyAnswer,
     IdentifyRequest,
+    Message,
     RegressorAnswer,
     RegressorRequest,
-    SimulatedIdentification,
     SimulateIdentificationRequest,
 )
 
 router = APIRouter(prefix="/api", tags=["identification"])
+TASK = "identification"
+UNKNOWN = {404: {"model": Message, "description": "no such identification job"}}
 
 
 @router.post("/regressor")
@@ -57,15 +68,69 @@ async def identify(body: IdentifyRequest, settings: SettingsDep) -> IdentifyAnsw
         body.basis))
 
 
-@router.post("/identify/simulate", responses=BUSY)
+@router.post("/identify/simulate", status_code=202, responses=BUSY)
 async def simulate(body: SimulateIdentificationRequest, engine: EngineDep
-                   ) -> SimulatedIdentification:
-    """Identification on simulated measurements: an exciting trajectory, the model's torques
-    along it with seeded Gaussian noise, least squares; identified beside true β."""
+                   ) -> IdentificationCreated:
+    """Start an identification on simulated measurements — an exciting trajectory, the
+    model's torques along it with seeded Gaussian noise, least squares — and answer the job's
+    id at once (the search takes seconds); ``GET /api/identify/simulate/jobs/{id}`` its
+    status and result, ``.../events`` its progress. The request's own errors (noise, too few
+    samples for the base parameters) are 422 here, before the job is queued. A job nobody
+    follows for TERMSCOPE_JOB_ABANDON_SECONDS is cancelled."""
     arm = resolve_arm(body.arm)
+    await run_in_threadpool(check_simulated, arm, noise=body.noise, samples=body.samples,
+                            drives=body.drives)
     models = await engine.models(arm, "symbolic")
     options = body.model_dump(exclude={"arm"})
     options["period"] = options.pop("duration")
-    job = engine.pool.submit("identification", {"model": models.symbolic, "options": options})
-    await job_result(job)
-    return SimulatedIdentification(**job.result)
+    job = engine.pool.submit(TASK, {"model": models.symbolic, "options": options})
+    return IdentificationCreated(id=job.id, status=job.status)
+
+
+def _job(pool: JobPool, job_id: str) -> Job:
+    job = pool.get(job_id)
+    if job is None or job.task != TASK:
+        raise HTTPException(404, "no such identification job")
+    return job
+
+
+async def _found(job_id: str, pool: PoolDep) -> Job:
+    return _job(pool, job_id)
+
+
+# a dependency, not a check in the body: an event stream's body runs after the 200 has started
+FoundJob = Annotated[Job, Depends(_found)]
+
+
+@router.get("/identify/simulate/jobs/{job_id}", responses=UNKNOWN)
+async def status(job_id: str, pool: PoolDep) -> IdentificationStatus:
+    """The simulated identification's status, progress and stage; its result once done."""
+    job = _job(pool, job_id)
+    job.touch()  # a poller follows the job too
+    snapshot = job.snapshot()
+    return IdentificationStatus(id=job.id, status=snapshot["status"],
+                                progress=snapshot["progress"], stage=snapshot["stage"],
+                                error=job.error,
+                                result=job.result if job.status == "done" else None)
+
+
+def _json_answer(description: str, schema: str) -> dict[str, Any]:
+    return {"description": description, "content": {
+        "application/json": {"schema": {"$ref": f"#/components/schemas/{schema}"}}}}
+
+
+# Named content, as routes/derivations.py's: a `model` here would be documented as
+# text/event-stream (the route's media type), but errors answer JSON.
+STREAM_ANSWERS = {
+    200: {"description": 'events `data: {"status", "progress", "stage"}` until done'},
+    404: _json_answer("no such identification job", "Message"),
+    422: _json_answer("bad input; loc names the field", "ValidationErrorResponse")}
+
+
+@router.get("/identify/simulate/jobs/{job_id}/events", response_class=EventSourceResponse,
+            responses=STREAM_ANSWERS)
+async def events(job: FoundJob) -> AsyncIterator[ServerSentEvent]:
+    """Progress as server-sent events, as a derivation's (routes/derivations.py): the
+    search's stage and best cond so far, then the torques, the least squares, done."""
+    async for snapshot in job.follow():
+        yield ServerSentEvent(data=snapshot)
