@@ -12,6 +12,7 @@ does Python's ``%g``, except at an exact binary tie (0.3125 to 3 digits: "0.313"
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
 
 MINUS = "\u2212"
@@ -111,3 +112,24 @@ def given(value: Any) -> str:
     if size < 1e-6 or size >= 1e21:  # where JavaScript's String, and so the editor, goes to e
         text = fmt(size, GIVEN_DIGITS)
     return (MINUS if number < 0 else "") + text
+
+
+_SUBSCRIPT = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
+_LABEL_RULES = (  # format.js termLabel's, in its order
+    (re.compile(r"\bqdd(\d+)"), lambda m: "q\u0308" + m.group(1).translate(_SUBSCRIPT)),
+    (re.compile(r"\bqd(\d+)\^2"), lambda m: "q\u0307" + m.group(1).translate(_SUBSCRIPT) + "²"),
+    (re.compile(r"\bqd(\d+)"), lambda m: "q\u0307" + m.group(1).translate(_SUBSCRIPT)),
+    (re.compile(r"\bD(\d+)\b"), lambda m: "D" + m.group(1).translate(_SUBSCRIPT)),
+    (re.compile(r"\bJa(\d+)\b"), lambda m: "Jₐ," + m.group(1).translate(_SUBSCRIPT)),
+    (re.compile(r"\bBv(\d+)\b"), lambda m: "b" + m.group(1).translate(_SUBSCRIPT)),
+    (re.compile(r"\bFc(\d+)\b"), lambda m: "f" + m.group(1).translate(_SUBSCRIPT)),
+)
+
+
+def term_label(label: Any) -> str:
+    """A term's label as the analysis writes it ("D122 qd2^2", "Ja2 qdd2") in the Glossary's
+    symbols, as the page's ranking shows it (format.js ``termLabel``): "D₁₂₂ q̇₂²", "Jₐ,₂ q̈₂"."""
+    text = "" if label is None else str(label)
+    for pattern, write in _LABEL_RULES:
+        text = pattern.sub(write, text)
+    return text

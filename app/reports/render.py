@@ -49,7 +49,7 @@ from app.dynamics.vocabulary import (
     vocabulary,
 )
 from app.reports.control import control_boxes, control_data
-from app.reports.numbers import fmt, given, pct
+from app.reports.numbers import fmt, given, pct, term_label
 
 BASE_CSS = """
 body{font:14px/1.45 system-ui,sans-serif;margin:2em auto;max-width:70em;padding:0 1em;color:#222}
@@ -286,7 +286,7 @@ def _significance_section(report: dict[str, Any]) -> tuple[str, dict[str, Any]]:
         if not isinstance(force, dict):
             continue
         terms = [t for t in force.get("terms") or [] if isinstance(t, dict)][:25]
-        rows = [[_td(t.get("label", "")), _kind_td(t.get("kind")),
+        rows = [[Cell(term_label(t.get("label", ""))), _kind_td(t.get("kind")),
                  _td(t.get("peak"), True), _td(t.get("rms"), True), _pct_td(t.get("share"))]
                 for t in terms]
         unit = f" {force['unit']}" if isinstance(force.get("unit"), str) else ""

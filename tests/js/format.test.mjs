@@ -96,6 +96,12 @@ describe("the saved report's numbers", () => {
     assert.deepEqual(wrong, []);
     assert.ok(pythonSide.numbers.length >= 15);
   });
+
+  test("term labels in the Glossary's symbols, as app/reports/numbers.py term_label writes them", () => {
+    const wrong = pythonSide.term_labels.filter(([label, text]) => termLabel(label) !== text);
+    assert.deepEqual(wrong, []);
+    assert.ok(pythonSide.term_labels.length >= 5);
+  });
 });
 
 describe("epsilon", () => {

@@ -22,7 +22,7 @@ from app.arm_files import load_arm
 from app.dynamics.collect import collect_on_parameters
 from app.dynamics.model import derive
 from app.dynamics.vocabulary import vocabulary
-from app.reports.numbers import fmt, given, pct
+from app.reports.numbers import fmt, given, pct, term_label
 from app.reports.render import (
     CSS,
     STATIC_JS,
@@ -384,3 +384,17 @@ def test_numbers_in_the_pages_format(value, shown, share):
 def test_given_values_read_as_the_editor_shows_them():
     assert [given(v) for v in (0.000409, 107.815, -1.5e-5, 0.4318, 1e-7, 3)] == [
         "0.000409", "107.815", "−0.000015", "0.4318", "10⁻⁷", "3"]
+
+
+def test_the_ranking_writes_terms_in_the_glossarys_symbols():
+    """As the page's ranking (format.js termLabel): q̈₂ and q̇₂², not qdd2 and qd2^2."""
+    significance = {"forces": [{"joint": 1, "peak": 1.0, "rms": 0.5, "terms": [
+        {"label": "D122 qd2^2", "kind": "centripetal", "peak": 1.0, "rms": 0.5, "share": 0.1},
+        {"label": "Ja2 qdd2", "kind": "actuator_inertia", "peak": 1.0, "rms": 0.5,
+         "share": 0.1}]}]}
+    page = render_report({"title": "t", "arm": _stanford(),
+                          "results": {"significance": significance}})
+    assert "<td>D₁₂₂ q̇₂²</td>" in page and "<td>Jₐ,₂ q̈₂</td>" in page
+    tables = page.split("<h2>Significance along the motion</h2>")[1].split("<script")[0]
+    assert "qd2^2" not in tables and "qdd2" not in tables
+    assert term_label("Fc2 sign(qd2)") == "f₂ sign(q̇₂)"
