@@ -675,11 +675,22 @@ def test_the_error_axis_has_its_own_ticks_from_zero(context, live_server):
     assert not page.errors
 
 
+IDENTIFY_STAGES = """() => {
+    window.identifyStages = [];  // what the panel's progress showed while the job ran
+    const stage = document.querySelector('#identify-stage');
+    const bar = document.querySelector('#identify-progress');
+    new MutationObserver(() => window.identifyStages.push(
+        [stage.textContent, bar.hidden ? null : bar.value])).observe(
+        stage, {childList: true, characterData: true, subtree: true});
+}"""
+
+
 def test_base_parameters_beside_the_zero_map_follow_edits_and_a_simulated_identification(
         context, live_server, artifacts):
     """Under the zero map: the planar 2R arm's 6 base parameters of 20, typeset (MathML), the
-    unidentifiable ones with their reason; a simulated identification plots identified
-    against true; an edit marks both stale and the base parameters come back for the new arm
+    unidentifiable ones with their reason; a simulated identification shows its job's progress
+    (the bar rising through the search's stages) and plots identified against true; an edit
+    marks both stale and the base parameters come back for the new arm
     (the identification stays marked until run again)."""
     page = open_page(context, live_server, "planar_2r", view=False)
     page.wait_for_function("() => window.termscope.state.base?.answer", timeout=30_000)
@@ -689,8 +700,17 @@ def test_base_parameters_beside_the_zero_map_follow_edits_and_a_simulated_identi
     assert "links 1 to 2 turn about parallel axes" in page.inner_text("#unidentifiable")
     page.fill("#identify-noise", "0.05")
     page.fill("#identify-samples", "120")
+    page.evaluate(IDENTIFY_STAGES)
     page.click("#run-identify")
     page.wait_for_selector("#identified-plot .main-svg", timeout=60_000)
+    # the job's progress under the button while it ran: the search's stages, the bar moving
+    seen = page.evaluate("window.identifyStages")
+    values = [value for _, value in seen if value is not None]
+    assert any("line searches, cond" in text for text, _ in seen), seen
+    assert any("least squares" in text for text, _ in seen), seen
+    assert len(set(values)) >= 3 and values == sorted(values), seen
+    assert any(0 < value < 1 for value in values), seen
+    assert page.is_hidden("#identify-progress")  # gone once done
     assert page.locator("#identified-plot .point").count() >= 12  # β̂ ± σ and error / σ
     assert "within ±1σ" in page.inner_text(".identified-summary")
     page.locator("#identification").screenshot(path=str(artifacts / "identification.png"))

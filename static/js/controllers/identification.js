@@ -1,9 +1,11 @@
 // Identification, under the zero map: the base parameters of the checked arm (POST
 // /api/regressor, fetched for every arm that passes validation, so the panel follows every
-// edit) and the simulated identification (POST /api/identify/simulate, a job of seconds: run on
-// request). Each view is marked stale while the arm on screen is not the one it was computed for.
+// edit) and the simulated identification (POST /api/identify/simulate, a job of seconds run on
+// request: answered 202 with its id, followed by its server-sent events, its progress and
+// stage under the button and in the status bar, as the Control tab's sweep). Each view is
+// marked stale while the arm on screen is not the one it was computed for.
 
-import { Latest, isAbort, post } from "../api.js";
+import { ApiError, Latest, followJob, isAbort, post } from "../api.js";
 import {
   SIMULATION_DEFAULTS, drawSimulated, renderBaseParameters, simulationSummary, simulationTable,
 } from "../identification.js";
@@ -65,12 +67,14 @@ function buildSimulationForm() {
   const seed = numberInput("identify-seed", "seed", SIMULATION_DEFAULTS.seed, { min: "0", step: "1" },
     "seeds the trajectory's random starts and the noise: the same seed, the same answer");
   const run = el("button", { id: "run-identify", class: "primary", type: "button", onclick: simulate }, "simulate identification");
-  inputs = { noise: noise.input, samples: samples.input, seed: seed.input, run };
+  const bar = el("progress", { id: "identify-progress", max: 1, value: 0, hidden: true, "aria-label": "simulated identification's progress" });
+  const stage = el("span", { id: "identify-stage", class: "why", "aria-live": "polite" });
+  inputs = { noise: noise.input, samples: samples.input, seed: seed.input, run, bar, stage };
   root.append(
     el("h3", {}, "Simulated identification"),
     el("p", { class: "hint" }, "On the arm on screen: an exciting trajectory (periodic, least cond(W_B) within the joint limits, |q̇| ≤ 1, |q̈| ≤ 1), "
       + "the model's torques along it (Eq. 1 with the drives) plus seeded Gaussian noise, then least squares — identified against true base parameters."),
-    el("div", { class: "row wrap" }, noise.label, samples.label, seed.label, run),
+    el("div", { class: "row wrap" }, noise.label, samples.label, seed.label, run, bar, stage),
     el("div", { id: "identified-messages", class: "messages" }),
     el("div", { id: "identified-result" }));
 }
@@ -80,12 +84,25 @@ async function simulate() {
   if (!arm) return;
   const body = { arm, noise: Number(inputs.noise.value), samples: Number(inputs.samples.value), seed: Number(inputs.seed.value) };
   const signal = runRequest.start();
+  const { bar, stage } = inputs;
   message("#identified-messages", "");
   inputs.run.disabled = true;
+  bar.hidden = false;
+  bar.value = 0;
+  stage.textContent = "";
   const started = performance.now();
-  const ticker = setInterval(() => say(store, `simulating identification… ${seconds((performance.now() - started) / 1000)}`, null), 250);
   try {
-    const [answer] = await Promise.all([post("/api/identify/simulate", body, { signal }), loadPlotly()]);
+    const plotly = loadPlotly();
+    const job = await post("/api/identify/simulate", body, { signal });
+    const final = await followJob(`/api/identify/simulate/jobs/${encodeURIComponent(job.id)}`, (event) => {
+      bar.value = event.progress ?? bar.value;
+      const words = event.status === "queued" ? "queued (waiting for a worker)" : event.stage || event.status;
+      stage.textContent = words;
+      say(store, `simulating identification: ${words}`, event.progress ?? null);
+    }, { signal });
+    if (final.status !== "done") throw new ApiError(500, final.error || `simulated identification ${final.status}`);
+    await plotly;
+    const answer = final.result;
     if (signal.aborted) return;
     store.set({ identified: { arm, body, answer } });
     say(store, `identified ${answer.count} base parameters in ${seconds((performance.now() - started) / 1000)}`);
@@ -95,9 +112,12 @@ async function simulate() {
       say(store, "");
     }
   } finally {
-    clearInterval(ticker);
-    inputs.run.disabled = false;
     runRequest.finish(signal);
+    if (!runRequest.busy) {
+      inputs.run.disabled = false;
+      bar.hidden = true;
+      stage.textContent = "";
+    }
   }
 }
 
