@@ -11,6 +11,11 @@ Stanford-specific. One browser session; screenshots in artifacts/browser/paper-*
 
 from __future__ import annotations
 
+import csv
+import io
+import re
+from pathlib import Path
+
 import httpx
 import pytest
 from pagelog import LOG_REQUESTS, hold_first_request
@@ -441,5 +446,47 @@ def test_presentation_mode_and_the_worked_derivation(browser, live_server, artif
         page.screenshot(path=str(artifacts / f"paper-present-{name}-7.png"))
     (artifacts / "paper-present-axe.txt").write_text(repr(found))
     assert not any(found.values()), found
+    assert not errors, errors
+    ctx.close()
+
+
+def test_a_what_if_row_applies_and_goes_back_and_the_claims_export(browser, live_server):
+    """Step 2's what-if on Stanford: "…the symmetry were not declared?" puts the arm without its
+    declared symmetries on screen (its 10 zeros by symmetry gone), "← back" the arm from before
+    (10 again). The claims table downloads as a LaTeX tabular of the 7 steps and as CSV that
+    parses, step 2's row the live result on the arm on screen."""
+    ctx, page, errors, arm = _open_arm(browser, live_server, "stanford")
+    page.click("nav.tabs [data-tab='paper']")
+    step(page, 2, arm["name"])
+    assert "zero by symmetry: 10" in page.inner_text("#paper-result-2")
+    page.click("#whatif-symmetry")
+    page.wait_for_function("() => window.termscope.state.arm.joints.every("
+                           "j => !(j.symmetry || []).length)", timeout=30_000)
+    step(page, 2, arm["name"])
+    assert "zero by symmetry" not in page.inner_text("#paper-result-2")
+    assert "on screen: the arm without its declared symmetries" in page.inner_text("#whatif-2")
+    page.click("#whatif-back-2")
+    page.wait_for_function("() => window.termscope.state.arm.joints.some("
+                           "j => (j.symmetry || []).length)", timeout=30_000)
+    step(page, 2, arm["name"])
+    assert "zero by symmetry: 10" in page.inner_text("#paper-result-2")
+    assert not page.locator("#whatif-back-2").count()
+    with page.expect_download() as info:
+        page.click("#claims-latex")
+    latex = Path(info.value.path()).read_text(encoding="utf-8")
+    lines = latex.splitlines()
+    assert lines[1].startswith("\\begin{tabular}") and lines[-1] == "\\end{tabular}"
+    assert lines[3] == "step & section & claim & the paper & this page (arm) & verdict \\\\"
+    body = [line for line in lines if re.match(r"^\d+ & ", line)]
+    assert [int(line.split(" & ")[0]) for line in body] == list(range(1, 8))
+    assert all(line.endswith("\\\\") and line.count(" & ") == 5 for line in body)
+    assert "(Stanford arm)" in body[1] and "\\S{}2" in body[1]
+    with page.expect_download() as info:
+        page.click("#claims-csv")
+    rows = list(csv.reader(io.StringIO(Path(info.value.path()).read_text(encoding="utf-8"))))
+    assert rows[0] == ["step", "section", "claim", "the paper", "this page (arm)", "verdict"]
+    assert [r[0] for r in rows[1:]] == [str(i) for i in range(1, 8)]
+    assert rows[2][4].endswith("(Stanford arm)") and rows[2][5]
+    assert "not computed yet" in rows[7][4]  # step 7 never opened
     assert not errors, errors
     ctx.close()

@@ -14,6 +14,7 @@ import httpx
 import numpy as np
 import pytest
 
+from app.reports.numbers import pct
 from app.reports.render import _number
 from tests.browser.test_explorer import open_page, run_analysis
 
@@ -297,4 +298,24 @@ def test_the_threshold_reads_the_same_everywhere(context, live_server):
     shown = shown_epsilons(page)
     assert all(shown.values()), shown
     assert {v for vs in shown.values() for v in vs} == {"0.0174"}, shown
+    assert not page.errors
+
+
+def test_the_precision_control_changes_the_digits_shown(context, live_server):
+    """The header's digits control: the ranking's first share, 3 significant digits by default,
+    is the same share to 5 digits once 5 is chosen (each as the report's pct prints it), and
+    the choice is kept for the next page."""
+    page = open_page(context, live_server, view=False)
+    run_analysis(page)
+    first = "#ranking tbody tr:first-child td:last-child"
+    share = page.evaluate("() => window.termscope.state.significance.report.ranking[0].share")
+    assert page.text_content(first) == pct(share, 3)
+    page.select_option("#precision", "5")
+    page.wait_for_function("([sel, old]) => document.querySelector(sel).textContent !== old",
+                           arg=[first, pct(share, 3)], timeout=10_000)
+    assert page.text_content(first) == pct(share, 5) != pct(share, 3)
+    page.reload()
+    page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+    assert page.input_value("#precision") == "5"
+    page.select_option("#precision", "3")  # (this context's localStorage: back to the default)
     assert not page.errors

@@ -12,6 +12,7 @@ import { Stopwatch, seconds } from "../stopwatch.js";
 import { say } from "./status.js";
 import * as W from "../workspace.js";
 import { motionWords } from "../compare.js";
+import { getPrecision } from "../format.js";
 
 export const tab = "analysis";
 
@@ -235,11 +236,13 @@ const draw = withPlotly(() => {
 }, () => store.state.significance);
 
 // The tables (ranking, simplified model, the samples' words) show one result: a new ε alone
-// leaves them as drawn (marked stale until the report at that ε is in), not rebuilt per slider step.
-let tabled = { s: undefined, kinds: undefined };
+// leaves them as drawn (marked stale until the report at that ε is in), not rebuilt per slider
+// step; the header's digits control rebuilds them (their numbers are printed to it).
+let tabled = { s: undefined, kinds: undefined, digits: undefined };
 function tablesShow(s, kinds) {
-  if (tabled.s === s && tabled.kinds === kinds) return false;
-  tabled = { s, kinds };
+  const digits = getPrecision();
+  if (tabled.s === s && tabled.kinds === kinds && tabled.digits === digits) return false;
+  tabled = { s, kinds, digits };
   return true;
 }
 
