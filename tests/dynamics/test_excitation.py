@@ -79,3 +79,30 @@ def test_excite_command_writes_evaluates_samples(capsys, tmp_path: Path) -> None
     assert len(json.loads(capsys.readouterr().out)["F"]) == 40
     assert main(["excite", "planar_2r", "--samples", "1"]) == 2
     assert capsys.readouterr().err.startswith("termscope: samples:")
+
+
+@pytest.mark.slow
+def test_the_batched_search_keeps_what_the_trajectory_promises() -> None:
+    """The search with its defaults (batched line searches, 1000 candidates) on the Stanford
+    arm: a lower cond(W_B) than the best random start and than the 91.5 Powell's 300
+    evaluations reached (docs/identification.md, "Time"); on its trajectory Pinocchio's exact
+    torques give β to 1e-8 of max |β|, and over 100 seeded noisy trials the errors lie within
+    2 reported σ in ≥ 90 % of the (trial, parameter) pairs and within 1 σ in ≤ 76 %."""
+    arm = load_arm("stanford")
+    result = excite(arm)
+    assert result.condition < min(result.initial_condition, 91.5)
+    _, q, qd, qdd = result.samples(300)
+    tau = oracle_terms(arm, q, qd, qdd)["tau"]
+    exact = identify(arm, q, qd, qdd, tau, base=result.base)
+    scale = np.abs(result.base.values).max()
+    assert np.abs(exact.estimate - result.base.values).max() <= 1e-8 * scale
+    within1 = within2 = pairs = 0
+    for trial in range(100):
+        noise = np.random.default_rng([11, trial]).normal(scale=0.05, size=tau.shape)
+        found = identify(arm, q, qd, qdd, tau + noise, base=result.base)
+        error = np.abs(found.estimate - result.base.values)
+        within1 += int((error <= found.deviation).sum())
+        within2 += int((error <= 2 * found.deviation).sum())
+        pairs += error.size
+    assert within2 / pairs >= 0.90, within2 / pairs
+    assert within1 / pairs <= 0.76, within1 / pairs
