@@ -235,6 +235,24 @@ def _function_name(i: int, j: int | None = None, k: int | None = None) -> str:
     return f"D{i}{min(j, k)}{max(j, k)}"
 
 
+def _own_reason(label: str, kind: str, reason: Any) -> str:
+    """The server's reason without what the class's label already says, as the page's cell
+    titles give it (zeromap.js ``ownReason``): "zero by the declared symmetries (…)" under "zero
+    by symmetry" is "the declared symmetries (…)", "Eq. 6: joint 3 is prismatic …" under "zero
+    by Eq. 6" is "joint 3 is prismatic …"; "nonzero" under "nonzero" is no reason."""
+    text = str(reason or "").strip()
+    if not text or text.lower() in (label.lower(), kind.lower()):
+        return ""
+    if re.match(r"zero\b", label, re.I):
+        text = re.sub(r"^zero\s+(?:by|because|for)\s+", "", text, flags=re.I)
+    equation = re.search(r"\bEq\. ?\d+\b", label)
+    if equation and text.startswith(equation.group(0)):
+        text = text[len(equation.group(0)):]
+        text = re.sub(r"^\s*\(([^)]*)\):\s*", r"\1: ", text)
+        text = re.sub(r"^\s*:\s*", "", text)
+    return text
+
+
 def _zero_map(computed: dict[str, Any]) -> tuple[str, dict[str, Any]] | None:
     """The zero map as the page draws it: each cell the function's name (the page's, D12 in
     both triangles) on its class's fill, rows and columns numbered, the page's captions, the
@@ -249,10 +267,9 @@ def _zero_map(computed: dict[str, Any]) -> tuple[str, dict[str, Any]] | None:
         kind = str(classes.get(name, "nonzero"))
         word = ZERO_CLASS_WORDS.get(kind)
         label = word.label if word else kind
-        reason = str(reasons.get(name) or "").strip()
-        own = reason and reason.lower() not in (label.lower(), kind.lower())
+        reason = _own_reason(label, kind, reasons.get(name))
         return {"kind": kind, "text": name,
-                "title": f"{name}: {label}" + (f" — {reason}" if own else "")}
+                "title": f"{name}: {label}" + (f" — {reason}" if reason else "")}
 
     def grid(title: str, names: list[list[str]], heads: bool = True) -> dict[str, Any]:
         return {"title": title, "heads": heads, "columns": list(range(1, len(names[0]) + 1)),

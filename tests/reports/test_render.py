@@ -355,7 +355,7 @@ def test_the_zero_map_names_its_cells_as_the_page_does():
     assert re.findall(r"<th>(\d*)</th>", rows[0]) == ["", "1", "2"]
     assert [re.findall(r"<td[^>]*>(.*?)</td>", row) for row in rows[1:]] == [
         ["D11", "D12"], ["D12", "D22"]]
-    assert block.count('class="c-eq5" title="D12: zero by Eq. 5 — Eq. 5: joint 2 is revolute"') == 2
+    assert block.count('class="c-eq5" title="D12: zero by Eq. 5 — joint 2 is revolute"') == 2
     assert "D21" not in block and ">0<" not in page
     sliced = page.split("<b>D_1jk (row j, column k; D_1jk = D_1kj)</b>")[1].split("</table>")[0]
     assert [re.findall(r"<td[^>]*>(.*?)</td>", row) for row in re.findall(

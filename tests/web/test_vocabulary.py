@@ -96,6 +96,8 @@ def test_report_page_uses_the_vocabulary_colours(client) -> None:
         assert f".k-{word.id}{{background:{word.colour}}}" in html
         assert drawn[word.id] == (word.label, word.colour)  # plots
     assert f'<i class="swatch k-gravity"></i>{KIND_WORDS["gravity"].label}' in html
-    assert 'class="c-eq5" title="D111: zero by Eq. 5"' in html
+    # the class and its own reason, as the page's cell title (zeromap.js cellTitle) gives it
+    assert ('class="c-eq5" title="D111: zero by Eq. 5 — D_iii: does not exist physically for '
+            'any arm"') in html
     owner = {"X-Owner-Token": saved.json()["owner_token"]}
     assert client.delete(f"/api/reports/{saved.json()['id']}", headers=owner).status_code == 204
