@@ -77,6 +77,15 @@ function buildSimulationForm() {
     el("div", { class: "row wrap" }, noise.label, samples.label, seed.label, run, bar, stage),
     el("div", { id: "identified-messages", class: "messages" }),
     el("div", { id: "identified-result" }));
+  // plotly (3.5 MB) parsed while the panel is read, not while a job runs: its parse holds the
+  // page's main thread for a second on a busy machine, and the job's events wait behind it
+  // (the bar then jumps instead of moving)
+  const seen = new IntersectionObserver((entries) => {
+    if (!entries.some((e) => e.isIntersecting)) return;
+    seen.disconnect();
+    loadPlotly().catch(() => {});
+  });
+  seen.observe(root);
 }
 
 async function simulate() {
