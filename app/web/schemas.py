@@ -667,7 +667,7 @@ class ThresholdModel(BaseModel):
     kept: list[str]
     dropped: list[str]
     accuracy: dict[str, dict[str, ErrorSize]]
-    F: list[list[float]] | None = None
+    F: list[PlotSeries] | None = None
     ops_method: str | None = None
     ops: ReportOps
     subterms: SubtermModel | None = None

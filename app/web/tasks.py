@@ -132,7 +132,7 @@ def worked(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
 
 def identification(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     """Simulated identification on the arm of the symbolic ``model`` (app/dynamics/simulated.py):
-    the exciting trajectory's search (seconds of NumPy and SciPy work; Eq. 1 compiled for the
+    the exciting trajectory's search (batched line searches in NumPy; Eq. 1 compiled for the
     torques, ~1 s for a 6-joint arm), the torques with noise, least squares; ``options`` as
     the request gives them."""
     return simulated_identification(payload["model"], progress=progress, **payload["options"])

@@ -92,8 +92,10 @@ function cell(text, diff, value, attrs = {}) {
 }
 
 function sharesTable(id, me, other, kinds) {
-  // a kind neither arm has (a drive no arm file gives) is named under the table, as the ranking does, not listed at 0 %
-  const absent = (k) => (me.absent || []).includes(k.id) && (!other || (other.absent || []).includes(k.id));
+  // a kind this arm does not have (a drive its file gives none) is named under its table, as the ranking
+  // does, not listed at 0 % — also beside an arm that has it (a pinned card stays as it was taken)
+  const absent = (k) => (me.absent || []).includes(k.id);
+  const theirs = (k) => other && !(other.absent || []).includes(k.id);
   const missing = (kinds || []).filter(absent);
   return el("table", { class: "data compare-shares", id: `${id}-shares` },
     el("caption", { title: "Σ_i RMS of the kind at joint i / Σ_i Σ_kinds RMS" }, "kind shares (joints weighted by load)"),
@@ -102,7 +104,7 @@ function sharesTable(id, me, other, kinds) {
       `not in this arm: ${missing.map((k) => k.label).join(", ")}`))) : null,
     el("tbody", {}, (kinds || []).filter((k) => !absent(k)).map((k) => el("tr", { "data-kind": k.id },
       el("th", { scope: "row", title: k.formula || "" }, el("i", { class: "swatch", style: `background:${k.colour}` }), ` ${k.label}`),
-      cell(pct(me.shares[k.id]), other ? delta(me.shares[k.id], other.shares[k.id], "pp") : null, me.shares[k.id])))));
+      cell(pct(me.shares[k.id]), theirs(k) ? delta(me.shares[k.id], other.shares[k.id], "pp") : null, me.shares[k.id])))));
 }
 
 function opsBlock(id, me, other, pending) {

@@ -50,7 +50,8 @@ export function renderBaseParameters(root, answer) {
     el("td", { class: "mono" }, b.name),
     el("td", { class: "expr", title: b.expression }, mathNode(b.mathml)),
     el("td", { class: "num" }, fmt(b.value))));
-  root.append(el("div", { class: "base-table" }, el("table", { class: "data", id: "base-list" },
+  // a scrolling region: focusable, so the keyboard scrolls it too (axe: scrollable-region-focusable)
+  root.append(el("div", { class: "base-table", tabindex: "0", role: "region", "aria-label": "base parameters" }, el("table", { class: "data", id: "base-list" },
     el("thead", {}, el("tr", {}, el("th", {}, "β"), el("th", {}, "= in the standard parameters"), el("th", { class: "num" }, "value (arm)"))),
     el("tbody", {}, rows))));
   const without = el("div", { id: "unidentifiable" }, el("h4", {}, `Unidentifiable: ${unidentifiable.length}`));

@@ -105,8 +105,10 @@ def card(page, role: str) -> dict:
 
 
 def assert_card_is(shown: dict, api: dict) -> None:
-    """The card's numbers are the API's: kind shares, terms kept, op counts, top 10."""
-    assert shown["shares"] == pytest.approx(api["totals"], rel=1e-12)
+    """The card's numbers are the API's: kind shares (of the kinds the arm has: the absent
+    ones are named under the table, not listed at 0 %), terms kept, op counts, top 10."""
+    present = {k: v for k, v in api["totals"].items() if k not in api["absent_kinds"]}
+    assert shown["shares"] == pytest.approx(present, rel=1e-12)
     assert shown["sharesText"] == [pct(api["totals"][k]) for k in shown["shares"]]
     assert shown["kept"] == len(api["simplified"]["kept"])
     assert shown["ops"] == {k: api["simplified"]["ops"][k] for k in ("exact", "simplified")}
@@ -205,7 +207,7 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
         titles, ms = page.evaluate("""() => {
             const s = document.querySelector('#threshold');
             const began = performance.now();
-            s.value = '90'; s.dispatchEvent(new Event('input'));
+            s.value = '83'; s.dispatchEvent(new Event('input'));
             const plot = (j) => document.querySelector('#plot-F' + j);
             return [[1, 2, 3].map(j => ({title: plot(j).layout.title.text,
                                          names: plot(j).data.map(t => t.name)})),
@@ -214,8 +216,8 @@ def test_workspace_analysis_is_the_apis_with_the_box_stated(browser, live_server
         (artifacts / "workspace-restyle.txt").write_text(
             f"slider to restyled box plots (6 joints, 200 samples): {ms:.0f} ms\n")
         assert seen == []
-        eps = page.evaluate(f"() => ({SLIDER_TO_EPS})(90)")
-        assert all("ε = 0.21" in t["title"] for t in titles)
+        eps = page.evaluate(f"() => ({SLIDER_TO_EPS})(83)")
+        assert all("ε = 0.209" in t["title"] for t in titles)
         assert any(name.endswith("(dropped)") for t in titles for name in t["names"])
         wait_report(page, arm="Stanford arm", eps=eps, sampling="workspace")
         # a saved report of a box result names the box, and no motion it was not computed along
@@ -310,10 +312,10 @@ def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, art
         assert_card_is(before, puma)
         moved = page.evaluate("""() => {
             const s = document.querySelector('#threshold');
-            s.value = '90'; s.dispatchEvent(new Event('input'));
+            s.value = '83'; s.dispatchEvent(new Event('input'));
             return document.querySelector('#compare-live p.kept').dataset.value;
         }""")
-        eps = page.evaluate(f"() => ({SLIDER_TO_EPS})(90)")
+        eps = page.evaluate(f"() => ({SLIDER_TO_EPS})(83)")
         # at once, from the report in hand: the live card keeps fewer terms, the pinned one stays
         assert int(moved) < before["kept"]
         assert card(page, "pinned") == before
@@ -324,7 +326,7 @@ def test_pin_two_arms_then_two_thresholds_side_by_side(browser, live_server, art
         live = card(page, "live")
         assert_card_is(live, at_eps)
         assert live["ops"]["simplified"] != before["ops"]["simplified"]
-        assert "threshold ε = 0.21" in live["conditions"]
+        assert "threshold ε = 0.209" in live["conditions"]
         assert card(page, "pinned") == before
         assert "threshold ε = 0.05" in before["conditions"]
         assert "Δ" in live["keptText"]

@@ -21,6 +21,17 @@ pytestmark = pytest.mark.browser
 ERRORS = ("#validation .error, #analysis-messages .error, #equation p.error, .field-error,"
           " [role=alert]")
 
+SUPERSCRIPTS = str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹⁻", "0123456789-")
+
+
+def shown_number(text: str) -> float:
+    """A number as the page writes it (format.js: U+2212 minus, "2.85 × 10⁻⁴")."""
+    text = text.replace("\u2212", "-").strip()
+    if " × 10" in text:
+        mantissa, power = text.split(" × 10")
+        return float(mantissa) * 10 ** int(power.translate(SUPERSCRIPTS))
+    return float(text)
+
 
 @pytest.fixture
 def context(browser):
@@ -420,7 +431,7 @@ def test_equations_read_as_the_paper_writes_them(context, live_server, artifacts
     assert "extension" in key["d3"][1] and key["d3"][2] == "m"  # joint 3 slides
     assert key["mz5"][2] == "kg·m" and key["Jxx5"][2] == "kg·m²"
     assert "second moment" in key["Jxx5"][1]
-    assert float(key["Jxx5"][3]) > 0  # this arm's value
+    assert shown_number(key["Jxx5"][3]) > 0  # this arm's value, as format.js writes it
     # and on hover
     page.hover("#math-exact [data-symbol='Jxx5']")
     page.wait_for_selector("#symbol-tip:not([hidden])")
@@ -430,7 +441,7 @@ def test_equations_read_as_the_paper_writes_them(context, live_server, artifacts
     exact_box = page.locator("#math-numeric").bounding_box()
     simple_box = page.locator("#math-simplified").bounding_box()
     assert abs(exact_box["y"] - simple_box["y"]) < 2 and simple_box["x"] > exact_box["x"]
-    assert re.search(r"accuracy \d+\.\d % of the peak \(target 95\.0 %",
+    assert re.search(r"accuracy \d+\.\d % of the peak \(target 95 %",
                      page.inner_text("#simplified-accuracy"))
     # one operation-count vocabulary, explained where counts appear
     forms = page.eval_on_selector_all("#ops-function tbody td:nth-child(2)",
@@ -525,7 +536,7 @@ def test_tabs_keyboard_skip_link_and_glossary(context, live_server, artifacts):
     assert page.evaluate("document.activeElement.dataset.tab") == "zeros"
     page.keyboard.press("ArrowLeft")
     assert selected()[-1] == ["glossary", "true", 0]
-    assert tabs.count() == 6
+    assert tabs.count() == 7  # zeros, equations, analysis, ops, control, paper, glossary
     # the glossary: the paper's functions and every term kind of the vocabulary
     text = page.inner_text("#glossary")
     for term in ("D_ij", "D_ijk", "D_i", "effective inertia", "Coriolis", "centripetal"):

@@ -56,7 +56,7 @@ def test_threshold_restyles_the_plots_without_a_request(context, live_server, ar
     changed, ms = page.evaluate("""() => {
         const s = document.querySelector('#threshold');
         const began = performance.now();
-        s.value = '90'; s.dispatchEvent(new Event('input'));
+        s.value = '83'; s.dispatchEvent(new Event('input'));
         const titles = [1, 2, 3, 4, 5, 6].map(
             j => document.querySelector('#plot-F' + j).layout.title.text);
         return [titles, performance.now() - began];
@@ -68,21 +68,21 @@ def test_threshold_restyles_the_plots_without_a_request(context, live_server, ar
     assert any(after[j] != before[j] for j in range(1, 7)), "no plot changed with ε"
     dropped = [t for j in range(1, 7) for t in after[j] if t["name"].endswith("(dropped)")]
     assert dropped and all(t["dash"] == "dash" and t["opacity"] < 1 for t in dropped)
-    assert all("ε = 0.21" in text for text in changed)
+    assert all("ε = 0.209" in text for text in changed)
     page.locator("#plots").screenshot(path=str(artifacts / "significance-eps-large.png"))
     # one slider step that keeps the same terms: titles follow, the traces stay as drawn
     page.wait_for_function("() => window.termscope.state.significance.threshold > 0.2",
                            timeout=60_000)
     step = page.evaluate("""() => {
         const s = document.querySelector('#threshold');
-        s.value = '91'; s.dispatchEvent(new Event('input'));
+        s.value = '84'; s.dispatchEvent(new Event('input'));
         return document.querySelector('#plot-F2').layout.title.text;
     }""")
-    assert "ε = 0.23" in step
+    assert "ε = 0.229" in step
     # the tables do need the server (accuracy, op counts at ε): one request, after the debounce
     page.wait_for_function("() => window.termscope.state.significance.threshold > 0.22",
                            timeout=60_000)
-    assert len(seen) == 2  # one per ε that stayed (0.21, then 0.23)
+    assert len(seen) == 2  # one per ε that stayed (0.209, then 0.229)
     assert not page.errors
 
 
@@ -214,7 +214,7 @@ def test_plotted_simplified_force_follows_eps_and_is_the_servers(context, live_s
     assert all(before.values())  # at the report's own ε, F̂ on every joint
     peaks = page.evaluate("() => window.termscope.state.significance.report.forces"
                           ".map(f => Math.max(...f.F.map(Math.abs)))")
-    value = 90
+    value = 83
     # analysis.js thresholdFromSlider
     eps = page.evaluate("v => Number((10 ** (-4 + v / 25)).toPrecision(12))", value)
     # the step, read in the same task: the figures drawn from the report in hand
@@ -238,11 +238,11 @@ def test_plotted_simplified_force_follows_eps_and_is_the_servers(context, live_s
         assert after[j] == pytest.approx(served[j - 1], abs=tolerance(j)), j
     changed = [j for j in range(1, 7)
                if max(abs(a - b) for a, b in zip(after[j], before[j])) > 100 * tolerance(j)]
-    assert changed, "no joint's F̂ changed from ε = 0.01 to ε = 0.21"
+    assert changed, "no joint's F̂ changed from ε = 0.01 to ε = 0.209"
     # F6 is below the fold: scrolled to, it is drawn at the new ε (its SVG, not only its figure)
     page.locator("#plot-F6").evaluate("e => e.parentElement.scrollIntoView({block: 'center'})")
     page.wait_for_function("() => (document.querySelector('#plot-F6 .gtitle') || {})"
-                           ".textContent?.includes('ε = 0.21')", timeout=10_000)
+                           ".textContent?.includes('ε = 0.209')", timeout=10_000)
     drawn = page.evaluate("""() => { const d = document.querySelector('#plot-F6');
         return [d._fullData.length, d.data.length,
                 d.querySelectorAll('.scatterlayer .trace').length]; }""")

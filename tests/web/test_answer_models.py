@@ -20,6 +20,8 @@ VARIANTS = [
     ("/api/significance", SignificanceAnswer, {"motion": MOTION}),
     ("/api/significance", SignificanceAnswer, {"motion": MOTION, "threshold": 0.01}),
     ("/api/significance", SignificanceAnswer, {"motion": MOTION, "series": "base64"}),
+    ("/api/significance", SignificanceAnswer,
+     {"motion": MOTION, "threshold": 0.01, "series": "base64"}),  # F̂ packed too
     ("/api/significance", SignificanceAnswer, {"workspace": WORKSPACE, "threshold": 0.02}),
     ("/api/significance", SignificanceAnswer,
      {"motion": MOTION, "threshold": 0.01, "workspace": WORKSPACE}),

@@ -149,7 +149,7 @@ async function analyse() {
 // the click to here (the server's time, plotly's loading and the drawing included), once the
 // frame that shows them has been painted.
 function drawn(s) {
-  if (s !== timing || !clock.running) return;
+  if (!s || s !== timing || !clock.running) return; // a result cleared (an edit) is timed no more
   timing = null;
   requestAnimationFrame(() => setTimeout(() => {
     if (!clock.running) return;
