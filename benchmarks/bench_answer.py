@@ -49,9 +49,9 @@ def _load() -> str:
 def compute_stages() -> None:
     from app.analysis.motion import sample_motion
     from app.analysis.significance import significance_summary, term_values
+    from app.analysis.tasks import derivation
     from app.arm_files import load_arm
     from app.web.answers import encode, plot_series, written
-    from app.web.tasks import derivation
 
     arm = load_arm(ARM)
     model = pickle.loads(pickle.dumps(derivation(  # as the job pool's worker answers it

@@ -38,7 +38,7 @@ def _spin(payload: Any, progress: Any) -> None:
 
 def bench_tasks() -> None:
     """Worker setup: the benchmark's tasks in the worker's table (pickled by name)."""
-    from app.web.tasks import TASKS
+    from app.analysis.tasks import TASKS
 
     TASKS.update({"bench_echo": _echo, "bench_spin": _spin})
 
@@ -61,8 +61,8 @@ def _running(job: Any, timeout: float = 60) -> None:
 
 
 def main() -> None:
+    from app.analysis.tasks import derivation
     from app.arm_files import load_arm
-    from app.web.tasks import derivation
 
     model = derivation({"arm": load_arm("puma560"), "mode": "symbolic", "describe": False},
                        lambda fraction, stage: None)["symbolic"]

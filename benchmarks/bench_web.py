@@ -271,8 +271,8 @@ def _derivation_time(base: str, arm: dict, mode: str) -> float:
 
 def _engine_time(arm_data: dict, mode: str) -> float:
     """The same work in this process: what the worker does for a new structure."""
+    from app.analysis.tasks import derivation
     from app.dynamics.arm import arm_from_data
-    from app.web.tasks import derivation
 
     arm = arm_from_data(arm_data)
     begin = time.perf_counter()
@@ -382,10 +382,10 @@ def _work_per_request() -> None:
     motions."""
     from app.analysis.motion import sample_motion
     from app.analysis.report import significance_report
+    from app.analysis.tasks import derivation
     from app.arm_files import load_arm
     from app.web.answers import encode, written
     from app.web.errors import finite_json
-    from app.web.tasks import derivation
 
     arm = load_arm(ARM)
     model = derivation({"arm": arm, "mode": "symbolic", "describe": False},

@@ -31,6 +31,7 @@ from typing import Any
 import anyio
 import cachetools
 
+from app.analysis.tasks import has_symmetries
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, with_arm
@@ -40,7 +41,6 @@ from app.dynamics.zeros import ZeroInfo, classify_zeros, without_symmetries
 from app.web.cache import SharedAnswers, SharedModels, SharedStore
 from app.web.estimate import Estimate, estimate
 from app.web.jobs import CURRENT_RECEIVE, ClientGoneError, Job, JobFailedError, JobPool
-from app.web.tasks import has_symmetries
 
 COMPUTE_THREADS = 2
 

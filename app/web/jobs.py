@@ -1,9 +1,9 @@
 """Background jobs: worker processes with progress, a time limit and cancellation.
 
 The processes are pebble's ``ProcessPool`` (forked from a forkserver that has imported the
-tasks): it runs a task (``app.web.tasks.run_task``) with a timeout, and a task past its
-timeout or cancelled while running is stopped by killing its process, which the pool
-replaces. pebble rather than ``concurrent.futures`` (which cannot stop a running task) or
+tasks): it runs a task of ``app.analysis.tasks.TASKS`` (:func:`run_task`) with a timeout, and
+a task past its timeout or cancelled while running is stopped by killing its process, which
+the pool replaces. pebble rather than ``concurrent.futures`` (which cannot stop a running task) or
 loky (which reuses processes but cancels only queued tasks); its cost per job is well under a
 derivation's (``python -m benchmarks.run jobs``). Each worker slot is one dispatcher thread
 here that takes jobs from a bounded queue, schedules them and waits for their end; progress
@@ -24,7 +24,9 @@ import asyncio
 import contextlib
 import logging
 import multiprocessing
+import os
 import queue
+import signal
 import socket
 import threading
 import time
@@ -38,8 +40,9 @@ from typing import Any, Literal
 
 import pebble
 
+from app.analysis.tasks import TASKS
+from app.dynamics.errors import FieldError
 from app.web.ids import new_id
-from app.web.tasks import run_task, worker_init
 
 LOG = logging.getLogger("termscope.jobs")
 PROGRESS_GRACE = 5.0
@@ -54,6 +57,42 @@ CURRENT_RECEIVE: ContextVar[Callable[[], Any] | None] = ContextVar("termscope_re
                                                                    default=None)
 """The ASGI ``receive`` of the HTTP request being served (set by the same middleware): what
 tells a request awaiting a job that its client went away (``http.disconnect``)."""
+
+
+# -- in a worker process ---------------------------------------------------------------------
+_PROGRESS: Any = None
+"""In a worker process: the queue its tasks' progress goes to (set by :func:`worker_init`)."""
+
+
+def worker_init(progress: Any, setup: Callable[[], None] | None = None) -> None:
+    """A worker process's start (pebble's ``initializer``): Ctrl-C is the server's business,
+    the progress queue kept, then ``setup`` (a test's extra tasks)."""
+    global _PROGRESS
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _PROGRESS = progress
+    if setup is not None:
+        setup()
+
+
+def run_task(job_id: str, task: str, payload: Any) -> tuple[Any, ...]:
+    """One job in a worker process: ("started", pid), then (fraction, stage) as it goes, then
+    ("ended", None) sent on the progress queue (the server records the answer only after
+    the last progress: the answer comes back on pebble's own channel). Answers ("done",
+    result) or ("error", message, kind, field error), kind "input" for a FieldError (bad
+    input; sent whole, with its loc), else "internal"."""
+    _PROGRESS.put((job_id, "started", os.getpid()))
+
+    def progress(fraction: float, stage: str) -> None:
+        _PROGRESS.put((job_id, float(fraction), str(stage)))
+
+    try:
+        return ("done", TASKS[task](payload, progress))
+    except Exception as error:  # reported to the job, never lost
+        field = error if isinstance(error, FieldError) else None
+        text = str(error) if field else f"{type(error).__name__}: {error}"
+        return ("error", text, "input" if field else "internal", field)
+    finally:
+        _PROGRESS.put((job_id, "ended", None))
 
 
 class ClientGoneError(RuntimeError):
@@ -223,7 +262,7 @@ class JobPool:
                  worker_setup: Callable[[], None] | None = None, per_client: int | None = None,
                  abandon_after: float | None = None, node: str = "") -> None:
         """``worker_setup``: called in each worker process before it serves tasks, e.g. a test
-        adding tasks to ``app.web.tasks.TASKS``; a module-level function (it is pickled by
+        adding tasks to ``app.analysis.tasks.TASKS``; a module-level function (it is pickled by
         name into the process). ``per_client``: live jobs one client may have started (None:
         no limit). ``abandon_after``: seconds a live job may go unfollowed before it is
         cancelled (None: never). ``node``: prefix of the job ids (``<node>.<token>``,
@@ -266,7 +305,7 @@ class JobPool:
             self._started = True
             context = multiprocessing.get_context(self._start_method)
             if self._start_method == "forkserver":
-                context.set_forkserver_preload(["app.web.tasks"])
+                context.set_forkserver_preload(["app.web.jobs"])
             self._context = context
             self._progress = context.Queue()
             self._processes = self._new_processes()

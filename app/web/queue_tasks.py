@@ -1,7 +1,7 @@
 """What a ``termscope worker`` runs for the RQ queue (app/web/queue.py), and the JSON its
 payloads and answers cross Redis as (RQ's JSONSerializer; never pickles).
 
-Each task is the in-process pool's own (:mod:`app.web.tasks`: ``derivation``, ``codegen``)
+Each task is the in-process pool's own (:mod:`app.analysis.tasks`: ``derivation``, ``codegen``)
 run on decoded JSON: arms as their file's JSON; models as node tables
 (app/dynamics/serialize.py), but a factored model as its arm, its graph rebuilt
 from it as the model's pickle does (a node table would expand every function, the work the
@@ -24,11 +24,11 @@ import numpy as np
 
 from app.analysis.error_bound import Box
 from app.analysis.motion.sampling import Trajectory
+from app.analysis.tasks import Progress, codegen, derivation
 from app.dynamics.arm import Arm, arm_from_data
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, derive, numeric_model, with_arm
 from app.dynamics.serialize import model_from_data, model_to_data
-from app.web.tasks import Progress, codegen, derivation
 
 
 def model_json(model: DerivedModel) -> dict[str, Any]:
@@ -119,7 +119,7 @@ def derivation_payload(payload: dict[str, Any]) -> dict[str, Any]:
 
 
 def derivation_job(payload: dict[str, Any]) -> dict[str, Any]:
-    """:func:`app.web.tasks.derivation` on the JSON payload; answers the models it derived
+    """:func:`app.analysis.tasks.derivation` on the JSON payload; answers the models it derived
     (node tables; those it was given are not sent back), ``derived`` and ``description``."""
     def run() -> dict[str, Any]:
         given = {"arm": arm_from_data(payload["arm"]), "mode": payload["mode"],
@@ -176,7 +176,7 @@ def codegen_payload(payload: dict[str, Any]) -> dict[str, Any]:
 
 
 def codegen_job(payload: dict[str, Any]) -> dict[str, Any]:
-    """:func:`app.web.tasks.codegen` on the JSON payload; answers its result (JSON already)."""
+    """:func:`app.analysis.tasks.codegen` on the JSON payload; answers its result (JSON already)."""
     def run() -> dict[str, Any]:
         box = payload.get("box")
         given = {"numeric": model_from_json(payload["numeric"]),

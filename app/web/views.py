@@ -1,7 +1,7 @@
 """Plain-data views of a model that several routes and the reports share.
 
 The printed functions (POST /api/expressions, a report's equations) are printed in a job of
-the pool (app/web/printed.py: under the job time limit, bounded in bytes) and memoised here.
+the pool (app/analysis/printed.py: under the job time limit, bounded in bytes) and memoised here.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from typing import Any
 
 from starlette.concurrency import run_in_threadpool
 
+from app.analysis.printed import printed_size
 from app.dynamics.errors import FieldError, Loc
 from app.dynamics.model import (
     canonical_function_name,
@@ -20,7 +21,6 @@ from app.dynamics.paper import paper_applies, paper_check
 from app.dynamics.vocabulary import Mode
 from app.dynamics.zeros import ZeroInfo, zero_names
 from app.web.engine import DerivationError, Models, ModelService, values_key, wait
-from app.web.printed import printed_size
 
 
 def zero_table(info: dict[str, ZeroInfo], joint_types: str | None = None) -> dict[str, Any]:
@@ -67,7 +67,7 @@ def canonical(models: Models, name: str) -> str:
 
 async def printed(engine: ModelService, models: Models, mode: Mode, names: list[str], *,
                   max_bytes: int, loc: Loc, setting: str) -> dict[str, dict[str, Any]]:
-    """Each function of ``names`` (canonical names) printed (app/web/printed.py): those
+    """Each function of ``names`` (canonical names) printed (app/analysis/printed.py): those
     printed before from the memo, the others in one job of the pool, under the job time limit
     (TERMSCOPE_JOB_TIME_LIMIT), which stops once they pass ``max_bytes`` (TooLargeError at
     ``loc`` naming ``setting``). A FieldError at ``loc`` when the time limit stops it."""
@@ -125,7 +125,7 @@ async def report_computed(engine: ModelService, models: Models, mode: Mode, *, m
                           setting: str) -> dict[str, Any]:
     """What a report shows that the server derives itself: the zero map, the exact nonzero
     functions (i ≤ j, j ≤ k) in MathML with their op counts. Memoised per arm and mode; the
-    printing (app/web/printed.py) in a job of the pool, stopping once it passes ``max_bytes``
+    printing (app/analysis/printed.py) in a job of the pool, stopping once it passes ``max_bytes``
     (TooLargeError at ``mode`` naming ``setting``: the report would be too large to store)."""
     arm = models.arm
     key = ("report", mode, engine.structure(arm), values_key(arm) if mode == "numeric" else "")

@@ -29,7 +29,7 @@ def fake_tasks() -> None:
     """Worker setup (JobPool(worker_setup=...)): add the fake tasks to the worker's table.
     The workers are forked from a forkserver, so monkeypatching TASKS here would not reach
     them; this function is pickled by name and runs in each worker."""
-    from app.web.tasks import TASKS
+    from app.analysis.tasks import TASKS
 
     TASKS.update({"echo": _echo, "gated": _gated, "spin": _spin})
 

@@ -6,7 +6,7 @@ answers when done (under a second for a 2 s PUMA run, plus the model's simplific
 ε, in lockstep — as a job and answers its id at once (a sweep of ten models takes 5–10 s):
 ``GET /api/simulate/jobs/{id}`` its status and, once done, its result, ``.../events`` its
 progress as server-sent events, as a derivation's. Both run in the job pool (the task
-``simulation`` of app/web/tasks.py, calling app.analysis.control): a time limit, a bounded
+``simulation`` of app/analysis/tasks.py, calling app.analysis.control): a time limit, a bounded
 queue, and none of the NumPy and symengine work in the HTTP process. Sizes are bounded before
 any work (app/web/limits.py ``check_simulation``).
 """

@@ -25,6 +25,7 @@ from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 
+from app.analysis.printed import TooLargeError
 from app.dynamics.errors import FieldError
 from app.reports.store import (
     ReportLimits,
@@ -37,7 +38,6 @@ from app.reports.store import (
 )
 from app.web.clients import client_of
 from app.web.deps import EngineDep, SettingsDep, StoreDep, resolve_arm
-from app.web.printed import TooLargeError
 from app.web.schemas import BUSY, Message, Report, ReportCreated, ReportRequest, ReportSummary
 from app.web.settings import Settings
 from app.web.views import report_computed

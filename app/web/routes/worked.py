@@ -1,7 +1,7 @@
 """POST /api/worked: one function of the paper worked out term by term (Eqs. 2–4) on the arm.
 
 Thin: the arm's model from the engine's cache (derived in the pool when missing), the sum
-built in a job of the pool (app/web/tasks.py ``worked``: symbolic products for seconds on a
+built in a job of the pool (app/analysis/tasks.py ``worked``: symbolic products for seconds on a
 dense arm, under the job time limit), memoised per structure (symbolic mode) or values
 (numeric), and the function's zero class beside it.
 """
