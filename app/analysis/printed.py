@@ -3,7 +3,7 @@ and operation counts; and the printing of many, bounded in bytes.
 
 Printing is the slow part of ``POST /api/expressions`` and of a report's equations (seconds
 per function of a 6- or 7-joint arm in symbolic mode, 46 MB for all of the iiwa7's), so it runs
-in a worker process of the job pool (app/web/tasks.py ``expressions``), under the job time
+in a worker process of the job pool (app/analysis/tasks.py ``expressions``), under the job time
 limit, and stops as soon as what it printed passes the byte limit it is given, rather than
 printing all of it to refuse it after. Only the core is imported here: the worker imports this
 module, and the views (app/web/views.py) memoise what it prints.

@@ -1,4 +1,6 @@
-"""The work a job pool's worker process does: the task table and one job's run.
+"""The analysis tasks: plain functions of (payload, progress) → result, registered once in
+:data:`TASKS`, which the web's job pool runs in its worker processes (app/web/jobs.py, pebble)
+and its RQ workers alike (app/web/queue_tasks.py: the same functions on JSON payloads).
 
 Models cross the process boundary as themselves: a :class:`~app.dynamics.model.DerivedModel`
 pickles its arm and its D_ij (Eq. 2), D_ijk (Eq. 3) and D_i (Eq. 4) expressions, and the
@@ -8,23 +10,20 @@ same structure is re-based with :func:`~app.dynamics.model.with_arm`.
 
 from __future__ import annotations
 
-import os
-import signal
 from collections.abc import Callable
 from typing import Any
 
 from app.analysis.choose import choose_by_error
 from app.analysis.codegen import generate
 from app.analysis.control import run_answer, sweep_answer
+from app.analysis.printed import print_functions
 from app.analysis.simplify import simplified_code
 from app.dynamics.arm import Arm, arm_from_data
-from app.dynamics.errors import FieldError
 from app.dynamics.model import derive, numeric_model, with_arm
 from app.dynamics.simulated import simulated_identification
 from app.dynamics.summary import describe_model
 from app.dynamics.worked import worked_derivation
 from app.dynamics.zeros import classify_zeros, without_symmetries
-from app.web.printed import print_functions
 
 Progress = Callable[[float, str], None]
 
@@ -108,7 +107,7 @@ def codegen(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
 
 
 def expressions(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
-    """The functions ``names`` of the model in ``payload`` printed (app/web/printed.py), at
+    """The functions ``names`` of the model in ``payload`` printed (app/analysis/printed.py), at
     most ``max_bytes`` of them with the ``used`` bytes already printed (TooLargeError at
     ``loc`` past it, naming ``setting``). Printing a 7-joint arm's functions takes minutes of
     symengine and SymPy work holding the GIL: it runs here, under the job time limit."""
@@ -155,38 +154,3 @@ TASKS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {
     "identification": identification,
     "derivation": derivation, "codegen": codegen, "expressions": expressions,
     "simulation": simulation, "worked": worked}
-
-
-_PROGRESS: Any = None
-"""In a worker process: the queue its tasks' progress goes to (set by :func:`worker_init`)."""
-
-
-def worker_init(progress: Any, setup: Callable[[], None] | None = None) -> None:
-    """A worker process's start (pebble's ``initializer``): Ctrl-C is the server's business,
-    the progress queue kept, then ``setup`` (a test's extra tasks)."""
-    global _PROGRESS
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _PROGRESS = progress
-    if setup is not None:
-        setup()
-
-
-def run_task(job_id: str, task: str, payload: Any) -> tuple[Any, ...]:
-    """One job in a worker process: ("started", pid), then (fraction, stage) as it goes, then
-    ("ended", None) sent on the progress queue (the server records the answer only after
-    the last progress: the answer comes back on pebble's own channel). Answers ("done",
-    result) or ("error", message, kind, field error), kind "input" for a FieldError (bad
-    input; sent whole, with its loc), else "internal"."""
-    _PROGRESS.put((job_id, "started", os.getpid()))
-
-    def progress(fraction: float, stage: str) -> None:
-        _PROGRESS.put((job_id, float(fraction), str(stage)))
-
-    try:
-        return ("done", TASKS[task](payload, progress))
-    except Exception as error:  # reported to the job, never lost
-        field = error if isinstance(error, FieldError) else None
-        text = str(error) if field else f"{type(error).__name__}: {error}"
-        return ("error", text, "input" if field else "internal", field)
-    finally:
-        _PROGRESS.put((job_id, "ended", None))
