@@ -61,10 +61,11 @@ def printed_size(entry: dict[str, Any]) -> int:
 
 def print_functions(model: DerivedModel, names: list[str], *, max_bytes: int, loc: Loc,
                     setting: str, used: int = 0,
-                    progress: Callable[[float, str], None] | None = None
-                    ) -> dict[str, dict[str, Any]]:
+                    progress: Callable[[float, str], None] | None = None,
+                    partial: bool = False) -> dict[str, dict[str, Any]]:
     """:func:`printed_function` of each name, in order; TooLargeError at ``loc`` as soon as
-    ``used`` bytes and those printed pass ``max_bytes`` (the limit ``setting`` names)."""
+    ``used`` bytes and those printed pass ``max_bytes`` (the limit ``setting`` names), or with
+    ``partial`` the ones printed before it (the rest left out: a report keeps what fits)."""
     printed: dict[str, dict[str, Any]] = {}
     total = used
     for index, name in enumerate(names):
@@ -72,6 +73,8 @@ def print_functions(model: DerivedModel, names: list[str], *, max_bytes: int, lo
             progress(index / max(1, len(names)), f"printing {name}")
         entry = printed_function(model, name)
         total += printed_size(entry)
+        if total > max_bytes and partial:
+            break
         if total > max_bytes:
             raise TooLargeError(loc, (
                 f"the functions printed would be over {max_bytes} bytes ({setting}): "

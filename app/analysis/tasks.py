@@ -114,7 +114,7 @@ def expressions(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     printed = print_functions(payload["model"], list(payload["names"]),
                               max_bytes=payload["max_bytes"], loc=tuple(payload["loc"]),
                               setting=payload["setting"], used=payload.get("used", 0),
-                              progress=progress)
+                              progress=progress, partial=payload.get("partial", False))
     progress(1.0, "printed")
     return printed
 

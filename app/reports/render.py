@@ -466,7 +466,8 @@ def _equation(name: str, mathml: str, text: str, collected: Any = None) -> dict[
 
 def _equations_section(computed: dict[str, Any]) -> tuple[str, dict[str, Any]] | None:
     equations = computed.get("equations") or {}
-    if not equations:
+    omitted = computed.get("equations_omitted") or {}
+    if not equations and not omitted:
         return None
     ops, blocks = [], []
     for name, entry in equations.items():
@@ -474,7 +475,14 @@ def _equations_section(computed: dict[str, Any]) -> tuple[str, dict[str, Any]] |
         ops.append([_td(name), *(_td(counts.get(k, 0), True) for k in ("mul", "add", "trig"))])
         blocks.append(_equation(str(name), str(entry.get("mathml", "")),
                                 str(entry.get("text", "")), entry.get("collected")))
-    return "equations.html", {"equations": blocks, "ops": ops}
+    names = [str(name) for name in omitted.get("names", [])]
+    shown = ", ".join(names[:12]) + (", …" if len(names) > 12 else "")
+    limit, setting = omitted.get("limit", 0), omitted.get("setting", "")
+    left_out = (f"{len(names)} more nonzero functions are not printed here ({shown}): their "
+                f"equations would pass half of the report's limit of {limit} bytes ({setting}); "
+                "the zero map and the results above are whole. The page prints each one (the "
+                "Equations tab), or save the report in numeric mode.") if names else ""
+    return "equations.html", {"equations": blocks, "ops": ops, "left_out": left_out}
 
 
 def _numbers(values: Any) -> list[float]:

@@ -66,11 +66,13 @@ def canonical(models: Models, name: str) -> str:
 
 
 async def printed(engine: ModelService, models: Models, mode: Mode, names: list[str], *,
-                  max_bytes: int, loc: Loc, setting: str) -> dict[str, dict[str, Any]]:
+                  max_bytes: int, loc: Loc, setting: str,
+                  partial: bool = False) -> dict[str, dict[str, Any]]:
     """Each function of ``names`` (canonical names) printed (app/analysis/printed.py): those
     printed before from the memo, the others in one job of the pool, under the job time limit
     (TERMSCOPE_JOB_TIME_LIMIT), which stops once they pass ``max_bytes`` (TooLargeError at
-    ``loc`` naming ``setting``). A FieldError at ``loc`` when the time limit stops it."""
+    ``loc`` naming ``setting``; with ``partial``, those that fit). A FieldError at ``loc``
+    when the time limit stops it."""
     found: dict[str, dict[str, Any]] = {}
     missing: list[str] = []
     used = 0
@@ -87,8 +89,8 @@ async def printed(engine: ModelService, models: Models, mode: Mode, names: list[
     values = values_key(models.arm) if mode == "numeric" else ""
     job = engine.pool.submit("expressions", {
         "model": models.model(mode), "names": missing, "max_bytes": max_bytes,
-        "loc": loc, "setting": setting, "used": used},
-        key=("expressions", mode, structure, values, tuple(missing), max_bytes))
+        "loc": loc, "setting": setting, "used": used, "partial": partial},
+        key=("expressions", mode, structure, values, tuple(missing), max_bytes, partial))
     try:
         await wait(job)
     except DerivationError:
@@ -125,8 +127,10 @@ async def report_computed(engine: ModelService, models: Models, mode: Mode, *, m
                           setting: str) -> dict[str, Any]:
     """What a report shows that the server derives itself: the zero map, the exact nonzero
     functions (i ≤ j, j ≤ k) in MathML with their op counts. Memoised per arm and mode; the
-    printing (app/analysis/printed.py) in a job of the pool, stopping once it passes ``max_bytes``
-    (TooLargeError at ``mode`` naming ``setting``: the report would be too large to store)."""
+    printing (app/analysis/printed.py) in a job of the pool, in function order until the
+    equations take half of ``max_bytes`` (the rest of the report keeps the other half): the
+    ones past it are listed in ``equations_omitted`` with the limit ``setting``, so a large
+    arm (the iiwa7's 46 MB of symbolic equations) is saved with what fits, not refused."""
     arm = models.arm
     key = ("report", mode, engine.structure(arm), values_key(arm) if mode == "numeric" else "")
     found = engine.remembered(key)
@@ -138,13 +142,17 @@ async def report_computed(engine: ModelService, models: Models, mode: Mode, *, m
         name = function_name(indices)
         if not zeros[name].zero and name == canonical_function_name(indices):
             names.append(name)  # one of D12, D21 (and of D123, D132)
-    done = await printed(engine, models, mode, names, max_bytes=max_bytes, loc=("mode",),
-                         setting=setting)
+    done = await printed(engine, models, mode, names, max_bytes=max_bytes // 2, loc=("mode",),
+                         setting=setting, partial=True)
     equations = {name: {"mathml": done[name]["mathml"], "text": done[name]["text"],
                         "collected": done[name]["collected"], "ops": done[name]["ops"]}
-                 for name in names}
+                 for name in names if name in done}
     computed = {"n": arm.n, "joint_types": arm.joint_types, "mode": mode,
                 "zeros": zero_table(zeros), "classes": {k: v.kind for k, v in zeros.items()},
                 "equations": equations}
+    omitted = [name for name in names if name not in done]
+    if omitted:
+        computed["equations_omitted"] = {"names": omitted, "setting": setting,
+                                         "limit": max_bytes}
     engine.remember(key, computed)
     return computed

@@ -633,16 +633,24 @@ def _report_bytes(client: TestClient) -> int:
 
 
 def test_one_report_is_bounded_in_bytes(tmp_path):
-    """A 36-byte save stored 25.8 MB (iiwa7, symbolic): its equations now stop printing past
-    TERMSCOPE_MAX_REPORT_BYTES (413), and saved results count too."""
-    with _small_answers(tmp_path, max_report_bytes=20_000) as api:
-        equations = api.post("/api/reports", json={"arm": "stanford", "mode": "numeric"})
-        assert equations.status_code == 413
-        assert "TERMSCOPE_MAX_REPORT_BYTES" in equations.json()["detail"]
-        assert "lock joints" in equations.json()["detail"]
+    """A 36-byte save stored 25.8 MB (iiwa7, symbolic): its equations now stop printing at
+    half of TERMSCOPE_MAX_REPORT_BYTES, the others listed as left out (the report saved, its
+    page saying so), and saved results count too (413)."""
+    with _small_answers(tmp_path, max_report_bytes=60_000) as api:
+        saved = api.post("/api/reports", json={"arm": "stanford", "mode": "numeric"})
+        assert saved.status_code == 201, saved.text
+        assert _report_bytes(api) <= 60_000
+        report = api.get(f"/api/reports/{saved.json()['id']}").json()
+        omitted = report["computed"]["equations_omitted"]
+        assert omitted["names"] and omitted["setting"] == "TERMSCOPE_MAX_REPORT_BYTES"
+        assert not set(omitted["names"]) & set(report["computed"]["equations"])
+        page = api.get(saved.json()["url"]).text
+        assert f"{len(omitted['names'])} more nonzero functions are not printed" in page
+        api.delete(f"/api/reports/{saved.json()['id']}",
+                   headers={"X-Owner-Token": saved.json()["owner_token"]})
         results = api.post("/api/reports", json={"arm": "planar_2r",
-                                                 "results": {"note": "x" * 30_000}})
-        assert results.status_code == 413 and "20000 bytes" in results.json()["detail"]
+                                                 "results": {"note": "x" * 70_000}})
+        assert results.status_code == 413 and "60000 bytes" in results.json()["detail"]
         assert _report_bytes(api) == 0  # nothing stored
         assert saved_report(api)["id"]
 

@@ -8,7 +8,8 @@ needs the report's owner token (or the admin's). Reading stays open to anyone wi
 which is unguessable (a permalink).
 
 Stored bytes are bounded (docs/security.md): one report (413, TERMSCOPE_MAX_REPORT_BYTES; its
-equations stop printing once past it), one client's reports (429,
+equations are printed up to half of it, the others listed in ``computed.equations_omitted``
+and named on the report page, so a large arm is saved with what fits), one client's reports (429,
 TERMSCOPE_REPORT_BYTES_PER_CLIENT: delete some first) and everyone's (507,
 TERMSCOPE_REPORT_BYTES_TOTAL); each refusal names its setting. Listing is paged: ``limit``
 reports, and a ``Link: <...>; rel="next"`` header with the cursor of the next page.
@@ -25,12 +26,10 @@ from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 
-from app.analysis.printed import TooLargeError
 from app.dynamics.errors import FieldError
 from app.reports.store import (
     ReportLimits,
     ReportStore,
-    ReportTooLargeError,
     cursor_of,
     new_owner_token,
     parse_cursor,
@@ -113,17 +112,10 @@ async def create(body: ReportRequest, request: Request, engine: EngineDep, store
     arm = resolve_arm(body.arm)
     limits = report_limits(settings)
     models = await engine.models(arm, body.mode)
-    try:
-        computed = await report_computed(engine, models, body.mode,
-                                         max_bytes=limits.max_bytes or settings.max_answer_bytes,
-                                         setting=limits.max_bytes_setting)
-    except TooLargeError as error:  # its equations alone are too large to store
-        hint = "save it in numeric mode" if body.mode == "symbolic" else \
-            "lock joints (POST /api/lock) to save a smaller arm"
-        raise ReportTooLargeError(
-            f"the report's equations ({body.mode} mode) would be over the limit of "
-            f"{error.limit} bytes for one report ({error.setting}); {hint}",
-            size=0, used=0, limit=error.limit, setting=error.setting) from None
+    # its equations as far as half of the report's limit: the others are listed, not stored
+    computed = await report_computed(engine, models, body.mode,
+                                     max_bytes=limits.max_bytes or settings.max_answer_bytes,
+                                     setting=limits.max_bytes_setting)
     document = {"arm": arm.model_dump(mode="json"), "mode": body.mode, "motion": body.motion,
                 "thresholds": body.thresholds,
                 "results": body.results.model_dump(exclude_unset=True),
