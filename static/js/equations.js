@@ -130,8 +130,9 @@ function written(node, name, s) {
 }
 
 // Hover and keyboard-free: every symbol in the typeset equation carries its meaning as a title
-// (and data-symbol for the tooltip below).
-function annotate(math, arm) {
+// (and data-symbol for the tooltip below). Exported: the worked derivation (paper.js) writes
+// its terms with the same symbols.
+export function annotate(math, arm) {
   // numbers to the page's precision (the copied LaTeX keeps every digit), minus as U+2212
   for (const node of math.querySelectorAll("mn")) {
     const text = node.textContent.trim();

@@ -4,7 +4,7 @@
 // from an API answer passed in. The controller (controllers/paper.js) fetches and calls these.
 
 import { opsExplainer, opsTable } from "./opcounts.js";
-import { termMaths } from "./equations.js";
+import { annotate, termMaths } from "./equations.js";
 import { copyText, el, epsilon, fmt, mathNode, pct } from "./util.js";
 import { entry, paint } from "./vocabulary.js";
 import { distinctNames, functionName } from "./zeromap.js";
@@ -115,12 +115,15 @@ export function claim(step) {
 const WHY = { geometry: "geometry", inertia: "zero inertia entries", cancel: "entries cancel" };
 
 // A printed form (app/dynamics/worked.py printed): its MathML, or its size when not typeset.
-function form(printed, id) {
+function form(printed, id, arm) {
   if (!printed) return el("span", { class: "hint" }, "—");
   if (!printed.typeset) return el("span", { class: "hint", "data-untypeset": String(printed.monomials) }, `${printed.monomials} monomials (not typeset past the limit)`);
   // focusable: a long form scrolls inside its box, and a keyboard must reach it (axe)
   return el("div", { class: "math terms", id, role: "math", tabindex: "0", "aria-label": printed.text || "" },
-    ...termMaths(printed.mathml).map((t) => el("span", { class: "term" }, t)));
+    ...termMaths(printed.mathml).map((t) => {
+      annotate(t, arm); // the symbols as the Equations tab and the copied LaTeX write them
+      return el("span", { class: "term" }, t);
+    }));
 }
 
 // `names`: the arm's distinct functions; `chosen`: the one shown; `worked`: POST /api/worked.
@@ -144,9 +147,9 @@ export function renderWorked(root, { arm, mode, worked, names, chosen, onPick, v
   const rows = w.terms.map((t) => el("tr", { "data-p": String(t.p), "data-zero": String(t.zero), ...(t.why ? { "data-why": t.why } : {}) },
     el("th", { scope: "row", class: "nowrap" }, `p = ${t.p}`),
     el("td", {}, mathNode(t.mathml)),
-    el("td", {}, t.too_large ? el("span", { class: "hint" }, t.reason) : form(t.before, `paper-worked-before-${t.p}`),
+    el("td", {}, t.too_large ? el("span", { class: "hint" }, t.reason) : form(t.before, `paper-worked-before-${t.p}`, arm),
       t.before?.monomials ? el("small", { class: "hint" }, ` ${t.before.monomials} monomials`) : ""),
-    el("td", {}, t.too_large ? "" : form(t.after, `paper-worked-after-${t.p}`),
+    el("td", {}, t.too_large ? "" : form(t.after, `paper-worked-after-${t.p}`, arm),
       t.after && t.reduced ? el("small", { class: "hint" }, ` ${t.reduced} fewer by C² → 1 − S²`) : ""),
     el("td", { class: "worked-why" }, t.zero ? el("span", {}, el("b", {}, `vanishes ${t.vanishes}: `), `${WHY[t.why] || ""} — ${t.reason}`) : "")));
   root.append(el("table", { class: "data worked", id: "paper-worked-terms" },
@@ -155,7 +158,7 @@ export function renderWorked(root, { arm, mode, worked, names, chosen, onPick, v
     el("tbody", {}, rows)));
   const zeroCount = w.terms.filter((t) => t.zero).length;
   root.append(el("div", { class: "worked-total" }, el("b", {}, `${w.canonical} = `),
-    w.total ? (w.total.monomials ? form(w.total, "paper-worked-total") : el("span", { id: "paper-worked-total" }, "0")) : el("span", { class: "hint" }, "not summed: a term is too large to expand")));
+    w.total ? (w.total.monomials ? form(w.total, "paper-worked-total", arm) : el("span", { id: "paper-worked-total" }, "0")) : el("span", { class: "hint" }, "not summed: a term is too large to expand")));
   root.append(el("div", { class: "row wrap" },
     el("button", { class: "small", id: "paper-worked-copy", onclick: () => copyText(`${w.sum.latex} = ${w.total?.latex ?? ""}`) }, "copy LaTeX")));
   const verdictWords = w.agrees === true

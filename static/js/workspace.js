@@ -182,10 +182,10 @@ function boxLayout(force, title) {
     title: { text: title, font: { size: 12 } }, height: 270, showlegend: false,
     margin: { l: 55, r: 55, t: 42, b: 70 },
     xaxis: { tickangle: -25, tickfont: { size: 10 }, gridcolor: line, automargin: true },
-    yaxis: { title: { text: `F${force.joint} (${unit})` }, gridcolor: line, zerolinecolor: line },
+    yaxis: { title: { text: `F${force.joint} (${unit})` }, gridcolor: line, zerolinecolor: line, exponentformat: "power" },
     // its own ticks from 0, not the left axis's grid lines (plotly 4's "sync"): as plots.js
     yaxis2: { title: { text: `|F − F̂| (${unit})` }, overlaying: "y", side: "right", showgrid: false, rangemode: "tozero",
-      tickmode: "auto", nticks: 5, tickformat: ".2~g" },
+      tickmode: "auto", nticks: 5, tickformat: ".2~g", exponentformat: "power" }, // powers of ten, not plotly's "500μ"
   };
 }
 
