@@ -179,10 +179,20 @@ async def _open_loop(ports: list[int], counter: Iterator[int], rate: float, seco
 
     async def one(port: int, body: bytes) -> None:
         pool = idle[port]
+        reused = bool(pool)
         reader, writer = pool.pop() if pool else await asyncio.open_connection(
             "127.0.0.1", port, limit=2**22)
         begin = time.perf_counter()
-        status, content = await _post(reader, writer, port, "/api/significance", body)
+        try:
+            status, content = await _post(reader, writer, port, "/api/significance", body)
+        except (asyncio.IncompleteReadError, ConnectionError):
+            if not reused:
+                raise
+            # the server closed it while it sat idle (TERMSCOPE_KEEP_ALIVE_SECONDS): a new one
+            writer.close()
+            reader, writer = await asyncio.open_connection("127.0.0.1", port, limit=2**22)
+            begin = time.perf_counter()
+            status, content = await _post(reader, writer, port, "/api/significance", body)
         latencies.append(time.perf_counter() - begin)
         _checked(status, content)
         pool.append((reader, writer))
@@ -343,6 +353,10 @@ def _significance(ports: list[int], pids: list[int],
         print(f"    {CLIENTS} clients p50 {many['p50_ms']:7.1f} ms  p95 {many['p95_ms']:7.1f} ms  "
               f"{many['throughput_per_s']:6.1f} req/s ({many['requests']} requests); "
               f"Little's-law floor of the mean latency {floor:6.1f} ms")
+        ceiling = n / cpu  # req/s the cores allow at this CPU per answer, load client included
+        print(f"    on {n} cores at {1000 * cpu:5.2f} ms of CPU per answer in all (load client "
+              f"included): at most {ceiling:6.1f} req/s, a ratio of at most "
+              f"{ceiling / reference[name]:4.2f} to one client on one process")
         goal = f"goal >= {SCALING_GOAL * n:.2f}" if len(ports) == n else "no goal: one process"
         ok = verdict(ratio >= SCALING_GOAL * n) if len(ports) == n else ""
         print(f"    throughput {CLIENTS} clients / 1 client on one process {ratio:5.2f} "
