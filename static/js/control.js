@@ -3,7 +3,7 @@
 // /api/simulate/jobs/{id}). Shared by the Control tab and the Paper tab's step 6, which ask
 // the same question of the arm and motion on screen.
 
-import { ApiError, get, post } from "./api.js";
+import { ApiError, followJob, post } from "./api.js";
 
 // The laws and the default gains (app/analysis/simulate.py OMEGA, ZETA; docs/simulation.md).
 export const LAWS = [
@@ -35,37 +35,7 @@ export function sweepBody(arm, motion, options = {}) {
 export async function runSweep(body, onProgress, { signal } = {}) {
   const job = await post("/api/simulate/sweep", body, { signal });
   const path = `/api/simulate/jobs/${encodeURIComponent(job.id)}`;
-  await new Promise((resolve, reject) => {
-    const source = new EventSource(`${path}/events`);
-    const stop = () => {
-      source.close();
-      signal?.removeEventListener("abort", abort);
-    };
-    const abort = () => {
-      stop();
-      reject(signal.reason);
-    };
-    signal?.addEventListener("abort", abort, { once: true });
-    source.onmessage = (event) => {
-      let data = {};
-      try {
-        data = JSON.parse(event.data);
-      } catch {
-        return;
-      }
-      if (signal?.aborted) return;
-      onProgress?.(data);
-      if (["done", "failed", "cancelled"].includes(data.status)) {
-        stop();
-        resolve();
-      }
-    };
-    source.onerror = () => {
-      stop();
-      resolve(); // the status below says how it ended
-    };
-  });
-  const final = await get(path, { signal });
+  const final = await followJob(path, onProgress, { signal });
   if (final.status !== "done") throw new ApiError(final.status === "failed" ? 422 : 500, final.error || `simulation ${final.status}`);
   return final.result;
 }

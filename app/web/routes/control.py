@@ -13,23 +13,22 @@ any work (app/web/limits.py ``check_simulation``).
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Any
 
-from fastapi import APIRouter, Depends, HTTPException
-from fastapi.sse import EventSourceResponse, ServerSentEvent
+from fastapi import APIRouter
 
 from app.analysis.control import motion_duration
 from app.analysis.lock import lock_joints
 from app.analysis.simulate import SimulationError
 from app.dynamics.arm import Arm
-from app.web.deps import EngineDep, PoolDep, SettingsDep, resolve_arm
+from app.web.deps import EngineDep, SettingsDep, resolve_arm
 from app.web.engine import ModelService, job_result
-from app.web.jobs import Job, JobPool
+from app.web.jobs import Job
 from app.web.limits import check_simulation, checked_motion
+from app.web.routes.following import add_job_routes
 from app.web.schemas import (
     BUSY,
     ControlOptions,
-    Message,
     SimulateAnswer,
     SimulateRequest,
     SweepCreated,
@@ -40,7 +39,6 @@ from app.web.settings import Settings
 
 router = APIRouter(prefix="/api/simulate", tags=["control"])
 TASK = "simulation"
-UNKNOWN = {404: {"model": Message, "description": "no such simulation job"}}
 _OPTIONS = ("omega", "zeta", "step", "keep_inertia", "points")
 
 
@@ -93,48 +91,4 @@ async def sweep(body: SweepRequest, engine: EngineDep, settings: SettingsDep) ->
     return SweepCreated(id=job.id, status=job.status)
 
 
-def _job(pool: JobPool, job_id: str) -> Job:
-    job = pool.get(job_id)
-    if job is None or job.task != TASK:
-        raise HTTPException(404, "no such simulation job")
-    return job
-
-
-async def _found(job_id: str, pool: PoolDep) -> Job:
-    return _job(pool, job_id)
-
-
-# a dependency, not a check in the body: an event stream's body runs after the 200 has started
-FoundJob = Annotated[Job, Depends(_found)]
-
-
-@router.get("/jobs/{job_id}", responses=UNKNOWN)
-async def status(job_id: str, pool: PoolDep) -> SweepStatus:
-    """The sweep's status, progress and stage; its result once done."""
-    job = _job(pool, job_id)
-    job.touch()
-    snapshot = job.snapshot()
-    return SweepStatus(id=job.id, status=snapshot["status"], progress=snapshot["progress"],
-                       stage=snapshot["stage"], error=job.error,
-                       result=job.result if job.status == "done" else None)
-
-
-def _json_answer(description: str, schema: str) -> dict[str, Any]:
-    return {"description": description, "content": {
-        "application/json": {"schema": {"$ref": f"#/components/schemas/{schema}"}}}}
-
-
-# Named content, as routes/derivations.py's: a `model` here would be documented as
-# text/event-stream (the route's media type), but errors answer JSON.
-STREAM_ANSWERS = {
-    200: {"description": 'events `data: {"status", "progress", "stage"}` until done'},
-    404: _json_answer("no such simulation job", "Message"),
-    422: _json_answer("bad input; loc names the field", "ValidationErrorResponse")}
-
-
-@router.get("/jobs/{job_id}/events", response_class=EventSourceResponse,
-            responses=STREAM_ANSWERS)
-async def events(job: FoundJob):
-    """Progress as server-sent events, as a derivation's (routes/derivations.py)."""
-    async for snapshot in job.follow():
-        yield ServerSentEvent(data=snapshot)
+add_job_routes(router, "/jobs", task=TASK, what="simulation job", status_model=SweepStatus)

@@ -18,26 +18,21 @@ is (routes/control.py): ``GET .../jobs/{id}`` and its server-sent ``.../events``
 
 from __future__ import annotations
 
-from collections.abc import AsyncIterator
-from typing import Annotated, Any
-
-from fastapi import APIRouter, Depends, HTTPException
-from fastapi.sse import EventSourceResponse, ServerSentEvent
+from fastapi import APIRouter
 from starlette.concurrency import run_in_threadpool
 
 from app.dynamics.identifiability import typeset_summary
 from app.dynamics.identification import identified_answer
 from app.dynamics.simulated import check_simulated
-from app.web.deps import EngineDep, PoolDep, SettingsDep, resolve_arm
-from app.web.jobs import Job, JobPool
+from app.web.deps import EngineDep, SettingsDep, resolve_arm
 from app.web.limits import check_count
+from app.web.routes.following import add_job_routes
 from app.web.schemas import (
     BUSY,
     IdentificationCreated,
     IdentificationStatus,
     IdentifyAnswer,
     IdentifyRequest,
-    Message,
     RegressorAnswer,
     RegressorRequest,
     SimulateIdentificationRequest,
@@ -45,7 +40,6 @@ from app.web.schemas import (
 
 router = APIRouter(prefix="/api", tags=["identification"])
 TASK = "identification"
-UNKNOWN = {404: {"model": Message, "description": "no such identification job"}}
 
 
 @router.post("/regressor")
@@ -87,50 +81,5 @@ async def simulate(body: SimulateIdentificationRequest, engine: EngineDep
     return IdentificationCreated(id=job.id, status=job.status)
 
 
-def _job(pool: JobPool, job_id: str) -> Job:
-    job = pool.get(job_id)
-    if job is None or job.task != TASK:
-        raise HTTPException(404, "no such identification job")
-    return job
-
-
-async def _found(job_id: str, pool: PoolDep) -> Job:
-    return _job(pool, job_id)
-
-
-# a dependency, not a check in the body: an event stream's body runs after the 200 has started
-FoundJob = Annotated[Job, Depends(_found)]
-
-
-@router.get("/identify/simulate/jobs/{job_id}", responses=UNKNOWN)
-async def status(job_id: str, pool: PoolDep) -> IdentificationStatus:
-    """The simulated identification's status, progress and stage; its result once done."""
-    job = _job(pool, job_id)
-    job.touch()  # a poller follows the job too
-    snapshot = job.snapshot()
-    return IdentificationStatus(id=job.id, status=snapshot["status"],
-                                progress=snapshot["progress"], stage=snapshot["stage"],
-                                error=job.error,
-                                result=job.result if job.status == "done" else None)
-
-
-def _json_answer(description: str, schema: str) -> dict[str, Any]:
-    return {"description": description, "content": {
-        "application/json": {"schema": {"$ref": f"#/components/schemas/{schema}"}}}}
-
-
-# Named content, as routes/derivations.py's: a `model` here would be documented as
-# text/event-stream (the route's media type), but errors answer JSON.
-STREAM_ANSWERS = {
-    200: {"description": 'events `data: {"status", "progress", "stage"}` until done'},
-    404: _json_answer("no such identification job", "Message"),
-    422: _json_answer("bad input; loc names the field", "ValidationErrorResponse")}
-
-
-@router.get("/identify/simulate/jobs/{job_id}/events", response_class=EventSourceResponse,
-            responses=STREAM_ANSWERS)
-async def events(job: FoundJob) -> AsyncIterator[ServerSentEvent]:
-    """Progress as server-sent events, as a derivation's (routes/derivations.py): the
-    search's stage and best cond so far, then the torques, the least squares, done."""
-    async for snapshot in job.follow():
-        yield ServerSentEvent(data=snapshot)
+add_job_routes(router, "/identify/simulate/jobs", task=TASK, what="identification job",
+               status_model=IdentificationStatus)
