@@ -197,12 +197,18 @@ class DerivationCreated(BaseModel):
     cached: bool = Field(description="the symbolic derivation of this structure was at hand")
 
 
-class DerivationStatus(BaseModel):
+class FollowedJob(BaseModel):
+    """A job of the pool as its status route answers it (routes/following.py); each kind adds
+    its ``result``."""
+
     id: str
     status: JobStatus
     progress: float = Field(ge=0, le=1)
     stage: str
     error: str | None = None
+
+
+class DerivationStatus(FollowedJob):
     cached: bool = False
     result: dict[str, Any] | None = Field(
         default=None, description="app.dynamics.summary.describe_model, once done")
@@ -892,12 +898,7 @@ class IdentificationCreated(BaseModel):
     status: JobStatus
 
 
-class IdentificationStatus(BaseModel):
-    id: str
-    status: JobStatus
-    progress: float = Field(ge=0, le=1)
-    stage: str
-    error: str | None = None
+class IdentificationStatus(FollowedJob):
     result: SimulatedIdentification | None = Field(default=None, description="once done")
 
 
@@ -1006,10 +1007,5 @@ class SweepCreated(BaseModel):
     status: JobStatus
 
 
-class SweepStatus(BaseModel):
-    id: str
-    status: JobStatus
-    progress: float = Field(ge=0, le=1)
-    stage: str
-    error: str | None = None
+class SweepStatus(FollowedJob):
     result: SweepAnswer | None = Field(default=None, description="once done")
