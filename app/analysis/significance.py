@@ -261,13 +261,6 @@ def _references(loads: np.ndarray, arm: Arm | None) -> tuple[np.ndarray, list[st
     return np.array(values, dtype=float), kinds
 
 
-def weighted_shares(tv: TermValues, arm: Arm | None = None) -> list[np.ndarray]:
-    """Per joint, each term's peak |value| over the joint's reference (``share``)."""
-    reference, _ = references(tv, arm)
-    return [_peak(values) / reference[i] if reference[i] > 0 else np.zeros(values.shape[1])
-            for i, values in enumerate(tv.values)]
-
-
 def unit(arm: Arm | None, joint: int) -> str:
     """The unit of F_joint (1-based): N·m for a revolute joint, N for a prismatic one."""
     return "N" if arm is not None and arm.joints[joint - 1].type == "P" else "N·m"

@@ -42,8 +42,6 @@ from app.web.cache import SharedAnswers, SharedModels, SharedStore
 from app.web.estimate import Estimate, estimate
 from app.web.jobs import CURRENT_RECEIVE, ClientGoneError, Job, JobFailedError, JobPool
 
-COMPUTE_THREADS = 2
-
 
 class LRU:
     """A thread-safe least-recently-used map: cachetools' LRUCache under a lock (the routes
@@ -143,7 +141,6 @@ class ModelService:
         self._making: dict[Hashable, Job] = {}  # (structure, values) -> a live job of them
         # (route, arm, request) -> answered JSON bytes
         self.responses = SharedAnswers(LRU(max_bytes=answer_cache_bytes), shared)
-        self._limiter: Any = None
         self._memo_locks: dict[Hashable, threading.Lock] = {}
         self._locks_lock = threading.Lock()
 
@@ -316,13 +313,6 @@ class ModelService:
         if found is None:
             raise RuntimeError("the model cache is too small for the load")
         return found
-
-    def compute_limiter(self) -> Any:
-        """At most COMPUTE_THREADS numeric analyses at once (inside the event loop only): they
-        hold the GIL, and more threads would only take turns, each answer coming later."""
-        if self._limiter is None:
-            self._limiter = anyio.CapacityLimiter(COMPUTE_THREADS)
-        return self._limiter
 
     # -- computed views, memoised -----------------------------------------------------------
     def memo(self, key: Hashable, compute: Callable[[], Any]) -> Any:

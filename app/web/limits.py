@@ -59,15 +59,6 @@ def check_predicted(numbers: int, loc: Loc, settings: Settings) -> None:
                               "(TERMSCOPE_MAX_ANSWER_BYTES): ask for fewer samples")
 
 
-def check_answer(content: bytes, loc: Loc, settings: Settings) -> bytes:
-    """``content`` if it is within ``max_answer_bytes``, else FieldError at ``loc``."""
-    if len(content) > settings.max_answer_bytes:
-        raise FieldError(loc, f"the answer is {len(content) / 1e6:.3g} MB, over the limit of "
-                              f"{settings.max_answer_bytes} bytes "
-                              "(TERMSCOPE_MAX_ANSWER_BYTES): ask for fewer samples")
-    return content
-
-
 def significance_numbers(count: int, n: int) -> int:
     """Numbers in a significance report of ``count`` samples on ``n`` joints: t, q, and per
     joint F, the five kinds' series and (with a threshold) F̂ (the term tables are small)."""
