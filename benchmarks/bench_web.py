@@ -48,8 +48,7 @@ from typing import Any
 
 import httpx
 
-from app.web.settings import cores
-from benchmarks.timing import verdict
+from benchmarks.timing import cores, verdict
 from tests.web.helpers import free_port, start_server
 
 ROOT = Path(__file__).resolve().parents[1]

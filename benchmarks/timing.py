@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 from collections.abc import Callable
@@ -20,3 +21,11 @@ def timed(function: Callable[[], object], repeat: int) -> tuple[float, float]:
 def verdict(ok: bool) -> str:
     """PASS or FAIL against a goal."""
     return "PASS" if ok else "FAIL"
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1

@@ -124,6 +124,37 @@ def friction_torques(arm: Arm, qd: np.ndarray) -> np.ndarray:
     return out
 
 
+def pinocchio_pd_run(arm: Arm, desired, step: float, steps: int, kp: np.ndarray,
+                     kd: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """The closed loop of an independent simulator: PD on the desired motion (its samples at
+    every half step, as ``simulate.desired_motion`` gives them), τ clipped to ``limits``, the
+    plant Pinocchio's ``aba`` with the arm's friction taken off τ, RK4 at ``step`` for
+    ``steps`` steps. The joint positions at every step, (steps + 1, n)."""
+    model = pinocchio_model(arm)
+    data = model.createData()
+    viscous = np.array([j.friction.viscous if j.friction else 0.0 for j in arm.joints])
+    coulomb = np.array([j.friction.coulomb if j.friction else 0.0 for j in arm.joints])
+
+    def accel(i: int, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        tau = np.clip(kp * (desired.q[i] - q) + kd * (desired.qd[i] - v), -limits, limits)
+        return pin.aba(model, data, q, v, tau - viscous * v - coulomb * np.sign(v)).copy()
+
+    q, v = desired.q[0].copy(), desired.qd[0].copy()
+    states = [q]
+    for k in range(steps):
+        a1 = accel(2 * k, q, v)
+        v2 = v + step / 2 * a1
+        a2 = accel(2 * k + 1, q + step / 2 * v, v2)
+        v3 = v + step / 2 * a2
+        a3 = accel(2 * k + 1, q + step / 2 * v2, v3)
+        v4 = v + step * a3
+        a4 = accel(2 * k + 2, q + step * v3, v4)
+        q = q + step / 6 * (v + 2 * v2 + 2 * v3 + v4)
+        v = v + step / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        states.append(q)
+    return np.array(states)
+
+
 def model_terms(model: pin.Model, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
                 ) -> dict[str, np.ndarray]:
     """:func:`oracle_terms` of any Pinocchio model (e.g. ``buildModelFromUrdf``'s)."""

@@ -179,21 +179,27 @@ def significance_task(model: DerivedModel, args: dict[str, Any]) -> bytes:
     workspace samples when no motion is given (paper §3–5: "without making any assumption on
     the motion"), with the simplified model at ``threshold`` over ``workspace`` when asked."""
 
-    arm = model.arm
+    trajectory, samples = significance_samples(model.arm, args)
+    workspace = args["workspace"]
+    # the (seconds-long) box search only when a workspace is asked for: the page's threshold
+    # slider sends none and gets the error along the motion
+    box = workspace_box(model.arm, workspace) if workspace is not None else None
+    report = significance_report(model, trajectory, threshold=args["threshold"],
+                                 workspace=samples, box=box)
+    compact = args.get("series", "lists") == "base64"
+    return encode(written(report, compact), "motion", args["max_bytes"])
+
+
+def significance_samples(arm: Any, args: dict[str, Any]) -> tuple[Any, Any]:
+    """The samples a significance report ranks along (the motion's, else the workspace's) and
+    those its simplified model's accuracy is measured over (with a threshold: the
+    workspace's; else None)."""
     threshold, workspace = args["threshold"], args["workspace"]
     if args["motion"] is None:
         trajectory = workspace_samples(arm, workspace)
-        samples = trajectory if threshold is not None else None
-    else:
-        trajectory = sample_motion(arm, args["motion"])
-        samples = workspace_samples(arm, workspace) if threshold is not None else None
-    # the (seconds-long) box search only when a workspace is asked for: the page's threshold
-    # slider sends none and gets the error along the motion
-    box = workspace_box(arm, workspace) if workspace is not None else None
-    report = significance_report(model, trajectory, threshold=threshold, workspace=samples,
-                                 box=box)
-    compact = args.get("series", "lists") == "base64"
-    return encode(written(report, compact), "motion", args["max_bytes"])
+        return trajectory, (trajectory if threshold is not None else None)
+    trajectory = sample_motion(arm, args["motion"])
+    return trajectory, (workspace_samples(arm, workspace) if threshold is not None else None)
 
 
 def written(report: dict[str, Any], compact: bool) -> dict[str, Any]:

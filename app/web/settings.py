@@ -7,7 +7,6 @@ the derived models and answers between processes (app/web/cache.py).
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any, Literal
 
@@ -32,14 +31,6 @@ id, title and time."""
 def split_hosts(value: str) -> list[str]:
     """``"a.example, *.b.example"`` as ``["a.example", "*.b.example"]`` (lower case)."""
     return [item.strip().lower() for item in value.split(",") if item.strip()]
-
-
-def cores() -> int:
-    """The cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
 
 
 class Settings(BaseSettings):

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from oracle import pinocchio_model
+from oracle import pinocchio_model, pinocchio_pd_run
 from random_arms import random_arm
 
 from app.analysis.motion import sample_motion
@@ -404,26 +404,7 @@ def test_pd_closed_loop_equals_a_pinocchio_aba_loop(puma) -> None:
     limits = np.array([30.0, 80.0, 30.0, 5.0, 5.0, 5.0])  # some clipping too
     ours = simulate(model, desired, step, steps, law="pd", limits=limits)
     kp, kd = np.array(ours.gains["kp"]), np.array(ours.gains["kd"])
-    pm = pinocchio_model(arm)
-    data = pm.createData()
-    viscous = np.array([j.friction.viscous for j in arm.joints])
-    coulomb = np.array([j.friction.coulomb for j in arm.joints])
-
-    def accel(i, q, v):
-        tau = np.clip(kp * (desired.q[i] - q) + kd * (desired.qd[i] - v), -limits, limits)
-        return pin.aba(pm, data, q, v, tau - viscous * v - coulomb * np.sign(v)).copy()
-
-    q, v = desired.q[0].copy(), desired.qd[0].copy()
-    for k in range(steps):
-        a1 = accel(2 * k, q, v)
-        v2 = v + step / 2 * a1
-        a2 = accel(2 * k + 1, q + step / 2 * v, v2)
-        v3 = v + step / 2 * a2
-        a3 = accel(2 * k + 1, q + step / 2 * v2, v3)
-        v4 = v + step * a3
-        a4 = accel(2 * k + 2, q + step * v3, v4)
-        q = q + step / 6 * (v + 2 * v2 + 2 * v3 + v4)
-        v = v + step / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+    q = pinocchio_pd_run(arm, desired, step, steps, kp, kd, limits)[-1]
     assert ours.run.clipped.any()
     assert np.abs(ours.q[-1] - q).max() < 1e-9
 

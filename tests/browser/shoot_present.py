@@ -14,8 +14,6 @@ from __future__ import annotations
 import shutil
 import sys
 import tempfile
-import threading
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # for conftest's helpers
@@ -24,8 +22,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def main(arm: str = "stanford", folder: Path = ROOT / "docs" / "screenshots") -> None:
-    import uvicorn
-    from conftest import CHROMIUM_ARGS, free_port
+    from conftest import CHROMIUM_ARGS, serving
     from pagelog import close_webgl_notice
     from playwright.sync_api import sync_playwright
 
@@ -33,41 +30,31 @@ def main(arm: str = "stanford", folder: Path = ROOT / "docs" / "screenshots") ->
     from app.web.settings import Settings
 
     folder.mkdir(parents=True, exist_ok=True)
-    port = free_port()
-    server = uvicorn.Server(uvicorn.Config(create_app(Settings(data_dir=tempfile.mkdtemp())),
-                                           host="127.0.0.1", port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    while not server.started:
-        time.sleep(0.05)
-    try:
-        with sync_playwright() as playwright:
-            browser = playwright.chromium.launch(executable_path=shutil.which("chromium"),
-                                                 headless=True, args=CHROMIUM_ARGS)
-            page = browser.new_context(viewport={"width": 1920, "height": 1080}).new_page()
-            page.goto(f"http://127.0.0.1:{port}/?arm={arm}")
-            page.wait_for_function("() => window.termscope.state.done", timeout=120_000)
-            page.click("nav.tabs button[data-tab='analysis']")
-            page.click("#run-significance")
-            page.wait_for_selector("#ranking tbody tr", timeout=120_000)
-            close_webgl_notice(page, wait=30)
-            page.click("nav.tabs button[data-tab='paper']")
-            page.keyboard.press("p")
-            page.wait_for_function("() => document.body.classList.contains('presenting')")
-            page.evaluate("window.termscope.state.view?.seekTime(1.2)")
-            for step in range(1, 8):
-                page.wait_for_selector(f"#paper-result-{step}[data-done='1']", timeout=180_000)
-                if step > 1:  # the live result at the top of the screen, the claim above it
-                    page.evaluate("""n => { const step = document.querySelector(`#paper-step-${n}`);
-                        step.scrollTop = step.querySelector('.computed').offsetTop
-                            - step.offsetTop; }""", step)
-                page.wait_for_timeout(3000 if step in (1, 6) else 1200)  # plots, the 3D frame
-                page.screenshot(path=str(folder / f"present-{arm}-{step}.png"))
-                page.keyboard.press("ArrowRight")
-            browser.close()
-    finally:
-        server.should_exit = True
-        thread.join(timeout=15)
+    app = create_app(Settings(data_dir=tempfile.mkdtemp()))
+    with serving(app) as base, sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=shutil.which("chromium"),
+                                             headless=True, args=CHROMIUM_ARGS)
+        page = browser.new_context(viewport={"width": 1920, "height": 1080}).new_page()
+        page.goto(f"{base}/?arm={arm}")
+        page.wait_for_function("() => window.termscope.state.done", timeout=120_000)
+        page.click("nav.tabs button[data-tab='analysis']")
+        page.click("#run-significance")
+        page.wait_for_selector("#ranking tbody tr", timeout=120_000)
+        close_webgl_notice(page, wait=30)
+        page.click("nav.tabs button[data-tab='paper']")
+        page.keyboard.press("p")
+        page.wait_for_function("() => document.body.classList.contains('presenting')")
+        page.evaluate("window.termscope.state.view?.seekTime(1.2)")
+        for step in range(1, 8):
+            page.wait_for_selector(f"#paper-result-{step}[data-done='1']", timeout=180_000)
+            if step > 1:  # the live result at the top of the screen, the claim above it
+                page.evaluate("""n => { const step = document.querySelector(`#paper-step-${n}`);
+                    step.scrollTop = step.querySelector('.computed').offsetTop
+                        - step.offsetTop; }""", step)
+            page.wait_for_timeout(3000 if step in (1, 6) else 1200)  # plots, the 3D frame
+            page.screenshot(path=str(folder / f"present-{arm}-{step}.png"))
+            page.keyboard.press("ArrowRight")
+        browser.close()
     print(f"wrote {folder}/present-{arm}-*.png")
 
 

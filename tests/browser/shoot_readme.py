@@ -14,8 +14,6 @@ from __future__ import annotations
 import shutil
 import sys
 import tempfile
-import threading
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # for conftest's helpers
@@ -24,49 +22,38 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def main(path: Path = ROOT / "docs" / "screenshot.png") -> None:
-    import uvicorn
-    from conftest import CHROMIUM_ARGS, free_port
+    from conftest import CHROMIUM_ARGS, serving
     from pagelog import close_webgl_notice
     from playwright.sync_api import sync_playwright
 
     from app.server import create_app
     from app.web.settings import Settings
 
-    port = free_port()
-    server = uvicorn.Server(uvicorn.Config(create_app(Settings(data_dir=tempfile.mkdtemp())),
-                                           host="127.0.0.1", port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    while not server.started:
-        time.sleep(0.05)
-    try:
-        with sync_playwright() as playwright:
-            browser = playwright.chromium.launch(executable_path=shutil.which("chromium"),
-                                                 headless=True, args=CHROMIUM_ARGS)
-            page = browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
-            page.goto(f"http://127.0.0.1:{port}/?arm=stanford")
-            page.wait_for_function(
-                "() => (window.termscope.state.done || '').startsWith('Stanford')",
-                timeout=120_000)
-            page.click("nav.tabs button[data-tab='analysis']")
-            page.evaluate("window.termscope.set({threshold: 0.01})")
-            page.click("#run-significance")
-            page.wait_for_selector("#plot-F1 .main-svg", timeout=120_000)
-            page.wait_for_selector("#ranking tbody tr", timeout=120_000)
-            close_webgl_notice(page, wait=30)
-            # the tabs at the top (the 3D view is sticky): the plots and tables in sight
-            page.evaluate("""() => {
-                document.querySelector('nav.tabs').scrollIntoView({block: 'start'});
-                window.scrollBy(0, -document.querySelector('header.top').offsetHeight - 8);
-                window.termscope.state.view?.seekTime(1.2);  // the arm mid-motion, bars drawn
-            }""")
-            page.mouse.move(700, 30)  # off the plots: no Plotly toolbar in the picture
-            page.wait_for_timeout(4000)  # swiftshader draws the motion's first frame slowly
-            page.screenshot(path=str(path))
-            browser.close()
-    finally:
-        server.should_exit = True
-        thread.join(timeout=15)
+    app = create_app(Settings(data_dir=tempfile.mkdtemp()))
+    with serving(app) as base, sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=shutil.which("chromium"),
+                                             headless=True, args=CHROMIUM_ARGS)
+        page = browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
+        page.goto(f"{base}/?arm=stanford")
+        page.wait_for_function(
+            "() => (window.termscope.state.done || '').startsWith('Stanford')",
+            timeout=120_000)
+        page.click("nav.tabs button[data-tab='analysis']")
+        page.evaluate("window.termscope.set({threshold: 0.01})")
+        page.click("#run-significance")
+        page.wait_for_selector("#plot-F1 .main-svg", timeout=120_000)
+        page.wait_for_selector("#ranking tbody tr", timeout=120_000)
+        close_webgl_notice(page, wait=30)
+        # the tabs at the top (the 3D view is sticky): the plots and tables in sight
+        page.evaluate("""() => {
+            document.querySelector('nav.tabs').scrollIntoView({block: 'start'});
+            window.scrollBy(0, -document.querySelector('header.top').offsetHeight - 8);
+            window.termscope.state.view?.seekTime(1.2);  // the arm mid-motion, bars drawn
+        }""")
+        page.mouse.move(700, 30)  # off the plots: no Plotly toolbar in the picture
+        page.wait_for_timeout(4000)  # swiftshader draws the motion's first frame slowly
+        page.screenshot(path=str(path))
+        browser.close()
     print(f"wrote {path}")
 
 

@@ -120,7 +120,7 @@ def test_a_puma_sweep_against_pinocchio(client) -> None:
     instants (to its 6 digits), the same max tracking error. In computed torque the exact
     model tracks the 2 s quintic to ≤ 1e-5 rad (the issue's bound; ~1e-11 is found)."""
     import pinocchio as pin
-    from oracle import pinocchio_model
+    from oracle import pinocchio_model, pinocchio_pd_run
 
     from app.analysis.simulate import arm_torque_limits, desired_motion
 
@@ -137,29 +137,9 @@ def test_a_puma_sweep_against_pinocchio(client) -> None:
     model = pinocchio_model(arm)
     data = model.createData()
     limits = arm_torque_limits(arm)
-    viscous = np.array([j.friction.viscous for j in arm.joints])
-    coulomb = np.array([j.friction.coulomb for j in arm.joints])
     inertia = np.diag(pin.crba(model, data, desired.q[0]))  # (crba adds the armature)
     kp, kd = 20.0**2 * inertia, 2 * 20.0 * inertia
-
-    def accel(i: int, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        tau = np.clip(kp * (desired.q[i] - q) + kd * (desired.qd[i] - v), -limits, limits)
-        return pin.aba(model, data, q, v, tau - viscous * v - coulomb * np.sign(v)).copy()
-
-    q, v = desired.q[0].copy(), desired.qd[0].copy()
-    states = [q]
-    for k in range(steps):
-        a1 = accel(2 * k, q, v)
-        v2 = v + step / 2 * a1
-        a2 = accel(2 * k + 1, q + step / 2 * v, v2)
-        v3 = v + step / 2 * a2
-        a3 = accel(2 * k + 1, q + step / 2 * v2, v3)
-        v4 = v + step * a3
-        a4 = accel(2 * k + 2, q + step * v3, v4)
-        q = q + step / 6 * (v + 2 * v2 + 2 * v3 + v4)
-        v = v + step / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
-        states.append(q)
-    states = np.array(states)
+    states = pinocchio_pd_run(arm, desired, step, steps, kp, kd, limits)
     index = np.round(np.array(result["t"]) / step).astype(int)
     np.testing.assert_allclose(result["runs"][0]["q"], states[index], rtol=6e-6, atol=1e-9)
     error = np.abs(desired.q[::2] - states).max(axis=0)

@@ -16,7 +16,7 @@ import orjson
 import pytest
 
 from app.analysis.error_bound import workspace_box
-from app.analysis.motion import sample_motion, workspace_samples
+from app.analysis.motion import sample_motion
 from app.analysis.report import simplified_summary
 from app.analysis.significance import TermValues, significance_summary, term_layout, term_values
 from app.arm_files import load_arm
@@ -28,6 +28,7 @@ from app.web.answers import (
     FLOAT32_MAX,
     encode,
     list_positions,
+    significance_samples,
     significance_task,
     written,
 )
@@ -137,12 +138,7 @@ def _packed(values: np.ndarray) -> Any:
 
 def _reference_answer(model: DerivedModel, args: dict[str, Any], compact: bool) -> bytes:
     arm, threshold, workspace = model.arm, args["threshold"], args["workspace"]
-    if args["motion"] is None:
-        trajectory = workspace_samples(arm, workspace)
-        samples = trajectory if threshold is not None else None
-    else:
-        trajectory = sample_motion(arm, args["motion"])
-        samples = workspace_samples(arm, workspace) if threshold is not None else None
+    trajectory, samples = significance_samples(arm, args)  # the samples are not under test
     series = _packed if compact else _listed
     tv = _reference_term_values(model, trajectory)
     report = answer_before.significance_summary(tv, threshold, arm, series)
