@@ -380,6 +380,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("serve", help="start the web app")
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)
+    p.add_argument("--processes", type=int, default=1, metavar="N",
+                   help="N HTTP processes on the one port (uvicorn's --workers); more than "
+                        "one needs TERMSCOPE_REDIS_URL (the job board) and serves the 3D "
+                        "view from `termscope view` (docs/deployment.md)")
     p = sub.add_parser("view", help="serve only the 3D view (/api/view/, /viser/), for a "
                                     "server run with TERMSCOPE_VIEW=0 behind a proxy; "
                                     "docs/deployment.md, section 3")
@@ -403,7 +407,7 @@ def _serve(args: argparse.Namespace) -> int:
     from app.server import StartupError, serve
 
     try:
-        serve(host=args.host, port=args.port)
+        serve(host=args.host, port=args.port, processes=args.processes)
     except StartupError as error:  # a bad data folder, database URL or setting: one line
         print(f"termscope serve: {error}", file=sys.stderr)
         return 2

@@ -30,13 +30,14 @@ from sqlalchemy.exc import SQLAlchemyError
 
 from app.reports.store import ReportStore
 from app.web import warmup
+from app.web.board import job_board
 from app.web.cache import shared_store
 from app.web.clients import install_clients
 from app.web.docs import install_docs
 from app.web.engine import ModelService
 from app.web.errors import install_error_handlers
 from app.web.guard import install_middleware
-from app.web.protocol import bounded_protocol
+from app.web.protocol import protocol_for
 from app.web.queue import pool_class
 from app.web.routes import ROUTERS
 from app.web.schemas import InternalError, ValidationErrorResponse
@@ -56,7 +57,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                 time_limit=settings.job_time_limit, history=settings.job_history,
                                 per_client=settings.jobs_per_client,
                                 abandon_after=settings.job_abandon_seconds,
-                                node=settings.node)
+                                node=settings.node, board=job_board(settings))
     store = ReportStore(settings.resolved_database_url)
     shared = shared_store(settings)  # Redis, or None
 
@@ -106,15 +107,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     return app
 
 
-def uvicorn_options(settings: Settings) -> dict[str, Any]:
+def uvicorn_options(settings: Settings, importable: bool = False) -> dict[str, Any]:
     """How both commands run uvicorn (``run``): proxy headers on, and the connection bounds
     of docs/security.md (app/web/protocol.py: idle connections closed, request heads bounded
-    in time and bytes, connections capped)."""
+    in time and bytes, connections capped). ``importable``: the protocol named by its import
+    path (uvicorn's processes import it; it reads the same settings from the environment)."""
     return {"proxy_headers": True,
-            "http": bounded_protocol(head_timeout=settings.head_timeout_seconds,
-                                     max_head_bytes=settings.max_header_bytes,
-                                     max_per_client=settings.max_connections_per_client,
-                                     retry_after=settings.retry_after),
+            "http": ("app.web.protocol:FromEnvironment" if importable
+                     else protocol_for(settings)),
             "timeout_keep_alive": settings.keep_alive_seconds,
             "limit_concurrency": settings.max_connections,
             "h11_max_incomplete_event_size": settings.max_header_bytes}
@@ -210,9 +210,12 @@ def build_app(**overrides: object) -> tuple[FastAPI, Settings]:
         raise StartupError(f"data folder {settings.data_dir}: {error}") from None
 
 
-def serve(host: str | None = None, port: int | None = None) -> None:
-    """uvicorn with the app, one process (its job pool's workers beside it). More cores are
-    served by more such processes behind a proxy (docs/deployment.md)."""
+def serve(host: str | None = None, port: int | None = None, processes: int = 1) -> None:
+    """uvicorn with the app. One process by default (its job pool's workers beside it);
+    ``processes`` > 1 runs that many on the one port under uvicorn's own supervisor (its
+    ``--workers``), each built by :func:`create_app` from the environment: they share the
+    jobs through the job board (app/web/board.py), so TERMSCOPE_REDIS_URL is required, and
+    the 3D view, whose sessions live in one process, is left to ``termscope view``."""
     overrides: dict[str, object] = {}
     if host:  # the bound host is one the Host header may name (TERMSCOPE_ALLOWED_HOSTS)
         overrides["host"] = host
@@ -220,6 +223,16 @@ def serve(host: str | None = None, port: int | None = None) -> None:
     host = host or settings.host
     port = settings.port if port is None else port
     ensure_descriptors(settings)
+    if processes > 1:
+        if not settings.redis_url:
+            raise StartupError(f"--processes {processes}: the processes share their jobs in "
+                               "Redis; set TERMSCOPE_REDIS_URL (docs/deployment.md)")
+        _check_data_dir(settings)
+        os.environ.update(TERMSCOPE_HOST=host, TERMSCOPE_VIEW="0")  # read by each process
+        os.environ.setdefault("MALLOC_ARENA_MAX", str(MALLOC_ARENAS))
+        uvicorn.run("app.server:create_app", factory=True, workers=processes, host=host,
+                    port=port, **uvicorn_options(settings, importable=True))
+        return
     limit_malloc_arenas()  # before uvicorn and the app start their threads
     app, settings = build_app(**overrides)
     run(app, host, port)

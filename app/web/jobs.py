@@ -42,6 +42,7 @@ import pebble
 
 from app.analysis.tasks import TASKS
 from app.dynamics.errors import FieldError
+from app.web.board import BoardJob, JobBoard
 from app.web.ids import new_id
 
 LOG = logging.getLogger("termscope.jobs")
@@ -143,6 +144,7 @@ class Job:
     on_done: Callable[[Job], None] | None = None
     events: list[dict[str, Any]] = field(default_factory=list)
     """Every change of status, progress or stage, in order (what the event stream replays)."""
+    observer: Callable[[Job], None] | None = None  # told of each change (the job board's)
     _followers: set[tuple[asyncio.AbstractEventLoop, asyncio.Event]] = field(
         default_factory=set, init=False, repr=False, compare=False)
     _followers_lock: threading.Lock = field(default_factory=threading.Lock, init=False,
@@ -161,6 +163,8 @@ class Job:
             for loop, changed in followers:  # record() runs on any thread: hand over to the loop
                 with contextlib.suppress(RuntimeError):  # that loop closed: nobody listens
                     loop.call_soon_threadsafe(changed.set)
+            if self.observer is not None:
+                self.observer(self)
 
     async def follow(self) -> AsyncIterator[dict[str, Any]]:
         """Every event from the job's start, then each new one when it is recorded, ending
@@ -260,13 +264,16 @@ class JobPool:
     def __init__(self, *, workers: int = 2, queue_size: int = 32, time_limit: float = 60.0,
                  history: int = 1000, start_method: str = "forkserver",
                  worker_setup: Callable[[], None] | None = None, per_client: int | None = None,
-                 abandon_after: float | None = None, node: str = "") -> None:
+                 abandon_after: float | None = None, node: str = "",
+                 board: JobBoard | None = None) -> None:
         """``worker_setup``: called in each worker process before it serves tasks, e.g. a test
         adding tasks to ``app.analysis.tasks.TASKS``; a module-level function (it is pickled by
         name into the process). ``per_client``: live jobs one client may have started (None:
         no limit). ``abandon_after``: seconds a live job may go unfollowed before it is
         cancelled (None: never). ``node``: prefix of the job ids (``<node>.<token>``,
-        app/web/ids.py), so a proxy can route ``/api/derivations/<id>`` to this process."""
+        app/web/ids.py), so a proxy can route ``/api/derivations/<id>`` to this process.
+        ``board``: where the jobs are copied for every HTTP process to read (app/web/board.py;
+        with Redis), or None: only this process knows them."""
         self.size = workers
         self.node = node
         self.time_limit = time_limit
@@ -274,6 +281,7 @@ class JobPool:
         self.queue_size = queue_size
         self.per_client = per_client
         self.abandon_after = abandon_after
+        self.board = board
         # unbounded: the bound is on jobs still queued (_waiting), so a cancelled job left in
         # the queue until a dispatcher pops it takes no place
         self._queue: queue.Queue[Job | None] = queue.Queue()
@@ -319,6 +327,8 @@ class JobPool:
                                           name=f"termscope-jobs-{slot}")
                 self._threads.append(thread)
                 thread.start()
+            if self.board is not None:
+                self.board.start(self.cancel)
             if self.abandon_after is not None:
                 self._reaper_stop.clear()
                 reaper = threading.Thread(target=self._reap, daemon=True,
@@ -360,6 +370,8 @@ class JobPool:
             if self._threads_progress is not None:
                 self._threads_progress.join(timeout=5)
             self._progress.close()
+        if self.board is not None:
+            self.board.stop()
         with self._lock:  # stopped: a later start() (a new lifespan) begins afresh
             for thread, wakeup in zip(self._threads, self._wakeups):
                 if not thread.is_alive():  # one still waiting on it keeps it open
@@ -370,7 +382,12 @@ class JobPool:
 
     def health(self) -> str:
         """"ok", or what keeps jobs from running (for /api/health): a dispatcher thread that
-        stopped."""
+        stopped, the job board's Redis away."""
+        local = self.dispatch_health()
+        return local if local != "ok" or self.board is None else self.board.health()
+
+    def dispatch_health(self) -> str:
+        """"ok", or which of this process's dispatchers or worker processes stopped."""
         with self._lock:
             if not self._started or self._stopping:
                 return "ok"
@@ -406,7 +423,8 @@ class JobPool:
             if len(self._waiting) >= self.queue_size:
                 raise QueueFullError("the derivation queue is full")
             job = Job(new_id(self.node), task, payload, key=key, cached=cached,
-                      on_done=on_done, client=client)
+                      on_done=on_done, client=client,
+                      observer=None if self.board is None else self.board.changed)
             self._waiting.add(job.id)
             if client is not None:
                 self._by_client.setdefault(client, set()).add(job.id)
@@ -418,6 +436,8 @@ class JobPool:
                 with after._followers_lock:
                     after._dependents.append(job)
             job.record()
+        if self.board is not None:
+            self.board.copy(job)  # on the board before its id is answered
         if job.after is None:
             self._queue.put(job)
         else:
@@ -449,11 +469,14 @@ class JobPool:
 
     def finished_job(self, result: Any, *, cached: bool = True, stage: str = "done") -> Job:
         """Record a job that needed no work (its result was cached)."""
-        job = Job(new_id(self.node), "cached", None, cached=cached)
+        job = Job(new_id(self.node), "cached", None, cached=cached,
+                  observer=None if self.board is None else self.board.changed)
         with self._lock:
             self._remember(job)
         job.started = job.created
         self._finish(job, "done", result=result, stage=stage)
+        if self.board is not None:
+            self.board.copy(job)
         return job
 
     def live(self, key: Hashable) -> Job | None:
@@ -464,6 +487,13 @@ class JobPool:
     def get(self, job_id: str) -> Job | None:
         with self._lock:
             return self._jobs.get(job_id)
+
+    async def find(self, job_id: str) -> Job | BoardJob | None:
+        """The job, this process's or (with a board) another's as the board has it."""
+        job = self.get(job_id)
+        if job is None and self.board is not None:
+            return await self.board.job(job_id)
+        return job
 
     def cancel(self, job_id: str, reason: str = "cancelled") -> Job | None:
         """Ask a job to stop: a queued job is dropped, a running one has its process killed."""
@@ -510,7 +540,9 @@ class JobPool:
             with self._lock:
                 jobs = [job for job in self._jobs.values() if not job.final]
             for job in jobs:
-                if job.followers == 0 and now - job.seen > self.abandon_after:
+                if job.followers == 0 and now - job.seen > self.abandon_after and not (
+                        self.board is not None
+                        and self.board.seen_elsewhere(job.id, self.abandon_after)):
                     self.cancel(job.id, reason="abandoned: nobody followed the job for "
                                                f"{self.abandon_after:g} s")
 

@@ -194,3 +194,23 @@ def bounded_protocol(*, head_timeout: float, max_head_bytes: int, max_per_client
                 {"head_timeout": head_timeout, "max_head_bytes": max_head_bytes,
                  "max_per_client": max_per_client, "retry_after": retry_after,
                  "__doc__": f"{base.__name__} with termscope's bounds (app/web/protocol.py)."})
+
+
+
+def protocol_for(settings: Any) -> type[asyncio.Protocol]:
+    """:func:`bounded_protocol` with the bounds of ``settings`` (app.web.settings)."""
+    return bounded_protocol(head_timeout=settings.head_timeout_seconds,
+                            max_head_bytes=settings.max_header_bytes,
+                            max_per_client=settings.max_connections_per_client,
+                            retry_after=settings.retry_after)
+
+
+def __getattr__(name: str) -> Any:
+    """``FromEnvironment``: :func:`protocol_for` the environment's settings, for
+    ``uvicorn.run("...", workers=N, http="app.web.protocol:FromEnvironment")``, whose
+    processes import the protocol by name (a class made at run time does not pickle)."""
+    if name != "FromEnvironment":
+        raise AttributeError(name)
+    from app.web.settings import Settings
+
+    return protocol_for(Settings())

@@ -338,14 +338,15 @@ class QueuePool(JobPool):
 
     def health(self) -> str:
         """"ok", or what keeps derivations from running: a stopped dispatcher, Redis not
-        answering, no worker registered (looked at most every HEALTH_EVERY s)."""
-        local = super().health()
+        answering, no worker registered (looked at most every HEALTH_EVERY s), the board's
+        Redis away."""
+        local = self.dispatch_health()
         if local != "ok":
             return local
         looked, answer = self._health
         now = time.monotonic()
         if now - looked < HEALTH_EVERY:
-            return answer
+            return answer if answer != "ok" or self.board is None else self.board.health()
         from rq import Worker
 
         try:
@@ -357,7 +358,7 @@ class QueuePool(JobPool):
         except Exception as failure:
             answer = f"the job queue's Redis does not answer: {type(failure).__name__}"
         self._health = (now, answer)
-        return answer
+        return answer if answer != "ok" or self.board is None else self.board.health()
 
     def _other_workers(self, remote: Any, dead: str) -> bool:
         """Whether a worker other than ``dead`` is registered on the queue (one that may take

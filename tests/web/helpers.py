@@ -43,14 +43,16 @@ def free_port() -> int:
         return sock.getsockname()[1]
 
 
-def start_server(data_dir: Path | str, port: int, **environment: str) -> subprocess.Popen:
-    """``termscope serve`` in its own process group on 127.0.0.1:``port``, no 3D view, data in
-    ``data_dir``; returns once /api/health answers (RuntimeError with its stderr if not)."""
+def start_server(data_dir: Path | str, port: int, *args: str,
+                 **environment: str) -> subprocess.Popen:
+    """``termscope serve`` (and ``args``) in its own process group on 127.0.0.1:``port``, no
+    3D view, data in ``data_dir``; returns once /api/health answers (RuntimeError with its
+    stderr if not)."""
     env = {**os.environ, "TERMSCOPE_DATA_DIR": str(data_dir), "TERMSCOPE_VIEW": "0",
            "TERMSCOPE_WARM_LIBRARY": "0", **environment}
     env.pop("DATABASE_URL", None)
     process = subprocess.Popen([sys.executable, "-m", "app.cli", "serve", "--host", "127.0.0.1",
-                                "--port", str(port)], cwd=ROOT, env=env,
+                                "--port", str(port), *args], cwd=ROOT, env=env,
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                start_new_session=True)
     deadline = time.monotonic() + 60

@@ -17,11 +17,12 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from fastapi import FastAPI
+from fastapi import APIRouter, FastAPI
 
 from app.web import jobs
 from app.web.jobs import Job, JobFailedError, JobPool
-from app.web.routes import derivations
+from app.web.routes.following import add_job_routes
+from app.web.schemas import FollowedJob
 
 
 # -- the fake tasks: they run in the worker processes -----------------------------------------
@@ -203,10 +204,11 @@ def test_an_event_stream_ends_when_its_client_goes_away(make_pool):
     pool = make_pool(time_limit=600)
     job = pool.submit("spin", None)
     _running(job, "spinning")
-    app = FastAPI()
-    app.include_router(derivations.router)
+    app, router = FastAPI(), APIRouter(prefix="/api/spins")
+    add_job_routes(router, "", task="spin", what="spin", status_model=FollowedJob)
+    app.include_router(router)
     app.state.pool = pool
-    path = f"/api/derivations/{job.id}/events"
+    path = f"/api/spins/{job.id}/events"
     scope = {"type": "http", "asgi": {"version": "3.0", "spec_version": "2.3"},
              "http_version": "1.1", "method": "GET", "scheme": "http", "path": path,
              "raw_path": path.encode(), "query_string": b"", "root_path": "",

@@ -1,0 +1,332 @@
+"""The job board: what every HTTP process knows of the jobs any of them took, in Redis.
+
+With ``TERMSCOPE_REDIS_URL`` set the HTTP processes are interchangeable (``termscope serve
+--processes N``, which is uvicorn's ``--workers``; gunicorn; nginx balancing machines): a job
+is dispatched by the process that took it (its pool, app/web/jobs.py), and that process
+copies the job's status, its events and, once done, its result to Redis, where the one that
+serves ``GET /api/derivations/{id}``, its ``/events`` or its ``DELETE`` reads it
+(:class:`BoardJob`). A cancel asked elsewhere is published on one channel; the owner, which
+listens on it, stops the job. A follower elsewhere marks the job seen, so the owner's reaper
+does not take it for abandoned. Each owner writes a heartbeat key; a job whose owner's
+heartbeat is gone (the process died) reads as failed, not as running for ever.
+
+Hand-written because RQ's records cover only the jobs its workers run, not those the
+process runs itself (the Control tab's sweep, the simulated identification), nor the pool's
+admission and events; the board is a few Redis keys per job, written by one thread
+(:meth:`JobBoard.changed` never blocks the caller on Redis), read with redis' asyncio client.
+Keys (``<prefix>:job:<id>``: a hash; ``...:events``: a list; ``...:seen``; ``<prefix>:owner:
+<token>``) expire ``TTL`` s after the job's last change.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import logging
+import threading
+import time
+from collections.abc import AsyncIterator, Callable
+from typing import Any
+
+import numpy as np
+
+from app.web.ids import new_id
+
+log = logging.getLogger("termscope.board")
+TTL = 3600
+"""Seconds a job stays on the board after its last change."""
+BEAT = 2.0
+"""Seconds between an owner's heartbeats (its key lives ``3 × BEAT``)."""
+POLL = 0.1
+"""Seconds between a follower's looks at a job another process runs."""
+FINAL = frozenset({"done", "failed", "cancelled"})
+
+
+def plain(value: Any) -> Any:
+    """``value`` with numpy arrays and scalars as lists and numbers (JSON-able)."""
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return plain(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+class JobBoard:
+    """This process's side of the board: it copies its jobs there and stops those that
+    another process asks to cancel (``cancel(job_id, reason)``, the pool's)."""
+
+    def __init__(self, url: str, *, prefix: str = "termscope", timeout: float = 0.5) -> None:
+        import redis
+        import redis.asyncio
+
+        self.prefix = prefix
+        self.owner = new_id()
+        self._redis = redis.Redis.from_url(url, socket_timeout=timeout,
+                                           socket_connect_timeout=timeout)
+        self._async = lambda: redis.asyncio.Redis.from_url(
+            url, socket_timeout=timeout, socket_connect_timeout=timeout)
+        self._readers: dict[int, tuple[Any, Any]] = {}  # id(loop) -> (loop, its client)
+        self._dirty: dict[str, Any] = {}  # job id -> the job, changed since its last copy
+        self._copied: dict[str, int] = {}  # job id -> its events already on the board
+        self._lock = threading.Lock()  # one copy of a job at a time, in order
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self._cancel: Callable[[str, str], Any] | None = None
+        self.failure: str | None = None  # what the last Redis call said, until one works
+
+    @property
+    def _reader(self) -> Any:
+        """The asyncio client of the running event loop (a client's connections belong to
+        the loop that opened them; a new lifespan runs a new loop)."""
+        loop = asyncio.get_running_loop()
+        found = self._readers.get(id(loop))
+        if found is None or found[0] is not loop:
+            found = self._readers[id(loop)] = (loop, self._async())
+        return found[1]
+
+    def key(self, job_id: str, part: str = "") -> str:
+        return f"{self.prefix}:job:{job_id}" + (f":{part}" if part else "")
+
+    @property
+    def channel(self) -> str:
+        return f"{self.prefix}:jobs:cancel"
+
+    def owner_key(self, owner: str) -> str:
+        return f"{self.prefix}:owner:{owner}"
+
+    # -- the owner's side -------------------------------------------------------------------
+    def start(self, cancel: Callable[[str, str], Any]) -> None:
+        """Copy changed jobs in one thread; in another, beat and listen for cancels."""
+        self._cancel = cancel
+        self._stop.clear()
+        for target, name in ((self._copy_loop, "termscope-board-copy"),
+                             (self._listen_loop, "termscope-board-listen")):
+            thread = threading.Thread(target=target, daemon=True, name=name)
+            self._threads.append(thread)
+            thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._wake.set()
+        for thread in self._threads:
+            thread.join(timeout=5)
+        self._threads = []
+        self.copy_all()  # the final states of jobs the pool stopped
+
+    def changed(self, job: Any) -> None:
+        """``job`` changed (its ``record``): copied soon, by the copying thread."""
+        with self._lock:
+            self._dirty[job.id] = job
+        self._wake.set()
+
+    def copy(self, job: Any) -> None:
+        """Write ``job``'s new events and state to the board now (a new job before its id is
+        answered, so any process finds it at once)."""
+        with self._lock:
+            self._dirty.pop(job.id, None)
+            sent = self._copied.get(job.id, 0)
+            events = list(job.events)
+            state = {"task": job.task, "status": job.status, "progress": job.progress,
+                     "stage": job.stage, "error": job.error or "", "cached": int(job.cached),
+                     "owner": self.owner}
+            if job.status == "done":
+                state["result"] = json.dumps(plain(job.result))
+            try:
+                with self._redis.pipeline() as pipe:
+                    key = self.key(job.id)
+                    if len(events) > sent:
+                        pipe.rpush(key + ":events", *(json.dumps(e) for e in events[sent:]))
+                    pipe.hset(key, mapping=state)
+                    pipe.expire(key, TTL).expire(key + ":events", TTL)
+                    pipe.execute()
+            except Exception as error:  # Redis away: the job runs on, other processes
+                self._failed("copy a job", error)  # do not see it meanwhile
+                return
+            self._answered()
+            if job.status in FINAL:
+                self._copied.pop(job.id, None)
+            else:
+                self._copied[job.id] = len(events)
+
+    def copy_all(self) -> None:
+        with self._lock:
+            jobs = list(self._dirty.values())
+        for job in jobs:
+            self.copy(job)
+
+    def seen_elsewhere(self, job_id: str, within: float) -> bool:
+        """Whether a follower in another process looked at the job in the last ``within`` s
+        (the owner's reaper asks before it cancels an unfollowed job)."""
+        try:
+            seen = self._redis.get(self.key(job_id, "seen"))
+        except Exception as error:
+            self._failed("read a job's followers", error)
+            return True  # unknown: not abandoned
+        return seen is not None and time.time() - float(seen) < within
+
+    def health(self) -> str:
+        return "ok" if self.failure is None else f"the job board's Redis: {self.failure}"
+
+    def _copy_loop(self) -> None:
+        while not self._stop.is_set():
+            self._wake.wait()
+            self._wake.clear()
+            self.copy_all()
+
+    def _listen_loop(self) -> None:
+        """Beat every ``BEAT`` s and stop the jobs whose cancel another process published;
+        a lost connection is opened again (the pubsub subscribes anew)."""
+        pubsub = None
+        beaten = 0.0
+        while not self._stop.is_set():
+            try:
+                if pubsub is None:
+                    pubsub = self._redis.pubsub(ignore_subscribe_messages=True)
+                    pubsub.subscribe(self.channel)
+                if time.monotonic() - beaten >= BEAT:
+                    self._redis.set(self.owner_key(self.owner), "1", ex=int(3 * BEAT))
+                    beaten = time.monotonic()
+                    self._answered()
+                message = pubsub.get_message(timeout=min(BEAT, 0.5))
+                if message is not None and self._cancel is not None:
+                    job_id, _, reason = message["data"].decode().partition(" ")
+                    self._cancel(job_id, reason or "cancelled")
+            except Exception as error:  # Redis away: try again shortly
+                self._failed("listen for cancels", error)
+                if pubsub is not None:
+                    with contextlib.suppress(Exception):
+                        pubsub.close()
+                pubsub = None
+                self._stop.wait(0.5)
+        if pubsub is not None:
+            with contextlib.suppress(Exception):
+                pubsub.close()
+
+    def _failed(self, doing: str, error: Exception) -> None:
+        if self.failure is None:
+            log.warning("job board: cannot %s: %s", doing, error)
+        self.failure = f"{type(error).__name__}: {error}"[:200]
+
+    def _answered(self) -> None:
+        if self.failure is not None:
+            log.warning("job board: Redis answers again")
+        self.failure = None
+
+    # -- any process's side -----------------------------------------------------------------
+    async def job(self, job_id: str) -> BoardJob | None:
+        """The job as the board has it, or None (no such job, or Redis away)."""
+        if not job_id or len(job_id) > 80:
+            return None
+        try:
+            state = await self._reader.hgetall(self.key(job_id))
+        except Exception as error:
+            self._failed("read a job", error)
+            return None
+        if not state:
+            return None
+        job = BoardJob(self, job_id, {k.decode(): v.decode() for k, v in state.items()})
+        with contextlib.suppress(Exception):  # Redis away just now: as the hash says
+            await job.check_owner()
+        return job
+
+    async def cancel(self, job_id: str, reason: str = "cancelled") -> None:
+        """Ask the job's owner, wherever it runs, to stop it."""
+        with contextlib.suppress(Exception):
+            await self._reader.publish(self.channel, f"{job_id} {reason}")
+
+
+def job_board(settings: Any) -> JobBoard | None:
+    """The board of ``settings``' Redis (TERMSCOPE_REDIS_URL), or None without one."""
+    if not settings.redis_url:
+        return None
+    return JobBoard(settings.redis_url, prefix=settings.redis_prefix,
+                    timeout=settings.redis_timeout)
+
+
+class BoardJob:
+    """A job another process took, as the board says (what the routes read of a Job)."""
+
+    def __init__(self, board: JobBoard, job_id: str, state: dict[str, str]) -> None:
+        self.board = board
+        self.id = job_id
+        self._state(state)
+
+    def _state(self, state: dict[str, str]) -> None:
+        self.task = state.get("task", "")
+        self.status = state.get("status", "queued")
+        self.progress = float(state.get("progress", 0.0))
+        self.stage = state.get("stage", "")
+        self.error = state.get("error") or None
+        self.cached = state.get("cached") == "1"
+        self.owner = state.get("owner", "")
+        self.result = json.loads(state["result"]) if "result" in state else None
+
+    @property
+    def final(self) -> bool:
+        return self.status in FINAL
+
+    def snapshot(self) -> dict[str, Any]:
+        data: dict[str, Any] = {"status": self.status, "progress": round(self.progress, 4),
+                                "stage": self.stage}
+        if self.error is not None:
+            data["error"] = self.error
+        return data
+
+    def touch(self) -> None:
+        """Mark the job seen (the owner's reaper then leaves it), in the background."""
+        with contextlib.suppress(RuntimeError):  # no running loop: nothing to mark from
+            asyncio.get_running_loop().create_task(self._seen())
+
+    async def _seen(self) -> None:
+        with contextlib.suppress(Exception):
+            await self.board._reader.set(self.board.key(self.id, "seen"), str(time.time()),
+                                         ex=TTL)
+
+    async def refresh(self) -> None:
+        """Read the job's state again (and :meth:`check_owner`)."""
+        state = await self.board._reader.hgetall(self.board.key(self.id))
+        if state:
+            self._state({k.decode(): v.decode() for k, v in state.items()})
+        await self.check_owner()
+
+    async def check_owner(self) -> None:
+        """A live job whose owner's heartbeat is gone (the process died) reads as failed."""
+        if not self.final and not await self.board._reader.exists(
+                self.board.owner_key(self.owner)):
+            self.status, self.stage = "failed", "failed"
+            self.error = "the server process that took the job stopped"
+
+    async def follow(self) -> AsyncIterator[dict[str, Any]]:
+        """The job's events from its start, then each new one, ending with the final one
+        (looked for every ``POLL`` s)."""
+        reader, events_key = self.board._reader, self.board.key(self.id, "events")
+        sent, marked = 0, 0.0
+        while True:
+            new = [json.loads(e) for e in await reader.lrange(events_key, sent, -1)]
+            sent += len(new)
+            for event in new:
+                yield event
+                if event["status"] in FINAL:
+                    return
+            if time.monotonic() - marked > 1.0:
+                marked = time.monotonic()
+                await self._seen()
+            await self.refresh()
+            if self.final and not await reader.llen(events_key) > sent:
+                yield self.snapshot()  # its owner died: said once, at the end
+                return
+            await asyncio.sleep(POLL)
+
+    async def cancel(self) -> None:
+        """Ask the owner to stop the job and wait (≤ 5 s) until the board says it ended."""
+        await self.board.cancel(self.id)
+        deadline = time.monotonic() + 5
+        while not self.final and time.monotonic() < deadline:
+            await asyncio.sleep(POLL)
+            await self.refresh()
