@@ -35,9 +35,13 @@ from app.analysis.simplify import simplify_report
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel
 
-ANALYSIS_THREADS = 2
-"""Analyses at once in one HTTP process: they hold the GIL for most of their time, and more
-threads would only take turns, each answer coming later."""
+ANALYSIS_THREADS = 1
+"""Analyses at once in one HTTP process: they hold the GIL for most of their time, so a second
+thread only takes turns with the first and with the event loop. Measured with
+``python -m benchmarks.run web`` (2026-12-24 05:07–05:12 UTC, 2 cores, PUMA, 500 samples,
+distinct motions, series as lists): with two threads 20 clients on one process answered 0.87 ×
+one client's throughput at 3.47 ms of server CPU an answer, two processes 1.53 × (goal 1.6);
+with one thread 1.01–1.18 × at 2.50–2.53 ms, two processes 1.66–1.77 ×."""
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
