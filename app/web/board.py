@@ -29,7 +29,7 @@ import time
 from collections.abc import AsyncIterator, Callable
 from typing import Any
 
-import numpy as np
+import orjson
 
 from app.web.ids import new_id
 
@@ -41,19 +41,6 @@ BEAT = 2.0
 POLL = 0.1
 """Seconds between a follower's looks at a job another process runs."""
 FINAL = frozenset({"done", "failed", "cancelled"})
-
-
-def plain(value: Any) -> Any:
-    """``value`` with numpy arrays and scalars as lists and numbers (JSON-able)."""
-    if isinstance(value, dict):
-        return {str(k): plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return plain(value.tolist())
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
 
 
 class JobBoard:
@@ -136,7 +123,12 @@ class JobBoard:
                      "stage": job.stage, "error": job.error or "", "cached": int(job.cached),
                      "owner": self.owner}
             if job.status == "done":
-                state["result"] = json.dumps(plain(job.result))
+                try:
+                    state["result"] = orjson.dumps(job.result, option=orjson.OPT_SERIALIZE_NUMPY
+                                                   | orjson.OPT_NON_STR_KEYS)
+                except TypeError as error:  # a bug of the task's result: said, not hidden
+                    log.error("job %s: its result is not JSON: %s", job.id, error)
+                    state.update(status="failed", error=f"its result is not JSON: {error}")
             try:
                 with self._redis.pipeline() as pipe:
                     key = self.key(job.id)
@@ -144,6 +136,8 @@ class JobBoard:
                         pipe.rpush(key + ":events", *(json.dumps(e) for e in events[sent:]))
                     pipe.hset(key, mapping=state)
                     pipe.expire(key, TTL).expire(key + ":events", TTL)
+                    # the owner's heartbeat too: a Redis restarted empty has lost it
+                    pipe.set(self.owner_key(self.owner), "1", ex=int(3 * BEAT))
                     pipe.execute()
             except Exception as error:  # Redis away: the job runs on, other processes
                 self._failed("copy a job", error)  # do not see it meanwhile

@@ -163,3 +163,25 @@ def test_two_uvicorn_processes_on_one_port_answer_every_poll(tmp_path, redis_url
 def test_more_processes_need_redis(tmp_path):
     with pytest.raises(RuntimeError, match="TERMSCOPE_REDIS_URL"):
         start_server(tmp_path, free_port(), "--processes", "2")
+
+
+def test_the_board_outlives_a_redis_restart(owner_pool, two, redis_server):
+    """Redis killed: /api/health names the board's Redis, the jobs run on; restarted (empty:
+    no persistence), the board is written again and a new job is followed elsewhere."""
+    _, other = two
+    redis_server.kill()
+    job = owner_pool.submit("derivation", None)  # its copy fails: it runs on, unseen
+    deadline = time.monotonic() + 10
+    while "job board's Redis" not in owner_pool.health():
+        assert time.monotonic() < deadline, owner_pool.health()
+        time.sleep(0.1)
+    assert job.status in {"queued", "running"}
+    redis_server.start()
+    later = owner_pool.submit("derivation", None)
+    assert _running(other, later.id)["status"] == "running"
+    deadline = time.monotonic() + 10
+    while owner_pool.health() != "ok":
+        assert time.monotonic() < deadline, owner_pool.health()
+        time.sleep(0.1)
+    assert other.delete(f"/api/derivations/{later.id}").json()["status"] == "cancelled"
+    owner_pool.cancel(job.id)
