@@ -40,7 +40,29 @@ BEAT = 2.0
 """Seconds between an owner's heartbeats (its key lives ``3 × BEAT``)."""
 POLL = 0.1
 """Seconds between a follower's looks at a job another process runs."""
-FINAL = frozenset({"done", "failed", "cancelled"})
+FINAL: frozenset[str] = frozenset({"done", "failed", "cancelled"})
+
+
+class Snapshot:
+    """What a job says of itself, for a job of this process (app.web.jobs.Job) and one of
+    another's (:class:`BoardJob`) alike."""
+
+    status: str
+    progress: float
+    stage: str
+    error: str | None
+
+    @property
+    def final(self) -> bool:
+        return self.status in FINAL
+
+    def snapshot(self) -> dict[str, Any]:
+        """Status, progress and stage (what a progress event carries), and the error."""
+        data: dict[str, Any] = {"status": self.status, "progress": round(self.progress, 4),
+                                "stage": self.stage}
+        if self.error is not None:
+            data["error"] = self.error
+        return data
 
 
 class JobBoard:
@@ -243,7 +265,7 @@ def job_board(settings: Any) -> JobBoard | None:
                     timeout=settings.redis_timeout)
 
 
-class BoardJob:
+class BoardJob(Snapshot):
     """A job another process took, as the board says (what the routes read of a Job)."""
 
     def __init__(self, board: JobBoard, job_id: str, state: dict[str, str]) -> None:
@@ -260,17 +282,6 @@ class BoardJob:
         self.cached = state.get("cached") == "1"
         self.owner = state.get("owner", "")
         self.result = json.loads(state["result"]) if "result" in state else None
-
-    @property
-    def final(self) -> bool:
-        return self.status in FINAL
-
-    def snapshot(self) -> dict[str, Any]:
-        data: dict[str, Any] = {"status": self.status, "progress": round(self.progress, 4),
-                                "stage": self.stage}
-        if self.error is not None:
-            data["error"] = self.error
-        return data
 
     def touch(self) -> None:
         """Mark the job seen (the owner's reaper then leaves it), in the background."""

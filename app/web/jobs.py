@@ -42,7 +42,7 @@ import pebble
 
 from app.analysis.tasks import TASKS
 from app.dynamics.errors import FieldError
-from app.web.board import BoardJob, JobBoard
+from app.web.board import FINAL, BoardJob, JobBoard, Snapshot
 from app.web.ids import new_id
 
 LOG = logging.getLogger("termscope.jobs")
@@ -50,7 +50,6 @@ PROGRESS_GRACE = 5.0
 """Seconds a job's answer waits for its last progress message (sent just before it)."""
 
 Status = Literal["queued", "running", "done", "failed", "cancelled"]
-FINAL: frozenset[str] = frozenset({"done", "failed", "cancelled"})
 CURRENT_CLIENT: ContextVar[str | None] = ContextVar("termscope_client", default=None)
 """The client of the request being served (set by app.web.clients.ClientMiddleware): a job
 submitted without ``client`` counts as this one's."""
@@ -115,7 +114,7 @@ class TooManyJobsError(QueueFullError):
 
 
 @dataclass
-class Job:
+class Job(Snapshot):
     """One unit of background work and what is known about it."""
 
     id: str
@@ -216,17 +215,6 @@ class Job:
         """A sign of interest that is not following (a status poll): the reaper waits again."""
         self.seen = time.monotonic()
 
-    @property
-    def final(self) -> bool:
-        return self.status in FINAL
-
-    def snapshot(self) -> dict[str, Any]:
-        """Status, progress and stage (what a progress event carries)."""
-        data: dict[str, Any] = {"status": self.status, "progress": round(self.progress, 4),
-                                "stage": self.stage}
-        if self.error is not None:
-            data["error"] = self.error
-        return data
 
 
 class _Wakeup:
