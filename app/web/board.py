@@ -40,6 +40,10 @@ BEAT = 2.0
 """Seconds between an owner's heartbeats (its key lives ``3 × BEAT``)."""
 POLL = 0.1
 """Seconds between a follower's looks at a job another process runs."""
+RETRY = 1.0
+"""Seconds after a failed Redis call in which a new job is not copied at once (its copy waits
+for the copying thread, which tries every second), so a Redis away costs the event loop no
+connection timeout per job."""
 FINAL: frozenset[str] = frozenset({"done", "failed", "cancelled"})
 
 
@@ -82,7 +86,9 @@ class JobBoard:
         self._readers: dict[int, tuple[Any, Any]] = {}  # id(loop) -> (loop, its client)
         self._dirty: dict[str, Any] = {}  # job id -> the job, changed since its last copy
         self._copied: dict[str, int] = {}  # job id -> its events already on the board
-        self._lock = threading.Lock()  # one copy of a job at a time, in order
+        self._lock = threading.Lock()  # one copy at a time, in order (held over Redis calls)
+        self._dirty_lock = threading.Lock()  # the dirty jobs (held briefly: a pool's thread)
+        self._failed_at = 0.0  # when a Redis call last failed (monotonic)
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
@@ -130,15 +136,23 @@ class JobBoard:
 
     def changed(self, job: Any) -> None:
         """``job`` changed (its ``record``): copied soon, by the copying thread."""
-        with self._lock:
+        with self._dirty_lock:
             self._dirty[job.id] = job
         self._wake.set()
 
     def copy(self, job: Any) -> None:
         """Write ``job``'s new events and state to the board now (a new job before its id is
-        answered, so any process finds it at once)."""
+        answered, so any process finds it at once). While Redis has just failed (RETRY s) it
+        is only marked for the copying thread, which tries again every second."""
+        if self.failure is not None and time.monotonic() - self._failed_at < RETRY:
+            self.changed(job)
+        else:
+            self._write(job)
+
+    def _write(self, job: Any) -> None:
         with self._lock:
-            self._dirty.pop(job.id, None)
+            with self._dirty_lock:
+                self._dirty.pop(job.id, None)
             sent = self._copied.get(job.id, 0)
             events = list(job.events)
             state = {"task": job.task, "status": job.status, "progress": job.progress,
@@ -162,7 +176,9 @@ class JobBoard:
                     pipe.set(self.owner_key(self.owner), "1", ex=int(3 * BEAT))
                     pipe.execute()
             except Exception as error:  # Redis away: the job runs on, other processes
-                self._failed("copy a job", error)  # do not see it meanwhile
+                self._failed("copy a job", error)  # do not see it meanwhile; the copying
+                with self._dirty_lock:  # thread tries again in a second
+                    self._dirty.setdefault(job.id, job)
                 return
             self._answered()
             if job.status in FINAL:
@@ -171,10 +187,10 @@ class JobBoard:
                 self._copied[job.id] = len(events)
 
     def copy_all(self) -> None:
-        with self._lock:
+        with self._dirty_lock:
             jobs = list(self._dirty.values())
         for job in jobs:
-            self.copy(job)
+            self._write(job)
 
     def seen_elsewhere(self, job_id: str, within: float) -> bool:
         """Whether a follower in another process looked at the job in the last ``within`` s
@@ -191,7 +207,7 @@ class JobBoard:
 
     def _copy_loop(self) -> None:
         while not self._stop.is_set():
-            self._wake.wait()
+            self._wake.wait(timeout=None if self.failure is None else 1.0)
             self._wake.clear()
             self.copy_all()
 
@@ -225,6 +241,7 @@ class JobBoard:
                 pubsub.close()
 
     def _failed(self, doing: str, error: Exception) -> None:
+        self._failed_at = time.monotonic()
         if self.failure is None:
             log.warning("job board: cannot %s: %s", doing, error)
         self.failure = f"{type(error).__name__}: {error}"[:200]

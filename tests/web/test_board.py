@@ -167,7 +167,8 @@ def test_more_processes_need_redis(tmp_path):
 
 def test_the_board_outlives_a_redis_restart(owner_pool, two, redis_server):
     """Redis killed: /api/health names the board's Redis, the jobs run on; restarted (empty:
-    no persistence), the board is written again and a new job is followed elsewhere."""
+    no persistence), the board is written again — the job started meanwhile too, within a
+    few seconds — and a new job is followed and cancelled elsewhere."""
     _, other = two
     redis_server.kill()
     job = owner_pool.submit("derivation", None)  # its copy fails: it runs on, unseen
@@ -183,5 +184,7 @@ def test_the_board_outlives_a_redis_restart(owner_pool, two, redis_server):
     while owner_pool.health() != "ok":
         assert time.monotonic() < deadline, owner_pool.health()
         time.sleep(0.1)
+    copied = other.get(f"/api/derivations/{job.id}")  # (the reaper may have taken it since:
+    assert copied.status_code == 200  # nobody followed it)
+    assert copied.json()["status"] in {"running", "cancelled"}
     assert other.delete(f"/api/derivations/{later.id}").json()["status"] == "cancelled"
-    owner_pool.cancel(job.id)
