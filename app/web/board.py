@@ -85,7 +85,6 @@ class JobBoard:
             url, socket_timeout=timeout, socket_connect_timeout=timeout)
         self._readers: dict[int, tuple[Any, Any]] = {}  # id(loop) -> (loop, its client)
         self._dirty: dict[str, Any] = {}  # job id -> the job, changed since its last copy
-        self._copied: dict[str, int] = {}  # job id -> its events already on the board
         self._lock = threading.Lock()  # one copy at a time, in order (held over Redis calls)
         self._dirty_lock = threading.Lock()  # the dirty jobs (held briefly: a pool's thread)
         self._failed_at = 0.0  # when a Redis call last failed (monotonic)
@@ -153,7 +152,7 @@ class JobBoard:
         with self._lock:
             with self._dirty_lock:
                 self._dirty.pop(job.id, None)
-            sent = self._copied.get(job.id, 0)
+            sent = job.copied  # its events already on the board
             events = list(job.events)
             state = {"task": job.task, "status": job.status, "progress": job.progress,
                      "stage": job.stage, "error": job.error or "", "cached": int(job.cached),
@@ -181,10 +180,7 @@ class JobBoard:
                     self._dirty.setdefault(job.id, job)
                 return
             self._answered()
-            if job.status in FINAL:
-                self._copied.pop(job.id, None)
-            else:
-                self._copied[job.id] = len(events)
+            job.copied = len(events)
 
     def copy_all(self) -> None:
         with self._dirty_lock:

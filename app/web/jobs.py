@@ -144,6 +144,7 @@ class Job(Snapshot):
     events: list[dict[str, Any]] = field(default_factory=list)
     """Every change of status, progress or stage, in order (what the event stream replays)."""
     observer: Callable[[Job], None] | None = None  # told of each change (the job board's)
+    copied: int = 0  # of ``events``, those on the job board (app/web/board.py)
     _followers: set[tuple[asyncio.AbstractEventLoop, asyncio.Event]] = field(
         default_factory=set, init=False, repr=False, compare=False)
     _followers_lock: threading.Lock = field(default_factory=threading.Lock, init=False,

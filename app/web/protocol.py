@@ -41,6 +41,7 @@ from typing import Any
 from uvicorn.protocols.http.h11_impl import H11Protocol
 
 from app.web.clients import client_key
+from app.web.settings import Settings
 
 try:
     from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
@@ -211,6 +212,4 @@ def __getattr__(name: str) -> Any:
     processes import the protocol by name (a class made at run time does not pickle)."""
     if name != "FromEnvironment":
         raise AttributeError(name)
-    from app.web.settings import Settings
-
     return protocol_for(Settings())
