@@ -18,6 +18,9 @@
     cores: what any server on these cores gives 20 clients that never pause);
   - an open loop: requests arriving as a Poisson process at 50 % of the measured 20-client
     throughput, for ``OPEN_LOOP_SECONDS``; goal: their p95 ≤ 3 × the idle p95 (one client).
+* the same loads on ``termscope serve --processes <cores>`` — uvicorn's own workers on one
+  port, a Redis of the run's own for the job board and the shared caches (docs/deployment.md):
+  the shape that needs no proxy in front.
 * ``GET /api/health`` p95 idle, then while the 20 distinct clients run (one more client
   asking it every 20 ms). Goal: under load ≤ 10 × idle.
 * Time from ``POST /api/derivations`` of an arm structure the server has not seen to its
@@ -49,7 +52,7 @@ from typing import Any
 import httpx
 
 from benchmarks.timing import cores, verdict
-from tests.web.helpers import free_port, start_server
+from tests.web.helpers import children, free_port, start_server
 
 ROOT = Path(__file__).resolve().parents[1]
 ARM = "puma560"
@@ -297,6 +300,8 @@ def _significance(ports: list[int], pids: list[int],
     n = cores()
     counter = itertools.count(1 + 100_000 * len(ports))
     server = ("one server process (make run's)" if len(ports) == 1 else
+              f"{len(ports)} server processes on one port (the kernel spreads the connections)"
+              if len(set(ports)) == 1 else
               f"{len(ports)} server processes, the clients spread over them")
     print(f"significance, {ARM}, {SAMPLES} samples, derivation cached, {n} cores, {server} "
           "and the load client on them:")
@@ -435,9 +440,7 @@ def _serve_and_measure(processes: int, derivations: bool,
         servers = [start_server(data_dir, port, TERMSCOPE_NODE=f"a{index}")
                    for index, port in enumerate(ports)]
         try:
-            for port in ports:
-                httpx.post(f"http://127.0.0.1:{port}/api/significance", timeout=120,
-                           json={"arm": ARM, "motion": fresh_motion(0)}).raise_for_status()
+            _warm(ports)
             ones = _significance(ports, [server.pid for server in servers], one_process)
             if derivations:
                 _derivations(f"http://127.0.0.1:{ports[0]}")
@@ -446,6 +449,44 @@ def _serve_and_measure(processes: int, derivations: bool,
             for server in servers:
                 os.killpg(server.pid, signal.SIGTERM)
                 server.wait(timeout=30)
+
+
+def _serve_on_one_port(processes: int, one_process: dict[str, float]) -> None:
+    """``termscope serve --processes N`` (uvicorn's workers on one port, the kernel handing
+    each connection to one of them) with a Redis of its own for the job board and the shared
+    caches: the same loads, CPU counted over the N processes uvicorn started."""
+    from tests.services import RedisServer
+
+    redis = RedisServer.create()
+    port = free_port()
+    try:
+        with tempfile.TemporaryDirectory(prefix="termscope-bench-") as data_dir:
+            server = start_server(data_dir, port, "--processes", str(processes),
+                                  TERMSCOPE_REDIS_URL=redis.url)
+            try:
+                workers = [pid for pid in children(server.pid)
+                           if b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes()]
+                print(f"serve --processes {processes}: one port, uvicorn's {len(workers)} "
+                      "worker processes, Redis for the job board and the shared caches")
+                _warm([port] * processes)
+                before = [_cpu_seconds([pid])["server"] for pid in workers]
+                _significance([port] * processes, workers, one_process)
+                used = [_cpu_seconds([pid])["server"] - was for pid, was in zip(workers, before)]
+                shares = " / ".join(f"{share / max(sum(used), 1e-9):.0%}" for share in used)
+                print(f"  the processes' shares of the CPU over these loads: {shares} (uvicorn's "
+                      "processes accept from one shared socket: a process that is awake takes "
+                      "the connections; nginx in front balances by request)")
+            finally:
+                os.killpg(server.pid, signal.SIGTERM)
+                server.wait(timeout=30)
+    finally:
+        redis.remove()
+
+
+def _warm(ports: list[int]) -> None:
+    for port in ports:
+        httpx.post(f"http://127.0.0.1:{port}/api/significance", timeout=120,
+                   json={"arm": ARM, "motion": fresh_motion(0)}).raise_for_status()
 
 
 def _derivations(base: str) -> None:
@@ -461,11 +502,13 @@ def _derivations(base: str) -> None:
 
 
 def main() -> None:
-    """The default server (one process), then one server process per core."""
+    """The default server (one process), then one server process per core (each on its own
+    port), then as many on one port (``serve --processes``)."""
     _work_per_request()
     ones = _serve_and_measure(1, derivations=True)
     if cores() > 1:
         _serve_and_measure(cores(), derivations=False, one_process=ones)
+        _serve_on_one_port(cores(), one_process=ones)
 
 
 if __name__ == "__main__":
