@@ -24,9 +24,11 @@ from typing import Any
 import uvicorn
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
+from gunicorn.app.base import BaseApplication
 from pydantic import ValidationError
 from sqlalchemy.engine import make_url
 from sqlalchemy.exc import SQLAlchemyError
+from uvicorn_worker import UvicornWorker
 
 from app.reports.store import ReportStore
 from app.web import warmup
@@ -107,14 +109,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     return app
 
 
-def uvicorn_options(settings: Settings, importable: bool = False) -> dict[str, Any]:
-    """How both commands run uvicorn (``run``): proxy headers on, and the connection bounds
-    of docs/security.md (app/web/protocol.py: idle connections closed, request heads bounded
-    in time and bytes, connections capped). ``importable``: the protocol named by its import
-    path (uvicorn's processes import it; it reads the same settings from the environment)."""
-    return {"proxy_headers": True,
-            "http": ("app.web.protocol:FromEnvironment" if importable
-                     else protocol_for(settings)),
+def uvicorn_options(settings: Settings) -> dict[str, Any]:
+    """How both commands run uvicorn (``run``, :class:`ProcessWorker`): proxy headers on, and
+    the connection bounds of docs/security.md (app/web/protocol.py: idle connections closed,
+    request heads bounded in time and bytes, connections capped)."""
+    return {"proxy_headers": True, "http": protocol_for(settings),
             "timeout_keep_alive": settings.keep_alive_seconds,
             "limit_concurrency": settings.max_connections,
             "h11_max_incomplete_event_size": settings.max_header_bytes}
@@ -212,10 +211,10 @@ def build_app(**overrides: object) -> tuple[FastAPI, Settings]:
 
 def serve(host: str | None = None, port: int | None = None, processes: int = 1) -> None:
     """uvicorn with the app. One process by default (its job pool's workers beside it);
-    ``processes`` > 1 runs that many on the one port under uvicorn's own supervisor (its
-    ``--workers``), each built by :func:`create_app` from the environment: they share the
-    jobs through the job board (app/web/board.py), so TERMSCOPE_REDIS_URL is required, and
-    the 3D view, whose sessions live in one process, is left to ``termscope view``."""
+    ``processes`` > 1 runs that many on the one port (:class:`Processes`), each built by
+    :func:`create_app` from the environment: they share the jobs through the job board
+    (app/web/board.py), so TERMSCOPE_REDIS_URL is required, and the 3D view, whose sessions
+    live in one process, is left to ``termscope view``."""
     overrides: dict[str, object] = {}
     if host:  # the bound host is one the Host header may name (TERMSCOPE_ALLOWED_HOSTS)
         overrides["host"] = host
@@ -229,13 +228,45 @@ def serve(host: str | None = None, port: int | None = None, processes: int = 1) 
                                "Redis; set TERMSCOPE_REDIS_URL (docs/deployment.md)")
         _check_data_dir(settings)
         os.environ.update(TERMSCOPE_HOST=host, TERMSCOPE_VIEW="0")  # read by each process
-        os.environ.setdefault("MALLOC_ARENA_MAX", str(MALLOC_ARENAS))
-        uvicorn.run("app.server:create_app", factory=True, workers=processes, host=host,
-                    port=port, **uvicorn_options(settings, importable=True))
+        limit_malloc_arenas()  # the processes are forked from this one
+        Processes(host, port, processes).run()
         return
     limit_malloc_arenas()  # before uvicorn and the app start their threads
     app, settings = build_app(**overrides)
     run(app, host, port)
+
+
+class ProcessWorker(UvicornWorker):
+    """gunicorn's worker running uvicorn with :func:`uvicorn_options` (the connection bounds
+    of docs/security.md), built in gunicorn's master and forked."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.CONFIG_KWARGS = {**UvicornWorker.CONFIG_KWARGS,
+                              **uvicorn_options(read_settings())}
+        super().__init__(*args, **kwargs)
+
+
+class Processes(BaseApplication):
+    """``serve --processes N``: gunicorn's master with N :class:`ProcessWorker` processes on
+    one port, each with its own SO_REUSEPORT socket (``reuse_port``), so the kernel spreads
+    the connections over them by their addresses. Not uvicorn's own ``--workers``: its
+    processes accept from one shared socket, and a process that happens to be awake takes the
+    connections (20 kept-alive connections went 20/0 and 14/6 to two of them, and 20 clients
+    on two such processes answered 0.77–0.92 × one client's throughput: ``python -m
+    benchmarks.run web``, 2026-12-24). gunicorn restarts a process that dies."""
+
+    def __init__(self, host: str, port: int, processes: int) -> None:
+        self.options = {"bind": f"[{host}]:{port}" if ":" in host else f"{host}:{port}",
+                        "workers": processes, "reuse_port": True,
+                        "worker_class": "app.server.ProcessWorker", "graceful_timeout": 10}
+        super().__init__()
+
+    def load_config(self) -> None:
+        for name, value in self.options.items():
+            self.cfg.set(name, value)
+
+    def load(self) -> FastAPI:
+        return create_app()
 
 
 def run(app: FastAPI, host: str, port: int) -> None:

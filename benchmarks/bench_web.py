@@ -18,9 +18,9 @@
     cores: what any server on these cores gives 20 clients that never pause);
   - an open loop: requests arriving as a Poisson process at 50 % of the measured 20-client
     throughput, for ``OPEN_LOOP_SECONDS``; goal: their p95 ≤ 3 × the idle p95 (one client).
-* the same loads on ``termscope serve --processes <cores>`` — uvicorn's own workers on one
-  port, a Redis of the run's own for the job board and the shared caches (docs/deployment.md):
-  the shape that needs no proxy in front.
+* the same loads on ``termscope serve --processes <cores>`` — gunicorn's workers on one port,
+  each with its own SO_REUSEPORT socket, a Redis of the run's own for the job board and the
+  shared caches (docs/deployment.md): the shape that needs no proxy in front.
 * ``GET /api/health`` p95 idle, then while the 20 distinct clients run (one more client
   asking it every 20 ms). Goal: under load ≤ 10 × idle.
 * Time from ``POST /api/derivations`` of an arm structure the server has not seen to its
@@ -464,18 +464,17 @@ def _serve_on_one_port(processes: int, one_process: dict[str, float]) -> None:
             server = start_server(data_dir, port, "--processes", str(processes),
                                   TERMSCOPE_REDIS_URL=redis.url)
             try:
-                workers = [pid for pid in children(server.pid)
-                           if b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes()]
-                print(f"serve --processes {processes}: one port, uvicorn's {len(workers)} "
+                workers = children(server.pid)  # gunicorn's workers
+                print(f"serve --processes {processes}: one port, gunicorn's {len(workers)} "
                       "worker processes, Redis for the job board and the shared caches")
                 _warm([port] * processes)
                 before = [_cpu_seconds([pid])["server"] for pid in workers]
                 _significance([port] * processes, workers, one_process)
                 used = [_cpu_seconds([pid])["server"] - was for pid, was in zip(workers, before)]
                 shares = " / ".join(f"{share / max(sum(used), 1e-9):.0%}" for share in used)
-                print(f"  the processes' shares of the CPU over these loads: {shares} (uvicorn's "
-                      "processes accept from one shared socket: a process that is awake takes "
-                      "the connections; nginx in front balances by request)")
+                print(f"  the processes' shares of the CPU over these loads: {shares} (each "
+                      "accepts on its own SO_REUSEPORT socket: the kernel spreads the "
+                      "connections by their addresses, not by load)")
             finally:
                 os.killpg(server.pid, signal.SIGTERM)
                 server.wait(timeout=30)

@@ -41,7 +41,6 @@ from typing import Any
 from uvicorn.protocols.http.h11_impl import H11Protocol
 
 from app.web.clients import client_key
-from app.web.settings import Settings
 
 try:
     from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
@@ -205,11 +204,3 @@ def protocol_for(settings: Any) -> type[asyncio.Protocol]:
                             max_per_client=settings.max_connections_per_client,
                             retry_after=settings.retry_after)
 
-
-def __getattr__(name: str) -> Any:
-    """``FromEnvironment``: :func:`protocol_for` the environment's settings, for
-    ``uvicorn.run("...", workers=N, http="app.web.protocol:FromEnvironment")``, whose
-    processes import the protocol by name (a class made at run time does not pickle)."""
-    if name != "FromEnvironment":
-        raise AttributeError(name)
-    return protocol_for(Settings())
