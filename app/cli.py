@@ -381,7 +381,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)
     p.add_argument("--processes", type=int, default=1, metavar="N",
-                   help="N HTTP processes on the one port (uvicorn's --workers); more than "
+                   help="N HTTP processes on the one port (gunicorn's); more than "
                         "one needs TERMSCOPE_REDIS_URL (the job board) and serves the 3D "
                         "view from `termscope view` (docs/deployment.md)")
     p = sub.add_parser("view", help="serve only the 3D view (/api/view/, /viser/), for a "

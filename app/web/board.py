@@ -1,7 +1,7 @@
 """The job board: what every HTTP process knows of the jobs any of them took, in Redis.
 
 With ``TERMSCOPE_REDIS_URL`` set the HTTP processes are interchangeable (``termscope serve
---processes N``, which is uvicorn's ``--workers``; gunicorn; nginx balancing machines): a job
+--processes N``, gunicorn's processes on one port; nginx balancing machines): a job
 is dispatched by the process that took it (its pool, app/web/jobs.py), and that process
 copies the job's status, its events and, once done, its result to Redis, where the one that
 serves ``GET /api/derivations/{id}``, its ``/events`` or its ``DELETE`` reads it
