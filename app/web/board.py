@@ -26,10 +26,13 @@ import json
 import logging
 import threading
 import time
+import weakref
 from collections.abc import AsyncIterator, Callable
 from typing import Any
 
 import orjson
+import redis
+import redis.asyncio
 
 from app.web.ids import new_id
 
@@ -74,16 +77,14 @@ class JobBoard:
     another process asks to cancel (``cancel(job_id, reason)``, the pool's)."""
 
     def __init__(self, url: str, *, prefix: str = "termscope", timeout: float = 0.5) -> None:
-        import redis
-        import redis.asyncio
-
         self.prefix = prefix
         self.owner = new_id()
         self._redis = redis.Redis.from_url(url, socket_timeout=timeout,
                                            socket_connect_timeout=timeout)
         self._async = lambda: redis.asyncio.Redis.from_url(
             url, socket_timeout=timeout, socket_connect_timeout=timeout)
-        self._readers: dict[int, tuple[Any, Any]] = {}  # id(loop) -> (loop, its client)
+        # an event loop -> its asyncio client (gone with the loop: a test's lifespan)
+        self._readers: weakref.WeakKeyDictionary[Any, Any] = weakref.WeakKeyDictionary()
         self._dirty: dict[str, Any] = {}  # job id -> the job, changed since its last copy
         self._lock = threading.Lock()  # one copy at a time, in order (held over Redis calls)
         self._dirty_lock = threading.Lock()  # the dirty jobs (held briefly: a pool's thread)
@@ -99,10 +100,10 @@ class JobBoard:
         """The asyncio client of the running event loop (a client's connections belong to
         the loop that opened them; a new lifespan runs a new loop)."""
         loop = asyncio.get_running_loop()
-        found = self._readers.get(id(loop))
-        if found is None or found[0] is not loop:
-            found = self._readers[id(loop)] = (loop, self._async())
-        return found[1]
+        found = self._readers.get(loop)
+        if found is None:
+            found = self._readers[loop] = self._async()
+        return found
 
     def key(self, job_id: str, part: str = "") -> str:
         return f"{self.prefix}:job:{job_id}" + (f":{part}" if part else "")
