@@ -49,13 +49,13 @@ def _load() -> str:
 def compute_stages() -> None:
     from app.analysis.motion import sample_motion
     from app.analysis.significance import significance_summary, term_values
-    from app.analysis.tasks import derivation
+    from app.analysis.tasks import DerivationTask, derivation
     from app.arm_files import load_arm
     from app.web.answers import encode, plot_series, written
 
     arm = load_arm(ARM)
     model = pickle.loads(pickle.dumps(derivation(  # as the job pool's worker answers it
-        {"arm": arm, "mode": "symbolic", "describe": False}, lambda f, s: None)["symbolic"]))
+        DerivationTask(arm, "symbolic"), lambda f, s: None).symbolic))
     Way = tuple[Callable[..., Any], Callable[..., dict[str, Any]], Callable[..., bytes]]
 
     def lists(report: dict[str, Any]) -> bytes:  # as significance_task writes it

@@ -61,11 +61,11 @@ def _running(job: Any, timeout: float = 60) -> None:
 
 
 def main() -> None:
-    from app.analysis.tasks import derivation
+    from app.analysis.tasks import DerivationTask, derivation
     from app.arm_files import load_arm
 
-    model = derivation({"arm": load_arm("puma560"), "mode": "symbolic", "describe": False},
-                       lambda fraction, stage: None)["symbolic"]
+    model = derivation(DerivationTask(load_arm("puma560"), "symbolic"),
+                       lambda fraction, stage: None).symbolic
     pool = JobPool(workers=1, time_limit=1.0, worker_setup=bench_tasks, per_client=None)
     try:
         pool.submit("bench_echo", 0).future.result(timeout=120)  # the process started
@@ -81,7 +81,7 @@ def main() -> None:
             print(f"  {label:28s} {1000 * job:7.2f} ms a job; in this process (pickled once) "
                   f"{1000 * here:7.3f} ms")
         begin = time.perf_counter()
-        derivation({"arm": load_arm("puma560"), "mode": "symbolic", "describe": True},
+        derivation(DerivationTask(load_arm("puma560"), "symbolic", describe=True),
                    lambda fraction, stage: None)
         print(f"  a PUMA 560 derivation + zeros + description here: "
               f"{time.perf_counter() - begin:.2f} s")

@@ -283,12 +283,12 @@ def _derivation_time(base: str, arm: dict, mode: str) -> float:
 
 def _engine_time(arm_data: dict, mode: str) -> float:
     """The same work in this process: what the worker does for a new structure."""
-    from app.analysis.tasks import derivation
+    from app.analysis.tasks import DerivationTask, derivation
     from app.dynamics.arm import arm_from_data
 
     arm = arm_from_data(arm_data)
     begin = time.perf_counter()
-    derivation({"arm": arm, "mode": mode, "describe": True}, lambda fraction, stage: None)
+    derivation(DerivationTask(arm, mode, describe=True), lambda fraction, stage: None)
     return time.perf_counter() - begin
 
 
@@ -400,14 +400,13 @@ def _work_per_request() -> None:
     motions."""
     from app.analysis.motion import sample_motion
     from app.analysis.report import significance_report
-    from app.analysis.tasks import derivation
+    from app.analysis.tasks import DerivationTask, derivation
     from app.arm_files import load_arm
     from app.web.answers import encode, written
     from app.web.errors import finite_json
 
     arm = load_arm(ARM)
-    model = derivation({"arm": arm, "mode": "symbolic", "describe": False},
-                       lambda fraction, stage: None)["symbolic"]
+    model = derivation(DerivationTask(arm, "symbolic"), lambda fraction, stage: None).symbolic
     def plain(value: Any) -> Any:  # the report as lists of floats, as the older server had it
         if isinstance(value, dict):
             return {key: plain(item) for key, item in value.items()}

@@ -31,7 +31,7 @@ from typing import Any
 import anyio
 import cachetools
 
-from app.analysis.tasks import has_symmetries
+from app.analysis.tasks import DerivationTask, Derived, has_symmetries
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, with_arm
@@ -253,8 +253,8 @@ class ModelService:
             after = self._live(self._deriving, key)
             if after is None:
                 self._refuse_hopeless(arm)
-        payload = {"arm": arm, "mode": mode, "describe": describe, "symbolic": symbolic,
-                   "unsymmetric": unsymmetric, "numeric": True}
+        payload = DerivationTask(arm, mode, describe=describe, numeric=True, symbolic=symbolic,
+                                 unsymmetric=unsymmetric)
         job = self.pool.submit("derivation", payload, key=job_key,
                                cached=symbolic is not None and (unsymmetric is not None
                                                                 or not has_symmetries(arm)),
@@ -275,28 +275,26 @@ class ModelService:
 
     def _prepare(self, arm: Arm, job: Job) -> None:
         """A job that waited for its structure's derivation: give it the models made."""
-        job.payload["symbolic"] = self._symbolic.get(self.structure(arm))
+        job.payload.symbolic = self._symbolic.get(self.structure(arm))
         if has_symmetries(arm):
-            job.payload["unsymmetric"] = self._symbolic.get(
-                structure_key(without_symmetries(arm)))
+            job.payload.unsymmetric = self._symbolic.get(structure_key(without_symmetries(arm)))
 
     def _store(self, arm: Arm, mode: Mode, job: Job) -> None:
-        result = job.result
+        result: Derived = job.result
         key = self.structure(arm)
-        if result.get("derived"):
+        if result.derived:
             self.derivations += 1
         if self._symbolic.get(key) is None:
-            self._symbolic.put(key, result["symbolic"])
-        if result["unsymmetric"] is not None:
+            self._symbolic.put(key, result.symbolic)
+        if result.unsymmetric is not None:
             plain_key = structure_key(without_symmetries(arm))
             if self._symbolic.get(plain_key) is None:
-                self._symbolic.put(plain_key, result["unsymmetric"])
-        if result["numeric"] is not None:
-            self._numeric.put((key, values_key(arm)), result["numeric"])
-        description = result.get("description")
-        if description is not None:
-            self._descriptions.put(self._description_key(arm, mode), description)
-        job.result = description
+                self._symbolic.put(plain_key, result.unsymmetric)
+        if result.numeric is not None:
+            self._numeric.put((key, values_key(arm)), result.numeric)
+        if result.description is not None:
+            self._descriptions.put(self._description_key(arm, mode), result.description)
+        job.result = result.description
 
     async def models(self, arm: Arm, mode: Mode = "symbolic") -> Models:
         """The arm's models, derived in the pool when not cached (waits without blocking)."""

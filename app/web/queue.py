@@ -1,11 +1,12 @@
-"""Derivations and code generation on RQ (Redis Queue) workers, when
+"""The job pool's tasks on RQ (Redis Queue) workers, when
 ``TERMSCOPE_JOB_QUEUE=rq``: ``termscope worker`` on any machine that reaches the Redis of
 ``TERMSCOPE_REDIS_URL`` runs them.
 
 The server keeps its :class:`~app.web.jobs.JobPool` — admission (a bounded queue answering 503
 with Retry-After, at most a few live jobs per client answering 429), job records, progress
-events, the reaper — and :class:`QueuePool` only changes where a ``derivation`` or a
-``codegen`` job runs (app/web/queue_tasks.py): each dispatcher slot hands its job to RQ and
+events, the reaper — and :class:`QueuePool` only changes where a job of a registered task
+runs (any of ``app.analysis.tasks.TASKS``; app/web/queue_tasks.py): each dispatcher slot
+hands its job to RQ and
 follows it there instead of sending it to a local process. Why RQ, by what the jobs need, in
 docs/deployment.md:
 
@@ -126,7 +127,7 @@ class _Heartbeat:
 
 
 class QueuePool(JobPool):
-    """A :class:`JobPool` whose derivations and code generation run on RQ workers (see the
+    """A :class:`JobPool` whose jobs run on RQ workers (see the
     module's docstring)."""
 
     def __init__(self, *, redis_url: str, **options: Any) -> None:
@@ -148,7 +149,7 @@ class QueuePool(JobPool):
             super()._run(slot, job)
             return
         try:
-            payload = task.payload(job.payload)
+            arguments = task.arguments(job.payload)
         except Exception as failure:  # a payload that is not JSON-able: a bug, said as one
             job.error_kind = "internal"
             self._finish(job, "failed", error=f"{type(failure).__name__}: {failure}")
@@ -156,7 +157,7 @@ class QueuePool(JobPool):
         for attempt in range(2):
             try:
                 remote = self._rq_queue().enqueue_call(
-                    task.function, args=(payload,), job_id=rq_job_id(job.id, attempt),
+                    task.function, args=arguments, job_id=rq_job_id(job.id, attempt),
                     timeout=int(self.time_limit) + BACKSTOP, result_ttl=600, failure_ttl=600,
                     ttl=int(self.time_limit) + BACKSTOP, at_front=attempt > 0)
             except Exception as failure:  # Redis unreachable: the job fails, the server serves
@@ -287,7 +288,7 @@ class QueuePool(JobPool):
             self._finish(job, "failed", error=str(answer["error"]))
             return
         try:
-            result = task.result(job.payload, answer)
+            result = task.result(answer)
         except (ValueError, TypeError, KeyError) as failure:
             self._finish(job, "failed", error=f"the worker's answer does not decode: {failure}")
             return

@@ -1,33 +1,34 @@
 """What a ``termscope worker`` runs for the RQ queue (app/web/queue.py), and the JSON its
-payloads and answers cross Redis as (RQ's JSONSerializer; never pickles).
+tasks and answers cross Redis as (RQ's JSONSerializer; never pickles).
 
-Each task is the in-process pool's own (:mod:`app.analysis.tasks`: ``derivation``, ``codegen``)
-run on decoded JSON: arms as their file's JSON; models as node tables
-(app/dynamics/serialize.py), but a factored model as its arm, its graph rebuilt
-from it as the model's pickle does (a node table would expand every function, the work the
-factored representation exists to avoid); sample and box arrays as lists of floats (``repr``
-round-trips a float exactly, so the worker computes on the same numbers as the server). Every
-progress message is appended to the RQ job's ``meta["events"]``, so the server relays each
-stage, in order, as the local pool's pipe does. Bad input (a FieldError) and a failure of the
-task are answered, not raised, so the API answers them as with the local pool (422 with the
-field; 500 for a bug).
+Every task of :data:`app.analysis.tasks.TASKS` runs there as :func:`run_task`, the one
+function the workers accept (:func:`app.web.queue.registered_job_class`): the job names the
+task, and its dataclass (``TASK_TYPES``) is written field by field by :func:`to_json` and read
+back by its fields' types by :func:`from_json` — an arm as its file's JSON, a model as a node
+table (app/dynamics/serialize.py; a factored model as its arm, its graph rebuilt from it as
+its pickle does: a node table would expand every function, the work the factored
+representation exists to avoid), arrays as lists of floats (``repr`` round-trips a float
+exactly, so the worker computes on the same numbers as the server). Every progress message is
+appended to the RQ job's ``meta["events"]``, so the server relays each stage, in order, as the
+local pool's queue does. Bad input (a FieldError) and a failure of the task are answered, not
+raised, so the API answers them as with the local pool (422 with the field; 500 for a bug).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import types
+import typing
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from app.analysis.error_bound import Box
-from app.analysis.motion.sampling import Trajectory
-from app.analysis.tasks import Progress, codegen, derivation
+from app.analysis.tasks import TASK_TYPES, TASKS, Derived, Progress
 from app.dynamics.arm import Arm, arm_from_data
 from app.dynamics.errors import FieldError
-from app.dynamics.model import DerivedModel, derive, numeric_model, with_arm
+from app.dynamics.model import DerivedModel, derive
 from app.dynamics.serialize import model_from_data, model_to_data
 
 
@@ -61,21 +62,49 @@ def model_from_json(data: Any) -> DerivedModel:
                                representation_reason=str(factored.get("reason", "")))
 
 
-def _model(data: dict[str, Any] | None) -> DerivedModel | None:
-    return None if data is None else model_from_json(data)
-
-
-def _plain(value: Any) -> Any:
-    """``value`` with numpy scalars and arrays as Python numbers and lists (JSON-able)."""
+def to_json(value: Any) -> Any:
+    """``value`` as JSON: a dataclass by its fields, an arm as its file's JSON, a model by
+    :func:`model_json`, numpy arrays and scalars as lists and numbers."""
+    if isinstance(value, DerivedModel):
+        return model_json(value)
+    if isinstance(value, Arm):
+        return value.model_dump(mode="json")
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: to_json(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
+        return {str(k): to_json(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
+        return [to_json(v) for v in value]
     if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
+        return value.tolist()
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+def from_json(kind: Any, data: Any) -> Any:
+    """``data`` of :func:`to_json` read back as ``kind`` (a field's type: a dataclass, Arm,
+    DerivedModel, an array, ``X | None``, a tuple; anything else as the JSON it is).
+    ValueError, TypeError or KeyError (or the arm's FieldError) where it does not fit."""
+    if typing.get_origin(kind) in (typing.Union, types.UnionType):
+        if data is None:
+            return None
+        kind = next(arg for arg in typing.get_args(kind) if arg is not type(None))
+    if kind is DerivedModel:
+        return model_from_json(data)
+    if kind is Arm:
+        return arm_from_data(data)
+    if kind is np.ndarray:
+        return np.asarray(data, dtype=float)
+    if isinstance(kind, type) and dataclasses.is_dataclass(kind):
+        if not isinstance(data, dict):
+            raise TypeError(f"{kind.__name__}: expected an object")
+        hints = typing.get_type_hints(kind)
+        return kind(**{f.name: from_json(hints[f.name], data[f.name])
+                       for f in dataclasses.fields(kind) if f.name in data})
+    if typing.get_origin(kind) is tuple:
+        return tuple(data)
+    return data
 
 
 def _progress() -> Progress:
@@ -92,11 +121,13 @@ def _progress() -> Progress:
     return progress
 
 
-def _answered(task: Callable[[], dict[str, Any]]) -> dict[str, Any]:
-    """The task's answer; bad input as ``input_error`` (its loc kept), a failure as ``error``
-    (the local worker's "input" and "internal" kinds)."""
+def run_task(name: str, payload: Any) -> dict[str, Any]:
+    """The task ``name`` of TASKS on its JSON ``payload``, in a work horse: ``{"result"}``
+    as JSON; bad input as ``input_error`` (its loc kept), a failure (an unknown task too) as
+    ``error`` — the local worker's "input" and "internal" kinds."""
     try:
-        return task()
+        task = from_json(TASK_TYPES[name], payload)
+        return {"result": to_json(TASKS[name](task, _progress()))}
     except FieldError as error:
         return {"input_error": {"loc": list(error.loc), "message": error.message,
                                 "text": str(error)}}
@@ -104,110 +135,27 @@ def _answered(task: Callable[[], dict[str, Any]]) -> dict[str, Any]:
         return {"error": f"{type(error).__name__}: {error}"}
 
 
-# -- derivation ---------------------------------------------------------------------------------
-def derivation_payload(payload: dict[str, Any]) -> dict[str, Any]:
-    """The JSON the worker gets for a derivation: the arm as its file's JSON, models as node
-    tables."""
-    arm = payload["arm"]
-    return {"arm": arm.model_dump(mode="json") if isinstance(arm, Arm) else arm,
-            "mode": payload["mode"], "describe": bool(payload.get("describe")),
-            "numeric": bool(payload.get("numeric")),
-            "symbolic": (model_json(payload["symbolic"]) if payload.get("symbolic")
-                         else None),
-            "unsymmetric": (model_json(payload["unsymmetric"])
-                            if payload.get("unsymmetric") else None)}
-
-
-def derivation_job(payload: dict[str, Any]) -> dict[str, Any]:
-    """:func:`app.analysis.tasks.derivation` on the JSON payload; answers the models it derived
-    (node tables; those it was given are not sent back), ``derived`` and ``description``."""
-    def run() -> dict[str, Any]:
-        given = {"arm": arm_from_data(payload["arm"]), "mode": payload["mode"],
-                 "describe": payload["describe"], "numeric": bool(payload.get("numeric")),
-                 "symbolic": _model(payload.get("symbolic")),
-                 "unsymmetric": _model(payload.get("unsymmetric"))}
-        result = derivation(given, _progress())
-        return {"symbolic": None if given["symbolic"] else model_json(result["symbolic"]),
-                "unsymmetric": (None if given["unsymmetric"] or result["unsymmetric"] is None
-                                else model_json(result["unsymmetric"])),
-                "derived": result["derived"], "description": _plain(result.get("description"))}
-
-    return _answered(run)
-
-
-def derivation_result(payload: dict[str, Any], answer: dict[str, Any]) -> dict[str, Any]:
-    """The local task's result from the worker's answer: its models (or the ones the payload
-    carried) re-based on the payload's arm, and the numeric model made here (milliseconds)."""
-    arm: Arm = payload["arm"]
-    symbolic = payload.get("symbolic") or model_from_json(answer["symbolic"])
-    unsymmetric = payload.get("unsymmetric") or _model(answer.get("unsymmetric"))
-    symbolic = with_arm(symbolic, arm)
-    return {"symbolic": symbolic, "unsymmetric": unsymmetric,
-            "numeric": numeric_model(symbolic, arm), "derived": bool(answer.get("derived")),
-            "description": answer.get("description")}
-
-
-# -- code generation ----------------------------------------------------------------------------
-def _samples_to_data(samples: Any) -> dict[str, Any] | None:
-    if samples is None:
-        return None
-    return {name: np.asarray(getattr(samples, name), dtype=float).tolist()
-            for name in ("t", "q", "qd", "qdd")}
-
-
-def _samples_from_data(data: dict[str, Any] | None) -> Trajectory | None:
-    if data is None:
-        return None
-    t, q, qd, qdd = (np.asarray(data[name], dtype=float) for name in ("t", "q", "qd", "qdd"))
-    n = len(data["q"][0]) if data["q"] else 0
-    return Trajectory(t, q.reshape(len(t), n), qd.reshape(len(t), n), qdd.reshape(len(t), n))
-
-
-def codegen_payload(payload: dict[str, Any]) -> dict[str, Any]:
-    """The JSON the worker gets for code generation: the numeric model as a node table, the
-    samples and the box as lists of floats, the options as they are."""
-    box: Box | None = payload.get("box")
-    return {"numeric": model_json(payload["numeric"]),
-            "samples": _samples_to_data(payload.get("samples")),
-            "box": None if box is None else {
-                name: np.asarray(getattr(box, name), dtype=float).tolist()
-                for name in ("low", "high", "velocity", "acceleration")},
-            **{name: payload.get(name) for name in ("error", "threshold", "lang", "function")}}
-
-
-def codegen_job(payload: dict[str, Any]) -> dict[str, Any]:
-    """:func:`app.analysis.tasks.codegen` on the JSON payload; answers its result (JSON already)."""
-    def run() -> dict[str, Any]:
-        box = payload.get("box")
-        given = {"numeric": model_from_json(payload["numeric"]),
-                 "samples": _samples_from_data(payload.get("samples")),
-                 "box": None if box is None else Box(*(np.asarray(box[name], dtype=float)
-                                                       for name in ("low", "high", "velocity",
-                                                                    "acceleration"))),
-                 **{name: payload.get(name) for name in ("error", "threshold", "lang",
-                                                         "function")}}
-        return {"result": _plain(codegen(given, _progress()))}
-
-    return _answered(run)
-
-
-def codegen_result(payload: dict[str, Any], answer: dict[str, Any]) -> dict[str, Any]:
-    return answer["result"]
+def task_result(name: str, answer: dict[str, Any]) -> Any:
+    """The local task's result from the worker's ``{"result"}``: a derivation's models read
+    back (:class:`~app.analysis.tasks.Derived`), any other answer as its JSON."""
+    result = answer["result"]
+    return from_json(Derived, result) if name == "derivation" else result
 
 
 @dataclass(frozen=True)
 class RemoteTask:
     """How one task of the local pool runs on RQ: the function the worker calls (by name),
-    the payload as JSON, and the local result from the worker's answer."""
+    its arguments from the payload, and the local result from the worker's answer."""
 
     function: str
-    payload: Callable[[dict[str, Any]], dict[str, Any]]
-    result: Callable[[dict[str, Any], dict[str, Any]], Any]
+    arguments: Callable[[Any], tuple[Any, ...]]
+    result: Callable[[Any], Any]
 
 
 REMOTE: dict[str, RemoteTask] = {
-    "derivation": RemoteTask("app.web.queue_tasks.derivation_job", derivation_payload,
-                             derivation_result),
-    "codegen": RemoteTask("app.web.queue_tasks.codegen_job", codegen_payload, codegen_result),
-}
-"""The tasks that run on the queue's workers (``JobPool`` tasks not listed run locally)."""
+    name: RemoteTask("app.web.queue_tasks.run_task",
+                     lambda payload, name=name: (name, to_json(payload)),
+                     lambda answer, name=name: task_result(name, answer))
+    for name in TASKS}
+"""The tasks that run on the queue's workers: every registered one (a JobPool task not
+listed, such as a test's own, runs locally)."""

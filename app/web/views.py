@@ -11,6 +11,7 @@ from typing import Any
 from starlette.concurrency import run_in_threadpool
 
 from app.analysis.printed import printed_size
+from app.analysis.tasks import ExpressionsTask
 from app.dynamics.errors import FieldError, Loc
 from app.dynamics.model import (
     canonical_function_name,
@@ -87,9 +88,8 @@ async def printed(engine: ModelService, models: Models, mode: Mode, names: list[
         return found
     structure = engine.structure(models.arm)
     values = values_key(models.arm) if mode == "numeric" else ""
-    job = engine.pool.submit("expressions", {
-        "model": models.model(mode), "names": missing, "max_bytes": max_bytes,
-        "loc": loc, "setting": setting, "used": used, "partial": partial},
+    job = engine.pool.submit("expressions", ExpressionsTask(
+        models.model(mode), missing, max_bytes, tuple(loc), setting, used, partial),
         key=("expressions", mode, structure, values, tuple(missing), max_bytes, partial))
     try:
         await wait(job)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from app.analysis.codegen import CodegenError
+from app.analysis.tasks import CodegenTask
 from app.arm_files import library_arms, load_arm
 from app.dynamics.arm import ArmError, arm_from_data
 from app.dynamics.collect import collect_on_parameters
@@ -401,9 +402,7 @@ def test_a_workers_field_error_reaches_the_server_whole(client):
     engine = client.app.state.engine
     arm = load_arm("planar_2r")
     models = client.portal.call(engine.models, arm, "numeric")
-    job = engine.pool.submit("codegen", {"numeric": models.numeric,
-                                         "samples": None, "threshold": None, "lang": "c",
-                                         "function": "D99"})
+    job = engine.pool.submit("codegen", CodegenTask(models.numeric, "c", function="D99"))
     with pytest.raises(RuntimeError):
         job.future.result(timeout=120)
     assert job.error_kind == "input"

@@ -120,13 +120,14 @@ def test_a_worker_runs_only_termscope_tasks(tmp_path, redis_url, workers):
 
 
 def test_the_registered_job_class_refuses_names_instances_and_callbacks():
-    """The refusal, without a worker: the two tasks pass; any other name, a job with an
-    instance, and callbacks (functions a job names, imported as its function is) do not."""
+    """The refusal, without a worker: the tasks' one function passes; any other name, a job
+    with an instance, and callbacks (functions a job names, imported as its function is) do
+    not."""
     job_class = registered_job_class()
     connection = redis.Redis()  # never connected to: nothing here reads Redis
-    ok = job_class.create("app.web.queue_tasks.derivation_job", args=({},),
+    ok = job_class.create("app.web.queue_tasks.run_task", args=("derivation", {}),
                           connection=connection, serializer=JSONSerializer)
-    assert ok.func.__name__ == "derivation_job"
+    assert ok.func.__name__ == "run_task"
     for name in ("os.system", "app.web.queue_tasks.model_json", "builtins.eval"):
         job = job_class.create(name, connection=connection, serializer=JSONSerializer)
         with pytest.raises(PermissionError, match="is not a termscope task"):

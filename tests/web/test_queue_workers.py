@@ -277,23 +277,25 @@ def test_a_worker_killed_mid_job_has_it_retried_on_the_other(tmp_path, redis_url
 
 def test_what_the_worker_runs_answers_failures_as_data():
     """app/web/queue_tasks.py on its own (no RQ): bad input comes back with its field, a
-    failure as its text, both JSON; neither raises in the work horse."""
+    failure as its text, both JSON; neither raises in the work horse; a task that is not
+    registered is a failure too."""
     import json as json_module
 
+    from app.analysis.tasks import CodegenTask
     from app.dynamics.model import numeric_model
-    from app.web.queue_tasks import codegen_job, codegen_payload, derivation_job
+    from app.web.queue_tasks import run_task, to_json
 
     arm = load_arm("planar_2r")
-    payload = codegen_payload({"numeric": numeric_model(derive(arm, "symbolic"), arm),
-                               "lang": "cobol"})
-    answer = codegen_job(json_module.loads(json_module.dumps(payload)))
+    payload = to_json(CodegenTask(numeric_model(derive(arm, "symbolic"), arm), "cobol"))
+    answer = run_task("codegen", json_module.loads(json_module.dumps(payload)))
     assert answer["input_error"]["loc"] == ["lang"]
-    broken = derivation_job({"arm": {"joints": "none"}, "mode": "symbolic",
-                             "describe": False})
+    broken = run_task("derivation", {"arm": {"joints": "none"}, "mode": "symbolic",
+                                     "describe": False})
     assert set(broken) == {"input_error"}  # the arm's schema names what is wrong
-    failed = derivation_job({"arm": arm.model_dump(mode="json"), "mode": "symbolic",
-                             "describe": False, "symbolic": {"format": "x"}})
+    failed = run_task("derivation", {"arm": arm.model_dump(mode="json"), "mode": "symbolic",
+                                     "describe": False, "symbolic": {"format": "x"}})
     assert set(failed) == {"error"} and failed["error"].startswith("ValueError: not a ")
+    assert run_task("os.system", {"command": "true"}) == {"error": "KeyError: 'os.system'"}
 
 
 def test_a_live_worker_busy_longer_than_dead_after_is_not_taken_for_dead(redis_url,
@@ -307,7 +309,7 @@ def test_a_live_worker_busy_longer_than_dead_after_is_not_taken_for_dead(redis_u
     worker = start_rq_worker(redis_url, functions=["time.sleep"])
 
     monkeypatch.setitem(queue_tasks.REMOTE, "sleep", RemoteTask(
-        "time.sleep", lambda seconds: seconds, lambda payload, answer: answer))
+        "time.sleep", lambda seconds: (seconds,), lambda answer: answer))
     pool = QueuePool(redis_url=redis_url, workers=1, time_limit=DEAD_AFTER + 20)
     try:
         job = pool.submit("sleep", DEAD_AFTER + 3)
@@ -320,3 +322,32 @@ def test_a_live_worker_busy_longer_than_dead_after_is_not_taken_for_dead(redis_u
     finally:
         pool.stop()
         kill_rq_worker(worker)
+
+
+def test_every_task_runs_on_the_worker(tmp_path, redis_url, worker):
+    """Not only derivations: the Control tab's sweep and the simulated identification are
+    jobs of the worker too (their RQ jobs finished there), with the local pool's answers."""
+    with _app(tmp_path, redis_url) as client:
+        motion = {"type": "quintic", "from": "stretched", "to": "elbow", "duration": 1}
+        sweep = client.post("/api/simulate/sweep", json={
+            "arm": "planar_2r", "motion": motion, "thresholds": [0.05], "points": 20,
+            "controller": "pd-gravity"})
+        identification = client.post("/api/identify/simulate", json={
+            "arm": "planar_2r", "noise": 0.01, "samples": 60})
+        for started, path in ((sweep, "/api/simulate/jobs"),
+                              (identification, "/api/identify/simulate/jobs")):
+            assert started.status_code == 202, started.text
+            job_id = started.json()["id"]
+            deadline = time.monotonic() + 120
+            while (status := client.get(f"{path}/{job_id}").json())["status"] not in {
+                    "done", "failed", "cancelled"}:
+                assert time.monotonic() < deadline
+                time.sleep(0.1)
+            assert status["status"] == "done", status
+            assert _remote(redis_url, job_id).get_status() == JobStatus.FINISHED
+        assert [row["threshold"] for row in status_of(client, sweep)["rows"]] == [None, 0.05]
+        assert status_of(client, identification, "/api/identify/simulate/jobs")["count"] == 6
+
+
+def status_of(client: TestClient, started, path: str = "/api/simulate/jobs") -> dict:
+    return client.get(f"{path}/{started.json()['id']}").json()["result"]

@@ -19,6 +19,7 @@ from fastapi import APIRouter, Response
 from app.analysis.error_bound import workspace_box
 from app.analysis.lock import lock_joints
 from app.analysis.motion import sample_motion, workspace_samples
+from app.analysis.tasks import CodegenTask
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
 from app.dynamics.vocabulary import Mode
@@ -151,9 +152,9 @@ async def codegen(body: CodegenRequest, engine: EngineDep, settings: SettingsDep
     models = await engine.models(arm, "numeric")
     if body.function is not None:
         function_names(models, [body.function], "function")
-    job = engine.pool.submit("codegen", {
-        "numeric": models.numeric, "samples": samples, "box": box, "error": body.error,
-        "threshold": body.threshold, "lang": body.lang, "function": body.function})
+    job = engine.pool.submit("codegen", CodegenTask(
+        models.numeric, body.lang, samples=samples, box=box, error=body.error,
+        threshold=body.threshold, function=body.function))
     await job_result(job)
     return Code(**job.result)
 

@@ -20,6 +20,7 @@ from fastapi import APIRouter
 from app.analysis.control import motion_duration
 from app.analysis.lock import lock_joints
 from app.analysis.simulate import SimulationError
+from app.analysis.tasks import SimulationTask
 from app.dynamics.arm import Arm
 from app.web.deps import EngineDep, SettingsDep, resolve_arm
 from app.web.engine import ModelService, job_result
@@ -57,9 +58,8 @@ async def _submit(body: ControlOptions, engine: ModelService, settings: Settings
                      settings)
     models = await engine.models(arm, "numeric")
     options = {"law": body.controller, **{k: getattr(body, k) for k in _OPTIONS}, **options}
-    return engine.pool.submit(TASK, {"arm": arm, "numeric": models.numeric,
-                                     "motion": body.motion, "options": options,
-                                     "thresholds": thresholds})
+    return engine.pool.submit(TASK, SimulationTask(arm, models.numeric, body.motion, options,
+                                                   thresholds))
 
 
 @router.post("", responses=BUSY)

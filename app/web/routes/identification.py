@@ -21,6 +21,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 from starlette.concurrency import run_in_threadpool
 
+from app.analysis.tasks import IdentificationTask
 from app.dynamics.identifiability import typeset_summary
 from app.dynamics.identification import identified_answer
 from app.dynamics.simulated import check_simulated
@@ -77,7 +78,7 @@ async def simulate(body: SimulateIdentificationRequest, engine: EngineDep
     models = await engine.models(arm, "symbolic")
     options = body.model_dump(exclude={"arm"})
     options["period"] = options.pop("duration")
-    job = engine.pool.submit(TASK, {"model": models.symbolic, "options": options})
+    job = engine.pool.submit(TASK, IdentificationTask(models.symbolic, options))
     return IdentificationCreated(id=job.id, status=job.status)
 
 

@@ -13,6 +13,7 @@ from typing import Any
 from fastapi import APIRouter
 from starlette.concurrency import run_in_threadpool
 
+from app.analysis.tasks import WorkedTask
 from app.web.deps import EngineDep, resolve_arm
 from app.web.engine import job_result, values_key
 from app.web.schemas import BUSY, WorkedDerivation, WorkedRequest
@@ -34,8 +35,7 @@ async def worked(body: WorkedRequest, engine: EngineDep) -> WorkedDerivation:
            values_key(arm) if body.mode == "numeric" else "", name)
     answer: dict[str, Any] | None = engine.remembered(key)
     if answer is None:
-        job = engine.pool.submit("worked", {"model": models.model(body.mode), "name": name},
-                                 key=key)
+        job = engine.pool.submit("worked", WorkedTask(models.model(body.mode), name), key=key)
         await job_result(job)
         answer = job.result
         engine.remember(key, answer)
