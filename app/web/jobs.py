@@ -27,7 +27,6 @@ import multiprocessing
 import os
 import queue
 import signal
-import socket
 import threading
 import time
 from collections import OrderedDict
@@ -218,35 +217,6 @@ class Job(Snapshot):
 
 
 
-class _Wakeup:
-    """A socket pair a dispatcher waits on beside its worker's pipe and process sentinel.
-
-    Hand-written because :func:`multiprocessing.connection.wait` waits on file descriptors
-    only: a thread that cancels a running job (or stops the pool) writes a byte here to wake
-    the dispatcher now rather than at the job's deadline; a ``threading.Event`` cannot be
-    waited on together with a pipe. Both ends are non-blocking: a full buffer already means
-    a pending wake-up.
-    """
-
-    def __init__(self) -> None:
-        self.reader, self._writer = socket.socketpair()
-        self.reader.setblocking(False)
-        self._writer.setblocking(False)
-
-    def set(self) -> None:
-        with contextlib.suppress(OSError):  # full: a wake-up is pending; closed: stopped
-            self._writer.send(b"\0")
-
-    def clear(self) -> None:
-        with contextlib.suppress(OSError):  # BlockingIOError: drained
-            while self.reader.recv(4096):
-                pass
-
-    def close(self) -> None:
-        self.reader.close()
-        self._writer.close()
-
-
 class JobPool:
     """Worker processes, a bounded queue of jobs, and the record of recent jobs."""
 
@@ -285,7 +255,7 @@ class JobPool:
         self._running: dict[str, Any] = {}  # job id -> its pebble future
         self._ended: dict[str, threading.Event] = {}  # job id -> its last progress came
         self._threads_progress: threading.Thread | None = None
-        self._wakeups: list[_Wakeup] = []
+        self._wakeups: list[threading.Event] = []  # per slot: set to wake its dispatcher
         self._worker_setup = worker_setup
         self._start_method = start_method
         self._started = False
@@ -310,7 +280,7 @@ class JobPool:
                                         daemon=True, name="termscope-jobs-progress")
             self._threads_progress = progress
             progress.start()
-            self._wakeups = [_Wakeup() for _ in range(self.size)]
+            self._wakeups = [threading.Event() for _ in range(self.size)]
             for slot in range(self.size):
                 thread = threading.Thread(target=self._run_slot, args=(slot,), daemon=True,
                                           name=f"termscope-jobs-{slot}")
@@ -362,9 +332,6 @@ class JobPool:
         if self.board is not None:
             self.board.stop()
         with self._lock:  # stopped: a later start() (a new lifespan) begins afresh
-            for thread, wakeup in zip(self._threads, self._wakeups):
-                if not thread.is_alive():  # one still waiting on it keeps it open
-                    wakeup.close()
             self._threads, self._wakeups = [], []
             self._processes = self._progress = None
             self._started = self._stopping = False

@@ -270,7 +270,7 @@ class QueuePool(JobPool):
                 return None
             if dead is not None:
                 return dead
-            if wakeup.reader in _ready(wakeup.reader, POLL):  # a cancellation wakes us now
+            if wakeup.wait(POLL):  # a cancellation wakes us now
                 wakeup.clear()
 
     def _finished(self, job: Job, task: RemoteTask, answer: Any) -> None:
@@ -390,12 +390,6 @@ def _failure(remote: Any) -> str:
     except Exception:
         text = []
     return f"the worker failed: {text[-1] if text else remote.get_status()}"
-
-
-def _ready(reader: Any, timeout: float) -> list[Any]:
-    from multiprocessing.connection import wait
-
-    return wait([reader], timeout=timeout)
 
 
 def pool_class(settings: Any) -> Callable[..., JobPool]:

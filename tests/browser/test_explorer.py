@@ -299,7 +299,8 @@ def test_editing_a_parameter_changes_results_and_undo_restores(context, live_ser
     page.wait_for_function("() => (window.termscope.state.done || '').includes('|numeric|')",
                            timeout=60_000)
     assert any(text.startswith("deriving") for text in page.evaluate("window.sawProgress"))
-    assert page.get_attribute("#progress", "hidden") is not None  # gone when done
+    # gone when done (the work the new model starts may show it a moment longer)
+    page.wait_for_function("() => document.querySelector('#progress').hidden", timeout=30_000)
     assert not page.errors
 
 
