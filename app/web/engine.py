@@ -15,7 +15,7 @@ Jobs are shared by what they compute, never by the arm's name: a description by
 (structure, mode, values) — its ``"arm"`` is the name of the arm that asked — and the
 symbolic derivation by structure: a job for another arm of a structure being derived waits
 for that job (``JobPool.submit(after=...)``) and then only re-bases its model. A structure
-not derived yet is first estimated (``app.web.estimate``); one estimated past the time limit
+not derived yet is first estimated (``app.dynamics.estimate``); one estimated past the time limit
 is refused at once (a FieldError at ``arm``, 422) instead of holding a worker until the limit.
 """
 
@@ -34,12 +34,12 @@ import cachetools
 from app.analysis.tasks import DerivationTask, Derived, has_symmetries
 from app.dynamics.arm import Arm
 from app.dynamics.errors import FieldError
+from app.dynamics.estimate import Estimate, estimate
 from app.dynamics.model import DerivedModel, with_arm
 from app.dynamics.parameters import exact_trig, structure_key
 from app.dynamics.vocabulary import Mode
 from app.dynamics.zeros import ZeroInfo, classify_zeros, without_symmetries
 from app.web.cache import SharedAnswers, SharedModels, SharedStore
-from app.web.estimate import Estimate, estimate
 from app.web.jobs import CURRENT_RECEIVE, ClientGoneError, Job, JobFailedError, JobPool
 
 

@@ -23,11 +23,11 @@ from starlette.websockets import WebSocketDisconnect
 
 from app.arm_files import library_arms, load_arm
 from app.dynamics.arm import Arm
+from app.dynamics.estimate import estimate
 from app.server import create_app, limit_malloc_arenas
 from app.view import install
 from app.view.service import ViewService
 from app.web.errors import install_error_handlers
-from app.web.estimate import estimate
 from app.web.settings import Settings
 from tests.random_arms import random_arm
 
