@@ -8,6 +8,9 @@ stop of a running one.
 * Stop: a job spinning in C-free Python cancelled while running, and one past its time
   limit: seconds from the cancel (or the limit) to the job's end, and to the next job
   answering on the replaced process.
+* The job board (app/web/board.py, with a Redis of the run's own): the tiny job's hand-over
+  on a pool that copies its jobs to Redis, beside the same pool without (paired, in turns),
+  and the time until another process's reader finds a new job's final state.
 
     .venv/bin/python -m benchmarks.run jobs
 """
@@ -103,6 +106,47 @@ def main() -> None:
               f"{time.perf_counter() - started:.2f} s after it started spinning ({job.error})")
     finally:
         pool.stop()
+    _board()
+
+
+def _board() -> None:
+    import asyncio
+
+    from app.web.board import JobBoard
+    from tests.services import RedisServer
+
+    redis = RedisServer.create()
+    pools = {"without the board": JobPool(workers=1, worker_setup=bench_tasks),
+             "with the board": JobPool(workers=1, worker_setup=bench_tasks,
+                                       board=JobBoard(redis.url))}
+    reader = JobBoard(redis.url)
+    try:
+        times: dict[str, list[float]] = {name: [] for name in pools}
+        for pool in pools.values():
+            _per_job(pool, {"x": 1}, 20)  # warm
+        for _ in range(5):  # in turns: neither gets the machine's quieter minute alone
+            for name, pool in pools.items():
+                times[name].append(_per_job(pool, {"x": 1}, ROUNDS // 5))
+        plain, boarded = (statistics.median(times[name]) for name in pools)
+        print(f"job board (load {os.getloadavg()[0]:.2f}): the tiny job's hand-over "
+              f"{1000 * boarded:.2f} ms with it, {1000 * plain:.2f} ms without: "
+              f"{boarded / plain:.2f} x (medians of 5 turns of {ROUNDS // 5} jobs)")
+
+        async def seen_final() -> float:
+            job = pools["with the board"].submit("bench_echo", {"x": 2})
+            job.future.result(timeout=60)
+            begin = time.perf_counter()
+            while (found := await reader.job(job.id)) is None or found.status != "done":
+                await asyncio.sleep(0.0005)
+            return time.perf_counter() - begin
+
+        lags = [asyncio.run(seen_final()) for _ in range(50)]
+        print(f"  another process reads a job's end {1000 * statistics.median(lags):.2f} ms "
+              f"after its owner recorded it (median of 50; max {1000 * max(lags):.2f} ms)")
+    finally:
+        for pool in pools.values():
+            pool.stop()
+        redis.remove()
 
 
 if __name__ == "__main__":

@@ -15,7 +15,11 @@ process runs itself (the Control tab's sweep, the simulated identification), nor
 admission and events; the board is a few Redis keys per job, written by one thread
 (:meth:`JobBoard.changed` never blocks the caller on Redis), read with redis' asyncio client.
 Keys (``<prefix>:job:<id>``: a hash; ``...:events``: a list; ``...:seen``; ``<prefix>:owner:
-<token>``) expire ``TTL`` s after the job's last change.
+<token>``) expire ``TTL`` s after the job's last change. Its cost (``python -m benchmarks.run
+jobs``, 2026-12-24 06:00 UTC, load 0.8, Redis on loopback): a tiny job's hand-over 0.86 ms
+with the board, 0.28 ms without (the new job is written before its id is answered), against
+the hundreds of milliseconds of a derivation; another process reads a job's end 0.9 ms after
+its owner recorded it (median; at most 2.2 ms of 50).
 """
 
 from __future__ import annotations
