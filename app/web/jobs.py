@@ -216,7 +216,6 @@ class Job(Snapshot):
         self.seen = time.monotonic()
 
 
-
 class JobPool:
     """Worker processes, a bounded queue of jobs, and the record of recent jobs."""
 
