@@ -172,14 +172,27 @@ async def _load(ports: list[int], distinct: bool, counter: Iterator[int], *, cli
 async def _open_loop(ports: list[int], counter: Iterator[int], rate: float, seconds: float,
                      seed: int = 0) -> list[float]:
     """Latencies of requests arriving as a Poisson process of ``rate`` per second for
-    ``seconds`` (each on its own connection from a pool of idle ones, round robin over the
-    ports): an open loop, where a slow answer does not hold the next arrival back."""
+    ``seconds`` (each on its own connection from a pool of idle ones, on the port with the
+    fewest requests in flight, as nginx's ``least_conn`` sends them; one port: the kernel
+    chooses the process): an open loop, where a slow answer does not hold the next arrival
+    back. Two queues each fed by turns are two M/D/1 queues, whose p95 at half load is 3.05 ×
+    the service time; one queue for both processes (M/D/2) 1.91 × (over 2
+    million arrivals, simulated)."""
     rng = random.Random(seed)
     idle: dict[int, list[tuple[asyncio.StreamReader, asyncio.StreamWriter]]] = {
         port: [] for port in ports}
     latencies: list[float] = []
+    distinct = sorted(set(ports))
+    in_flight = dict.fromkeys(distinct, 0)
 
     async def one(port: int, body: bytes) -> None:
+        in_flight[port] += 1
+        try:
+            await request(port, body)
+        finally:
+            in_flight[port] -= 1
+
+    async def request(port: int, body: bytes) -> None:
         pool = idle[port]
         reused = bool(pool)
         reader, writer = pool.pop() if pool else await asyncio.open_connection(
@@ -203,7 +216,11 @@ async def _open_loop(ports: list[int], counter: Iterator[int], rate: float, seco
     while at < seconds:
         await asyncio.sleep(max(0.0, start + at - time.perf_counter()))
         body = _body(fresh_motion(next(counter)), "base64")
-        tasks.append(asyncio.ensure_future(one(ports[index % len(ports)], body)))
+        # as nginx's least_conn (deploy/nginx): the port with the fewest requests in flight,
+        # ties in turn
+        port = min(distinct, key=lambda p: (in_flight[p],
+                                            (distinct.index(p) - index) % len(distinct)))
+        tasks.append(asyncio.ensure_future(one(port, body)))
         index += 1
         at += rng.expovariate(rate)
     await asyncio.gather(*tasks)

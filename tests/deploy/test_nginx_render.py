@@ -30,10 +30,12 @@ def test_the_rendered_configuration_passes_nginx_t() -> None:
         nginx.remove()
 
 
-def test_each_id_routes_to_its_node_and_the_rest_round_robin() -> None:
+def test_each_id_routes_to_its_node_and_the_rest_to_the_least_busy() -> None:
     site = render_site(APPS, VIEWS, listen="8080")
-    assert re.search(r"upstream termscope_apps \{\s+server 127.0.0.1:8101 [^;]*;\s+"
-                     r"server 10.0.0.2:8000 ", site)
+    apps = re.search(r"upstream termscope_apps \{(.*?)\n\}", site, re.S)
+    assert apps is not None
+    assert re.search(r"^\s+least_conn;\s+server 127.0.0.1:8101 [^;]*;\s+server 10.0.0.2:8000 ",
+                     re.sub(r"#[^\n]*\n", "", apps.group(1)), re.M)
     assert '"~^/api/derivations/a2\\."  termscope_app_a2;' in site
     assert '"~^/(api/view/sessions|viser/ws)/a2\\."  termscope_view_a2;' in site
     assert "upstream termscope_view_a2 {\n    server 10.0.0.2:8001;" in site
