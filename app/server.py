@@ -222,6 +222,8 @@ def serve(host: str | None = None, port: int | None = None, processes: int = 1) 
     host = host or settings.host
     port = settings.port if port is None else port
     ensure_descriptors(settings)
+    if not 1 <= processes <= 64:
+        raise StartupError(f"--processes {processes}: give 1 to 64 (one per core)")
     if processes > 1:
         if not settings.redis_url:
             raise StartupError(f"--processes {processes}: the processes share their jobs in "

@@ -160,9 +160,11 @@ def test_two_uvicorn_processes_on_one_port_answer_every_poll(tmp_path, redis_url
         server.wait(timeout=30)
 
 
-def test_more_processes_need_redis(tmp_path):
+def test_more_processes_need_redis_and_a_count(tmp_path):
     with pytest.raises(RuntimeError, match="TERMSCOPE_REDIS_URL"):
         start_server(tmp_path, free_port(), "--processes", "2")
+    with pytest.raises(RuntimeError, match="--processes 0: give 1 to 64"):
+        start_server(tmp_path, free_port(), "--processes", "0")
 
 
 def test_the_board_outlives_a_redis_restart(owner_pool, two, redis_server):
