@@ -38,6 +38,7 @@ import orjson
 import redis
 import redis.asyncio
 
+from app.web.cache import Outage
 from app.web.ids import new_id
 
 log = logging.getLogger("termscope.board")
@@ -92,12 +93,12 @@ class JobBoard:
         self._dirty: dict[str, Any] = {}  # job id -> the job, changed since its last copy
         self._lock = threading.Lock()  # one copy at a time, in order (held over Redis calls)
         self._dirty_lock = threading.Lock()  # the dirty jobs (held briefly: a pool's thread)
-        self._failed_at = 0.0  # when a Redis call last failed (monotonic)
+        self.outage = Outage(log, "the job board's Redis", "jobs are not copied",
+                             rest=RETRY)
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
         self._cancel: Callable[[str, str], Any] | None = None
-        self.failure: str | None = None  # what the last Redis call said, until one works
 
     @property
     def _reader(self) -> Any:
@@ -148,7 +149,7 @@ class JobBoard:
         """Write ``job``'s new events and state to the board now (a new job before its id is
         answered, so any process finds it at once). While Redis has just failed (RETRY s) it
         is only marked for the copying thread, which tries again every second."""
-        if self.failure is not None and time.monotonic() - self._failed_at < RETRY:
+        if self.outage.resting:
             self.changed(job)
         else:
             self._write(job)
@@ -180,11 +181,11 @@ class JobBoard:
                     pipe.set(self.owner_key(self.owner), "1", ex=int(3 * BEAT))
                     pipe.execute()
             except Exception as error:  # Redis away: the job runs on, other processes
-                self._failed("copy a job", error)  # do not see it meanwhile; the copying
+                self.outage.failed("copying a job", error)  # do not see it meanwhile; the copying
                 with self._dirty_lock:  # thread tries again in a second
                     self._dirty.setdefault(job.id, job)
                 return
-            self._answered()
+            self.outage.answered()
             job.copied = len(events)
 
     def copy_all(self) -> None:
@@ -199,16 +200,17 @@ class JobBoard:
         try:
             seen = self._redis.get(self.key(job_id, "seen"))
         except Exception as error:
-            self._failed("read a job's followers", error)
+            self.outage.failed("reading a job's followers", error)
             return True  # unknown: not abandoned
         return seen is not None and time.time() - float(seen) < within
 
     def health(self) -> str:
-        return "ok" if self.failure is None else f"the job board's Redis: {self.failure}"
+        failure = self.outage.failure
+        return "ok" if failure is None else f"the job board's Redis: {failure}"
 
     def _copy_loop(self) -> None:
         while not self._stop.is_set():
-            self._wake.wait(timeout=None if self.failure is None else 1.0)
+            self._wake.wait(timeout=None if self.outage.failure is None else RETRY)
             self._wake.clear()
             self.copy_all()
 
@@ -225,13 +227,13 @@ class JobBoard:
                 if time.monotonic() - beaten >= BEAT:
                     self._redis.set(self.owner_key(self.owner), "1", ex=int(3 * BEAT))
                     beaten = time.monotonic()
-                    self._answered()
+                    self.outage.answered()
                 message = pubsub.get_message(timeout=min(BEAT, 0.5))
                 if message is not None and self._cancel is not None:
                     job_id, _, reason = message["data"].decode().partition(" ")
                     self._cancel(job_id, reason or "cancelled")
             except Exception as error:  # Redis away: try again shortly
-                self._failed("listen for cancels", error)
+                self.outage.failed("listening for cancels", error)
                 if pubsub is not None:
                     with contextlib.suppress(Exception):
                         pubsub.close()
@@ -241,17 +243,6 @@ class JobBoard:
             with contextlib.suppress(Exception):
                 pubsub.close()
 
-    def _failed(self, doing: str, error: Exception) -> None:
-        self._failed_at = time.monotonic()
-        if self.failure is None:
-            log.warning("job board: cannot %s: %s", doing, error)
-        self.failure = f"{type(error).__name__}: {error}"[:200]
-
-    def _answered(self) -> None:
-        if self.failure is not None:
-            log.warning("job board: Redis answers again")
-        self.failure = None
-
     # -- any process's side -----------------------------------------------------------------
     async def job(self, job_id: str) -> BoardJob | None:
         """The job as the board has it, or None (no such job, or Redis away)."""
@@ -260,7 +251,7 @@ class JobBoard:
         try:
             state = await self._reader.hgetall(self.key(job_id))
         except Exception as error:
-            self._failed("read a job", error)
+            self.outage.failed("reading a job", error)
             return None
         if not state:
             return None

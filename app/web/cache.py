@@ -72,6 +72,40 @@ def digest(key: Hashable) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
+class Outage:
+    """What the Redis calls of one user (the shared caches, the job board) last said: the
+    first failure logged, its text kept (``failure``, for /api/health) and Redis left alone
+    for ``rest`` s (``resting``), the return logged too. Hand-written because it is a few
+    lines of state that both users share; redis-py's own retries would make a request wait
+    through its backoffs instead."""
+
+    def __init__(self, log: logging.Logger, who: str, meanwhile: str, rest: float) -> None:
+        self.log, self.who, self.meanwhile, self.rest = log, who, meanwhile, rest
+        self.failure: str | None = None
+        self._until = 0.0
+        self._lock = threading.Lock()
+
+    @property
+    def resting(self) -> bool:
+        """True while Redis is left alone after a failure."""
+        return time.monotonic() < self._until
+
+    def failed(self, doing: str, error: Exception) -> None:
+        with self._lock:
+            self._until = time.monotonic() + self.rest
+            first, self.failure = self.failure is None, f"{type(error).__name__}: {error}"[:200]
+        if first:
+            self.log.warning("%s: %s failed (%s); %s, trying again in %g s", self.who, doing,
+                             self.failure, self.meanwhile, self.rest)
+
+    def answered(self) -> None:
+        if self.failure is not None:
+            with self._lock:
+                back, self.failure = self.failure is not None, None
+            if back:
+                self.log.warning("%s answers again", self.who)
+
+
 class RedisStore:
     """A :class:`SharedStore` in Redis: keys ``<prefix>:<version>:<kind>:<sha256>``, models
     kept ``model_ttl`` seconds and answers ``answer_ttl``; values larger than
@@ -95,11 +129,9 @@ class RedisStore:
         self.prefix = f"{prefix}:{APP_VERSION}:m{serialize.VERSION}"
         self.ttl = {MODEL: model_ttl, ANSWER: answer_ttl}
         self.max_item_bytes = max_item_bytes
-        self.retry_seconds = retry_seconds
         self.stats: Counter[str] = Counter()
-        self._down_until = 0.0
-        self._down = False
-        self._lock = threading.Lock()
+        self.outage = Outage(log, f"redis at {self.where}", "caching per process",
+                             retry_seconds)
         self._writes: queue.Queue[tuple[str, str, Any]] = queue.Queue(pending)
         self._writer = threading.Thread(target=self._write_loop, name="termscope-redis-writer",
                                         daemon=True)
@@ -111,25 +143,14 @@ class RedisStore:
     @property
     def available(self) -> bool:
         """False while Redis is left alone after an error."""
-        return time.monotonic() >= self._down_until
+        return not self.outage.resting
 
     def _failed(self, doing: str, error: Exception) -> None:
-        with self._lock:
-            self.stats["errors"] += 1
-            self._down_until = time.monotonic() + self.retry_seconds
-            first = not self._down
-            self._down = True
-        if first:
-            log.warning("redis at %s: %s failed (%s: %s); caching per process, trying "
-                        "again in %g s", self.where, doing, type(error).__name__, error,
-                        self.retry_seconds)
+        self.stats["errors"] += 1
+        self.outage.failed(doing, error)
 
     def _answered(self) -> None:
-        if self._down:
-            with self._lock:
-                back, self._down = self._down, False
-            if back:
-                log.warning("redis at %s answers again: caches shared again", self.where)
+        self.outage.answered()
 
     def get(self, kind: str, key: str) -> bytes | None:
         if not self.available:

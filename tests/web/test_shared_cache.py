@@ -110,7 +110,7 @@ def test_redis_going_away_mid_run_degrades_to_per_process_caches(
     settings = make_settings(tmp_path, redis_url=redis_url)
     with TestClient(create_app(settings)) as client:
         shared = _shared(client)
-        shared.retry_seconds = 0.2
+        shared.outage.rest = 0.2  # Redis left alone 0.2 s after an error
         assert client.post("/api/zeros", json={"arm": "planar_2r"}).status_code == 200
         shared.drain()
         redis_server.kill()
