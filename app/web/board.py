@@ -37,6 +37,9 @@ from typing import Any
 import orjson
 import redis
 import redis.asyncio
+from redis.asyncio.retry import Retry as AsyncRetry
+from redis.backoff import NoBackoff
+from redis.retry import Retry
 
 from app.web.cache import Outage
 from app.web.ids import new_id
@@ -84,10 +87,14 @@ class JobBoard:
     def __init__(self, url: str, *, prefix: str = "termscope", timeout: float = 0.5) -> None:
         self.prefix = prefix
         self.owner = new_id()
+        # no retries inside the clients (as the shared caches'): a request must not wait
+        # through their backoffs for a Redis that is away
         self._redis = redis.Redis.from_url(url, socket_timeout=timeout,
-                                           socket_connect_timeout=timeout)
+                                           socket_connect_timeout=timeout,
+                                           retry=Retry(NoBackoff(), 0))
         self._async = lambda: redis.asyncio.Redis.from_url(
-            url, socket_timeout=timeout, socket_connect_timeout=timeout)
+            url, socket_timeout=timeout, socket_connect_timeout=timeout,
+            retry=AsyncRetry(NoBackoff(), 0))
         # an event loop -> its asyncio client (gone with the loop: a test's lifespan)
         self._readers: weakref.WeakKeyDictionary[Any, Any] = weakref.WeakKeyDictionary()
         self._dirty: dict[str, Any] = {}  # job id -> the job, changed since its last copy
