@@ -31,6 +31,15 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             item.add_marker(pytest.mark.xdist_group(name=f"browser-{item.path.stem}"))
 
 
+def launch_chromium(playwright: Any, webgl: bool = True) -> Any:
+    """Debian's chromium, headless, with the suite's flags (the fixture's, the screenshot and
+    measurement scripts'); without ``webgl`` on chromium's software compositor
+    (``--disable-gpu``)."""
+    return playwright.chromium.launch(
+        executable_path=shutil.which("chromium"), headless=True,
+        args=CHROMIUM_ARGS if webgl else [*CHROMIUM_ARGS, "--disable-gpu"])
+
+
 def free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
@@ -104,17 +113,15 @@ def chromiums() -> Iterator[Callable[[bool], Any]]:
     compositor instead of SwiftShader's GL emulation, a third less of chromium's CPU."""
     import playwright.sync_api as playwright_api
 
-    executable = shutil.which("chromium")
-    if executable is None:  # `make test` installs it; a missing browser is a failure, not a skip
+    # `make test` installs it; a missing browser is a failure, not a skip
+    if shutil.which("chromium") is None:
         pytest.fail("Debian's chromium is not installed (make browser installs it)")
     launched: dict[bool, Any] = {}
     with playwright_api.sync_playwright() as playwright:
 
         def launch(webgl: bool) -> Any:
             if webgl not in launched or not launched[webgl].is_connected():  # (or it crashed)
-                launched[webgl] = playwright.chromium.launch(
-                    executable_path=executable, headless=True,
-                    args=CHROMIUM_ARGS if webgl else [*CHROMIUM_ARGS, "--disable-gpu"])
+                launched[webgl] = launch_chromium(playwright, webgl)
             return launched[webgl]
 
         yield launch

@@ -10,9 +10,7 @@ mean Python time of one update (ArmScene.show: one atomic batch of property upda
 
 from __future__ import annotations
 
-import shutil
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -24,25 +22,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # for conftest's helpe
 def main(browsers: int = 1, seconds: float = 5.0) -> None:
     import tempfile
 
-    import uvicorn
-    from conftest import CHROMIUM_ARGS, free_port
+    from conftest import launch_chromium, serving
     from playwright.sync_api import sync_playwright
 
     from app.server import create_app
     from app.web.settings import Settings
 
-    data = tempfile.mkdtemp()
-    port = free_port()
-    server = uvicorn.Server(uvicorn.Config(create_app(Settings(data_dir=data)), host="127.0.0.1",
-                                           port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    while not server.started:
-        time.sleep(0.05)
-    base = f"http://127.0.0.1:{port}"
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=shutil.which("chromium"),
-                                             headless=True, args=CHROMIUM_ARGS)
+    app = create_app(Settings(data_dir=tempfile.mkdtemp()))
+    with serving(app) as base, sync_playwright() as playwright:
+        browser = launch_chromium(playwright)
         pages = []
         received: list[list[float]] = []
         for _ in range(browsers):
@@ -82,8 +70,6 @@ def main(browsers: int = 1, seconds: float = 5.0) -> None:
               f"{stats1['mean_update_ms']:.3f} ms over {stats1['frames']} updates "
               f"({frames} during playback)")
         browser.close()
-    server.should_exit = True
-    thread.join(timeout=10)
 
 
 if __name__ == "__main__":

@@ -11,7 +11,6 @@ motion is analysed first so the 3D view carries its labels.
 
 from __future__ import annotations
 
-import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -22,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def main(arm: str = "stanford", folder: Path = ROOT / "docs" / "screenshots") -> None:
-    from conftest import CHROMIUM_ARGS, serving
+    from conftest import launch_chromium, serving
     from pagelog import close_webgl_notice
     from playwright.sync_api import sync_playwright
 
@@ -32,8 +31,7 @@ def main(arm: str = "stanford", folder: Path = ROOT / "docs" / "screenshots") ->
     folder.mkdir(parents=True, exist_ok=True)
     app = create_app(Settings(data_dir=tempfile.mkdtemp()))
     with serving(app) as base, sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=shutil.which("chromium"),
-                                             headless=True, args=CHROMIUM_ARGS)
+        browser = launch_chromium(playwright)
         page = browser.new_context(viewport={"width": 1920, "height": 1080}).new_page()
         page.goto(f"{base}/?arm={arm}")
         page.wait_for_function("() => window.termscope.state.done", timeout=120_000)

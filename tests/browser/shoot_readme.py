@@ -11,7 +11,6 @@ viewport to ``path`` (default docs/screenshot.png).
 
 from __future__ import annotations
 
-import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -22,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def main(path: Path = ROOT / "docs" / "screenshot.png") -> None:
-    from conftest import CHROMIUM_ARGS, serving
+    from conftest import launch_chromium, serving
     from pagelog import close_webgl_notice
     from playwright.sync_api import sync_playwright
 
@@ -31,8 +30,7 @@ def main(path: Path = ROOT / "docs" / "screenshot.png") -> None:
 
     app = create_app(Settings(data_dir=tempfile.mkdtemp()))
     with serving(app) as base, sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=shutil.which("chromium"),
-                                             headless=True, args=CHROMIUM_ARGS)
+        browser = launch_chromium(playwright)
         page = browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
         page.goto(f"{base}/?arm=stanford")
         page.wait_for_function(
