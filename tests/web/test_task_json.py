@@ -58,7 +58,10 @@ def _quiet(fraction: float, stage: str) -> None:
 
 def _same(local: Any, remote: Any) -> None:
     if isinstance(local, Derived):
-        assert remote.derived == local.derived and remote.description == local.description
+        # the derivation's wall time is the one field two runs do not share
+        assert remote.derived == local.derived
+        assert _timeless(remote.description) == _timeless(local.description)
+        assert remote.description["seconds"] >= 0
         for name in ("symbolic", "unsymmetric", "numeric"):
             mine, theirs = getattr(local, name), getattr(remote, name)
             assert (mine is None) == (theirs is None)
@@ -67,6 +70,10 @@ def _same(local: Any, remote: Any) -> None:
                     [str(f) for _, f in theirs.functions()]
         return
     assert _close(json.loads(json.dumps(to_json(local))), remote)
+
+
+def _timeless(description: dict[str, Any]) -> dict[str, Any]:
+    return {key: value for key, value in description.items() if key != "seconds"}
 
 
 def _close(mine: Any, theirs: Any) -> bool:
