@@ -66,6 +66,7 @@ from threadpoolctl import threadpool_limits
 
 from app.analysis.motion.spec import per_joint
 from app.analysis.motion.workspace import parse_workspace, workspace_ranges
+from app.analysis.results import ModelError
 from app.dynamics.actuators import actuator_forces
 from app.dynamics.arm import Arm
 from app.dynamics.evaluate import check_samples, evaluator
@@ -150,8 +151,8 @@ class ErrorBound:
     error_points: list[dict[str, list[float]] | None] = field(default_factory=list)
     peak_points: list[dict[str, list[float]] | None] = field(default_factory=list)
 
-    def as_dict(self) -> dict[str, Any]:
-        """The ``error`` object of docs/api-contract.md."""
+    def as_dict(self) -> ModelError:
+        """The ``error`` object of docs/api-contract.md (app/analysis/results.py)."""
         box: dict[str, Any]
         if self.box is None:
             box = {"velocity": None, "acceleration": None, "along": "motion",

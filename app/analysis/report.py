@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from app.analysis.codegen import build_program, exact_force_counts, force_ops, force_polynomials
 from app.analysis.error_bound import (
     Box,
@@ -19,6 +21,7 @@ from app.analysis.error_bound import (
     model_forces,
     peaks_over_box,
 )
+from app.analysis.results import ModelError, SignificanceReport, ThresholdModel
 from app.analysis.significance import (
     Samples,
     TermValues,
@@ -45,7 +48,7 @@ threshold slider asks for a report per move); docs/significance.md."""
 def significance_report(model: DerivedModel, trajectory: Samples, *,
                         threshold: float | None = None, workspace: Samples | None = None,
                         values: dict | None = None, ops: bool = True,
-                        box: Box | None = None) -> dict[str, Any]:
+                        box: Box | None = None) -> SignificanceReport[np.ndarray, np.ndarray]:
     """Every term's contribution to every F_i along ``trajectory``, ranked (docs/api-contract.md).
 
     With ``threshold`` ε: the simplified model keeping terms of share ≥ ε, its accuracy along
@@ -54,7 +57,7 @@ def significance_report(model: DerivedModel, trajectory: Samples, *,
     model (default: its arm's). ``box``: the box the simplified models' worst errors are
     searched over (``error``; error_bound.py), seeded by the workspace samples; without one
     the error is along the motion. Series are float64 arrays (``significance_summary``):
-    the edge writes them.
+    the edge writes them. Typed: app/analysis/results.py.
     """
     tv = term_values(model, trajectory, values)
     report = significance_summary(tv, threshold, model.arm)
@@ -85,7 +88,7 @@ def _total(ops: dict[str, int]) -> int:
 
 
 def _errors(model: DerivedModel, values: dict | None, models: list[Forces],
-            samples: Samples, box: Box | None) -> list[dict[str, Any]]:
+            samples: Samples, box: Box | None) -> list[ModelError]:
     """The error object of each simplified model, over the box (one peak search for all)."""
     exact = model_forces(model, values)
     if box is None:
@@ -97,7 +100,7 @@ def _errors(model: DerivedModel, values: dict | None, models: list[Forces],
 
 def simplified_summary(model: DerivedModel, tv: TermValues, threshold: float,
                        workspace: Samples | None, values: dict | None, ops: bool,
-                       box: Box | None = None) -> dict[str, Any]:
+                       box: Box | None = None) -> ThresholdModel[np.ndarray]:
     """Kept and dropped terms at ``threshold``, accuracy, op counts exact and simplified, and
     the worst error over ``box`` (or along the motion)."""
     kept = kept_terms(tv, threshold)

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from app.analysis.motion import Samples
+from app.analysis.results import SignificanceReport, SpeedSweep
 from app.analysis.terms import KINDS, Term, all_force_terms
 from app.dynamics.actuators import FAMILIES, FAMILY_BY_KIND, coefficients, sign
 from app.dynamics.arm import Arm
@@ -413,7 +414,7 @@ def _mean_square_root(x: np.ndarray) -> np.ndarray:
 
 
 def significance_summary(tv: TermValues, threshold: float | None = None,
-                         arm: Arm | None = None) -> dict[str, Any]:
+                         arm: Arm | None = None) -> SignificanceReport[np.ndarray, np.ndarray]:
     """Every term's contribution to every F_i along the samples of ``tv``, ranked by share
     (relative to the joint's reference: ``arm``'s torque_limit, else the peak load), and
     each function's significance at ``threshold`` (DEFAULT_THRESHOLD when None; the
@@ -608,7 +609,7 @@ def _ratios(rms: dict[str, float]) -> dict[str, float | None]:
 
 
 def speed_sweep(model: DerivedModel, trajectories: dict[float, Samples],
-                values: dict | None = None) -> dict[str, Any]:
+                values: dict | None = None) -> SpeedSweep:
     """The same path at several speed factors (``trajectories``: speed → motion sampled at
     that speed): per speed the arm's kind shares (weighted by load), and per joint each
     kind's RMS contribution (N·m, or N) and the ratios velocity/gravity and

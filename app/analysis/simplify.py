@@ -47,6 +47,7 @@ from app.analysis.error_bound import (
 )
 from app.analysis.horner import polynomial
 from app.analysis.motion import Samples
+from app.analysis.results import ModelError, SimplifiedFunction, SimplifyReport
 from app.analysis.significance import kept_terms, term_values
 from app.dynamics.actuators import sign, sign_symbols
 from app.dynamics.canonical import canonical, reduce_unit_pairs
@@ -220,7 +221,7 @@ def simplified_model(model: DerivedModel, functions: dict[str, se.Basic]) -> Der
                                timings={**model.timings, "simplified": 1.0}, exact=False)
 
 
-def _function_entry(model: DerivedModel, result: Simplified) -> dict[str, Any]:
+def _function_entry(model: DerivedModel, result: Simplified) -> SimplifiedFunction:
     return {
         "function": result.name,
         "exact": as_text(result.exact), "simplified": as_text(result.simplified),
@@ -248,14 +249,14 @@ def function_of_q(model: DerivedModel, expr: se.Basic) -> Forces:
 
 
 def _error(exact: Forces, approximate: Forces, samples: Samples, box: Box | None
-           ) -> dict[str, Any]:
+           ) -> ModelError:
     if box is None:
         return error_along(exact, approximate, samples).as_dict()
     return error_over_box(exact, approximate, box, samples).as_dict()
 
 
 def simplify_report(model: DerivedModel, function: str | None, samples: Samples,
-                    accuracy: float = 0.95, box: Box | None = None) -> dict[str, Any]:
+                    accuracy: float = 0.95, box: Box | None = None) -> SimplifyReport:
     """One function simplified, or every nonzero function and the force equations built
     from the simplified functions (their accuracy along the samples, and op counts).
 

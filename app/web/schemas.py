@@ -10,7 +10,9 @@ from datetime import datetime
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, StringConstraints, Tag
+from typing_extensions import TypeAliasType
 
+from app.analysis.results import ModelError, SignificanceReport, SimplifyReport, SpeedSweep
 from app.dynamics.arm import Arm
 from app.dynamics.vocabulary import CountForm, CountRow, Mode, OverlayState, TermKind, ZeroClass
 from app.urdf import MAX_URDF_CHARS
@@ -546,48 +548,6 @@ class CodegenRequest(Strict):
     lock: LockMap | None = None
 
 
-class ErrorBox(BaseModel):
-    """The states an error was searched over: q within limits, |q̇| ≤ velocity, |q̈| ≤
-    acceleration (per joint), or ``along`` the motion's samples (velocity, acceleration null)."""
-
-    q: list[list[float]] | None = None
-    velocity: list[float] | None
-    acceleration: list[float] | None
-    along: Literal["box", "motion"]
-    samples: int
-    starts: int | None = None
-
-
-class ErrorPoint(BaseModel):
-    q: list[float]
-    qd: list[float]
-    qdd: list[float]
-
-
-class JointError(BaseModel):
-    """Per joint: max |F_i − F̂_i|, max |F_i|, their ratio, and the points attaining them."""
-
-    joint: int
-    max_error: float
-    peak: float
-    relative: float
-    error_at: ErrorPoint | None = None
-    peak_at: ErrorPoint | None = None
-
-
-class ModelError(BaseModel):
-    """A simplified model's worst error (app.analysis.error_bound, docs/significance.md):
-    worst = max |F_i − F̂_i| / max |F_i| over the box for the worst joint i, found by search;
-    ``bound``: a proven upper bound (codegen's models, monomial by monomial), else null."""
-
-    worst: float
-    joint: int
-    at: ErrorPoint | None
-    box: ErrorBox
-    bound: float | None
-    per_joint: list[JointError]
-
-
 class Code(BaseModel):
     code: str
     ops: dict[str, int]
@@ -605,10 +565,7 @@ class Code(BaseModel):
         "with a target error: the threshold chosen and every threshold model tried"))
 
 
-# -- the analyses' answers (typed for the contract; encoded once by app.web.answers) ----------
-Ops = dict[str, int]  # {"mul", "add", "trig"}
-
-
+# -- the analyses' answers: app.analysis.results, with the series as the edge writes them -----
 class Packed(BaseModel):
     """A series packed (``series: "base64"``): its values little-endian, base64."""
 
@@ -618,134 +575,13 @@ class Packed(BaseModel):
 
 
 PlotSeries = list[float] | Packed
+"""A series as app.web.answers writes it: float32 numbers (float64 beyond float32's range), or
+packed."""
 
-
-class TermShare(BaseModel):
-    """One term of Eq. 1 in F_i: its size along the samples and its share (docs/significance.md)."""
-
-    label: str
-    function: str
-    kind: str
-    peak: float
-    rms: float
-    share: float = Field(description="rms of the term / the joint's reference")
-    of_peak_F: float = Field(description="peak of the term / peak |F_i|")
-
-
-class RankedShare(TermShare):
-    joint: int
-
-
-class ForceSignificance(BaseModel):
-    joint: int
-    F: PlotSeries
-    peak: float
-    rms: float
-    unit: str
-    reference: float
-    reference_kind: str
-    kind_shares: dict[str, float]
-    kind_rms: dict[str, float]
-    kind_peak: dict[str, float]
-    by_kind: dict[str, PlotSeries]
-    terms: list[TermShare]
-
-
-class FunctionShare(BaseModel):
-    share: float
-    significant: bool
-
-
-class SubtermModel(BaseModel):
-    """The threshold model simplified further inside its functions (sub-terms, §3)."""
-
-    basis: str
-    monomials: dict[str, int]
-    ops: Ops
-    accuracy: dict[str, dict[str, ErrorSize]]
-    error: ModelError | None = None
-
-
-class ThresholdModel(BaseModel):
-    """The model keeping the terms of share ≥ threshold: what it keeps and drops, its
-    accuracy along the motion (and over the workspace samples), its operation counts."""
-
-    kept: list[str]
-    dropped: list[str]
-    accuracy: dict[str, dict[str, ErrorSize]]
-    F: list[PlotSeries] | None = None
-    ops_method: str | None = None
-    ops: ReportOps
-    subterms: SubtermModel | None = None
-    error: ModelError | None = None
-
-
-class SignificanceAnswer(BaseModel):
-    """POST /api/significance (paper §3–5): every term's share along the motion, ranked."""
-
-    n: int
-    t: PlotSeries
-    q: list[list[float]] | Packed
-    forces: list[ForceSignificance]
-    totals: dict[str, float]
-    absent_kinds: list[str]
-    ranking: list[RankedShare]
-    threshold: float | None
-    significance_threshold: float
-    function_significance: dict[str, FunctionShare]
-    simplified: ThresholdModel | None
-    warnings: list[str]
-
-
-class JointSpeeds(BaseModel):
-    joint: int
-    unit: str
-    rms: dict[str, list[float]]
-    velocity_to_gravity: list[float | None]
-    velocity_to_inertia: list[float | None]
-
-
-class SpeedsAnswer(BaseModel):
-    """POST /api/significance/speeds: kind shares of one path at each speed factor."""
-
-    speeds: list[float]
-    kinds: dict[str, list[float]]
-    joints: list[JointSpeeds]
-    ratios: dict[str, list[float | None]]
-
-
-class FunctionAccuracy(BaseModel):
-    relative_to_peak: float
-    max_error: float
-    worst_pointwise_relative_error: float | None = None
-
-
-class SimplifiedFunction(BaseModel):
-    """One function with its insignificant monomials dropped (§3's sub-terms)."""
-
-    function: str
-    exact: str
-    simplified: str
-    latex: dict[str, str]
-    mathml: dict[str, str]
-    representation: str
-    monomials: dict[str, int]
-    accuracy: FunctionAccuracy
-    ops: dict[str, Ops]
-
-
-class SimplifyAnswer(BaseModel):
-    """POST /api/simplify: the functions (or one) simplified down to the target accuracy."""
-
-    model_config = ConfigDict(extra="allow")  # one function: its fields at the top level
-
-    target_accuracy: float
-    samples: int
-    functions: dict[str, SimplifiedFunction] | None = None
-    forces: dict[str, dict[str, float]] | None = None
-    ops: ReportOps
-    error: ModelError | None = None
-    warnings: list[str] = []
+SignificanceAnswer = TypeAliasType(
+    "SignificanceAnswer", SignificanceReport[PlotSeries, list[list[float]] | Packed])
+SpeedsAnswer = TypeAliasType("SpeedsAnswer", SpeedSweep)
+SimplifyAnswer = TypeAliasType("SimplifyAnswer", SimplifyReport)
 
 
 class LockRequest(Strict):

@@ -1,13 +1,16 @@
-"""The analyses' answers conform to their response models (app/web/schemas.py): every variant
-the page and the CLI ask for — motion or workspace, with and without a threshold, lists or
-packed series, one function or all — validated, and a damaged answer refused (the check can
+"""The analyses' answers conform to their response models (app/web/schemas.py: the typed
+results of app.analysis.results with the web's series): every variant the page and the CLI ask
+for — motion or workspace, with and without a threshold, lists or packed series, one function
+or all — validated, and a damaged answer refused, a key missing or one too many (the check can
 fail). schemathesis checks the same models on random requests (test_schemathesis.py)."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import pytest
 from fastapi.testclient import TestClient
-from pydantic import ValidationError
+from pydantic import TypeAdapter, ValidationError
 
 from app.web.schemas import SignificanceAnswer, SimplifyAnswer, SpeedsAnswer
 
@@ -40,12 +43,17 @@ def test_each_answer_conforms_to_its_model(client: TestClient, path, model, body
     response = client.post(path, json={"arm": "puma560", **body})
     assert response.status_code == 200, response.text
     answer = response.json()
-    model.model_validate(answer)
-    damaged = dict(answer)
-    required = next(name for name, field in model.model_fields.items() if field.is_required())
-    del damaged[required]
-    with pytest.raises(ValidationError):
-        model.model_validate(damaged)
+    adapter = TypeAdapter(model)
+    adapter.validate_python(answer)
+    for damaged in (_without(answer, "samples" if "samples" in answer else "n"
+                             if "n" in answer else "speeds"), {**answer, "unasked": 1}):
+        with pytest.raises(ValidationError):
+            adapter.validate_python(damaged)
+
+
+def _without(answer: dict[str, Any], key: str) -> dict[str, Any]:
+    assert key in answer
+    return {k: v for k, v in answer.items() if k != key}
 
 
 def test_the_openapi_document_names_the_answer_models(client: TestClient) -> None:
