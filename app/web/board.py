@@ -8,7 +8,9 @@ serves ``GET /api/derivations/{id}``, its ``/events`` or its ``DELETE`` reads it
 (:class:`BoardJob`). A cancel asked elsewhere is published on one channel; the owner, which
 listens on it, stops the job. A follower elsewhere marks the job seen, so the owner's reaper
 does not take it for abandoned. Each owner writes a heartbeat key; a job whose owner's
-heartbeat is gone (the process died) reads as failed, not as running for ever.
+heartbeat is gone (the process died) reads as failed, not as running for ever. A client's
+live jobs are counted here too, across the processes (:meth:`JobBoard.claim`), so
+``TERMSCOPE_JOBS_PER_CLIENT`` bounds a client's jobs in the deployment, not per process.
 
 Hand-written because RQ's records cover only the jobs its workers run, not those the
 process runs itself (the Control tab's sweep, the simulated identification), nor the pool's
@@ -55,7 +57,19 @@ RETRY = 1.0
 """Seconds after a failed Redis call in which a new job is not copied at once (its copy waits
 for the copying thread, which tries every second), so a Redis away costs the event loop no
 connection timeout per job."""
+LEASE = 3 * BEAT
+"""Seconds a client's claim on a live job holds unless its owner renews it (every ``BEAT`` s):
+a process that died frees its clients' places within this."""
 FINAL: frozenset[str] = frozenset({"done", "failed", "cancelled"})
+CLAIM = """
+redis.call('ZREMRANGEBYSCORE', KEYS[1], '-inf', ARGV[1])
+if redis.call('ZCARD', KEYS[1]) >= tonumber(ARGV[2]) then return 0 end
+redis.call('ZADD', KEYS[1], ARGV[3], ARGV[4])
+redis.call('EXPIRE', KEYS[1], ARGV[5])
+return 1
+"""
+"""A client's claims: expired ones dropped, then one more if there are fewer than the limit,
+in one atomic step (two processes admitting the same client at once cannot both pass)."""
 
 
 class Snapshot:
@@ -106,6 +120,8 @@ class JobBoard:
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
         self._cancel: Callable[[str, str], Any] | None = None
+        self._claims: dict[str, tuple[str, Any]] = {}  # job id -> (client, job), until final
+        self._claim = self._redis.register_script(CLAIM)
 
     @property
     def _reader(self) -> Any:
@@ -126,6 +142,40 @@ class JobBoard:
 
     def owner_key(self, owner: str) -> str:
         return f"{self.prefix}:owner:{owner}"
+
+    def client_key(self, client: str) -> str:
+        return f"{self.prefix}:client:{client}"
+
+    def claim(self, client: str, job: Any, limit: int) -> bool:
+        """A place for ``job`` among ``client``'s live jobs in every process: False when the
+        client already has ``limit``. Held until the job's final copy (renewed every ``BEAT``
+        s while it lives; a lease of ``LEASE`` s, so scores are compared across machines'
+        clocks: keep them in step, as NTP does). With Redis away, True: the pool's own limit
+        holds meanwhile."""
+        if self.outage.resting:
+            return True
+        try:
+            now = time.time()
+            taken = self._claim(keys=[self.client_key(client)],
+                                args=[now, limit, now + LEASE, job.id, int(LEASE) + 1])
+        except Exception as error:
+            self.outage.failed("counting a client's jobs", error)
+            return True
+        self.outage.answered()
+        if taken:
+            self._claims[job.id] = (client, job)
+        return bool(taken)
+
+    def _renew_claims(self) -> None:
+        """Extend the lease of every claim of a job still live here (the listening thread)."""
+        claims = [(client, job) for client, job in list(self._claims.values()) if not job.final]
+        if claims:
+            with self._redis.pipeline() as pipe:
+                for client, job in claims:
+                    key = self.client_key(client)
+                    pipe.zadd(key, {job.id: time.time() + LEASE}, xx=True)
+                    pipe.expire(key, int(LEASE) + 1)
+                pipe.execute()
 
     # -- the owner's side -------------------------------------------------------------------
     def start(self, cancel: Callable[[str, str], Any]) -> None:
@@ -186,6 +236,9 @@ class JobBoard:
                     pipe.expire(key, TTL).expire(key + ":events", TTL)
                     # the owner's heartbeat too: a Redis restarted empty has lost it
                     pipe.set(self.owner_key(self.owner), "1", ex=int(3 * BEAT))
+                    claim = self._claims.get(job.id) if job.final else None
+                    if claim is not None:  # its client's place is free again
+                        pipe.zrem(self.client_key(claim[0]), job.id)
                     pipe.execute()
             except Exception as error:  # Redis away: the job runs on, other processes
                 self.outage.failed("copying a job", error)  # do not see it meanwhile; the copying
@@ -194,6 +247,8 @@ class JobBoard:
                 return
             self.outage.answered()
             job.copied = len(events)
+            if job.final:
+                self._claims.pop(job.id, None)
 
     def copy_all(self) -> None:
         with self._dirty_lock:
@@ -233,6 +288,7 @@ class JobBoard:
                     pubsub.subscribe(self.channel)
                 if time.monotonic() - beaten >= BEAT:
                     self._redis.set(self.owner_key(self.owner), "1", ex=int(3 * BEAT))
+                    self._renew_claims()
                     beaten = time.monotonic()
                     self.outage.answered()
                 message = pubsub.get_message(timeout=min(BEAT, 0.5))

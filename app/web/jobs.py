@@ -364,7 +364,8 @@ class JobPool:
         ``after``: a live job this one waits for; when it is done, ``prepare(job)`` (e.g. put
         the model it made into the payload) and the job is queued; when it failed, this one
         fails alike; when it was cancelled, this one runs by itself. Raises
-        :class:`TooManyJobsError` when ``client`` has ``per_client`` live jobs, and
+        :class:`TooManyJobsError` when ``client`` has ``per_client`` live jobs (with a board:
+        in every process), and
         :class:`QueueFullError` when ``queue_size`` jobs wait.
         """
         self.start()
@@ -380,6 +381,9 @@ class JobPool:
             job = Job(new_id(self.node), task, payload, key=key, cached=cached,
                       on_done=on_done, client=client,
                       observer=None if self.board is None else self.board.changed)
+            if self.board is not None and client is not None and self.per_client is not None \
+                    and not self.board.claim(client, job, self.per_client):
+                raise TooManyJobsError(self.per_client)  # its jobs in the other processes
             self._waiting.add(job.id)
             if client is not None:
                 self._by_client.setdefault(client, set()).add(job.id)

@@ -1,6 +1,7 @@
 """The job board (app/web/board.py): with Redis, any HTTP process answers for a job another
 took — its status, its events, its cancel — the owner's reaper leaves a job followed
-elsewhere, a job whose owner died reads as failed, and ``termscope serve --processes 2``
+elsewhere, a job whose owner died reads as failed, a client's job limit holds across the
+processes, and ``termscope serve --processes 2``
 (uvicorn's workers on one port) answers every poll of a job whichever process takes it.
 A real redis-server (tests/services.py); the apps are real apps with real worker
 processes."""
@@ -21,8 +22,9 @@ import redis
 from fastapi.testclient import TestClient
 
 from app.server import create_app
+from app.web import board
 from app.web.board import JobBoard
-from app.web.jobs import JobPool
+from app.web.jobs import JobPool, TooManyJobsError
 
 from .helpers import free_port, make_settings, process_gone, start_server, wait_for_job
 from .test_pools_parity import _long_arm
@@ -190,3 +192,51 @@ def test_the_board_outlives_a_redis_restart(owner_pool, two, redis_server):
     assert copied.status_code == 200  # nobody followed it)
     assert copied.json()["status"] in {"running", "cancelled"}
     assert other.delete(f"/api/derivations/{later.id}").json()["status"] == "cancelled"
+
+
+@pytest.fixture
+def limited_pools(redis_url: str) -> Iterator[tuple[JobPool, JobPool]]:
+    """Two processes' pools on one board, one live job per client, derivations that spin."""
+    pools = [JobPool(workers=1, worker_setup=spinning_derivations, per_client=1,
+                     board=JobBoard(redis_url)) for _ in range(2)]
+    for pool in pools:
+        pool.start()
+    yield pools[0], pools[1]
+    for pool in pools:
+        pool.stop()
+
+
+def test_a_clients_job_limit_holds_across_processes(limited_pools):
+    """One job of a client in one process: the other refuses the client's next (429), also
+    after the claim's lease has been renewed twice; the job cancelled, the other admits it;
+    another client is admitted meanwhile."""
+    first, second = limited_pools
+    job = first.submit("derivation", None, client="203.0.113.7")
+    with pytest.raises(TooManyJobsError):
+        second.submit("derivation", None, client="203.0.113.7")
+    assert second.submit("derivation", None, client="198.51.100.1").status == "queued"
+    time.sleep(board.LEASE + 1.5)  # renewed by the owner every BEAT s
+    with pytest.raises(TooManyJobsError):
+        second.submit("derivation", None, client="203.0.113.7")
+    first.cancel(job.id)
+    deadline = time.monotonic() + 5
+    while True:  # released with the job's final copy
+        try:
+            later = second.submit("derivation", None, client="203.0.113.7")
+            break
+        except TooManyJobsError:
+            assert time.monotonic() < deadline, "the cancelled job's place was never freed"
+            time.sleep(0.05)
+    assert later.status == "queued"
+
+
+def test_a_claim_nobody_renews_expires(redis_url, monkeypatch):
+    """A process that died renews nothing: its clients' places are free after the lease."""
+    monkeypatch.setattr(board, "LEASE", 1.0)
+    dead, alive = JobBoard(redis_url), JobBoard(redis_url)  # neither listening: no renewals
+    job = JobPool(board=dead).finished_job(None)  # any job object with an id
+    job.status = "running"
+    assert dead.claim("203.0.113.7", job, 1)
+    assert not alive.claim("203.0.113.7", job, 1)
+    time.sleep(1.2)
+    assert alive.claim("203.0.113.7", job, 1)
