@@ -87,7 +87,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.pool = pool
     app.state.engine = ModelService(pool, size=settings.model_cache,
                                     answer_cache_bytes=settings.answer_cache_bytes,
-                                    shared=shared)
+                                    shared=shared,
+                                    share_after=settings.redis_answer_min_seconds)
     app.state.store = store
     install_error_handlers(app)
     install_docs(app)

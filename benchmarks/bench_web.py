@@ -8,8 +8,12 @@
   default answer (series as lists), then *distinct* asking what the page asks for
   (``"series": "base64"``); the two distinct loads' 20 clients run in turns (``ROUNDS``), so
   neither gets the machine's later minutes alone. Figures per load:
-  - throughput of one client and of 20 closed-loop clients; goal (issue 21): 20 clients on
-    one process per core ≥ 0.8 × cores × one client's throughput on one process;
+  - throughput of one client (60 requests) and of 20 closed-loop clients (each sending
+    until the load's ``LOAD_SECONDS`` are over: the answers that came within them, per
+    second — the steady state; a fixed batch per client would also count the batch's tail,
+    where a process whose clients are done idles while another finishes its larger share);
+    goal (issue 21): 20 clients on one process per core ≥ 0.8 × cores × one client's
+    throughput on one process;
   - CPU per answer under the 20-client load (/proc: the server processes — event loop thread
     and the analysis threads — their children, the load client); goal: server CPU per
     computed answer ≤ 1.3 × the compute-pool server's 4.40 ms (HTTP 1.33 + compute 3.07,
@@ -39,6 +43,7 @@ from __future__ import annotations
 import asyncio
 import itertools
 import json
+import math
 import os
 import random
 import signal
@@ -57,7 +62,7 @@ from tests.web.helpers import children, free_port, start_server
 ROOT = Path(__file__).resolve().parents[1]
 ARM = "puma560"
 CLIENTS = 20
-REQUESTS_PER_CLIENT = 15
+LOAD_SECONDS = 1.0  # each 20-client load's turn: every client sends until it is over
 ONE_CLIENT_REQUESTS = 60
 SAMPLES = 500
 CPU_GOAL_MS = 1.3 * (1.33 + 3.07)  # issue 21: 1.3 × the compute-pool server's
@@ -68,8 +73,8 @@ SCALING_GOAL = 0.8  # × cores × the one-client throughput
 HEALTH_GOAL = 10.0  # × the idle p95
 HEALTH_EVERY = 0.02  # s between the health client's requests under load
 HEALTH_IDLE_REQUESTS = 100
-ROUNDS = 3  # the two forms' distinct 20-client loads run in turns, in rounds of 5 requests
-# per client: whichever ran last paid more CPU in every run of one load after the other
+ROUNDS = 3  # the two forms' distinct 20-client loads run in turns, LOAD_SECONDS each:
+# whichever ran last paid more CPU in every run of one load after the other
 
 
 def fresh_motion(index: int, *, step: float = 1e-3, samples: int = SAMPLES) -> dict:
@@ -139,34 +144,45 @@ def _checked(status: int, content: bytes) -> None:
 
 
 async def _load(ports: list[int], distinct: bool, counter: Iterator[int], *, clients: int,
-                requests: int, health: bool = False, series: str = "lists"
-                ) -> dict[str, Any]:
+                requests: int | None = None, seconds: float | None = None,
+                health: bool = False, series: str = "lists") -> dict[str, Any]:
     """``clients`` closed-loop clients, client k on ``ports[k % len(ports)]`` (a balancer's
-    round robin), each sending ``requests`` in turn."""
+    round robin), each sending ``requests`` in turn, or (``seconds``) sending until that time
+    is over: then only the answers that came within it count, over exactly that time."""
     latencies: list[float] = []
+    answered = 0  # within the time or after it: what the CPU was spent on
+    started = time.perf_counter()
+    deadline = started + seconds if seconds is not None else math.inf
 
     async def client_loop(port: int) -> None:
+        nonlocal answered
         reader, writer = await asyncio.open_connection("127.0.0.1", port, limit=2**22)
         try:
-            for _ in range(requests):
+            sent = 0
+            while (sent < requests) if requests is not None else \
+                    time.perf_counter() < deadline:
+                sent += 1
                 body = _body(fresh_motion(next(counter) if distinct else 0), series)
                 begin = time.perf_counter()
                 status, content = await _post(reader, writer, port, "/api/significance", body)
-                latencies.append(time.perf_counter() - begin)
+                end = time.perf_counter()
                 _checked(status, content)
+                answered += 1
+                if end <= deadline:
+                    latencies.append(end - begin)
         finally:
             writer.close()
 
     stop = asyncio.Event()
     prober = asyncio.ensure_future(_health(ports[0], stop, 0, HEALTH_EVERY)) if health \
         else None
-    started = time.perf_counter()
     try:
         await asyncio.gather(*(client_loop(ports[k % len(ports)]) for k in range(clients)))
     finally:
         stop.set()
-    wall = time.perf_counter() - started
-    return _summary(latencies, wall, await prober if prober is not None else None)
+    wall = seconds if seconds is not None else time.perf_counter() - started
+    return {**_summary(latencies, wall, await prober if prober is not None else None),
+            "answered": answered}
 
 
 async def _open_loop(ports: list[int], counter: Iterator[int], rate: float, seconds: float,
@@ -338,15 +354,16 @@ def _significance(ports: list[int], pids: list[int],
     reference = one_process or {name: one["throughput_per_s"] for name, one in ones.items()}
     tallies: dict[str, dict[str, Any]] = {name: {} for name in loads}
 
-    def measure(name: str, requests: int) -> None:
+    def measure(name: str, seconds: float) -> None:
         _, distinct, series = loads[name]
         tally = tallies[name]
         tally.setdefault("loads", []).append(os.getloadavg()[0])
         before, client_before = _cpu_seconds(pids), time.process_time()
-        run = asyncio.run(_load(ports, distinct, counter, clients=CLIENTS, requests=requests,
+        run = asyncio.run(_load(ports, distinct, counter, clients=CLIENTS, seconds=seconds,
                                 health=distinct, series=series))
         after, client_after = _cpu_seconds(pids), time.process_time()
         tally.setdefault("latencies", []).extend(run["latencies"])
+        tally["answered"] = tally.get("answered", 0) + run["answered"]
         tally["wall"] = tally.get("wall", 0.0) + run["wall"]
         if run["probed"] is not None:
             tally.setdefault("probed", []).extend(run["probed"])
@@ -355,10 +372,10 @@ def _significance(ports: list[int], pids: list[int],
         tally["client"] = tally.get("client", 0.0) + client_after - client_before
         tally["loads"].append(os.getloadavg()[0])
 
-    measure("repeated", REQUESTS_PER_CLIENT)
+    measure("repeated", LOAD_SECONDS)
     for _ in range(ROUNDS):
         for name in ("lists", "base64"):
-            measure(name, REQUESTS_PER_CLIENT // ROUNDS)
+            measure(name, LOAD_SECONDS)
     for name, (label, distinct, _) in loads.items():
         one, tally = ones[name], tallies[name]
         many = _summary(tally["latencies"], tally["wall"], tally.get("probed"))
@@ -368,7 +385,7 @@ def _significance(ports: list[int], pids: list[int],
               f"{turns}):")
         print(f"    1 client   p50 {one['p50_ms']:7.1f} ms  p95 {one['p95_ms']:7.1f} ms  "
               f"{one['throughput_per_s']:6.1f} req/s ({one['requests']} requests)")
-        per = 1000 / many["requests"]
+        per = 1000 / tally["answered"]  # CPU per answer: every answer the load's CPU made
         cpu = per * (tally["server"] + tally["children"] + tally["client"]) / 1000  # s
         floor = 1000 * CLIENTS * cpu / n  # Little's law: the mean latency at least this
         print(f"    {CLIENTS} clients p50 {many['p50_ms']:7.1f} ms  p95 {many['p95_ms']:7.1f} ms  "

@@ -26,6 +26,7 @@ import hashlib
 import importlib.metadata
 import json
 import logging
+import math
 import queue
 import threading
 import time
@@ -268,11 +269,21 @@ class SharedModels:
 
 class SharedAnswers:
     """Answers (JSON bytes) by request key: this process's bounded LRU, then the shared
-    store. A miss here asks Redis (one GET with a short timeout, none while it is down)."""
+    store. A miss here asks Redis (one GET with a short timeout, none while it is down).
 
-    def __init__(self, local: Any, shared: SharedStore | None) -> None:
+    Only an answer that took ``share_after`` s or more to compute is shared
+    (TERMSCOPE_REDIS_ANSWER_MIN_SECONDS, 0.05): a significance report over a cached model
+    takes ~3 ms, less than another process needs to be sent its 400 kB, and writing every
+    one cost 20 clients on two processes a quarter of their throughput (1.40 and 1.36 ×
+    one client, against 1.75 and 1.69 × sharing none; ``python -m benchmarks.run web``,
+    2026-12-24 07:16 UTC, PUMA, 500 samples, distinct motions); a box search of seconds is
+    worth sharing."""
+
+    def __init__(self, local: Any, shared: SharedStore | None, share_after: float = 0.0
+                 ) -> None:
         self.local = local
         self.shared = shared
+        self.share_after = share_after
 
     def get(self, key: Hashable) -> bytes | None:
         found = self.local.get(key)
@@ -282,9 +293,10 @@ class SharedAnswers:
                 self.local.put(key, found)
         return found
 
-    def put(self, key: Hashable, value: bytes) -> None:
+    def put(self, key: Hashable, value: bytes, seconds: float = math.inf) -> None:
+        """Keep ``value``, an answer that took ``seconds`` to compute."""
         self.local.put(key, value)
-        if self.shared is not None:
+        if self.shared is not None and seconds >= self.share_after:
             self.shared.put(ANSWER, digest(key), value)
 
     def __len__(self) -> int:

@@ -125,7 +125,7 @@ class ModelService:
 
     def __init__(self, pool: JobPool, *, size: int = 64,
                  answer_cache_bytes: int = 64_000_000,
-                 shared: SharedStore | None = None) -> None:
+                 shared: SharedStore | None = None, share_after: float = 0.0) -> None:
         self.pool = pool
         self.shared = shared  # Redis (app.web.cache), or None: per process only
         self.derivations = 0  # symbolic derivations this process's jobs made
@@ -140,7 +140,7 @@ class ModelService:
         self._deriving: dict[Hashable, Job] = {}  # structure -> the live job deriving it
         self._making: dict[Hashable, Job] = {}  # (structure, values) -> a live job of them
         # (route, arm, request) -> answered JSON bytes
-        self.responses = SharedAnswers(LRU(max_bytes=answer_cache_bytes), shared)
+        self.responses = SharedAnswers(LRU(max_bytes=answer_cache_bytes), shared, share_after)
         self._memo_locks: dict[Hashable, threading.Lock] = {}
         self._locks_lock = threading.Lock()
 

@@ -18,7 +18,7 @@ from fastapi.testclient import TestClient
 from pydantic import ValidationError
 from services import RedisServer
 
-import app.analysis.report as analysis_report
+import app.web.answers as answers
 from app.arm_files import load_arm
 from app.dynamics.model import derive
 from app.dynamics.parameters import structure_key
@@ -34,10 +34,12 @@ SIGNIFICANCE = {"arm": "stanford", "motion": QUINTIC}
 
 @pytest.fixture
 def two_apps(tmp_path: Path, redis_url: str) -> Iterator[tuple[TestClient, TestClient]]:
-    """Two instances (their own data folders and job pools) sharing one Redis."""
+    """Two instances (their own data folders and job pools) sharing one Redis, and every
+    answer, however fast."""
     with ExitStack() as stack:
         clients = [stack.enter_context(TestClient(create_app(make_settings(
-            tmp_path / name, redis_url=redis_url)))) for name in ("a", "b")]
+            tmp_path / name, redis_url=redis_url, redis_answer_min_seconds=0))))
+            for name in ("a", "b")]
         yield clients[0], clients[1]
 
 
@@ -93,8 +95,8 @@ def test_an_answer_cached_by_one_instance_is_served_by_the_other(
     # b must not compute it: the analysis is made to fail there
     def refuse(*args, **kwargs):
         raise AssertionError("b computed the significance itself")
-    # (the analyses run in this process: the task imports it at call time)
-    monkeypatch.setattr(analysis_report, "significance_report", refuse)
+    # (the analyses run in this process, in app.web.answers' thread)
+    monkeypatch.setattr(answers, "significance_report", refuse)
     second = b.post("/api/significance", json=SIGNIFICANCE)
     assert second.status_code == 200 and second.content == first.content
     assert _shared(b).stats["answer hits"] == 1
@@ -102,6 +104,35 @@ def test_an_answer_cached_by_one_instance_is_served_by_the_other(
     # now in b's own cache: asked again, Redis is not asked
     assert b.post("/api/significance", json=SIGNIFICANCE).content == first.content
     assert _shared(b).stats["answer hits"] == 1
+
+
+def test_only_an_answer_slower_than_the_setting_is_shared(
+        tmp_path: Path, redis_url: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A report of milliseconds stays in its process; one that took longer than the setting
+    (0.05 s by default, 0.3 s here: a busy machine's milliseconds stay below it; the slow one
+    made to take 0.4 s) is shared. (The first report of a model compiles its evaluator: it may
+    take longer, and be shared.)"""
+    assert make_settings(tmp_path, redis_url=redis_url).redis_answer_min_seconds == 0.05
+    settings = make_settings(tmp_path, redis_url=redis_url, redis_answer_min_seconds=0.3)
+    with TestClient(create_app(settings)) as client:
+        assert client.post("/api/significance", json=SIGNIFICANCE).status_code == 200
+        _shared(client).drain()
+        shared = len(_keys(redis_url, ANSWER))
+        faster = {**SIGNIFICANCE, "motion": {**QUINTIC, "duration": 3}}
+        assert client.post("/api/significance", json=faster).status_code == 200
+        _shared(client).drain()
+        assert len(_keys(redis_url, ANSWER)) == shared
+        report = answers.significance_report
+
+        def slow(*args, **kwargs):
+            time.sleep(0.4)
+            return report(*args, **kwargs)
+
+        monkeypatch.setattr(answers, "significance_report", slow)
+        slower = {**SIGNIFICANCE, "threshold": 0.02}
+        assert client.post("/api/significance", json=slower).status_code == 200
+        _shared(client).drain()
+        assert len(_keys(redis_url, ANSWER)) == shared + 1
 
 
 def test_redis_going_away_mid_run_degrades_to_per_process_caches(
