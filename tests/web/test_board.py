@@ -206,7 +206,14 @@ def limited_pools(redis_url: str) -> Iterator[tuple[JobPool, JobPool]]:
         pool.stop()
 
 
-def test_a_clients_job_limit_holds_across_processes(limited_pools):
+@pytest.fixture
+def short_leases(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Beats every 0.5 s, leases of 1.5 s (read by the board's threads as they run)."""
+    monkeypatch.setattr(board, "BEAT", 0.5)
+    monkeypatch.setattr(board, "LEASE", 1.5)
+
+
+def test_a_clients_job_limit_holds_across_processes(short_leases, limited_pools):
     """One job of a client in one process: the other refuses the client's next (429), also
     after the claim's lease has been renewed twice; the job cancelled, the other admits it;
     another client is admitted meanwhile."""
@@ -215,7 +222,7 @@ def test_a_clients_job_limit_holds_across_processes(limited_pools):
     with pytest.raises(TooManyJobsError):
         second.submit("derivation", None, client="203.0.113.7")
     assert second.submit("derivation", None, client="198.51.100.1").status == "queued"
-    time.sleep(board.LEASE + 1.5)  # renewed by the owner every BEAT s
+    time.sleep(2 * board.LEASE)  # renewed by the owner every BEAT s
     with pytest.raises(TooManyJobsError):
         second.submit("derivation", None, client="203.0.113.7")
     first.cancel(job.id)
