@@ -18,6 +18,7 @@ from __future__ import annotations
 import asyncio
 import math
 import re
+import time
 import weakref
 from collections.abc import Callable
 from typing import Any
@@ -259,10 +260,20 @@ _LIMITERS: weakref.WeakKeyDictionary[Any, anyio.CapacityLimiter] = weakref.WeakK
 """One limiter per event loop (tests and benchmarks run apps on several loops)."""
 
 
-async def compute_answer(task: str, model: DerivedModel, args: dict[str, Any]) -> bytes:
-    """The JSON bytes of ``TASKS[task]`` over ``model``, in a thread off the event loop."""
+async def compute_answer(task: str, model: DerivedModel, args: dict[str, Any]
+                         ) -> tuple[bytes, float]:
+    """The JSON bytes of ``TASKS[task]`` over ``model``, in a thread off the event loop, and
+    the seconds its computing took there (not its wait for the thread: what sharing the
+    answer would save another process)."""
     loop = asyncio.get_running_loop()
     limiter = _LIMITERS.get(loop)
     if limiter is None:
         limiter = _LIMITERS[loop] = anyio.CapacityLimiter(ANALYSIS_THREADS)
-    return await anyio.to_thread.run_sync(TASKS[task], model, args, limiter=limiter)
+    return await anyio.to_thread.run_sync(_timed, TASKS[task], model, args, limiter=limiter)
+
+
+def _timed(task: Callable[[DerivedModel, dict[str, Any]], bytes], model: DerivedModel,
+           args: dict[str, Any]) -> tuple[bytes, float]:
+    began = time.perf_counter()
+    content = task(model, args)
+    return content, time.perf_counter() - began

@@ -381,9 +381,11 @@ class JobPool:
             job = Job(new_id(self.node), task, payload, key=key, cached=cached,
                       on_done=on_done, client=client,
                       observer=None if self.board is None else self.board.changed)
+            # its jobs in the other processes: one Redis call, under the lock so that this
+            # process admits one job at a time (a Redis away costs one timeout, then rests)
             if self.board is not None and client is not None and self.per_client is not None \
                     and not self.board.claim(client, job, self.per_client):
-                raise TooManyJobsError(self.per_client)  # its jobs in the other processes
+                raise TooManyJobsError(self.per_client)
             self._waiting.add(job.id)
             if client is not None:
                 self._by_client.setdefault(client, set()).add(job.id)

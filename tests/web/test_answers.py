@@ -138,7 +138,7 @@ def test_the_answer_cache_keeps_each_encoding_apart(client, monkeypatch):
     explicit = client.post("/api/significance", json={**body, "series": "lists"})
     assert explicit.content == listed.content  # the default is the list form
 
-    async def computing(*args: object) -> bytes:
+    async def computing(*args: object) -> tuple[bytes, float]:
         raise AssertionError("an identical request was computed again")
 
     monkeypatch.setattr(analysis_routes, "compute_answer", computing)

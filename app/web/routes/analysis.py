@@ -12,7 +12,6 @@ work on the numbers inside the expressions, use the numeric model.
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 from fastapi import APIRouter, Response
@@ -75,9 +74,8 @@ async def _computed(engine: ModelService, route: str, arm: Arm, request: str,
     content = engine.responses.get(key)
     if content is None:
         model = (await engine.models(arm, mode)).model(mode)
-        began = time.perf_counter()
-        content = await compute_answer(route, model, args)
-        engine.responses.put(key, content, time.perf_counter() - began)
+        content, seconds = await compute_answer(route, model, args)
+        engine.responses.put(key, content, seconds)
     return Response(content, media_type="application/json")
 
 
