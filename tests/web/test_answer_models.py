@@ -57,7 +57,11 @@ def _without(answer: dict[str, Any], key: str) -> dict[str, Any]:
 
 
 def test_the_openapi_document_names_the_answer_models(client: TestClient) -> None:
-    paths = client.get("/openapi.json").json()["paths"]
+    document = client.get("/openapi.json").json()
+    components = document["components"]["schemas"]
+    assert {"ForceSignificance", "ThresholdModel"} <= set(components)  # as the analysis names
+    assert [name for name in components if "_" in name] == []  # them, not by their series
+    paths = document["paths"]
     for path, model, _ in VARIANTS:
         schema = paths[path]["post"]["responses"]["200"]["content"]["application/json"]["schema"]
         assert schema == {"$ref": f"#/components/schemas/{model.__name__}"}
