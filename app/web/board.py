@@ -166,6 +166,20 @@ class JobBoard:
             self._claims[job.id] = (client, job)
         return bool(taken)
 
+    def release(self, job: Any) -> None:
+        """``job`` ended: its client's place is free now, in every process (not only once its
+        final copy is written: the client may ask again at once). If Redis fails, the final
+        copy tries again, and at worst the lease runs out."""
+        claim = self._claims.get(job.id)
+        if claim is None or self.outage.resting:
+            return
+        try:
+            self._redis.zrem(self.client_key(claim[0]), job.id)
+        except Exception as error:
+            self.outage.failed("freeing a client's place", error)
+            return
+        self._claims.pop(job.id, None)
+
     def _renew_claims(self) -> None:
         """Extend the lease of every claim of a job still live here (the listening thread)."""
         claims = [(client, job) for client, job in list(self._claims.values()) if not job.final]

@@ -529,6 +529,8 @@ class JobPool:
                     mine.discard(job.id)
                     if not mine:
                         del self._by_client[job.client]
+        if self.board is not None:
+            self.board.release(job)
         if status == "done" and job.on_done is not None:
             job.result = result
             try:

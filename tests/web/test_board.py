@@ -215,8 +215,8 @@ def short_leases(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_a_clients_job_limit_holds_across_processes(short_leases, limited_pools):
     """One job of a client in one process: the other refuses the client's next (429), also
-    after the claim's lease has been renewed twice; the job cancelled, the other admits it;
-    another client is admitted meanwhile."""
+    after the claim's lease has been renewed twice; the job ended, the other admits the
+    client's next at once; another client is admitted meanwhile."""
     first, second = limited_pools
     job = first.submit("derivation", None, client="203.0.113.7")
     with pytest.raises(TooManyJobsError):
@@ -225,16 +225,14 @@ def test_a_clients_job_limit_holds_across_processes(short_leases, limited_pools)
     time.sleep(2 * board.LEASE)  # renewed by the owner every BEAT s
     with pytest.raises(TooManyJobsError):
         second.submit("derivation", None, client="203.0.113.7")
-    first.cancel(job.id)
-    deadline = time.monotonic() + 5
-    while True:  # released with the job's final copy
-        try:
-            later = second.submit("derivation", None, client="203.0.113.7")
-            break
-        except TooManyJobsError:
-            assert time.monotonic() < deadline, "the cancelled job's place was never freed"
-            time.sleep(0.05)
-    assert later.status == "queued"
+    with first.board._lock:  # no copy is written meanwhile: the final one waits
+        first.cancel(job.id)
+        deadline = time.monotonic() + 5
+        while not job.final:
+            assert time.monotonic() < deadline, "the job was never cancelled"
+            time.sleep(0.01)
+        # freed as the job ended, not once its final copy is written: admitted at once
+        assert second.submit("derivation", None, client="203.0.113.7").status == "queued"
 
 
 def test_a_claim_nobody_renews_expires(redis_url, monkeypatch):
