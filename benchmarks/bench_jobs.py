@@ -141,7 +141,8 @@ def _board() -> None:
             return time.perf_counter() - begin
 
         lags = [asyncio.run(seen_final()) for _ in range(50)]
-        print(f"  another process reads a job's end {1000 * statistics.median(lags):.2f} ms "
+        print(f"  a reader of the board (its own Redis connection, as another process has) "
+              f"finds a job's end {1000 * statistics.median(lags):.2f} ms "
               f"after its owner recorded it (median of 50; max {1000 * max(lags):.2f} ms)")
     finally:
         for pool in pools.values():

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, get_type_hints
 
 from app.analysis.choose import choose_by_error
 from app.analysis.codegen import generate
@@ -228,7 +228,7 @@ TASKS: dict[str, Callable[[Any, Progress], Any]] = {
     "simulation": simulation, "worked": worked, "identification": identification}
 """The tasks by name (what a job names; an RQ worker runs no other)."""
 
-TASK_TYPES: dict[str, type] = {
-    "derivation": DerivationTask, "codegen": CodegenTask, "expressions": ExpressionsTask,
-    "simulation": SimulationTask, "worked": WorkedTask, "identification": IdentificationTask}
-"""Each task's dataclass (what the RQ payload is read back as, field by field)."""
+TASK_TYPES: dict[str, type] = {name: get_type_hints(function)["task"]
+                               for name, function in TASKS.items()}
+"""Each task's dataclass, as its function declares it (what the RQ payload is read back as,
+field by field)."""

@@ -20,7 +20,8 @@ Keys (``<prefix>:job:<id>``: a hash; ``...:events``: a list; ``...:seen``; ``<pr
 <token>``) expire ``TTL`` s after the job's last change. Its cost (``python -m benchmarks.run
 jobs``, 2026-12-24 06:00 UTC, load 0.8, Redis on loopback): a tiny job's hand-over 0.86 ms
 with the board, 0.28 ms without (the new job is written before its id is answered), against
-the hundreds of milliseconds of a derivation; another process reads a job's end 0.9 ms after
+the hundreds of milliseconds of a derivation; a reader of the board (its own board and Redis
+connection, as another process has) finds a job's end 0.9 ms after
 its owner recorded it (median; at most 2.2 ms of 50).
 """
 

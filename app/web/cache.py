@@ -272,12 +272,12 @@ class SharedAnswers:
     store. A miss here asks Redis (one GET with a short timeout, none while it is down).
 
     Only an answer that took ``share_after`` s or more to compute is shared
-    (TERMSCOPE_REDIS_ANSWER_MIN_SECONDS, 0.05): a significance report over a cached model
-    takes ~3 ms, less than another process needs to be sent its 400 kB, and writing every
-    one cost 20 clients on two processes a quarter of their throughput (1.40 and 1.36 ×
-    one client, against 1.75 and 1.69 × sharing none; ``python -m benchmarks.run web``,
-    2026-12-24 07:16 UTC, PUMA, 500 samples, distinct motions); a box search of seconds is
-    worth sharing."""
+    (TERMSCOPE_REDIS_ANSWER_MIN_SECONDS, 0.05). Most answers are asked once (a new motion, a
+    slider's step), so a write per answer is paid by every answer and saves few: writing each
+    of the 2–3 ms significance reports (400 kB) cost 20 clients on two processes a quarter of
+    their throughput (1.40 and 1.36 × one client, against 1.75 and 1.69 × sharing none;
+    ``python -m benchmarks.run web``, 2026-12-24 07:16–07:17 UTC, PUMA, 500 samples, distinct
+    motions). An answer of seconds (a box search) is worth a write."""
 
     def __init__(self, local: Any, shared: SharedStore | None, share_after: float = 0.0
                  ) -> None:

@@ -240,6 +240,7 @@ class JobPool:
         self.per_client = per_client
         self.abandon_after = abandon_after
         self.board = board
+        self._observer = None if board is None else board.changed  # each job's changes to it
         # unbounded: the bound is on jobs still queued (_waiting), so a cancelled job left in
         # the queue until a dispatcher pops it takes no place
         self._queue: queue.Queue[Job | None] = queue.Queue()
@@ -338,8 +339,11 @@ class JobPool:
     def health(self) -> str:
         """"ok", or what keeps jobs from running (for /api/health): a dispatcher thread that
         stopped, the job board's Redis away."""
-        local = self.dispatch_health()
-        return local if local != "ok" or self.board is None else self.board.health()
+        return self._with_board(self.dispatch_health())
+
+    def _with_board(self, health: str) -> str:
+        """``health``, or when it is "ok" what the job board says of its Redis."""
+        return health if health != "ok" or self.board is None else self.board.health()
 
     def dispatch_health(self) -> str:
         """"ok", or which of this process's dispatchers or worker processes stopped."""
@@ -379,8 +383,7 @@ class JobPool:
             if len(self._waiting) >= self.queue_size:
                 raise QueueFullError("the derivation queue is full")
             job = Job(new_id(self.node), task, payload, key=key, cached=cached,
-                      on_done=on_done, client=client,
-                      observer=None if self.board is None else self.board.changed)
+                      on_done=on_done, client=client, observer=self._observer)
             # its jobs in the other processes: one Redis call, under the lock so that this
             # process admits one job at a time (a Redis away costs one timeout, then rests)
             if self.board is not None and client is not None and self.per_client is not None \
@@ -430,8 +433,7 @@ class JobPool:
 
     def finished_job(self, result: Any, *, cached: bool = True, stage: str = "done") -> Job:
         """Record a job that needed no work (its result was cached)."""
-        job = Job(new_id(self.node), "cached", None, cached=cached,
-                  observer=None if self.board is None else self.board.changed)
+        job = Job(new_id(self.node), "cached", None, cached=cached, observer=self._observer)
         with self._lock:
             self._remember(job)
         job.started = job.created

@@ -196,11 +196,9 @@ def bounded_protocol(*, head_timeout: float, max_head_bytes: int, max_per_client
                  "__doc__": f"{base.__name__} with termscope's bounds (app/web/protocol.py)."})
 
 
-
 def protocol_for(settings: Any) -> type[asyncio.Protocol]:
     """:func:`bounded_protocol` with the bounds of ``settings`` (app.web.settings)."""
     return bounded_protocol(head_timeout=settings.head_timeout_seconds,
                             max_head_bytes=settings.max_header_bytes,
                             max_per_client=settings.max_connections_per_client,
                             retry_after=settings.retry_after)
-

@@ -347,7 +347,7 @@ class QueuePool(JobPool):
         looked, answer = self._health
         now = time.monotonic()
         if now - looked < HEALTH_EVERY:
-            return answer if answer != "ok" or self.board is None else self.board.health()
+            return self._with_board(answer)
         from rq import Worker
 
         try:
@@ -359,7 +359,7 @@ class QueuePool(JobPool):
         except Exception as failure:
             answer = f"the job queue's Redis does not answer: {type(failure).__name__}"
         self._health = (now, answer)
-        return answer if answer != "ok" or self.board is None else self.board.health()
+        return self._with_board(answer)
 
     def _other_workers(self, remote: Any, dead: str) -> bool:
         """Whether a worker other than ``dead`` is registered on the queue (one that may take

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from app.analysis.tasks import TASK_TYPES, TASKS, Derived, Progress
+from app.analysis.tasks import TASK_TYPES, TASKS, Progress
 from app.dynamics.arm import Arm, arm_from_data
 from app.dynamics.errors import FieldError
 from app.dynamics.model import DerivedModel, derive
@@ -136,10 +136,10 @@ def run_task(name: str, payload: Any) -> dict[str, Any]:
 
 
 def task_result(name: str, answer: dict[str, Any]) -> Any:
-    """The local task's result from the worker's ``{"result"}``: a derivation's models read
-    back (:class:`~app.analysis.tasks.Derived`), any other answer as its JSON."""
-    result = answer["result"]
-    return from_json(Derived, result) if name == "derivation" else result
+    """The local task's result from the worker's ``{"result"}``, read back as the type its
+    function declares (a derivation's :class:`~app.analysis.tasks.Derived` with its models;
+    a dict as the JSON it is)."""
+    return from_json(typing.get_type_hints(TASKS[name])["return"], answer["result"])
 
 
 @dataclass(frozen=True)

@@ -97,7 +97,7 @@ class Settings(BaseSettings):
     redis_answer_ttl: int = Field(default=3600, ge=1)  # seconds an answer stays in Redis
     redis_model_ttl: int = Field(default=7 * 86400, ge=1)  # seconds a derived model stays
     redis_max_item_bytes: int = Field(default=16_000_000, ge=1024)  # larger: not shared
-    # an answer computed faster is not shared: computed again sooner than it crosses Redis
+    # an answer computed faster is not shared: most are asked once, and writing each costs
     redis_answer_min_seconds: float = Field(default=0.05, ge=0)
     redis_timeout: float = Field(default=0.5, gt=0, le=30)  # seconds per Redis call
     job_queue: Literal["local", "rq"] = "local"  # rq: derivations on `termscope worker`s
